@@ -48,7 +48,7 @@ ALIGNCTL := client/alignctl
 ALIGND   := daemon/alignd
 endif
 
-CPPFLAGS += -Iinclude -D_POSIX_C_SOURCE=200809L
+CPPFLAGS += -Iinclude -D_DEFAULT_SOURCE
 CFLAGS   += $(WARN) $(OPT) $(SANFLAGS) -fPIC -fvisibility=hidden $(EXR_CFLAGS)
 LDFLAGS  += $(SANFLAGS)
 LIBDEPS  := $(EXR_LIBS) $(ZLIB_LIBS) -lm

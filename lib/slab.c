@@ -1,0 +1,429 @@
+/*
+ * Slabs (align.h, "Slabs"): one PU's cells and the rounds that move them.
+ *
+ * Storage is row-major by plane: row k holds the PU's groups one after the
+ * other, each group `len` consecutive slots, each slot one cell of ny voxels.
+ * A unit shift of plane k is then one memmove inside each group plus the one
+ * cell that enters from the neighbour; a whole plane of the PU is contiguous,
+ * which is what both the shift and the network want.
+ */
+#include <stdlib.h>
+#include <string.h>
+#include "internal.h"
+
+#define NONE ((size_t)-1)
+
+struct align_slab {
+	const align_layout *l;
+	unsigned q, p;
+	size_t n, cell, groups, len, rowstride;
+	size_t *gstart;      /* first slot of each group */
+	size_t *slot_col;    /* n: storage column of a slot, or NONE */
+	size_t *held;        /* held slots: owned first, then pads */
+	size_t nheld, nowned;
+	size_t *send_r;      /* my column for each group of q+1 (cells moving right) */
+	size_t *send_l;      /* my column for each group of q-1 (cells moving left) */
+	size_t ng_r, ng_l;
+	unsigned char *data; /* n rows of rowstride bytes */
+	unsigned char *tmp;  /* one column (n cells), for reorders */
+	int sector;
+	int32_t *pattern;
+	const align_plan *run; /* shift step in progress: plan, step, rounds done */
+	size_t run_step;
+	unsigned run_round;
+};
+
+void align_slab_destroy(align_slab *s)
+{
+	if (!s)
+		return;
+	free(s->gstart);
+	free(s->slot_col);
+	free(s->held);
+	free(s->send_r);
+	free(s->send_l);
+	free(s->data);
+	free(s->tmp);
+	free(s->pattern);
+	free(s);
+}
+
+/* For each group of PU `to`, the column of this slab holding the slot just
+ * outside that group on the side facing us. */
+static int sender_columns(align_slab *s, unsigned to, int dir, size_t **cols,
+                          size_t *count)
+{
+	size_t g, len;
+	align__layout_groups(s->l, to, &g, &len);
+	*cols = malloc(g * sizeof **cols);
+	if (!*cols)
+		return ALIGN_ENOMEM;
+	*count = g;
+	for (size_t i = 0; i < g; i++) {
+		size_t start = align__layout_group_start(s->l, to, i);
+		size_t slot = dir > 0 ? (start + s->n - 1) % s->n : (start + len) % s->n;
+		(*cols)[i] = s->slot_col[slot];
+		if ((*cols)[i] == NONE)
+			return ALIGN_ESTATE; /* the layout broke its promise */
+	}
+	return 0;
+}
+
+int align_slab_create(align_slab **out, const align_layout *l, unsigned q)
+{
+	if (!out)
+		return ALIGN_EINVAL;
+	*out = NULL;
+	if (!l)
+		return ALIGN_EINVAL;
+	const align_layout_desc *d = align_layout_desc_of(l);
+	if (q >= d->nodes)
+		return ALIGN_ENODES;
+	align_slab *s = calloc(1, sizeof *s);
+	if (!s)
+		return ALIGN_ENOMEM;
+	s->l = l;
+	s->q = q;
+	s->p = d->nodes;
+	s->n = align_layout_side(l);
+	s->cell = align_layout_cell_bytes(l);
+	align__layout_groups(l, q, &s->groups, &s->len);
+	s->rowstride = s->groups * s->len * s->cell;
+	int rc = ALIGN_ENOMEM;
+	s->gstart = malloc(s->groups * sizeof *s->gstart);
+	s->slot_col = malloc(s->n * sizeof *s->slot_col);
+	s->held = malloc(s->n * sizeof *s->held);
+	s->pattern = calloc(s->n, sizeof *s->pattern);
+	s->tmp = malloc(s->n * s->cell);
+	s->data = calloc(s->n, s->rowstride); /* sizes checked by the layout */
+	if (!s->gstart || !s->slot_col || !s->held || !s->pattern || !s->tmp || !s->data)
+		goto fail;
+	for (size_t i = 0; i < s->n; i++)
+		s->slot_col[i] = NONE;
+	for (size_t g = 0; g < s->groups; g++)
+		s->gstart[g] = align__layout_group_start(l, q, g);
+	/* Owned slots first (the inner columns of each group), then pads. */
+	size_t w = d->pad;
+	for (size_t g = 0; g < s->groups; g++)
+		for (size_t c = w; c < s->len - w; c++) {
+			size_t slot = (s->gstart[g] + c) % s->n;
+			s->slot_col[slot] = g * s->len + c;
+			s->held[s->nheld++] = slot;
+		}
+	s->nowned = s->nheld;
+	for (size_t g = 0; g < s->groups; g++)
+		for (size_t c = 0; c < s->len; c++) {
+			size_t slot = (s->gstart[g] + c) % s->n;
+			if (s->slot_col[slot] == NONE) {
+				s->slot_col[slot] = g * s->len + c;
+				s->held[s->nheld++] = slot;
+			}
+		}
+	rc = sender_columns(s, (q + 1) % s->p, +1, &s->send_r, &s->ng_r);
+	if (rc == 0)
+		rc = sender_columns(s, (q + s->p - 1) % s->p, -1, &s->send_l, &s->ng_l);
+	if (rc)
+		goto fail;
+	*out = s;
+	return 0;
+fail:
+	align_slab_destroy(s);
+	return rc;
+}
+
+const align_layout *align_slab_layout(const align_slab *s)
+{
+	return s ? s->l : NULL;
+}
+
+unsigned align_slab_node(const align_slab *s)
+{
+	return s ? s->q : 0;
+}
+
+int align_slab_reset(align_slab *s)
+{
+	if (!s)
+		return ALIGN_EINVAL;
+	memset(s->data, 0, s->n * s->rowstride);
+	memset(s->pattern, 0, s->n * sizeof *s->pattern);
+	s->sector = 0;
+	s->run = NULL;
+	return 0;
+}
+
+static unsigned char *cell_at(const align_slab *s, size_t k, size_t col)
+{
+	return s->data + k * s->rowstride + col * s->cell;
+}
+
+int align_slab_load_slice(align_slab *s, size_t x, const void *slice, size_t bytes)
+{
+	if (!s || !slice)
+		return ALIGN_EINVAL;
+	const align_layout_desc *d = align_layout_desc_of(s->l);
+	if (x >= d->nx || bytes != d->nz * s->cell)
+		return ALIGN_EINVAL;
+	if (s->sector != 0 || s->run)
+		return ALIGN_ESTATE;
+	for (size_t k = 0; k < s->n; k++)
+		if (s->pattern[k])
+			return ALIGN_ESTATE;
+	/* In the initial state slot i shows slice x = i; the slot may be held
+	 * in more than one column when the window wraps onto itself. */
+	for (size_t col = 0; col < s->groups * s->len; col++) {
+		size_t g = col / s->len, c = col % s->len;
+		if ((s->gstart[g] + c) % s->n != x)
+			continue;
+		for (size_t k = 0; k < d->nz; k++)
+			memcpy(cell_at(s, k, col), (const unsigned char *)slice + k * s->cell, s->cell);
+	}
+	return 0;
+}
+
+int align_slab_load(align_slab *s, const void *vol, size_t bytes)
+{
+	if (!s || !vol)
+		return ALIGN_EINVAL;
+	const align_layout_desc *d = align_layout_desc_of(s->l);
+	size_t vb = d->voxel_bytes, want = d->nx * d->ny * d->nz * vb;
+	if (bytes != want)
+		return ALIGN_EINVAL;
+	align_slab_reset(s);
+	const unsigned char *v = vol;
+	for (size_t col = 0; col < s->groups * s->len; col++) {
+		size_t x = (s->gstart[col / s->len] + col % s->len) % s->n;
+		if (x >= d->nx)
+			continue;
+		for (size_t k = 0; k < d->nz; k++) {
+			unsigned char *dst = cell_at(s, k, col);
+			for (size_t y = 0; y < d->ny; y++)
+				memcpy(dst + y * vb, v + (x + d->nx * (y + d->ny * k)) * vb, vb);
+		}
+	}
+	return 0;
+}
+
+int align_slab_sector(const align_slab *s)
+{
+	return s ? s->sector : ALIGN_EINVAL;
+}
+
+const int32_t *align_slab_pattern(const align_slab *s)
+{
+	return s ? s->pattern : NULL;
+}
+
+size_t align_slab_held(const align_slab *s)
+{
+	return s ? s->nheld : 0;
+}
+
+size_t align_slab_held_slot(const align_slab *s, size_t h)
+{
+	return s && h < s->nheld ? s->held[h] : NONE;
+}
+
+int align_slab_is_owned(const align_slab *s, size_t slot)
+{
+	if (!s || slot >= s->n)
+		return 0;
+	for (size_t h = 0; h < s->nowned; h++)
+		if (s->held[h] == slot)
+			return 1;
+	return 0;
+}
+
+const void *align_slab_cell(const align_slab *s, size_t slot, size_t k)
+{
+	if (!s || slot >= s->n || k >= s->n || s->slot_col[slot] == NONE)
+		return NULL;
+	return cell_at(s, k, s->slot_col[slot]);
+}
+
+/* (slot, plane) -> footprint voxel in a given frame. */
+static void voxel_of(const align_slab *s, int sector, const int32_t *P, size_t slot,
+                     size_t k, size_t *x, size_t *z)
+{
+	size_t nx, nz;
+	const align_layout_desc *d = align_layout_desc_of(s->l);
+	nx = d->nx;
+	nz = d->nz;
+	int64_t v = ((int64_t)align__intercept(sector, slot, s->n, nx, nz) + P[k]) %
+	            (int64_t)s->n;
+	size_t u = (size_t)(v < 0 ? v + (int64_t)s->n : v);
+	if (align_sector_major(sector) == ALIGN_MAJOR_Z) {
+		*x = u;
+		*z = k;
+	} else {
+		*x = k;
+		*z = u;
+	}
+}
+
+int align_slab_cell_voxel(const align_slab *s, size_t slot, size_t k, size_t *x,
+                          size_t *z)
+{
+	if (!s || !x || !z || slot >= s->n || k >= s->n)
+		return ALIGN_EINVAL;
+	voxel_of(s, s->sector, s->pattern, slot, k, x, z);
+	return 0;
+}
+
+static int in_state(const align_slab *s, const align_plan *p, size_t j)
+{
+	const int32_t *P;
+	int sec = align__plan_state(p, j, &P);
+	return sec == s->sector && memcmp(P, s->pattern, s->n * sizeof *P) == 0;
+}
+
+int align_slab_check_start(const align_slab *s, const align_plan *p)
+{
+	if (!s || !p)
+		return ALIGN_EINVAL;
+	if (align_plan_side(p) != s->n)
+		return ALIGN_EMISMATCH;
+	return !s->run && in_state(s, p, 0) ? 0 : ALIGN_ESTATE;
+}
+
+/* Is round r of shift step st the next thing this slab may do with p? */
+static int check_round(const align_slab *s, const align_plan *p, size_t st, unsigned r)
+{
+	if (!s || !p)
+		return ALIGN_EINVAL;
+	if (align_plan_side(p) != s->n)
+		return ALIGN_EMISMATCH;
+	if (align_plan_step_kind(p, st) != ALIGN_STEP_SHIFT || r == 0 ||
+	    r > align_plan_step_rounds(p, st))
+		return ALIGN_EINVAL;
+	if (s->run)
+		return s->run == p && s->run_step == st && s->run_round == r - 1 ? 0 : ALIGN_ESTATE;
+	return r == 1 && in_state(s, p, st) ? 0 : ALIGN_ESTATE;
+}
+
+size_t align_slab_round_bytes(const align_slab *s, const align_plan *p, size_t st,
+                              unsigned r, int dir)
+{
+	if (!s || !p || (dir != 1 && dir != -1) ||
+	    align_plan_step_kind(p, st) != ALIGN_STEP_SHIFT || align_plan_side(p) != s->n)
+		return 0;
+	size_t groups = dir > 0 ? s->ng_r : s->ng_l;
+	return align__moving(align_plan_shifts(p, st), s->n, r, dir) * groups * s->cell;
+}
+
+int align_slab_round_pack(const align_slab *s, const align_plan *p, size_t st,
+                          unsigned r, int dir, void *buf, size_t len)
+{
+	int rc = check_round(s, p, st, r);
+	if (rc)
+		return rc;
+	if ((dir != 1 && dir != -1) || len != align_slab_round_bytes(s, p, st, r, dir) ||
+	    (len && !buf))
+		return ALIGN_EINVAL;
+	const int32_t *d = align_plan_shifts(p, st);
+	const size_t *cols = dir > 0 ? s->send_r : s->send_l;
+	size_t ng = dir > 0 ? s->ng_r : s->ng_l;
+	unsigned char *o = buf;
+	for (size_t k = 0; k < s->n; k++) {
+		if (dir > 0 ? d[k] < (int32_t)r : d[k] > -(int32_t)r)
+			continue;
+		for (size_t g = 0; g < ng; g++, o += s->cell)
+			memcpy(o, cell_at(s, k, cols[g]), s->cell);
+	}
+	return 0;
+}
+
+int align_slab_round_apply(align_slab *s, const align_plan *p, size_t st, unsigned r,
+                           const void *from_left, size_t left_len,
+                           const void *from_right, size_t right_len)
+{
+	int rc = check_round(s, p, st, r);
+	if (rc)
+		return rc;
+	const int32_t *d = align_plan_shifts(p, st);
+	size_t want_l = align__moving(d, s->n, r, +1) * s->groups * s->cell;
+	size_t want_r = align__moving(d, s->n, r, -1) * s->groups * s->cell;
+	if (left_len != want_l || right_len != want_r)
+		return ALIGN_EPROTO;
+	if ((want_l && !from_left) || (want_r && !from_right))
+		return ALIGN_EINVAL;
+	const unsigned char *inl = from_left, *inr = from_right;
+	size_t span = (s->len - 1) * s->cell;
+	for (size_t k = 0; k < s->n; k++) {
+		int dir = d[k] >= (int32_t)r ? 1 : d[k] <= -(int32_t)r ? -1 : 0;
+		if (!dir)
+			continue;
+		for (size_t g = 0; g < s->groups; g++) {
+			unsigned char *base = cell_at(s, k, g * s->len);
+			if (dir > 0) {
+				memmove(base + s->cell, base, span);
+				memcpy(base, inl, s->cell);
+				inl += s->cell;
+			} else {
+				memmove(base, base + s->cell, span);
+				memcpy(base + span, inr, s->cell);
+				inr += s->cell;
+			}
+		}
+	}
+	s->run = p;
+	s->run_step = st;
+	s->run_round = r;
+	return 0;
+}
+
+/* The major-axis switch: each column's planes are renumbered by the
+ * coordinate along the new plane axis, which at a boundary is a rotation or
+ * reflection of the rows; nothing leaves the PU. */
+static void reorder(align_slab *s, int from_sector, const int32_t *P)
+{
+	for (size_t col = 0; col < s->groups * s->len; col++) {
+		size_t slot = (s->gstart[col / s->len] + col % s->len) % s->n;
+		for (size_t k = 0; k < s->n; k++) {
+			size_t x, z;
+			voxel_of(s, from_sector, P, slot, k, &x, &z);
+			size_t nk = align_sector_major(from_sector) == ALIGN_MAJOR_Z ? x : z;
+			memcpy(s->tmp + nk * s->cell, cell_at(s, k, col), s->cell);
+		}
+		for (size_t k = 0; k < s->n; k++)
+			memcpy(cell_at(s, k, col), s->tmp + k * s->cell, s->cell);
+	}
+}
+
+int align_slab_step_end(align_slab *s, const align_plan *p, size_t st)
+{
+	if (!s || !p)
+		return ALIGN_EINVAL;
+	if (align_plan_side(p) != s->n)
+		return ALIGN_EMISMATCH;
+	int kind = align_plan_step_kind(p, st);
+	if (kind < 0)
+		return kind;
+	unsigned rounds = align_plan_step_rounds(p, st);
+	if (s->run) {
+		if (s->run != p || s->run_step != st || s->run_round != rounds)
+			return ALIGN_ESTATE;
+	} else if (!in_state(s, p, st) || (kind == ALIGN_STEP_SHIFT && rounds)) {
+		return ALIGN_ESTATE;
+	}
+	const int32_t *P;
+	int before = s->sector;
+	int sec = align__plan_state(p, st + 1, &P);
+	if (kind == ALIGN_STEP_SWITCH)
+		reorder(s, before, s->pattern);
+	s->sector = sec;
+	memcpy(s->pattern, P, s->n * sizeof *P);
+	s->run = NULL;
+	return 0;
+}
+
+/* Cells a PU moves inside its own memory per unit shift of one plane. */
+size_t align__slab_local_cells(const align_slab *s)
+{
+	return s->groups * (s->len - 1);
+}
+
+size_t align__slab_columns(const align_slab *s)
+{
+	return s->groups * s->len;
+}
