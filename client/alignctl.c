@@ -1,14 +1,102 @@
-/* alignctl: the command-line client (placeholder main until the core lands). */
-#include <stdio.h>
+/*
+ * alignctl: the client of an alignd ring, and the whole pipeline in one
+ * process.  One file per command; this one dispatches.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
 #include <string.h>
-#include "align.h"
+#include "cli.h"
+
+static const struct {
+	const char *name;
+	int (*run)(int argc, char **argv);
+	const char *summary;
+} commands[] = {
+	{"model", cmd_model, "communication model: the paper's Table 1 and figures"},
+};
+
+int cli_error(const char *fmt, ...)
+{
+	va_list ap;
+	fputs("alignctl: ", stderr);
+	va_start(ap, fmt);
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+	fputc('\n', stderr);
+	return CLI_FAIL;
+}
+
+int cli_align_error(int code, const char *what)
+{
+	return cli_error("%s: %s", what, align_strerror(code));
+}
+
+int cli_usage(const char *cmd, const char *fmt, ...)
+{
+	va_list ap;
+	fputs("alignctl: ", stderr);
+	va_start(ap, fmt);
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+	fprintf(stderr, "\ntry 'alignctl %s --help'\n", cmd);
+	return CLI_USAGE;
+}
+
+int cli_parse_size(const char *s, size_t *out)
+{
+	char *end;
+	if (!s || *s < '0' || *s > '9')
+		return -1;
+	errno = 0;
+	unsigned long long v = strtoull(s, &end, 10);
+	if (errno || *end || v > SIZE_MAX)
+		return -1;
+	*out = (size_t)v;
+	return 0;
+}
+
+int cli_parse_double(const char *s, double *out)
+{
+	char *end;
+	if (!s || !*s)
+		return -1;
+	errno = 0;
+	double v = strtod(s, &end);
+	if (errno || *end || !isfinite(v))
+		return -1;
+	*out = v;
+	return 0;
+}
+
+static void usage(FILE *f)
+{
+	fprintf(f, "usage: alignctl COMMAND [OPTIONS]\n"
+	           "       alignctl --help | --version\n\ncommands:\n");
+	for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+		fprintf(f, "  %-10s %s\n", commands[i].name, commands[i].summary);
+	fprintf(f, "\n'alignctl COMMAND --help' describes one command; see alignctl(1).\n");
+}
 
 int main(int argc, char **argv)
 {
-	if (argc > 1 && strcmp(argv[1], "--version") == 0) {
-		printf("alignctl %s\n", align_version());
-		return 0;
+	if (argc < 2) {
+		usage(stderr);
+		return CLI_USAGE;
 	}
-	fprintf(stderr, "usage: alignctl --version\n");
-	return 2;
+	if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+		usage(stdout);
+		return CLI_OK;
+	}
+	if (strcmp(argv[1], "--version") == 0) {
+		printf("alignctl %s (libalign %s)\n", ALIGN_VERSION_STRING, align_version());
+		return CLI_OK;
+	}
+	for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+		if (strcmp(argv[1], commands[i].name) == 0)
+			return commands[i].run(argc - 1, argv + 1);
+	fprintf(stderr, "alignctl: unknown command '%s'\n", argv[1]);
+	usage(stderr);
+	return CLI_USAGE;
 }

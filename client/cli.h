@@ -1,0 +1,29 @@
+/* alignctl's shared pieces: the command table and error reporting. */
+#ifndef ALIGNCTL_CLI_H
+#define ALIGNCTL_CLI_H
+
+#include <stdio.h>
+#include "align.h"
+
+#if defined(__GNUC__)
+#define CLI_PRINTF(a, b) __attribute__((format(printf, a, b)))
+#else
+#define CLI_PRINTF(a, b)
+#endif
+
+/* Exit codes: 0 done, 1 the work failed, 2 the command line was wrong. */
+enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
+
+/* "alignctl: <message>\n" on stderr; returns CLI_FAIL. */
+int cli_error(const char *fmt, ...) CLI_PRINTF(1, 2);
+/* The same with the library's text for code appended. */
+int cli_align_error(int code, const char *what);
+/* Usage error: message, then "try 'alignctl CMD --help'"; returns CLI_USAGE. */
+int cli_usage(const char *cmd, const char *fmt, ...) CLI_PRINTF(2, 3);
+/* Parse a whole decimal number / real into *out; 0 on success. */
+int cli_parse_size(const char *s, size_t *out);
+int cli_parse_double(const char *s, double *out);
+
+int cmd_model(int argc, char **argv);
+
+#endif
