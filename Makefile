@@ -23,6 +23,10 @@ OPT      ?= -O2 -g
 ifeq ($(WERROR),1)
 WARN     += -Werror
 endif
+# Quiet by default; V=1 shows every command.
+ifneq ($(V),1)
+Q        := @
+endif
 
 EXR_CFLAGS := $(shell $(PKG) --cflags OpenEXR)
 EXR_LIBS   := $(filter -lOpenEXRCore%,$(shell $(PKG) --libs OpenEXR)) -pthread
@@ -71,33 +75,39 @@ all: $(LIBA) $(LIBSO) $(PROGS)
 
 $(O)/%.o: %.c $(HDRS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@ $<
+	@$(if $(Q),echo "  CC      $@")
+	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@ $<
 
 $(LIBA): $(LIB_OBJ)
 	@mkdir -p $(dir $@)
-	rm -f $@
-	ar rcs $@ $^
+	$(Q)rm -f $@
+	@$(if $(Q),echo "  AR      $@")
+	$(Q)ar rcs $@ $^
 
 ifneq ($(SAN),1)
 $(LIBSO): $(LIB_OBJ)
-	$(CC) -shared -Wl,-soname,libalign.so.$(ABI) $(LDFLAGS) -o $@ $^ $(LIBDEPS)
-	ln -sf libalign.so.$(VERSION) lib/libalign.so.$(ABI)
-	ln -sf libalign.so.$(ABI) lib/libalign.so
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) -shared -Wl,-soname,libalign.so.$(ABI) $(LDFLAGS) -o $@ $^ $(LIBDEPS)
+	$(Q)ln -sf libalign.so.$(VERSION) lib/libalign.so.$(ABI)
+	$(Q)ln -sf libalign.so.$(ABI) lib/libalign.so
 endif
 
 $(ALIGNCTL): $(CLI_OBJ) $(LIBA)
 	@mkdir -p $(dir $@)
-	$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIBA) $(LIBDEPS)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIBA) $(LIBDEPS)
 
 $(ALIGND): $(DMN_OBJ) $(LIBA)
 	@mkdir -p $(dir $@)
-	$(CC) $(LDFLAGS) -o $@ $(DMN_OBJ) $(LIBA) $(UV_LIBS) $(LIBDEPS)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(DMN_OBJ) $(LIBA) $(UV_LIBS) $(LIBDEPS)
 
 $(O)/daemon/%.o: CFLAGS += $(UV_CFLAGS)
 
 $(O)/tests/%: tests/%.c $(LIBA) $(HDRS) tests/testutil.h
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -o $@ $< $(LIBA) $(CMOCKA_LIBS) $(LIBDEPS)
+	@$(if $(Q),echo "  TEST    $@")
+	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -o $@ $< $(LIBA) $(CMOCKA_LIBS) $(LIBDEPS)
 
 # Unit tests, then integration drivers; each binary's exit code decides.
 unit: $(UNIT_BIN)
@@ -109,7 +119,8 @@ integ: all $(PROGS)
 	  PREFIX_TEST=$(CURDIR)/$(O)/inst sh $$t; done
 
 test: all
-	@$(MAKE) --no-print-directory unit integ
+	@$(MAKE) --no-print-directory unit
+	@$(MAKE) --no-print-directory integ
 
 check:
 	@$(MAKE) --no-print-directory SAN=1 test
