@@ -230,6 +230,12 @@ static void test_rays_are_local(void **state)
 		}
 }
 
+static int cmp_u32(const void *a, const void *b)
+{
+	uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+	return (x > y) - (x < y);
+}
+
 /* The multiset of voxels on every PU is the same in both frames at each
  * boundary, whichever side the volume came from; only the order differs. */
 static void test_switch_both_sides(void **state)
@@ -253,17 +259,20 @@ static void test_switch_both_sides(void **state)
 				const align_slab *sz = align_dvol_slab_c(z.d, q), *sx = align_dvol_slab_c(x.d, q);
 				for (size_t h = 0; h < align_slab_held(sz); h++) {
 					size_t slot = align_slab_held_slot(sz, h);
-					uint64_t sum[2] = {0, 0}, sq[2] = {0, 0};
-					size_t cnt[2] = {0, 0};
+					/* The same voxels, compared as sorted sets. */
+					uint32_t *ids[2];
+					ids[0] = malloc(z.n * z.ny * sizeof(uint32_t));
+					ids[1] = malloc(z.n * z.ny * sizeof(uint32_t));
+					assert_true(ids[0] && ids[1]);
 					for (size_t k = 0; k < z.n; k++) {
-						uint32_t a = *(const uint32_t *)align_slab_cell(sz, slot, k);
-						uint32_t c = *(const uint32_t *)align_slab_cell(sx, slot, k);
-						sum[0] += a; sq[0] += (uint64_t)a * a; cnt[0] += a != 0;
-						sum[1] += c; sq[1] += (uint64_t)c * c; cnt[1] += c != 0;
+						memcpy(ids[0] + k * z.ny, align_slab_cell(sz, slot, k), z.ny * 4);
+						memcpy(ids[1] + k * z.ny, align_slab_cell(sx, slot, k), z.ny * 4);
 					}
-					assert_int_equal(sum[0], sum[1]);
-					assert_int_equal(sq[0], sq[1]);
-					assert_int_equal(cnt[0], cnt[1]);
+					qsort(ids[0], z.n * z.ny, 4, cmp_u32);
+					qsort(ids[1], z.n * z.ny, 4, cmp_u32);
+					assert_memory_equal(ids[0], ids[1], z.n * z.ny * 4);
+					free(ids[0]);
+					free(ids[1]);
 				}
 			}
 			/* Leaving through the other frame still lands on the same bits. */
