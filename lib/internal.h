@@ -4,6 +4,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include "align.h"
 
 #if defined(__GNUC__)
@@ -21,6 +22,48 @@ int align__host_big_endian(void);
 void align__swap_bytes(void *data, size_t count, size_t size);
 /* strerror(errnum) into buf, thread-safely; returns buf. */
 const char *align__errtext(int errnum, char *buf, size_t len);
+
+/*
+ * Bytes of an nx*ny*nz volume of type, checked as align_volume_create()
+ * checks it (EINVAL, EDIMS, EOVERFLOW), with a message in *err.
+ */
+int align__volume_size(size_t nx, size_t ny, size_t nz, int type,
+                       size_t *bytes, align_error *err);
+
+/* ---- byte sources, gzip, raw data (rawio.c) ---- */
+
+/* Where voxel data come from: a memory buffer or an open file. */
+typedef struct align__src {
+	FILE *f;                  /* file source, or NULL for memory */
+	const unsigned char *mem; /* memory source: mem[pos..len) is left */
+	size_t len, pos;
+	uint64_t left;            /* bytes left, when known */
+	int known;                /* left is exact (memory, regular file) */
+	const char *what;         /* names the data in messages: "data" */
+} align__src;
+
+void align__src_mem(align__src *s, const void *buf, size_t len,
+                    const char *what);
+/* File source from f's current position (f stays the caller's). */
+void align__src_file(align__src *s, FILE *f, const char *what);
+/* Up to n bytes into dst; *got says how many (fewer only at the end). */
+int align__src_read(align__src *s, void *dst, size_t n, size_t *got,
+                    align_error *err);
+/* Skip n bytes / n lines; ETRUNCATED if the data end first. */
+int align__src_skip(align__src *s, uint64_t n, align_error *err);
+int align__src_skip_lines(align__src *s, uint64_t n, align_error *err);
+/* Move to where exactly n bytes are left (NRRD byte skip -1). */
+int align__src_tail(align__src *s, size_t n, align_error *err);
+/*
+ * Inflate a gzip or zlib stream (members may follow each other) from s:
+ * skip decompressed bytes are dropped, the next need fill dst.  Never
+ * produces more than one byte past skip + need; more data is EFORMAT.
+ */
+int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
+                   align_error *err);
+/* v's voxels, little-endian, raw or gzip, to f (named path in messages). */
+int align__write_data(FILE *f, const align_volume *v, int gzip,
+                      const char *path, align_error *err);
 
 #endif
 
@@ -47,5 +90,47 @@ int align__host_big_endian(void);
 void align__swap_bytes(void *data, size_t count, size_t size);
 /* strerror(errnum) into buf, thread-safely; returns buf. */
 const char *align__errtext(int errnum, char *buf, size_t len);
+
+/*
+ * Bytes of an nx*ny*nz volume of type, checked as align_volume_create()
+ * checks it (EINVAL, EDIMS, EOVERFLOW), with a message in *err.
+ */
+int align__volume_size(size_t nx, size_t ny, size_t nz, int type,
+                       size_t *bytes, align_error *err);
+
+/* ---- byte sources, gzip, raw data (rawio.c) ---- */
+
+/* Where voxel data come from: a memory buffer or an open file. */
+typedef struct align__src {
+	FILE *f;                  /* file source, or NULL for memory */
+	const unsigned char *mem; /* memory source: mem[pos..len) is left */
+	size_t len, pos;
+	uint64_t left;            /* bytes left, when known */
+	int known;                /* left is exact (memory, regular file) */
+	const char *what;         /* names the data in messages: "data" */
+} align__src;
+
+void align__src_mem(align__src *s, const void *buf, size_t len,
+                    const char *what);
+/* File source from f's current position (f stays the caller's). */
+void align__src_file(align__src *s, FILE *f, const char *what);
+/* Up to n bytes into dst; *got says how many (fewer only at the end). */
+int align__src_read(align__src *s, void *dst, size_t n, size_t *got,
+                    align_error *err);
+/* Skip n bytes / n lines; ETRUNCATED if the data end first. */
+int align__src_skip(align__src *s, uint64_t n, align_error *err);
+int align__src_skip_lines(align__src *s, uint64_t n, align_error *err);
+/* Move to where exactly n bytes are left (NRRD byte skip -1). */
+int align__src_tail(align__src *s, size_t n, align_error *err);
+/*
+ * Inflate a gzip or zlib stream (members may follow each other) from s:
+ * skip decompressed bytes are dropped, the next need fill dst.  Never
+ * produces more than one byte past skip + need; more data is EFORMAT.
+ */
+int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
+                   align_error *err);
+/* v's voxels, little-endian, raw or gzip, to f (named path in messages). */
+int align__write_data(FILE *f, const align_volume *v, int gzip,
+                      const char *path, align_error *err);
 
 #endif

@@ -88,21 +88,20 @@ int align_type_parse(const char *name, int *type)
 	return ALIGN_EINVAL;
 }
 
-int align__volume_new(align_volume **out, size_t nx, size_t ny, size_t nz,
-                      int type, align_error *err)
+int align__volume_size(size_t nx, size_t ny, size_t nz, int type,
+                       size_t *bytes, align_error *err)
 {
-	size_t es = align_type_size(type), bytes;
-	align_volume *v;
+	size_t es = align_type_size(type);
 
-	if (!out || es == 0)
-		return align__fail(err, ALIGN_EINVAL, "volume: %s",
-		                   out ? "unknown voxel type" : "NULL output");
+	if (es == 0)
+		return align__fail(err, ALIGN_EINVAL, "volume: unknown voxel type %d",
+		                   type);
 	if (nx == 0 || ny == 0 || nz == 0)
 		return align__fail(err, ALIGN_EDIMS,
 		                   "volume: dimensions %zu x %zu x %zu: a dimension is 0",
 		                   nx, ny, nz);
-	if (align__mul(nx, ny, &bytes) || align__mul(bytes, nz, &bytes) ||
-	    align__mul(bytes, es, &bytes))
+	if (align__mul(nx, ny, bytes) || align__mul(*bytes, nz, bytes) ||
+	    align__mul(*bytes, es, bytes))
 		return align__fail(err, ALIGN_EOVERFLOW,
 		                   "volume: %zu x %zu x %zu voxels of %zu bytes overflow size_t",
 		                   nx, ny, nz, es);
@@ -110,6 +109,21 @@ int align__volume_new(align_volume **out, size_t nx, size_t ny, size_t nz,
 		return align__fail(err, ALIGN_EDIMS,
 		                   "volume: dimensions %zu x %zu x %zu: above 2^30",
 		                   nx, ny, nz);
+	return 0;
+}
+
+int align__volume_new(align_volume **out, size_t nx, size_t ny, size_t nz,
+                      int type, align_error *err)
+{
+	size_t bytes;
+	align_volume *v;
+	int rc;
+
+	if (!out)
+		return align__fail(err, ALIGN_EINVAL, "volume: NULL output");
+	rc = align__volume_size(nx, ny, nz, type, &bytes, err);
+	if (rc)
+		return rc;
 	v = calloc(1, sizeof *v);
 	if (!v)
 		return align__fail(err, ALIGN_ENOMEM, "volume: out of memory");

@@ -1,0 +1,368 @@
+/*
+ * Byte sources, bounded gzip inflation, voxel data output and raw files
+ * (align/volume.h, "Raw files"; the NRRD reader and writer build on this).
+ */
+#include <errno.h>
+#include <limits.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <zlib.h>
+#include "internal.h"
+
+#define CHUNK ((size_t)1 << 16)
+/* Deflate emits at most 258 bytes per 2 bits of input: a hard bound that
+ * rejects absurd sizes before allocating for them. */
+#define DEFLATE_MAX_RATIO 1032u
+
+void align__src_mem(align__src *s, const void *buf, size_t len,
+                    const char *what)
+{
+	memset(s, 0, sizeof *s);
+	s->mem = buf;
+	s->len = len;
+	s->left = len;
+	s->known = 1;
+	s->what = what;
+}
+
+void align__src_file(align__src *s, FILE *f, const char *what)
+{
+	struct stat st;
+	off_t at = ftello(f);
+
+	memset(s, 0, sizeof *s);
+	s->f = f;
+	s->what = what;
+	if (at >= 0 && fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode)) {
+		s->known = 1;
+		s->left = st.st_size > at ? (uint64_t)(st.st_size - at) : 0;
+	}
+}
+
+static int src_ioerr(align__src *s, align_error *err)
+{
+	char b[128];
+	return align__fail(err, ALIGN_EIO, "%s: read failed: %s", s->what,
+	                   align__errtext(errno, b, sizeof b));
+}
+
+int align__src_read(align__src *s, void *dst, size_t n, size_t *got,
+                    align_error *err)
+{
+	size_t k;
+
+	if (!s->f) {
+		k = s->len - s->pos < n ? s->len - s->pos : n;
+		memcpy(dst, s->mem + s->pos, k);
+		s->pos += k;
+	} else {
+		k = fread(dst, 1, n, s->f);
+		if (k < n && ferror(s->f))
+			return src_ioerr(s, err);
+	}
+	if (s->known)
+		s->left = s->left > k ? s->left - k : 0;
+	*got = k;
+	return 0;
+}
+
+int align__src_skip(align__src *s, uint64_t n, align_error *err)
+{
+	unsigned char buf[4096];
+
+	if (s->known && s->left < n)
+		return align__fail(err, ALIGN_ETRUNCATED,
+		                   "%s: byte skip %llu passes the end (%llu bytes left)",
+		                   s->what, (unsigned long long)n,
+		                   (unsigned long long)s->left);
+	if (!s->f) {
+		s->pos += (size_t)n;
+		s->left -= n;
+		return 0;
+	}
+	if (s->known && n <= (uint64_t)LLONG_MAX && fseeko(s->f, (off_t)n, SEEK_CUR) == 0) {
+		s->left -= n;
+		return 0;
+	}
+	while (n > 0) { /* not seekable: read and drop */
+		size_t got, want = n < sizeof buf ? (size_t)n : sizeof buf;
+		int rc = align__src_read(s, buf, want, &got, err);
+		if (rc)
+			return rc;
+		if (got == 0)
+			return align__fail(err, ALIGN_ETRUNCATED,
+			                   "%s: byte skip passes the end", s->what);
+		n -= got;
+	}
+	return 0;
+}
+
+int align__src_skip_lines(align__src *s, uint64_t n, align_error *err)
+{
+	uint64_t done = 0;
+
+	while (done < n) {
+		unsigned char c;
+		size_t got;
+		int rc = align__src_read(s, &c, 1, &got, err);
+		if (rc)
+			return rc;
+		if (got == 0)
+			return align__fail(err, ALIGN_ETRUNCATED,
+			                   "%s: line skip %llu passes the end after %llu lines",
+			                   s->what, (unsigned long long)n,
+			                   (unsigned long long)done);
+		done += c == '\n';
+	}
+	return 0;
+}
+
+int align__src_tail(align__src *s, size_t n, align_error *err)
+{
+	if (!s->known)
+		return align__fail(err, ALIGN_EUNSUPPORTED,
+		                   "%s: byte skip -1 needs a regular file", s->what);
+	if (s->left < n)
+		return align__fail(err, ALIGN_ETRUNCATED,
+		                   "%s: expected %zu bytes, got %llu", s->what, n,
+		                   (unsigned long long)s->left);
+	return align__src_skip(s, s->left - n, err);
+}
+
+static int zfail(align__src *s, z_stream *zs, int zrc, align_error *err)
+{
+	const char *m = zs->msg ? zs->msg : "invalid stream";
+	if (zrc == Z_MEM_ERROR)
+		return align__fail(err, ALIGN_ENOMEM, "%s: out of memory in zlib",
+		                   s->what);
+	if (strstr(m, "check"))
+		if (strstr(m, "incorrect data") || strstr(m, "incorrect length"))
+			return align__fail(err, ALIGN_ECHECKSUM,
+			                   "%s: gzip stream: %s", s->what, m);
+	return align__fail(err, ALIGN_EFORMAT, "%s: corrupt gzip stream: %s",
+	                   s->what, m);
+}
+
+/* Give zs more input; 0 with zs->avail_in == 0 at the end of the data. */
+static int refill(align__src *s, z_stream *zs, unsigned char *buf,
+                  align_error *err)
+{
+	size_t got;
+	int rc;
+
+	if (!s->f) {
+		size_t k = s->len - s->pos;
+		if (k > UINT_MAX)
+			k = UINT_MAX;
+		zs->next_in = (unsigned char *)(uintptr_t)(s->mem + s->pos);
+		zs->avail_in = (uInt)k;
+		s->pos += k;
+		s->left -= k;
+		return 0;
+	}
+	rc = align__src_read(s, buf, CHUNK, &got, err);
+	zs->next_in = buf;
+	zs->avail_in = (uInt)got;
+	return rc;
+}
+
+int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
+                   align_error *err)
+{
+	unsigned char scratch[4096], *inbuf = NULL;
+	uint64_t total = skip + need, made = 0;
+	z_stream zs;
+	int zrc = Z_OK, rc = 0, ended = 0;
+
+	if (total < skip)
+		return align__fail(err, ALIGN_EOVERFLOW, "%s: byte skip overflows",
+		                   s->what);
+	if (s->known && s->left < UINT64_MAX / DEFLATE_MAX_RATIO - 1 &&
+	    total > (s->left + 1) * DEFLATE_MAX_RATIO)
+		return align__fail(err, ALIGN_ETRUNCATED,
+		                   "%s: expected %zu bytes, but %llu bytes of gzip cannot hold them",
+		                   s->what, need, (unsigned long long)s->left);
+	if (s->f && !(inbuf = malloc(CHUNK)))
+		return align__fail(err, ALIGN_ENOMEM, "%s: out of memory", s->what);
+	memset(&zs, 0, sizeof zs);
+	if (inflateInit2(&zs, 15 + 32) != Z_OK) { /* 15 + 32: gzip or zlib */
+		free(inbuf);
+		return align__fail(err, ALIGN_ENOMEM, "%s: zlib init failed", s->what);
+	}
+	/* Fill skip + need bytes, then ask for one more: any is too many. */
+	while (!rc) {
+		uInt room;
+		if (made < skip) {
+			zs.next_out = scratch;
+			room = skip - made < sizeof scratch ? (uInt)(skip - made) : sizeof scratch;
+		} else if (made < total) {
+			size_t k = (size_t)(total - made);
+			zs.next_out = (unsigned char *)dst + (size_t)(made - skip);
+			room = k > UINT_MAX ? UINT_MAX : (uInt)k;
+		} else if (ended) {
+			break;
+		} else {
+			zs.next_out = scratch;
+			room = 1;
+		}
+		if (zs.avail_in == 0) {
+			if ((rc = refill(s, &zs, inbuf, err)) != 0)
+				break;
+			if (zs.avail_in == 0) {
+				if (made < total)
+					rc = align__fail(err, ALIGN_ETRUNCATED,
+					                 "%s: gzip stream ends after %llu of %zu bytes",
+					                 s->what, (unsigned long long)(made > skip ? made - skip : 0), need);
+				else
+					rc = align__fail(err, ALIGN_ETRUNCATED,
+					                 "%s: gzip stream is truncated (no end marker)",
+					                 s->what);
+				break;
+			}
+		}
+		if (ended) { /* a member ended short of the need: the next one */
+			if (inflateReset(&zs) != Z_OK) {
+				rc = zfail(s, &zs, Z_STREAM_ERROR, err);
+				break;
+			}
+			ended = 0;
+		}
+		zs.avail_out = room;
+		zrc = inflate(&zs, Z_NO_FLUSH);
+		made += room - zs.avail_out;
+		if (made > total) {
+			rc = align__fail(err, ALIGN_EFORMAT,
+			                 "%s: gzip stream holds more data than sizes say (%zu bytes)",
+			                 s->what, need);
+		} else if (zrc == Z_STREAM_END) {
+			ended = 1;
+		} else if (zrc == Z_BUF_ERROR && zs.avail_in == 0) {
+			continue; /* wants input */
+		} else if (zrc != Z_OK) {
+			rc = zfail(s, &zs, zrc, err);
+		}
+	}
+	inflateEnd(&zs);
+	free(inbuf);
+	return rc;
+}
+
+static int write_failed(const char *path, align_error *err)
+{
+	char b[128];
+	return align__fail(err, ALIGN_EIO, "cannot write '%s': %s", path,
+	                   align__errtext(errno, b, sizeof b));
+}
+
+int align__write_data(FILE *f, const align_volume *v, int gzip,
+                      const char *path, align_error *err)
+{
+	size_t es = align_type_size(v->type), total = align_volume_bytes(v);
+	int swap = align__host_big_endian() && es > 1;
+	const unsigned char *p = v->data;
+	unsigned char *tmp = NULL, *zout = NULL;
+	z_stream zs;
+	int rc = 0;
+
+	if ((swap && !(tmp = malloc(CHUNK))) || (gzip && !(zout = malloc(CHUNK)))) {
+		free(tmp);
+		return align__fail(err, ALIGN_ENOMEM, "'%s': out of memory", path);
+	}
+	memset(&zs, 0, sizeof zs);
+	/* 15 + 16: a gzip (not zlib) wrapper, what "encoding: gzip" names. */
+	if (gzip && deflateInit2(&zs, Z_DEFAULT_COMPRESSION, Z_DEFLATED, 15 + 16,
+	                         8, Z_DEFAULT_STRATEGY) != Z_OK) {
+		free(tmp);
+		free(zout);
+		return align__fail(err, ALIGN_ENOMEM, "'%s': zlib init failed", path);
+	}
+	for (size_t off = 0; !rc && (off < total || (gzip && off == total));) {
+		size_t k = total - off < CHUNK ? total - off : CHUNK;
+		const unsigned char *chunk = p + off;
+		if (swap && k > 0) { /* CHUNK is a multiple of every voxel size */
+			memcpy(tmp, chunk, k);
+			align__swap_bytes(tmp, k / es, es);
+			chunk = tmp;
+		}
+		off += k;
+		if (!gzip) {
+			if (fwrite(chunk, 1, k, f) != k)
+				rc = write_failed(path, err);
+			continue;
+		}
+		int flush = off == total ? Z_FINISH : Z_NO_FLUSH, zrc;
+		zs.next_in = (unsigned char *)(uintptr_t)chunk;
+		zs.avail_in = (uInt)k;
+		do {
+			zs.next_out = zout;
+			zs.avail_out = (uInt)CHUNK;
+			zrc = deflate(&zs, flush);
+			size_t have = CHUNK - zs.avail_out;
+			if (have && fwrite(zout, 1, have, f) != have)
+				rc = write_failed(path, err);
+		} while (!rc && (zs.avail_out == 0 || (flush == Z_FINISH && zrc != Z_STREAM_END)) && zrc != Z_STREAM_ERROR);
+		if (!rc && zrc == Z_STREAM_ERROR)
+			rc = align__fail(err, ALIGN_EIO, "'%s': zlib deflate failed", path);
+		if (flush == Z_FINISH)
+			break;
+	}
+	if (gzip)
+		deflateEnd(&zs);
+	free(tmp);
+	free(zout);
+	return rc;
+}
+
+int align_raw_read(const char *path, size_t nx, size_t ny, size_t nz,
+                   int type, int big_endian, align_volume **out,
+                   align_error *err)
+{
+	char b[128];
+	size_t need, got;
+	align_volume *v = NULL;
+	align__src s;
+	FILE *f;
+	int rc;
+
+	if (!path || !out)
+		return align__fail(err, ALIGN_EINVAL, "raw: NULL %s",
+		                   path ? "output" : "path");
+	if ((rc = align__volume_size(nx, ny, nz, type, &need, err)) != 0)
+		return rc;
+	if (!(f = fopen(path, "rb")))
+		return align__fail(err, ALIGN_EIO, "cannot open '%s': %s", path,
+		                   align__errtext(errno, b, sizeof b));
+	align__src_file(&s, f, path);
+	if (s.known && s.left != need) {
+		rc = align__fail(err, s.left < need ? ALIGN_ETRUNCATED : ALIGN_EFORMAT,
+		                 "'%s': file has %llu bytes, %zu x %zu x %zu %s needs %zu",
+		                 path, (unsigned long long)s.left, nx, ny, nz,
+		                 align_type_name(type), need);
+		goto out;
+	}
+	if ((rc = align__volume_new(&v, nx, ny, nz, type, err)) != 0)
+		goto out;
+	if ((rc = align__src_read(&s, v->data, need, &got, err)) != 0)
+		goto out;
+	if (got < need) {
+		rc = align__fail(err, ALIGN_ETRUNCATED, "'%s': expected %zu bytes, got %zu",
+		                 path, need, got);
+		goto out;
+	}
+	if (fgetc(f) != EOF) {
+		rc = align__fail(err, ALIGN_EFORMAT, "'%s': longer than %zu bytes",
+		                 path, need);
+		goto out;
+	}
+	if ((big_endian != 0) != align__host_big_endian())
+		align__swap_bytes(v->data, need / align_type_size(type),
+		                  align_type_size(type));
+	*out = v;
+	v = NULL;
+out:
+	align_volume_destroy(v);
+	fclose(f);
+	return rc;
+}

@@ -1,0 +1,671 @@
+/* NRRD and raw files: round trips, hand-written headers, errors, fuzzing. */
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+#include "testutil.h"
+
+static char tmpdir[64];
+
+static int make_dir(void **state)
+{
+	(void)state;
+	strcpy(tmpdir, "/tmp/align-nrrd-XXXXXX");
+	return mkdtemp(tmpdir) ? 0 : -1;
+}
+
+static int remove_dir(void **state)
+{
+	(void)state;
+	DIR *d = opendir(tmpdir);
+	struct dirent *e;
+	char p[sizeof tmpdir + 258];
+	if (!d)
+		return -1;
+	while ((e = readdir(d)) != NULL) {
+		if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+			continue;
+		snprintf(p, sizeof p, "%s/%s", tmpdir, e->d_name);
+		unlink(p);
+	}
+	closedir(d);
+	return rmdir(tmpdir);
+}
+
+static const char *tpath(const char *name)
+{
+	static char p[256];
+	snprintf(p, sizeof p, "%s/%s", tmpdir, name);
+	return p;
+}
+
+static void write_file(const char *path, const void *buf, size_t len)
+{
+	FILE *f = fopen(path, "wb");
+	assert_non_null(f);
+	assert_int_equal(fwrite(buf, 1, len, f), len);
+	assert_int_equal(fclose(f), 0);
+}
+
+static int file_exists(const char *path)
+{
+	struct stat st;
+	return stat(path, &st) == 0;
+}
+
+/* header text + len bytes of data, in a malloc'ed buffer. */
+static unsigned char *cat(const char *hdr, const void *data, size_t len,
+                          size_t *total)
+{
+	size_t h = strlen(hdr);
+	unsigned char *b = malloc(h + len + 1);
+	assert_non_null(b);
+	memcpy(b, hdr, h);
+	if (len)
+		memcpy(b + h, data, len);
+	*total = h + len;
+	return b;
+}
+
+/* Compress with gzip (wbits 31) or zlib (15) wrapping; malloc'ed. */
+static unsigned char *zip(const void *in, size_t len, int wbits, size_t *out_len)
+{
+	z_stream zs;
+	memset(&zs, 0, sizeof zs);
+	assert_int_equal(deflateInit2(&zs, 9, Z_DEFLATED, wbits, 8,
+	                              Z_DEFAULT_STRATEGY), Z_OK);
+	size_t cap = deflateBound(&zs, len);
+	unsigned char *out = malloc(cap);
+	assert_non_null(out);
+	zs.next_in = (unsigned char *)(uintptr_t)in;
+	zs.avail_in = (uInt)len;
+	zs.next_out = out;
+	zs.avail_out = (uInt)cap;
+	assert_int_equal(deflate(&zs, Z_FINISH), Z_STREAM_END);
+	*out_len = cap - zs.avail_out;
+	deflateEnd(&zs);
+	return out;
+}
+
+/* Read buf from memory; expect code rc with key in the message. */
+static void expect_mem(const void *buf, size_t len, const char *dir, int rc,
+                       const char *key)
+{
+	align_volume *v = (align_volume *)&v, *const sentinel = v;
+	align_error e;
+	memset(&e, 0, sizeof e);
+	int got = align_nrrd_read_mem(buf, len, dir, &v, &e);
+	if (got != rc || !strstr(e.msg, key))
+		fail_msg("expected %s with '%s', got %s: '%s' for:\n%.300s",
+		         align_err_name(rc), key, align_err_name(got), e.msg,
+		         (const char *)buf);
+	assert_int_equal(e.code, rc);
+	assert_ptr_equal(v, sentinel);
+}
+
+static void expect_text(const char *hdr, size_t data_len, int rc,
+                        const char *key)
+{
+	size_t n;
+	unsigned char *zeros = calloc(data_len + 1, 1);
+	unsigned char *b = cat(hdr, zeros, data_len, &n);
+	expect_mem(b, n, NULL, rc, key);
+	free(b);
+	free(zeros);
+}
+
+/* Random bits, NaN payloads and all: the round trip must keep them. */
+static void fill_random(align_volume *v, uint64_t seed)
+{
+	unsigned char *p = v->data;
+	for (size_t i = 0; i < align_volume_bytes(v); i++)
+		p[i] = (unsigned char)(tu_rand(&seed) >> 56);
+}
+
+static void assert_same(const align_volume *a, const align_volume *b)
+{
+	assert_int_equal(a->nx, b->nx);
+	assert_int_equal(a->ny, b->ny);
+	assert_int_equal(a->nz, b->nz);
+	assert_int_equal(a->type, b->type);
+	assert_memory_equal(&a->sx, &b->sx, sizeof a->sx);
+	assert_memory_equal(&a->sy, &b->sy, sizeof a->sy);
+	assert_memory_equal(&a->sz, &b->sz, sizeof a->sz);
+	assert_memory_equal(a->data, b->data, align_volume_bytes(a));
+}
+
+static unsigned char *slurp(const char *path, size_t *len)
+{
+	FILE *f = fopen(path, "rb");
+	assert_non_null(f);
+	assert_int_equal(fseek(f, 0, SEEK_END), 0);
+	long n = ftell(f);
+	assert_true(n >= 0);
+	rewind(f);
+	unsigned char *b = malloc((size_t)n + 1);
+	assert_non_null(b);
+	assert_int_equal(fread(b, 1, (size_t)n, f), (size_t)n);
+	fclose(f);
+	*len = (size_t)n;
+	return b;
+}
+
+static void test_roundtrip(void **state)
+{
+	(void)state;
+	static const int types[] = {ALIGN_U8, ALIGN_U16, ALIGN_I16, ALIGN_F32};
+	for (int t = 0; t < 4; t++)
+	for (int enc = 0; enc < 2; enc++)
+	for (int det = 0; det < 2; det++) {
+		align_volume *v, *w = NULL;
+		align_error e;
+		char name[64], data[64];
+		size_t len;
+		snprintf(name, sizeof name, "rt_%d_%d_%d.%s", t, enc, det,
+		         det ? "nhdr" : "nrrd");
+		snprintf(data, sizeof data, "rt_%d_%d_%d.raw%s", t, enc, det,
+		         enc ? ".gz" : "");
+		AOK(align_volume_create(&v, 7, 5, 3, types[t]));
+		fill_random(v, 1234 + (uint64_t)t);
+		v->sx = 0.1;
+		v->sy = 1.0 / 3.0;
+		v->sz = 2.5e-7;
+		AOK(align_nrrd_write(v, tpath(name), enc, det, &e));
+		assert_int_equal(file_exists(tpath(data)), det);
+		if (align_nrrd_read(tpath(name), &w, &e) != 0)
+			fail_msg("%s: %s", name, e.msg);
+		assert_same(v, w);
+		align_volume_destroy(w);
+		/* The same through memory (the detached data via the directory). */
+		unsigned char *b = slurp(tpath(name), &len);
+		w = NULL;
+		if (align_nrrd_read_mem(b, len, tmpdir, &w, &e) != 0)
+			fail_msg("%s (mem): %s", name, e.msg);
+		assert_same(v, w);
+		align_volume_destroy(w);
+		if (det)
+			expect_mem(b, len, NULL, ALIGN_EUNSUPPORTED, "data file");
+		free(b);
+		align_volume_destroy(v);
+		unlink(tpath(name));
+		unlink(tpath(data));
+	}
+}
+
+static void test_big_endian(void **state)
+{
+	(void)state;
+	static const unsigned char i16[] = {0x01, 0x02, 0xff, 0xfe};
+	static const unsigned char f32[] = {0x3f, 0xc0, 0x00, 0x00,
+	                                    0xc1, 0x20, 0x00, 0x00};
+	align_volume *v;
+	align_error e;
+	size_t n;
+	unsigned char *b = cat("NRRD0004\ntype: short\ndimension: 3\n"
+	                       "sizes: 2 1 1\nendian: big\nencoding: raw\n\n",
+	                       i16, sizeof i16, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	assert_true(align_volume_get(v, 0, 0, 0) == 258.0);
+	assert_true(align_volume_get(v, 1, 0, 0) == -2.0);
+	align_volume_destroy(v);
+	free(b);
+
+	b = cat("NRRD0005\ntype: unsigned short\ndimension: 3\n"
+	        "sizes: 1 1 2\nendian: big\nencoding: raw\n\n", i16, sizeof i16, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	assert_true(align_volume_get(v, 0, 0, 0) == 258.0);
+	assert_true(align_volume_get(v, 0, 0, 1) == 65534.0);
+	align_volume_destroy(v);
+	free(b);
+
+	/* big-endian float in a file, gzip-compressed: 1.5 and -10. */
+	size_t zl;
+	unsigned char *z = zip(f32, sizeof f32, 31, &zl);
+	b = cat("NRRD0004\ntype: float\ndimension: 3\nsizes: 1 2 1\n"
+	        "endian: big\nencoding: gz\n\n", z, zl, &n);
+	write_file(tpath("be.nrrd"), b, n);
+	AOK(align_nrrd_read(tpath("be.nrrd"), &v, &e));
+	assert_true(align_volume_get(v, 0, 0, 0) == 1.5);
+	assert_true(align_volume_get(v, 0, 1, 0) == -10.0);
+	align_volume_destroy(v);
+	unlink(tpath("be.nrrd"));
+	free(b);
+	free(z);
+}
+
+static void test_bad_headers(void **state)
+{
+	(void)state;
+#define H(body) "NRRD0004\n" body
+#define OK3 "type: uint8\ndimension: 3\n"
+	static const struct {
+		const char *text;
+		size_t data;
+		int rc;
+		const char *key;
+	} cases[] = {
+		{"NRRX0004\ntype: uint8\n\n", 0, ALIGN_EFORMAT, "magic"},
+		{"P5\n2 2\n255\n", 4, ALIGN_EFORMAT, "not a NRRD"},
+		{"", 0, ALIGN_EFORMAT, "NRRD"},
+		{"NRRD0009\n" OK3 "sizes: 1 1 1\nencoding: raw\n\n", 1,
+		 ALIGN_EUNSUPPORTED, "version 9"},
+		{H(OK3 "encoding: raw\n\n"), 8, ALIGN_EFORMAT, "missing field 'sizes'"},
+		{H("dimension: 3\nsizes: 2 2 2\nencoding: raw\n\n"), 8,
+		 ALIGN_EFORMAT, "missing field 'type'"},
+		{H("type: uint8\nsizes: 2 2 2\nencoding: raw\n\n"), 8,
+		 ALIGN_EFORMAT, "missing field 'dimension'"},
+		{H(OK3 "sizes: 2 2 2\n\n"), 8, ALIGN_EFORMAT, "missing field 'encoding'"},
+		{H(OK3 "sizes: 2 2\nencoding: raw\n\n"), 4, ALIGN_EFORMAT,
+		 "line 4: sizes has 2 values but dimension is 3"},
+		{H(OK3 "sizes: 2 2 2 2\nencoding: raw\n\n"), 16, ALIGN_EFORMAT,
+		 "dimension is 3"},
+		{H(OK3 "sizes: 2 2 2\nspacings: 1 1\nencoding: raw\n\n"), 8,
+		 ALIGN_EFORMAT, "spacings has 2 values"},
+		{H("dimension: 3\ntype: u9\nsizes: 2 2 2\nencoding: raw\n\n"), 8,
+		 ALIGN_EFORMAT, "line 3: unknown type 'u9'"},
+		{H("dimension: 3\ntype: double\nsizes: 2 2 2\nencoding: raw\n\n"), 64,
+		 ALIGN_EUNSUPPORTED, "type 'double' is not supported"},
+		{H(OK3 "sizes: 2 2 2\nencoding: bzip2\n\n"), 8, ALIGN_EUNSUPPORTED,
+		 "encoding 'bzip2' is not supported"},
+		{H(OK3 "sizes: 2 2 2\nencoding: ascii\n\n"), 8, ALIGN_EUNSUPPORTED,
+		 "encoding 'ascii'"},
+		{H(OK3 "sizes: 2 2 2\nencoding: lzma9\n\n"), 8, ALIGN_EFORMAT,
+		 "unknown encoding"},
+		{H("type: float\ndimension: 3\nsizes: 1073741824 1073741824 1073741824\n"
+		   "encoding: raw\n\n"), 0, ALIGN_EOVERFLOW,
+		 "sizes 1073741824 1073741824 1073741824 overflow"},
+		{H(OK3 "sizes: 99999999999999999999999 1 1\nencoding: raw\n\n"), 0,
+		 ALIGN_EOVERFLOW, "overflow"},
+		{H(OK3 "sizes: 2 0 2\nencoding: raw\n\n"), 0, ALIGN_EDIMS,
+		 "size 0 on axis 1"},
+		{H(OK3 "sizes: 2 2 1073741825\nencoding: raw\n\n"), 0, ALIGN_EDIMS,
+		 "above 2^30"},
+		{H(OK3 "sizes: 2 -2 2\nencoding: raw\n\n"), 0, ALIGN_EFORMAT,
+		 "bad size '-2'"},
+		{H(OK3 "sizes: 128 128 128\nencoding: raw\n\n"), 1000,
+		 ALIGN_ETRUNCATED, "data: expected 2097152 bytes, got 1000"},
+		{H("type: uint8\ndimension: 2\nsizes: 2 2\nencoding: raw\n\n"), 4,
+		 ALIGN_EUNSUPPORTED, "dimension 2"},
+		{H("type: uint8\ndimension: 4\nsizes: 3 2 2 2\nencoding: raw\n\n"), 24,
+		 ALIGN_EUNSUPPORTED, "first size of 1"},
+		{H("type: uint8\ndimension: 0\nsizes: 2 2 2\nencoding: raw\n\n"), 8,
+		 ALIGN_EFORMAT, "bad dimension"},
+		{H(OK3 "sizes: 2 2 2\nencoding: raw\ncolour: red\n\n"), 8,
+		 ALIGN_EFORMAT, "line 6: unknown field 'colour'"},
+		{H(OK3 "sizes: 2 2 2\nsizes: 2 2 2\nencoding: raw\n\n"), 8,
+		 ALIGN_EFORMAT, "twice"},
+		{H(OK3 "sizes: 2 2 2\nencoding: raw\nendian: middle\n\n"), 8,
+		 ALIGN_EFORMAT, "unknown endian"},
+		{H(OK3 "sizes: 2 2 2\nencoding: raw\nno colon here\n\n"), 8,
+		 ALIGN_EFORMAT, "line 6: expected 'field: value'"},
+		{H(OK3 "sizes: 2 2 2\nspacings: 1 0 1\nencoding: raw\n\n"), 8,
+		 ALIGN_EFORMAT, "bad spacing '0'"},
+		{H(OK3 "sizes: 2 2 2\nspacings: 1 x 1\nencoding: raw\n\n"), 8,
+		 ALIGN_EFORMAT, "bad spacing 'x'"},
+		{H(OK3 "sizes: 2 2 2\nspace directions: (1,0,0) (0,1 (0,0,1)\n"
+		   "encoding: raw\n\n"), 8, ALIGN_EFORMAT, "space directions"},
+		{H(OK3 "sizes: 2 2 2\nencoding: gzip\nbyte skip: -1\n\n"), 8,
+		 ALIGN_EFORMAT, "byte skip -1"},
+		{H(OK3 "sizes: 2 2 2\nencoding: raw\nbyte skip: -2\n\n"), 8,
+		 ALIGN_EFORMAT, "bad byte skip"},
+		{H(OK3 "sizes: 2 2 2\nencoding: raw\nline skip: 3\n\n"), 8,
+		 ALIGN_ETRUNCATED, "line skip 3"},
+		{H(OK3 "sizes: 2 2 2\nencoding: raw\nbyte skip: 9\n\n"), 8,
+		 ALIGN_ETRUNCATED, "byte skip 9"},
+		{H(OK3 "sizes: 2 2 2\nencoding: raw\nbyte skip: -1\n\n"), 7,
+		 ALIGN_ETRUNCATED, "expected 8 bytes, got 7"},
+		{H(OK3 "sizes: 2 2 2\nencoding: raw\ndata file: LIST\n"), 0,
+		 ALIGN_EUNSUPPORTED, "LIST"},
+		{H(OK3 "sizes: 2 2 2\nencoding: raw\ndata file: s%03d.raw 1 9 1\n"), 0,
+		 ALIGN_EUNSUPPORTED, "multi-file"},
+		{H(OK3 "sizes: 2 2 2\nencoding: raw\ndata file: v.raw\n"), 0,
+		 ALIGN_EUNSUPPORTED, "detached data file 'v.raw'"},
+		{H(OK3 "sizes: 2 2 2\nencoding: gzip\n\n"), 8, ALIGN_EFORMAT,
+		 "gzip"},
+	};
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
+		expect_text(cases[i].text, cases[i].data, cases[i].rc, cases[i].key);
+
+	/* NUL inside the header; NULL arguments. */
+	static const char nul[] = "NRRD0004\ntype: uint8\0\ndimension: 3\n\n";
+	expect_mem(nul, sizeof nul - 1, NULL, ALIGN_EFORMAT, "NUL");
+	align_volume *v;
+	assert_int_equal(align_nrrd_read_mem(NULL, 0, NULL, &v, NULL), ALIGN_EINVAL);
+	assert_int_equal(align_nrrd_read_mem("NRRD0004\n", 9, NULL, NULL, NULL),
+	                 ALIGN_EINVAL);
+	assert_int_equal(align_nrrd_read(NULL, &v, NULL), ALIGN_EINVAL);
+#undef H
+#undef OK3
+}
+
+#define GZ_HDR "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 4\nencoding: gzip\n\n"
+
+/* GZ_HDR followed by z[0..zl); expect rc with key. */
+static void expect_gz(const unsigned char *z, size_t zl, int rc, const char *key)
+{
+	size_t n;
+	unsigned char *b = cat(GZ_HDR, z, zl, &n);
+	expect_mem(b, n, NULL, rc, key);
+	free(b);
+}
+
+static void test_gzip(void **state)
+{
+	(void)state;
+	unsigned char raw[128], *z, *b;
+	size_t zl, n;
+	align_volume *v;
+	align_error e;
+	uint64_t seed = 77;
+	for (size_t i = 0; i < sizeof raw; i++)
+		raw[i] = (unsigned char)(tu_rand(&seed) >> 60);
+
+	/* Exactly 64 bytes: fine, as gzip, as zlib, and as two members. */
+	z = zip(raw, 64, 31, &zl);
+	b = cat(GZ_HDR, z, zl, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	assert_memory_equal(v->data, raw, 64);
+	align_volume_destroy(v);
+	free(b);
+	expect_gz(z, zl / 2, ALIGN_ETRUNCATED, "gzip stream ends after");
+	expect_gz(z, zl - 4, ALIGN_ETRUNCATED, "truncated");
+	z[zl - 5] ^= 0x55; /* the CRC-32 */
+	expect_gz(z, zl, ALIGN_ECHECKSUM, "incorrect data check");
+	free(z);
+
+	z = zip(raw, 64, 15, &zl);
+	b = cat(GZ_HDR, z, zl, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	assert_memory_equal(v->data, raw, 64);
+	align_volume_destroy(v);
+	free(b);
+	free(z);
+
+	size_t z1l, z2l;
+	unsigned char *z1 = zip(raw, 40, 31, &z1l), *z2 = zip(raw + 40, 24, 31, &z2l);
+	b = malloc(strlen(GZ_HDR) + z1l + z2l);
+	memcpy(b, GZ_HDR, strlen(GZ_HDR));
+	memcpy(b + strlen(GZ_HDR), z1, z1l);
+	memcpy(b + strlen(GZ_HDR) + z1l, z2, z2l);
+	AOK(align_nrrd_read_mem(b, strlen(GZ_HDR) + z1l + z2l, NULL, &v, &e));
+	assert_memory_equal(v->data, raw, 64);
+	align_volume_destroy(v);
+	free(b);
+	free(z1);
+	free(z2);
+
+	/* Byte skip counts decompressed bytes. */
+	z = zip(raw, 70, 31, &zl);
+	b = cat("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 4\n"
+	        "encoding: gzip\nbyte skip: 6\n\n", z, zl, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	assert_memory_equal(v->data, raw + 6, 64);
+	align_volume_destroy(v);
+	free(b);
+	free(z);
+
+	/* More data than sizes say; and a bomb (64 MiB of zeros for 64 bytes). */
+	z = zip(raw, 65, 31, &zl);
+	expect_gz(z, zl, ALIGN_EFORMAT, "more data than sizes say");
+	free(z);
+	unsigned char *zeros = calloc((size_t)64 << 20, 1);
+	assert_non_null(zeros);
+	z = zip(zeros, (size_t)64 << 20, 31, &zl);
+	free(zeros);
+	expect_gz(z, zl, ALIGN_EFORMAT, "more data than sizes say");
+	free(z);
+
+	/* Not gzip at all; and sizes no deflate stream of this length can fill. */
+	expect_gz(raw, 64, ALIGN_EFORMAT, "corrupt gzip");
+	z = zip(raw, 64, 31, &zl);
+	b = cat("NRRD0004\ntype: float\ndimension: 3\nsizes: 1024 1024 1024\n"
+	        "encoding: gzip\n\n", z, zl, &n);
+	expect_mem(b, n, NULL, ALIGN_ETRUNCATED, "cannot hold");
+	free(b);
+	free(z);
+}
+
+static void test_detached(void **state)
+{
+	(void)state;
+	static const char hdr[] = "NRRD0004\ntype: uint8\ndimension: 3\n"
+	                          "sizes: 2 2 2\nencoding: raw\ndata file: nothere.raw\n";
+	align_volume *v = NULL;
+	align_error e;
+	write_file(tpath("missing.nhdr"), hdr, sizeof hdr - 1);
+	assert_int_equal(align_nrrd_read(tpath("missing.nhdr"), &v, &e), ALIGN_EIO);
+	assert_non_null(strstr(e.msg, "nothere.raw"));
+	assert_non_null(strstr(e.msg, strerror(ENOENT)));
+	assert_null(v);
+
+	/* Found beside the header, with a line skip and a byte skip. */
+	static const char data[] = "junk line\nxyz\x01\x02\x03\x04\x05\x06\x07\x08";
+	write_file(tpath("d.raw"), data, sizeof data - 1);
+	static const char hdr2[] = "NRRD0004\ntype: uint8\ndimension: 3\n"
+	                           "sizes: 2 2 2\nencoding: raw\ndata file: d.raw\n"
+	                           "line skip: 1\nbyte skip: 3\n\nignored";
+	write_file(tpath("d.nhdr"), hdr2, sizeof hdr2 - 1);
+	AOK(align_nrrd_read(tpath("d.nhdr"), &v, &e));
+	assert_true(align_volume_get(v, 0, 0, 0) == 1.0);
+	assert_true(align_volume_get(v, 1, 1, 1) == 8.0);
+	align_volume_destroy(v);
+
+	/* byte skip -1: the last bytes of the data file. */
+	static const char hdr3[] = "NRRD0004\ntype: uint8\ndimension: 3\n"
+	                           "sizes: 2 2 1\nencoding: raw\ndata file: d.raw\n"
+	                           "byte skip: -1\n";
+	write_file(tpath("d3.nhdr"), hdr3, sizeof hdr3 - 1);
+	AOK(align_nrrd_read(tpath("d3.nhdr"), &v, &e));
+	assert_true(align_volume_get(v, 0, 0, 0) == 5.0);
+	assert_true(align_volume_get(v, 1, 1, 0) == 8.0);
+	align_volume_destroy(v);
+
+	assert_int_equal(align_nrrd_read(tpath("no-such.nrrd"), &v, &e), ALIGN_EIO);
+	assert_non_null(strstr(e.msg, "no-such.nrrd"));
+	unlink(tpath("missing.nhdr"));
+	unlink(tpath("d.raw"));
+	unlink(tpath("d.nhdr"));
+	unlink(tpath("d3.nhdr"));
+}
+
+static void test_header_features(void **state)
+{
+	(void)state;
+	static const unsigned char d8[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+	align_volume *v;
+	align_error e;
+	size_t n;
+	unsigned char *b;
+
+	/* Comments, key/values, ignored fields, CRLF, nan spacing, 4-D. */
+	b = cat("NRRD0005\r\n# a comment\r\nContent: test\r\ntype:  UChar \r\n"
+	        "dimension: 4\r\nspace: right-anterior-superior\r\n"
+	        "sizes: 1 2 2 2\r\nkinds: scalar domain domain domain\r\n"
+	        "centers: ??? cell cell cell\r\nspacings: nan 0.5 NaN -3\r\n"
+	        "my key:=a: value\r\nendian: big\r\nencoding: raw\r\n\r\n",
+	        d8, 8, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	assert_int_equal(v->nx, 2);
+	assert_int_equal(v->type, ALIGN_U8);
+	assert_true(v->sx == 0.5 && v->sy == 1.0 && v->sz == 3.0);
+	assert_memory_equal(v->data, d8, 8);
+	align_volume_destroy(v);
+	free(b);
+
+	/* space directions as spacing (diagonal; a rotated axis gives its length). */
+	b = cat("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\n"
+	        "space dimension: 3\nspace directions: (0.5,0,0) (0, -2,0) (0.6,0.8,0)\n"
+	        "space origin: (1,2,3)\nencoding: raw\n\n", d8, 8, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	assert_true(v->sx == 0.5 && v->sy == 2.0);
+	assert_true(fabs(v->sz - 1.0) < 1e-15);
+	align_volume_destroy(v);
+	free(b);
+
+	/* No spacing at all: 1; trailing data past the sizes is ignored (raw). */
+	b = cat("NRRD0001\ntype: uint8\ndimension: 3\nsizes: 1 1 4\nencoding: raw\n\n",
+	        d8, 8, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	assert_true(v->sx == 1.0 && v->sy == 1.0 && v->sz == 1.0);
+	assert_true(align_volume_get(v, 0, 0, 3) == 4.0);
+	align_volume_destroy(v);
+	free(b);
+
+	/* Attached byte skip -1: the last bytes. */
+	b = cat("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 1 1 2\nencoding: raw\n"
+	        "byte skip: -1\n\n", d8, 8, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	assert_true(align_volume_get(v, 0, 0, 0) == 7.0);
+	align_volume_destroy(v);
+	free(b);
+}
+
+/* Mutating valid files must give an error or a volume, never a crash. */
+static void test_fuzz(void **state)
+{
+	(void)state;
+	static const char alphabet[] = "0123456789 -:\n\r#=()%.,naeiu\x00\xff";
+	unsigned char d[6 * 5 * 4 * 2];
+	uint64_t seed = 0x5eed;
+	size_t zl;
+	for (size_t i = 0; i < sizeof d; i++)
+		d[i] = (unsigned char)tu_rand(&seed);
+	unsigned char *z = zip(d, sizeof d, 31, &zl);
+	size_t lens[2];
+	unsigned char *base[2] = {
+		cat("NRRD0004\ntype: short\ndimension: 3\nsizes: 6 5 4\n"
+		    "spacings: 1 2 3\nendian: big\nencoding: raw\n\n", d, sizeof d,
+		    &lens[0]),
+		cat("NRRD0004\ntype: uint16\ndimension: 3\nsizes: 6 5 4\n"
+		    "space directions: (1,0,0) (0,1,0) (0,0,1)\nencoding: gzip\n"
+		    "byte skip: 0\n\n", z, zl, &lens[1]),
+	};
+	free(z);
+	int ok = 0;
+	for (int it = 0; it < 2000; it++) {
+		int which = it & 1;
+		size_t len = lens[which];
+		unsigned char *b = malloc(len + 16);
+		memcpy(b, base[which], len);
+		int muts = 1 + (int)(tu_rand(&seed) % 4);
+		for (int m = 0; m < muts; m++) {
+			/* Mostly the header (the first ~110 bytes), sometimes data. */
+			size_t span = tu_rand(&seed) % 4 ? 110 : len;
+			size_t at = (size_t)(tu_rand(&seed) % (span < len ? span : len));
+			unsigned char c = (unsigned char)alphabet[tu_rand(&seed) % (sizeof alphabet - 1)];
+			switch (tu_rand(&seed) % 3) {
+			case 0: b[at] = c; break;
+			case 1: memmove(b + at, b + at + 1, len - at - 1); len--; break;
+			default: memmove(b + at + 1, b + at, len - at); b[at] = c; len++; break;
+			}
+		}
+		align_volume *v = NULL;
+		align_error e = {0, ""};
+		int rc = align_nrrd_read_mem(b, len, NULL, &v, &e);
+		if (rc == 0) {
+			assert_non_null(v);
+			assert_true(align_volume_bytes(v) > 0);
+			align_volume_destroy(v);
+			ok++;
+		} else {
+			assert_true(rc < 0);
+			assert_int_equal(e.code, rc);
+			assert_true(e.msg[0] != '\0');
+			assert_null(v);
+		}
+		free(b);
+	}
+	assert_true(ok > 0); /* some mutations (comments, data bytes) are harmless */
+	free(base[0]);
+	free(base[1]);
+}
+
+static void test_raw_read(void **state)
+{
+	(void)state;
+	static const unsigned char le[] = {1, 0, 2, 0, 0, 1, 0xff, 0xff, 5, 0, 6, 0};
+	align_volume *v = NULL;
+	align_error e;
+	write_file(tpath("v.raw"), le, sizeof le);
+	AOK(align_raw_read(tpath("v.raw"), 3, 2, 1, ALIGN_U16, 0, &v, &e));
+	assert_true(align_volume_get(v, 0, 0, 0) == 1.0);
+	assert_true(align_volume_get(v, 2, 0, 0) == 256.0);
+	assert_true(align_volume_get(v, 0, 1, 0) == 65535.0);
+	assert_true(align_volume_get(v, 2, 1, 0) == 6.0);
+	assert_true(v->sx == 1.0);
+	align_volume_destroy(v);
+	AOK(align_raw_read(tpath("v.raw"), 1, 2, 3, ALIGN_I16, 1, &v, &e));
+	assert_true(align_volume_get(v, 0, 0, 0) == 256.0);
+	assert_true(align_volume_get(v, 0, 1, 0) == 512.0);
+	assert_true(align_volume_get(v, 0, 1, 1) == -1.0);
+	align_volume_destroy(v);
+	v = NULL;
+	assert_int_equal(align_raw_read(tpath("v.raw"), 7, 1, 1, ALIGN_U16, 0, &v, &e),
+	                 ALIGN_ETRUNCATED);
+	assert_non_null(strstr(e.msg, "needs 14"));
+	assert_int_equal(align_raw_read(tpath("v.raw"), 5, 1, 1, ALIGN_U16, 0, &v, &e),
+	                 ALIGN_EFORMAT);
+	assert_int_equal(align_raw_read(tpath("v.raw"), 0, 1, 1, ALIGN_U16, 0, &v, &e),
+	                 ALIGN_EDIMS);
+	assert_int_equal(align_raw_read(tpath("v.raw"), 1, 1, 1, 9, 0, &v, &e),
+	                 ALIGN_EINVAL);
+	assert_int_equal(align_raw_read(tpath("none.raw"), 1, 1, 1, ALIGN_U8, 0, &v, &e),
+	                 ALIGN_EIO);
+	assert_non_null(strstr(e.msg, strerror(ENOENT)));
+	assert_int_equal(align_raw_read(NULL, 1, 1, 1, ALIGN_U8, 0, &v, &e),
+	                 ALIGN_EINVAL);
+	assert_null(v);
+	unlink(tpath("v.raw"));
+}
+
+static void test_write_errors(void **state)
+{
+	(void)state;
+	align_volume *v;
+	align_error e;
+	AOK(align_volume_create(&v, 2, 2, 2, ALIGN_U8));
+	assert_int_equal(align_nrrd_write(v, tpath("w.nrrd"), 2, 0, &e), ALIGN_EINVAL);
+	assert_int_equal(align_nrrd_write(NULL, tpath("w.nrrd"), 0, 0, &e), ALIGN_EINVAL);
+	assert_int_equal(align_nrrd_write(v, NULL, 0, 0, &e), ALIGN_EINVAL);
+	v->sy = NAN;
+	assert_int_equal(align_nrrd_write(v, tpath("w.nrrd"), 0, 0, &e), ALIGN_EINVAL);
+	assert_non_null(strstr(e.msg, "spacing"));
+	v->sy = -1;
+	assert_int_equal(align_nrrd_write(v, tpath("w.nrrd"), 0, 0, &e), ALIGN_EINVAL);
+	v->sy = 1;
+	v->type = 0;
+	assert_int_equal(align_nrrd_write(v, tpath("w.nrrd"), 0, 0, &e), ALIGN_EINVAL);
+	v->type = ALIGN_U8;
+	assert_int_equal(align_nrrd_write(v, "/nonexistent-dir/x.nrrd", 0, 0, &e),
+	                 ALIGN_EIO);
+	assert_non_null(strstr(e.msg, strerror(ENOENT)));
+	assert_false(file_exists(tpath("w.nrrd")));
+	/* A name without .nhdr gets .raw appended. */
+	AOK(align_nrrd_write(v, tpath("plain"), ALIGN_NRRD_RAW, 1, &e));
+	assert_true(file_exists(tpath("plain.raw")));
+	align_volume *w;
+	AOK(align_nrrd_read(tpath("plain"), &w, &e));
+	assert_same(v, w);
+	align_volume_destroy(w);
+	align_volume_destroy(v);
+	unlink(tpath("plain"));
+	unlink(tpath("plain.raw"));
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_roundtrip),
+		cmocka_unit_test(test_big_endian),
+		cmocka_unit_test(test_bad_headers),
+		cmocka_unit_test(test_gzip),
+		cmocka_unit_test(test_detached),
+		cmocka_unit_test(test_header_features),
+		cmocka_unit_test(test_fuzz),
+		cmocka_unit_test(test_raw_read),
+		cmocka_unit_test(test_write_errors),
+	};
+	return cmocka_run_group_tests(tests, make_dir, remove_dir);
+}
