@@ -42,8 +42,9 @@ typedef struct align_volume {
 /*
  * A new volume of zeros with spacing 1.  *out is written only on success;
  * free it with align_volume_destroy().  Errors: ALIGN_EINVAL (NULL out,
- * unknown type), ALIGN_EDIMS (a dimension is 0 or above 2^30),
- * ALIGN_EOVERFLOW (nx*ny*nz*size does not fit in size_t), ALIGN_ENOMEM.
+ * unknown type), ALIGN_EDIMS (a dimension is 0, or above 2^30 while the
+ * size still fits), ALIGN_EOVERFLOW (nx*ny*nz*size does not fit in size_t),
+ * ALIGN_ENOMEM.
  */
 ALIGN_EXTERN int align_volume_create(align_volume **out, size_t nx, size_t ny,
                                      size_t nz, int type);
@@ -165,8 +166,8 @@ ALIGN_EXTERN int align_raw_read(const char *path, size_t nx, size_t ny,
  *   "dot"             u8: 255 at (n/2, n/2, n/2), 0 elsewhere.
  *
  * Errors: ALIGN_EINVAL (NULL out, or an unknown or NULL kind: the message
- * lists the kinds), ALIGN_EDIMS (n = 0 or n > 2^30), ALIGN_EOVERFLOW,
- * ALIGN_ENOMEM.  *out is written only on success.
+ * lists the kinds), ALIGN_EDIMS (n = 0), ALIGN_EOVERFLOW (n^3 voxels do not
+ * fit in size_t), ALIGN_ENOMEM.  *out is written only on success.
  */
 ALIGN_EXTERN int align_phantom(align_volume **out, const char *kind, size_t n,
                                align_error *err);
