@@ -130,7 +130,8 @@ static int scan_lines(char *text, size_t len, hdr *h, align_error *err)
 		while (e > line && isspace((unsigned char)e[-1]))
 			*--e = '\0';
 		if (++ln == 1) {
-			if (strncmp(line, "NRRD000", 7) != 0 || !isdigit((unsigned char)line[7]) || line[8])
+			if (strncmp(line, "NRRD000", 7) != 0 ||
+			    !isdigit((unsigned char)line[7]) || line[8])
 				return align__fail(err, ALIGN_EFORMAT,
 				                   "line 1: not a NRRD file (magic '%.16s')", line);
 			if (line[7] < '1' || line[7] > '5')
@@ -322,8 +323,8 @@ static int parse_header(char *text, size_t len, hdr *h, align_error *err)
 	h->dim = (int)u;
 	if (h->dim != 3 && h->dim != 4)
 		return align__fail(err, ALIGN_EUNSUPPORTED,
-		                   "line %d: dimension %d is not supported (3, or 4 with a first size of 1)",
-		                   ln, h->dim);
+		                   "line %d: dimension %d is not supported "
+		                   "(3, or 4 with a first size of 1)", ln, h->dim);
 
 	v = h->val[F_TYPE];
 	rc = align_type_parse(v, &h->type);

@@ -88,7 +88,8 @@ int align_phantom(align_volume **out, const char *kind, size_t n,
 			k = i;
 	if (k < 0)
 		return align__fail(err, ALIGN_EINVAL,
-		                   "unknown phantom '%.40s' (marschner-lobb, sphere, seam, checker, dot)",
+		                   "unknown phantom '%.40s' "
+		                   "(marschner-lobb, sphere, seam, checker, dot)",
 		                   kind ? kind : "(null)");
 	rc = align__volume_new(&v, n, n, n, k == 0 ? ALIGN_F32 : ALIGN_U8, err);
 	if (rc)

@@ -182,8 +182,9 @@ int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
 	if (s->known && s->left < UINT64_MAX / DEFLATE_MAX_RATIO - 1 &&
 	    total > (s->left + 1) * DEFLATE_MAX_RATIO)
 		return align__fail(err, ALIGN_ETRUNCATED,
-		                   "%s: expected %zu bytes, but %llu bytes of gzip cannot hold them",
-		                   s->what, need, (unsigned long long)s->left);
+		                   "%s: expected %zu bytes, but %llu bytes of gzip "
+		                   "cannot hold them", s->what, need,
+		                   (unsigned long long)s->left);
 	if (s->f && !(inbuf = malloc(CHUNK)))
 		return align__fail(err, ALIGN_ENOMEM, "%s: out of memory", s->what);
 	memset(&zs, 0, sizeof zs);
@@ -196,7 +197,8 @@ int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
 		uInt room;
 		if (made < skip) {
 			zs.next_out = scratch;
-			room = skip - made < sizeof scratch ? (uInt)(skip - made) : sizeof scratch;
+			room = (uInt)(skip - made < sizeof scratch ? skip - made
+			                                           : sizeof scratch);
 		} else if (made < total) {
 			size_t k = (size_t)(total - made);
 			zs.next_out = (unsigned char *)dst + (size_t)(made - skip);
@@ -211,10 +213,11 @@ int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
 			if ((rc = refill(s, &zs, inbuf, err)) != 0)
 				break;
 			if (zs.avail_in == 0) {
+				uint64_t got = made > skip ? made - skip : 0;
 				if (made < total)
 					rc = align__fail(err, ALIGN_ETRUNCATED,
 					                 "%s: gzip stream ends after %llu of %zu bytes",
-					                 s->what, (unsigned long long)(made > skip ? made - skip : 0), need);
+					                 s->what, (unsigned long long)got, need);
 				else
 					rc = align__fail(err, ALIGN_ETRUNCATED,
 					                 "%s: gzip stream is truncated (no end marker)",
@@ -234,8 +237,8 @@ int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
 		made += room - zs.avail_out;
 		if (made > total) {
 			rc = align__fail(err, ALIGN_EFORMAT,
-			                 "%s: gzip stream holds more data than sizes say (%zu bytes)",
-			                 s->what, need);
+			                 "%s: gzip stream holds more data than sizes say "
+			                 "(%zu bytes)", s->what, need);
 		} else if (zrc == Z_STREAM_END) {
 			ended = 1;
 		} else if (zrc == Z_BUF_ERROR && zs.avail_in == 0) {
@@ -254,6 +257,25 @@ static int write_failed(const char *path, align_error *err)
 	char b[128];
 	return align__fail(err, ALIGN_EIO, "cannot write '%s': %s", path,
 	                   align__errtext(errno, b, sizeof b));
+}
+
+/* Deflate zs's input (and finish the stream when last) into f. */
+static int deflate_out(z_stream *zs, int last, unsigned char *zout, FILE *f,
+                       const char *path, align_error *err)
+{
+	int flush = last ? Z_FINISH : Z_NO_FLUSH, zrc;
+	do {
+		zs->next_out = zout;
+		zs->avail_out = (uInt)CHUNK;
+		zrc = deflate(zs, flush);
+		if (zrc == Z_STREAM_ERROR)
+			return align__fail(err, ALIGN_EIO, "'%s': zlib deflate failed",
+			                   path);
+		size_t have = CHUNK - zs->avail_out;
+		if (have && fwrite(zout, 1, have, f) != have)
+			return write_failed(path, err);
+	} while (zs->avail_out == 0 || (last && zrc != Z_STREAM_END));
+	return 0;
 }
 
 int align__write_data(FILE *f, const align_volume *v, int gzip,
@@ -278,7 +300,7 @@ int align__write_data(FILE *f, const align_volume *v, int gzip,
 		free(zout);
 		return align__fail(err, ALIGN_ENOMEM, "'%s': zlib init failed", path);
 	}
-	for (size_t off = 0; !rc && (off < total || (gzip && off == total));) {
+	for (size_t off = 0; !rc && off < total;) { /* total > 0 */
 		size_t k = total - off < CHUNK ? total - off : CHUNK;
 		const unsigned char *chunk = p + off;
 		if (swap && k > 0) { /* CHUNK is a multiple of every voxel size */
@@ -292,21 +314,9 @@ int align__write_data(FILE *f, const align_volume *v, int gzip,
 				rc = write_failed(path, err);
 			continue;
 		}
-		int flush = off == total ? Z_FINISH : Z_NO_FLUSH, zrc;
 		zs.next_in = (unsigned char *)(uintptr_t)chunk;
 		zs.avail_in = (uInt)k;
-		do {
-			zs.next_out = zout;
-			zs.avail_out = (uInt)CHUNK;
-			zrc = deflate(&zs, flush);
-			size_t have = CHUNK - zs.avail_out;
-			if (have && fwrite(zout, 1, have, f) != have)
-				rc = write_failed(path, err);
-		} while (!rc && (zs.avail_out == 0 || (flush == Z_FINISH && zrc != Z_STREAM_END)) && zrc != Z_STREAM_ERROR);
-		if (!rc && zrc == Z_STREAM_ERROR)
-			rc = align__fail(err, ALIGN_EIO, "'%s': zlib deflate failed", path);
-		if (flush == Z_FINISH)
-			break;
+		rc = deflate_out(&zs, off == total, zout, f, path, err);
 	}
 	if (gzip)
 		deflateEnd(&zs);
