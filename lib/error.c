@@ -1,7 +1,7 @@
 /* Error codes and their text (align.h, "Errors"). */
 #include <stdarg.h>
 #include <stdio.h>
-#include "align.h"
+#include "internal.h"
 
 static const struct {
 	int code;
