@@ -1,6 +1,7 @@
 /* Error codes and their text (align.h, "Errors"). */
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
 #include "internal.h"
 
 static const struct {
@@ -65,4 +66,13 @@ int align__fail(align_error *err, int code, const char *fmt, ...)
 const char *align_version(void)
 {
 	return ALIGN_VERSION_STRING;
+}
+
+const char *align__syserr(int e, char *buf, size_t n)
+{
+	/* The XSI strerror_r (no _GNU_SOURCE), unlike strerror(), is
+	 * thread-safe. */
+	if (strerror_r(e, buf, n) != 0)
+		snprintf(buf, n, "error %d", e);
+	return buf;
 }

@@ -1,8 +1,225 @@
 /*
- * libalign frames: RGBA images and OpenEXR files.
- * Part of <align.h>; include that, not this file.
+ * libalign frames: RGBA images and OpenEXR files; transfer functions; angle
+ * streams.  Part of <align.h>; include that, not this file.
  */
 #ifndef ALIGN_FRAME_H
 #define ALIGN_FRAME_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+/* ------------------------------------------------------------------------
+ * Frames
+ *
+ * A frame is W x H pixels of associated (premultiplied) RGBA in float:
+ * pixel (i, j), column i from the left and row j from the top, is
+ * rgba[4 * (j * w + i) + 0..3].  The struct is public so that a renderer
+ * can fill rgba directly; the functions that take a const frame also accept
+ * one the caller built around its own buffer.
+ */
+typedef struct align_frame {
+	size_t w, h;  /* 1..ALIGN_FRAME_MAX_SIDE each */
+	float *rgba;  /* w*h*4 floats, owned by the frame when made by _create */
+} align_frame;
+
+/* Largest width or height of a frame: 32768. */
+#define ALIGN_FRAME_MAX_SIDE ((size_t)1 << 15)
+
+/*
+ * New w x h frame, every pixel transparent black (all zero), into *out; the
+ * caller owns it and frees it with align_frame_destroy().  Errors:
+ * ALIGN_EINVAL (out NULL), ALIGN_EDIMS (w or h is 0 or above
+ * ALIGN_FRAME_MAX_SIDE), ALIGN_EOVERFLOW (the pixels do not fit in size_t),
+ * ALIGN_ENOMEM.  On error *out is untouched.
+ */
+ALIGN_EXTERN int align_frame_create(align_frame **out, size_t w, size_t h);
+/* Free a frame from align_frame_create() and its pixels; NULL does nothing. */
+ALIGN_EXTERN void align_frame_destroy(align_frame *f);
+
+/*
+ * Write f to path as a single-part scanline OpenEXR file: channels R, G, B,
+ * A (stored in EXR's sorted order A, B, G, R), each FLOAT (half = 0) or
+ * HALF (half = 1, rounded to nearest); ZIP compression (blocks of 16
+ * scanlines); data and display window (0, 0)-(w-1, h-1); increasing-Y line
+ * order.  Row 0 of the frame is the top row (EXR's y = 0).
+ *
+ * The file is written to a new temporary file beside path (path plus
+ * ".tmp-" and six characters, created with mode 0666 minus the umask) and
+ * renamed over path once complete, so a reader sees either the old file or
+ * the whole new frame, never part of one.  The temporary file is removed on
+ * every failure.  (It is not fsync()ed: after a system crash the frame may
+ * be lost, though not half-written on a journalling file system.)
+ *
+ * Errors: ALIGN_EINVAL (f, f->rgba or path NULL, path empty, half not 0 or
+ * 1), ALIGN_EDIMS (f->w or f->h out of range), ALIGN_ERANGE (a value is NaN
+ * or infinite, or, for half, beyond the largest half, 65504: err names the
+ * first such pixel and channel; nothing is written), ALIGN_EIO (creating,
+ * writing or renaming failed: err names the file and the system's reason),
+ * ALIGN_ENOMEM.  err may be NULL.
+ */
+ALIGN_EXTERN int align_frame_write_exr(const align_frame *f, const char *path,
+                                       int half, align_error *err);
+
+/*
+ * Read an OpenEXR file into a new frame (*out, owned by the caller).  The
+ * first part must be a scanline image; its R, G and B channels must exist
+ * and A may be missing (then alpha is 1).  Channels may be HALF or FLOAT
+ * and are converted to float; other channels are ignored.  The frame is the
+ * data window (any origin; its top row becomes row 0).  Values are taken as
+ * they are, NaN included.
+ *
+ * Errors: ALIGN_EINVAL (NULL argument), ALIGN_EIO (the file cannot be
+ * opened or read), ALIGN_EFORMAT (not an OpenEXR file, or a corrupt one),
+ * ALIGN_ETRUNCATED (the file ends early), ALIGN_EUNSUPPORTED (tiled or deep
+ * part, a missing R/G/B channel, a UINT or subsampled colour channel),
+ * ALIGN_EDIMS (the data window is empty or wider or taller than
+ * ALIGN_FRAME_MAX_SIDE), ALIGN_ENOMEM.  On error *out is untouched.
+ */
+ALIGN_EXTERN int align_frame_read_exr(const char *path, align_frame **out,
+                                      align_error *err);
+
+/*
+ * Write f as a binary PPM (P6, maxval 255) to out, e.g. a pipe into a video
+ * encoder: each pixel is composited over the opaque background colour,
+ * c = rgb + (1 - a) * background, clamped to [0, 1] and rounded to the
+ * nearest of 0..255.  No transfer curve is applied (values are written as
+ * they are, linear if the frame is).  background may be NULL for black.  The
+ * stream is flushed before returning.
+ *
+ * Errors: ALIGN_EINVAL (f, f->rgba or out NULL), ALIGN_EDIMS (f->w or f->h
+ * out of range), ALIGN_ERANGE (a pixel value is NaN or infinite, or a
+ * background component is not within [0, 1]; nothing is written),
+ * ALIGN_EIO (writing failed, e.g. the pipe closed), ALIGN_ENOMEM.
+ */
+ALIGN_EXTERN int align_frame_write_ppm(const align_frame *f, FILE *out,
+                                       const float background[3],
+                                       align_error *err);
+
+/*
+ * 1 if a and b have the same size and bit-identical pixels (so NaNs with
+ * equal bits compare equal and -0 differs from +0), else 0.  NULL frames
+ * compare unequal to everything.
+ */
+ALIGN_EXTERN int align_frame_equal(const align_frame *a, const align_frame *b);
+
+/* ------------------------------------------------------------------------
+ * Transfer functions
+ *
+ * Piecewise-linear RGBA over the scalar value, given by points sorted by
+ * value.  Colour is not premultiplied; alpha is opacity per unit world
+ * length (the renderer corrects it for its step), finite, >= 0 and not
+ * bounded above.  Two points at the same value make a zero-width step.
+ *
+ * Text format: one point per line, "value r g b a", separated by blanks;
+ * '#' starts a comment that runs to the end of the line; blank lines are
+ * ignored; LF or CRLF line ends.  Numbers are decimal, read as in the C
+ * locale whatever the program's locale.
+ */
+typedef struct align_tf align_tf;
+
+/* Most points a transfer function may have. */
+#define ALIGN_TF_MAX_POINTS 65536
+/* Opacity per unit length at the top of align_tf_ramp(). */
+#define ALIGN_TF_RAMP_ALPHA 0.1
+/* Largest transfer-function file align_tf_read() accepts: 64 MiB. */
+#define ALIGN_TF_MAX_FILE ((size_t)64 << 20)
+
+/*
+ * Parse len bytes of text (need not be NUL-terminated) into a new transfer
+ * function (*out, owned by the caller, freed with align_tf_destroy()).
+ * Rules, each failure naming the line ("line 3: ...") in err:
+ *   exactly 5 numbers per line                          ALIGN_EFORMAT
+ *   a field that is not a decimal number, a NUL byte    ALIGN_EFORMAT
+ *   a value that is NaN or infinite                     ALIGN_ERANGE
+ *   r, g or b outside [0, 1]; a negative, NaN or inf    ALIGN_ERANGE
+ *   a value less than the previous point's              ALIGN_EFORMAT
+ *   more than ALIGN_TF_MAX_POINTS points                ALIGN_ELIMIT
+ * and no points at all is ALIGN_EFORMAT.  Also ALIGN_EINVAL (out NULL, or
+ * text NULL with len > 0) and ALIGN_ENOMEM.  On error *out is untouched.
+ */
+ALIGN_EXTERN int align_tf_parse(const char *text, size_t len, align_tf **out,
+                                align_error *err);
+
+/*
+ * align_tf_parse() on the contents of the file at path.  More errors:
+ * ALIGN_EIO (cannot open or read it; err names the file),
+ * ALIGN_ELIMIT (larger than ALIGN_TF_MAX_FILE).  Parse errors are prefixed
+ * with the path ("tf.txt: line 3: ...").
+ */
+ALIGN_EXTERN int align_tf_read(const char *path, align_tf **out,
+                               align_error *err);
+
+/*
+ * The default transfer function: a grey ramp from vmin, (0, 0, 0, 0), to
+ * vmax, (1, 1, 1, ALIGN_TF_RAMP_ALPHA).  With vmin == vmax it is a step:
+ * transparent below vmin, the top colour from vmin on.  Errors: ALIGN_EINVAL
+ * (out NULL), ALIGN_ERANGE (vmin or vmax not finite, or vmin > vmax),
+ * ALIGN_ENOMEM.
+ */
+ALIGN_EXTERN int align_tf_ramp(align_tf **out, double vmin, double vmax);
+
+/* Free a transfer function; NULL does nothing. */
+ALIGN_EXTERN void align_tf_destroy(align_tf *tf);
+
+/*
+ * The colour (not premultiplied) and opacity per unit length at value, into
+ * rgba.  Between two points: linear interpolation.  Below the first point
+ * or above the last: that end point.  At a zero-width step, value == step
+ * takes the later point (so does any value above it).  A NaN value gives
+ * all zero (transparent).
+ */
+ALIGN_EXTERN void align_tf_eval(const align_tf *tf, double value,
+                                float rgba[4]);
+
+/* Number of points (at least 1). */
+ALIGN_EXTERN size_t align_tf_points(const align_tf *tf);
+
+/*
+ * Point i, in value order: its value and its rgba (either output may be
+ * NULL).  ALIGN_EINVAL if tf is NULL or i >= align_tf_points(tf).
+ */
+ALIGN_EXTERN int align_tf_point(const align_tf *tf, size_t i, double *value,
+                                float rgba[4]);
+
+/* Largest opacity per unit length anywhere (the largest of the points'). */
+ALIGN_EXTERN double align_tf_max_alpha(const align_tf *tf);
+
+/*
+ * Empty-space skipping: 1 if the opacity is exactly zero at every value of
+ * the closed interval [lo, hi] (lo > hi is taken as [hi, lo]), else 0.  A
+ * step whose later point sits at lo only counts from lo on, as in
+ * align_tf_eval().  NaN bounds give 0.  O(log points).
+ */
+ALIGN_EXTERN int align_tf_empty(const align_tf *tf, double lo, double hi);
+
+/* ------------------------------------------------------------------------
+ * Angle streams
+ *
+ * One frame per line: "yaw [pitch [roll]]" in degrees, separated by blanks,
+ * a missing pitch or roll being 0; '#' starts a comment; blank and comment
+ * lines are skipped.  Yaw and roll may be any finite number (the core
+ * reduces yaw mod 360); pitch must lie within [-90, 90].
+ */
+typedef struct align_view_angles {
+	double yaw, pitch, roll;
+} align_view_angles;
+
+/*
+ * Parse one NUL-terminated line of an angle stream (leading and trailing
+ * blanks, a trailing LF or CRLF, and a "# ..." comment after the numbers
+ * are accepted).  Returns 1 and fills *out for a frame line; 0 for a blank
+ * or comment line (out untouched); or a negative code with err naming the
+ * problem and its column, *out untouched:
+ *   ALIGN_EFORMAT  not a decimal number, junk after a number, more than 3
+ *                  numbers
+ *   ALIGN_EANGLE   a number is NaN or infinite (or overflows a double)
+ *   ALIGN_ERANGE   |pitch| > 90
+ *   ALIGN_EINVAL   line or out NULL
+ *   ALIGN_ENOMEM   no memory for the C locale object
+ * Numbers are read as in the C locale whatever the program's locale.
+ */
+ALIGN_EXTERN int align_angles_parse_line(const char *line,
+                                         align_view_angles *out,
+                                         align_error *err);
 
 #endif
