@@ -1,0 +1,647 @@
+/* Frames: creation, OpenEXR round trips, exrheader, failures, PPM. */
+#include <dirent.h>
+#include <math.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include "testutil.h"
+
+static char dir[] = "/tmp/align-frame-XXXXXX";
+
+static int setup(void **state)
+{
+	(void)state;
+	return mkdtemp(dir) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+	(void)state;
+	char cmd[128];
+	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+	return system(cmd) == 0 ? 0 : -1;
+}
+
+static const char *tpath(const char *name)
+{
+	static char buf[256];
+	snprintf(buf, sizeof buf, "%s/%s", dir, name);
+	return buf;
+}
+
+/* Number of entries of directory d whose name contains ".tmp-". */
+static int temp_files(const char *d)
+{
+	DIR *dp = opendir(d);
+	int n = 0;
+	assert_non_null(dp);
+	for (struct dirent *e; (e = readdir(dp));)
+		n += strstr(e->d_name, ".tmp-") != NULL;
+	closedir(dp);
+	return n;
+}
+
+static int exists(const char *p)
+{
+	struct stat sb;
+	return stat(p, &sb) == 0;
+}
+
+static align_frame *make(size_t w, size_t h)
+{
+	align_frame *f = NULL;
+	AOK(align_frame_create(&f, w, h));
+	return f;
+}
+
+/* A frame of arbitrary finite float bit patterns (signs, subnormals). */
+static align_frame *random_frame(size_t w, size_t h, uint64_t seed)
+{
+	align_frame *f = make(w, h);
+	for (size_t i = 0; i < w * h * 4; i++) {
+		float v;
+		do {
+			uint32_t u = (uint32_t)(tu_rand(&seed) >> 32);
+			memcpy(&v, &u, sizeof v);
+		} while (!isfinite(v));
+		f->rgba[i] = v;
+	}
+	return f;
+}
+
+static void test_frame_create(void **state)
+{
+	(void)state;
+	align_frame *f = make(3, 2);
+	assert_int_equal(f->w, 3);
+	assert_int_equal(f->h, 2);
+	for (size_t i = 0; i < 3 * 2 * 4; i++)
+		assert_true(f->rgba[i] == 0 && !signbit(f->rgba[i]));
+	align_frame_destroy(f);
+	align_frame_destroy(NULL);
+
+	align_frame *g = (align_frame *)&g;
+	assert_int_equal(align_frame_create(&g, 0, 5), ALIGN_EDIMS);
+	assert_int_equal(align_frame_create(&g, 5, 0), ALIGN_EDIMS);
+	assert_int_equal(align_frame_create(&g, ALIGN_FRAME_MAX_SIDE + 1, 1),
+	                 ALIGN_EDIMS);
+	assert_int_equal(align_frame_create(&g, 1, ALIGN_FRAME_MAX_SIDE + 1),
+	                 ALIGN_EDIMS);
+	assert_ptr_equal(g, (align_frame *)&g);
+	assert_int_equal(align_frame_create(NULL, 1, 1), ALIGN_EINVAL);
+	f = make(ALIGN_FRAME_MAX_SIDE, 1);
+	align_frame_destroy(f);
+}
+
+static void test_frame_equal(void **state)
+{
+	(void)state;
+	align_frame *a = random_frame(4, 3, 1), *b = random_frame(4, 3, 1);
+	assert_int_equal(align_frame_equal(a, b), 1);
+	b->rgba[17] = nextafterf(b->rgba[17], INFINITY);
+	assert_int_equal(align_frame_equal(a, b), 0);
+	align_frame *c = random_frame(3, 4, 1);
+	assert_int_equal(align_frame_equal(a, c), 0);
+	assert_int_equal(align_frame_equal(a, NULL), 0);
+	assert_int_equal(align_frame_equal(NULL, NULL), 0);
+	align_frame *z0 = make(1, 1), *z1 = make(1, 1);
+	z1->rgba[0] = -0.0f;  /* equal as numbers, not as bits */
+	assert_int_equal(align_frame_equal(z0, z1), 0);
+	align_frame_destroy(a);
+	align_frame_destroy(b);
+	align_frame_destroy(c);
+	align_frame_destroy(z0);
+	align_frame_destroy(z1);
+}
+
+static void roundtrip_float(size_t w, size_t h, uint64_t seed)
+{
+	align_frame *f = random_frame(w, h, seed), *g = NULL;
+	align_error err = {0, ""};
+	const char *p = tpath("float.exr");
+	if (align_frame_write_exr(f, p, 0, &err) != 0)
+		fail_msg("write %zux%zu: %s", w, h, err.msg);
+	if (align_frame_read_exr(p, &g, &err) != 0)
+		fail_msg("read %zux%zu: %s", w, h, err.msg);
+	assert_int_equal(g->w, w);
+	assert_int_equal(g->h, h);
+	assert_int_equal(align_frame_equal(f, g), 1);
+	align_frame_destroy(f);
+	align_frame_destroy(g);
+}
+
+static void test_exr_float_roundtrip(void **state)
+{
+	(void)state;
+	roundtrip_float(37, 21, 7);  /* two ZIP blocks, the last partial */
+	roundtrip_float(1, 1, 8);
+	roundtrip_float(3, 48, 9);   /* exactly three blocks */
+	roundtrip_float(200, 1, 10);
+	assert_int_equal(temp_files(dir), 0);
+}
+
+static void test_exr_half_roundtrip(void **state)
+{
+	(void)state;
+	/* Exactly representable in half: must come back exactly. */
+	static const float exact[] = {0, 1, 0.5f, 0.25f, 0.75f, 2, -1, 65504,
+	                              -65504, 0x1p-24f, 0x1p-14f, 1.0f / 1024,
+	                              1 + 1.0f / 1024, 3.140625f, -0.0f};
+	const size_t ne = sizeof exact / sizeof exact[0];
+	align_frame *f = make(ne, 3), *g = NULL;
+	uint64_t seed = 42;
+	for (size_t i = 0; i < ne * 4; i++)
+		f->rgba[i] = exact[(i * 7) % ne];
+	/* Rows 1-2: arbitrary values, within half's precision. */
+	for (size_t i = ne * 4; i < ne * 3 * 4; i++)
+		f->rgba[i] = (float)(tu_unit(&seed) * 8 - 4);
+	align_error err = {0, ""};
+	const char *p = tpath("half.exr");
+	AOK(align_frame_write_exr(f, p, 1, &err));
+	AOK(align_frame_read_exr(p, &g, &err));
+	assert_int_equal(g->w, ne);
+	assert_int_equal(g->h, 3);
+	for (size_t i = 0; i < ne * 4; i++)
+		if (memcmp(&f->rgba[i], &g->rgba[i], sizeof(float)) != 0)
+			fail_msg("value %zu: %a came back as %a", i,
+			         (double)f->rgba[i], (double)g->rgba[i]);
+	for (size_t i = ne * 4; i < ne * 3 * 4; i++) {
+		double a = f->rgba[i], b = g->rgba[i];
+		/* Round to nearest: half an ulp, 2^-11 relative (normal), or
+		 * 2^-25 absolute (subnormal). */
+		if (fabs(a - b) > fmax(fabs(a) * 0x1p-11, 0x1p-25))
+			fail_msg("value %zu: %.9g came back as %.9g", i, a, b);
+	}
+	align_frame_destroy(f);
+	align_frame_destroy(g);
+}
+
+/* Run exrheader on p; return its output (static) or fail. */
+static const char *exrheader(const char *p)
+{
+	static char out[8192];
+	char cmd[512];
+	snprintf(cmd, sizeof cmd, "exrheader '%s' 2>&1", p);
+	FILE *fp = popen(cmd, "r");
+	assert_non_null(fp);
+	size_t n = fread(out, 1, sizeof out - 1, fp);
+	out[n] = '\0';
+	int st = pclose(fp);
+	if (!WIFEXITED(st) || WEXITSTATUS(st) == 127)
+		fail_msg("exrheader not found (install the package openexr)");
+	if (WEXITSTATUS(st) != 0)
+		fail_msg("exrheader rejected %s:\n%s", p, out);
+	return out;
+}
+
+static void expect_in(const char *text, const char *needle)
+{
+	if (!strstr(text, needle))
+		fail_msg("expected '%s' in:\n%s", needle, text);
+}
+
+static void test_exr_exrheader(void **state)
+{
+	(void)state;
+	align_frame *f = random_frame(19, 33, 3);
+	for (size_t i = 0; i < 19 * 33 * 4; i++)
+		f->rgba[i] = fmodf(fabsf(f->rgba[i]), 1);  /* half-safe */
+	for (int half = 0; half <= 1; half++) {
+		const char *p = tpath(half ? "hdr-half.exr" : "hdr-float.exr");
+		AOK(align_frame_write_exr(f, p, half, NULL));
+		const char *out = exrheader(p);
+		const char *type = half ? "16-bit floating-point" :
+		                          "32-bit floating-point";
+		char line[64];
+		for (const char *c = "ABGR"; *c; c++) {
+			snprintf(line, sizeof line, "%c, %s, sampling 1 1", *c, type);
+			expect_in(out, line);
+		}
+		expect_in(out, "compression (type compression): zip, "
+		               "multi-scanline blocks");
+		expect_in(out, "dataWindow (type box2i): (0 0) - (18 32)");
+		expect_in(out, "displayWindow (type box2i): (0 0) - (18 32)");
+		expect_in(out, "lineOrder (type lineOrder): increasing y");
+	}
+	align_frame_destroy(f);
+}
+
+static void test_exr_unwritable(void **state)
+{
+	(void)state;
+	align_frame *f = random_frame(4, 4, 5);
+	align_error err = {0, ""};
+	char p[300];
+
+	/* A directory that does not exist. */
+	snprintf(p, sizeof p, "%s/no/such/dir/x.exr", dir);
+	assert_int_equal(align_frame_write_exr(f, p, 0, &err), ALIGN_EIO);
+	assert_int_equal(err.code, ALIGN_EIO);
+	expect_in(err.msg, p);
+	expect_in(err.msg, "No such file or directory");
+
+	/* A parent that is a regular file (root may write anywhere, so
+	 * permissions would not make a reliable test). */
+	snprintf(p, sizeof p, "%s/plain", dir);
+	FILE *fp = fopen(p, "w");
+	assert_non_null(fp);
+	fclose(fp);
+	snprintf(p, sizeof p, "%s/plain/x.exr", dir);
+	assert_int_equal(align_frame_write_exr(f, p, 0, &err), ALIGN_EIO);
+	expect_in(err.msg, "Not a directory");
+
+	/* The target is a directory: the whole temporary file is written,
+	 * then the rename fails; the temporary file must go. */
+	snprintf(p, sizeof p, "%s/isdir", dir);
+	assert_int_equal(mkdir(p, 0755), 0);
+	assert_int_equal(align_frame_write_exr(f, p, 0, &err), ALIGN_EIO);
+	expect_in(err.msg, "rename");
+	assert_int_equal(temp_files(dir), 0);
+	assert_int_equal(rmdir(p), 0);
+
+	/* Replacing an existing file works and leaves nothing behind. */
+	snprintf(p, sizeof p, "%s/replace.exr", dir);
+	fp = fopen(p, "w");
+	assert_non_null(fp);
+	fputs("old", fp);
+	fclose(fp);
+	AOK(align_frame_write_exr(f, p, 0, &err));
+	align_frame *g = NULL;
+	AOK(align_frame_read_exr(p, &g, &err));
+	assert_int_equal(align_frame_equal(f, g), 1);
+	assert_int_equal(temp_files(dir), 0);
+	align_frame_destroy(g);
+	align_frame_destroy(f);
+}
+
+static void test_exr_nonfinite(void **state)
+{
+	(void)state;
+	align_frame *f = make(5, 4);
+	align_error err = {0, ""};
+	const char *p = tpath("bad.exr");
+	f->rgba[4 * (2 * 5 + 3) + 1] = NAN;  /* pixel (3, 2), G */
+	f->rgba[4 * (3 * 5 + 0) + 0] = INFINITY;
+	assert_int_equal(align_frame_write_exr(f, p, 0, &err), ALIGN_ERANGE);
+	assert_int_equal(err.code, ALIGN_ERANGE);
+	expect_in(err.msg, "pixel (3, 2) channel G is NaN");
+	assert_false(exists(p));
+
+	f->rgba[4 * (2 * 5 + 3) + 1] = 0;
+	assert_int_equal(align_frame_write_exr(f, p, 1, &err), ALIGN_ERANGE);
+	expect_in(err.msg, "pixel (0, 3) channel R is infinite");
+	assert_false(exists(p));
+
+	/* Finite, but it would become inf as a half. */
+	f->rgba[4 * (3 * 5 + 0) + 0] = 0;
+	f->rgba[4 * (1 * 5 + 4) + 3] = 70000;
+	assert_int_equal(align_frame_write_exr(f, p, 1, &err), ALIGN_ERANGE);
+	expect_in(err.msg, "pixel (4, 1) channel A is beyond the largest half");
+	assert_false(exists(p));
+	AOK(align_frame_write_exr(f, p, 0, &err));  /* fine as float */
+	assert_int_equal(temp_files(dir), 0);
+	align_frame_destroy(f);
+}
+
+static void test_exr_args(void **state)
+{
+	(void)state;
+	align_frame *f = make(2, 2), *g = (align_frame *)&g;
+	const char *p = tpath("args.exr");
+	assert_int_equal(align_frame_write_exr(NULL, p, 0, NULL), ALIGN_EINVAL);
+	assert_int_equal(align_frame_write_exr(f, NULL, 0, NULL), ALIGN_EINVAL);
+	assert_int_equal(align_frame_write_exr(f, "", 0, NULL), ALIGN_EINVAL);
+	assert_int_equal(align_frame_write_exr(f, p, 2, NULL), ALIGN_EINVAL);
+	float px[4] = {0, 0, 0, 0};
+	align_frame user = {0, 1, px};  /* built by the caller: w is 0 */
+	assert_int_equal(align_frame_write_exr(&user, p, 0, NULL), ALIGN_EDIMS);
+	user.w = 1;
+	AOK(align_frame_write_exr(&user, p, 0, NULL));
+	assert_int_equal(align_frame_read_exr(NULL, &g, NULL), ALIGN_EINVAL);
+	assert_int_equal(align_frame_read_exr(p, NULL, NULL), ALIGN_EINVAL);
+	assert_ptr_equal(g, (align_frame *)&g);
+	align_frame_destroy(f);
+}
+
+static unsigned char *slurp(const char *p, size_t *len)
+{
+	FILE *fp = fopen(p, "rb");
+	assert_non_null(fp);
+	unsigned char *b = malloc(1 << 20);
+	assert_non_null(b);
+	*len = fread(b, 1, 1 << 20, fp);
+	fclose(fp);
+	return b;
+}
+
+static void spill(const char *p, const unsigned char *b, size_t len)
+{
+	FILE *fp = fopen(p, "wb");
+	assert_non_null(fp);
+	assert_int_equal(fwrite(b, 1, len, fp), len);
+	fclose(fp);
+}
+
+static void test_exr_read_errors(void **state)
+{
+	(void)state;
+	align_frame *g = (align_frame *)&g;
+	align_error err = {0, ""};
+	assert_int_equal(align_frame_read_exr(tpath("missing.exr"), &g, &err),
+	                 ALIGN_EIO);
+	expect_in(err.msg, "missing.exr");
+	assert_int_equal(align_frame_read_exr(dir, &g, &err), ALIGN_EIO);
+	spill(tpath("text.exr"), (const unsigned char *)"hello, world\n", 13);
+	assert_int_equal(align_frame_read_exr(tpath("text.exr"), &g, &err),
+	                 ALIGN_EFORMAT);
+	expect_in(err.msg, "not a readable OpenEXR file");
+
+	/* Every cut of a valid file fails cleanly. */
+	align_frame *f = random_frame(40, 40, 11);
+	AOK(align_frame_write_exr(f, tpath("whole.exr"), 0, NULL));
+	size_t len;
+	unsigned char *b = slurp(tpath("whole.exr"), &len);
+	const size_t cuts[] = {0, 3, 4, 8, 100, 300, len / 2, len - 100, len - 1};
+	for (size_t i = 0; i < sizeof cuts / sizeof cuts[0]; i++) {
+		spill(tpath("cut.exr"), b, cuts[i]);
+		int rc = align_frame_read_exr(tpath("cut.exr"), &g, &err);
+		if (rc >= 0)
+			fail_msg("cut at %zu of %zu bytes was accepted", cuts[i], len);
+		assert_true(rc == ALIGN_ETRUNCATED || rc == ALIGN_EFORMAT);
+		assert_ptr_equal(g, (align_frame *)&g);
+	}
+	free(b);
+	align_frame_destroy(f);
+}
+
+/* Damaged files: an answer, never a crash or a bad access (run under
+ * ASan by make check). */
+static void test_exr_read_fuzz(void **state)
+{
+	(void)state;
+	align_frame *f = random_frame(23, 35, 12);
+	for (size_t i = 0; i < 23 * 35 * 4; i++)
+		f->rgba[i] = fmodf(f->rgba[i], 60000);  /* half-safe */
+	AOK(align_frame_write_exr(f, tpath("good.exr"), 1, NULL));
+	size_t len;
+	unsigned char *b = slurp(tpath("good.exr"), &len);
+	unsigned char *m = malloc(len);
+	assert_non_null(m);
+	uint64_t seed = 99;
+	int ok = 0, bad = 0;
+	for (int t = 0; t < 400; t++) {
+		memcpy(m, b, len);
+		int flips = 1 + (int)(tu_rand(&seed) % 4);
+		for (int k = 0; k < flips; k++)
+			m[tu_rand(&seed) % len] ^= (unsigned char)(1 + tu_rand(&seed) % 255);
+		spill(tpath("fuzz.exr"), m, len);
+		align_frame *g = NULL;
+		int rc = align_frame_read_exr(tpath("fuzz.exr"), &g, NULL);
+		if (rc == 0) {
+			assert_true(g->w >= 1 && g->w <= ALIGN_FRAME_MAX_SIDE);
+			assert_true(g->h >= 1 && g->h <= ALIGN_FRAME_MAX_SIDE);
+			align_frame_destroy(g);
+			ok++;
+		} else {
+			assert_true(rc < 0);
+			assert_null(g);
+			bad++;
+		}
+	}
+	assert_true(bad > 0);
+	(void)ok;
+	free(m);
+	free(b);
+	align_frame_destroy(f);
+}
+
+/* ---- a file from another writer: uncompressed, B G R HALF plus a FLOAT
+ * Z, no A, data window not at the origin -- built byte by byte */
+
+struct buf {
+	unsigned char b[1024];
+	size_t n;
+};
+
+static void put(struct buf *b, const void *d, size_t n)
+{
+	assert_true(b->n + n <= sizeof b->b);
+	memcpy(b->b + b->n, d, n);
+	b->n += n;
+}
+
+static void put32(struct buf *b, uint32_t v)
+{
+	unsigned char x[4] = {(unsigned char)v, (unsigned char)(v >> 8),
+	                      (unsigned char)(v >> 16), (unsigned char)(v >> 24)};
+	put(b, x, 4);
+}
+
+static void putf(struct buf *b, float f)
+{
+	uint32_t u;
+	memcpy(&u, &f, 4);
+	put32(b, u);
+}
+
+static void attr(struct buf *b, const char *name, const char *type,
+                 const struct buf *v)
+{
+	put(b, name, strlen(name) + 1);
+	put(b, type, strlen(type) + 1);
+	put32(b, (uint32_t)v->n);
+	put(b, v->b, v->n);
+}
+
+static const uint16_t hv[8] = {0x3C00, 0x3800, 0x3400, 0x4000,
+                               0xBC00, 0x0001, 0x7BFF, 0x0000};
+static const float hf[8] = {1, 0.5f, 0.25f, 2, -1, 0x1p-24f, 65504, 0};
+
+/* 3 x 2 pixels at (10, 20); r_type: 1 HALF, 0 UINT, -1 no R channel. */
+static void build_foreign(const char *path, int r_type)
+{
+	static struct buf b, v;
+	const char *names = "BGRZ";
+	b.n = 0;
+	put32(&b, 20000630);  /* magic */
+	put32(&b, 2);         /* version 2, single-part scanline */
+	v.n = 0;
+	for (int c = 0; c < 4; c++) {
+		if (names[c] == 'R' && r_type < 0)
+			continue;
+		char nm[2] = {names[c], 0};
+		put(&v, nm, 2);
+		put32(&v, names[c] == 'Z' ? 2 : names[c] == 'R' ? (uint32_t)r_type : 1);
+		put32(&v, 0);  /* pLinear + reserved */
+		put32(&v, 1);
+		put32(&v, 1);
+	}
+	put(&v, "", 1);
+	attr(&b, "channels", "chlist", &v);
+	v.n = 0;
+	put(&v, "", 1);  /* NO_COMPRESSION */
+	attr(&b, "compression", "compression", &v);
+	v.n = 0;
+	put32(&v, 10), put32(&v, 20), put32(&v, 12), put32(&v, 21);
+	attr(&b, "dataWindow", "box2i", &v);
+	attr(&b, "displayWindow", "box2i", &v);
+	v.n = 0;
+	put(&v, "", 1);  /* INCREASING_Y */
+	attr(&b, "lineOrder", "lineOrder", &v);
+	v.n = 0;
+	putf(&v, 1);
+	attr(&b, "pixelAspectRatio", "float", &v);
+	attr(&b, "screenWindowWidth", "float", &v);
+	v.n = 0;
+	putf(&v, 0), putf(&v, 0);
+	attr(&b, "screenWindowCenter", "v2f", &v);
+	put(&b, "", 1);
+
+	/* One scanline per chunk when uncompressed. */
+	size_t nhalf = 2 + (r_type == 1), nfour = 1 + (r_type == 0);
+	size_t line = nhalf * 3 * 2 + nfour * 3 * 4;
+	uint64_t off0 = b.n + 16, off1 = off0 + 8 + line;
+	put32(&b, (uint32_t)off0), put32(&b, (uint32_t)(off0 >> 32));
+	put32(&b, (uint32_t)off1), put32(&b, (uint32_t)(off1 >> 32));
+	for (int y = 0; y < 2; y++) {
+		put32(&b, (uint32_t)(20 + y));
+		put32(&b, (uint32_t)line);
+		for (int c = 0; c < 4; c++) {
+			if (names[c] == 'R' && r_type < 0)
+				continue;
+			for (int x = 0; x < 3; x++) {
+				int p = y * 3 + x;
+				if (names[c] == 'Z') {
+					putf(&b, 1000.0f + (float)p);
+				} else {
+					uint16_t h = hv[(p + c) % 8];
+					unsigned char two[2] = {(unsigned char)h,
+					                        (unsigned char)(h >> 8)};
+					if (names[c] == 'R' && r_type == 0) {
+						put32(&b, (uint32_t)p);
+						continue;
+					}
+					put(&b, two, 2);
+				}
+			}
+		}
+	}
+	spill(path, b.b, b.n);
+}
+
+static void test_exr_read_foreign(void **state)
+{
+	(void)state;
+	const char *p = tpath("foreign.exr");
+	build_foreign(p, 1);
+	exrheader(p);  /* our hand-made file must be valid EXR */
+	align_frame *g = NULL;
+	align_error err = {0, ""};
+	AOK(align_frame_read_exr(p, &g, &err));
+	assert_int_equal(g->w, 3);
+	assert_int_equal(g->h, 2);
+	for (int p_ = 0; p_ < 6; p_++) {
+		const float *px = g->rgba + 4 * p_;
+		/* File order B, G, R is c = 0, 1, 2. */
+		assert_true(px[2] == hf[(p_ + 0) % 8]);
+		assert_true(px[1] == hf[(p_ + 1) % 8]);
+		assert_true(px[0] == hf[(p_ + 2) % 8]);
+		assert_true(px[3] == 1);  /* no A: opaque */
+	}
+	align_frame_destroy(g);
+
+	g = (align_frame *)&g;
+	build_foreign(p, 0);
+	assert_int_equal(align_frame_read_exr(p, &g, &err), ALIGN_EUNSUPPORTED);
+	expect_in(err.msg, "channel R is not HALF or FLOAT");
+	build_foreign(p, -1);
+	assert_int_equal(align_frame_read_exr(p, &g, &err), ALIGN_EUNSUPPORTED);
+	expect_in(err.msg, "no R channel");
+	assert_ptr_equal(g, (align_frame *)&g);
+}
+
+/* ---- PPM */
+
+static void test_ppm(void **state)
+{
+	(void)state;
+	align_frame *f = make(2, 2);
+	const float px[16] = {
+		0.5f, 0.25f, 0, 0.5f,  /* half-covered orange-ish */
+		1, 1, 1, 1,            /* opaque white */
+		0, 0, 0, 0,            /* empty: background */
+		2, -1, 0.2f, 0,        /* out of range: clamped */
+	};
+	memcpy(f->rgba, px, sizeof px);
+	const float bg[3] = {0, 0, 1};
+	static const unsigned char want[] = "P6\n2 2\n255\n"
+		"\x80\x40\x80" "\xff\xff\xff"
+		"\x00\x00\xff" "\xff\x00\xff";
+	FILE *fp = tmpfile();
+	assert_non_null(fp);
+	AOK(align_frame_write_ppm(f, fp, bg, NULL));
+	rewind(fp);
+	unsigned char got[64];
+	size_t n = fread(got, 1, sizeof got, fp);
+	assert_int_equal(n, sizeof want - 1);
+	assert_memory_equal(got, want, n);
+	fclose(fp);
+
+	/* No background: black. */
+	fp = tmpfile();
+	assert_non_null(fp);
+	AOK(align_frame_write_ppm(f, fp, NULL, NULL));
+	rewind(fp);
+	n = fread(got, 1, sizeof got, fp);
+	assert_int_equal(n, 11 + 12);
+	assert_true(got[11 + 6] == 0 && got[11 + 7] == 0 && got[11 + 8] == 0);
+	assert_true(got[11 + 11] == 51);  /* 0.2 * 255 = 51 */
+	fclose(fp);
+
+	align_error err = {0, ""};
+	const float badbg[3] = {0, 1.5f, 0};
+	assert_int_equal(align_frame_write_ppm(f, stdout, badbg, &err),
+	                 ALIGN_ERANGE);
+	expect_in(err.msg, "background");
+	f->rgba[5] = NAN;
+	assert_int_equal(align_frame_write_ppm(f, stdout, NULL, &err),
+	                 ALIGN_ERANGE);
+	expect_in(err.msg, "pixel (1, 0) channel G is NaN");
+	f->rgba[5] = 1;
+	assert_int_equal(align_frame_write_ppm(f, NULL, NULL, NULL), ALIGN_EINVAL);
+	assert_int_equal(align_frame_write_ppm(NULL, stdout, NULL, NULL),
+	                 ALIGN_EINVAL);
+
+	/* A stream that cannot take the bytes. */
+	fp = fopen("/dev/full", "w");
+	if (fp) {
+		assert_int_equal(align_frame_write_ppm(f, fp, NULL, &err),
+		                 ALIGN_EIO);
+		expect_in(err.msg, "No space left");
+		fclose(fp);
+	}
+	fp = fopen("/dev/null", "r");
+	assert_non_null(fp);
+	assert_int_equal(align_frame_write_ppm(f, fp, NULL, &err), ALIGN_EIO);
+	fclose(fp);
+	align_frame_destroy(f);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_frame_create),
+		cmocka_unit_test(test_frame_equal),
+		cmocka_unit_test(test_exr_float_roundtrip),
+		cmocka_unit_test(test_exr_half_roundtrip),
+		cmocka_unit_test(test_exr_exrheader),
+		cmocka_unit_test(test_exr_unwritable),
+		cmocka_unit_test(test_exr_nonfinite),
+		cmocka_unit_test(test_exr_args),
+		cmocka_unit_test(test_exr_read_errors),
+		cmocka_unit_test(test_exr_read_fuzz),
+		cmocka_unit_test(test_exr_read_foreign),
+		cmocka_unit_test(test_ppm),
+	};
+	return cmocka_run_group_tests(tests, setup, teardown);
+}
