@@ -47,8 +47,9 @@ ALIGN_EXTERN void align_frame_destroy(align_frame *f);
  * ".tmp-" and six characters, created with mode 0666 minus the umask) and
  * renamed over path once complete, so a reader sees either the old file or
  * the whole new frame, never part of one.  The temporary file is removed on
- * every failure.  (It is not fsync()ed: after a system crash the frame may
- * be lost, though not half-written on a journalling file system.)
+ * every failure.  Nothing is fsync()ed (a frame stream would pay for it on
+ * every frame), so after a system crash, as opposed to a crash of the
+ * program, the newest frames may be missing or empty.
  *
  * Errors: ALIGN_EINVAL (f, f->rgba or path NULL, path empty, half not 0 or
  * 1), ALIGN_EDIMS (f->w or f->h out of range), ALIGN_ERANGE (a value is NaN
@@ -69,11 +70,13 @@ ALIGN_EXTERN int align_frame_write_exr(const align_frame *f, const char *path,
  * they are, NaN included.
  *
  * Errors: ALIGN_EINVAL (NULL argument), ALIGN_EIO (the file cannot be
- * opened or read), ALIGN_EFORMAT (not an OpenEXR file, or a corrupt one),
- * ALIGN_ETRUNCATED (the file ends early), ALIGN_EUNSUPPORTED (tiled or deep
- * part, a missing R/G/B channel, a UINT or subsampled colour channel),
- * ALIGN_EDIMS (the data window is empty or wider or taller than
- * ALIGN_FRAME_MAX_SIDE), ALIGN_ENOMEM.  On error *out is untouched.
+ * opened or read, or is not a regular file), ALIGN_EFORMAT (not an OpenEXR
+ * file, a corrupt one, or a data window that is empty or wider or taller
+ * than ALIGN_FRAME_MAX_SIDE -- ALIGN_EDIMS should OpenEXR let such a window
+ * through), ALIGN_ETRUNCATED (the file ends early), ALIGN_EUNSUPPORTED
+ * (tiled or deep part, a missing R/G/B channel, a UINT or subsampled
+ * colour channel), ALIGN_ENOMEM.  err names the file and the problem.  On
+ * error *out is untouched.
  */
 ALIGN_EXTERN int align_frame_read_exr(const char *path, align_frame **out,
                                       align_error *err);
@@ -128,10 +131,11 @@ typedef struct align_tf align_tf;
  * Parse len bytes of text (need not be NUL-terminated) into a new transfer
  * function (*out, owned by the caller, freed with align_tf_destroy()).
  * Rules, each failure naming the line ("line 3: ...") in err:
- *   exactly 5 numbers per line                          ALIGN_EFORMAT
+ *   fewer or more than 5 numbers on a line              ALIGN_EFORMAT
  *   a field that is not a decimal number, a NUL byte    ALIGN_EFORMAT
- *   a value that is NaN or infinite                     ALIGN_ERANGE
- *   r, g or b outside [0, 1]; a negative, NaN or inf    ALIGN_ERANGE
+ *   any field NaN or infinite (also "1e999")            ALIGN_ERANGE
+ *   r, g or b outside [0, 1]                            ALIGN_ERANGE
+ *   a (opacity) negative or above FLT_MAX               ALIGN_ERANGE
  *   a value less than the previous point's              ALIGN_EFORMAT
  *   more than ALIGN_TF_MAX_POINTS points                ALIGN_ELIMIT
  * and no points at all is ALIGN_EFORMAT.  Also ALIGN_EINVAL (out NULL, or
@@ -165,13 +169,13 @@ ALIGN_EXTERN void align_tf_destroy(align_tf *tf);
  * The colour (not premultiplied) and opacity per unit length at value, into
  * rgba.  Between two points: linear interpolation.  Below the first point
  * or above the last: that end point.  At a zero-width step, value == step
- * takes the later point (so does any value above it).  A NaN value gives
- * all zero (transparent).
+ * takes the later point (so does any value above it).  A NaN value (or a
+ * NULL tf) gives all zero (transparent).  rgba must not be NULL.
  */
 ALIGN_EXTERN void align_tf_eval(const align_tf *tf, double value,
                                 float rgba[4]);
 
-/* Number of points (at least 1). */
+/* Number of points (at least 1; 0 for a NULL tf). */
 ALIGN_EXTERN size_t align_tf_points(const align_tf *tf);
 
 /*
@@ -181,14 +185,17 @@ ALIGN_EXTERN size_t align_tf_points(const align_tf *tf);
 ALIGN_EXTERN int align_tf_point(const align_tf *tf, size_t i, double *value,
                                 float rgba[4]);
 
-/* Largest opacity per unit length anywhere (the largest of the points'). */
+/*
+ * Largest opacity per unit length anywhere (the largest of the points'; 0
+ * for a NULL tf): a bound for early ray termination and step choice.
+ */
 ALIGN_EXTERN double align_tf_max_alpha(const align_tf *tf);
 
 /*
  * Empty-space skipping: 1 if the opacity is exactly zero at every value of
  * the closed interval [lo, hi] (lo > hi is taken as [hi, lo]), else 0.  A
  * step whose later point sits at lo only counts from lo on, as in
- * align_tf_eval().  NaN bounds give 0.  O(log points).
+ * align_tf_eval().  NaN bounds or a NULL tf give 0.  O(log points).
  */
 ALIGN_EXTERN int align_tf_empty(const align_tf *tf, double lo, double hi);
 
