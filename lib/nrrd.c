@@ -486,7 +486,7 @@ static int read_nrrd(char *text, size_t len, align__src *attached,
 		return align__fail(err, ALIGN_ENOMEM, "out of memory");
 	if (!(f = fopen(path, "rb"))) {
 		rc = align__fail(err, ALIGN_EIO, "data file '%.120s': %s", path,
-		                 align__errtext(errno, b, sizeof b));
+		                 align__syserr(errno, b, sizeof b));
 	} else {
 		align__src s;
 		snprintf(what, sizeof what, "data file '%.80s'", name);
@@ -535,7 +535,7 @@ int align_nrrd_read(const char *path, align_volume **out, align_error *err)
 		                   path ? "output" : "path");
 	if (!(f = fopen(path, "rb")))
 		return align__fail(err, ALIGN_EIO, "cannot open '%.160s': %s", path,
-		                   align__errtext(errno, b, sizeof b));
+		                   align__syserr(errno, b, sizeof b));
 	/* Read until the blank line that ends the header, then go back to it. */
 	for (;;) {
 		if (len == cap) {
@@ -554,7 +554,7 @@ int align_nrrd_read(const char *path, align_volume **out, align_error *err)
 		size_t got = fread(text + len, 1, cap - len, f);
 		if (got == 0 && ferror(f)) {
 			rc = align__fail(err, ALIGN_EIO, "cannot read '%.160s': %s", path,
-			                 align__errtext(errno, b, sizeof b));
+			                 align__syserr(errno, b, sizeof b));
 			goto out;
 		}
 		len += got;
@@ -565,7 +565,7 @@ int align_nrrd_read(const char *path, align_volume **out, align_error *err)
 	text[hlen] = '\0';
 	if (fseeko(f, (off_t)doff, SEEK_SET) != 0) {
 		rc = align__fail(err, ALIGN_EIO, "cannot seek in '%.160s': %s", path,
-		                 align__errtext(errno, b, sizeof b));
+		                 align__syserr(errno, b, sizeof b));
 		goto out;
 	}
 	align__src s;

@@ -27,7 +27,7 @@ static int open_failed(const char *path, align_error *err)
 {
 	char b[128];
 	return align__fail(err, ALIGN_EIO, "cannot create '%.160s': %s", path,
-	                   align__errtext(errno, b, sizeof b));
+	                   align__syserr(errno, b, sizeof b));
 }
 
 /* Close f, turning a failed flush (a full disk) into EIO unless rc is set. */
@@ -36,7 +36,7 @@ static int close_file(FILE *f, const char *path, int rc, align_error *err)
 	char b[128];
 	if (fclose(f) != 0 && rc == 0)
 		rc = align__fail(err, ALIGN_EIO, "cannot write '%.160s': %s", path,
-		                 align__errtext(errno, b, sizeof b));
+		                 align__syserr(errno, b, sizeof b));
 	return rc;
 }
 
@@ -120,7 +120,7 @@ int align_nrrd_write(const align_volume *v, const char *path, int encoding,
 	if (fwrite(header, 1, (size_t)n, f) != (size_t)n) {
 		char b[128];
 		rc = align__fail(err, ALIGN_EIO, "cannot write '%.160s': %s", path,
-		                 align__errtext(errno, b, sizeof b));
+		                 align__syserr(errno, b, sizeof b));
 	}
 	if (!rc && dpath) {
 		if (!(df = fopen(dpath, "wb")))

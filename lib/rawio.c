@@ -45,7 +45,7 @@ static int src_ioerr(align__src *s, align_error *err)
 {
 	char b[128];
 	return align__fail(err, ALIGN_EIO, "%s: read failed: %s", s->what,
-	                   align__errtext(errno, b, sizeof b));
+	                   align__syserr(errno, b, sizeof b));
 }
 
 int align__src_read(align__src *s, void *dst, size_t n, size_t *got,
@@ -256,7 +256,7 @@ static int write_failed(const char *path, align_error *err)
 {
 	char b[128];
 	return align__fail(err, ALIGN_EIO, "cannot write '%s': %s", path,
-	                   align__errtext(errno, b, sizeof b));
+	                   align__syserr(errno, b, sizeof b));
 }
 
 /* Deflate zs's input (and finish the stream when last) into f. */
@@ -343,7 +343,7 @@ int align_raw_read(const char *path, size_t nx, size_t ny, size_t nz,
 		return rc;
 	if (!(f = fopen(path, "rb")))
 		return align__fail(err, ALIGN_EIO, "cannot open '%s': %s", path,
-		                   align__errtext(errno, b, sizeof b));
+		                   align__syserr(errno, b, sizeof b));
 	align__src_file(&s, f, path);
 	if (s.known && s.left != need) {
 		rc = align__fail(err, s.left < need ? ALIGN_ETRUNCATED : ALIGN_EFORMAT,

@@ -276,11 +276,3 @@ void align__swap_bytes(void *data, size_t count, size_t size)
 			p[b] = t;
 		}
 }
-
-const char *align__errtext(int errnum, char *buf, size_t len)
-{
-	/* XSI strerror_r (we build without _GNU_SOURCE): strerror is not thread-safe. */
-	if (strerror_r(errnum, buf, len) != 0)
-		snprintf(buf, len, "error %d", errnum);
-	return buf;
-}
