@@ -377,6 +377,7 @@ ALIGN_EXTERN double align_dvol_yaw(const align_dvol *d);
 #include "align/volume.h" /* volumes: NRRD, raw, phantoms */
 #include "align/frame.h"  /* frames: OpenEXR */
 #include "align/model.h"  /* the communication model */
+#include "align/render.h" /* ray casting, warp, the in-process pipeline */
 
 #ifdef __cplusplus
 }

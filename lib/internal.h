@@ -154,4 +154,14 @@ int align__parse_number(const char *s, const char **end, double *out);
  */
 int align__frame_check(const align_frame *f, float limit, align_error *err);
 
+/* ---- rendering (view.c, render.c) */
+/* sin and cos of deg degrees, exact at multiples of 90. */
+void align__sincosd(double deg, double *s, double *c);
+/* The slot axis ua and marching axis ma (0 = x, 2 = z) of a sector. */
+int align__axes(int sector, int *ua, int *ma);
+/* slab.c: bytes between planes of a column, and a held slot's column
+ * (its cell at plane 0), or NULL. */
+size_t align__slab_rowstride(const align_slab *s);
+const unsigned char *align__slab_column(const align_slab *s, size_t slot);
+
 #endif

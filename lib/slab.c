@@ -427,3 +427,15 @@ size_t align__slab_columns(const align_slab *s)
 {
 	return s->groups * s->len;
 }
+
+size_t align__slab_rowstride(const align_slab *s)
+{
+	return s->rowstride;
+}
+
+const unsigned char *align__slab_column(const align_slab *s, size_t slot)
+{
+	if (slot >= s->n || s->slot_col[slot] == NONE)
+		return NULL;
+	return cell_at(s, 0, s->slot_col[slot]);
+}

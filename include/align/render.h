@@ -1,0 +1,172 @@
+/*
+ * libalign rendering: rays cast through aligned slabs, base-plane images,
+ * the final warp, and a whole pipeline in one process.
+ * Part of <align.h>; include that, not this file.
+ *
+ * Every PU renders the rays of its own slots from its own cells: after
+ * alignment the ray of slot i meets, at plane k, the cell of slot i and --
+ * for interpolation -- cells of slots i-pad .. i+pad, its pads.  Rays are
+ * cast from a base plane: the centre plane of the major axis, or for steep
+ * pitch (|dy| > |d_major| in voxel units) the centre y plane.  Base-plane
+ * images of all PUs are joined and warped (affine, bilinear) onto the image
+ * plane.  Samples outside the volume's box of voxel centres are empty, so a
+ * slot that holds two rays (one wrapped round the torus) never interpolates
+ * across the seam between them.
+ */
+#ifndef ALIGN_RENDER_H
+#define ALIGN_RENDER_H
+
+enum {
+	ALIGN_SAMPLE_NEAREST = 0,   /* the discrete ray: the slot's own cells */
+	ALIGN_SAMPLE_BILINEAR = 1,  /* on slice walls: linear across slots and y */
+	ALIGN_SAMPLE_TRILINEAR = 2  /* anywhere along the ray */
+};
+enum { ALIGN_CLASSIFY_POST = 0, ALIGN_CLASSIFY_PRE = 1 };
+enum { ALIGN_MODE_COMPOSITE = 0, ALIGN_MODE_MIP = 1 };
+#define ALIGN_MAX_LIGHTS 8
+#define ALIGN_MAX_SAMPLES 64
+
+typedef struct align_render_opts {
+	int sampling;      /* ALIGN_SAMPLE_* */
+	unsigned samples;  /* samples per slice interval, 1..ALIGN_MAX_SAMPLES */
+	int classify;      /* ALIGN_CLASSIFY_POST or _PRE */
+	int mode;          /* ALIGN_MODE_COMPOSITE (emission-absorption) or _MIP */
+	double ert;        /* stop a ray at this opacity, in (0, 1]; 0: never */
+	int skip_empty;    /* skip samples the transfer function makes empty */
+	unsigned nlights;  /* 0: no shading, and no gradients are computed */
+	double light[ALIGN_MAX_LIGHTS][3]; /* world directions toward each light */
+	double ambient, diffuse, specular, shininess; /* Blinn-Phong */
+} align_render_opts;
+
+/* Defaults: nearest, 1 sample, post-classification, composite, ert 0.99,
+ * empty-space skipping on, no lights, ka 0.3 kd 0.7 ks 0.3 shininess 20. */
+ALIGN_EXTERN void align_render_opts_default(align_render_opts *o);
+
+/*
+ * Pad slices the options need on each side of a slab: the sampling's
+ * (nearest 0, bilinear 1, trilinear 2) plus 1 when lights ask for
+ * gradients (central differences at the footprint's voxels).  A negative
+ * ALIGN_E* code if o is invalid (ALIGN_EINVAL, ALIGN_ERANGE: non-finite or
+ * out-of-range numbers, e.g. ert outside [0, 1]).
+ */
+ALIGN_EXTERN int align_render_pad(const align_render_opts *o);
+
+/*
+ * Where rays start and how they run, for a volume of the given dims and
+ * spacing seen from a view.  Fields are read by the renderer and the warp;
+ * treat them as read-only.
+ */
+typedef struct align_base_geom {
+	double yaw_index;  /* yaw in voxel space: the angle volumes are aligned to */
+	int sector;        /* its sector and exact slope (align_yaw_sector) */
+	double slope;
+	int ymajor;        /* 1: rays step along y (steep pitch) */
+	int32_t u0, v0;    /* base grid: rays (u0 + a, v0 + b), a < nu, b < nv */
+	size_t nu, nv;
+	/* voxel-space geometry of the rays */
+	double dir[3];     /* ray direction in voxel units, (x, y, z) */
+	double ty;         /* m-major: dy/dm;  y-major: dm/dy */
+	double step;       /* world length of one unit of the marching axis */
+	int front;         /* +1: front to back is increasing marching coordinate */
+	size_t nx, ny, nz;
+	double sx, sy, sz;
+} align_base_geom;
+
+/*
+ * Geometry for volume vol (only its dims and spacing are read: data may be
+ * NULL) seen from view.  Errors: ALIGN_EINVAL (NULL), ALIGN_EANGLE (an angle
+ * not finite), ALIGN_ERANGE (|pitch| > 90), ALIGN_EDIMS.
+ */
+ALIGN_EXTERN int align_base_geometry(const align_volume *vol,
+                                     const align_view_angles *view,
+                                     align_base_geom *g);
+
+/* A base-plane image: nu * nv premultiplied RGBA rays, column-major
+ * (ray (a, b) at rgba[4 * (a * nv + b)]). */
+typedef struct align_base {
+	align_base_geom g;
+	float *rgba;
+} align_base;
+
+ALIGN_EXTERN int align_base_create(align_base **out, const align_base_geom *g);
+ALIGN_EXTERN void align_base_destroy(align_base *b);
+/* Transparent black everywhere. */
+ALIGN_EXTERN void align_base_clear(align_base *b);
+
+/* What one render call did. */
+typedef struct align_render_stats {
+	uint64_t rays;          /* rays cast */
+	uint64_t samples;       /* samples taken */
+	uint64_t skipped;       /* samples skipped as empty space */
+	uint64_t terminated;    /* rays stopped early */
+} align_render_stats;
+
+/*
+ * Render the rays of slab s's owned slots into b (columns of other slots
+ * are left untouched), reading only cells s holds.  vol gives the voxel
+ * type and spacing (data not read).  s must be aligned to b->g (its sector
+ * and pattern; ALIGN_ESTATE otherwise) with at least align_render_pad(o)
+ * pad slices (ALIGN_ESTATE).  tf maps values to colour and opacity per
+ * unit world length.  st may be NULL; counts are added to it.
+ */
+ALIGN_EXTERN int align_render_slab(const align_slab *s, const align_volume *vol,
+                                   const align_tf *tf,
+                                   const align_render_opts *o, align_base *b,
+                                   align_render_stats *st);
+
+/* Default frame size: ceil of the world-space diagonal of the volume's box
+ * (n * spacing per axis), the same for W and H, so every view fits. */
+ALIGN_EXTERN int align_frame_default_size(const align_volume *vol, size_t *w,
+                                          size_t *h);
+
+/*
+ * Warp base image b onto frame f (its w x h are used) for view (the roll is
+ * applied here) at zoom pixels per world unit; pixel (i, j) looks at the
+ * ray through c + ((i - (W-1)/2) r + ((H-1)/2 - j) u) / zoom, sampled
+ * bilinearly from b (transparent outside it).  ALIGN_EINVAL, ALIGN_ERANGE
+ * (zoom not finite and > 0), ALIGN_EMISMATCH (view not b's).
+ */
+ALIGN_EXTERN int align_warp(const align_base *b, const align_view_angles *view,
+                            double zoom, align_frame *f);
+
+/* ------------------------------------------------------------------------
+ * The whole pipeline in one process: p simulated PUs, aligned
+ * incrementally from frame to frame, doing only what each frame needs.
+ */
+typedef struct align_renderer align_renderer;
+
+typedef struct align_frame_stats {
+	double align_s, render_s, warp_s; /* seconds spent, 0 when skipped */
+	int aligned, rendered, warped;    /* which stages ran */
+	align_stats shift;                /* what the alignment moved */
+	align_render_stats render;
+} align_frame_stats;
+
+/*
+ * A renderer over volume vol (referenced: keep it alive), split over
+ * `nodes` PUs with `partition`, pads chosen for o.  tf is referenced.
+ * Errors as align_layout_create() and align_render_pad(), ALIGN_ENOMEM.
+ */
+ALIGN_EXTERN int align_renderer_create(align_renderer **out,
+                                       const align_volume *vol, unsigned nodes,
+                                       int partition, const align_tf *tf,
+                                       const align_render_opts *o);
+ALIGN_EXTERN void align_renderer_destroy(align_renderer *r);
+/* Change options or transfer function: the next frame re-renders (and
+ * ALIGN_ESTATE if the options need more pads than the renderer was made
+ * with). */
+ALIGN_EXTERN int align_renderer_set(align_renderer *r, const align_tf *tf,
+                                    const align_render_opts *o);
+/*
+ * One frame of size f->w x f->h at zoom.  Aligns only when the yaw
+ * changed, renders only when yaw, pitch, options or tf changed, warps only
+ * when anything changed; st (may be NULL) says what ran.
+ */
+ALIGN_EXTERN int align_renderer_frame(align_renderer *r,
+                                      const align_view_angles *view,
+                                      double zoom, align_frame *f,
+                                      align_frame_stats *st);
+/* The simulated ring, for inspection. */
+ALIGN_EXTERN const align_dvol *align_renderer_dvol(const align_renderer *r);
+
+#endif

@@ -1,0 +1,431 @@
+/*
+ * Ray casting over one PU's aligned slab (align/render.h).
+ *
+ * The ray of slot i with base coordinate U0 meets plane k at u = U0 +
+ * (k - c)s; the slab shows there the voxel U0 + P[k], and its neighbours
+ * U0 + P[k] + d in slots i + sigma*d.  So any voxel (U, y, k) of the ray's
+ * neighbourhood is read from column i + sigma*(U - P[k] - U0): a handful of
+ * columns, fixed per ray, found once before the march.  Coordinates here
+ * are unwrapped (u in [0, nx) is inside the volume), which is what keeps a
+ * wrapped ray from ever blending with the ray across the seam.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "internal.h"
+
+#define MAXPAD 3
+
+typedef struct env {
+	const align_base_geom *g;
+	const align_render_opts *o;
+	const align_tf *tf;
+	const int32_t *P;
+	int type, sigma, pad, ua, ma;
+	size_t vb, rowstride, n;
+	int32_t eu, em, ey;    /* extents along u, m and y */
+	double cm, cy;
+	double spc[3];         /* spacing along u, y, m */
+	double L[ALIGN_MAX_LIGHTS][3], H[ALIGN_MAX_LIGHTS][3]; /* in (u, y, m) world axes */
+	double dt;             /* world length between samples */
+	int post, lit;
+} env;
+
+typedef struct ray {
+	const unsigned char *col[2 * MAXPAD + 1];
+	int32_t U0;
+} ray;
+
+void align_render_opts_default(align_render_opts *o)
+{
+	if (!o)
+		return;
+	memset(o, 0, sizeof *o);
+	o->sampling = ALIGN_SAMPLE_NEAREST;
+	o->samples = 1;
+	o->classify = ALIGN_CLASSIFY_POST;
+	o->mode = ALIGN_MODE_COMPOSITE;
+	o->ert = 0.99;
+	o->skip_empty = 1;
+	o->ambient = 0.3;
+	o->diffuse = 0.7;
+	o->specular = 0.3;
+	o->shininess = 20;
+}
+
+int align_render_pad(const align_render_opts *o)
+{
+	if (!o || o->sampling < 0 || o->sampling > 2 || o->samples < 1 ||
+	    o->samples > ALIGN_MAX_SAMPLES || (o->classify != 0 && o->classify != 1) ||
+	    (o->mode != 0 && o->mode != 1) || o->nlights > ALIGN_MAX_LIGHTS)
+		return ALIGN_EINVAL;
+	if (!(o->ert >= 0 && o->ert <= 1))
+		return ALIGN_ERANGE;
+	for (unsigned l = 0; l < o->nlights; l++) {
+		double n2 = 0;
+		for (int k = 0; k < 3; k++) {
+			if (!isfinite(o->light[l][k]))
+				return ALIGN_ERANGE;
+			n2 += o->light[l][k] * o->light[l][k];
+		}
+		if (!(n2 > 0))
+			return ALIGN_ERANGE;
+	}
+	if (o->nlights && (!isfinite(o->ambient) || !isfinite(o->diffuse) ||
+	                   !isfinite(o->specular) || !(o->shininess >= 0 && o->shininess <= 1e4)))
+		return ALIGN_ERANGE;
+	/* Gradients are only needed for lights, and only composite shades. */
+	int lit = o->nlights && o->mode == ALIGN_MODE_COMPOSITE;
+	return o->sampling + lit;
+}
+
+static inline float load(const unsigned char *p, int type)
+{
+	switch (type) {
+	case ALIGN_U8: return *p;
+	case ALIGN_U16: { uint16_t v; memcpy(&v, p, 2); return v; }
+	case ALIGN_I16: { int16_t v; memcpy(&v, p, 2); return v; }
+	default: { float v; memcpy(&v, p, 4); return v; }
+	}
+}
+
+/* Voxel (U, y, k), inside the volume by the caller's checks. */
+static inline float vox(const env *e, const ray *r, int32_t U, int32_t y, int32_t k)
+{
+	int32_t d = U - e->P[k] - r->U0;
+	const unsigned char *c = r->col[d + MAXPAD];
+	return load(c + (size_t)k * e->rowstride + (size_t)y * e->vb, e->type);
+}
+
+static inline int32_t clampi(int32_t v, int32_t lo, int32_t hi)
+{
+	return v < lo ? lo : v > hi ? hi : v;
+}
+
+/* Central-difference gradient at voxel (U, y, k) in world units along
+ * (u, y, m), one-sided at the volume's faces. */
+static void grad(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, double g[3])
+{
+	int32_t a = clampi(U - 1, 0, e->eu - 1), b = clampi(U + 1, 0, e->eu - 1);
+	g[0] = b > a ? ((double)vox(e, r, b, y, k) - vox(e, r, a, y, k)) / ((b - a) * e->spc[0]) : 0;
+	a = clampi(y - 1, 0, e->ey - 1), b = clampi(y + 1, 0, e->ey - 1);
+	g[1] = b > a ? ((double)vox(e, r, U, b, k) - vox(e, r, U, a, k)) / ((b - a) * e->spc[1]) : 0;
+	a = clampi(k - 1, 0, e->em - 1), b = clampi(k + 1, 0, e->em - 1);
+	g[2] = b > a ? ((double)vox(e, r, U, y, b) - vox(e, r, U, y, a)) / ((b - a) * e->spc[2]) : 0;
+}
+
+/* A reconstructed sample: scalar or classified colour, and its gradient. */
+typedef struct sample {
+	double v;        /* scalar (post-classification, MIP) */
+	double c[4];     /* pre-classification: sigma*r, sigma*g, sigma*b, sigma */
+	double g[3];
+} sample;
+
+static void classify(const env *e, double v, double c[4])
+{
+	float t[4];
+	align_tf_eval(e->tf, v, t);
+	double s = isfinite(t[3]) && t[3] > 0 ? t[3] : 0;
+	c[0] = s * t[0], c[1] = s * t[1], c[2] = s * t[2], c[3] = s;
+}
+
+/* Accumulate corner (U, y, k) with weight w into the sample. */
+static inline void corner(const env *e, const ray *r, int32_t U, int32_t y, int32_t k,
+                          double w, sample *s)
+{
+	if (w == 0)
+		return; /* never read past a face for a weightless corner */
+	double v = vox(e, r, U, y, k);
+	if (e->post) {
+		s->v += w * v;
+	} else {
+		double c[4];
+		classify(e, v, c);
+		for (int i = 0; i < 4; i++)
+			s->c[i] += w * c[i];
+	}
+	if (e->lit) {
+		double g[3];
+		grad(e, r, U, y, k, g);
+		for (int i = 0; i < 3; i++)
+			s->g[i] += w * g[i];
+	}
+}
+
+/* Bilinear in (u, y) on plane k. */
+static void plane(const env *e, const ray *r, double u, double y, int32_t k, double w,
+                  sample *s)
+{
+	double fu = floor(u), fy = floor(y), au = u - fu, ay = y - fy;
+	int32_t U = (int32_t)fu, Y = (int32_t)fy;
+	corner(e, r, U, Y, k, w * (1 - au) * (1 - ay), s);
+	corner(e, r, U + 1, Y, k, w * au * (1 - ay), s);
+	corner(e, r, U, Y + 1, k, w * (1 - au) * ay, s);
+	corner(e, r, U + 1, Y + 1, k, w * au * ay, s);
+}
+
+/* Reconstruct at (u, y, m); 0 if the sample lies outside the volume. */
+static int reconstruct(const env *e, const ray *r, double u, double y, double m, sample *s)
+{
+	memset(s, 0, sizeof *s);
+	if (e->o->sampling == ALIGN_SAMPLE_NEAREST) {
+		int32_t k = (int32_t)floor(m + 0.5), Y = (int32_t)floor(y + 0.5);
+		if (k < 0 || k >= e->em || Y < 0 || Y >= e->ey)
+			return 0;
+		int32_t U = r->U0 + e->P[k];
+		if (U < 0 || U >= e->eu)
+			return 0;
+		corner(e, r, U, Y, k, 1, s);
+		return 1;
+	}
+	if (!(u >= 0 && u <= e->eu - 1 && y >= 0 && y <= e->ey - 1))
+		return 0;
+	if (e->o->sampling == ALIGN_SAMPLE_BILINEAR) {
+		int32_t k = (int32_t)floor(m + 0.5);
+		if (k < 0 || k >= e->em)
+			return 0;
+		plane(e, r, u, y, k, 1, s);
+		return 1;
+	}
+	if (!(m >= 0 && m <= e->em - 1))
+		return 0;
+	double fm = floor(m), am = m - fm;
+	int32_t k = (int32_t)fm;
+	plane(e, r, u, y, k, 1 - am, s);
+	if (am > 0)
+		plane(e, r, u, y, k + 1, am, s);
+	return 1;
+}
+
+/* Blinn-Phong on colour rgb with gradient g (world units along u, y, m),
+ * two-sided: a surface is lit from whichever side faces the viewer. */
+static void shade(const env *e, const double g[3], double rgb[3])
+{
+	double n2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+	if (!(n2 > 0) || !isfinite(n2))
+		return; /* no surface here: leave the colour unlit */
+	double inv = 1 / sqrt(n2), N[3] = {-g[0] * inv, -g[1] * inv, -g[2] * inv};
+	const align_render_opts *o = e->o;
+	double diff = 0, spec = 0;
+	for (unsigned l = 0; l < o->nlights; l++) {
+		double nl = fabs(N[0] * e->L[l][0] + N[1] * e->L[l][1] + N[2] * e->L[l][2]);
+		double nh = fabs(N[0] * e->H[l][0] + N[1] * e->H[l][1] + N[2] * e->H[l][2]);
+		diff += nl;
+		spec += pow(nh, o->shininess);
+	}
+	for (int i = 0; i < 3; i++)
+		rgb[i] = rgb[i] * (o->ambient + o->diffuse * diff) + o->specular * spec;
+}
+
+/* t-interval on which a + b t stays in [lo, hi], intersected into [*t0, *t1]. */
+static void clip(double a, double b, double lo, double hi, double *t0, double *t1)
+{
+	if (b == 0) {
+		if (a < lo || a > hi)
+			*t0 = 1, *t1 = 0;
+		return;
+	}
+	double x = (lo - a) / b, y = (hi - a) / b;
+	if (x > y) {
+		double t = x;
+		x = y;
+		y = t;
+	}
+	if (x > *t0)
+		*t0 = x;
+	if (y < *t1)
+		*t1 = y;
+}
+
+static void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render_stats *st)
+{
+	const align_base_geom *g = e->g;
+	unsigned K = e->o->samples;
+	/* March coordinate t: m (m-major) or y (y-major); find where the ray
+	 * is near the volume, half a voxel of margin for nearest sampling. */
+	double t0 = -0.5, t1, s = g->slope, ty = g->ty;
+	double um, mm; /* u = um + s * m;  m = mm + ty * t (y-major) */
+	if (!g->ymajor) {
+		t1 = e->em - 0.5;
+		um = r->U0 - e->cm * s;
+		clip(um, s, -0.5, e->eu - 0.5, &t0, &t1);
+		clip(V0 - e->cm * ty, ty, -0.5, e->ey - 0.5, &t0, &t1);
+		mm = 0;
+	} else {
+		t1 = e->ey - 0.5;
+		mm = V0 - e->cy * ty;
+		um = r->U0 - e->cm * s;
+		clip(mm, ty, -0.5, e->em - 0.5, &t0, &t1);
+		clip(um + s * mm, s * ty, -1.5, e->eu + 0.5, &t0, &t1);
+	}
+	out[0] = out[1] = out[2] = out[3] = 0;
+	if (t0 > t1)
+		return;
+	st->rays++;
+	int64_t j0 = (int64_t)ceil(t0 * K), j1 = (int64_t)floor(t1 * K);
+	int64_t j = g->front > 0 ? j0 : j1, dj = g->front > 0 ? 1 : -1;
+	double C[3] = {0, 0, 0}, T = 1, vmax = -INFINITY;
+	int any = 0;
+	for (int64_t cnt = j1 - j0 + 1; cnt > 0; cnt--, j += dj) {
+		double t = (double)j / K, m, y;
+		if (!g->ymajor)
+			m = t, y = V0 + (t - e->cm) * ty;
+		else
+			y = t, m = mm + ty * t;
+		sample smp;
+		if (!reconstruct(e, r, um + s * m, y, m, &smp))
+			continue;
+		st->samples++;
+		if (e->o->mode == ALIGN_MODE_MIP) {
+			if (smp.v > vmax)
+				vmax = smp.v;
+			any = 1;
+			continue;
+		}
+		double rgb[3], sigma;
+		if (e->post) {
+			double c[4];
+			classify(e, smp.v, c);
+			sigma = c[3];
+			for (int i = 0; i < 3; i++)
+				rgb[i] = sigma > 0 ? c[i] / sigma : 0;
+		} else {
+			sigma = smp.c[3];
+			for (int i = 0; i < 3; i++)
+				rgb[i] = sigma > 0 ? smp.c[i] / sigma : 0;
+		}
+		if (!(sigma > 0))
+			continue;
+		if (e->lit)
+			shade(e, smp.g, rgb);
+		/* Opacity per unit length over this step's world length. */
+		double alpha = -expm1(-sigma * e->dt);
+		for (int i = 0; i < 3; i++)
+			C[i] += T * alpha * (isfinite(rgb[i]) ? rgb[i] : 0);
+		T *= 1 - alpha;
+		if (e->o->ert > 0 && 1 - T >= e->o->ert) {
+			st->terminated++;
+			break;
+		}
+	}
+	if (e->o->mode == ALIGN_MODE_MIP) {
+		if (any && isfinite(vmax)) {
+			float c[4];
+			align_tf_eval(e->tf, vmax, c);
+			for (int i = 0; i < 3; i++)
+				out[i] = isfinite(c[i]) ? c[i] : 0;
+			out[3] = 1;
+		}
+		return;
+	}
+	for (int i = 0; i < 3; i++)
+		out[i] = (float)C[i];
+	out[3] = (float)(1 - T);
+}
+
+static int setup(env *e, const align_slab *sl, const align_volume *vol, const align_tf *tf,
+                 const align_render_opts *o, const align_base *b)
+{
+	const align_base_geom *g = &b->g;
+	const align_layout *l = align_slab_layout(sl);
+	const align_layout_desc *d = align_layout_desc_of(l);
+	if (d->nx != g->nx || d->ny != g->ny || d->nz != g->nz || vol->nx != g->nx ||
+	    vol->ny != g->ny || vol->nz != g->nz || align_type_size(vol->type) != d->voxel_bytes)
+		return ALIGN_EMISMATCH;
+	int pad = align_render_pad(o);
+	if (pad < 0)
+		return pad;
+	if ((unsigned)pad > d->pad)
+		return ALIGN_ESTATE;
+	memset(e, 0, sizeof *e);
+	e->g = g, e->o = o, e->tf = tf;
+	e->n = align_layout_side(l);
+	e->type = vol->type;
+	e->vb = d->voxel_bytes;
+	e->rowstride = align__slab_rowstride(sl);
+	e->pad = pad;
+	e->sigma = align__sigma(g->sector);
+	e->P = align_slab_pattern(sl);
+	align__axes(g->sector, &e->ua, &e->ma);
+	size_t dims[3] = {g->nx, g->ny, g->nz};
+	double spc[3] = {g->sx, g->sy, g->sz};
+	e->eu = (int32_t)dims[e->ua], e->em = (int32_t)dims[e->ma], e->ey = (int32_t)g->ny;
+	e->cm = ((double)e->em - 1) / 2, e->cy = ((double)e->ey - 1) / 2;
+	e->spc[0] = spc[e->ua], e->spc[1] = spc[1], e->spc[2] = spc[e->ma];
+	e->dt = g->step / o->samples;
+	e->post = o->classify == ALIGN_CLASSIFY_POST || o->mode == ALIGN_MODE_MIP;
+	e->lit = o->nlights && o->mode == ALIGN_MODE_COMPOSITE;
+	/* The slab must be in the state the geometry asks for. */
+	if (align_slab_sector(sl) != g->sector)
+		return ALIGN_ESTATE;
+	int32_t *want = malloc(e->n * sizeof *want);
+	if (!want)
+		return ALIGN_ENOMEM;
+	int rc = align_pattern(e->n, (size_t)e->em, g->slope, want);
+	if (rc == 0 && memcmp(want, e->P, e->n * sizeof *want))
+		rc = ALIGN_ESTATE;
+	free(want);
+	if (rc)
+		return rc;
+	/* Lights and the half vectors in the (u, y, m) axes; view = -dir. */
+	double vw[3] = {-g->dir[0] * g->sx, -g->dir[1] * g->sy, -g->dir[2] * g->sz};
+	double vn = sqrt(vw[0] * vw[0] + vw[1] * vw[1] + vw[2] * vw[2]);
+	int ax[3] = {e->ua, 1, e->ma};
+	for (unsigned li = 0; li < o->nlights; li++) {
+		double ln = sqrt(o->light[li][0] * o->light[li][0] + o->light[li][1] * o->light[li][1] +
+		                 o->light[li][2] * o->light[li][2]);
+		double h[3], hn = 0;
+		for (int k = 0; k < 3; k++) {
+			e->L[li][k] = o->light[li][ax[k]] / ln;
+			h[k] = e->L[li][k] + vw[ax[k]] / vn;
+			hn += h[k] * h[k];
+		}
+		hn = hn > 0 ? sqrt(hn) : 1;
+		for (int k = 0; k < 3; k++)
+			e->H[li][k] = h[k] / hn;
+	}
+	return 0;
+}
+
+int align_render_slab(const align_slab *sl, const align_volume *vol, const align_tf *tf,
+                      const align_render_opts *o, align_base *b, align_render_stats *st)
+{
+	if (!sl || !vol || !tf || !o || !b)
+		return ALIGN_EINVAL;
+	env e;
+	int rc = setup(&e, sl, vol, tf, o, b);
+	if (rc)
+		return rc;
+	align_render_stats local = {0, 0, 0, 0};
+	const align_layout *l = align_slab_layout(sl);
+	size_t owned = align_layout_owned(l, align_slab_node(sl));
+	size_t nx = b->g.nx, nz = b->g.nz;
+	const align_base_geom *g = &b->g;
+	for (size_t h = 0; h < owned; h++) {
+		size_t slot = align_slab_held_slot(sl, h);
+		ray r;
+		memset(&r, 0, sizeof r);
+		for (int d = -e.pad; d <= e.pad; d++) {
+			int64_t sd = ((int64_t)slot + e.sigma * d) % (int64_t)e.n;
+			r.col[d + MAXPAD] = align__slab_column(sl, (size_t)(sd < 0 ? sd + (int64_t)e.n : sd));
+			if (!r.col[d + MAXPAD])
+				return ALIGN_ESTATE;
+		}
+		/* Every base column congruent to this slot's intercept mod n. */
+		int64_t ic = (int64_t)align__intercept(g->sector, slot, e.n, nx, nz);
+		int64_t first = g->u0 + (((ic - g->u0) % (int64_t)e.n) + (int64_t)e.n) % (int64_t)e.n;
+		for (int64_t U0 = first; U0 < g->u0 + (int64_t)g->nu; U0 += (int64_t)e.n) {
+			r.U0 = (int32_t)U0;
+			float *col = b->rgba + 4 * (size_t)(U0 - g->u0) * g->nv;
+			for (size_t bv = 0; bv < g->nv; bv++)
+				cast(&e, &r, g->v0 + (int32_t)bv, col + 4 * bv, &local);
+		}
+	}
+	if (st) {
+		st->rays += local.rays;
+		st->samples += local.samples;
+		st->skipped += local.skipped;
+		st->terminated += local.terminated;
+	}
+	return 0;
+}

@@ -1,0 +1,175 @@
+/*
+ * The whole pipeline in one process (align/render.h, align_renderer): p
+ * simulated PUs, and per frame only the stages its changes call for.  The
+ * alignment depends on yaw alone, the base-plane image on yaw, pitch, the
+ * options and the transfer function, the frame on all of those plus roll,
+ * zoom and size -- so a change of roll re-warps and nothing more.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include "internal.h"
+
+struct align_renderer {
+	const align_volume *vol;
+	const align_tf *tf;
+	align_render_opts o;
+	align_layout *l;
+	align_dvol *d;
+	align_base *base;
+	align_frame *last;      /* the last frame, for frames that change nothing */
+	int aligned, have_base, have_frame, dirty;
+	double yaw_index;       /* what the volume is aligned to */
+	align_view_angles bview, fview;
+	double fzoom;
+};
+
+static double now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+void align_renderer_destroy(align_renderer *r)
+{
+	if (!r)
+		return;
+	align_frame_destroy(r->last);
+	align_base_destroy(r->base);
+	align_dvol_destroy(r->d);
+	align_layout_destroy(r->l);
+	free(r);
+}
+
+int align_renderer_create(align_renderer **out, const align_volume *vol, unsigned nodes,
+                          int partition, const align_tf *tf, const align_render_opts *o)
+{
+	if (!out)
+		return ALIGN_EINVAL;
+	*out = NULL;
+	if (!vol || !vol->data || !tf || !o)
+		return ALIGN_EINVAL;
+	int pad = align_render_pad(o);
+	if (pad < 0)
+		return pad;
+	align_layout_desc desc = {vol->nx, vol->ny, vol->nz, align_type_size(vol->type), nodes,
+	                          partition, (unsigned)pad};
+	if (!desc.voxel_bytes)
+		return ALIGN_EINVAL;
+	align_renderer *r = calloc(1, sizeof *r);
+	if (!r)
+		return ALIGN_ENOMEM;
+	r->vol = vol;
+	r->tf = tf;
+	r->o = *o;
+	int rc = align_layout_create(&r->l, &desc);
+	if (rc == 0)
+		rc = align_dvol_create(&r->d, r->l);
+	if (rc == 0)
+		rc = align_dvol_load(r->d, vol->data, align_volume_bytes(vol));
+	if (rc) {
+		align_renderer_destroy(r);
+		return rc;
+	}
+	*out = r;
+	return 0;
+}
+
+int align_renderer_set(align_renderer *r, const align_tf *tf, const align_render_opts *o)
+{
+	if (!r || (!tf && !o))
+		return ALIGN_EINVAL;
+	if (o) {
+		int pad = align_render_pad(o);
+		if (pad < 0)
+			return pad;
+		if ((unsigned)pad > align_layout_desc_of(r->l)->pad)
+			return ALIGN_ESTATE;
+		r->o = *o;
+	}
+	if (tf)
+		r->tf = tf;
+	r->dirty = 1;
+	return 0;
+}
+
+const align_dvol *align_renderer_dvol(const align_renderer *r)
+{
+	return r ? r->d : NULL;
+}
+
+int align_renderer_frame(align_renderer *r, const align_view_angles *view, double zoom,
+                         align_frame *f, align_frame_stats *st)
+{
+	if (!r || !view || !f || !f->rgba)
+		return ALIGN_EINVAL;
+	if (!isfinite(zoom) || !(zoom > 0))
+		return ALIGN_ERANGE;
+	align_base_geom g;
+	int rc = align_base_geometry(r->vol, view, &g);
+	if (rc)
+		return rc;
+	align_frame_stats s;
+	memset(&s, 0, sizeof s);
+	double t = now();
+	if (!r->aligned || g.yaw_index != r->yaw_index) {
+		if ((rc = align_dvol_align(r->d, g.yaw_index, 0, &s.shift)) != 0)
+			return rc;
+		r->aligned = 1;
+		r->yaw_index = g.yaw_index;
+		s.aligned = 1;
+		s.align_s = now() - t;
+	}
+	if (!r->have_base || r->dirty || view->yaw != r->bview.yaw ||
+	    view->pitch != r->bview.pitch) {
+		t = now();
+		if (!r->base || r->base->g.nu != g.nu || r->base->g.nv != g.nv) {
+			align_base_destroy(r->base);
+			r->base = NULL;
+			r->have_base = 0;
+			if ((rc = align_base_create(&r->base, &g)) != 0)
+				return rc;
+		}
+		r->base->g = g;
+		align_base_clear(r->base);
+		unsigned p = align_layout_desc_of(r->l)->nodes;
+		for (unsigned q = 0; q < p && rc == 0; q++)
+			rc = align_render_slab(align_dvol_slab_c(r->d, q), r->vol, r->tf, &r->o,
+			                       r->base, &s.render);
+		if (rc) {
+			r->have_base = 0;
+			return rc;
+		}
+		r->have_base = 1;
+		r->dirty = 0;
+		r->bview = *view;
+		s.rendered = 1;
+		s.render_s = now() - t;
+	}
+	if (s.rendered || !r->have_frame || memcmp(view, &r->fview, sizeof *view) ||
+	    zoom != r->fzoom || r->last->w != f->w || r->last->h != f->h) {
+		t = now();
+		if ((rc = align_warp(r->base, view, zoom, f)) != 0)
+			return rc;
+		if (!r->last || r->last->w != f->w || r->last->h != f->h) {
+			align_frame_destroy(r->last);
+			r->last = NULL;
+			r->have_frame = 0;
+			if ((rc = align_frame_create(&r->last, f->w, f->h)) != 0)
+				return rc;
+		}
+		memcpy(r->last->rgba, f->rgba, f->w * f->h * 4 * sizeof(float));
+		r->have_frame = 1;
+		r->fview = *view;
+		r->fzoom = zoom;
+		s.warped = 1;
+		s.warp_s = now() - t;
+	} else {
+		memcpy(f->rgba, r->last->rgba, f->w * f->h * 4 * sizeof(float));
+	}
+	if (st)
+		*st = s;
+	return 0;
+}
