@@ -119,7 +119,7 @@ demo: all
 	./$(ALIGNCTL) demo
 
 bench: all
-	./$(ALIGNCTL) bench
+	ALIGNCTL=$(CURDIR)/$(ALIGNCTL) sh tests/bench/run.sh
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/align \
