@@ -2,7 +2,12 @@
 #ifndef ALIGN_MODEL_INTERNAL_H
 #define ALIGN_MODEL_INTERNAL_H
 
+#include <math.h>
 #include "internal.h"
+
+#ifndef M_PI /* not in strict C11 without _DEFAULT_SOURCE */
+#define M_PI 3.14159265358979323846
+#endif
 
 /* Largest n the comparison models accept: hop counts stay below 2^50. */
 #define ALIGN__MODEL_MAX_N 4096
