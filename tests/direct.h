@@ -1,0 +1,143 @@
+/*
+ * An independent direct renderer for the tests: image-order rays from
+ * DESIGN.md section 3, double precision, straight from the unaligned
+ * volume.  It shares no rendering code with the library; it implements the
+ * same specification: samples where a ray crosses the slices of its
+ * marching axis (the major axis in x-z, or y when the pitch is steeper than
+ * that), nearest / bilinear-on-the-nearest-slice / trilinear
+ * reconstruction, samples outside the box of voxel centres empty, a grey
+ * ramp transfer function and front-to-back emission-absorption.
+ */
+#ifndef ALIGN_DIRECT_H
+#define ALIGN_DIRECT_H
+
+#include <math.h>
+#include "testutil.h"
+
+typedef struct dr_tf { double v0, v1, amax; } dr_tf; /* grey ramp, alpha per unit length */
+
+static inline void dr_sincos(double deg, double *s, double *c)
+{
+	double r = fmod(deg, 360.0);
+	if (r < 0)
+		r += 360;
+	if (r == 0) { *s = 0; *c = 1; return; }
+	if (r == 90) { *s = 1; *c = 0; return; }
+	if (r == 180) { *s = 0; *c = -1; return; }
+	if (r == 270) { *s = -1; *c = 0; return; }
+	*s = sin(r * M_PI / 180);
+	*c = cos(r * M_PI / 180);
+}
+
+static inline double dr_voxel(const align_volume *v, long x, long y, long z)
+{
+	return align_volume_get(v, (size_t)x, (size_t)y, (size_t)z);
+}
+
+/* Linear along the axes where lin[a] is set, nearest on the others. */
+static inline int dr_sample(const align_volume *v, const double p[3], const int lin[3], double *out)
+{
+	long n[3] = {(long)v->nx, (long)v->ny, (long)v->nz}, i0[3];
+	double w[3];
+	for (int a = 0; a < 3; a++) {
+		if (lin[a]) {
+			if (!(p[a] >= 0 && p[a] <= n[a] - 1))
+				return 0;
+			i0[a] = (long)floor(p[a]);
+			w[a] = p[a] - (double)i0[a];
+		} else {
+			i0[a] = (long)floor(p[a] + 0.5);
+			if (i0[a] < 0 || i0[a] >= n[a])
+				return 0;
+			w[a] = 0;
+		}
+	}
+	double acc = 0;
+	for (int c = 0; c < 8; c++) {
+		double wt = 1;
+		long q[3];
+		for (int a = 0; a < 3; a++) {
+			int bit = (c >> a) & 1;
+			wt *= bit ? w[a] : 1 - w[a];
+			q[a] = i0[a] + bit;
+		}
+		if (wt != 0)
+			acc += wt * dr_voxel(v, q[0], q[1], q[2]);
+	}
+	*out = acc;
+	return 1;
+}
+
+/* Render one frame into rgba (w*h*4 doubles). */
+static inline void dr_render(const align_volume *v, const dr_tf *tf, int sampling, unsigned K,
+                             int mip, double yaw, double pitch, double roll, size_t W, size_t H,
+                             double zoom, double *rgba)
+{
+	double st, ct, sp, cp, sr, cr;
+	dr_sincos(yaw, &st, &ct);
+	dr_sincos(pitch, &sp, &cp);
+	dr_sincos(roll, &sr, &cr);
+	double d[3] = {st * cp, sp, ct * cp}, r[3] = {ct, 0, -st}, u[3] = {-st * sp, cp, -ct * sp};
+	double R[3], U[3], spc[3] = {v->sx, v->sy, v->sz};
+	for (int a = 0; a < 3; a++) {
+		R[a] = cr * r[a] + sr * u[a];
+		U[a] = -sr * r[a] + cr * u[a];
+	}
+	double D[3] = {d[0] / spc[0], d[1] / spc[1], d[2] / spc[2]};
+	double c[3] = {(v->nx - 1) / 2.0, (v->ny - 1) / 2.0, (v->nz - 1) / 2.0};
+	/* Marching axis: the x-z major axis of the yaw (z on ties; it names the
+	 * slices even when the pitch is 90), or y if steeper. */
+	int ma = fabs(st / spc[0]) > fabs(ct / spc[2]) ? 0 : 2, mk = fabs(D[1]) > fabs(D[ma]) ? 1 : ma;
+	int lin[3] = {0, 0, 0};
+	if (sampling == 1) { /* bilinear: linear across, nearest slice of the x-z major axis */
+		lin[0] = lin[1] = lin[2] = 1;
+		lin[ma] = 0;
+	} else if (sampling == 2)
+		lin[0] = lin[1] = lin[2] = 1;
+	double len = 0;
+	for (int a = 0; a < 3; a++)
+		len += (D[a] / D[mk] * spc[a]) * (D[a] / D[mk] * spc[a]);
+	double dt = sqrt(len) / K;
+	long nk[3] = {(long)v->nx, (long)v->ny, (long)v->nz};
+	for (size_t j = 0; j < H; j++)
+		for (size_t i = 0; i < W; i++) {
+			double p0[3];
+			for (int a = 0; a < 3; a++)
+				p0[a] = c[a] + (((double)i - (W - 1) / 2.0) * R[a] + ((H - 1) / 2.0 - (double)j) * U[a]) / zoom / spc[a];
+			double T = 1, C = 0, vmax = -INFINITY;
+			int any = 0;
+			long jlo = -2 * (long)K, jhi = (nk[mk] + 1) * (long)K;
+			long jj = D[mk] > 0 ? jlo : jhi, dj = D[mk] > 0 ? 1 : -1;
+			for (long cnt = jhi - jlo + 1; cnt > 0; cnt--, jj += dj) {
+				double t = (double)jj / K, p[3], val;
+				for (int a = 0; a < 3; a++)
+					p[a] = p0[a] + (t - p0[mk]) * D[a] / D[mk];
+				p[mk] = t;
+				if (!dr_sample(v, p, lin, &val))
+					continue;
+				if (mip) {
+					if (val > vmax)
+						vmax = val;
+					any = 1;
+					continue;
+				}
+				double g = (val - tf->v0) / (tf->v1 - tf->v0);
+				g = g < 0 ? 0 : g > 1 ? 1 : g;
+				double a = -expm1(-g * tf->amax * dt);
+				C += T * a * g;
+				T *= 1 - a;
+			}
+			double *o = rgba + 4 * (j * W + i);
+			if (mip) {
+				double g = any ? (vmax - tf->v0) / (tf->v1 - tf->v0) : 0;
+				g = g < 0 ? 0 : g > 1 ? 1 : g;
+				o[0] = o[1] = o[2] = g;
+				o[3] = any ? 1 : 0;
+			} else {
+				o[0] = o[1] = o[2] = C;
+				o[3] = 1 - T;
+			}
+		}
+}
+
+#endif
