@@ -146,7 +146,7 @@ typedef struct align_layout_desc {
 	size_t voxel_bytes;   /* bytes per voxel: 1, 2, 4 or 8 */
 	unsigned nodes;       /* PUs on the ring, 1..nx */
 	int partition;        /* ALIGN_PART_SLAB or ALIGN_PART_CYCLIC */
-	unsigned pad;         /* pad slices each side: 0, 1 (bilinear), 2 (trilinear) */
+	unsigned pad;         /* pad slices each side, 0..3 (align_render_pad) */
 } align_layout_desc;
 
 /*
@@ -156,7 +156,7 @@ typedef struct align_layout_desc {
  * lives on a ring neighbour.  Slab partition: PU q owns slots
  * [q*n/nodes, (q+1)*n/nodes).  Cyclic: slots i with i mod nodes == q.  Each
  * owned slot is held with `pad` neighbour slots on each side.
- * Errors: ALIGN_EINVAL (NULL, bad partition, voxel_bytes or pad > 2),
+ * Errors: ALIGN_EINVAL (NULL, bad partition, voxel_bytes or pad > 3),
  * ALIGN_EDIMS (a zero dimension, or one above 2^30), ALIGN_ENODES (nodes 0
  * or > nx), ALIGN_EOVERFLOW (the padded volume does not fit in size_t),
  * ALIGN_ENOMEM.

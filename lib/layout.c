@@ -31,7 +31,7 @@ int align_layout_create(align_layout **out, const align_layout_desc *d)
 		return ALIGN_EINVAL;
 	*out = NULL;
 	if (!d || (d->partition != ALIGN_PART_SLAB && d->partition != ALIGN_PART_CYCLIC) ||
-	    d->pad > 2 || !(d->voxel_bytes == 1 || d->voxel_bytes == 2 ||
+	    d->pad > 3 || !(d->voxel_bytes == 1 || d->voxel_bytes == 2 ||
 	                    d->voxel_bytes == 4 || d->voxel_bytes == 8))
 		return ALIGN_EINVAL;
 	size_t lim = align__side_max();

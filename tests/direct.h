@@ -35,7 +35,15 @@ static inline double dr_voxel(const align_volume *v, long x, long y, long z)
 }
 
 /* Linear along the axes where lin[a] is set, nearest on the others. */
-static inline int dr_sample(const align_volume *v, const double p[3], const int lin[3], double *out)
+static inline double dr_ramp(const dr_tf *tf, double val)
+{
+	double g = (val - tf->v0) / (tf->v1 - tf->v0);
+	return g < 0 ? 0 : g > 1 ? 1 : g;
+}
+
+/* With tf, classify first: out[0] = interpolated sigma*grey, out[1] = sigma. */
+static inline int dr_sample2(const align_volume *v, const double p[3], const int lin[3],
+                             const dr_tf *tf, double out[2])
 {
 	long n[3] = {(long)v->nx, (long)v->ny, (long)v->nz}, i0[3];
 	double w[3];
@@ -52,7 +60,7 @@ static inline int dr_sample(const align_volume *v, const double p[3], const int 
 			w[a] = 0;
 		}
 	}
-	double acc = 0;
+	double acc = 0, acc2 = 0;
 	for (int c = 0; c < 8; c++) {
 		double wt = 1;
 		long q[3];
@@ -61,16 +69,24 @@ static inline int dr_sample(const align_volume *v, const double p[3], const int 
 			wt *= bit ? w[a] : 1 - w[a];
 			q[a] = i0[a] + bit;
 		}
-		if (wt != 0)
-			acc += wt * dr_voxel(v, q[0], q[1], q[2]);
+		if (wt == 0)
+			continue;
+		double val = dr_voxel(v, q[0], q[1], q[2]);
+		if (tf) {
+			double g = dr_ramp(tf, val);
+			acc += wt * g * tf->amax * g;
+			acc2 += wt * g * tf->amax;
+		} else
+			acc += wt * val;
 	}
-	*out = acc;
+	out[0] = acc;
+	out[1] = acc2;
 	return 1;
 }
 
 /* Render one frame into rgba (w*h*4 doubles). */
 static inline void dr_render(const align_volume *v, const dr_tf *tf, int sampling, unsigned K,
-                             int mip, double yaw, double pitch, double roll, size_t W, size_t H,
+                             int mip, int pre, double yaw, double pitch, double roll, size_t W, size_t H,
                              double zoom, double *rgba)
 {
 	double st, ct, sp, cp, sr, cr;
@@ -109,28 +125,35 @@ static inline void dr_render(const align_volume *v, const dr_tf *tf, int samplin
 			long jlo = -2 * (long)K, jhi = (nk[mk] + 1) * (long)K;
 			long jj = D[mk] > 0 ? jlo : jhi, dj = D[mk] > 0 ? 1 : -1;
 			for (long cnt = jhi - jlo + 1; cnt > 0; cnt--, jj += dj) {
-				double t = (double)jj / K, p[3], val;
+				double t = (double)jj / K, p[3], sv[2];
 				for (int a = 0; a < 3; a++)
 					p[a] = p0[a] + (t - p0[mk]) * D[a] / D[mk];
 				p[mk] = t;
-				if (!dr_sample(v, p, lin, &val))
+				if (!dr_sample2(v, p, lin, pre && !mip ? tf : NULL, sv))
 					continue;
 				if (mip) {
-					if (val > vmax)
-						vmax = val;
+					if (sv[0] > vmax)
+						vmax = sv[0];
 					any = 1;
 					continue;
 				}
-				double g = (val - tf->v0) / (tf->v1 - tf->v0);
-				g = g < 0 ? 0 : g > 1 ? 1 : g;
-				double a = -expm1(-g * tf->amax * dt);
-				C += T * a * g;
+				double sigma, grey;
+				if (pre) {
+					sigma = sv[1];
+					grey = sigma > 0 ? sv[0] / sigma : 0;
+				} else {
+					grey = dr_ramp(tf, sv[0]);
+					sigma = grey * tf->amax;
+				}
+				if (!(sigma > 0))
+					continue;
+				double a = -expm1(-sigma * dt);
+				C += T * a * grey;
 				T *= 1 - a;
 			}
 			double *o = rgba + 4 * (j * W + i);
 			if (mip) {
-				double g = any ? (vmax - tf->v0) / (tf->v1 - tf->v0) : 0;
-				g = g < 0 ? 0 : g > 1 ? 1 : g;
+				double g = any ? dr_ramp(tf, vmax) : 0;
 				o[0] = o[1] = o[2] = g;
 				o[3] = any ? 1 : 0;
 			} else {

@@ -103,7 +103,8 @@ static void test_against_direct(void **state)
 			o.sampling = sm;
 			o.ert = 0;
 			o.samples = sm == 2 ? 2 : 1;
-			dr_render(v, &dtf, sm, o.samples, 0, views[vi][0], views[vi][1], views[vi][2],
+			o.classify = vi % 3 == 2 ? ALIGN_CLASSIFY_PRE : ALIGN_CLASSIFY_POST;
+			dr_render(v, &dtf, sm, o.samples, 0, o.classify == ALIGN_CLASSIFY_PRE, views[vi][0], views[vi][1], views[vi][2],
 			          W, H, 1, ref);
 			unsigned p = nodes[vi % 4];
 			align_frame *f = render_local(v, tf, &o, p, ALIGN_PART_SLAB, views[vi], W, H);
@@ -122,10 +123,361 @@ static void test_against_direct(void **state)
 	align_volume_destroy(v);
 }
 
+static align_volume *random_u8(size_t nx, size_t ny, size_t nz, uint64_t seed)
+{
+	align_volume *v;
+	AOK(align_volume_create(&v, nx, ny, nz, ALIGN_U8));
+	unsigned char *d = v->data;
+	for (size_t i = 0; i < nx * ny * nz; i++)
+		d[i] = (unsigned char)(tu_rand(&seed) >> 56);
+	return v;
+}
+
+/* MIP with nearest sampling at yaw 0 is the maximum over z, at 90 the
+ * maximum over x -- exactly, once pixels sit on voxel columns. */
+static void test_mip_exact(void **state)
+{
+	(void)state;
+	size_t nx = 13, ny = 9, nz = 11;
+	align_volume *v = random_u8(nx, ny, nz, 5);
+	align_tf *tf = ramp_tf(0, 255, 1);
+	align_render_opts o;
+	align_render_opts_default(&o);
+	o.mode = ALIGN_MODE_MIP;
+	for (unsigned p = 1; p <= 4; p += 3) {
+		align_frame *f = render_local(v, tf, &o, p, ALIGN_PART_SLAB, (double[3]){0, 0, 0}, nx, ny);
+		for (size_t j = 0; j < ny; j++)
+			for (size_t i = 0; i < nx; i++) {
+				double m = 0;
+				for (size_t z = 0; z < nz; z++)
+					m = fmax(m, align_volume_get(v, i, ny - 1 - j, z));
+				float want[4];
+				align_tf_eval(tf, m, want);
+				assert_true(f->rgba[4 * (j * nx + i)] == want[0]);
+				assert_true(f->rgba[4 * (j * nx + i) + 3] == 1.0f);
+			}
+		align_frame_destroy(f);
+		/* Yaw 90: rays along +x, image right is -z. */
+		f = render_local(v, tf, &o, p, ALIGN_PART_SLAB, (double[3]){90, 0, 0}, nz, ny);
+		for (size_t j = 0; j < ny; j++)
+			for (size_t i = 0; i < nz; i++) {
+				double m = 0;
+				for (size_t x = 0; x < nx; x++)
+					m = fmax(m, align_volume_get(v, x, ny - 1 - j, nz - 1 - i));
+				float want[4];
+				align_tf_eval(tf, m, want);
+				assert_true(f->rgba[4 * (j * nz + i)] == want[0]);
+			}
+		align_frame_destroy(f);
+	}
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
+/* The same frame from 1, 2 and 5 PUs, slab or cyclic, is bit-identical. */
+static void test_frames_independent_of_nodes(void **state)
+{
+	(void)state;
+	align_volume *v = blobs(20, 12, 17, 1, 1.5, 0.8);
+	align_tf *tf = ramp_tf(0.05, 1.2, 0.3);
+	static const double views[][3] = {{33, 20, 10}, {170, -70, 0}, {45, 0, 0}, {260, 90, 5}};
+	for (int sm = 0; sm < 3; sm++)
+		for (size_t vi = 0; vi < 4; vi++) {
+			align_render_opts o;
+			align_render_opts_default(&o);
+			o.sampling = sm;
+			o.samples = 1 + (unsigned)vi % 3;
+			o.classify = (int)vi & 1;
+			if (vi == 1) {
+				o.nlights = 2;
+				o.light[0][0] = 1, o.light[0][1] = 1, o.light[0][2] = -1;
+				o.light[1][2] = 1;
+			}
+			align_frame *ref = render_local(v, tf, &o, 1, ALIGN_PART_SLAB, views[vi], 31, 27);
+			static const unsigned ps[] = {2, 5};
+			for (int pi = 0; pi < 2; pi++)
+				for (int part = 0; part < 2; part++) {
+					align_frame *f = render_local(v, tf, &o, ps[pi], part, views[vi], 31, 27);
+					if (!align_frame_equal(f, ref))
+						fail_msg("sampling %d view %zu: %u PUs (%s) differ from 1", sm, vi,
+						         ps[pi], part ? "cyclic" : "slab");
+					align_frame_destroy(f);
+				}
+			align_frame_destroy(ref);
+		}
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
+/* The seam phantom at yaw 30: energy only on rays that pass through the
+ * bright slabs at x = 0 and x = n-1, however the slots wrap. */
+static void test_seam(void **state)
+{
+	(void)state;
+	size_t n = 24;
+	align_volume *v;
+	AOK(align_phantom(&v, "seam", n, NULL));
+	align_tf *tf = ramp_tf(0, 255, 0.5);
+	for (int sm = 0; sm < 3; sm++) {
+		align_render_opts o;
+		align_render_opts_default(&o);
+		o.sampling = sm;
+		size_t W = 40, H = 30;
+		align_frame *f = render_local(v, tf, &o, 3, ALIGN_PART_SLAB, (double[3]){30, 0, 0}, W, H);
+		/* Pixel i looks along d from x = c + (i - (W-1)/2) cos 30 ... the
+		 * ray meets x = x0 at some z; it misses both slabs if for every z
+		 * in the volume it stays more than 2 voxels from x = 0 and n-1. */
+		double c = (n - 1) / 2.0, th = M_PI / 6;
+		size_t dark = 0, lit = 0;
+		for (size_t i = 0; i < W; i++) {
+			double off = (double)i - (W - 1) / 2.0;
+			double px = c + off * cos(th), pz = c - off * sin(th);
+			double xmin = 1e9, xmax = -1e9;
+			for (double z = 0; z <= n - 1; z += 0.25) {
+				double x = px + (z - pz) * tan(th);
+				xmin = fmin(xmin, x), xmax = fmax(xmax, x);
+			}
+			int near = xmin < 2.5 || xmax > n - 3.5;
+			for (size_t j = 0; j < H; j++) {
+				const float *px4 = f->rgba + 4 * (j * W + i);
+				if (!near) {
+					if (px4[3] != 0 || px4[0] != 0)
+						fail_msg("sampling %d: energy %g at pixel (%zu, %zu), far from both slabs",
+						         sm, px4[3], i, j);
+					dark++;
+				} else
+					lit += px4[3] > 0;
+			}
+		}
+		assert_true(dark > 100 && lit > 100);
+		align_frame_destroy(f);
+	}
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
+/* A constant column: every sample has the same colour and opacity, so a
+ * double-precision reference is closed-form. */
+static void test_compositing_stable(void **state)
+{
+	(void)state;
+	static const double sigmas[] = {1e-7, 1 - 1e-7, 3.0};
+	static const double spacing[] = {1e-3, 1, 1e3};
+	static const size_t lengths[] = {16, 256, 4096};
+	for (size_t a = 0; a < 3; a++)
+		for (size_t b = 0; b < 3; b++)
+			for (size_t c = 0; c < 3; c++)
+				for (int sm = 0; sm < 3; sm++) {
+					size_t nz = lengths[c];
+					align_volume *v;
+					AOK(align_volume_create(&v, 3, 1, nz, ALIGN_F32));
+					v->sz = spacing[b];
+					for (size_t i = 0; i < 3 * nz; i++)
+						((float *)v->data)[i] = 1;
+					char t[128];
+					snprintf(t, sizeof t, "0 0.25 0.5 1 %.17g\n2 0.25 0.5 1 %.17g\n", sigmas[a], sigmas[a]);
+					align_tf *tf;
+					AOK(align_tf_parse(t, strlen(t), &tf, NULL));
+					align_render_opts o;
+					align_render_opts_default(&o);
+					o.sampling = sm;
+					o.ert = 0;
+					align_frame *f = render_local(v, tf, &o, 1, ALIGN_PART_SLAB, (double[3]){0, 0, 0}, 1, 1);
+					/* Samples on planes 0..nz-1, each one slice long. */
+					double A = -expm1(-sigmas[a] * spacing[b] * (double)nz);
+					assert_true(fabs(f->rgba[3] - A) <= 1e-6);
+					assert_true(fabs(f->rgba[0] - 0.25 * A) <= 1e-6);
+					assert_true(fabs(f->rgba[2] - 1.0 * A) <= 1e-6);
+					align_frame_destroy(f);
+					align_tf_destroy(tf);
+					align_volume_destroy(v);
+				}
+	/* 4096 samples on one ray: 64 planes, 64 samples per slice. */
+	align_volume *v;
+	AOK(align_volume_create(&v, 3, 1, 64, ALIGN_F32));
+	for (size_t i = 0; i < 3 * 64; i++)
+		((float *)v->data)[i] = 1;
+	align_tf *tf = ramp_tf(0, 1, 0.01);
+	align_render_opts o;
+	align_render_opts_default(&o);
+	o.sampling = ALIGN_SAMPLE_TRILINEAR;
+	o.samples = 64;
+	o.ert = 0;
+	align_renderer *r;
+	AOK(align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, &o));
+	align_frame *f;
+	AOK(align_frame_create(&f, 1, 1));
+	align_frame_stats st;
+	AOK(align_renderer_frame(r, &(align_view_angles){0, 0, 0}, 1, f, &st));
+	/* Trilinear samples on [0, 63] at steps of 1/64: 63 * 64 + 1 of them. */
+	double A = -expm1(-0.01 * (63 * 64 + 1) / 64.0);
+	assert_true(fabs(f->rgba[3] - A) <= 1e-6);
+	assert_true(st.render.samples >= 4033);
+	align_frame_destroy(f);
+	align_renderer_destroy(r);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
+/* Extreme values never put NaN or inf into a frame. */
+static void test_extreme_values(void **state)
+{
+	(void)state;
+	align_volume *v;
+	AOK(align_volume_create(&v, 10, 9, 11, ALIGN_F32));
+	float *d = v->data;
+	static const float vals[] = {1e-30f, 1e30f, -1e30f, 1e-45f, 1.17e-38f, 0, 3.0e38f, 7};
+	uint64_t seed = 3;
+	for (size_t i = 0; i < 10 * 9 * 11; i++)
+		d[i] = vals[tu_rand(&seed) % 8];
+	double lo, hi;
+	AOK(align_volume_range(v, &lo, &hi));
+	align_tf *ramp, *step;
+	AOK(align_tf_ramp(&ramp, lo, hi));
+	const char *st = "0 0 0 0 0\n1e-30 0 0 0 0\n1e-30 1 0.5 0 1e30\n1e30 1 1 1 1\n";
+	AOK(align_tf_parse(st, strlen(st), &step, NULL));
+	const align_tf *tfs[2] = {ramp, step};
+	for (int t = 0; t < 2; t++)
+		for (int sm = 0; sm < 3; sm++)
+			for (int lit = 0; lit < 2; lit++)
+				for (int mode = 0; mode < 2; mode++) {
+					align_render_opts o;
+					align_render_opts_default(&o);
+					o.sampling = sm;
+					o.mode = mode;
+					o.classify = lit;
+					if (lit) {
+						o.nlights = 1;
+						o.light[0][0] = o.light[0][1] = 1;
+					}
+					align_frame *f = render_local(v, tfs[t], &o, 2, ALIGN_PART_SLAB,
+					                              (double[3]){37, 25, 0}, 18, 18);
+					for (size_t i = 0; i < 18 * 18 * 4; i++)
+						if (!isfinite(f->rgba[i]) || f->rgba[i] < 0)
+							fail_msg("tf %d sampling %d lit %d mode %d: value %g", t, sm, lit,
+							         mode, f->rgba[i]);
+					align_frame_destroy(f);
+				}
+	align_tf_destroy(ramp);
+	align_tf_destroy(step);
+	align_volume_destroy(v);
+}
+
+/* Each stage runs only when what it depends on changed. */
+static void test_only_needed_stages(void **state)
+{
+	(void)state;
+	align_volume *v = blobs(16, 12, 16, 1, 1, 1);
+	align_tf *tf = ramp_tf(0, 1, 0.2), *tf2 = ramp_tf(0, 2, 0.2);
+	align_render_opts o;
+	align_render_opts_default(&o);
+	align_renderer *r;
+	AOK(align_renderer_create(&r, v, 2, ALIGN_PART_SLAB, tf, &o));
+	align_frame *f, *g;
+	AOK(align_frame_create(&f, 24, 24));
+	AOK(align_frame_create(&g, 24, 24));
+	align_frame_stats st;
+#define FRAME(y, p, ro, z) AOK(align_renderer_frame(r, &(align_view_angles){y, p, ro}, z, f, &st))
+#define RAN(a, re, w) do { assert_int_equal(st.aligned, a); assert_int_equal(st.rendered, re); \
+	assert_int_equal(st.warped, w); } while (0)
+	FRAME(10, 0, 0, 1);
+	RAN(1, 1, 1);
+	assert_true(st.shift.bytes_moved > 0);
+	memcpy(g->rgba, f->rgba, 24 * 24 * 16);
+	FRAME(10, 0, 0, 1);
+	RAN(0, 0, 0);
+	assert_true(align_frame_equal(f, g));
+	FRAME(10, 0, 20, 1);    /* roll: the image turns */
+	RAN(0, 0, 1);
+	FRAME(10, 0, 20, 1.5);  /* zoom */
+	RAN(0, 0, 1);
+	FRAME(10, 30, 20, 1.5); /* pitch: rays tilt inside the slices */
+	RAN(0, 1, 1);
+	assert_int_equal(st.shift.bytes_moved, 0);
+	AOK(align_renderer_set(r, tf2, NULL)); /* transfer function */
+	FRAME(10, 30, 20, 1.5);
+	RAN(0, 1, 1);
+	FRAME(11, 30, 20, 1.5); /* yaw: everything */
+	RAN(1, 1, 1);
+	/* Options needing more pads than the renderer holds are refused. */
+	o.sampling = ALIGN_SAMPLE_TRILINEAR;
+	assert_int_equal(align_renderer_set(r, NULL, &o), ALIGN_ESTATE);
+#undef FRAME
+#undef RAN
+	align_frame_destroy(f);
+	align_frame_destroy(g);
+	align_renderer_destroy(r);
+	align_tf_destroy(tf);
+	align_tf_destroy(tf2);
+	align_volume_destroy(v);
+}
+
+/* Pads follow from what the scene asks for. */
+static void test_pads_from_options(void **state)
+{
+	(void)state;
+	align_render_opts o;
+	align_render_opts_default(&o);
+	assert_int_equal(align_render_pad(&o), 0);
+	o.nlights = 1;
+	o.light[0][2] = 1;
+	assert_int_equal(align_render_pad(&o), 1);
+	o.sampling = ALIGN_SAMPLE_TRILINEAR;
+	assert_int_equal(align_render_pad(&o), 3);
+	o.mode = ALIGN_MODE_MIP; /* MIP does not shade */
+	assert_int_equal(align_render_pad(&o), 2);
+	o.light[0][2] = 0;
+	assert_int_equal(align_render_pad(&o), ALIGN_ERANGE);
+	o.light[0][2] = NAN;
+	assert_int_equal(align_render_pad(&o), ALIGN_ERANGE);
+	align_render_opts_default(&o);
+	o.ert = 1.5;
+	assert_int_equal(align_render_pad(&o), ALIGN_ERANGE);
+	o.ert = 0.5;
+	o.samples = 0;
+	assert_int_equal(align_render_pad(&o), ALIGN_EINVAL);
+}
+
+/* Early ray termination stops rays, and only changes a frame by what was
+ * still to come behind the threshold. */
+static void test_early_termination(void **state)
+{
+	(void)state;
+	align_volume *v = blobs(16, 12, 16, 1, 1, 1);
+	align_tf *tf = ramp_tf(0, 0.5, 2);
+	align_render_opts o;
+	align_render_opts_default(&o);
+	o.ert = 0;
+	align_frame *full = render_local(v, tf, &o, 1, ALIGN_PART_SLAB, (double[3]){20, 10, 0}, 24, 24);
+	o.ert = 0.9;
+	align_renderer *r;
+	AOK(align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, &o));
+	align_frame *f;
+	AOK(align_frame_create(&f, 24, 24));
+	align_frame_stats st;
+	AOK(align_renderer_frame(r, &(align_view_angles){20, 10, 0}, 1, f, &st));
+	assert_true(st.render.terminated > 0);
+	for (size_t i = 0; i < 24 * 24 * 4; i++)
+		assert_true(fabs(f->rgba[i] - full->rgba[i]) <= 0.1 + 1e-6);
+	align_frame_destroy(f);
+	align_frame_destroy(full);
+	align_renderer_destroy(r);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_against_direct),
+		cmocka_unit_test(test_mip_exact),
+		cmocka_unit_test(test_frames_independent_of_nodes),
+		cmocka_unit_test(test_seam),
+		cmocka_unit_test(test_compositing_stable),
+		cmocka_unit_test(test_extreme_values),
+		cmocka_unit_test(test_only_needed_stages),
+		cmocka_unit_test(test_pads_from_options),
+		cmocka_unit_test(test_early_termination),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -18,7 +18,8 @@ static const cfg cfgs[] = {
 	{17, 3, 17, 5, ALIGN_PART_SLAB, 1},  {12, 2, 12, 12, ALIGN_PART_SLAB, 2},
 	{16, 2, 16, 3, ALIGN_PART_CYCLIC, 0}, {15, 1, 15, 4, ALIGN_PART_CYCLIC, 2},
 	{20, 2, 11, 3, ALIGN_PART_SLAB, 2},  {9, 3, 14, 2, ALIGN_PART_SLAB, 1},
-	{10, 1, 7, 7, ALIGN_PART_CYCLIC, 1}, {13, 2, 13, 2, ALIGN_PART_SLAB, 2},
+	{10, 1, 7, 7, ALIGN_PART_CYCLIC, 1}, {13, 2, 13, 2, ALIGN_PART_SLAB, 3},
+	{11, 2, 11, 5, ALIGN_PART_CYCLIC, 3},
 };
 #define NCFG (sizeof cfgs / sizeof cfgs[0])
 
@@ -331,7 +332,7 @@ static void test_hard_inputs(void **state)
 	assert_int_equal(align_layout_create(&l, &d), ALIGN_EOVERFLOW);
 	d.nx = d.nz = 8;
 	d.ny = 8;
-	d.pad = 3;
+	d.pad = 4;
 	assert_int_equal(align_layout_create(&l, &d), ALIGN_EINVAL);
 	d.pad = 0;
 	d.voxel_bytes = 3;
