@@ -29,7 +29,15 @@ typedef struct env {
 	double L[ALIGN_MAX_LIGHTS][3], H[ALIGN_MAX_LIGHTS][3]; /* in (u, y, m) world axes */
 	double dt;             /* world length between samples */
 	int post, lit;
+	/* Empty-space skipping: per plane k and block of SKIP_ROWS rows, 0 if
+	 * the transfer function is transparent over every value a sample in
+	 * planes k..k+1 and that block can reconstruct from (the ray's slot
+	 * and its sampling neighbours); NULL when not skipping. */
+	const unsigned char *live;
+	size_t nb;
 } env;
+
+#define SKIP_ROWS 8
 
 typedef struct ray {
 	const unsigned char *col[2 * MAXPAD + 1];
@@ -272,6 +280,15 @@ static void cast(const env *e, const ray *r, int32_t V0, float out[4], align_ren
 			m = t, y = V0 + (t - e->cm) * ty;
 		else
 			y = t, m = mm + ty * t;
+		if (e->live) {
+			double fm = floor(m), fy = floor(y);
+			int32_t k = clampi((int32_t)fm, 0, e->em - 1);
+			int32_t bl = clampi((int32_t)fy, 0, e->ey - 1) / SKIP_ROWS;
+			if (!e->live[(size_t)k * e->nb + (size_t)bl]) {
+				st->skipped++;
+				continue;
+			}
+		}
 		sample smp;
 		if (!reconstruct(e, r, um + s * m, y, m, &smp))
 			continue;
@@ -387,6 +404,47 @@ static int setup(env *e, const align_slab *sl, const align_volume *vol, const al
 	return 0;
 }
 
+/* Min and max of one column per plane and row block (rows one past the
+ * block on each side, for interpolation), over the volume's planes. */
+static void summarize(const env *e, const unsigned char *col, float *mm)
+{
+	for (int32_t k = 0; k < e->em; k++)
+		for (size_t b = 0; b < e->nb; b++) {
+			int32_t y0 = (int32_t)(b * SKIP_ROWS) - 1, y1 = (int32_t)((b + 1) * SKIP_ROWS);
+			y0 = y0 < 0 ? 0 : y0;
+			y1 = y1 > e->ey - 1 ? e->ey - 1 : y1;
+			float lo = INFINITY, hi = -INFINITY;
+			const unsigned char *c = col + (size_t)k * e->rowstride;
+			for (int32_t y = y0; y <= y1; y++) {
+				float v = load(c + (size_t)y * e->vb, e->type);
+				lo = v < lo ? v : lo;
+				hi = v > hi ? v : hi;
+			}
+			mm[2 * ((size_t)k * e->nb + b)] = lo;
+			mm[2 * ((size_t)k * e->nb + b) + 1] = hi;
+		}
+}
+
+/* The skip table of one ray slot from the summaries of its neighbourhood:
+ * live if the union of value ranges meets the transfer function anywhere.
+ * NaN never enters a range, and a range with NaN ends reads as live. */
+static void build_live(const env *e, float *const *mm, int ncols, unsigned char *live)
+{
+	for (int32_t k = 0; k < e->em; k++) {
+		int32_t k1 = k + 1 < e->em ? k + 1 : k;
+		for (size_t b = 0; b < e->nb; b++) {
+			double lo = INFINITY, hi = -INFINITY;
+			for (int c = 0; c < ncols; c++)
+				for (int32_t kk = k; kk <= k1; kk++) {
+					const float *p = mm[c] + 2 * ((size_t)kk * e->nb + b);
+					lo = p[0] < lo ? p[0] : lo;
+					hi = p[1] > hi ? p[1] : hi;
+				}
+			live[(size_t)k * e->nb + b] = !(lo <= hi) || !align_tf_empty(e->tf, lo, hi);
+		}
+	}
+}
+
 int align_render_slab(const align_slab *sl, const align_volume *vol, const align_tf *tf,
                       const align_render_opts *o, align_base *b, align_render_stats *st)
 {
@@ -398,10 +456,29 @@ int align_render_slab(const align_slab *sl, const align_volume *vol, const align
 		return rc;
 	align_render_stats local = {0, 0, 0, 0};
 	const align_layout *l = align_slab_layout(sl);
+	/* Skipping needs the columns a sample can read: the sampling's pad. */
+	int spad = o->sampling, ncols = 2 * spad + 1, skip = o->skip_empty && o->mode == ALIGN_MODE_COMPOSITE;
+	unsigned char *live = NULL;
+	float *mm[2 * MAXPAD + 1] = {NULL};
+	e.nb = ((size_t)e.ey + SKIP_ROWS - 1) / SKIP_ROWS;
+	if (skip) {
+		live = malloc((size_t)e.em * e.nb);
+		for (int c = 0; c < ncols; c++)
+			mm[c] = malloc((size_t)e.em * e.nb * 2 * sizeof(float));
+		int ok = live != NULL;
+		for (int c = 0; c < ncols; c++)
+			ok = ok && mm[c];
+		if (!ok) {
+			free(live);
+			for (int c = 0; c < ncols; c++)
+				free(mm[c]);
+			return ALIGN_ENOMEM;
+		}
+	}
 	size_t owned = align_layout_owned(l, align_slab_node(sl));
 	size_t nx = b->g.nx, nz = b->g.nz;
 	const align_base_geom *g = &b->g;
-	for (size_t h = 0; h < owned; h++) {
+	for (size_t h = 0; h < owned && rc == 0; h++) {
 		size_t slot = align_slab_held_slot(sl, h);
 		ray r;
 		memset(&r, 0, sizeof r);
@@ -409,7 +486,15 @@ int align_render_slab(const align_slab *sl, const align_volume *vol, const align
 			int64_t sd = ((int64_t)slot + e.sigma * d) % (int64_t)e.n;
 			r.col[d + MAXPAD] = align__slab_column(sl, (size_t)(sd < 0 ? sd + (int64_t)e.n : sd));
 			if (!r.col[d + MAXPAD])
-				return ALIGN_ESTATE;
+				rc = ALIGN_ESTATE; /* the layout holds every pad: cannot happen */
+		}
+		if (rc)
+			break;
+		if (skip) {
+			for (int d = -spad; d <= spad; d++)
+				summarize(&e, r.col[d + MAXPAD], mm[d + spad]);
+			build_live(&e, mm, ncols, live);
+			e.live = live;
 		}
 		/* Every base column congruent to this slot's intercept mod n. */
 		int64_t ic = (int64_t)align__intercept(g->sector, slot, e.n, nx, nz);
@@ -421,11 +506,14 @@ int align_render_slab(const align_slab *sl, const align_volume *vol, const align
 				cast(&e, &r, g->v0 + (int32_t)bv, col + 4 * bv, &local);
 		}
 	}
+	free(live);
+	for (int c = 0; c < ncols; c++)
+		free(mm[c]);
 	if (st) {
 		st->rays += local.rays;
 		st->samples += local.samples;
 		st->skipped += local.skipped;
 		st->terminated += local.terminated;
 	}
-	return 0;
+	return rc;
 }

@@ -466,6 +466,43 @@ static void test_early_termination(void **state)
 	align_volume_destroy(v);
 }
 
+/* Skipping empty space changes nothing but the work done. */
+static void test_skip_is_invisible(void **state)
+{
+	(void)state;
+	align_volume *v;
+	AOK(align_phantom(&v, "sphere", 20, NULL));
+	align_tf *tf = ramp_tf(100, 255, 0.4);
+	for (int sm = 0; sm < 3; sm++)
+		for (int lit = 0; lit < 2; lit++) {
+			align_render_opts o;
+			align_render_opts_default(&o);
+			o.sampling = sm;
+			o.samples = 2;
+			o.classify = lit;
+			o.nlights = (unsigned)lit;
+			o.light[0][0] = o.light[0][2] = 1;
+			align_frame *f[2];
+			align_frame_stats st[2];
+			for (int sk = 0; sk < 2; sk++) {
+				o.skip_empty = sk;
+				align_renderer *r;
+				AOK(align_renderer_create(&r, v, 3, ALIGN_PART_SLAB, tf, &o));
+				AOK(align_frame_create(&f[sk], 36, 36));
+				AOK(align_renderer_frame(r, &(align_view_angles){28, 35, 0}, 1, f[sk], &st[sk]));
+				align_renderer_destroy(r);
+			}
+			assert_true(align_frame_equal(f[0], f[1]));
+			assert_int_equal(st[0].render.skipped, 0);
+			/* About half of each ray lies in front of the sphere. */
+			assert_true(st[1].render.skipped > st[1].render.samples / 2);
+			align_frame_destroy(f[0]);
+			align_frame_destroy(f[1]);
+		}
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -478,6 +515,7 @@ int main(void)
 		cmocka_unit_test(test_only_needed_stages),
 		cmocka_unit_test(test_pads_from_options),
 		cmocka_unit_test(test_early_termination),
+		cmocka_unit_test(test_skip_is_invisible),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
