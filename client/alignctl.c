@@ -14,6 +14,8 @@ static const struct {
 	int (*run)(int argc, char **argv);
 	const char *summary;
 } commands[] = {
+	{"render", cmd_render, "render frames from a stream of viewing angles"},
+	{"phantom", cmd_phantom, "write a test volume (Marschner-Lobb, sphere, seam, ...)"},
 	{"model", cmd_model, "communication model: the paper's Table 1 and figures"},
 };
 

@@ -25,5 +25,7 @@ int cli_parse_size(const char *s, size_t *out);
 int cli_parse_double(const char *s, double *out);
 
 int cmd_model(int argc, char **argv);
+int cmd_render(int argc, char **argv);
+int cmd_phantom(int argc, char **argv);
 
 #endif

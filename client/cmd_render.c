@@ -1,0 +1,261 @@
+/* alignctl render: frames from a stream of viewing angles. */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+#include "cli.h"
+#include "scene.h"
+
+static void render_usage(FILE *f)
+{
+	fprintf(f,
+	  "usage: alignctl render --local [--scene FILE] [--volume FILE] [--angles FILE|-]\n"
+	  "                       [--out PATTERN|-] [options]\n"
+	  "\n"
+	  "Renders one frame per line of the angle stream ('yaw [pitch [roll]]' in degrees,\n"
+	  "'#' comments), aligning the volume incrementally from each frame to the next.\n"
+	  "  --local              run the whole pipeline in this process\n"
+	  "  --scene FILE         settings from a scene file (conf/example.scene); options override\n"
+	  "  --volume FILE        NRRD (.nrrd/.nhdr), raw (.raw with --raw), or phantom:KIND:N\n"
+	  "  --raw NX,NY,NZ,TYPE[,big]   dimensions and type of a raw volume\n"
+	  "  --spacing SX,SY,SZ   voxel spacing, overriding the file's\n"
+	  "  --angles FILE|-      the angle stream (default -: standard input, read as it arrives)\n"
+	  "  --tf FILE            transfer function ('value r g b a' lines; default: a ramp)\n"
+	  "  --sampling nearest|bilinear|trilinear   (default nearest)\n"
+	  "  --samples K          samples per slice interval (default 1)\n"
+	  "  --classify pre|post  classify voxels or samples (default post)\n"
+	  "  --mode composite|mip (default composite)\n"
+	  "  --light X,Y,Z        a directional light (repeat for more); turns shading on\n"
+	  "  --shading KA,KD,KS,N Blinn-Phong coefficients (default 0.3,0.7,0.3,20)\n"
+	  "  --ert A              early ray termination opacity, 0 turns it off (default 0.99)\n"
+	  "  --skip on|off        empty-space skipping (default on)\n"
+	  "  --size WxH           frame size (default: the volume's diagonal, square)\n"
+	  "  --zoom Z             pixels per world unit (default 1)\n"
+	  "  --background R,G,B   behind the volume in PPM output (default black)\n"
+	  "  --nodes P            simulated processing units (default 1)\n"
+	  "  --partition slab|cyclic   (default slab)\n"
+	  "  --half               half-float EXR (default float)\n"
+	  "  --stats              per frame on stderr: align, render, warp times; samples\n"
+	  "                       taken and skipped; bytes shifted\n"
+	  "  --out PATTERN|-      frames/%%04d.exr writes OpenEXR files; - a PPM stream on stdout\n");
+}
+
+static const char *const valued[] = {
+	"volume", "raw", "spacing", "angles", "tf", "sampling", "samples", "classify", "mode",
+	"light", "shading", "ert", "skip", "size", "zoom", "background", "nodes", "partition",
+	"out", NULL,
+};
+
+static int is_valued(const char *k)
+{
+	for (int i = 0; valued[i]; i++)
+		if (strcmp(valued[i], k) == 0)
+			return 1;
+	return 0;
+}
+
+static double now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static int run(scene *s)
+{
+	int rc = CLI_FAIL;
+	align_volume *v = scene_load_volume(s);
+	align_tf *tf = v ? scene_load_tf(s, v) : NULL;
+	align_renderer *r = NULL;
+	align_frame *f = NULL;
+	FILE *in = NULL;
+	char *line = NULL;
+	size_t cap = 0;
+	if (!tf)
+		goto out;
+	int e = align_renderer_create(&r, v, s->nodes, s->partition, tf, &s->opts);
+	if (e) {
+		cli_error("cannot set up %u node(s) for %s: %s", s->nodes, s->volume, align_strerror(e));
+		goto out;
+	}
+	size_t w = s->w, h = s->h;
+	if (!w && (e = align_frame_default_size(v, &w, &h)) != 0) {
+		cli_align_error(e, "frame size");
+		goto out;
+	}
+	if ((e = align_frame_create(&f, w, h)) != 0) {
+		cli_align_error(e, "frame");
+		goto out;
+	}
+	in = strcmp(s->angles, "-") == 0 ? stdin : fopen(s->angles, "r");
+	if (!in) {
+		cli_error("%s: %s", s->angles, strerror(errno));
+		goto out;
+	}
+	int to_stdout = strcmp(s->out, "-") == 0, tty = isatty(2) && !s->stats, bad = 0;
+	unsigned long frame = 0, lineno = 0;
+	ssize_t got;
+	rc = CLI_OK;
+	while ((got = getline(&line, &cap, in)) >= 0) {
+		lineno++;
+		align_view_angles va;
+		align_error err = {0, ""};
+		int k = align_angles_parse_line(line, &va, &err);
+		if (k < 0) {
+			cli_error("%s:%lu: %s", s->angles, lineno, err.msg);
+			bad = 1;
+			continue;
+		}
+		if (k == 0)
+			continue;
+		align_frame_stats st;
+		double t0 = now();
+		if ((e = align_renderer_frame(r, &va, s->zoom, f, &st)) != 0) {
+			cli_error("%s:%lu: frame %lu: %s", s->angles, lineno, frame, align_strerror(e));
+			bad = 1;
+			continue;
+		}
+		if (to_stdout) {
+			e = align_frame_write_ppm(f, stdout, s->background, &err);
+			fflush(stdout);
+		} else {
+			char path[1100];
+			scene_out_path(s->out, frame, path, sizeof path);
+			e = align_frame_write_exr(f, path, s->half, &err);
+		}
+		if (e) {
+			cli_error("frame %lu: %s", frame, err.msg[0] ? err.msg : align_strerror(e));
+			rc = CLI_FAIL;
+			break;
+		}
+		if (s->stats)
+			fprintf(stderr,
+			        "frame %lu yaw %g pitch %g roll %g: align %.3f ms (%llu bytes, %llu rounds) "
+			        "render %.3f ms (%llu samples, %llu skipped) warp %.3f ms total %.3f ms\n",
+			        frame, va.yaw, va.pitch, va.roll, st.align_s * 1e3,
+			        (unsigned long long)st.shift.bytes_moved,
+			        (unsigned long long)st.shift.ring_rounds, st.render_s * 1e3,
+			        (unsigned long long)st.render.samples, (unsigned long long)st.render.skipped,
+			        st.warp_s * 1e3, (now() - t0) * 1e3);
+		else if (tty)
+			fprintf(stderr, "\rframe %lu", frame);
+		frame++;
+	}
+	if (tty && frame)
+		fputc('\n', stderr);
+	if (ferror(in)) {
+		cli_error("%s: read error", s->angles);
+		rc = CLI_FAIL;
+	}
+	if (bad && rc == CLI_OK)
+		rc = CLI_FAIL;
+out:
+	free(line);
+	if (in && in != stdin)
+		fclose(in);
+	align_frame_destroy(f);
+	align_renderer_destroy(r);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+	return rc;
+}
+
+int cmd_render(int argc, char **argv)
+{
+	scene s;
+	scene_defaults(&s);
+	int local = 0;
+	/* The scene first, so that options override it wherever they stand. */
+	for (int i = 1; i < argc; i++)
+		if (strcmp(argv[i], "--scene") == 0) {
+			if (i + 1 >= argc)
+				return cli_usage("render", "--scene needs a file");
+			if (scene_read(&s, argv[i + 1]))
+				return CLI_FAIL;
+		}
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i];
+		if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+			render_usage(stdout);
+			return CLI_OK;
+		} else if (strcmp(a, "--local") == 0) {
+			local = 1;
+		} else if (strcmp(a, "--stats") == 0) {
+			s.stats = 1;
+		} else if (strcmp(a, "--half") == 0) {
+			s.half = 1;
+		} else if (strcmp(a, "--scene") == 0) {
+			i++;
+		} else if (strncmp(a, "--", 2) == 0 && is_valued(a + 2)) {
+			if (i + 1 >= argc)
+				return cli_usage("render", "%s needs a value", a);
+			if (strcmp(a, "--light") == 0 && !s.lights_set) {
+				s.opts.nlights = 0; /* lights on the command line replace the scene's */
+				s.lights_set = 1;
+			}
+			char msg[256];
+			if (scene_set(&s, a + 2, argv[++i], NULL, msg, sizeof msg))
+				return cli_usage("render", "%s", msg);
+		} else {
+			return cli_usage("render", "render: unknown option '%s'", a);
+		}
+	}
+	if (!local)
+		return cli_usage("render", "render: say --local (rings: see alignctl(1))");
+	if (!s.out[0])
+		return cli_usage("render", "render: --out PATTERN or --out - is required");
+	return run(&s);
+}
+
+static void phantom_usage(FILE *f)
+{
+	fprintf(f, "usage: alignctl phantom --kind KIND --size N [--out FILE.nrrd] [--gzip]\n"
+	           "kinds:");
+	for (const char *const *k = align_phantom_kinds(); *k; k++)
+		fprintf(f, " %s", *k);
+	fprintf(f, "\nWrites an N^3 test volume as NRRD (default KIND.nrrd).\n");
+}
+
+int cmd_phantom(int argc, char **argv)
+{
+	const char *kind = NULL, *out = NULL;
+	size_t n = 0;
+	int gzip = 0;
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i];
+		if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+			phantom_usage(stdout);
+			return CLI_OK;
+		} else if (strcmp(a, "--gzip") == 0) {
+			gzip = 1;
+		} else if (i + 1 < argc && strcmp(a, "--kind") == 0) {
+			kind = argv[++i];
+		} else if (i + 1 < argc && strcmp(a, "--out") == 0) {
+			out = argv[++i];
+		} else if (i + 1 < argc && strcmp(a, "--size") == 0) {
+			if (cli_parse_size(argv[++i], &n) || n == 0)
+				return cli_usage("phantom", "--size '%s': want a whole number above 0", argv[i]);
+		} else {
+			return cli_usage("phantom", "phantom: unknown or incomplete option '%s'", a);
+		}
+	}
+	if (!kind || !n)
+		return cli_usage("phantom", "phantom: --kind and --size are required");
+	char def[128];
+	if (!out) {
+		snprintf(def, sizeof def, "%s.nrrd", kind);
+		out = def;
+	}
+	align_volume *v;
+	align_error err = {0, ""};
+	int e = align_phantom(&v, kind, n, &err);
+	if (e)
+		return cli_error("phantom: %s", err.msg[0] ? err.msg : align_strerror(e));
+	e = align_nrrd_write(v, out, gzip ? ALIGN_NRRD_GZIP : ALIGN_NRRD_RAW, 0, &err);
+	align_volume_destroy(v);
+	if (e)
+		return cli_error("%s: %s", out, err.msg[0] ? err.msg : align_strerror(e));
+	return CLI_OK;
+}

@@ -1,0 +1,313 @@
+/* Scene files and the settings they share with the command line. */
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "cli.h"
+#include "scene.h"
+
+void scene_defaults(scene *s)
+{
+	memset(s, 0, sizeof *s);
+	align_render_opts_default(&s->opts);
+	s->zoom = 1;
+	s->nodes = 1;
+	s->partition = ALIGN_PART_SLAB;
+	strcpy(s->angles, "-");
+}
+
+static int pick(const char *v, const char *const *names, int *out)
+{
+	for (int i = 0; names[i]; i++)
+		if (strcmp(v, names[i]) == 0) {
+			*out = i;
+			return 0;
+		}
+	return -1;
+}
+
+/* Up to n finite numbers separated by blanks or commas; the count read. */
+static int numbers(const char *v, double *out, int n)
+{
+	int c = 0;
+	const char *p = v;
+	while (*p && c <= n) {
+		while (*p == ' ' || *p == '\t' || *p == ',')
+			p++;
+		if (!*p)
+			break;
+		char *end;
+		errno = 0;
+		double d = strtod(p, &end);
+		if (end == p || errno || !isfinite(d) || c == n)
+			return -1;
+		out[c++] = d;
+		p = end;
+	}
+	return c;
+}
+
+static int path_set(char *dst, size_t len, const char *v, const char *base)
+{
+	int n = (base && *base && v[0] != '/' && strcmp(v, "-") != 0 && strncmp(v, "phantom:", 8) != 0)
+	        ? snprintf(dst, len, "%s/%s", base, v) : snprintf(dst, len, "%s", v);
+	return n < 0 || (size_t)n >= len ? -1 : 0;
+}
+
+int scene_set(scene *s, const char *key, const char *v, const char *base, char *msg, size_t ml)
+{
+	static const char *const sampling[] = {"nearest", "bilinear", "trilinear", NULL};
+	static const char *const classify[] = {"post", "pre", NULL};
+	static const char *const mode[] = {"composite", "mip", NULL};
+	static const char *const part[] = {"slab", "cyclic", NULL};
+	static const char *const onoff[] = {"off", "on", NULL};
+	double d[4];
+	int i, c;
+#define BAD(...) do { snprintf(msg, ml, __VA_ARGS__); return -1; } while (0)
+	if (!v)
+		BAD("%s needs a value", key);
+	if (strcmp(key, "volume") == 0) {
+		if (path_set(s->volume, sizeof s->volume, v, base))
+			BAD("volume path too long");
+	} else if (strcmp(key, "tf") == 0) {
+		if (path_set(s->tf, sizeof s->tf, v, base))
+			BAD("tf path too long");
+	} else if (strcmp(key, "angles") == 0) {
+		if (path_set(s->angles, sizeof s->angles, v, base))
+			BAD("angles path too long");
+	} else if (strcmp(key, "out") == 0) {
+		char probe[1100];
+		if (path_set(s->out, sizeof s->out, v, base) ||
+		    (strcmp(s->out, "-") && scene_out_path(s->out, 0, probe, sizeof probe)))
+			BAD("out '%s': want '-' or a path with one %%d (e.g. frames/%%04d.exr)", v);
+	} else if (strcmp(key, "raw") == 0) {
+		char t[16] = "", e[8] = "";
+		unsigned long long a, b, cc;
+		int k = sscanf(v, "%llu%*[ ,]%llu%*[ ,]%llu%*[ ,]%15[a-z0-9]%*[ ,]%7s", &a, &b, &cc, t, e);
+		if (k < 4 || align_type_parse(t, &s->raw_type) || !a || !b || !cc)
+			BAD("raw '%s': want NX,NY,NZ,TYPE[,big] with TYPE u8, u16, i16 or f32", v);
+		s->raw_dims[0] = a, s->raw_dims[1] = b, s->raw_dims[2] = cc;
+		s->raw_big = k == 5 && strcmp(e, "big") == 0;
+	} else if (strcmp(key, "spacing") == 0) {
+		if (numbers(v, d, 3) != 3 || !(d[0] > 0 && d[1] > 0 && d[2] > 0))
+			BAD("spacing '%s': want three positive numbers", v);
+		memcpy(s->spacing, d, sizeof s->spacing);
+	} else if (strcmp(key, "sampling") == 0) {
+		if (pick(v, sampling, &s->opts.sampling))
+			BAD("sampling '%s': want nearest, bilinear or trilinear", v);
+	} else if (strcmp(key, "samples") == 0) {
+		if (numbers(v, d, 1) != 1 || d[0] < 1 || d[0] > ALIGN_MAX_SAMPLES || d[0] != floor(d[0]))
+			BAD("samples '%s': want a whole number from 1 to %d", v, ALIGN_MAX_SAMPLES);
+		s->opts.samples = (unsigned)d[0];
+	} else if (strcmp(key, "classify") == 0) {
+		if (pick(v, classify, &s->opts.classify))
+			BAD("classify '%s': want pre or post", v);
+	} else if (strcmp(key, "mode") == 0) {
+		if (pick(v, mode, &s->opts.mode))
+			BAD("mode '%s': want composite or mip", v);
+	} else if (strcmp(key, "ert") == 0) {
+		if (numbers(v, d, 1) != 1 || d[0] < 0 || d[0] > 1)
+			BAD("ert '%s': want an opacity in [0, 1] (0 turns it off)", v);
+		s->opts.ert = d[0];
+	} else if (strcmp(key, "skip") == 0) {
+		if (pick(v, onoff, &s->opts.skip_empty))
+			BAD("skip '%s': want on or off", v);
+	} else if (strcmp(key, "light") == 0) {
+		if (numbers(v, d, 3) != 3 || (d[0] == 0 && d[1] == 0 && d[2] == 0))
+			BAD("light '%s': want a direction X,Y,Z, not zero", v);
+		if (s->opts.nlights == ALIGN_MAX_LIGHTS)
+			BAD("at most %d lights", ALIGN_MAX_LIGHTS);
+		memcpy(s->opts.light[s->opts.nlights++], d, 3 * sizeof *d);
+	} else if (strcmp(key, "shading") == 0) {
+		if (numbers(v, d, 4) != 4 || d[3] < 0)
+			BAD("shading '%s': want ambient diffuse specular shininess", v);
+		s->opts.ambient = d[0], s->opts.diffuse = d[1], s->opts.specular = d[2];
+		s->opts.shininess = d[3];
+	} else if (strcmp(key, "background") == 0) {
+		if (numbers(v, d, 3) != 3)
+			BAD("background '%s': want R G B in [0, 1]", v);
+		for (i = 0; i < 3; i++) {
+			if (d[i] < 0 || d[i] > 1)
+				BAD("background '%s': want R G B in [0, 1]", v);
+			s->background[i] = (float)d[i];
+		}
+	} else if (strcmp(key, "size") == 0) {
+		unsigned long w, h;
+		char x;
+		if (sscanf(v, "%lu%c%lu", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || !w || !h ||
+		    w > ALIGN_FRAME_MAX_SIDE || h > ALIGN_FRAME_MAX_SIDE)
+			BAD("size '%s': want WxH, each 1..%zu", v, (size_t)ALIGN_FRAME_MAX_SIDE);
+		s->w = w, s->h = h;
+	} else if (strcmp(key, "zoom") == 0) {
+		if (numbers(v, d, 1) != 1 || !(d[0] > 0))
+			BAD("zoom '%s': want a positive number", v);
+		s->zoom = d[0];
+	} else if (strcmp(key, "nodes") == 0) {
+		if (numbers(v, d, 1) != 1 || d[0] < 1 || d[0] > 4096 || d[0] != floor(d[0]))
+			BAD("nodes '%s': want a whole number from 1 to 4096", v);
+		s->nodes = (unsigned)d[0];
+	} else if (strcmp(key, "partition") == 0) {
+		if (pick(v, part, &s->partition))
+			BAD("partition '%s': want slab or cyclic", v);
+	} else if (strcmp(key, "half") == 0) {
+		if (pick(v, onoff, &c))
+			BAD("half '%s': want on or off", v);
+		s->half = c;
+	} else {
+		BAD("unknown setting '%s'", key);
+	}
+#undef BAD
+	return 0;
+}
+
+int scene_read(scene *s, const char *path)
+{
+	FILE *f = fopen(path, "r");
+	if (!f) {
+		cli_error("%s: %s", path, strerror(errno));
+		return -1;
+	}
+	char base[1024];
+	snprintf(base, sizeof base, "%s", path);
+	char *slash = strrchr(base, '/');
+	if (slash)
+		*slash = 0;
+	else
+		strcpy(base, ".");
+	char line[4096];
+	unsigned no = 0;
+	int rc = 0;
+	while (rc == 0 && fgets(line, sizeof line, f)) {
+		no++;
+		if (!strchr(line, '\n') && !feof(f)) {
+			cli_error("%s:%u: line too long", path, no);
+			rc = -1;
+			break;
+		}
+		char *h = strchr(line, '#');
+		if (h)
+			*h = 0;
+		char *k = line;
+		while (isspace((unsigned char)*k))
+			k++;
+		if (!*k)
+			continue;
+		char *v = k;
+		while (*v && !isspace((unsigned char)*v))
+			v++;
+		if (*v)
+			*v++ = 0;
+		while (isspace((unsigned char)*v))
+			v++;
+		char *e = v + strlen(v);
+		while (e > v && isspace((unsigned char)e[-1]))
+			*--e = 0;
+		char msg[256];
+		if (scene_set(s, k, *v ? v : NULL, base, msg, sizeof msg)) {
+			cli_error("%s:%u: %s", path, no, msg);
+			rc = -1;
+		}
+	}
+	if (rc == 0 && ferror(f)) {
+		cli_error("%s: read error", path);
+		rc = -1;
+	}
+	fclose(f);
+	return rc;
+}
+
+int scene_out_path(const char *pat, unsigned long i, char *buf, size_t len)
+{
+	/* Exactly one %[0]N d conversion and %% escapes: never a format string
+	 * handed to printf as it came. */
+	size_t o = 0;
+	int convs = 0;
+	for (const char *p = pat; *p; p++) {
+		char tmp[32];
+		const char *add = tmp;
+		size_t n;
+		if (*p != '%') {
+			tmp[0] = *p, tmp[1] = 0;
+		} else if (p[1] == '%') {
+			tmp[0] = '%', tmp[1] = 0;
+			p++;
+		} else {
+			const char *q = p + 1;
+			int zero = *q == '0', width = 0;
+			while (isdigit((unsigned char)*q) && width < 100)
+				width = width * 10 + (*q++ - '0');
+			if (*q != 'd' || width > 20 || convs++)
+				return -1;
+			snprintf(tmp, sizeof tmp, zero ? "%0*lu" : "%*lu", width, i);
+			p = q;
+		}
+		n = strlen(add);
+		if (o + n >= len)
+			return -1;
+		memcpy(buf + o, add, n);
+		o += n;
+	}
+	buf[o] = 0;
+	return convs == 1 ? 0 : -1;
+}
+
+align_volume *scene_load_volume(const scene *s)
+{
+	align_volume *v = NULL;
+	align_error err = {0, ""};
+	int rc;
+	const char *p = s->volume;
+	size_t plen = strlen(p);
+	if (!*p) {
+		cli_error("no volume: give --volume FILE or a scene with 'volume'");
+		return NULL;
+	}
+	if (strncmp(p, "phantom:", 8) == 0) {
+		char kind[64];
+		unsigned long n = 0;
+		if (sscanf(p + 8, "%63[^:]:%lu", kind, &n) != 2) {
+			cli_error("volume '%s': want phantom:KIND:N", p);
+			return NULL;
+		}
+		rc = align_phantom(&v, kind, n, &err);
+	} else if (plen > 4 && strcmp(p + plen - 4, ".raw") == 0) {
+		if (!s->raw_type) {
+			cli_error("%s: a raw volume needs --raw NX,NY,NZ,TYPE", p);
+			return NULL;
+		}
+		rc = align_raw_read(p, s->raw_dims[0], s->raw_dims[1], s->raw_dims[2], s->raw_type,
+		                    s->raw_big, &v, &err);
+	} else {
+		rc = align_nrrd_read(p, &v, &err);
+	}
+	if (rc) {
+		cli_error("%s: %s", p, err.msg[0] ? err.msg : align_strerror(rc));
+		return NULL;
+	}
+	if (s->spacing[0] > 0)
+		v->sx = s->spacing[0], v->sy = s->spacing[1], v->sz = s->spacing[2];
+	return v;
+}
+
+align_tf *scene_load_tf(const scene *s, const align_volume *v)
+{
+	align_tf *tf = NULL;
+	align_error err = {0, ""};
+	int rc;
+	if (s->tf[0]) {
+		rc = align_tf_read(s->tf, &tf, &err);
+	} else {
+		double lo, hi;
+		rc = align_volume_range(v, &lo, &hi);
+		if (rc == 0)
+			rc = align_tf_ramp(&tf, lo, hi);
+	}
+	if (rc) {
+		cli_error("%s: %s", s->tf[0] ? s->tf : "default transfer function",
+		          err.msg[0] ? err.msg : align_strerror(rc));
+		return NULL;
+	}
+	return tf;
+}

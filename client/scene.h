@@ -1,0 +1,45 @@
+/*
+ * Scenes: everything a render needs, from a scene file (conf/example.scene
+ * documents the format), overridden by command-line options.
+ */
+#ifndef ALIGNCTL_SCENE_H
+#define ALIGNCTL_SCENE_H
+
+#include "align.h"
+
+typedef struct scene {
+	char volume[1024];        /* FILE.nrrd, FILE.raw (with raw_*), or phantom:KIND:N */
+	size_t raw_dims[3];
+	int raw_type, raw_big;
+	double spacing[3];        /* 0: from the volume */
+	char tf[1024];            /* "" : a ramp over the volume's range */
+	char angles[1024];        /* FILE or "-" */
+	char out[1024];           /* PATTERN with one %d (e.g. frames/%04d.exr), or "-" */
+	align_render_opts opts;
+	int lights_set;           /* a --light replaces the scene's lights */
+	float background[3];
+	size_t w, h;              /* 0: the default size */
+	double zoom;
+	unsigned nodes;
+	int partition;
+	int half;
+	int stats;
+} scene;
+
+void scene_defaults(scene *s);
+/* Read a scene file; paths in it are relative to its directory.  0, or -1
+ * after printing an error naming the file and line. */
+int scene_read(scene *s, const char *path);
+/* Apply one "key value..." setting (a scene line, or an option); 0 or -1
+ * with a message in msg.  base: directory for relative paths, or NULL. */
+int scene_set(scene *s, const char *key, const char *value, const char *base,
+              char *msg, size_t msglen);
+
+/* Load the scene's volume (printing errors); NULL on failure. */
+align_volume *scene_load_volume(const scene *s);
+/* The transfer function, or a ramp over v's value range. */
+align_tf *scene_load_tf(const scene *s, const align_volume *v);
+/* Expand the out pattern for frame i into buf; -1 if the pattern is bad. */
+int scene_out_path(const char *pattern, unsigned long i, char *buf, size_t len);
+
+#endif
