@@ -16,6 +16,7 @@ static const struct {
 } commands[] = {
 	{"render", cmd_render, "render frames from a stream of viewing angles"},
 	{"phantom", cmd_phantom, "write a test volume (Marschner-Lobb, sphere, seam, ...)"},
+	{"bench", cmd_bench, "benchmarks: what accuracy costs in time"},
 	{"model", cmd_model, "communication model: the paper's Table 1 and figures"},
 };
 

@@ -27,5 +27,6 @@ int cli_parse_double(const char *s, double *out);
 int cmd_model(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_phantom(int argc, char **argv);
+int cmd_bench(int argc, char **argv);
 
 #endif

@@ -1,0 +1,255 @@
+/*
+ * alignctl bench: measurements that take longer than a test should, run by
+ * `make bench`.  `accuracy` shows what each step up in accuracy costs in
+ * time: image error against the analytic Marschner-Lobb signal versus
+ * render time, for every sampling mode, samples per slice, classification
+ * and shading.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include "cli.h"
+
+#define PI 3.14159265358979323846
+
+static double now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* The benchmark's transfer function: a band around the 0.5 iso-value. */
+static const char tf_text[] = "0 0 0 0 0\n0.45 0 0 0 0\n0.55 1 0.8 0.5 1.5\n1 1 1 1 1.5\n";
+
+typedef struct ref_view {
+	double yaw, pitch;
+	size_t n;               /* volume side */
+	const align_tf *tf;
+	int lit;
+	const align_render_opts *o;
+} ref_view;
+
+/* The analytic signal at voxel-space point p of an n^3 phantom. */
+static double ml_at(const double p[3], size_t n)
+{
+	double k = 2.0 / ((double)n - 1);
+	return align_marschner_lobb(-1 + k * p[0], -1 + k * p[1], -1 + k * p[2]);
+}
+
+/*
+ * The reference image: every pixel's ray through the continuous signal in
+ * steps of 1/8 voxel, shaded with its exact-to-1e-4 gradient, composited
+ * as the renderer composites (opacity per unit length, front to back).
+ */
+static void reference(const ref_view *rv, align_frame *f)
+{
+	double st = sin(rv->yaw * PI / 180), ct = cos(rv->yaw * PI / 180);
+	double sp = sin(rv->pitch * PI / 180), cp = cos(rv->pitch * PI / 180);
+	double d[3] = {st * cp, sp, ct * cp}, r[3] = {ct, 0, -st}, u[3] = {-st * sp, cp, -ct * sp};
+	double c = ((double)rv->n - 1) / 2, hi = (double)rv->n - 1, h = 0.125;
+	double hw = ((double)f->w - 1) / 2, hh = ((double)f->h - 1) / 2, R = sqrt(3.0) * c + 1;
+	const align_render_opts *o = rv->o;
+	for (size_t j = 0; j < f->h; j++)
+		for (size_t i = 0; i < f->w; i++) {
+			double p0[3], C[3] = {0, 0, 0}, T = 1;
+			for (int a = 0; a < 3; a++)
+				p0[a] = c + ((double)i - hw) * r[a] + (hh - (double)j) * u[a];
+			for (double t = -R; t <= R && 1 - T < o->ert; t += h) {
+				double p[3];
+				int in = 1;
+				for (int a = 0; a < 3; a++) {
+					p[a] = p0[a] + t * d[a];
+					in = in && p[a] >= 0 && p[a] <= hi;
+				}
+				if (!in)
+					continue;
+				float rgba[4];
+				align_tf_eval(rv->tf, ml_at(p, rv->n), rgba);
+				if (!(rgba[3] > 0))
+					continue;
+				double col[3] = {rgba[0], rgba[1], rgba[2]};
+				if (rv->lit) {
+					double g[3], e = 1e-4, n2 = 0;
+					for (int a = 0; a < 3; a++) {
+						double q[3] = {p[0], p[1], p[2]}, v1, v0;
+						q[a] += e;
+						v1 = ml_at(q, rv->n);
+						q[a] -= 2 * e;
+						v0 = ml_at(q, rv->n);
+						g[a] = (v1 - v0) / (2 * e);
+						n2 += g[a] * g[a];
+					}
+					if (n2 > 0) {
+						double diff = 0, spec = 0, inv = 1 / sqrt(n2);
+						for (unsigned l = 0; l < o->nlights; l++) {
+							double L[3], H[3], ln = 0, hn = 0, nl = 0, nh = 0;
+							for (int a = 0; a < 3; a++)
+								ln += o->light[l][a] * o->light[l][a];
+							for (int a = 0; a < 3; a++) {
+								L[a] = o->light[l][a] / sqrt(ln);
+								H[a] = L[a] - d[a];
+								hn += H[a] * H[a];
+							}
+							for (int a = 0; a < 3; a++) {
+								nl += -g[a] * inv * L[a];
+								nh += -g[a] * inv * H[a] / sqrt(hn);
+							}
+							diff += fabs(nl);
+							spec += pow(fabs(nh), o->shininess);
+						}
+						for (int a = 0; a < 3; a++)
+							col[a] = col[a] * (o->ambient + o->diffuse * diff) + o->specular * spec;
+					}
+				}
+				double al = -expm1(-rgba[3] * h);
+				for (int a = 0; a < 3; a++)
+					C[a] += T * al * col[a];
+				T *= 1 - al;
+			}
+			float *px = f->rgba + 4 * (j * f->w + i);
+			for (int a = 0; a < 3; a++)
+				px[a] = (float)C[a];
+			px[3] = (float)(1 - T);
+		}
+}
+
+static double rmse(const align_frame *a, const align_frame *b)
+{
+	double s = 0;
+	size_t n = a->w * a->h * 4;
+	for (size_t i = 0; i < n; i++) {
+		double d = (double)a->rgba[i] - b->rgba[i];
+		s += d * d;
+	}
+	return sqrt(s / (double)n);
+}
+
+static int accuracy(int argc, char **argv)
+{
+	size_t sizes[4] = {128, 256}, nsizes = 2, runs = 0;
+	const char *csv = NULL;
+	for (int i = 1; i < argc; i++) {
+		if (strcmp(argv[i], "--sizes") == 0 && i + 1 < argc) {
+			char *p = argv[++i], *end;
+			nsizes = 0;
+			while (*p && nsizes < 4) {
+				unsigned long v = strtoul(p, &end, 10);
+				if (end == p || v < 8 || v > 1024)
+					return cli_usage("bench", "--sizes '%s': want sizes from 8 to 1024", argv[i]);
+				sizes[nsizes++] = v;
+				p = *end == ',' ? end + 1 : end;
+			}
+		} else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc) {
+			csv = argv[++i];
+		} else if (strcmp(argv[i], "--runs") == 0 && i + 1 < argc) {
+			if (cli_parse_size(argv[++i], &runs) || runs == 0 || runs > 100)
+				return cli_usage("bench", "--runs: want 1..100");
+		} else {
+			return cli_usage("bench", "bench accuracy: unknown option '%s'", argv[i]);
+		}
+	}
+	FILE *out = csv ? fopen(csv, "w") : NULL;
+	if (csv && !out)
+		return cli_error("%s: cannot write", csv);
+	if (out)
+		fprintf(out, "n,sampling,samples,classify,shading,ms,rmse\n");
+	align_tf *tf;
+	align_error err;
+	if (align_tf_parse(tf_text, strlen(tf_text), &tf, &err))
+		return cli_error("bench tf: %s", err.msg);
+	static const char *const sm_name[] = {"nearest", "bilinear", "trilinear"};
+	const double yaw = 30, pitch = 20;
+	printf("Accuracy against the analytic Marschner-Lobb image, yaw %g pitch %g, 1 node\n\n", yaw, pitch);
+	printf("%5s %-9s %2s %-4s %-5s %10s %9s\n", "N", "sampling", "K", "cls", "shade", "ms/frame", "RMSE");
+	int rc = CLI_OK;
+	for (size_t si = 0; si < nsizes && rc == CLI_OK; si++) {
+		size_t n = sizes[si];
+		align_volume *v;
+		if (align_phantom(&v, "marschner-lobb", n, &err)) {
+			rc = cli_error("phantom: %s", err.msg);
+			break;
+		}
+		size_t w, h;
+		align_frame_default_size(v, &w, &h);
+		align_frame *f, *ref[2];
+		align_frame_create(&f, w, h);
+		align_render_opts o;
+		align_render_opts_default(&o);
+		o.light[0][0] = 1, o.light[0][1] = 1, o.light[0][2] = -1;
+		for (int lit = 0; lit < 2; lit++) {
+			align_frame_create(&ref[lit], w, h);
+			o.nlights = (unsigned)lit;
+			ref_view rv = {yaw, pitch, n, tf, lit, &o};
+			reference(&rv, ref[lit]);
+		}
+		size_t nruns = runs ? runs : n <= 128 ? 3 : 2;
+		for (int sm = 0; sm < 3; sm++)
+			for (unsigned K = 1; K <= 4; K *= 2)
+				for (int cls = 0; cls < 2; cls++)
+					for (int lit = 0; lit < 2; lit++) {
+						o.sampling = sm;
+						o.samples = K;
+						o.classify = cls;
+						o.nlights = (unsigned)lit;
+						align_renderer *r;
+						int e = align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, &o);
+						if (e) {
+							rc = cli_align_error(e, "renderer");
+							break;
+						}
+						double best = INFINITY;
+						align_view_angles va = {yaw, pitch, 0};
+						for (size_t k = 0; k < nruns; k++) {
+							align_renderer_set(r, NULL, &o); /* render again */
+							double t0 = now();
+							align_renderer_frame(r, &va, 1, f, NULL);
+							double t = now() - t0;
+							best = t < best ? t : best;
+						}
+						double err2 = rmse(f, ref[lit]);
+						printf("%5zu %-9s %2u %-4s %-5s %10.1f %9.5f\n", n, sm_name[sm], K,
+						       cls ? "pre" : "post", lit ? "on" : "off", best * 1e3, err2);
+						fflush(stdout);
+						if (out)
+							fprintf(out, "%zu,%s,%u,%s,%s,%.3f,%.6f\n", n, sm_name[sm], K,
+							        cls ? "pre" : "post", lit ? "on" : "off", best * 1e3, err2);
+						align_renderer_destroy(r);
+					}
+		align_frame_destroy(f);
+		align_frame_destroy(ref[0]);
+		align_frame_destroy(ref[1]);
+		align_volume_destroy(v);
+	}
+	if (out)
+		fclose(out);
+	align_tf_destroy(tf);
+	return rc;
+}
+
+static void bench_usage(FILE *f)
+{
+	fprintf(f, "usage: alignctl bench accuracy [--sizes 128,256] [--runs K] [--csv FILE]\n"
+	           "\n"
+	           "accuracy  image error (RMSE of premultiplied RGBA) against the analytic\n"
+	           "          Marschner-Lobb image versus render time per frame, for each\n"
+	           "          sampling mode x samples per slice (1, 2, 4) x pre/post\n"
+	           "          classification x shading off/on; best of K runs (default 3 at\n"
+	           "          N <= 128, else 1), one node, yaw 30 pitch 20.\n");
+}
+
+int cmd_bench(int argc, char **argv)
+{
+	if (argc < 2) {
+		bench_usage(stderr);
+		return CLI_USAGE;
+	}
+	if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+		bench_usage(stdout);
+		return CLI_OK;
+	}
+	if (strcmp(argv[1], "accuracy") == 0)
+		return accuracy(argc - 1, argv + 1);
+	return cli_usage("bench", "bench: unknown benchmark '%s'", argv[1]);
+}
