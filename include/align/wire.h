@@ -1,0 +1,202 @@
+/*
+ * libalign wire protocol: the messages alignd nodes and their clients
+ * exchange.  Include it after <align.h> (until align.h includes it).
+ *
+ * Every message is a 20-byte header and a payload, all integers big-endian:
+ *
+ *   offset  size  field
+ *   0       4     magic    ALIGN_WIRE_MAGIC ("ALN1")
+ *   4       1     version  ALIGN_WIRE_VERSION
+ *   5       1     type     ALIGN_MSG_*
+ *   6       2     flags    ALIGN_WIRE_F_*
+ *   8       4     id       request id: chosen by the requester, echoed in
+ *                          the reply; the operation's sequence on the ring
+ *   12      4     length   payload bytes that follow on the wire
+ *   16      4     crc      CRC-32 (zlib) of the header with this field zero,
+ *                          then the payload as sent
+ *
+ * With ALIGN_WIRE_F_DEFLATE the payload on the wire is a 4-byte length of
+ * the real payload followed by a zlib stream of it.  Encoders compress only
+ * payloads of at least `zmin` bytes and keep the result only when it is
+ * smaller, so incompressible cells go as they are.  No payload, before or
+ * after inflating, may exceed the receiver's limit (at most ALIGN_WIRE_MAX).
+ *
+ * The decoder is a pure function of the bytes fed to it: no I/O, no global
+ * state, no allocation beyond one message.  It never crashes on garbage, and
+ * every malformed stream gets one precise code: ALIGN_EPROTO (bad magic),
+ * ALIGN_EUNSUPPORTED (other version, unknown flag), ALIGN_ELIMIT (length
+ * above the limit), ALIGN_ECHECKSUM (CRC), ALIGN_EFORMAT (a zlib stream that
+ * does not inflate to its stated length), ALIGN_ETRUNCATED (the stream ends
+ * inside a message).  After an error the decoder refuses further input: a
+ * byte stream cannot be resynchronised, so the peer is dropped.
+ */
+#ifndef ALIGN_WIRE_H
+#define ALIGN_WIRE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define ALIGN_WIRE_MAGIC 0x414c4e31u /* "ALN1" */
+#define ALIGN_WIRE_VERSION 1
+#define ALIGN_WIRE_HEADER 20
+/* Hard limit on any payload: no configuration can raise it. */
+#define ALIGN_WIRE_MAX ((size_t)1 << 30)
+/* Payloads from this size on are worth a deflate attempt by default. */
+#define ALIGN_WIRE_ZMIN 4096
+#define ALIGN_WIRE_F_DEFLATE 0x0001u
+#define ALIGN_WIRE_TEXT_MAX 255 /* ERROR text, without the NUL */
+#define ALIGN_WIRE_NAME_MAX 63  /* HELLO name, without the NUL */
+
+/*
+ * Message types.  C: client to entry node, R: between ring neighbours,
+ * E: entry node to client.  Types 32..47 are reserved for rendering.
+ */
+enum {
+	ALIGN_MSG_HELLO = 1,        /* C R E: who is speaking */
+	ALIGN_MSG_BYE = 2,          /* C E: orderly goodbye, no payload */
+	ALIGN_MSG_ERROR = 3,        /* R E: code, failing node, text */
+	ALIGN_MSG_SUBMIT_BEGIN = 4, /* C R: geometry of the volume to come */
+	ALIGN_MSG_SLICE = 5,        /* C R: one x-slice, ny*nz voxels, y fastest */
+	ALIGN_MSG_SUBMIT_END = 6,   /* C R: all slices sent (or abandoned) */
+	ALIGN_MSG_ALIGN = 7,        /* C R: align the volume to a yaw */
+	ALIGN_MSG_ROUND = 8,        /* R: one round's cells toward a neighbour */
+	ALIGN_MSG_STATUS = 9,       /* C R: ask every node for its state */
+	ALIGN_MSG_REPORT = 10,      /* R E: per-node records: the reply to
+	                               SUBMIT_END, ALIGN and STATUS */
+	ALIGN_MSG_LOCK = 11,        /* R: the ring's operation lock (node 0) */
+	ALIGN_MSG_RENDER = 32,      /* reserved: render request */
+	ALIGN_MSG_TILE = 33,        /* reserved: a node's partial image */
+	ALIGN_MSG_FRAME = 34        /* reserved: a composited frame */
+};
+
+/* Name of a message type ("ALIGN"), "?" if unknown. */
+ALIGN_EXTERN const char *align_msg_name(unsigned type);
+
+/* HELLO roles. */
+enum { ALIGN_ROLE_CLIENT = 0, ALIGN_ROLE_NODE = 1 };
+/* ALIGN flags (ALIGN_TO_ALT from align.h may also be set). */
+#define ALIGN_WIRE_WANT_CRC 0x100u /* records carry a CRC of owned cells */
+/* SUBMIT_END flags. */
+#define ALIGN_WIRE_ABORT 1u
+/* LOCK operations. */
+enum { ALIGN_LOCK_ACQUIRE = 1, ALIGN_LOCK_GRANT = 2, ALIGN_LOCK_RELEASE = 3 };
+/* REPORT operations: what the report answers. */
+enum { ALIGN_OP_SUBMIT = 1, ALIGN_OP_ALIGN = 2, ALIGN_OP_STATUS = 3 };
+/* "No node" in node fields. */
+#define ALIGN_WIRE_NONE 0xffffffffu
+
+/* One node's line of a REPORT; 128 bytes on the wire. */
+#define ALIGN_WIRE_RECORD 128
+#define ALIGN_NODE_VOLUME 1u /* holds a complete volume */
+#define ALIGN_NODE_BUSY 2u   /* an operation is running */
+typedef struct align_node_report {
+	uint32_t index, nodes, flags;
+	int32_t code;           /* this node's result for the operation */
+	int32_t sector;
+	uint32_t crc;           /* CRC-32 of owned cells (when asked) */
+	double yaw;
+	uint64_t uptime_ms;
+	uint32_t nx, ny, nz;
+	uint32_t owned_first;   /* first owned slot (slab partition) */
+	uint32_t owned;         /* slots owned */
+	uint32_t held;          /* slots held, pads included */
+	uint64_t sent[2];       /* cell bytes sent since start: [0] right, [1] left */
+	uint64_t op_sent[2];    /* the same for the last operation */
+	uint64_t op_rounds;     /* rounds of the last operation */
+	uint64_t op_messages;   /* non-empty ROUND messages it sent */
+	uint64_t wire[2];       /* wire bytes sent on the links, framing included */
+} align_node_report;
+
+/* A message, decoded.  Pointers point into the frame it came from. */
+typedef struct align_msg {
+	unsigned type;
+	uint32_t id;
+	union {
+		struct { uint32_t role, index, nodes, ring; char name[ALIGN_WIRE_NAME_MAX + 1]; } hello;
+		struct { int32_t code; uint32_t node, origin; char text[ALIGN_WIRE_TEXT_MAX + 1]; } error;
+		struct {
+			uint32_t nx, ny, nz, voxel_bytes, vtype, partition, pad, origin;
+			double spacing[3];
+		} submit;
+		struct { uint32_t x; const void *data; size_t len; } slice;
+		struct { uint32_t slices, flags, origin; } end;
+		struct { double yaw; uint32_t flags, origin; } align;
+		struct { uint32_t step, round; int32_t dir; const void *data; size_t len; } round;
+		struct { uint32_t flags, origin; } status;
+		struct {
+			uint32_t op, origin, count;
+			int32_t code;
+			const unsigned char *records; /* count * ALIGN_WIRE_RECORD */
+		} report;
+		struct { uint32_t op, origin; } lock;
+	} u;
+} align_msg;
+
+/*
+ * Encode m as one whole message (header and payload) into a new buffer that
+ * the caller frees with free().  Payloads of at least zmin bytes are
+ * deflated when that makes them smaller; zmin = 0 never compresses.
+ * Errors: ALIGN_EINVAL (NULL, unknown type, a string too long, a report
+ * whose records are missing), ALIGN_ELIMIT (payload above ALIGN_WIRE_MAX),
+ * ALIGN_ENOMEM.
+ */
+ALIGN_EXTERN int align_msg_encode(const align_msg *m, size_t zmin,
+                                  unsigned char **out, size_t *len);
+
+/* One message as the decoder delivers it. */
+typedef struct align_wire_frame {
+	unsigned type, flags;
+	uint32_t id;
+	const unsigned char *payload; /* inflated; valid until the next feed */
+	size_t len;
+	size_t wire_len;              /* bytes it took on the wire */
+} align_wire_frame;
+
+/*
+ * Parse a frame's payload as its type says, checking its length exactly and
+ * every field's range.  Errors (err, when not NULL, names the field):
+ * ALIGN_EUNSUPPORTED (unknown or reserved type), ALIGN_EFORMAT (wrong
+ * length, a bad field).
+ */
+ALIGN_EXTERN int align_msg_decode(const align_wire_frame *f, align_msg *m,
+                                  align_error *err);
+
+/* Records of REPORT messages: put writes exactly ALIGN_WIRE_RECORD bytes. */
+ALIGN_EXTERN void align_wire_record_put(unsigned char *p, const align_node_report *r);
+ALIGN_EXTERN void align_wire_record_get(const unsigned char *p, align_node_report *r);
+
+/*
+ * Incremental decoder.  max_payload (1..ALIGN_WIRE_MAX) is the largest
+ * payload it accepts.  Errors: ALIGN_EINVAL, ALIGN_ENOMEM.
+ */
+typedef struct align_wire_decoder align_wire_decoder;
+ALIGN_EXTERN int align_wire_decoder_create(align_wire_decoder **out,
+                                           size_t max_payload);
+ALIGN_EXTERN void align_wire_decoder_destroy(align_wire_decoder *d);
+
+/*
+ * Feed up to len bytes.  Bytes are consumed up to the end of the first
+ * message they complete; *used says how many.  Returns 1 and fills *f when
+ * a message is complete, 0 when every byte was consumed and more are
+ * needed, or a negative code (see above) for a malformed stream -- sticky:
+ * every later call returns it again.  Call again with the rest of the bytes
+ * after handling a message.
+ */
+ALIGN_EXTERN int align_wire_feed(align_wire_decoder *d, const void *data,
+                                 size_t len, size_t *used, align_wire_frame *f);
+
+/* At end of stream: 0 if it ended between messages, ALIGN_ETRUNCATED if
+ * inside one, or the sticky error. */
+ALIGN_EXTERN int align_wire_finish(const align_wire_decoder *d);
+/* What was wrong with the stream ("bad magic 0x12345678"), "" if nothing. */
+ALIGN_EXTERN const char *align_wire_error(const align_wire_decoder *d);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* ALIGN_WIRE_H */
