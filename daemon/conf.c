@@ -1,0 +1,213 @@
+/*
+ * The configuration file: one directive per line, '#' to the end of a line
+ * is a comment.  Every error names the file and line.  Defaults live here
+ * and in alignd.conf(5); keep the two in step.
+ */
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zlib.h>
+#include "conf.h"
+#include "log.h"
+
+static int failf(char *err, size_t len, const char *fmt, ...) LOG_PRINTF(3, 4);
+static int failf(char *err, size_t len, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(err, len, fmt, ap);
+	va_end(ap);
+	return -1;
+}
+
+int conf_parse_addr(const char *s, conf_addr *a, int allow_zero)
+{
+	const char *colon, *host = s;
+	size_t hlen;
+	if (*s == '[') {
+		const char *end = strchr(s, ']');
+		if (!end || end[1] != ':')
+			return -1;
+		host = s + 1;
+		hlen = (size_t)(end - host);
+		colon = end + 1;
+	} else {
+		colon = strrchr(s, ':');
+		if (!colon || strchr(s, ':') != colon)
+			return -1;
+		hlen = (size_t)(colon - s);
+	}
+	if (hlen == 0 || hlen > CONF_HOST_MAX)
+		return -1;
+	char *end;
+	errno = 0;
+	unsigned long port = strtoul(colon + 1, &end, 10);
+	if (errno || *end || colon[1] < '0' || colon[1] > '9' || port > 65535 ||
+	    (port == 0 && !allow_zero))
+		return -1;
+	memcpy(a->host, host, hlen);
+	a->host[hlen] = '\0';
+	a->port = (unsigned)port;
+	snprintf(a->text, sizeof a->text, "%s", s);
+	return 0;
+}
+
+/* "64M" and friends. */
+static int parse_size(const char *s, size_t *out)
+{
+	char *end;
+	if (*s < '0' || *s > '9')
+		return -1;
+	errno = 0;
+	unsigned long long v = strtoull(s, &end, 10);
+	unsigned shift = 0;
+	switch (*end) {
+	case 'k': case 'K': shift = 10; end++; break;
+	case 'm': case 'M': shift = 20; end++; break;
+	case 'g': case 'G': shift = 30; end++; break;
+	default: break;
+	}
+	if (errno || *end || v > (SIZE_MAX >> shift))
+		return -1;
+	*out = (size_t)(v << shift);
+	return 0;
+}
+
+static int parse_uint(const char *s, unsigned max, unsigned *out)
+{
+	size_t v;
+	if (parse_size(s, &v) || v > max || strpbrk(s, "kKmMgG"))
+		return -1;
+	*out = (unsigned)v;
+	return 0;
+}
+
+static void defaults(conf *c)
+{
+	memset(c, 0, sizeof *c);
+	conf_parse_addr("127.0.0.1:7070", &c->listen, 1);
+	c->index = -1;
+	c->max_message = (size_t)64 << 20;
+	c->max_volume = (size_t)1 << 30;
+	c->max_clients = 16;
+	c->timeout = 30;
+	c->compress_min = 4096;
+	c->log_level = LOG_LEVEL_INFO;
+	snprintf(c->data_dir, sizeof c->data_dir, "/var/lib/alignd");
+}
+
+static int directive(conf *c, char *key, char *val, char *err, size_t elen,
+                     const char *where)
+{
+	if (!val)
+		return failf(err, elen, "%s: '%s' needs a value", where, key);
+	if (strcmp(key, "listen") == 0) {
+		if (conf_parse_addr(val, &c->listen, 1))
+			return failf(err, elen, "%s: bad address '%s' (want host:port)", where, val);
+	} else if (strcmp(key, "node") == 0) {
+		if (c->nodes == CONF_MAX_NODES)
+			return failf(err, elen, "%s: more than %d nodes", where, CONF_MAX_NODES);
+		conf_addr *a = realloc(c->node, (c->nodes + 1) * sizeof *a);
+		if (!a)
+			return failf(err, elen, "%s: out of memory", where);
+		c->node = a;
+		if (conf_parse_addr(val, &c->node[c->nodes], 0))
+			return failf(err, elen, "%s: bad address '%s' (want host:port, port > 0)",
+			             where, val);
+		c->nodes++;
+	} else if (strcmp(key, "index") == 0) {
+		unsigned v;
+		if (parse_uint(val, CONF_MAX_NODES - 1, &v))
+			return failf(err, elen, "%s: bad index '%s'", where, val);
+		c->index = (int)v;
+	} else if (strcmp(key, "max-message") == 0) {
+		if (parse_size(val, &c->max_message) || c->max_message < 4096 ||
+		    c->max_message > ((size_t)1 << 30))
+			return failf(err, elen, "%s: max-message must be 4K..1G", where);
+	} else if (strcmp(key, "max-volume") == 0) {
+		if (parse_size(val, &c->max_volume) || c->max_volume == 0)
+			return failf(err, elen, "%s: bad size '%s'", where, val);
+	} else if (strcmp(key, "max-clients") == 0) {
+		if (parse_uint(val, 65535, &c->max_clients) || !c->max_clients)
+			return failf(err, elen, "%s: max-clients must be 1..65535", where);
+	} else if (strcmp(key, "timeout") == 0) {
+		if (parse_uint(val, 86400, &c->timeout) || !c->timeout)
+			return failf(err, elen, "%s: timeout must be 1..86400 seconds", where);
+	} else if (strcmp(key, "compress-threshold") == 0) {
+		if (parse_size(val, &c->compress_min))
+			return failf(err, elen, "%s: bad size '%s'", where, val);
+	} else if (strcmp(key, "log-level") == 0) {
+		if (strcmp(val, "warn") == 0)
+			c->log_level = LOG_LEVEL_WARN;
+		else if (strcmp(val, "info") == 0)
+			c->log_level = LOG_LEVEL_INFO;
+		else if (strcmp(val, "debug") == 0)
+			c->log_level = LOG_LEVEL_DEBUG;
+		else
+			return failf(err, elen, "%s: log-level is warn, info or debug", where);
+	} else if (strcmp(key, "log-file") == 0) {
+		if (strlen(val) >= sizeof c->log_file)
+			return failf(err, elen, "%s: path too long", where);
+		strcpy(c->log_file, val);
+	} else if (strcmp(key, "data-dir") == 0) {
+		if (strlen(val) >= sizeof c->data_dir)
+			return failf(err, elen, "%s: path too long", where);
+		strcpy(c->data_dir, val);
+	} else {
+		return failf(err, elen, "%s: unknown directive '%s'", where, key);
+	}
+	return 0;
+}
+
+int conf_load(conf *c, const char *path, char *err, size_t elen)
+{
+	defaults(c);
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return failf(err, elen, "%s: %s", path, strerror(errno));
+	char line[2048], where[1100];
+	int rc = 0;
+	for (unsigned no = 1; rc == 0 && fgets(line, sizeof line, f); no++) {
+		snprintf(where, sizeof where, "%s:%u", path, no);
+		if (!strchr(line, '\n') && !feof(f)) {
+			rc = failf(err, elen, "%s: line too long", where);
+			break;
+		}
+		char *hash = strchr(line, '#');
+		if (hash)
+			*hash = '\0';
+		char *key = strtok(line, " \t\r\n"), *val = strtok(NULL, " \t\r\n");
+		if (!key)
+			continue;
+		if (val && strtok(NULL, " \t\r\n"))
+			rc = failf(err, elen, "%s: '%s' takes one value", where, key);
+		else
+			rc = directive(c, key, val, err, elen, where);
+	}
+	if (rc == 0 && ferror(f))
+		rc = failf(err, elen, "%s: read error", path);
+	fclose(f);
+	if (rc == 0 && c->nodes == 0)
+		rc = failf(err, elen, "%s: no 'node' lines: the ring needs at least one", path);
+	if (rc == 0) {
+		/* Every node must list the same ring in the same order. */
+		uLong crc = crc32(0L, Z_NULL, 0);
+		for (unsigned i = 0; i < c->nodes; i++) {
+			crc = crc32(crc, (const Bytef *)c->node[i].text, (uInt)strlen(c->node[i].text));
+			crc = crc32(crc, (const Bytef *)"\n", 1);
+		}
+		c->ring_id = (uint32_t)crc;
+	}
+	if (rc)
+		conf_free(c);
+	return rc;
+}
+
+void conf_free(conf *c)
+{
+	free(c->node);
+	c->node = NULL;
+	c->nodes = 0;
+}

@@ -1,0 +1,40 @@
+/* alignd's configuration file (alignd.conf(5)). */
+#ifndef ALIGND_CONF_H
+#define ALIGND_CONF_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define CONF_MAX_NODES 1024
+#define CONF_HOST_MAX 255
+
+typedef struct conf_addr {
+	char host[CONF_HOST_MAX + 1];
+	unsigned port;           /* 0: let the kernel choose (listen only) */
+	char text[CONF_HOST_MAX + 16]; /* as written, for messages */
+} conf_addr;
+
+typedef struct conf {
+	conf_addr listen;        /* client listener */
+	conf_addr *node;         /* ring link addresses, in ring order */
+	unsigned nodes;
+	int index;               /* this node's position, -1 if unset */
+	size_t max_message;      /* largest payload accepted */
+	size_t max_volume;       /* largest volume accepted, bytes */
+	unsigned max_clients;
+	unsigned timeout;        /* seconds a ring operation may stall */
+	size_t compress_min;     /* deflate payloads from this size; 0: never */
+	int log_level;
+	char log_file[1024];
+	char data_dir[1024];
+	uint32_t ring_id;        /* CRC-32 of the node list: peers must agree */
+} conf;
+
+/* Defaults, then the file.  On error returns -1 with a message in err
+ * ("alignd.conf:12: unknown directive 'lisen'"). */
+int conf_load(conf *c, const char *path, char *err, size_t errlen);
+void conf_free(conf *c);
+/* "host:port" (IPv6 as "[addr]:port") into a; 0 or -1. */
+int conf_parse_addr(const char *s, conf_addr *a, int allow_zero);
+
+#endif

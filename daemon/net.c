@@ -1,0 +1,599 @@
+/*
+ * The libuv transport under the node (net.h): a client listener, a ring
+ * listener for the left neighbour, a connection to the right neighbour that
+ * is retried with backoff until it stays up, and the node_io the node sends
+ * through.  Ring peers prove who they are with HELLO (index and ring id)
+ * before the node hears anything from them.
+ *
+ * Link and client losses reach the node from the close callback, never from
+ * inside a send: the node may be in the middle of changing its state when a
+ * write fails, and must not be re-entered then.
+ */
+#include <netdb.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <unistd.h>
+#include <uv.h>
+#include "log.h"
+#include "net.h"
+#include "node.h"
+
+enum { K_CLIENT, K_PENDING, K_LEFT, K_RIGHT };
+#define MAX_PENDING 8
+
+typedef struct conn {
+	uv_tcp_t tcp;
+	struct net *net;
+	struct conn *next;
+	int kind, closing, linked, close_after, reading;
+	node_client id;
+	align_wire_decoder *dec;
+	size_t queued;
+	uint64_t born;
+	char peer[64];
+} conn;
+
+typedef struct net {
+	uv_loop_t loop;
+	const conf *c;
+	node *node;
+	uv_tcp_t client_srv, ring_srv;
+	uv_signal_t sig[3];
+	uv_timer_t tick, retry;
+	struct sockaddr_storage right_addr;
+	conn *conns, *left, *right;
+	unsigned backoff, clients, pending;
+	node_client next_id;
+	int stopping;
+	char rbuf[64 * 1024];
+} net;
+
+typedef struct wreq {
+	uv_write_t req;
+	conn *c;
+	unsigned char *buf;
+	size_t len;
+} wreq;
+
+static void connect_right(net *n);
+
+static void on_retry(uv_timer_t *t)
+{
+	connect_right(t->data);
+}
+
+static const char *kind_name(const conn *c)
+{
+	static const char *const k[] = {"client", "ring peer", "left link", "right link"};
+	return k[c->kind];
+}
+
+static void close_cb(uv_handle_t *h)
+{
+	conn *c = h->data;
+	net *n = c->net;
+	for (conn **p = &n->conns; *p; p = &(*p)->next)
+		if (*p == c) {
+			*p = c->next;
+			break;
+		}
+	if (c->kind == K_CLIENT) {
+		n->clients--;
+		if (!n->stopping)
+			node_client_gone(n->node, c->id);
+	} else if (c->kind == K_PENDING) {
+		n->pending--;
+	} else if (c->linked && !n->stopping) {
+		node_link(n->node, c->kind == K_RIGHT ? +1 : -1, 0);
+	}
+	if (c->kind == K_RIGHT && !n->stopping)
+		uv_timer_start(&n->retry, on_retry, n->backoff, 0);
+	align_wire_decoder_destroy(c->dec);
+	free(c);
+}
+
+static void conn_close(conn *c, const char *why)
+{
+	if (c->closing)
+		return;
+	c->closing = 1;
+	net *n = c->net;
+	if (why && c->kind != K_RIGHT)
+		log_info("%s %s: %s", kind_name(c), c->peer, why);
+	else if (why)
+		log_debug("%s %s: %s", kind_name(c), c->peer, why);
+	if (n->left == c)
+		n->left = NULL;
+	if (n->right == c)
+		n->right = NULL;
+	uv_close((uv_handle_t *)&c->tcp, close_cb);
+}
+
+static void write_cb(uv_write_t *req, int status)
+{
+	wreq *w = (wreq *)req;
+	conn *c = w->c;
+	net *n = c->net;
+	size_t before = c->queued;
+	c->queued -= w->len;
+	free(w->buf);
+	free(w);
+	if (status < 0) {
+		conn_close(c, uv_strerror(status));
+		return;
+	}
+	if (c == n->right && before >= NODE_LOW_WATER && c->queued < NODE_LOW_WATER)
+		node_drain(n->node, +1);
+	if (c->close_after && c->queued == 0)
+		conn_close(c, NULL);
+}
+
+static int conn_write(conn *c, unsigned char *buf, size_t len)
+{
+	wreq *w = c && !c->closing ? malloc(sizeof *w) : NULL;
+	if (!w) {
+		free(buf);
+		return -1;
+	}
+	w->c = c;
+	w->buf = buf;
+	w->len = len;
+	uv_buf_t b = uv_buf_init((char *)buf, (unsigned)len);
+	c->queued += len;
+	int rc = uv_write(&w->req, (uv_stream_t *)&c->tcp, &b, 1, write_cb);
+	if (rc) {
+		c->queued -= len;
+		free(buf);
+		free(w);
+		conn_close(c, uv_strerror(rc));
+		return -1;
+	}
+	return 0;
+}
+
+static void send_msg(conn *c, const align_msg *m)
+{
+	unsigned char *buf;
+	size_t len;
+	if (align_msg_encode(m, 0, &buf, &len) == 0)
+		conn_write(c, buf, len);
+}
+
+/* Tell the peer what was wrong, then hang up once that is written. */
+static void refuse(conn *c, int code, const char *text)
+{
+	align_msg e = {.type = ALIGN_MSG_ERROR};
+	e.u.error.code = code < 0 ? code : ALIGN_EPROTO;
+	e.u.error.node = (uint32_t)c->net->c->index;
+	e.u.error.origin = ALIGN_WIRE_NONE;
+	snprintf(e.u.error.text, sizeof e.u.error.text, "%s", text);
+	log_info("%s %s: %s", kind_name(c), c->peer, text);
+	uv_read_stop((uv_stream_t *)&c->tcp);
+	c->reading = 0;
+	send_msg(c, &e);
+	c->close_after = 1;
+	if (c->queued == 0)
+		conn_close(c, NULL);
+}
+
+static void send_hello(conn *c)
+{
+	net *n = c->net;
+	align_msg h = {.type = ALIGN_MSG_HELLO};
+	h.u.hello.role = ALIGN_ROLE_NODE;
+	h.u.hello.index = (uint32_t)n->c->index;
+	h.u.hello.nodes = n->c->nodes;
+	h.u.hello.ring = n->c->ring_id;
+	snprintf(h.u.hello.name, sizeof h.u.hello.name, "alignd %s", align_version());
+	send_msg(c, &h);
+}
+
+/* A ring peer's HELLO: right index, same ring. */
+static int hello_ok(conn *c, const align_msg *m, unsigned want, char *why, size_t len)
+{
+	const conf *cf = c->net->c;
+	if (m->type != ALIGN_MSG_HELLO || m->u.hello.role != ALIGN_ROLE_NODE)
+		snprintf(why, len, "expected a node's HELLO, got %s", align_msg_name(m->type));
+	else if (m->u.hello.ring != cf->ring_id || m->u.hello.nodes != cf->nodes)
+		snprintf(why, len, "ring mismatch: the peer's node list differs from ours");
+	else if (m->u.hello.index != want)
+		snprintf(why, len, "peer is node %u, expected node %u", m->u.hello.index, want);
+	else
+		return 1;
+	return 0;
+}
+
+static void on_frame(conn *c, const align_wire_frame *f)
+{
+	net *n = c->net;
+	unsigned p = n->c->nodes, q = (unsigned)n->c->index;
+	align_msg m;
+	align_error e = {0, ""};
+	int rc = align_msg_decode(f, &m, &e);
+	if (rc) {
+		refuse(c, rc, e.msg);
+		return;
+	}
+	char why[160];
+	switch (c->kind) {
+	case K_CLIENT:
+		if (node_client_msg(n->node, c->id, &m) < 0) {
+			uv_read_stop((uv_stream_t *)&c->tcp);
+			c->reading = 0;
+			c->close_after = 1;
+			if (c->queued == 0)
+				conn_close(c, NULL);
+		}
+		return;
+	case K_PENDING:
+		if (!hello_ok(c, &m, (q + p - 1) % p, why, sizeof why)) {
+			refuse(c, ALIGN_EAUTH, why);
+			return;
+		}
+		if (n->left) {
+			/* The left neighbour came back: whatever it held is gone. */
+			n->left->linked = 0;
+			conn_close(n->left, "replaced by a new connection");
+			node_link(n->node, -1, 0);
+		}
+		n->pending--;
+		c->kind = K_LEFT;
+		c->linked = 1;
+		n->left = c;
+		send_hello(c);
+		node_link(n->node, -1, 1);
+		return;
+	case K_RIGHT:
+		if (!c->linked) {
+			if (m.type == ALIGN_MSG_ERROR) {
+				log_warnx("right neighbour %s refused us: %s", c->peer, m.u.error.text);
+				conn_close(c, NULL);
+			} else if (!hello_ok(c, &m, (q + 1) % p, why, sizeof why)) {
+				refuse(c, ALIGN_EAUTH, why);
+			} else {
+				c->linked = 1;
+				n->right = c;
+				n->backoff = 100;
+				node_link(n->node, +1, 1);
+			}
+			return;
+		}
+		break;
+	default:
+		break;
+	}
+	if (m.type == ALIGN_MSG_HELLO) {
+		refuse(c, ALIGN_EPROTO, "HELLO twice");
+		return;
+	}
+	node_ring_msg(n->node, c->kind == K_RIGHT ? +1 : -1, &m);
+}
+
+static void alloc_cb(uv_handle_t *h, size_t hint, uv_buf_t *b)
+{
+	net *n = ((conn *)h->data)->net;
+	(void)hint;
+	b->base = n->rbuf;
+	b->len = sizeof n->rbuf;
+}
+
+static void read_cb(uv_stream_t *s, ssize_t nread, const uv_buf_t *b)
+{
+	conn *c = s->data;
+	if (nread < 0) {
+		int rc = align_wire_finish(c->dec);
+		conn_close(c, rc ? align_wire_error(c->dec) : nread == UV_EOF ? "closed" :
+		                                                          uv_strerror((int)nread));
+		return;
+	}
+	size_t off = 0;
+	while (off < (size_t)nread && !c->closing && !c->close_after) {
+		size_t used;
+		align_wire_frame f;
+		int rc = align_wire_feed(c->dec, b->base + off, (size_t)nread - off, &used, &f);
+		off += used;
+		if (rc < 0) {
+			refuse(c, rc, align_wire_error(c->dec));
+			return;
+		}
+		if (rc == 1)
+			on_frame(c, &f);
+	}
+}
+
+static conn *conn_new(net *n, int kind)
+{
+	conn *c = calloc(1, sizeof *c);
+	if (!c)
+		return NULL;
+	if (align_wire_decoder_create(&c->dec, n->c->max_message) ||
+	    uv_tcp_init(&n->loop, &c->tcp)) {
+		align_wire_decoder_destroy(c->dec);
+		free(c);
+		return NULL;
+	}
+	c->net = n;
+	c->kind = kind;
+	c->tcp.data = c;
+	c->born = uv_now(&n->loop);
+	c->next = n->conns;
+	n->conns = c;
+	return c;
+}
+
+static void start_reading(conn *c)
+{
+	uv_tcp_nodelay(&c->tcp, 1);
+	uv_tcp_keepalive(&c->tcp, 1, 10);
+	struct sockaddr_storage ss;
+	int len = sizeof ss;
+	char host[48] = "?";
+	if (uv_tcp_getpeername(&c->tcp, (struct sockaddr *)&ss, &len) == 0) {
+		if (ss.ss_family == AF_INET6)
+			uv_ip6_name((struct sockaddr_in6 *)&ss, host, sizeof host);
+		else
+			uv_ip4_name((struct sockaddr_in *)&ss, host, sizeof host);
+		snprintf(c->peer, sizeof c->peer, "%s:%u", host,
+		         ntohs(((struct sockaddr_in *)&ss)->sin_port));
+	}
+	if (uv_read_start((uv_stream_t *)&c->tcp, alloc_cb, read_cb) == 0)
+		c->reading = 1;
+}
+
+static void on_connection(uv_stream_t *srv, int status, int kind)
+{
+	net *n = srv->data;
+	if (status < 0)
+		return;
+	conn *c = conn_new(n, kind);
+	if (!c)
+		return;
+	if (uv_accept(srv, (uv_stream_t *)&c->tcp)) {
+		conn_close(c, NULL);
+		return;
+	}
+	if (kind == K_CLIENT) {
+		c->id = ++n->next_id;
+		n->clients++;
+		start_reading(c);
+		node_client_open(n->node, c->id);
+		if (n->clients > n->c->max_clients)
+			refuse(c, ALIGN_ELIMIT, "too many clients (max-clients)");
+		return;
+	}
+	n->pending++;
+	start_reading(c);
+	if (n->pending > MAX_PENDING)
+		refuse(c, ALIGN_ELIMIT, "too many unidentified ring connections");
+}
+
+static void on_client(uv_stream_t *srv, int status)
+{
+	on_connection(srv, status, K_CLIENT);
+}
+
+static void on_ring(uv_stream_t *srv, int status)
+{
+	on_connection(srv, status, K_PENDING);
+}
+
+static void connect_cb(uv_connect_t *req, int status)
+{
+	conn *c = req->data;
+	net *n = c->net;
+	free(req);
+	if (status < 0 || c->closing) {
+		if (n->backoff < 2000)
+			n->backoff *= 2;
+		conn_close(c, uv_strerror(status));
+		return;
+	}
+	start_reading(c);
+	send_hello(c);
+}
+
+static void connect_right(net *n)
+{
+	if (n->stopping || n->right)
+		return;
+	conn *c = conn_new(n, K_RIGHT);
+	uv_connect_t *req = c ? malloc(sizeof *req) : NULL;
+	if (!req) {
+		if (c)
+			conn_close(c, NULL);
+		return;
+	}
+	snprintf(c->peer, sizeof c->peer, "%.63s",
+	         n->c->node[((unsigned)n->c->index + 1) % n->c->nodes].text);
+	req->data = c;
+	if (uv_tcp_connect(req, &c->tcp, (struct sockaddr *)&n->right_addr, connect_cb)) {
+		free(req);
+		conn_close(c, "cannot connect");
+	}
+}
+
+/* ------------------------------------------------------------------------
+ * node_io
+ */
+static conn *find_client(net *n, node_client id)
+{
+	for (conn *c = n->conns; c; c = c->next)
+		if (c->kind == K_CLIENT && c->id == id)
+			return c;
+	return NULL;
+}
+
+static int io_ring_send(void *ctx, int dir, unsigned char *buf, size_t len)
+{
+	net *n = ctx;
+	return conn_write(dir > 0 ? n->right : n->left, buf, len);
+}
+
+static int io_client_send(void *ctx, node_client id, unsigned char *buf, size_t len)
+{
+	return conn_write(find_client(ctx, id), buf, len);
+}
+
+static void io_client_close(void *ctx, node_client id)
+{
+	conn *c = find_client(ctx, id);
+	if (c && !c->closing) {
+		c->close_after = 1;
+		if (c->queued == 0)
+			conn_close(c, NULL);
+	}
+}
+
+static size_t io_backlog(void *ctx, int dir)
+{
+	net *n = ctx;
+	conn *c = dir > 0 ? n->right : n->left;
+	return c ? c->queued : 0;
+}
+
+static void io_hold(void *ctx, node_client id, int on)
+{
+	net *n = ctx;
+	conn *c = id ? find_client(n, id) : n->left;
+	if (!c || c->closing || c->close_after)
+		return;
+	if (on && c->reading) {
+		uv_read_stop((uv_stream_t *)&c->tcp);
+		c->reading = 0;
+	} else if (!on && !c->reading && uv_read_start((uv_stream_t *)&c->tcp, alloc_cb, read_cb) == 0) {
+		c->reading = 1;
+	}
+}
+
+static uint64_t io_now(void *ctx)
+{
+	return uv_now(&((net *)ctx)->loop);
+}
+
+/* ------------------------------------------------------------------------
+ * Start, signals, stop
+ */
+static void stop(net *n)
+{
+	if (n->stopping)
+		return;
+	n->stopping = 1;
+	for (conn *c = n->conns; c; c = c->next)
+		conn_close(c, NULL);
+	uv_close((uv_handle_t *)&n->client_srv, NULL);
+	uv_close((uv_handle_t *)&n->ring_srv, NULL);
+	uv_close((uv_handle_t *)&n->tick, NULL);
+	uv_close((uv_handle_t *)&n->retry, NULL);
+	for (int i = 0; i < 3; i++)
+		uv_close((uv_handle_t *)&n->sig[i], NULL);
+}
+
+static void on_signal(uv_signal_t *s, int signum)
+{
+	net *n = s->data;
+	if (signum == SIGHUP) {
+		if (log_reopen())
+			log_warn("cannot reopen the log file");
+		log_info("SIGHUP: log reopened");
+		return;
+	}
+	log_info("%s: shutting down", signum == SIGTERM ? "SIGTERM" : "SIGINT");
+	stop(n);
+}
+
+static void on_tick(uv_timer_t *t)
+{
+	net *n = t->data;
+	uint64_t now = uv_now(&n->loop);
+	for (conn *c = n->conns; c; c = c->next)
+		if (c->kind == K_PENDING && now - c->born > 1000ull * n->c->timeout)
+			conn_close(c, "no HELLO in time");
+	node_tick(n->node);
+}
+
+static int resolve(const conf_addr *a, struct sockaddr_storage *out)
+{
+	struct addrinfo hints, *res;
+	char port[8];
+	memset(&hints, 0, sizeof hints);
+	hints.ai_family = AF_UNSPEC;
+	hints.ai_socktype = SOCK_STREAM;
+	snprintf(port, sizeof port, "%u", a->port);
+	if (getaddrinfo(a->host, port, &hints, &res) != 0)
+		return -1;
+	memcpy(out, res->ai_addr, res->ai_addrlen);
+	freeaddrinfo(res);
+	return 0;
+}
+
+static unsigned bind_listen(net *n, uv_tcp_t *srv, const conf_addr *a, uv_connection_cb cb)
+{
+	struct sockaddr_storage ss;
+	if (resolve(a, &ss))
+		fatalx("cannot resolve %s", a->text);
+	uv_tcp_init(&n->loop, srv);
+	srv->data = n;
+	int rc = uv_tcp_bind(srv, (struct sockaddr *)&ss, 0);
+	if (rc == 0)
+		rc = uv_listen((uv_stream_t *)srv, 128, cb);
+	if (rc)
+		fatalx("cannot listen on %s: %s", a->text, uv_strerror(rc));
+	int len = sizeof ss;
+	uv_tcp_getsockname(srv, (struct sockaddr *)&ss, &len);
+	return ntohs(((struct sockaddr_in *)&ss)->sin_port);
+}
+
+/* The bound ports, for whoever started us with port 0 (tests, scripts). */
+static void write_ports(const conf *c, unsigned cport, unsigned rport)
+{
+	char path[1100], tmp[1110];
+	snprintf(path, sizeof path, "%s/alignd.ports", c->data_dir);
+	snprintf(tmp, sizeof tmp, "%s.tmp", path);
+	FILE *f = fopen(tmp, "w");
+	if (!f || fprintf(f, "client %u\nring %u\npid %ld\n", cport, rport, (long)getpid()) < 0 ||
+	    fclose(f) != 0 || rename(tmp, path) != 0)
+		log_warn("cannot write %s", path);
+}
+
+int net_run(const conf *c)
+{
+	net *n = calloc(1, sizeof *n);
+	if (!n)
+		fatalx("out of memory");
+	n->c = c;
+	n->backoff = 100;
+	if (uv_loop_init(&n->loop))
+		fatalx("cannot create the event loop");
+	node_io io = {n, io_ring_send, io_client_send, io_client_close, io_backlog, io_hold, io_now};
+	if (node_create(&n->node, c, &io))
+		fatalx("cannot create the node");
+	unsigned q = (unsigned)c->index;
+	unsigned cport = bind_listen(n, &n->client_srv, &c->listen, on_client);
+	unsigned rport = bind_listen(n, &n->ring_srv, &c->node[q], on_ring);
+	if (c->nodes > 1 && resolve(&c->node[(q + 1) % c->nodes], &n->right_addr))
+		fatalx("cannot resolve %s", c->node[(q + 1) % c->nodes].text);
+	int sigs[3] = {SIGTERM, SIGINT, SIGHUP};
+	for (int i = 0; i < 3; i++) {
+		uv_signal_init(&n->loop, &n->sig[i]);
+		n->sig[i].data = n;
+		uv_signal_start(&n->sig[i], on_signal, sigs[i]);
+	}
+	uv_timer_init(&n->loop, &n->tick);
+	uv_timer_init(&n->loop, &n->retry);
+	n->tick.data = n->retry.data = n;
+	uv_timer_start(&n->tick, on_tick, 1000, 1000);
+	write_ports(c, cport, rport);
+	log_info("node %u of %u: clients on port %u, ring on port %u", q, c->nodes, cport, rport);
+	connect_right(n);
+	uv_run(&n->loop, UV_RUN_DEFAULT);
+	node_destroy(n->node);
+	int rc = uv_loop_close(&n->loop);
+	if (rc)
+		log_warnx("event loop closed with handles open: %s", uv_strerror(rc));
+	free(n);
+	log_info("stopped");
+	return 0;
+}

@@ -1,0 +1,511 @@
+/*
+ * The node (node.h): ring messages, failures, reports and the ring lock.
+ *
+ * Operations are serialised by one lock that node 0 keeps: an origin asks
+ * for it with LOCK messages that travel right to node 0, and node 0 grants
+ * it in request order.  Every message of an operation then travels right
+ * from its origin, so every node sees operations in the same order and
+ * computes the same plans.  STATUS needs no lock: it only reads.
+ *
+ * Any failure a node cannot recover alone (a lost link, a node without the
+ * volume, a stalled round) fails everything in flight everywhere: the node
+ * drops its volume and sends an ERROR notice both ways round the ring; each
+ * node does the same and passes it on, and the origin tells its client.  A
+ * half-executed plan cannot be trusted, so volumes are dropped rather than
+ * guessed at; the client resubmits.
+ */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zlib.h>
+#include "node_priv.h"
+
+unsigned node__next(const node *n, int dir)
+{
+	return (n->q + n->p + (unsigned)(dir > 0 ? 1 : n->p - 1)) % n->p;
+}
+
+const char *node__addr(const node *n, unsigned q)
+{
+	return q < n->c->nodes ? n->c->node[q].text : "?";
+}
+
+int node_create(node **out, const conf *c, const node_io *io)
+{
+	*out = NULL;
+	if (c->index < 0 || (unsigned)c->index >= c->nodes)
+		return ALIGN_EINVAL;
+	node *n = calloc(1, sizeof *n);
+	if (!n)
+		return ALIGN_ENOMEM;
+	n->c = c;
+	n->io = *io;
+	n->q = (unsigned)c->index;
+	n->p = c->nodes;
+	n->start_ms = io->now_ms(io->ctx);
+	n->lock_owner = -1;
+	n->lock_queue = calloc(n->p, sizeof *n->lock_queue);
+	n->notice_seen = calloc(n->p, sizeof *n->notice_seen);
+	if (!n->lock_queue || !n->notice_seen) {
+		node_destroy(n);
+		return ALIGN_ENOMEM;
+	}
+	/* Notice ids start from the clock so a restarted node's first notice
+	 * is not taken for one its previous life already sent. */
+	n->notice_next = (uint32_t)n->start_ms;
+	n->next_seq = (uint32_t)(n->start_ms * 7);
+	for (int i = 0; i < 2; i++)
+		n->in_tail[i] = &n->in[i];
+	*out = n;
+	return 0;
+}
+
+void node__drop_volume(node *n)
+{
+	align_slab_destroy(n->s);
+	align_layout_destroy(n->l);
+	n->s = NULL;
+	n->l = NULL;
+	n->have = 0;
+	n->yaw = 0;
+	n->alt = 0;
+}
+
+void node_destroy(node *n)
+{
+	if (!n)
+		return;
+	node__exec_abort(n);
+	node__submit_abort(n);
+	node__drop_volume(n);
+	while (n->clients) {
+		client *c = n->clients;
+		n->clients = c->next;
+		free(c);
+	}
+	free(n->deferred.records);
+	free(n->lock_queue);
+	free(n->notice_seen);
+	free(n);
+}
+
+int node__send_ring(node *n, int dir, const align_msg *m)
+{
+	if (n->p == 1 || !n->up[DIR_IDX(dir)])
+		return -1;
+	unsigned char *buf;
+	size_t len;
+	int rc = align_msg_encode(m, n->c->compress_min, &buf, &len);
+	if (rc) {
+		log_warnx("cannot encode %s: %s", align_msg_name(m->type), align_strerror(rc));
+		return -1;
+	}
+	n->wire[DIR_IDX(dir)] += len;
+	return n->io.ring_send(n->io.ctx, dir, buf, len);
+}
+
+int node__send_client(node *n, node_client c, const align_msg *m)
+{
+	unsigned char *buf;
+	size_t len;
+	if (!c || align_msg_encode(m, n->c->compress_min, &buf, &len))
+		return -1;
+	return n->io.client_send(n->io.ctx, c, buf, len);
+}
+
+void node__client_error(node *n, node_client c, uint32_t req, int code, const char *fmt, ...)
+{
+	align_msg e = {.type = ALIGN_MSG_ERROR, .id = req};
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(e.u.error.text, sizeof e.u.error.text, fmt, ap);
+	va_end(ap);
+	e.u.error.code = code < 0 ? code : ALIGN_EPROTO;
+	e.u.error.node = n->q;
+	e.u.error.origin = n->q;
+	log_info("client %llu: %s", (unsigned long long)c, e.u.error.text);
+	node__send_client(n, c, &e);
+}
+
+/* CRC-32 of the owned cells, in held order, plane by plane: the same walk
+ * `alignctl align --local --checksums` makes over an align_dvol. */
+static uint32_t owned_crc(const node *n)
+{
+	uLong crc = crc32(0L, Z_NULL, 0);
+	size_t owned = align_layout_owned(n->l, n->q), side = align_layout_side(n->l);
+	uInt cb = (uInt)align_layout_cell_bytes(n->l);
+	for (size_t h = 0; h < owned; h++) {
+		size_t slot = align_slab_held_slot(n->s, h);
+		for (size_t k = 0; k < side; k++)
+			crc = crc32(crc, align_slab_cell(n->s, slot, k), cb);
+	}
+	return (uint32_t)crc;
+}
+
+void node__record(node *n, align_node_report *r, unsigned op, unsigned flags, int code)
+{
+	memset(r, 0, sizeof *r);
+	r->index = n->q;
+	r->nodes = n->p;
+	r->flags = (n->have ? ALIGN_NODE_VOLUME : 0) |
+	           (n->ex.active && !n->ex.done ? ALIGN_NODE_BUSY : 0);
+	r->code = code;
+	r->sector = n->have ? align_slab_sector(n->s) : -1;
+	r->yaw = n->yaw;
+	r->uptime_ms = n->io.now_ms(n->io.ctx) - n->start_ms;
+	if (n->have) {
+		const align_layout_desc *d = align_layout_desc_of(n->l);
+		r->nx = (uint32_t)d->nx;
+		r->ny = (uint32_t)d->ny;
+		r->nz = (uint32_t)d->nz;
+		r->owned_first = (uint32_t)align_slab_held_slot(n->s, 0);
+		r->owned = (uint32_t)align_layout_owned(n->l, n->q);
+		r->held = (uint32_t)align_slab_held(n->s);
+		if (flags & ALIGN_WIRE_WANT_CRC)
+			r->crc = owned_crc(n);
+	}
+	for (int i = 0; i < 2; i++) {
+		r->sent[i] = n->sent[i];
+		r->op_sent[i] = n->op_sent[i];
+		r->wire[i] = n->wire[i];
+	}
+	r->op_rounds = n->op_rounds;
+	r->op_messages = n->op_messages;
+	(void)op;
+}
+
+void node__report_pass(node *n, const align_msg *m, unsigned op, int code)
+{
+	uint32_t count = m ? m->u.report.count : 0;
+	if (count >= n->p) {
+		node__fail(n, ALIGN_EPROTO, 1, "node %u: REPORT with %u records on a ring of %u",
+		           n->q, count, n->p);
+		return;
+	}
+	unsigned char *rec = malloc(((size_t)count + 1) * ALIGN_WIRE_RECORD);
+	if (!rec) {
+		node__fail(n, ALIGN_ENOMEM, 1, "node %u: out of memory for a report", n->q);
+		return;
+	}
+	if (count)
+		memcpy(rec, m->u.report.records, (size_t)count * ALIGN_WIRE_RECORD);
+	align_node_report r;
+	unsigned flags = op == OP_ALIGN ? n->ex.flags : ALIGN_WIRE_WANT_CRC;
+	node__record(n, &r, op, flags, code);
+	align_wire_record_put(rec + (size_t)count * ALIGN_WIRE_RECORD, &r);
+	align_msg out = {.type = ALIGN_MSG_REPORT, .id = m ? m->id : n->org.seq};
+	out.u.report.op = op;
+	out.u.report.origin = m ? m->u.report.origin : n->q;
+	out.u.report.count = count + 1;
+	out.u.report.code = m && m->u.report.code ? m->u.report.code : code;
+	out.u.report.records = rec;
+	if (n->p == 1)
+		node__origin_report(n, &out);
+	else if (node__send_ring(n, +1, &out))
+		node__fail(n, ALIGN_ECONN, 1, "node %u: cannot pass the report on: link to node %u (%s) is down",
+		           n->q, node__next(n, +1), node__addr(n, node__next(n, +1)));
+	free(rec);
+}
+
+/* ------------------------------------------------------------------------
+ * Failures
+ */
+static void fail_local(node *n, int code, const char *text)
+{
+	node__exec_abort(n);
+	node__submit_abort(n);
+	free(n->deferred.records);
+	n->deferred.records = NULL;
+	n->deferred.active = 0;
+	n->lock_owner = -1;
+	n->lock_waiting = 0;
+	node__drop_volume(n);
+	snprintf(n->fault, sizeof n->fault, "%s", text);
+	if (n->org.kind)
+		node__origin_fail(n, code, text);
+	node__start_next(n);
+}
+
+void node__fail(node *n, int code, int broadcast, const char *fmt, ...)
+{
+	align_msg e = {.type = ALIGN_MSG_ERROR};
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(e.u.error.text, sizeof e.u.error.text, fmt, ap);
+	va_end(ap);
+	log_warnx("%s", e.u.error.text);
+	fail_local(n, code, e.u.error.text);
+	if (broadcast && n->p > 1) {
+		e.id = ++n->notice_next;
+		e.u.error.code = code;
+		e.u.error.node = n->q;
+		e.u.error.origin = n->q;
+		n->notice_seen[n->q] = e.id;
+		node__send_ring(n, +1, &e);
+		node__send_ring(n, -1, &e);
+	}
+}
+
+/* A notice travels on in the direction it came until it would reach the
+ * node that raised it; each node acts on one only once. */
+static void on_notice(node *n, int from, const align_msg *m)
+{
+	uint32_t r = m->u.error.origin;
+	if (r >= n->p || r == n->q || n->notice_seen[r] == m->id)
+		return;
+	n->notice_seen[r] = m->id;
+	log_warnx("ring failure: %s", m->u.error.text);
+	fail_local(n, m->u.error.code, m->u.error.text);
+	if (node__next(n, -from) != r)
+		node__send_ring(n, -from, m);
+}
+
+/* ------------------------------------------------------------------------
+ * The ring lock
+ */
+static void grant(node *n, uint32_t origin)
+{
+	n->lock_owner = origin;
+	if (origin == n->q) {
+		node__origin_granted(n);
+		return;
+	}
+	align_msg g = {.type = ALIGN_MSG_LOCK};
+	g.u.lock.op = ALIGN_LOCK_GRANT;
+	g.u.lock.origin = origin;
+	if (node__send_ring(n, +1, &g))
+		node__fail(n, ALIGN_ECONN, 1, "node 0: cannot grant the lock: link to node 1 is down");
+}
+
+static void lock_at0(node *n, unsigned op, uint32_t origin)
+{
+	if (op == ALIGN_LOCK_ACQUIRE) {
+		if (n->lock_owner < 0) {
+			grant(n, origin);
+			return;
+		}
+		for (unsigned i = 0; i < n->lock_waiting; i++)
+			if (n->lock_queue[i] == origin)
+				return;
+		if (n->lock_waiting < n->p)
+			n->lock_queue[n->lock_waiting++] = origin;
+	} else if (op == ALIGN_LOCK_RELEASE && n->lock_owner == (int64_t)origin) {
+		n->lock_owner = -1;
+		if (n->lock_waiting) {
+			uint32_t next = n->lock_queue[0];
+			memmove(n->lock_queue, n->lock_queue + 1, --n->lock_waiting * sizeof *n->lock_queue);
+			grant(n, next);
+		}
+	}
+}
+
+static void lock_send(node *n, unsigned op)
+{
+	if (n->q == 0) {
+		lock_at0(n, op, 0);
+		return;
+	}
+	align_msg l = {.type = ALIGN_MSG_LOCK};
+	l.u.lock.op = op;
+	l.u.lock.origin = n->q;
+	if (node__send_ring(n, +1, &l))
+		node__fail(n, ALIGN_ECONN, 1, "node %u: link to node %u (%s) is down", n->q,
+		           node__next(n, +1), node__addr(n, node__next(n, +1)));
+}
+
+void node__lock_request(node *n)
+{
+	lock_send(n, ALIGN_LOCK_ACQUIRE);
+}
+
+void node__lock_release(node *n)
+{
+	if (n->org.locked) {
+		n->org.locked = 0;
+		lock_send(n, ALIGN_LOCK_RELEASE);
+	}
+}
+
+static void on_lock(node *n, const align_msg *m)
+{
+	uint32_t o = m->u.lock.origin;
+	if (o >= n->p)
+		return;
+	if (m->u.lock.op == ALIGN_LOCK_GRANT && o == n->q) {
+		if (n->org.kind && !n->org.locked)
+			node__origin_granted(n);
+		else
+			lock_send(n, ALIGN_LOCK_RELEASE); /* nobody wants it any more */
+		return;
+	}
+	if (m->u.lock.op != ALIGN_LOCK_GRANT && n->q == 0) {
+		lock_at0(n, m->u.lock.op, o);
+		return;
+	}
+	node__send_ring(n, +1, m);
+}
+
+/* ------------------------------------------------------------------------
+ * Ring messages
+ */
+static void defer_report(node *n, const align_msg *m)
+{
+	size_t bytes = (size_t)m->u.report.count * ALIGN_WIRE_RECORD;
+	unsigned char *r = malloc(bytes ? bytes : 1);
+	if (!r) {
+		node__fail(n, ALIGN_ENOMEM, 1, "node %u: out of memory", n->q);
+		return;
+	}
+	memcpy(r, m->u.report.records, bytes);
+	free(n->deferred.records);
+	n->deferred.active = 1;
+	n->deferred.m = *m;
+	n->deferred.records = r;
+	n->deferred.m.u.report.records = r;
+}
+
+static void on_report(node *n, const align_msg *m)
+{
+	if (m->u.report.origin == n->q) {
+		node__origin_report(n, m);
+		return;
+	}
+	switch (m->u.report.op) {
+	case OP_SUBMIT:
+		node__report_pass(n, m, OP_SUBMIT, m->u.report.code ? 0 : node__submit_commit(n));
+		break;
+	case OP_ALIGN:
+		/* Pass it on only once this node's own rounds are over. */
+		if (n->ex.active && !n->ex.done && n->ex.seq == m->id)
+			defer_report(n, m);
+		else
+			node__report_pass(n, m, OP_ALIGN, n->ex.active && n->ex.seq == m->id ? 0 : ALIGN_ESTATE);
+		break;
+	default:
+		node__report_pass(n, m, OP_STATUS, 0);
+		break;
+	}
+}
+
+static int from_left_only(unsigned type)
+{
+	return type == ALIGN_MSG_SUBMIT_BEGIN || type == ALIGN_MSG_SLICE ||
+	       type == ALIGN_MSG_SUBMIT_END || type == ALIGN_MSG_ALIGN ||
+	       type == ALIGN_MSG_REPORT || type == ALIGN_MSG_LOCK;
+}
+
+void node_ring_msg(node *n, int from, const align_msg *m)
+{
+	unsigned peer = node__next(n, from);
+	if ((from > 0 && from_left_only(m->type)) ||
+	    (m->type == ALIGN_MSG_ROUND && m->u.round.dir != -from) ||
+	    !(from_left_only(m->type) || m->type == ALIGN_MSG_ROUND || m->type == ALIGN_MSG_ERROR)) {
+		node__fail(n, ALIGN_EPROTO, 1, "node %u: node %u (%s) sent %s the wrong way", n->q,
+		           peer, node__addr(n, peer), align_msg_name(m->type));
+		return;
+	}
+	int rc = 0;
+	switch (m->type) {
+	case ALIGN_MSG_SUBMIT_BEGIN:
+		if (m->u.submit.origin == n->q || m->u.submit.origin >= n->p)
+			return;
+		if (node__next(n, +1) != m->u.submit.origin)
+			node__send_ring(n, +1, m);
+		rc = node__submit_begin(n, m, m->id);
+		break;
+	case ALIGN_MSG_SLICE:
+		rc = node__submit_slice(n, 0, m->u.slice.x, m->u.slice.data, m->u.slice.len);
+		if (rc == 0 && !n->left_held && n->io.ring_backlog(n->io.ctx, +1) > NODE_HIGH_WATER) {
+			n->left_held = 1;
+			n->io.hold(n->io.ctx, 0, 1);
+		}
+		break;
+	case ALIGN_MSG_SUBMIT_END:
+		if (m->u.end.origin == n->q) {
+			node__origin_abort_done(n);
+			return;
+		}
+		node__submit_abort(n);
+		node__drop_volume(n);
+		node__send_ring(n, +1, m);
+		return;
+	case ALIGN_MSG_ALIGN:
+		if (m->u.align.origin == n->q || m->u.align.origin >= n->p)
+			return;
+		if (node__next(n, +1) != m->u.align.origin)
+			node__send_ring(n, +1, m);
+		rc = node__exec_start(n, m->id, m->u.align.origin, m->u.align.yaw, m->u.align.flags);
+		if (rc == 0)
+			node__exec_advance(n);
+		break;
+	case ALIGN_MSG_ROUND:
+		node__exec_round(n, from, m);
+		return;
+	case ALIGN_MSG_REPORT:
+		on_report(n, m);
+		return;
+	case ALIGN_MSG_LOCK:
+		on_lock(n, m);
+		return;
+	case ALIGN_MSG_ERROR:
+		on_notice(n, from, m);
+		return;
+	default:
+		return;
+	}
+	if (rc)
+		node__fail(n, rc, 1, "node %u: %s: %s%s%.150s", n->q, align_msg_name(m->type),
+		           align_strerror(rc), n->fault[0] && !n->have ? " after: " : "",
+		           n->fault[0] && !n->have ? n->fault : "");
+}
+
+/* ------------------------------------------------------------------------
+ * Links and time
+ */
+void node_link(node *n, int dir, int up)
+{
+	int i = DIR_IDX(dir);
+	unsigned peer = node__next(n, dir);
+	if (up) {
+		n->up[i] = 1;
+		log_info("link to %s neighbour node %u (%s) is up", dir > 0 ? "right" : "left",
+		         peer, node__addr(n, peer));
+		return;
+	}
+	if (!n->up[i])
+		return;
+	n->up[i] = 0;
+	if (dir < 0)
+		n->left_held = 0;
+	node__fail(n, ALIGN_ECONN, 1, "node %u: link to node %u (%s) lost", n->q, peer,
+	           node__addr(n, peer));
+}
+
+void node_drain(node *n, int dir)
+{
+	if (dir < 0)
+		return;
+	if (n->left_held) {
+		n->left_held = 0;
+		n->io.hold(n->io.ctx, 0, 0);
+	}
+	for (client *c = n->clients; c; c = c->next)
+		if (c->held) {
+			c->held = 0;
+			n->io.hold(n->io.ctx, c->id, 0);
+		}
+}
+
+void node_tick(node *n)
+{
+	uint64_t now = n->io.now_ms(n->io.ctx);
+	if (n->ex.active && !n->ex.done && now > n->ex.deadline)
+		node__fail(n, ALIGN_ETIMEDOUT, 1,
+		           "node %u: no progress for %u s in round %u of step %zu (waiting for node %u or %u)",
+		           n->q, n->c->timeout, n->ex.round, n->ex.step, node__next(n, -1),
+		           node__next(n, +1));
+	else if (n->org.kind && now > n->org.deadline)
+		node__fail(n, ALIGN_ETIMEDOUT, 1, "node %u: the ring did not answer within %u s",
+		           n->q, n->c->timeout);
+}

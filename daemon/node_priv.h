@@ -1,0 +1,151 @@
+/* Internals of the node logic shared by node*.c; see node.h. */
+#ifndef ALIGND_NODE_PRIV_H
+#define ALIGND_NODE_PRIV_H
+
+#include "log.h"
+#include "node.h"
+
+enum { OP_NONE = 0, OP_SUBMIT = ALIGN_OP_SUBMIT, OP_ALIGN = ALIGN_OP_ALIGN,
+       OP_STATUS = ALIGN_OP_STATUS };
+
+/* One received ROUND, waiting until this node reaches its round. */
+typedef struct inmsg {
+	struct inmsg *next;
+	uint32_t seq, step, round;
+	size_t len;
+	unsigned char data[];
+} inmsg;
+
+typedef struct client {
+	struct client *next;
+	node_client id;
+	int hello;          /* said HELLO */
+	int waiting;        /* req waits for this node to be free */
+	uint64_t ticket;    /* order of waiting requests */
+	align_msg req;      /* SUBMIT_BEGIN, ALIGN or STATUS (no pointers) */
+	int streaming;      /* its submit is accepted: slices may come */
+	int held;           /* reading stopped for backpressure */
+} client;
+
+/* A volume being received: slab, and which held slices arrived. */
+typedef struct submit {
+	int active;
+	uint32_t origin, seq;
+	align_layout *l;
+	align_slab *s;
+	unsigned char *got; /* nx flags */
+	size_t nx, got_count;
+	int code;           /* first failure, 0 so far */
+} submit;
+
+/* The plan this node is executing. */
+typedef struct exec {
+	int active, done;
+	uint32_t seq, origin;
+	double yaw;
+	unsigned flags;
+	align_plan *plan;
+	size_t step;
+	unsigned round;     /* in progress, 1-based; 0 between steps */
+	int sent;           /* this round's messages are out */
+	uint64_t deadline;
+	unsigned char *buf; /* packing */
+	size_t cap;
+} exec;
+
+/* The operation this node is the origin of, for one client. */
+typedef struct origin_op {
+	int kind;           /* OP_*, OP_NONE when free */
+	node_client client; /* 0 once the client left */
+	uint32_t req;       /* client's request id */
+	uint32_t seq;
+	int locked;         /* holds the ring lock */
+	int aborting;       /* an abort pass is going round */
+	int code;           /* failure to report once the abort returns */
+	char text[ALIGN_WIRE_TEXT_MAX + 1];
+	uint64_t deadline;
+	align_msg req_msg;
+} origin_op;
+
+struct node {
+	const conf *c;
+	node_io io;
+	unsigned q, p;
+	uint64_t start_ms;
+	int up[2];          /* links: [0] right, [1] left */
+	char fault[ALIGN_WIRE_TEXT_MAX + 1]; /* why the volume was dropped */
+
+	/* The volume, when one is loaded. */
+	align_layout *l;
+	align_slab *s;
+	int have;
+	double yaw;
+	int alt;
+
+	submit sub;
+	exec ex;
+	inmsg *in[2], **in_tail[2]; /* [0] from the left, [1] from the right */
+	size_t in_bytes;
+	/* An ALIGN report that reached this node before its plan finished. */
+	struct { int active; align_msg m; unsigned char *records; } deferred;
+	uint32_t notice_next, *notice_seen; /* failure notices, per raiser */
+	int left_held;
+
+	origin_op org;
+	uint32_t next_seq;
+	uint64_t next_ticket;
+
+	/* The ring lock, kept by node 0. */
+	int64_t lock_owner;         /* -1: free */
+	uint32_t *lock_queue;
+	unsigned lock_waiting;
+
+	client *clients;
+
+	/* Counters. */
+	uint64_t sent[2], wire[2], op_sent[2], op_rounds, op_messages;
+};
+
+#define DIR_IDX(dir) ((dir) > 0 ? 0 : 1)
+
+/* node.c */
+int node__send_ring(node *n, int dir, const align_msg *m);
+int node__send_client(node *n, node_client c, const align_msg *m);
+void node__client_error(node *n, node_client c, uint32_t req, int code, const char *fmt, ...)
+	LOG_PRINTF(5, 6);
+/* Fail everything in flight and drop the volume; with broadcast, tell the
+ * whole ring (an ERROR notice travelling both ways). */
+void node__fail(node *n, int code, int broadcast, const char *fmt, ...) LOG_PRINTF(4, 5);
+void node__record(node *n, align_node_report *r, unsigned op, unsigned flags, int code);
+/* Send REPORT m (NULL: a new one of op from this origin) on with this
+ * node's record appended; at the end of the ring, hand it to the origin. */
+void node__report_pass(node *n, const align_msg *m, unsigned op, int code);
+void node__drop_volume(node *n);
+const char *node__addr(const node *n, unsigned q);
+unsigned node__next(const node *n, int dir);
+void node__lock_request(node *n);
+void node__lock_release(node *n);
+
+/* node_client.c: the origin side of operations. */
+void node__start_next(node *n);
+void node__origin_granted(node *n);
+void node__origin_report(node *n, const align_msg *report);
+void node__origin_abort_done(node *n);
+void node__origin_fail(node *n, int code, const char *text);
+void node__origin_free(node *n);
+client *node__client(node *n, node_client c);
+
+/* node_exec.c */
+int node__exec_start(node *n, uint32_t seq, uint32_t origin, double yaw, unsigned flags);
+void node__exec_round(node *n, int from, const align_msg *m);
+void node__exec_abort(node *n);
+void node__exec_advance(node *n);
+
+/* node_submit.c */
+int node__submit_begin(node *n, const align_msg *m, uint32_t seq);
+int node__submit_slice(node *n, int from_client, uint32_t x, const void *data, size_t len);
+int node__submit_commit(node *n);
+void node__submit_abort(node *n);
+int node__submit_check(const node *n, const align_msg *m, char *why, size_t len);
+
+#endif

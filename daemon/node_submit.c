@@ -1,0 +1,166 @@
+/*
+ * Receiving a volume (node.h).  The origin streams the client's slices
+ * right; every node loads the slices it holds -- owned slots and pads -- and
+ * passes a slice on only while some node further along still holds it, so
+ * no node ever holds more than its slab and a slice in flight.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "node_priv.h"
+
+static int geometry(const node *n, const align_msg *m, align_layout **l, char *why,
+                    size_t len)
+{
+	align_layout_desc d = {m->u.submit.nx, m->u.submit.ny, m->u.submit.nz,
+	                       m->u.submit.voxel_bytes, n->p, (int)m->u.submit.partition,
+	                       m->u.submit.pad};
+	int rc = align_layout_create(l, &d);
+	if (rc) {
+		snprintf(why, len, "volume %ux%ux%u of %u-byte voxels on %u nodes: %s",
+		         m->u.submit.nx, m->u.submit.ny, m->u.submit.nz, m->u.submit.voxel_bytes,
+		         n->p, align_strerror(rc));
+		return rc;
+	}
+	/* Dimensions are below 2^30 each, so these products fit in 64 bits. */
+	uint64_t slice = (uint64_t)d.ny * d.nz * d.voxel_bytes;
+	uint64_t total = slice * d.nx;
+	if (total > n->c->max_volume) {
+		snprintf(why, len, "volume of %llu bytes exceeds max-volume (%zu)",
+		         (unsigned long long)total, n->c->max_volume);
+		rc = ALIGN_ELIMIT;
+	} else if (slice + 4 > n->c->max_message) {
+		snprintf(why, len, "a slice of %llu bytes exceeds max-message (%zu)",
+		         (unsigned long long)slice, n->c->max_message);
+		rc = ALIGN_ELIMIT;
+	}
+	if (rc) {
+		align_layout_destroy(*l);
+		*l = NULL;
+	}
+	return rc;
+}
+
+int node__submit_check(const node *n, const align_msg *m, char *why, size_t len)
+{
+	align_layout *l;
+	int rc = geometry(n, m, &l, why, len);
+	align_layout_destroy(l);
+	return rc;
+}
+
+void node__submit_abort(node *n)
+{
+	align_slab_destroy(n->sub.s);
+	align_layout_destroy(n->sub.l);
+	free(n->sub.got);
+	memset(&n->sub, 0, sizeof n->sub);
+}
+
+int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
+{
+	char why[ALIGN_WIRE_TEXT_MAX + 1];
+	node__submit_abort(n);
+	node__exec_abort(n);
+	node__drop_volume(n); /* replaced: never hold two volumes */
+	submit *s = &n->sub;
+	int rc = geometry(n, m, &s->l, why, sizeof why);
+	if (rc) {
+		log_warnx("submit: %s", why);
+		return rc;
+	}
+	s->nx = m->u.submit.nx;
+	if ((rc = align_slab_create(&s->s, s->l, n->q)) != 0 ||
+	    (rc = align_slab_reset(s->s)) != 0 || !(s->got = calloc(s->nx, 1))) {
+		node__submit_abort(n);
+		return rc ? rc : ALIGN_ENOMEM;
+	}
+	s->active = 1;
+	s->origin = m->u.submit.origin;
+	s->seq = seq;
+	log_info("receiving a %ux%ux%u volume from node %u", m->u.submit.nx, m->u.submit.ny,
+	         m->u.submit.nz, s->origin);
+	return 0;
+}
+
+/* Does node q hold slot x in the initial state?  It does when one of its
+ * owned slots is within pad of x: that is its window, slab or cyclic. */
+static int holds(const align_layout *l, size_t x, unsigned q)
+{
+	size_t side = align_layout_side(l);
+	long pad = (long)align_layout_desc_of(l)->pad;
+	for (long o = -pad; o <= pad; o++)
+		if (align_layout_owner(l, (x + side + (size_t)(o + (long)side)) % side) == q)
+			return 1;
+	return 0;
+}
+
+/* How far along the ring from the origin the last holder of x sits. */
+static unsigned farthest(const node *n, size_t x)
+{
+	const align_layout *l = n->sub.l;
+	size_t side = align_layout_side(l);
+	long pad = (long)align_layout_desc_of(l)->pad;
+	unsigned far = 0;
+	for (long o = -pad; o <= pad; o++) {
+		unsigned q = align_layout_owner(l, (x + side + (size_t)(o + (long)side)) % side);
+		unsigned d = (q + n->p - n->sub.origin) % n->p;
+		if (d > far)
+			far = d;
+	}
+	return far;
+}
+
+int node__submit_slice(node *n, int from_client, uint32_t x, const void *data, size_t len)
+{
+	submit *s = &n->sub;
+	if (!s->active)
+		return ALIGN_ESTATE;
+	const align_layout_desc *d = align_layout_desc_of(s->l);
+	if (x >= d->nx || len != d->ny * d->nz * d->voxel_bytes)
+		return ALIGN_EFORMAT;
+	if (farthest(n, x) > (n->q + n->p - s->origin) % n->p) {
+		align_msg m = {.type = ALIGN_MSG_SLICE, .id = s->seq};
+		m.u.slice.x = x;
+		m.u.slice.data = data;
+		m.u.slice.len = len;
+		if (node__send_ring(n, +1, &m))
+			return ALIGN_ECONN;
+	}
+	int mine = holds(s->l, x, n->q);
+	if (mine) {
+		int rc = align_slab_load_slice(s->s, x, data, len);
+		if (rc)
+			return rc;
+	}
+	if ((mine || from_client) && !s->got[x]) {
+		s->got[x] = 1;
+		s->got_count++;
+	}
+	return 0;
+}
+
+int node__submit_commit(node *n)
+{
+	submit *s = &n->sub;
+	if (!s->active)
+		return ALIGN_ESTATE;
+	if (s->origin == n->q) {
+		if (s->got_count != s->nx)
+			return ALIGN_ETRUNCATED;
+	} else {
+		for (size_t x = 0; x < s->nx; x++)
+			if (!s->got[x] && holds(s->l, x, n->q))
+				return ALIGN_ETRUNCATED;
+	}
+	node__drop_volume(n);
+	n->l = s->l;
+	n->s = s->s;
+	n->have = 1;
+	n->fault[0] = '\0';
+	free(s->got);
+	memset(s, 0, sizeof *s);
+	log_info("volume loaded: %zu slots owned, %zu held", align_layout_owned(n->l, n->q),
+	         align_slab_held(n->s));
+	return 0;
+}
