@@ -62,7 +62,7 @@ DMN_OBJ  := $(DMN_SRC:%.c=$(O)/%.o)
 UNIT_SRC := $(sort $(wildcard tests/test_*.c))
 UNIT_BIN := $(UNIT_SRC:tests/%.c=$(O)/tests/%)
 INTEG    := $(sort $(wildcard tests/it_*.sh))
-HDRS     := $(wildcard include/*.h include/align/*.h lib/*.h)
+HDRS     := $(wildcard include/*.h include/align/*.h lib/*.h client/*.h daemon/*.h)
 
 PROGS    := $(ALIGNCTL) $(if $(DMN_SRC),$(ALIGND))
 

@@ -15,6 +15,9 @@ static const struct {
 	const char *summary;
 } commands[] = {
 	{"model", cmd_model, "communication model: the paper's Table 1 and figures"},
+	{"submit", cmd_submit, "send a volume to an alignd ring"},
+	{"status", cmd_status, "state of every node of a ring"},
+	{"align", cmd_align, "align a ring's volume to a stream of angles"},
 };
 
 int cli_error(const char *fmt, ...)

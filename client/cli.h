@@ -25,5 +25,9 @@ int cli_parse_size(const char *s, size_t *out);
 int cli_parse_double(const char *s, double *out);
 
 int cmd_model(int argc, char **argv);
+/* cmd_ring.c: talking to an alignd ring. */
+int cmd_submit(int argc, char **argv);
+int cmd_status(int argc, char **argv);
+int cmd_align(int argc, char **argv);
 
 #endif

@@ -337,6 +337,7 @@ int node_client_msg(node *n, node_client c, const align_msg *m)
 			return 0;
 		}
 		cl->streaming = 0;
+		n->org.req = m->id; /* the final answer goes to SUBMIT_END */
 		if (m->u.end.flags & ALIGN_WIRE_ABORT) {
 			start_abort(n, ALIGN_ETRUNCATED, "submit abandoned by the client");
 			return 0;

@@ -1,0 +1,424 @@
+/*
+ * alignctl submit, status, align: the ring commands.  `align --local` runs
+ * the same angles through align_dvol in this process and prints the same
+ * lines, so a ring's answers can be diffed against the library's.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <zlib.h>
+#include "cli.h"
+#include "ringclient.h"
+#include "volsrc.h"
+
+typedef struct ropts {
+	const char *ring;
+	int node;
+	size_t timeout;
+	const char *volume, *raw, *phantom;
+	size_t size;
+	int partition;
+	size_t pad, nodes;
+	double spacing[3];
+	const char *angles;
+	int checksums, local;
+} ropts;
+
+static void usage(FILE *f, const char *cmd)
+{
+	if (strcmp(cmd, "submit") == 0)
+		fprintf(f, "usage: alignctl submit --ring FILE (--volume FILE --raw NX,NY,NZ,TYPE |\n"
+		           "                        --phantom sphere|ramp [--size N])\n"
+		           "                        [--partition slab|cyclic] [--pad 0|1|2]\n"
+		           "                        [--spacing SX,SY,SZ] [--node I] [--timeout S]\n");
+	else if (strcmp(cmd, "status") == 0)
+		fprintf(f, "usage: alignctl status --ring FILE [--checksums] [--node I] [--timeout S]\n");
+	else
+		fprintf(f, "usage: alignctl align --ring FILE --angles FILE|- [--checksums]\n"
+		           "                       [--node I] [--timeout S]\n"
+		           "       alignctl align --local --nodes P (volume options as for submit)\n"
+		           "                       --angles FILE|- [--checksums]\n"
+		           "Each angle prints its rounds, messages, bytes over all links and on the\n"
+		           "busiest link, then per node the bytes it sent right and left (and with\n"
+		           "--checksums the CRC-32 of its owned cells).\n");
+}
+
+static int parse(const char *cmd, int argc, char **argv, ropts *o)
+{
+	memset(o, 0, sizeof *o);
+	o->node = -1;
+	o->timeout = 30;
+	o->pad = 1;
+	o->spacing[0] = o->spacing[1] = o->spacing[2] = 1;
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+		int r = volsrc_option(argc, argv, &i, &o->volume, &o->raw, &o->phantom, &o->size);
+		if (r < 0)
+			return CLI_USAGE;
+		if (r)
+			continue;
+		if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+			usage(stdout, cmd);
+			return -1;
+		} else if (strcmp(a, "--checksums") == 0) {
+			o->checksums = 1;
+			continue;
+		} else if (strcmp(a, "--local") == 0) {
+			o->local = 1;
+			continue;
+		}
+		if (!v)
+			return cli_usage(cmd, "%s: unknown option or missing value", a);
+		size_t sz;
+		i++;
+		if (strcmp(a, "--ring") == 0)
+			o->ring = v;
+		else if (strcmp(a, "--angles") == 0)
+			o->angles = v;
+		else if (strcmp(a, "--node") == 0 && cli_parse_size(v, &sz) == 0 && sz < RING_MAX_NODES)
+			o->node = (int)sz;
+		else if (strcmp(a, "--timeout") == 0 && cli_parse_size(v, &o->timeout) == 0 &&
+		         o->timeout > 0 && o->timeout <= 86400)
+			;
+		else if (strcmp(a, "--nodes") == 0 && cli_parse_size(v, &o->nodes) == 0 && o->nodes)
+			;
+		else if (strcmp(a, "--pad") == 0 && cli_parse_size(v, &o->pad) == 0 && o->pad <= 2)
+			;
+		else if (strcmp(a, "--partition") == 0 && (!strcmp(v, "slab") || !strcmp(v, "cyclic")))
+			o->partition = strcmp(v, "cyclic") == 0 ? ALIGN_PART_CYCLIC : ALIGN_PART_SLAB;
+		else if (strcmp(a, "--spacing") == 0 &&
+		         sscanf(v, "%lf,%lf,%lf", &o->spacing[0], &o->spacing[1], &o->spacing[2]) == 3 &&
+		         o->spacing[0] > 0 && o->spacing[1] > 0 && o->spacing[2] > 0 &&
+		         isfinite(o->spacing[0] + o->spacing[1] + o->spacing[2]))
+			;
+		else
+			return cli_usage(cmd, "%s: bad value '%s' or unknown option", a, v);
+	}
+	if (!o->ring && !o->local)
+		return cli_usage(cmd, "--ring FILE is required");
+	return 0;
+}
+
+static int open_ring(const ropts *o, ringclient *c)
+{
+	ring_list *r = malloc(sizeof *r);
+	char err[600];
+	if (!r)
+		return cli_error("out of memory");
+	int rc = ring_load(o->ring, r, err, sizeof err);
+	if (rc)
+		cli_error("%s", err);
+	else if ((rc = rc_open(c, r, o->node, (int)o->timeout * 1000)) != 0)
+		cli_error("%s", c->err);
+	free(r);
+	return rc ? CLI_FAIL : 0;
+}
+
+static void progress(size_t done, size_t total)
+{
+	int w = 40, filled = (int)(done * (size_t)w / (total ? total : 1));
+	fprintf(stderr, "\rsubmit [%.*s%*s] %3zu%%", filled,
+	        "########################################", w - filled, "",
+	        done * 100 / (total ? total : 1));
+	if (done == total)
+		fputc('\n', stderr);
+}
+
+static void print_nodes(const align_msg *m, int crc)
+{
+	for (uint32_t j = 0; j < m->u.report.count; j++) {
+		align_node_report r;
+		align_wire_record_get(m->u.report.records + (size_t)j * ALIGN_WIRE_RECORD, &r);
+		printf("  node %u slots %u..%u (%u owned, %u held)", r.index, r.owned_first,
+		       r.owned_first + r.owned - (r.owned ? 1 : 0), r.owned, r.held);
+		if (crc)
+			printf(" crc 0x%08x", r.crc);
+		printf("\n");
+	}
+}
+
+int cmd_submit(int argc, char **argv)
+{
+	ropts o;
+	int rc = parse("submit", argc, argv, &o);
+	if (rc)
+		return rc < 0 ? CLI_OK : rc;
+	volsrc v;
+	if (volsrc_open(&v, o.volume, o.raw, o.phantom, o.size))
+		return CLI_FAIL;
+	ringclient c;
+	if ((rc = open_ring(&o, &c)) != 0) {
+		volsrc_close(&v);
+		return rc;
+	}
+	size_t slice = v.ny * v.nz * v.vb;
+	unsigned char *buf = malloc(slice);
+	align_msg m = {.type = ALIGN_MSG_SUBMIT_BEGIN}, r;
+	m.u.submit.nx = (uint32_t)v.nx;
+	m.u.submit.ny = (uint32_t)v.ny;
+	m.u.submit.nz = (uint32_t)v.nz;
+	m.u.submit.voxel_bytes = (uint32_t)v.vb;
+	m.u.submit.vtype = (uint32_t)v.vtype;
+	m.u.submit.partition = (uint32_t)o.partition;
+	m.u.submit.pad = (uint32_t)o.pad;
+	memcpy(m.u.submit.spacing, o.spacing, sizeof o.spacing);
+	int tty = isatty(STDERR_FILENO);
+	rc = CLI_FAIL;
+	if (!buf) {
+		cli_error("out of memory");
+		goto out;
+	}
+	if (rc_send(&c, &m) || rc_expect_report(&c, m.id, ALIGN_OP_SUBMIT, &r, -1)) {
+		cli_error("submit: %s", c.err);
+		goto out;
+	}
+	for (size_t x = 0; x < v.nx; x++) {
+		volsrc_slice(&v, x, buf);
+		align_msg s = {.type = ALIGN_MSG_SLICE};
+		s.u.slice.x = (uint32_t)x;
+		s.u.slice.data = buf;
+		s.u.slice.len = slice;
+		if (rc_send(&c, &s)) {
+			cli_error("submit: slice %zu: %s", x, c.err);
+			goto out;
+		}
+		/* The ring answers mid-stream only to refuse: stop at once. */
+		if (rc_pending(&c)) {
+			if (rc_recv(&c, &r, -1) == 0 && r.type == ALIGN_MSG_ERROR)
+				cli_error("submit: %s", r.u.error.text);
+			else
+				cli_error("submit: %s", c.err[0] ? c.err : "unexpected message");
+			goto out;
+		}
+		if (tty && (x % 8 == 7 || x + 1 == v.nx))
+			progress(x + 1, v.nx);
+	}
+	align_msg e = {.type = ALIGN_MSG_SUBMIT_END};
+	e.u.end.slices = (uint32_t)v.nx;
+	if (rc_send(&c, &e) || rc_expect_report(&c, e.id, ALIGN_OP_SUBMIT, &r, -1)) {
+		cli_error("submit: %s", c.err);
+		goto out;
+	}
+	printf("submitted %zux%zux%zu %s to %u nodes\n", v.nx, v.ny, v.nz,
+	       volsrc_type_name(v.vtype), c.nodes);
+	print_nodes(&r, 1);
+	rc = CLI_OK;
+out:
+	free(buf);
+	rc_close(&c);
+	volsrc_close(&v);
+	return rc;
+}
+
+int cmd_status(int argc, char **argv)
+{
+	ropts o;
+	int rc = parse("status", argc, argv, &o);
+	if (rc)
+		return rc < 0 ? CLI_OK : rc;
+	ringclient c;
+	if ((rc = open_ring(&o, &c)) != 0)
+		return rc;
+	align_msg m = {.type = ALIGN_MSG_STATUS}, r;
+	m.u.status.flags = o.checksums ? ALIGN_WIRE_WANT_CRC : 0;
+	if (rc_send(&c, &m) || rc_expect_report(&c, m.id, ALIGN_OP_STATUS, &r, -1)) {
+		cli_error("status: %s", c.err);
+		rc_close(&c);
+		return CLI_FAIL;
+	}
+	for (uint32_t j = 0; j < r.u.report.count; j++) {
+		align_node_report n;
+		align_wire_record_get(r.u.report.records + (size_t)j * ALIGN_WIRE_RECORD, &n);
+		printf("node %u: ", n.index);
+		if (n.flags & ALIGN_NODE_VOLUME)
+			printf("volume %ux%ux%u, slots %u..%u (%u owned, %u held), yaw %g (sector %d)",
+			       n.nx, n.ny, n.nz, n.owned_first, n.owned_first + n.owned - 1, n.owned,
+			       n.held, n.yaw, n.sector);
+		else
+			printf("no volume");
+		printf(", sent right %llu left %llu bytes, up %.1f s%s",
+		       (unsigned long long)n.sent[0], (unsigned long long)n.sent[1],
+		       (double)n.uptime_ms / 1000, n.flags & ALIGN_NODE_BUSY ? ", busy" : "");
+		if (o.checksums && (n.flags & ALIGN_NODE_VOLUME))
+			printf(", crc 0x%08x", n.crc);
+		printf("\n");
+	}
+	rc_close(&c);
+	return CLI_OK;
+}
+
+/* Angle lines: yaw [pitch [roll]], '#' comments. */
+static int next_angle(FILE *f, const char *name, unsigned *line, double *yaw)
+{
+	char buf[512];
+	while (fgets(buf, sizeof buf, f)) {
+		++*line;
+		char *h = strchr(buf, '#');
+		if (h)
+			*h = '\0';
+		double a[3];
+		char extra;
+		int n = sscanf(buf, "%lf %lf %lf %c", &a[0], &a[1], &a[2], &extra);
+		if (n == EOF || (n <= 0 && strspn(buf, " \t\r\n") == strlen(buf)))
+			continue;
+		if (n < 1 || n > 3 || !isfinite(a[0]) || (n > 1 && !isfinite(a[1])) ||
+		    (n > 2 && !isfinite(a[2])))
+			return cli_error("%s:%u: want 'yaw [pitch [roll]]' in degrees", name, *line), -1;
+		*yaw = a[0]; /* pitch and roll matter once frames are rendered */
+		return 1;
+	}
+	return 0;
+}
+
+typedef struct tally {
+	uint64_t rounds, messages, bytes, link_max;
+} tally;
+
+static void print_angle(double yaw, const tally *t)
+{
+	printf("yaw %g rounds %llu messages %llu bytes %llu link_max %llu\n", yaw,
+	       (unsigned long long)t->rounds, (unsigned long long)t->messages,
+	       (unsigned long long)t->bytes, (unsigned long long)t->link_max);
+}
+
+static void print_link(unsigned q, uint64_t right, uint64_t left, int crc, uint32_t c)
+{
+	printf("  node %u right %llu left %llu", q, (unsigned long long)right,
+	       (unsigned long long)left);
+	if (crc)
+		printf(" crc 0x%08x", c);
+	printf("\n");
+}
+
+static int align_ring(const ropts *o, FILE *f, const char *name)
+{
+	ringclient c;
+	int rc = open_ring(o, &c);
+	if (rc)
+		return rc;
+	unsigned line = 0;
+	double yaw;
+	while ((rc = next_angle(f, name, &line, &yaw)) == 1) {
+		align_msg m = {.type = ALIGN_MSG_ALIGN}, r;
+		m.u.align.yaw = yaw;
+		m.u.align.flags = o->checksums ? ALIGN_WIRE_WANT_CRC : 0;
+		if (rc_send(&c, &m) || rc_expect_report(&c, m.id, ALIGN_OP_ALIGN, &r, -1)) {
+			cli_error("align %g: %s", yaw, c.err);
+			rc_close(&c);
+			return CLI_FAIL;
+		}
+		tally t = {0, 0, 0, 0};
+		align_node_report n[RING_MAX_NODES];
+		uint32_t count = r.u.report.count < RING_MAX_NODES ? r.u.report.count : RING_MAX_NODES;
+		for (uint32_t j = 0; j < count; j++) {
+			align_wire_record_get(r.u.report.records + (size_t)j * ALIGN_WIRE_RECORD, &n[j]);
+			t.rounds = n[j].op_rounds;
+			t.messages += n[j].op_messages;
+			for (int d = 0; d < 2; d++) {
+				t.bytes += n[j].op_sent[d];
+				if (n[j].op_sent[d] > t.link_max)
+					t.link_max = n[j].op_sent[d];
+			}
+		}
+		print_angle(yaw, &t);
+		for (uint32_t j = 0; j < count; j++)
+			print_link(n[j].index, n[j].op_sent[0], n[j].op_sent[1], o->checksums, n[j].crc);
+		fflush(stdout);
+	}
+	rc_close(&c);
+	return rc < 0 ? CLI_FAIL : CLI_OK;
+}
+
+/* The walk of alignd's owned-cell CRC, over one slab of a dvol. */
+static uint32_t slab_crc(const align_layout *l, const align_slab *s, unsigned q)
+{
+	uLong crc = crc32(0L, Z_NULL, 0);
+	size_t side = align_layout_side(l);
+	for (size_t h = 0; h < align_layout_owned(l, q); h++)
+		for (size_t k = 0; k < side; k++)
+			crc = crc32(crc, align_slab_cell(s, align_slab_held_slot(s, h), k),
+			            (uInt)align_layout_cell_bytes(l));
+	return (uint32_t)crc;
+}
+
+static int align_local(const ropts *o, FILE *f, const char *name)
+{
+	if (!o->nodes)
+		return cli_usage("align", "--local needs --nodes P");
+	volsrc v;
+	if (volsrc_open(&v, o->volume, o->raw, o->phantom, o->size))
+		return CLI_FAIL;
+	align_layout_desc desc = {v.nx, v.ny, v.nz, v.vb, (unsigned)o->nodes, o->partition,
+	                          (unsigned)o->pad};
+	align_layout *l = NULL;
+	align_dvol *d = NULL;
+	unsigned char *vol = NULL;
+	uint64_t (*per)[2] = calloc(o->nodes, sizeof *per);
+	size_t slice = v.ny * v.nz * v.vb;
+	int rc = align_layout_create(&l, &desc);
+	if (rc == 0)
+		rc = align_dvol_create(&d, l);
+	/* Load slice by slice, as alignd does, instead of a whole volume. */
+	for (unsigned q = 0; rc == 0 && q < o->nodes; q++)
+		rc = align_slab_reset(align_dvol_slab(d, q));
+	if (rc == 0 && !((vol = malloc(slice)) && per))
+		rc = ALIGN_ENOMEM;
+	for (size_t x = 0; rc == 0 && x < v.nx; x++) {
+		volsrc_slice(&v, x, vol);
+		for (unsigned q = 0; rc == 0 && q < o->nodes; q++)
+			rc = align_slab_load_slice(align_dvol_slab(d, q), x, vol, slice);
+	}
+	unsigned line = 0;
+	double yaw;
+	int got = 0;
+	while (rc == 0 && (got = next_angle(f, name, &line, &yaw)) == 1) {
+		align_plan *p;
+		align_stats st;
+		if ((rc = align_plan_create_for(&p, l, align_dvol_yaw(d), yaw, 0)) != 0)
+			break;
+		rc = align_plan_count(p, l, &st);
+		memset(per, 0, o->nodes * sizeof *per);
+		for (size_t s = 0; o->nodes > 1 && s < align_plan_steps(p); s++)
+			for (unsigned r = 1; r <= align_plan_step_rounds(p, s); r++)
+				for (unsigned q = 0; q < o->nodes; q++)
+					for (int k = 0; k < 2; k++)
+						per[q][k] += align_slab_round_bytes(align_dvol_slab(d, q), p, s,
+						                                    r, k ? -1 : 1);
+		align_plan_destroy(p);
+		if (rc == 0)
+			rc = align_dvol_align(d, yaw, 0, NULL);
+		if (rc)
+			break;
+		tally t = {st.ring_rounds, st.messages, st.bytes_moved, st.link_bytes};
+		print_angle(yaw, &t);
+		for (unsigned q = 0; q < o->nodes; q++)
+			print_link(q, per[q][0], per[q][1], o->checksums,
+			           slab_crc(l, align_dvol_slab(d, q), q));
+	}
+	if (rc)
+		cli_align_error(rc, "align --local");
+	free(vol);
+	free(per);
+	align_dvol_destroy(d);
+	align_layout_destroy(l);
+	volsrc_close(&v);
+	return rc || got < 0 ? CLI_FAIL : CLI_OK;
+}
+
+int cmd_align(int argc, char **argv)
+{
+	ropts o;
+	int rc = parse("align", argc, argv, &o);
+	if (rc)
+		return rc < 0 ? CLI_OK : rc;
+	if (!o.angles)
+		return cli_usage("align", "--angles FILE|- is required");
+	FILE *f = strcmp(o.angles, "-") == 0 ? stdin : fopen(o.angles, "r");
+	if (!f)
+		return cli_error("%s: cannot open", o.angles);
+	rc = o.local ? align_local(&o, f, o.angles) : align_ring(&o, f, o.angles);
+	if (f != stdin)
+		fclose(f);
+	return rc;
+}

@@ -1,0 +1,256 @@
+/*
+ * The ring client (ringclient.h): plain blocking sockets with poll() for
+ * timeouts -- a command-line client needs nothing more.
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <netdb.h>
+#include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <unistd.h>
+#include "ringclient.h"
+
+int ring_load(const char *path, ring_list *r, char *err, size_t len)
+{
+	FILE *f = fopen(path, "r");
+	if (!f) {
+		snprintf(err, len, "%s: %s", path, strerror(errno));
+		return -1;
+	}
+	char line[512];
+	r->n = 0;
+	for (unsigned no = 1; fgets(line, sizeof line, f); no++) {
+		char *h = strchr(line, '#');
+		if (h)
+			*h = '\0';
+		char *a = strtok(line, " \t\r\n");
+		if (!a)
+			continue;
+		if (strtok(NULL, " \t\r\n") || !strchr(a, ':') || strlen(a) >= sizeof r->addr[0] ||
+		    r->n == RING_MAX_NODES) {
+			snprintf(err, len, "%s:%u: want one host:port per line", path, no);
+			fclose(f);
+			return -1;
+		}
+		strcpy(r->addr[r->n++], a);
+	}
+	fclose(f);
+	if (r->n == 0) {
+		snprintf(err, len, "%s: no nodes", path);
+		return -1;
+	}
+	return 0;
+}
+
+static int wait_fd(int fd, short ev, int timeout_ms)
+{
+	struct pollfd p = {fd, ev, 0};
+	for (;;) {
+		int rc = poll(&p, 1, timeout_ms);
+		if (rc < 0 && errno == EINTR)
+			continue;
+		return rc; /* 0: timed out */
+	}
+}
+
+static int dial(const char *addr, int timeout_ms, char *err, size_t len)
+{
+	char host[272], *port;
+	snprintf(host, sizeof host, "%s", addr);
+	port = strrchr(host, ':');
+	*port++ = '\0';
+	char *h = host;
+	if (*h == '[' && h[strlen(h) - 1] == ']') {
+		h[strlen(h) - 1] = '\0';
+		h++;
+	}
+	struct addrinfo hints, *res;
+	memset(&hints, 0, sizeof hints);
+	hints.ai_socktype = SOCK_STREAM;
+	if (getaddrinfo(h, port, &hints, &res) != 0) {
+		snprintf(err, len, "cannot resolve %s", addr);
+		return -1;
+	}
+	int fd = socket(res->ai_family, SOCK_STREAM, 0);
+	if (fd < 0) {
+		freeaddrinfo(res);
+		snprintf(err, len, "socket: %s", strerror(errno));
+		return -1;
+	}
+	fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK);
+	int rc = connect(fd, res->ai_addr, res->ai_addrlen);
+	freeaddrinfo(res);
+	if (rc && errno == EINPROGRESS) {
+		int e = 0;
+		socklen_t el = sizeof e;
+		if (wait_fd(fd, POLLOUT, timeout_ms) <= 0)
+			e = ETIMEDOUT;
+		else
+			getsockopt(fd, SOL_SOCKET, SO_ERROR, &e, &el);
+		errno = e;
+		rc = e ? -1 : 0;
+	}
+	if (rc) {
+		snprintf(err, len, "cannot connect to %s: %s", addr, strerror(errno));
+		close(fd);
+		return -1;
+	}
+	int one = 1;
+	setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+	return fd;
+}
+
+static int fail(ringclient *c, const char *what)
+{
+	snprintf(c->err, sizeof c->err, "node %u (%s): %s", c->node, c->addr, what);
+	return -1;
+}
+
+int rc_send(ringclient *c, align_msg *m)
+{
+	unsigned char *buf;
+	size_t len;
+	m->id = ++c->next_id;
+	int rc = align_msg_encode(m, ALIGN_WIRE_ZMIN, &buf, &len);
+	if (rc)
+		return fail(c, align_strerror(rc));
+	for (size_t off = 0; off < len;) {
+		ssize_t n = send(c->fd, buf + off, len - off, MSG_NOSIGNAL);
+		if (n > 0) {
+			off += (size_t)n;
+			continue;
+		}
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+			/* The ring is slower than us: wait, but not forever. */
+			if (rc_pending(c) || wait_fd(c->fd, POLLOUT, c->timeout_ms) > 0)
+				continue;
+			free(buf);
+			return fail(c, "timed out sending");
+		}
+		free(buf);
+		return fail(c, "connection lost while sending");
+	}
+	free(buf);
+	return 0;
+}
+
+int rc_recv(ringclient *c, align_msg *m, int timeout_ms)
+{
+	if (timeout_ms < 0)
+		timeout_ms = c->timeout_ms;
+	for (;;) {
+		if (c->off < c->have) {
+			size_t used;
+			align_wire_frame f;
+			int rc = align_wire_feed(c->dec, c->buf + c->off, c->have - c->off, &used, &f);
+			c->off += used;
+			if (rc < 0)
+				return fail(c, align_wire_error(c->dec));
+			if (rc == 1) {
+				align_error e = {0, ""};
+				if ((rc = align_msg_decode(&f, m, &e)) != 0)
+					return fail(c, e.msg);
+				return 0;
+			}
+			continue;
+		}
+		int w = wait_fd(c->fd, POLLIN, timeout_ms);
+		if (w == 0)
+			return fail(c, "no answer in time");
+		ssize_t n = recv(c->fd, c->buf, sizeof c->buf, 0);
+		if (n < 0 && (errno == EINTR || errno == EAGAIN))
+			continue;
+		if (n <= 0)
+			return fail(c, "connection closed by the node");
+		c->have = (size_t)n;
+		c->off = 0;
+	}
+}
+
+int rc_pending(ringclient *c)
+{
+	return c->off < c->have || wait_fd(c->fd, POLLIN, 0) > 0;
+}
+
+int rc_expect_report(ringclient *c, uint32_t id, unsigned op, align_msg *m, int timeout_ms)
+{
+	if (rc_recv(c, m, timeout_ms))
+		return -1;
+	if (m->type == ALIGN_MSG_ERROR) {
+		snprintf(c->err, sizeof c->err, "%s (%s)", m->u.error.text,
+		         align_err_name(m->u.error.code));
+		return -1;
+	}
+	if (m->type != ALIGN_MSG_REPORT || m->u.report.op != op || m->id != id)
+		return fail(c, "unexpected answer");
+	return 0;
+}
+
+int rc_open(ringclient *c, const ring_list *r, int which, int timeout_ms)
+{
+	memset(c, 0, sizeof *c);
+	c->fd = -1;
+	c->timeout_ms = timeout_ms;
+	if (which >= (int)r->n) {
+		snprintf(c->err, sizeof c->err, "node %d: the ring file lists %u nodes", which, r->n);
+		return -1;
+	}
+	if (align_wire_decoder_create(&c->dec, ALIGN_WIRE_MAX) != 0) {
+		snprintf(c->err, sizeof c->err, "out of memory");
+		return -1;
+	}
+	char why[512] = "";
+	for (unsigned i = which < 0 ? 0 : (unsigned)which; i < r->n; i++) {
+		c->fd = dial(r->addr[i], timeout_ms, why, sizeof why);
+		if (c->fd >= 0) {
+			c->node = i;
+			snprintf(c->addr, sizeof c->addr, "%s", r->addr[i]);
+			break;
+		}
+		if (which >= 0)
+			break;
+	}
+	if (c->fd < 0) {
+		snprintf(c->err, sizeof c->err, "%s", why);
+		return -1;
+	}
+	align_msg h = {.type = ALIGN_MSG_HELLO};
+	h.u.hello.role = ALIGN_ROLE_CLIENT;
+	snprintf(h.u.hello.name, sizeof h.u.hello.name, "alignctl %s", align_version());
+	align_msg m;
+	if (rc_send(c, &h) || rc_recv(c, &m, -1))
+		return -1;
+	if (m.type == ALIGN_MSG_ERROR) {
+		snprintf(c->err, sizeof c->err, "node %u (%s): %s", c->node, c->addr, m.u.error.text);
+		return -1;
+	}
+	if (m.type != ALIGN_MSG_HELLO || m.u.hello.role != ALIGN_ROLE_NODE)
+		return fail(c, "did not answer HELLO");
+	if (m.u.hello.nodes != r->n || m.u.hello.index != c->node) {
+		char t[160];
+		snprintf(t, sizeof t, "says it is node %u of %u, the ring file says %u of %u",
+		         m.u.hello.index, m.u.hello.nodes, c->node, r->n);
+		return fail(c, t);
+	}
+	c->nodes = m.u.hello.nodes;
+	return 0;
+}
+
+void rc_close(ringclient *c)
+{
+	if (c->fd >= 0) {
+		align_msg b = {.type = ALIGN_MSG_BYE};
+		rc_send(c, &b);
+		close(c->fd);
+	}
+	c->fd = -1;
+	align_wire_decoder_destroy(c->dec);
+	c->dec = NULL;
+}

@@ -1,0 +1,48 @@
+/*
+ * Talking to an alignd ring: the ring file, one blocking connection to an
+ * entry node with timeouts, and the messages of align/wire.h.
+ */
+#ifndef ALIGNCTL_RINGCLIENT_H
+#define ALIGNCTL_RINGCLIENT_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "align.h"
+#include "align/wire.h"
+
+#define RING_MAX_NODES 1024
+
+/* A ring file: one "host:port" client address per line, in ring order. */
+typedef struct ring_list {
+	unsigned n;
+	char addr[RING_MAX_NODES][272];
+} ring_list;
+
+typedef struct ringclient {
+	int fd;
+	align_wire_decoder *dec;
+	uint32_t next_id;
+	unsigned node, nodes;   /* the entry's index and the ring's size */
+	int timeout_ms;
+	char addr[272];
+	char err[640];          /* what went wrong, naming the node */
+	unsigned char buf[65536];
+	size_t have, off;
+} ringclient;
+
+/* 0, or -1 with a message in err. */
+int ring_load(const char *path, ring_list *r, char *err, size_t len);
+/* Connect to node `which` (-1: the first that answers) and say HELLO. */
+int rc_open(ringclient *c, const ring_list *r, int which, int timeout_ms);
+void rc_close(ringclient *c);
+/* Send m with a fresh request id (returned in m->id). */
+int rc_send(ringclient *c, align_msg *m);
+/* Next message (valid until the next call); timeout_ms < 0 uses the
+ * connection's.  An ERROR from the ring is returned like any message. */
+int rc_recv(ringclient *c, align_msg *m, int timeout_ms);
+/* Is a message waiting?  (For errors that arrive while streaming.) */
+int rc_pending(ringclient *c);
+/* Expect a REPORT of op for request id; an ERROR becomes -1 with err set. */
+int rc_expect_report(ringclient *c, uint32_t id, unsigned op, align_msg *m, int timeout_ms);
+
+#endif

@@ -1,0 +1,137 @@
+/* Volume sources (volsrc.h). */
+#include <fcntl.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include "cli.h"
+#include "volsrc.h"
+
+enum { PH_SPHERE = 1, PH_RAMP = 2 };
+
+static const struct { const char *name; int vt; size_t vb; } types[] = {
+	{"u8", VT_U8, 1}, {"u16", VT_U16, 2}, {"i16", VT_I16, 2}, {"f32", VT_F32, 4},
+	{"u32", VT_U32, 4},
+};
+
+const char *volsrc_type_name(int vtype)
+{
+	for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
+		if (types[i].vt == vtype)
+			return types[i].name;
+	return "?";
+}
+
+int volsrc_option(int argc, char **argv, int *i, const char **volume, const char **raw,
+                  const char **phantom, size_t *size)
+{
+	const char *o = argv[*i];
+	const char **dst = strcmp(o, "--volume") == 0 ? volume : strcmp(o, "--raw") == 0 ? raw
+	                 : strcmp(o, "--phantom") == 0 ? phantom : NULL;
+	if (!dst && strcmp(o, "--size") != 0)
+		return 0;
+	if (*i + 1 >= argc) {
+		cli_error("%s needs a value", o);
+		return -1;
+	}
+	const char *v = argv[++*i];
+	if (dst) {
+		*dst = v;
+		return 1;
+	}
+	if (cli_parse_size(v, size) || *size == 0 || *size > 4096) {
+		cli_error("--size: want 1..4096, not '%s'", v);
+		return -1;
+	}
+	return 1;
+}
+
+int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phantom,
+                size_t size)
+{
+	memset(v, 0, sizeof *v);
+	if (phantom) {
+		if (strcmp(phantom, "sphere") == 0)
+			v->phantom = PH_SPHERE;
+		else if (strcmp(phantom, "ramp") == 0)
+			v->phantom = PH_RAMP;
+		else
+			return cli_error("--phantom: 'sphere' or 'ramp', not '%s'", phantom), -1;
+		v->nx = v->ny = v->nz = size ? size : 64;
+		v->vtype = v->phantom == PH_SPHERE ? VT_U8 : VT_U32;
+		v->vb = v->phantom == PH_SPHERE ? 1 : 4;
+		return 0;
+	}
+	if (!volume)
+		return cli_error("give --volume FILE (with --raw) or --phantom NAME"), -1;
+	if (!raw) {
+		/* TODO(nrrd): read NRRD headers with align/volume.h once it lands;
+		 * until then raw files only. */
+		return cli_error("%s: NRRD input is not available yet; use --raw NX,NY,NZ,TYPE",
+		                 volume), -1;
+	}
+	char t[16];
+	unsigned long long a, b, c;
+	if (sscanf(raw, "%llu,%llu,%llu,%15s", &a, &b, &c, t) != 4 || !a || !b || !c ||
+	    a > (1u << 20) || b > (1u << 20) || c > (1u << 20))
+		return cli_error("--raw: want NX,NY,NZ,TYPE, not '%s'", raw), -1;
+	for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
+		if (strcmp(t, types[i].name) == 0) {
+			v->vtype = types[i].vt;
+			v->vb = types[i].vb;
+		}
+	if (!v->vb)
+		return cli_error("--raw: unknown type '%s' (u8, u16, i16, f32, u32)", t), -1;
+	v->nx = a;
+	v->ny = b;
+	v->nz = c;
+	uint64_t want = (uint64_t)a * b * c * v->vb;
+	int fd = open(volume, O_RDONLY);
+	struct stat st;
+	if (fd < 0 || fstat(fd, &st) != 0) {
+		if (fd >= 0)
+			close(fd);
+		return cli_error("%s: cannot open", volume), -1;
+	}
+	if ((uint64_t)st.st_size != want) {
+		close(fd);
+		return cli_error("%s: %lld bytes, but %llux%llux%llu %s needs %llu", volume,
+		                 (long long)st.st_size, a, b, c, t, (unsigned long long)want), -1;
+	}
+	void *m = mmap(NULL, (size_t)want, PROT_READ, MAP_PRIVATE, fd, 0);
+	close(fd);
+	if (m == MAP_FAILED)
+		return cli_error("%s: cannot map", volume), -1;
+	v->map = m;
+	v->map_len = (size_t)want;
+	return 0;
+}
+
+void volsrc_close(volsrc *v)
+{
+	if (v->map)
+		munmap((void *)v->map, v->map_len);
+	v->map = NULL;
+}
+
+void volsrc_slice(const volsrc *v, size_t x, unsigned char *out)
+{
+	for (size_t z = 0; z < v->nz; z++)
+		for (size_t y = 0; y < v->ny; y++, out += v->vb) {
+			size_t idx = x + v->nx * (y + v->ny * z);
+			if (v->map) {
+				memcpy(out, v->map + idx * v->vb, v->vb);
+			} else if (v->phantom == PH_RAMP) {
+				uint32_t val = (uint32_t)idx + 1; /* every voxel distinct */
+				memcpy(out, &val, 4);
+			} else {
+				double c = ((double)v->nx - 1) / 2, r = 0.4 * (double)v->nx;
+				double dx = (double)x - c, dy = (double)y - c, dz = (double)z - c;
+				double d = sqrt(dx * dx + dy * dy + dz * dz);
+				*out = d < r ? (unsigned char)(255 - 200 * d / r) : 0;
+			}
+		}
+}
