@@ -18,6 +18,7 @@ static const struct {
 	{"submit", cmd_submit, "send a volume to an alignd ring"},
 	{"status", cmd_status, "state of every node of a ring"},
 	{"align", cmd_align, "align a ring's volume to a stream of angles"},
+	{"probe", cmd_probe, "send a node a broken message (hardening tests)"},
 };
 
 int cli_error(const char *fmt, ...)

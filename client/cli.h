@@ -29,5 +29,7 @@ int cmd_model(int argc, char **argv);
 int cmd_submit(int argc, char **argv);
 int cmd_status(int argc, char **argv);
 int cmd_align(int argc, char **argv);
+/* cmd_probe.c: malformed conversations, for tests. */
+int cmd_probe(int argc, char **argv);
 
 #endif

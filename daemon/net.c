@@ -195,7 +195,9 @@ static void send_hello(conn *c)
 static int hello_ok(conn *c, const align_msg *m, unsigned want, char *why, size_t len)
 {
 	const conf *cf = c->net->c;
-	if (m->type != ALIGN_MSG_HELLO || m->u.hello.role != ALIGN_ROLE_NODE)
+	if (m->type == ALIGN_MSG_HELLO && m->u.hello.role != ALIGN_ROLE_NODE)
+		snprintf(why, len, "a client's HELLO on the ring port");
+	else if (m->type != ALIGN_MSG_HELLO)
 		snprintf(why, len, "expected a node's HELLO, got %s", align_msg_name(m->type));
 	else if (m->u.hello.ring != cf->ring_id || m->u.hello.nodes != cf->nodes)
 		snprintf(why, len, "ring mismatch: the peer's node list differs from ours");

@@ -415,6 +415,8 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 		rc = node__submit_begin(n, m, m->id);
 		break;
 	case ALIGN_MSG_SLICE:
+		if (!n->sub.active)
+			return; /* in flight when its submit failed */
 		rc = node__submit_slice(n, 0, m->u.slice.x, m->u.slice.data, m->u.slice.len);
 		if (rc == 0 && !n->left_held && n->io.ring_backlog(n->io.ctx, +1) > NODE_HIGH_WATER) {
 			n->left_held = 1;
@@ -491,7 +493,7 @@ void node_drain(node *n, int dir)
 		n->io.hold(n->io.ctx, 0, 0);
 	}
 	for (client *c = n->clients; c; c = c->next)
-		if (c->held) {
+		if (c->held && c->streaming) { /* queued clients stay held */
 			c->held = 0;
 			n->io.hold(n->io.ctx, c->id, 0);
 		}
@@ -505,7 +507,8 @@ void node_tick(node *n)
 		           "node %u: no progress for %u s in round %u of step %zu (waiting for node %u or %u)",
 		           n->q, n->c->timeout, n->ex.round, n->ex.step, node__next(n, -1),
 		           node__next(n, +1));
-	else if (n->org.kind && now > n->org.deadline)
+	else if (n->org.kind && (n->org.locked || n->org.kind == OP_STATUS) &&
+	         now > n->org.deadline) /* waiting for the lock is not a stall */
 		node__fail(n, ALIGN_ETIMEDOUT, 1, "node %u: the ring did not answer within %u s",
 		           n->q, n->c->timeout);
 }

@@ -164,6 +164,7 @@ void node__start_next(node *n)
 void node__origin_granted(node *n)
 {
 	n->org.locked = 1;
+	n->org.deadline = n->io.now_ms(n->io.ctx) + 1000ull * n->c->timeout;
 	int rc;
 	if (!n->org.client) {
 		node__lock_release(n);

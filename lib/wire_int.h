@@ -1,0 +1,58 @@
+/* Internals of the wire protocol shared by wire.c and wire_msg.c. */
+#ifndef ALIGN_WIRE_INT_H
+#define ALIGN_WIRE_INT_H
+
+#include <string.h>
+#include "internal.h"
+#include "align/wire.h"
+
+/* ------------------------------------------------------------------------
+ * Big-endian fields
+ */
+static inline void put32(unsigned char *p, uint32_t v)
+{
+	p[0] = (unsigned char)(v >> 24);
+	p[1] = (unsigned char)(v >> 16);
+	p[2] = (unsigned char)(v >> 8);
+	p[3] = (unsigned char)v;
+}
+
+static inline uint32_t get32(const unsigned char *p)
+{
+	return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
+}
+
+static inline void put64(unsigned char *p, uint64_t v)
+{
+	put32(p, (uint32_t)(v >> 32));
+	put32(p + 4, (uint32_t)v);
+}
+
+static inline uint64_t get64(const unsigned char *p)
+{
+	return (uint64_t)get32(p) << 32 | get32(p + 4);
+}
+
+static inline void putd(unsigned char *p, double d)
+{
+	uint64_t v;
+	memcpy(&v, &d, sizeof v);
+	put64(p, v);
+}
+
+static inline double getd(const unsigned char *p)
+{
+	uint64_t v = get64(p);
+	double d;
+	memcpy(&d, &v, sizeof d);
+	return d;
+}
+
+#define ALIGN__WIRE_FIXED_MAX 56
+
+/* wire_msg.c: the fixed part of m's payload into f (up to FIXED_MAX bytes),
+ * and where its bulk (cells, text, records) is. */
+int align__wire_fixed(const align_msg *m, unsigned char *f, size_t *flen,
+                      const void **bulk, size_t *blen);
+
+#endif
