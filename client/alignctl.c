@@ -18,6 +18,10 @@ static const struct {
 	{"phantom", cmd_phantom, "write a test volume (Marschner-Lobb, sphere, seam, ...)"},
 	{"bench", cmd_bench, "benchmarks: what accuracy costs in time"},
 	{"model", cmd_model, "communication model: the paper's Table 1 and figures"},
+	{"submit", cmd_submit, "send a volume to an alignd ring"},
+	{"status", cmd_status, "state of every node of a ring"},
+	{"align", cmd_align, "align a ring's volume to a stream of angles"},
+	{"probe", cmd_probe, "send a node a broken message (hardening tests)"},
 };
 
 int cli_error(const char *fmt, ...)

@@ -28,5 +28,11 @@ int cmd_model(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_phantom(int argc, char **argv);
 int cmd_bench(int argc, char **argv);
+/* cmd_ring.c: talking to an alignd ring. */
+int cmd_submit(int argc, char **argv);
+int cmd_status(int argc, char **argv);
+int cmd_align(int argc, char **argv);
+/* cmd_probe.c: malformed conversations, for tests. */
+int cmd_probe(int argc, char **argv);
 
 #endif
