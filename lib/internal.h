@@ -164,4 +164,10 @@ int align__axes(int sector, int *ua, int *ma);
 size_t align__slab_rowstride(const align_slab *s);
 const unsigned char *align__slab_column(const align_slab *s, size_t slot);
 
+/* render.c: align_render_slab() for owned slots h0 <= h < h1 only (the
+ * order align_slab_held_slot() gives), so threads can share a slab. */
+int align__render_slots(const align_slab *sl, const align_volume *vol, const align_tf *tf,
+                        const align_render_opts *o, align_base *b, size_t h0, size_t h1,
+                        align_render_stats *st);
+
 #endif

@@ -448,6 +448,16 @@ static void build_live(const env *e, float *const *mm, int ncols, unsigned char 
 int align_render_slab(const align_slab *sl, const align_volume *vol, const align_tf *tf,
                       const align_render_opts *o, align_base *b, align_render_stats *st)
 {
+	if (!sl)
+		return ALIGN_EINVAL;
+	size_t owned = align_layout_owned(align_slab_layout(sl), align_slab_node(sl));
+	return align__render_slots(sl, vol, tf, o, b, 0, owned, st);
+}
+
+int align__render_slots(const align_slab *sl, const align_volume *vol, const align_tf *tf,
+                        const align_render_opts *o, align_base *b, size_t h0, size_t h1,
+                        align_render_stats *st)
+{
 	if (!sl || !vol || !tf || !o || !b)
 		return ALIGN_EINVAL;
 	env e;
@@ -478,7 +488,9 @@ int align_render_slab(const align_slab *sl, const align_volume *vol, const align
 	size_t owned = align_layout_owned(l, align_slab_node(sl));
 	size_t nx = b->g.nx, nz = b->g.nz;
 	const align_base_geom *g = &b->g;
-	for (size_t h = 0; h < owned && rc == 0; h++) {
+	if (h1 > owned)
+		h1 = owned;
+	for (size_t h = h0; h < h1 && rc == 0; h++) {
 		size_t slot = align_slab_held_slot(sl, h);
 		ray r;
 		memset(&r, 0, sizeof r);

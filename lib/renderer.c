@@ -6,7 +6,10 @@
  * zoom and size -- so a change of roll re-warps and nothing more.
  */
 #include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
+#include <unistd.h>
 #include <string.h>
 #include <time.h>
 #include "internal.h"
@@ -23,7 +26,97 @@ struct align_renderer {
 	double yaw_index;       /* what the volume is aligned to */
 	align_view_angles bview, fview;
 	double fzoom;
+	unsigned threads;       /* 0: one per online processor */
 };
+
+/* Work for the render threads: chunks of CHUNK owned slots of some PU,
+ * taken in turn from a shared counter so that fast threads take more. */
+#define CHUNK 4
+
+typedef struct job {
+	align_renderer *r;
+	atomic_size_t next;
+	size_t chunks;
+	atomic_int rc;
+	pthread_mutex_t lock;
+	align_render_stats st;
+} job;
+
+static void *render_worker(void *arg)
+{
+	job *j = arg;
+	align_renderer *r = j->r;
+	unsigned p = align_layout_desc_of(r->l)->nodes;
+	align_render_stats st = {0, 0, 0, 0};
+	for (;;) {
+		size_t c = atomic_fetch_add(&j->next, 1);
+		if (c >= j->chunks || atomic_load(&j->rc))
+			break;
+		/* Chunk c: the PUs' chunks in order, ceil(owned / CHUNK) each. */
+		unsigned q = 0;
+		size_t own = align_layout_owned(r->l, 0), per = (own + CHUNK - 1) / CHUNK;
+		while (c >= per && q + 1 < p) {
+			c -= per;
+			own = align_layout_owned(r->l, ++q);
+			per = (own + CHUNK - 1) / CHUNK;
+		}
+		size_t skip = c * CHUNK, end = skip + CHUNK < own ? skip + CHUNK : own;
+		int rc = align__render_slots(align_dvol_slab_c(r->d, q), r->vol, r->tf, &r->o,
+		                             r->base, skip, end, &st);
+		if (rc)
+			atomic_store(&j->rc, rc);
+	}
+	pthread_mutex_lock(&j->lock);
+	j->st.rays += st.rays;
+	j->st.samples += st.samples;
+	j->st.skipped += st.skipped;
+	j->st.terminated += st.terminated;
+	pthread_mutex_unlock(&j->lock);
+	return NULL;
+}
+
+/* Render every PU's rays into r->base on the renderer's threads. */
+static int render_all(align_renderer *r, align_render_stats *st)
+{
+	unsigned p = align_layout_desc_of(r->l)->nodes;
+	job j;
+	j.r = r;
+	j.chunks = 0;
+	/* Chunks never straddle two PUs: count them PU by PU. */
+	for (unsigned q = 0; q < p; q++)
+		j.chunks += (align_layout_owned(r->l, q) + CHUNK - 1) / CHUNK;
+	atomic_init(&j.next, 0);
+	atomic_init(&j.rc, 0);
+	memset(&j.st, 0, sizeof j.st);
+	pthread_mutex_init(&j.lock, NULL);
+	unsigned t = r->threads;
+	if (!t) {
+		long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+		t = cpus > 0 && cpus < 64 ? (unsigned)cpus : 1;
+	}
+	pthread_t th[64];
+	unsigned started = 0;
+	for (unsigned i = 1; i < t && i < 64; i++)
+		if (pthread_create(&th[started], NULL, render_worker, &j) == 0)
+			started++;
+	render_worker(&j); /* this thread works too; fewer threads only slow it */
+	for (unsigned i = 0; i < started; i++)
+		pthread_join(th[i], NULL);
+	pthread_mutex_destroy(&j.lock);
+	st->rays += j.st.rays;
+	st->samples += j.st.samples;
+	st->skipped += j.st.skipped;
+	st->terminated += j.st.terminated;
+	return atomic_load(&j.rc);
+}
+
+int align_renderer_threads(align_renderer *r, unsigned threads)
+{
+	if (!r || threads > 64)
+		return ALIGN_EINVAL;
+	r->threads = threads;
+	return 0;
+}
 
 static double now(void)
 {
@@ -134,10 +227,7 @@ int align_renderer_frame(align_renderer *r, const align_view_angles *view, doubl
 		}
 		r->base->g = g;
 		align_base_clear(r->base);
-		unsigned p = align_layout_desc_of(r->l)->nodes;
-		for (unsigned q = 0; q < p && rc == 0; q++)
-			rc = align_render_slab(align_dvol_slab_c(r->d, q), r->vol, r->tf, &r->o,
-			                       r->base, &s.render);
+		rc = render_all(r, &s.render);
 		if (rc) {
 			r->have_base = 0;
 			return rc;

@@ -209,6 +209,33 @@ static void test_frames_independent_of_nodes(void **state)
 	align_volume_destroy(v);
 }
 
+/* Threads share the rays, never the results. */
+static void test_threads_invisible(void **state)
+{
+	(void)state;
+	align_volume *v = blobs(21, 10, 19, 1, 1, 1);
+	align_tf *tf = ramp_tf(0, 1, 0.3);
+	align_render_opts o;
+	align_render_opts_default(&o);
+	o.sampling = ALIGN_SAMPLE_TRILINEAR;
+	align_frame *f[3];
+	for (unsigned t = 0; t < 3; t++) {
+		align_renderer *r;
+		AOK(align_renderer_create(&r, v, 3, ALIGN_PART_SLAB, tf, &o));
+		AOK(align_renderer_threads(r, t * 2 + 1)); /* 1, 3, 5 */
+		AOK(align_frame_create(&f[t], 30, 30));
+		AOK(align_renderer_frame(r, &(align_view_angles){140, -35, 0}, 1, f[t], NULL));
+		align_renderer_destroy(r);
+	}
+	assert_true(align_frame_equal(f[0], f[1]));
+	assert_true(align_frame_equal(f[0], f[2]));
+	for (int t = 0; t < 3; t++)
+		align_frame_destroy(f[t]);
+	assert_int_equal(align_renderer_threads(NULL, 1), ALIGN_EINVAL);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
 /* The seam phantom at yaw 30: energy only on rays that pass through the
  * bright slabs at x = 0 and x = n-1, however the slots wrap. */
 static void test_seam(void **state)
@@ -509,6 +536,7 @@ int main(void)
 		cmocka_unit_test(test_against_direct),
 		cmocka_unit_test(test_mip_exact),
 		cmocka_unit_test(test_frames_independent_of_nodes),
+		cmocka_unit_test(test_threads_invisible),
 		cmocka_unit_test(test_seam),
 		cmocka_unit_test(test_compositing_stable),
 		cmocka_unit_test(test_extreme_values),

@@ -166,6 +166,11 @@ ALIGN_EXTERN int align_renderer_frame(align_renderer *r,
                                       const align_view_angles *view,
                                       double zoom, align_frame *f,
                                       align_frame_stats *st);
+/*
+ * Threads that cast rays (1..64; 0, the default: one per online
+ * processor).  Frames do not depend on it.  ALIGN_EINVAL past 64.
+ */
+ALIGN_EXTERN int align_renderer_threads(align_renderer *r, unsigned threads);
 /* The simulated ring, for inspection. */
 ALIGN_EXTERN const align_dvol *align_renderer_dvol(const align_renderer *r);
 
