@@ -28,6 +28,8 @@ int cmd_model(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_phantom(int argc, char **argv);
 int cmd_bench(int argc, char **argv);
+/* cmd_bench_speed.c: alignctl bench speed. */
+int bench_speed(int argc, char **argv);
 /* cmd_ring.c: talking to an alignd ring. */
 int cmd_submit(int argc, char **argv);
 int cmd_status(int argc, char **argv);

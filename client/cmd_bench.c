@@ -231,6 +231,7 @@ static int accuracy(int argc, char **argv)
 static void bench_usage(FILE *f)
 {
 	fprintf(f, "usage: alignctl bench accuracy [--sizes 128,256] [--runs K] [--csv FILE]\n"
+	           "       alignctl bench speed [--help]\n"
 	           "\n"
 	           "accuracy  image error (RMSE of premultiplied RGBA) against the analytic\n"
 	           "          Marschner-Lobb image versus render time per frame, for each\n"
@@ -251,5 +252,7 @@ int cmd_bench(int argc, char **argv)
 	}
 	if (strcmp(argv[1], "accuracy") == 0)
 		return accuracy(argc - 1, argv + 1);
+	if (strcmp(argv[1], "speed") == 0)
+		return bench_speed(argc - 1, argv + 1);
 	return cli_usage("bench", "bench: unknown benchmark '%s'", argv[1]);
 }
