@@ -166,8 +166,15 @@ const unsigned char *align__slab_column(const align_slab *s, size_t slot);
 
 /* render.c: align_render_slab() for owned slots h0 <= h < h1 only (the
  * order align_slab_held_slot() gives), so threads can share a slab. */
+typedef struct align__tflut align__tflut;
 int align__render_slots(const align_slab *sl, const align_volume *vol, const align_tf *tf,
-                        const align_render_opts *o, align_base *b, size_t h0, size_t h1,
-                        align_render_stats *st);
+                        const align__tflut *lut, const align_render_opts *o, align_base *b,
+                        size_t h0, size_t h1, align_render_stats *st);
+/* The transfer function tabulated for the ray loop (render.c), for the
+ * step length align__render_lut_dt() gives. */
+int align__tflut_create(align__tflut **out, const align_tf *tf, double dt);
+double align__tflut_dt(const align__tflut *L);
+double align__render_lut_dt(const align_render_opts *o, const align_base_geom *g);
+void align__tflut_destroy(align__tflut *L);
 
 #endif

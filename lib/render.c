@@ -16,8 +16,98 @@
 
 #define MAXPAD 3
 
+/*
+ * The transfer function as a table at LUT_BINS + 1 evenly spaced values
+ * between its first and last point, interpolated linearly; below and above
+ * them its end colours, as the transfer function clamps.  A lookup is a few
+ * instructions where the function's own evaluation is a search.  With a
+ * step length dt > 0 the table holds what one step of that length adds,
+ * (a r, a g, a b, a) with a = 1 - exp(-sigma dt) -- no exponential per
+ * sample; with dt = 0, (sigma r, sigma g, sigma b, sigma), for
+ * pre-classification, which interpolates densities.
+ */
+#define LUT_BINS 1024 /* 16 KiB of floats: the table stays in L1 */
+
+struct align__tflut {
+	double lo, hi, scale, dt;
+	double below[4], above[4];
+	float c[LUT_BINS + 1][4];
+};
+
+static void entry(const align_tf *tf, double v, double dt, double c[4])
+{
+	float t[4];
+	align_tf_eval(tf, v, t);
+	double s = isfinite(t[3]) && t[3] > 0 ? t[3] : 0, w = dt > 0 ? -expm1(-s * dt) : s;
+	for (int k = 0; k < 3; k++)
+		c[k] = w * (isfinite(t[k]) ? t[k] : 0);
+	c[3] = w;
+}
+
+int align__tflut_create(align__tflut **out, const align_tf *tf, double dt)
+{
+	align__tflut *L = malloc(sizeof *L);
+	if (!L)
+		return ALIGN_ENOMEM;
+	align_tf_point(tf, 0, &L->lo, NULL);
+	align_tf_point(tf, align_tf_points(tf) - 1, &L->hi, NULL);
+	L->dt = dt;
+	entry(tf, -INFINITY, dt, L->below);
+	entry(tf, INFINITY, dt, L->above);
+	/* Halving keeps hi - lo finite across the whole double range. */
+	double half = L->hi * 0.5 - L->lo * 0.5;
+	L->scale = half > 0 ? LUT_BINS / 2 / half : 0;
+	for (size_t j = 0; j <= LUT_BINS; j++) {
+		double c[4];
+		entry(tf, L->scale > 0 ? L->lo + 2 * (half * ((double)j / LUT_BINS)) : L->lo, dt, c);
+		for (int k = 0; k < 4; k++)
+			L->c[j][k] = (float)c[k];
+	}
+	*out = L;
+	return 0;
+}
+
+double align__tflut_dt(const align__tflut *L)
+{
+	return L->dt;
+}
+
+void align__tflut_destroy(align__tflut *L)
+{
+	free(L);
+}
+
+static inline void lut_eval(const align__tflut *L, double v, double c[4])
+{
+	const double *a;
+	if (v >= L->lo && v <= L->hi && L->scale > 0) {
+		double x = (v * 0.5 - L->lo * 0.5) * L->scale * 2;
+		size_t i = x < LUT_BINS ? (size_t)x : LUT_BINS - 1;
+		double f = x - (double)i;
+		const float *p = L->c[i], *q = L->c[i + 1];
+		for (int k = 0; k < 4; k++)
+			c[k] = p[k] + f * ((double)q[k] - p[k]);
+		return;
+	}
+	if (v < L->lo)
+		a = L->below;
+	else if (v > L->hi)
+		a = L->above;
+	else if (v == L->lo) {
+		for (int k = 0; k < 4; k++) /* a single value: the later point of a step */
+			c[k] = L->c[0][k];
+		return;
+	} else {
+		c[0] = c[1] = c[2] = c[3] = 0; /* NaN */
+		return;
+	}
+	for (int k = 0; k < 4; k++)
+		c[k] = a[k];
+}
+
 typedef struct env {
 	const align_base_geom *g;
+	const align__tflut *lut;
 	const align_render_opts *o;
 	const align_tf *tf;
 	const int32_t *P;
@@ -105,6 +195,14 @@ static inline float vox(const env *e, const ray *r, int32_t U, int32_t y, int32_
 	return load(c + (size_t)k * e->rowstride + (size_t)y * e->vb, e->type);
 }
 
+/* floor() for the coordinates of a march (|x| < 2^31): a libm call on
+ * baseline x86-64, this is two instructions. */
+static inline double ffloor(double x)
+{
+	double t = (double)(int64_t)x;
+	return t - (t > x);
+}
+
 static inline int32_t clampi(int32_t v, int32_t lo, int32_t hi)
 {
 	return v < lo ? lo : v > hi ? hi : v;
@@ -129,12 +227,17 @@ typedef struct sample {
 	double g[3];
 } sample;
 
-static void classify(const env *e, double v, double c[4])
+static inline void classify(const env *e, double v, double c[4])
 {
-	float t[4];
-	align_tf_eval(e->tf, v, t);
-	double s = isfinite(t[3]) && t[3] > 0 ? t[3] : 0;
-	c[0] = s * t[0], c[1] = s * t[1], c[2] = s * t[2], c[3] = s;
+	lut_eval(e->lut, v, c);
+}
+
+/* Which table a pass needs: opacity per step for post-classification
+ * (and MIP, which reads none), densities for pre-classification. */
+double align__render_lut_dt(const align_render_opts *o, const align_base_geom *g)
+{
+	return o->classify == ALIGN_CLASSIFY_PRE && o->mode == ALIGN_MODE_COMPOSITE
+	       ? 0 : g->step / o->samples;
 }
 
 /* Accumulate corner (U, y, k) with weight w into the sample. */
@@ -164,7 +267,7 @@ static inline void corner(const env *e, const ray *r, int32_t U, int32_t y, int3
 static void plane(const env *e, const ray *r, double u, double y, int32_t k, double w,
                   sample *s)
 {
-	double fu = floor(u), fy = floor(y), au = u - fu, ay = y - fy;
+	double fu = ffloor(u), fy = ffloor(y), au = u - fu, ay = y - fy;
 	int32_t U = (int32_t)fu, Y = (int32_t)fy;
 	corner(e, r, U, Y, k, w * (1 - au) * (1 - ay), s);
 	corner(e, r, U + 1, Y, k, w * au * (1 - ay), s);
@@ -175,9 +278,13 @@ static void plane(const env *e, const ray *r, double u, double y, int32_t k, dou
 /* Reconstruct at (u, y, m); 0 if the sample lies outside the volume. */
 static int reconstruct(const env *e, const ray *r, double u, double y, double m, sample *s)
 {
-	memset(s, 0, sizeof *s);
+	s->v = 0;
+	if (!e->post)
+		s->c[0] = s->c[1] = s->c[2] = s->c[3] = 0;
+	if (e->lit)
+		s->g[0] = s->g[1] = s->g[2] = 0;
 	if (e->o->sampling == ALIGN_SAMPLE_NEAREST) {
-		int32_t k = (int32_t)floor(m + 0.5), Y = (int32_t)floor(y + 0.5);
+		int32_t k = (int32_t)ffloor(m + 0.5), Y = (int32_t)ffloor(y + 0.5);
 		if (k < 0 || k >= e->em || Y < 0 || Y >= e->ey)
 			return 0;
 		int32_t U = r->U0 + e->P[k];
@@ -189,7 +296,7 @@ static int reconstruct(const env *e, const ray *r, double u, double y, double m,
 	if (!(u >= 0 && u <= e->eu - 1 && y >= 0 && y <= e->ey - 1))
 		return 0;
 	if (e->o->sampling == ALIGN_SAMPLE_BILINEAR) {
-		int32_t k = (int32_t)floor(m + 0.5);
+		int32_t k = (int32_t)ffloor(m + 0.5);
 		if (k < 0 || k >= e->em)
 			return 0;
 		plane(e, r, u, y, k, 1, s);
@@ -197,7 +304,7 @@ static int reconstruct(const env *e, const ray *r, double u, double y, double m,
 	}
 	if (!(m >= 0 && m <= e->em - 1))
 		return 0;
-	double fm = floor(m), am = m - fm;
+	double fm = ffloor(m), am = m - fm;
 	int32_t k = (int32_t)fm;
 	plane(e, r, u, y, k, 1 - am, s);
 	if (am > 0)
@@ -274,14 +381,15 @@ static void cast(const env *e, const ray *r, int32_t V0, float out[4], align_ren
 	int64_t j = g->front > 0 ? j0 : j1, dj = g->front > 0 ? 1 : -1;
 	double C[3] = {0, 0, 0}, T = 1, vmax = -INFINITY;
 	int any = 0;
+	double invk = 1.0 / K;
 	for (int64_t cnt = j1 - j0 + 1; cnt > 0; cnt--, j += dj) {
-		double t = (double)j / K, m, y;
+		double t = (double)j * invk, m, y;
 		if (!g->ymajor)
 			m = t, y = V0 + (t - e->cm) * ty;
 		else
 			y = t, m = mm + ty * t;
 		if (e->live) {
-			double fm = floor(m), fy = floor(y);
+			double fm = ffloor(m), fy = ffloor(y);
 			int32_t k = clampi((int32_t)fm, 0, e->em - 1);
 			int32_t bl = clampi((int32_t)fy, 0, e->ey - 1) / SKIP_ROWS;
 			if (!e->live[(size_t)k * e->nb + (size_t)bl]) {
@@ -299,26 +407,29 @@ static void cast(const env *e, const ray *r, int32_t V0, float out[4], align_ren
 			any = 1;
 			continue;
 		}
-		double rgb[3], sigma;
+		/* c: what this step adds, opacity-weighted, and its opacity. */
+		double c[4], alpha;
 		if (e->post) {
-			double c[4];
 			classify(e, smp.v, c);
-			sigma = c[3];
-			for (int i = 0; i < 3; i++)
-				rgb[i] = sigma > 0 ? c[i] / sigma : 0;
+			alpha = c[3];
 		} else {
-			sigma = smp.c[3];
+			/* Densities interpolated: opacity per unit length over
+			 * this step's world length. */
+			double sigma = smp.c[3];
+			alpha = sigma > 0 ? -expm1(-sigma * e->dt) : 0;
 			for (int i = 0; i < 3; i++)
-				rgb[i] = sigma > 0 ? smp.c[i] / sigma : 0;
+				c[i] = sigma > 0 ? smp.c[i] / sigma * alpha : 0;
 		}
-		if (!(sigma > 0))
+		if (!(alpha > 0))
 			continue;
-		if (e->lit)
+		if (e->lit) {
+			double rgb[3] = {c[0] / alpha, c[1] / alpha, c[2] / alpha};
 			shade(e, smp.g, rgb);
-		/* Opacity per unit length over this step's world length. */
-		double alpha = -expm1(-sigma * e->dt);
+			for (int i = 0; i < 3; i++)
+				c[i] = alpha * (isfinite(rgb[i]) ? rgb[i] : 0);
+		}
 		for (int i = 0; i < 3; i++)
-			C[i] += T * alpha * (isfinite(rgb[i]) ? rgb[i] : 0);
+			C[i] += T * c[i];
 		T *= 1 - alpha;
 		if (e->o->ert > 0 && 1 - T >= e->o->ert) {
 			st->terminated++;
@@ -405,30 +516,87 @@ static int setup(env *e, const align_slab *sl, const align_volume *vol, const al
 }
 
 /* Min and max of one column per plane and row block (rows one past the
- * block on each side, for interpolation), over the volume's planes. */
+ * block on each side, for interpolation), over the volume's planes.  One
+ * loop per voxel type: this pass reads every voxel a PU holds. */
+#define SUMMARIZE(T, CONV)                                                          \
+	for (int32_t k = 0; k < e->em; k++) {                                       \
+		const unsigned char *c = col + (size_t)k * e->rowstride;            \
+		for (size_t b = 0; b < e->nb; b++) {                                \
+			int32_t y0 = (int32_t)(b * SKIP_ROWS) - 1, y1 = (int32_t)((b + 1) * SKIP_ROWS); \
+			y0 = y0 < 0 ? 0 : y0;                                       \
+			y1 = y1 > e->ey - 1 ? e->ey - 1 : y1;                       \
+			T lo, hi, v;                                                \
+			memcpy(&lo, c + (size_t)y0 * sizeof(T), sizeof(T));         \
+			hi = lo;                                                    \
+			for (int32_t y = y0 + 1; y <= y1; y++) {                    \
+				memcpy(&v, c + (size_t)y * sizeof(T), sizeof(T));   \
+				lo = v < lo ? v : lo;                               \
+				hi = v > hi ? v : hi;                               \
+			}                                                           \
+			mm[2 * ((size_t)k * e->nb + b)] = CONV(lo);                 \
+			mm[2 * ((size_t)k * e->nb + b) + 1] = CONV(hi);             \
+		}                                                                   \
+	}
+#define AS_FLOAT(x) ((float)(x))
+
 static void summarize(const env *e, const unsigned char *col, float *mm)
 {
-	for (int32_t k = 0; k < e->em; k++)
-		for (size_t b = 0; b < e->nb; b++) {
-			int32_t y0 = (int32_t)(b * SKIP_ROWS) - 1, y1 = (int32_t)((b + 1) * SKIP_ROWS);
-			y0 = y0 < 0 ? 0 : y0;
-			y1 = y1 > e->ey - 1 ? e->ey - 1 : y1;
-			float lo = INFINITY, hi = -INFINITY;
-			const unsigned char *c = col + (size_t)k * e->rowstride;
-			for (int32_t y = y0; y <= y1; y++) {
-				float v = load(c + (size_t)y * e->vb, e->type);
-				lo = v < lo ? v : lo;
-				hi = v > hi ? v : hi;
+	switch (e->type) {
+	case ALIGN_U8: SUMMARIZE(uint8_t, AS_FLOAT) break;
+	case ALIGN_U16: SUMMARIZE(uint16_t, AS_FLOAT) break;
+	case ALIGN_I16: SUMMARIZE(int16_t, AS_FLOAT) break;
+	default: {
+		/* Floats: NaN compares false both ways, so a block whose first
+		 * voxel is NaN must not pin lo and hi; start from the infinities. */
+		for (int32_t k = 0; k < e->em; k++)
+			for (size_t b = 0; b < e->nb; b++) {
+				int32_t y0 = (int32_t)(b * SKIP_ROWS) - 1, y1 = (int32_t)((b + 1) * SKIP_ROWS);
+				y0 = y0 < 0 ? 0 : y0;
+				y1 = y1 > e->ey - 1 ? e->ey - 1 : y1;
+				float lo = INFINITY, hi = -INFINITY, v;
+				const unsigned char *c = col + (size_t)k * e->rowstride;
+				for (int32_t y = y0; y <= y1; y++) {
+					memcpy(&v, c + (size_t)y * 4, 4);
+					lo = v < lo ? v : lo;
+					hi = v > hi ? v : hi;
+				}
+				mm[2 * ((size_t)k * e->nb + b)] = lo;
+				mm[2 * ((size_t)k * e->nb + b) + 1] = hi;
 			}
-			mm[2 * ((size_t)k * e->nb + b)] = lo;
-			mm[2 * ((size_t)k * e->nb + b) + 1] = hi;
+	}
+	}
+}
+
+/* Column summaries for the slots a ray slot reads, kept while the window
+ * of slots slides along a PU: each column is summarized once per call. */
+typedef struct sumcache {
+	size_t slot[2 * MAXPAD + 2];
+	float *mm[2 * MAXPAD + 2];
+	unsigned long used[2 * MAXPAD + 2], clock;
+	int count;
+} sumcache;
+
+static const float *summary(const env *e, sumcache *sc, size_t slot, const unsigned char *col)
+{
+	int victim = 0;
+	for (int i = 0; i < sc->count; i++) {
+		if (sc->slot[i] == slot) {
+			sc->used[i] = ++sc->clock;
+			return sc->mm[i];
 		}
+		if (sc->used[i] < sc->used[victim])
+			victim = i;
+	}
+	sc->slot[victim] = slot;
+	sc->used[victim] = ++sc->clock;
+	summarize(e, col, sc->mm[victim]);
+	return sc->mm[victim];
 }
 
 /* The skip table of one ray slot from the summaries of its neighbourhood:
  * live if the union of value ranges meets the transfer function anywhere.
  * NaN never enters a range, and a range with NaN ends reads as live. */
-static void build_live(const env *e, float *const *mm, int ncols, unsigned char *live)
+static void build_live(const env *e, const float *const *mm, int ncols, unsigned char *live)
 {
 	for (int32_t k = 0; k < e->em; k++) {
 		int32_t k1 = k + 1 < e->em ? k + 1 : k;
@@ -450,38 +618,52 @@ int align_render_slab(const align_slab *sl, const align_volume *vol, const align
 {
 	if (!sl)
 		return ALIGN_EINVAL;
+	if (!tf)
+		return ALIGN_EINVAL;
+	align__tflut *lut;
+	int rc = o && b ? align__tflut_create(&lut, tf, align__render_lut_dt(o, &b->g)) : ALIGN_EINVAL;
+	if (rc)
+		return rc;
 	size_t owned = align_layout_owned(align_slab_layout(sl), align_slab_node(sl));
-	return align__render_slots(sl, vol, tf, o, b, 0, owned, st);
+	rc = align__render_slots(sl, vol, tf, lut, o, b, 0, owned, st);
+	align__tflut_destroy(lut);
+	return rc;
 }
 
 int align__render_slots(const align_slab *sl, const align_volume *vol, const align_tf *tf,
-                        const align_render_opts *o, align_base *b, size_t h0, size_t h1,
-                        align_render_stats *st)
+                        const align__tflut *lut, const align_render_opts *o, align_base *b,
+                        size_t h0, size_t h1, align_render_stats *st)
 {
-	if (!sl || !vol || !tf || !o || !b)
+	if (!sl || !vol || !tf || !lut || !o || !b)
 		return ALIGN_EINVAL;
 	env e;
 	int rc = setup(&e, sl, vol, tf, o, b);
 	if (rc)
 		return rc;
+	if (align__tflut_dt(lut) != align__render_lut_dt(o, &b->g))
+		return ALIGN_EINVAL; /* a table for another pass */
+	e.lut = lut;
 	align_render_stats local = {0, 0, 0, 0};
 	const align_layout *l = align_slab_layout(sl);
 	/* Skipping needs the columns a sample can read: the sampling's pad. */
 	int spad = o->sampling, ncols = 2 * spad + 1, skip = o->skip_empty && o->mode == ALIGN_MODE_COMPOSITE;
 	unsigned char *live = NULL;
-	float *mm[2 * MAXPAD + 1] = {NULL};
+	sumcache sc;
+	memset(&sc, 0, sizeof sc);
 	e.nb = ((size_t)e.ey + SKIP_ROWS - 1) / SKIP_ROWS;
 	if (skip) {
 		live = malloc((size_t)e.em * e.nb);
-		for (int c = 0; c < ncols; c++)
-			mm[c] = malloc((size_t)e.em * e.nb * 2 * sizeof(float));
 		int ok = live != NULL;
-		for (int c = 0; c < ncols; c++)
-			ok = ok && mm[c];
+		sc.count = ncols + 1;
+		for (int c = 0; c < sc.count; c++) {
+			sc.mm[c] = malloc((size_t)e.em * e.nb * 2 * sizeof(float));
+			sc.slot[c] = (size_t)-1;
+			ok = ok && sc.mm[c];
+		}
 		if (!ok) {
 			free(live);
-			for (int c = 0; c < ncols; c++)
-				free(mm[c]);
+			for (int c = 0; c < sc.count; c++)
+				free(sc.mm[c]);
 			return ALIGN_ENOMEM;
 		}
 	}
@@ -503,8 +685,12 @@ int align__render_slots(const align_slab *sl, const align_volume *vol, const ali
 		if (rc)
 			break;
 		if (skip) {
-			for (int d = -spad; d <= spad; d++)
-				summarize(&e, r.col[d + MAXPAD], mm[d + spad]);
+			const float *mm[2 * MAXPAD + 1];
+			for (int d = -spad; d <= spad; d++) {
+				int64_t sd = ((int64_t)slot + e.sigma * d) % (int64_t)e.n;
+				mm[d + spad] = summary(&e, &sc, (size_t)(sd < 0 ? sd + (int64_t)e.n : sd),
+				                       r.col[d + MAXPAD]);
+			}
 			build_live(&e, mm, ncols, live);
 			e.live = live;
 		}
@@ -519,8 +705,8 @@ int align__render_slots(const align_slab *sl, const align_volume *vol, const ali
 		}
 	}
 	free(live);
-	for (int c = 0; c < ncols; c++)
-		free(mm[c]);
+	for (int c = 0; c < sc.count; c++)
+		free(sc.mm[c]);
 	if (st) {
 		st->rays += local.rays;
 		st->samples += local.samples;

@@ -35,6 +35,7 @@ struct align_renderer {
 
 typedef struct job {
 	align_renderer *r;
+	const align__tflut *lut;
 	atomic_size_t next;
 	size_t chunks;
 	atomic_int rc;
@@ -61,7 +62,7 @@ static void *render_worker(void *arg)
 			per = (own + CHUNK - 1) / CHUNK;
 		}
 		size_t skip = c * CHUNK, end = skip + CHUNK < own ? skip + CHUNK : own;
-		int rc = align__render_slots(align_dvol_slab_c(r->d, q), r->vol, r->tf, &r->o,
+		int rc = align__render_slots(align_dvol_slab_c(r->d, q), r->vol, r->tf, j->lut, &r->o,
 		                             r->base, skip, end, &st);
 		if (rc)
 			atomic_store(&j->rc, rc);
@@ -80,7 +81,12 @@ static int render_all(align_renderer *r, align_render_stats *st)
 {
 	unsigned p = align_layout_desc_of(r->l)->nodes;
 	job j;
+	align__tflut *lut;
+	int rc = align__tflut_create(&lut, r->tf, align__render_lut_dt(&r->o, &r->base->g));
+	if (rc)
+		return rc;
 	j.r = r;
+	j.lut = lut;
 	j.chunks = 0;
 	/* Chunks never straddle two PUs: count them PU by PU. */
 	for (unsigned q = 0; q < p; q++)
@@ -103,6 +109,7 @@ static int render_all(align_renderer *r, align_render_stats *st)
 	for (unsigned i = 0; i < started; i++)
 		pthread_join(th[i], NULL);
 	pthread_mutex_destroy(&j.lock);
+	align__tflut_destroy(lut);
 	st->rays += j.st.rays;
 	st->samples += j.st.samples;
 	st->skipped += j.st.skipped;
