@@ -192,20 +192,35 @@ int align_warp(const align_base *b, const align_view_angles *view, double zoom,
 	double spc[3] = {g.sx, g.sy, g.sz};
 	double c[3] = {((double)g.nx - 1) / 2, ((double)g.ny - 1) / 2, ((double)g.nz - 1) / 2};
 	double hw = ((double)f->w - 1) / 2, hh = ((double)f->h - 1) / 2;
+	/* The map from pixel to base-plane coordinates is affine: find it from
+	 * three pixels, then step along rows. */
+	double a0, b0, ai, bi, aj, bj, p[3];
+	for (int k = 0; k < 3; k++)
+		p[k] = c[k] + ((-hw) * R[k] + hh * Uv[k]) / zoom / spc[k];
+	base_coords(&g, p, &a0, &b0);
+	for (int k = 0; k < 3; k++)
+		p[k] = c[k] + ((1 - hw) * R[k] + hh * Uv[k]) / zoom / spc[k];
+	base_coords(&g, p, &ai, &bi);
+	for (int k = 0; k < 3; k++)
+		p[k] = c[k] + ((-hw) * R[k] + (hh - 1) * Uv[k]) / zoom / spc[k];
+	base_coords(&g, p, &aj, &bj);
+	ai -= a0, bi -= b0, aj -= a0, bj -= b0;
+	double nu = (double)g.nu, nv = (double)g.nv;
 	for (size_t j = 0; j < f->h; j++)
 		for (size_t i = 0; i < f->w; i++) {
-			double p[3], a, bb;
-			for (int k = 0; k < 3; k++)
-				p[k] = c[k] + (((double)i - hw) * R[k] + (hh - (double)j) * Uv[k]) / zoom / spc[k];
-			base_coords(&g, p, &a, &bb);
+			double a = a0 + (double)i * ai + (double)j * aj;
+			double bb = b0 + (double)i * bi + (double)j * bj;
 			float *o = f->rgba + 4 * (j * f->w + i);
+			o[0] = o[1] = o[2] = o[3] = 0;
+			if (!(a > -1 && bb > -1 && a < nu && bb < nv))
+				continue; /* no base ray within reach: transparent */
 			double fa = floor(a), fb = floor(bb), wa = a - fa, wb = bb - fb;
 			double acc[4] = {0, 0, 0, 0};
 			for (int dy = 0; dy < 2; dy++)
 				for (int dx = 0; dx < 2; dx++) {
 					double w = (dx ? wa : 1 - wa) * (dy ? wb : 1 - wb);
 					double ia = fa + dx, ib = fb + dy;
-					if (w == 0 || ia < 0 || ib < 0 || ia >= (double)g.nu || ib >= (double)g.nv)
+					if (w == 0 || ia < 0 || ib < 0 || ia >= nu || ib >= nv)
 						continue;
 					const float *s = b->rgba + 4 * ((size_t)ia * g.nv + (size_t)ib);
 					for (int k = 0; k < 4; k++)
