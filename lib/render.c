@@ -188,11 +188,19 @@ static inline float load(const unsigned char *p, int type)
 }
 
 /* Voxel (U, y, k), inside the volume by the caller's checks. */
-static inline float vox(const env *e, const ray *r, int32_t U, int32_t y, int32_t k)
+/* The ray loop is compiled once per voxel type (cast_typed below): the
+ * type travels as a constant argument through these always-inlined steps. */
+#if defined(__GNUC__)
+#define HOT static inline __attribute__((always_inline))
+#else
+#define HOT static inline
+#endif
+
+HOT float vox(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, int type)
 {
 	int32_t d = U - e->P[k] - r->U0;
 	const unsigned char *c = r->col[d + MAXPAD];
-	return load(c + (size_t)k * e->rowstride + (size_t)y * e->vb, e->type);
+	return load(c + (size_t)k * e->rowstride + (size_t)y * e->vb, type);
 }
 
 /* floor() for the coordinates of a march (|x| < 2^31): a libm call on
@@ -210,14 +218,14 @@ static inline int32_t clampi(int32_t v, int32_t lo, int32_t hi)
 
 /* Central-difference gradient at voxel (U, y, k) in world units along
  * (u, y, m), one-sided at the volume's faces. */
-static void grad(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, double g[3])
+HOT void grad(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, double g[3], int type)
 {
 	int32_t a = clampi(U - 1, 0, e->eu - 1), b = clampi(U + 1, 0, e->eu - 1);
-	g[0] = b > a ? ((double)vox(e, r, b, y, k) - vox(e, r, a, y, k)) / ((b - a) * e->spc[0]) : 0;
+	g[0] = b > a ? ((double)vox(e, r, b, y, k, type) - vox(e, r, a, y, k, type)) / ((b - a) * e->spc[0]) : 0;
 	a = clampi(y - 1, 0, e->ey - 1), b = clampi(y + 1, 0, e->ey - 1);
-	g[1] = b > a ? ((double)vox(e, r, U, b, k) - vox(e, r, U, a, k)) / ((b - a) * e->spc[1]) : 0;
+	g[1] = b > a ? ((double)vox(e, r, U, b, k, type) - vox(e, r, U, a, k, type)) / ((b - a) * e->spc[1]) : 0;
 	a = clampi(k - 1, 0, e->em - 1), b = clampi(k + 1, 0, e->em - 1);
-	g[2] = b > a ? ((double)vox(e, r, U, y, b) - vox(e, r, U, y, a)) / ((b - a) * e->spc[2]) : 0;
+	g[2] = b > a ? ((double)vox(e, r, U, y, b, type) - vox(e, r, U, y, a, type)) / ((b - a) * e->spc[2]) : 0;
 }
 
 /* A reconstructed sample: scalar or classified colour, and its gradient. */
@@ -241,12 +249,12 @@ double align__render_lut_dt(const align_render_opts *o, const align_base_geom *g
 }
 
 /* Accumulate corner (U, y, k) with weight w into the sample. */
-static inline void corner(const env *e, const ray *r, int32_t U, int32_t y, int32_t k,
-                          double w, sample *s)
+HOT void corner(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, double w,
+                sample *s, int type)
 {
 	if (w == 0)
 		return; /* never read past a face for a weightless corner */
-	double v = vox(e, r, U, y, k);
+	double v = vox(e, r, U, y, k, type);
 	if (e->post) {
 		s->v += w * v;
 	} else {
@@ -257,26 +265,26 @@ static inline void corner(const env *e, const ray *r, int32_t U, int32_t y, int3
 	}
 	if (e->lit) {
 		double g[3];
-		grad(e, r, U, y, k, g);
+		grad(e, r, U, y, k, g, type);
 		for (int i = 0; i < 3; i++)
 			s->g[i] += w * g[i];
 	}
 }
 
 /* Bilinear in (u, y) on plane k. */
-static void plane(const env *e, const ray *r, double u, double y, int32_t k, double w,
-                  sample *s)
+HOT void plane(const env *e, const ray *r, double u, double y, int32_t k, double w,
+               sample *s, int type)
 {
 	double fu = ffloor(u), fy = ffloor(y), au = u - fu, ay = y - fy;
 	int32_t U = (int32_t)fu, Y = (int32_t)fy;
-	corner(e, r, U, Y, k, w * (1 - au) * (1 - ay), s);
-	corner(e, r, U + 1, Y, k, w * au * (1 - ay), s);
-	corner(e, r, U, Y + 1, k, w * (1 - au) * ay, s);
-	corner(e, r, U + 1, Y + 1, k, w * au * ay, s);
+	corner(e, r, U, Y, k, w * (1 - au) * (1 - ay), s, type);
+	corner(e, r, U + 1, Y, k, w * au * (1 - ay), s, type);
+	corner(e, r, U, Y + 1, k, w * (1 - au) * ay, s, type);
+	corner(e, r, U + 1, Y + 1, k, w * au * ay, s, type);
 }
 
 /* Reconstruct at (u, y, m); 0 if the sample lies outside the volume. */
-static int reconstruct(const env *e, const ray *r, double u, double y, double m, sample *s)
+HOT int reconstruct(const env *e, const ray *r, double u, double y, double m, sample *s, int type)
 {
 	s->v = 0;
 	if (!e->post)
@@ -290,7 +298,7 @@ static int reconstruct(const env *e, const ray *r, double u, double y, double m,
 		int32_t U = r->U0 + e->P[k];
 		if (U < 0 || U >= e->eu)
 			return 0;
-		corner(e, r, U, Y, k, 1, s);
+		corner(e, r, U, Y, k, 1, s, type);
 		return 1;
 	}
 	if (!(u >= 0 && u <= e->eu - 1 && y >= 0 && y <= e->ey - 1))
@@ -299,16 +307,16 @@ static int reconstruct(const env *e, const ray *r, double u, double y, double m,
 		int32_t k = (int32_t)ffloor(m + 0.5);
 		if (k < 0 || k >= e->em)
 			return 0;
-		plane(e, r, u, y, k, 1, s);
+		plane(e, r, u, y, k, 1, s, type);
 		return 1;
 	}
 	if (!(m >= 0 && m <= e->em - 1))
 		return 0;
 	double fm = ffloor(m), am = m - fm;
 	int32_t k = (int32_t)fm;
-	plane(e, r, u, y, k, 1 - am, s);
+	plane(e, r, u, y, k, 1 - am, s, type);
 	if (am > 0)
-		plane(e, r, u, y, k + 1, am, s);
+		plane(e, r, u, y, k + 1, am, s, type);
 	return 1;
 }
 
@@ -352,7 +360,8 @@ static void clip(double a, double b, double lo, double hi, double *t0, double *t
 		*t1 = y;
 }
 
-static void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render_stats *st)
+HOT void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render_stats *st,
+              int type)
 {
 	const align_base_geom *g = e->g;
 	unsigned K = e->o->samples;
@@ -398,7 +407,7 @@ static void cast(const env *e, const ray *r, int32_t V0, float out[4], align_ren
 			}
 		}
 		sample smp;
-		if (!reconstruct(e, r, um + s * m, y, m, &smp))
+		if (!reconstruct(e, r, um + s * m, y, m, &smp, type))
 			continue;
 		st->samples++;
 		if (e->o->mode == ALIGN_MODE_MIP) {
@@ -513,6 +522,28 @@ static int setup(env *e, const align_slab *sl, const align_volume *vol, const al
 			e->H[li][k] = h[k] / hn;
 	}
 	return 0;
+}
+
+/* All nv rays of one base column, by voxel type. */
+#define CAST_TYPED(name, T)                                                           \
+	static void name(const env *e, const ray *r, float *col, align_render_stats *st) \
+	{                                                                             \
+		for (size_t bv = 0; bv < e->g->nv; bv++)                              \
+			cast(e, r, e->g->v0 + (int32_t)bv, col + 4 * bv, st, T);      \
+	}
+CAST_TYPED(cast_u8, ALIGN_U8)
+CAST_TYPED(cast_u16, ALIGN_U16)
+CAST_TYPED(cast_i16, ALIGN_I16)
+CAST_TYPED(cast_f32, ALIGN_F32)
+
+static void cast_column(const env *e, const ray *r, float *col, align_render_stats *st)
+{
+	switch (e->type) {
+	case ALIGN_U8: cast_u8(e, r, col, st); break;
+	case ALIGN_U16: cast_u16(e, r, col, st); break;
+	case ALIGN_I16: cast_i16(e, r, col, st); break;
+	default: cast_f32(e, r, col, st); break;
+	}
 }
 
 /* Min and max of one column per plane and row block (rows one past the
@@ -700,8 +731,7 @@ int align__render_slots(const align_slab *sl, const align_volume *vol, const ali
 		for (int64_t U0 = first; U0 < g->u0 + (int64_t)g->nu; U0 += (int64_t)e.n) {
 			r.U0 = (int32_t)U0;
 			float *col = b->rgba + 4 * (size_t)(U0 - g->u0) * g->nv;
-			for (size_t bv = 0; bv < g->nv; bv++)
-				cast(&e, &r, g->v0 + (int32_t)bv, col + 4 * bv, &local);
+			cast_column(&e, &r, col, &local);
 		}
 	}
 	free(live);
