@@ -118,6 +118,25 @@ static void test_against_direct(void **state)
 		}
 		print_message("sampling %d: worst difference %.3g (bound %.3g)\n", sm, worst, bound[sm]);
 	}
+	/* Anisotropic spacing: alignment follows the rays in voxel units. */
+	align_volume_destroy(v);
+	v = blobs(20, 16, 24, 1, 1.3, 0.7);
+	static const double aviews[][3] = {{0, 0, 0}, {30, 20, 0}, {60, -45, 10}, {120, 0, 0},
+	                                   {210, 70, 0}, {300, 10, 0}};
+	for (int sm = 0; sm < 3; sm++)
+		for (size_t vi = 0; vi < sizeof aviews / sizeof aviews[0]; vi++) {
+			align_render_opts o;
+			align_render_opts_default(&o);
+			o.sampling = sm;
+			o.ert = 0;
+			dr_render(v, &dtf, sm, 1, 0, 0, aviews[vi][0], aviews[vi][1], aviews[vi][2], W, H, 1, ref);
+			align_frame *f = render_local(v, tf, &o, 2, ALIGN_PART_SLAB, aviews[vi], W, H);
+			double d = max_diff(f, ref);
+			if (d > bound[sm])
+				fail_msg("anisotropic: sampling %d view (%g, %g, %g): off by %g (bound %g)", sm,
+				         aviews[vi][0], aviews[vi][1], aviews[vi][2], d, bound[sm]);
+			align_frame_destroy(f);
+		}
 	free(ref);
 	align_tf_destroy(tf);
 	align_volume_destroy(v);
