@@ -228,16 +228,117 @@ static int accuracy(int argc, char **argv)
 	return rc;
 }
 
+/*
+ * What each effect of a scene costs: one frame of a 128^3 phantom with the
+ * effect and without, and what a frame costs when only one kind of view
+ * parameter changes (the stages that then run).
+ */
+static int effects(int argc, char **argv)
+{
+	size_t n = 128, runs = 3;
+	for (int i = 1; i < argc; i++) {
+		if (strcmp(argv[i], "--size") == 0 && i + 1 < argc) {
+			if (cli_parse_size(argv[++i], &n) || n < 8 || n > 1024)
+				return cli_usage("bench", "--size: want 8..1024");
+		} else {
+			return cli_usage("bench", "bench effects: unknown option '%s'", argv[i]);
+		}
+	}
+	align_volume *v;
+	align_tf *tf;
+	align_error err;
+	if (align_phantom(&v, "marschner-lobb", n, &err))
+		return cli_error("phantom: %s", err.msg);
+	if (align_tf_parse(tf_text, strlen(tf_text), &tf, &err))
+		return cli_error("bench tf: %s", err.msg);
+	size_t w, h;
+	align_frame_default_size(v, &w, &h);
+	align_frame *f;
+	align_frame_create(&f, w, h);
+	align_render_opts base;
+	align_render_opts_default(&base);
+	base.sampling = ALIGN_SAMPLE_TRILINEAR;
+	base.light[0][0] = 1, base.light[0][1] = 1, base.light[0][2] = -1;
+	static const char *const names[] = {
+		"trilinear, K 1, unlit, skip + ert (base)", "+ 1 light (gradients, +1 pad)",
+		"+ 2 samples per slice", "- empty-space skipping", "- early ray termination",
+		"pitch 0 (rows on voxels)", "nearest (no pads)", "MIP",
+	};
+	printf("What each effect costs: %zu^3 Marschner-Lobb, %zux%zu, yaw 30 pitch 20, 1 node, "
+	       "best of %zu\n\n%-42s %10s %12s %12s\n", n, w, h, runs, "scene", "ms/frame",
+	       "samples", "skipped");
+	int rc = CLI_OK;
+	for (size_t c = 0; c < sizeof names / sizeof names[0] && rc == CLI_OK; c++) {
+		align_render_opts o = base;
+		double pitch = 20;
+		switch (c) {
+		case 1: o.nlights = 1; break;
+		case 2: o.samples = 2; break;
+		case 3: o.skip_empty = 0; break;
+		case 4: o.ert = 0; break;
+		case 5: pitch = 0; break;
+		case 6: o.sampling = ALIGN_SAMPLE_NEAREST; break;
+		case 7: o.mode = ALIGN_MODE_MIP; break;
+		}
+		align_renderer *r;
+		int e = align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, &o);
+		if (e) {
+			rc = cli_align_error(e, "renderer");
+			break;
+		}
+		double best = INFINITY;
+		align_frame_stats st;
+		for (size_t k = 0; k < runs; k++) {
+			align_renderer_set(r, NULL, &o);
+			align_renderer_frame(r, &(align_view_angles){30, pitch, 0}, 1, f, &st);
+			best = st.render_s < best ? st.render_s : best;
+		}
+		printf("%-42s %10.1f %12llu %12llu\n", names[c], best * 1e3,
+		       (unsigned long long)st.render.samples, (unsigned long long)st.render.skipped);
+		align_renderer_destroy(r);
+	}
+	/* Frames that change one thing: the stages the renderer runs. */
+	align_renderer *r;
+	if (rc == CLI_OK && align_renderer_create(&r, v, 4, ALIGN_PART_SLAB, tf, &base) == 0) {
+		static const struct { const char *what; double yaw, pitch, roll, zoom; } steps[] = {
+			{"first frame (align, render, warp)", 30, 20, 0, 1},
+			{"nothing changed (copy)", 30, 20, 0, 1},
+			{"roll 10 (warp only)", 30, 20, 10, 1},
+			{"zoom 1.5 (warp only)", 30, 20, 10, 1.5},
+			{"pitch 25 (render + warp, no shift)", 30, 25, 10, 1.5},
+			{"yaw 31 (incremental align + render + warp)", 31, 25, 10, 1.5},
+		};
+		printf("\nOne change at a time, 4 simulated nodes:\n%-42s %8s %8s %8s %12s\n", "frame",
+		       "align", "render", "warp", "bytes moved");
+		for (size_t k = 0; k < sizeof steps / sizeof steps[0]; k++) {
+			align_frame_stats st;
+			align_renderer_frame(r, &(align_view_angles){steps[k].yaw, steps[k].pitch, steps[k].roll},
+			                     steps[k].zoom, f, &st);
+			printf("%-42s %8.2f %8.2f %8.2f %12llu\n", steps[k].what, st.align_s * 1e3,
+			       st.render_s * 1e3, st.warp_s * 1e3, (unsigned long long)st.shift.bytes_moved);
+		}
+		align_renderer_destroy(r);
+	}
+	align_frame_destroy(f);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+	return rc;
+}
+
 static void bench_usage(FILE *f)
 {
 	fprintf(f, "usage: alignctl bench accuracy [--sizes 128,256] [--runs K] [--csv FILE]\n"
+	           "       alignctl bench effects [--size N]\n"
 	           "       alignctl bench speed [--help]\n"
 	           "\n"
 	           "accuracy  image error (RMSE of premultiplied RGBA) against the analytic\n"
 	           "          Marschner-Lobb image versus render time per frame, for each\n"
 	           "          sampling mode x samples per slice (1, 2, 4) x pre/post\n"
 	           "          classification x shading off/on; best of K runs (default 3 at\n"
-	           "          N <= 128, else 1), one node, yaw 30 pitch 20.\n");
+	           "          N <= 128, else 1), one node, yaw 30 pitch 20.\n"
+	           "effects   what each effect of a scene costs (lights, samples, skipping,\n"
+	           "          early termination, pitch 0, nearest, MIP), and which stages a\n"
+	           "          frame runs when only roll, zoom, pitch or yaw change.\n");
 }
 
 int cmd_bench(int argc, char **argv)
@@ -252,6 +353,8 @@ int cmd_bench(int argc, char **argv)
 	}
 	if (strcmp(argv[1], "accuracy") == 0)
 		return accuracy(argc - 1, argv + 1);
+	if (strcmp(argv[1], "effects") == 0)
+		return effects(argc - 1, argv + 1);
 	if (strcmp(argv[1], "speed") == 0)
 		return bench_speed(argc - 1, argv + 1);
 	return cli_usage("bench", "bench: unknown benchmark '%s'", argv[1]);
