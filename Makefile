@@ -35,6 +35,11 @@ UV_CFLAGS  := $(shell $(PKG) --cflags libuv)
 UV_LIBS    := $(shell $(PKG) --libs libuv)
 CMOCKA_CFLAGS := $(shell $(PKG) --cflags cmocka)
 CMOCKA_LIBS   := $(shell $(PKG) --libs cmocka)
+# VolPack is optional: only `alignctl bench speed` compares against it.
+ifneq ($(wildcard /usr/include/volpack.h),)
+VOLPACK_CPPFLAGS := -DHAVE_VOLPACK
+VOLPACK_LIBS     := -lvolpack
+endif
 
 ifeq ($(SAN),1)
 O        := build/san
@@ -95,7 +100,9 @@ endif
 $(ALIGNCTL): $(CLI_OBJ) $(LIBA)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIBA) $(LIBDEPS)
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIBA) $(VOLPACK_LIBS) $(LIBDEPS)
+
+$(O)/client/bench_volpack.o: CPPFLAGS += $(VOLPACK_CPPFLAGS)
 
 $(ALIGND): $(DMN_OBJ) $(LIBA)
 	@mkdir -p $(dir $@)

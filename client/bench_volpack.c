@@ -1,0 +1,265 @@
+/*
+ * alignctl bench speed, part 3: render time per frame against VolPack
+ * (Lacroute's shear-warp) on the same volume, image size and transfer
+ * function.  The volume is VolPack's classic MRI-sized 128x128x84, a
+ * Marschner-Lobb signal resampled to those dimensions, u8.
+ *
+ * VolPack runs its classified path as its examples do: vpClassifyScalars
+ * once (normals and gradients from the scalars), then per frame a view
+ * matrix, vpShadeTable (the lookup shader's table depends on the view)
+ * and vpRenderClassifiedVolume.  It pre-classifies and pre-shades voxels,
+ * resamples bilinearly within slices, and drops voxels under its minimum
+ * opacity (0.05, as its examples): our bilinear + shading is its quality.
+ *
+ * Opacity: our transfer function gives sigma per unit world length;
+ * VolPack's table gives alpha per voxel (it corrects that for the slice
+ * spacing of oblique views itself), so its table is
+ * alpha_voxel(v) = 1 - exp(-sigma(v) * 1) for unit voxel spacing.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "cli.h"
+#include "bench_speed.h"
+#ifdef HAVE_VOLPACK
+#include <volpack.h>
+#endif
+
+#define VX 128
+#define VY 128
+#define VZ 84
+#define IMG 256
+/* Both images span 1.5 of VolPack's units (its largest axis, 128 voxels)
+ * across 256 pixels, so the rotated volume fits. */
+#define HALF_WINDOW 0.75
+#define ZOOM ((double)IMG / (2 * HALF_WINDOW * VX))
+
+/* A band around the 0.5 iso-value, constant colour so that VolPack's one
+ * material carries it exactly. */
+static const char tf_text[] = "0 1 0.8 0.5 0\n115 1 0.8 0.5 0\n140 1 0.8 0.5 1.5\n"
+                              "255 1 0.8 0.5 1.5\n";
+static const float tf_rgb[3] = {1, 0.8f, 0.5f};
+static const double light[3] = {0.3, 0.3, 1};
+static const align_view_angles views[] = {{10, 15, 0}, {35, 15, 0}, {60, 15, 0}, {80, 15, 0}};
+#define NVIEWS (sizeof views / sizeof views[0])
+
+static align_volume *phantom(void)
+{
+	align_volume *v;
+	if (align_volume_create(&v, VX, VY, VZ, ALIGN_U8))
+		return NULL;
+	for (size_t z = 0; z < VZ; z++)
+		for (size_t y = 0; y < VY; y++)
+			for (size_t x = 0; x < VX; x++)
+				align_volume_set(v, x, y, z,
+				                 255 * align_marschner_lobb(-1 + 2.0 * x / (VX - 1),
+				                                            -1 + 2.0 * y / (VY - 1),
+				                                            -1 + 2.0 * z / (VZ - 1)));
+	return v;
+}
+
+/* Optional: BENCH_IMAGES=DIR writes both renders of the first view, to
+ * check by eye that the two set-ups show the same thing. */
+static void save_ppm(const char *name, const unsigned char *rgb)
+{
+	const char *dir = getenv("BENCH_IMAGES");
+	char path[1100];
+	if (!dir)
+		return;
+	snprintf(path, sizeof path, "%s/%s", dir, name);
+	FILE *f = fopen(path, "wb");
+	if (!f)
+		return;
+	fprintf(f, "P6\n%d %d\n255\n", IMG, IMG);
+	fwrite(rgb, 3, (size_t)IMG * IMG, f);
+	fclose(f);
+}
+
+#ifdef HAVE_VOLPACK
+typedef struct vp_voxel {
+	unsigned short normal;
+	unsigned char scalar, grad;
+} vp_voxel;
+enum { NORM_FIELD, SCALAR_FIELD, GRAD_FIELD };
+
+static int vp_fail(vpContext *vpc, const char *what)
+{
+	cli_error("VolPack %s: %s", what, vpGetErrorString(vpGetError(vpc)));
+	return -1;
+}
+
+/* ms per frame of VolPack's classified path over the views, passes times. */
+static double volpack_ms(const align_volume *v, const align_tf *tf, unsigned passes)
+{
+	static float shade[(VP_NORM_MAX + 1) * 3];
+	static float opac[VP_SCALAR_MAX + 1];
+	unsigned char *img = malloc((size_t)IMG * IMG * 3);
+	vpContext *vpc = vpCreateContext();
+	vp_voxel *dummy = NULL;
+	double ms = NAN;
+	if (!img || !vpc)
+		goto out;
+	for (int i = 0; i <= VP_SCALAR_MAX; i++) {
+		float c[4];
+		align_tf_eval(tf, i, c);
+		opac[i] = (float)-expm1(-(double)c[3]);
+	}
+	if (vpSetVolumeSize(vpc, VX, VY, VZ) ||
+	    vpSetVoxelSize(vpc, sizeof(vp_voxel), 3, 1, 1) ||
+	    vpSetVoxelField(vpc, NORM_FIELD, sizeof dummy->normal, vpFieldOffset(dummy, normal),
+	                    VP_NORM_MAX) ||
+	    vpSetVoxelField(vpc, SCALAR_FIELD, sizeof dummy->scalar, vpFieldOffset(dummy, scalar),
+	                    VP_SCALAR_MAX) ||
+	    vpSetVoxelField(vpc, GRAD_FIELD, sizeof dummy->grad, vpFieldOffset(dummy, grad),
+	                    VP_GRAD_MAX)) {
+		vp_fail(vpc, "volume");
+		goto out;
+	}
+	if (vpSetClassifierTable(vpc, 0, SCALAR_FIELD, opac, sizeof opac) ||
+	    vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05) ||
+	    vpClassifyScalars(vpc, v->data, (int)align_volume_bytes(v), SCALAR_FIELD, GRAD_FIELD,
+	                      NORM_FIELD)) {
+		vp_fail(vpc, "classification");
+		goto out;
+	}
+	/* Blinn-Phong as ours: ka*c + kd*c*|N.L| + ks*|N.H|^20, two-sided. */
+	double ka = 0.3, kd = 0.7, ks = 0.3;
+	if (vpSetLookupShader(vpc, 3, 1, NORM_FIELD, shade, sizeof shade, 0, NULL, 0) ||
+	    vpSetMaterial(vpc, VP_MATERIAL0, VP_AMBIENT, VP_BOTH_SIDES, ka * 255 * tf_rgb[0],
+	                  ka * 255 * tf_rgb[1], ka * 255 * tf_rgb[2]) ||
+	    vpSetMaterial(vpc, VP_MATERIAL0, VP_DIFFUSE, VP_BOTH_SIDES, kd * 255 * tf_rgb[0],
+	                  kd * 255 * tf_rgb[1], kd * 255 * tf_rgb[2]) ||
+	    vpSetMaterial(vpc, VP_MATERIAL0, VP_SPECULAR, VP_BOTH_SIDES, ks * 255, ks * 255, ks * 255) ||
+	    vpSetMaterial(vpc, VP_MATERIAL0, VP_SHINYNESS, VP_BOTH_SIDES, 20, 0, 0) ||
+	    vpSetLight(vpc, VP_LIGHT0, VP_DIRECTION, light[0], light[1], light[2]) ||
+	    vpSetLight(vpc, VP_LIGHT0, VP_COLOR, 1, 1, 1) || vpEnable(vpc, VP_LIGHT0, 1) ||
+	    vpEnable(vpc, VP_LIGHT_BOTH_SIDES, 1) ||
+	    vpSetImage(vpc, img, IMG, IMG, IMG * 3, VP_RGB) ||
+	    vpSetd(vpc, VP_MAX_RAY_OPACITY, 0.99) || vpCurrentMatrix(vpc, VP_PROJECT) ||
+	    vpIdentityMatrix(vpc) ||
+	    vpWindow(vpc, VP_PARALLEL, -HALF_WINDOW, HALF_WINDOW, -HALF_WINDOW, HALF_WINDOW, -1, 1)) {
+		vp_fail(vpc, "set-up");
+		goto out;
+	}
+	double t = 0;
+	unsigned frames = 0;
+	for (unsigned p = 0; p <= passes; p++)
+		for (size_t i = 0; i < NVIEWS; i++) {
+			double t0 = bench_now();
+			if (vpCurrentMatrix(vpc, VP_MODEL) || vpIdentityMatrix(vpc) ||
+			    vpRotate(vpc, VP_X_AXIS, views[i].pitch) ||
+			    vpRotate(vpc, VP_Y_AXIS, views[i].yaw) || vpShadeTable(vpc) ||
+			    vpRenderClassifiedVolume(vpc)) {
+				vp_fail(vpc, "render");
+				goto out;
+			}
+			if (p > 0) { /* pass 0 warms up */
+				t += bench_now() - t0;
+				frames++;
+			}
+			if (p == 0 && i == 0)
+				save_ppm("volpack.ppm", img);
+		}
+	ms = t / frames * 1e3;
+out:
+	if (vpc)
+		vpDestroyContext(vpc);
+	free(img);
+	return ms;
+}
+#endif
+
+/* ms per frame of align_renderer over the views (1 node). */
+static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, int classify,
+                      unsigned threads, unsigned passes)
+{
+	align_render_opts o;
+	align_render_opts_default(&o);
+	o.sampling = sampling;
+	o.classify = classify;
+	o.nlights = 1;
+	memcpy(o.light[0], light, sizeof light);
+	align_renderer *r;
+	align_frame *f;
+	if (align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, &o))
+		return NAN;
+	align_renderer_threads(r, threads);
+	if (align_frame_create(&f, IMG, IMG)) {
+		align_renderer_destroy(r);
+		return NAN;
+	}
+	double t = 0;
+	unsigned frames = 0;
+	int rc = 0;
+	for (unsigned p = 0; p <= passes && rc == 0; p++)
+		for (size_t i = 0; i < NVIEWS && rc == 0; i++) {
+			double t0 = bench_now();
+			rc = align_renderer_frame(r, &views[i], ZOOM, f, NULL);
+			if (p > 0) {
+				t += bench_now() - t0;
+				frames++;
+			}
+			if (p == 0 && i == 0 && sampling == ALIGN_SAMPLE_BILINEAR && threads == 0 &&
+			    classify == ALIGN_CLASSIFY_POST && getenv("BENCH_IMAGES")) {
+				unsigned char *rgb = malloc((size_t)IMG * IMG * 3);
+				for (size_t k = 0; rgb && k < (size_t)IMG * IMG * 3; k++) {
+					float c = f->rgba[k / 3 * 4 + k % 3] * 255;
+					rgb[k] = (unsigned char)(c > 255 ? 255 : c < 0 ? 0 : c);
+				}
+				if (rgb)
+					save_ppm("ours.ppm", rgb);
+				free(rgb);
+			}
+		}
+	align_frame_destroy(f);
+	align_renderer_destroy(r);
+	return rc ? NAN : t / frames * 1e3;
+}
+
+int bench_volpack(bench *b)
+{
+	printf("3. render time per frame against VolPack, %dx%dx%d u8 to %dx%d\n", VX, VY, VZ, IMG, IMG);
+	align_volume *v = phantom();
+	align_tf *tf;
+	align_error err;
+	if (!v)
+		return cli_error("bench volpack: out of memory");
+	if (align_tf_parse(tf_text, strlen(tf_text), &tf, &err)) {
+		align_volume_destroy(v);
+		return cli_error("bench tf: %s", err.msg);
+	}
+	unsigned passes = b->quick ? 1 : 3;
+	double vp = NAN;
+	const char *why = "VolPack not installed (apt-get install libvolpack1-dev)";
+#ifdef HAVE_VOLPACK
+	vp = volpack_ms(v, tf, passes);
+	why = "classified, lookup shader, 1 light, min opacity 0.05, ert 0.99, 1 thread";
+#endif
+	if (isnan(vp))
+		printf("  %s\n", why);
+	bench_add(b, "VolPack vpRenderClassifiedVolume (reference)", "ms", vp, NAN, NAN, GOAL_NONE, 0,
+	          why);
+	static const struct {
+		const char *name;
+		int sampling, classify;
+		unsigned threads;
+		double goal;
+	} runs[] = {
+		{"ours bilinear+shading, all threads", ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 0, 1},
+		{"ours bilinear+shading, 1 thread", ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 1, 1},
+		{"ours bilinear+shading, pre-class, all threads", ALIGN_SAMPLE_BILINEAR,
+		 ALIGN_CLASSIFY_PRE, 0, 1},
+		{"ours trilinear+shading, all threads", ALIGN_SAMPLE_TRILINEAR, ALIGN_CLASSIFY_POST, 0, 2},
+	};
+	int rc = CLI_OK;
+	for (size_t i = 0; i < sizeof runs / sizeof runs[0]; i++) {
+		double ms = ours_ms(v, tf, runs[i].sampling, runs[i].classify, runs[i].threads, passes);
+		if (isnan(ms))
+			rc = cli_error("bench: %s failed", runs[i].name);
+		bench_add(b, runs[i].name, "ms", ms, vp, NAN, GOAL_LE, runs[i].goal,
+		          "1 node, post-classified unless said, ert 0.99; align+render+warp per frame");
+	}
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+	return rc;
+}
