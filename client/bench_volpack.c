@@ -125,11 +125,11 @@ static double volpack_ms(const align_volume *v, const align_tf *tf, unsigned pas
 	/* Blinn-Phong as ours: ka*c + kd*c*|N.L| + ks*|N.H|^20, two-sided. */
 	double ka = 0.3, kd = 0.7, ks = 0.3;
 	if (vpSetLookupShader(vpc, 3, 1, NORM_FIELD, shade, sizeof shade, 0, NULL, 0) ||
-	    vpSetMaterial(vpc, VP_MATERIAL0, VP_AMBIENT, VP_BOTH_SIDES, ka * 255 * tf_rgb[0],
-	                  ka * 255 * tf_rgb[1], ka * 255 * tf_rgb[2]) ||
-	    vpSetMaterial(vpc, VP_MATERIAL0, VP_DIFFUSE, VP_BOTH_SIDES, kd * 255 * tf_rgb[0],
-	                  kd * 255 * tf_rgb[1], kd * 255 * tf_rgb[2]) ||
-	    vpSetMaterial(vpc, VP_MATERIAL0, VP_SPECULAR, VP_BOTH_SIDES, ks * 255, ks * 255, ks * 255) ||
+	    vpSetMaterial(vpc, VP_MATERIAL0, VP_AMBIENT, VP_BOTH_SIDES, ka * tf_rgb[0],
+	                  ka * tf_rgb[1], ka * tf_rgb[2]) ||
+	    vpSetMaterial(vpc, VP_MATERIAL0, VP_DIFFUSE, VP_BOTH_SIDES, kd * tf_rgb[0],
+	                  kd * tf_rgb[1], kd * tf_rgb[2]) ||
+	    vpSetMaterial(vpc, VP_MATERIAL0, VP_SPECULAR, VP_BOTH_SIDES, ks, ks, ks) ||
 	    vpSetMaterial(vpc, VP_MATERIAL0, VP_SHINYNESS, VP_BOTH_SIDES, 20, 0, 0) ||
 	    vpSetLight(vpc, VP_LIGHT0, VP_DIRECTION, light[0], light[1], light[2]) ||
 	    vpSetLight(vpc, VP_LIGHT0, VP_COLOR, 1, 1, 1) || vpEnable(vpc, VP_LIGHT0, 1) ||
@@ -171,7 +171,7 @@ out:
 
 /* ms per frame of align_renderer over the views (1 node). */
 static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, int classify,
-                      unsigned threads, unsigned passes)
+                      unsigned threads, unsigned passes, double split[3])
 {
 	align_render_opts o;
 	align_render_opts_default(&o);
@@ -191,13 +191,16 @@ static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, i
 	double t = 0;
 	unsigned frames = 0;
 	int rc = 0;
+	split[0] = split[1] = split[2] = 0;
 	for (unsigned p = 0; p <= passes && rc == 0; p++)
 		for (size_t i = 0; i < NVIEWS && rc == 0; i++) {
+			align_frame_stats st;
 			double t0 = bench_now();
-			rc = align_renderer_frame(r, &views[i], ZOOM, f, NULL);
+			rc = align_renderer_frame(r, &views[i], ZOOM, f, &st);
 			if (p > 0) {
 				t += bench_now() - t0;
 				frames++;
+				split[0] += st.align_s, split[1] += st.render_s, split[2] += st.warp_s;
 			}
 			if (p == 0 && i == 0 && sampling == ALIGN_SAMPLE_BILINEAR && threads == 0 &&
 			    classify == ALIGN_CLASSIFY_POST && getenv("BENCH_IMAGES")) {
@@ -213,6 +216,8 @@ static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, i
 		}
 	align_frame_destroy(f);
 	align_renderer_destroy(r);
+	for (int k = 0; k < 3; k++)
+		split[k] = frames ? split[k] / frames * 1e3 : 0;
 	return rc ? NAN : t / frames * 1e3;
 }
 
@@ -253,11 +258,14 @@ int bench_volpack(bench *b)
 	};
 	int rc = CLI_OK;
 	for (size_t i = 0; i < sizeof runs / sizeof runs[0]; i++) {
-		double ms = ours_ms(v, tf, runs[i].sampling, runs[i].classify, runs[i].threads, passes);
+		double split[3], ms = ours_ms(v, tf, runs[i].sampling, runs[i].classify,
+		                              runs[i].threads, passes, split);
 		if (isnan(ms))
 			rc = cli_error("bench: %s failed", runs[i].name);
-		bench_add(b, runs[i].name, "ms", ms, vp, NAN, GOAL_LE, runs[i].goal,
-		          "1 node, post-classified unless said, ert 0.99; align+render+warp per frame");
+		char note[96];
+		snprintf(note, sizeof note, "per frame: align %.2f + render %.2f + warp %.2f ms; ert 0.99",
+		         split[0], split[1], split[2]);
+		bench_add(b, runs[i].name, "ms", ms, vp, NAN, GOAL_LE, runs[i].goal, note);
 	}
 	align_tf_destroy(tf);
 	align_volume_destroy(v);
