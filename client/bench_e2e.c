@@ -11,6 +11,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include "cli.h"
 #include "bench_speed.h"
 
@@ -82,7 +83,16 @@ static int write_angles(const char *path, unsigned frames)
 
 /* Part 5 in one process: P PUs on P render threads (one core each), the
  * same frames as part 4; the ratio is fps(2) / fps(1). */
-static double inproc_fps(const align_volume *v, const align_tf *tf, unsigned p, unsigned frames)
+static double cpu_now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* cores: CPU time over wall time, what the machine actually gave us. */
+static double inproc_fps(const align_volume *v, const align_tf *tf, unsigned p, unsigned frames,
+                         double *cores)
 {
 	align_render_opts o;
 	align_render_opts_default(&o);
@@ -97,13 +107,14 @@ static double inproc_fps(const align_volume *v, const align_tf *tf, unsigned p, 
 		align_renderer_destroy(r);
 		return NAN;
 	}
-	double t0 = bench_now();
+	double t0 = bench_now(), c0 = cpu_now();
 	int rc = 0;
 	for (unsigned i = 0; i < frames && rc == 0; i++) {
 		align_view_angles va = {i, 0, 0};
 		rc = align_renderer_frame(r, &va, 1, f, NULL);
 	}
 	double t = bench_now() - t0;
+	*cores = (cpu_now() - c0) / t;
 	align_frame_destroy(f);
 	align_renderer_destroy(r);
 	return rc ? NAN : frames / t;
@@ -120,11 +131,12 @@ static int speedup(bench *b, size_t n, unsigned frames)
 		align_volume_destroy(v);
 		return cli_error("bench: transfer function");
 	}
-	double f1 = inproc_fps(v, tf, 1, frames), f2 = inproc_fps(v, tf, 2, frames);
-	char m[72];
+	double c1, c2, f1 = inproc_fps(v, tf, 1, frames, &c1), f2 = inproc_fps(v, tf, 2, frames, &c2);
+	char m[72], note[96];
 	snprintf(m, sizeof m, "1->2 nodes speed-up %zu^3 (in-process)", n);
-	bench_add(b, m, "fps", f2, f1, NAN, GOAL_GE, 1.8,
-	          "align+render+warp, one render thread per node (1 core per node); ref = 1 node");
+	snprintf(note, sizeof note, "1 render thread per node; CPU/wall %.2f (1 node), %.2f (2 nodes)",
+	         c1, c2);
+	bench_add(b, m, "fps", f2, f1, NAN, GOAL_GE, 1.8, note);
 	align_tf_destroy(tf);
 	align_volume_destroy(v);
 	return isnan(f1 + f2) ? CLI_FAIL : CLI_OK;

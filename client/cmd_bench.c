@@ -231,13 +231,17 @@ static int accuracy(int argc, char **argv)
 static void bench_usage(FILE *f)
 {
 	fprintf(f, "usage: alignctl bench accuracy [--sizes 128,256] [--runs K] [--csv FILE]\n"
-	           "       alignctl bench speed [--help]\n"
+	           "       alignctl bench speed [--csv FILE] [--only PARTS] [--quick] [--alignd PATH]\n"
 	           "\n"
 	           "accuracy  image error (RMSE of premultiplied RGBA) against the analytic\n"
 	           "          Marschner-Lobb image versus render time per frame, for each\n"
 	           "          sampling mode x samples per slice (1, 2, 4) x pre/post\n"
 	           "          classification x shading off/on; best of K runs (default 3 at\n"
-	           "          N <= 128, else 1), one node, yaw 30 pitch 20.\n");
+	           "          N <= 128, else 1), one node, yaw 30 pitch 20.\n"
+	           "speed     ratios against this machine's limits, in one run: the local shear\n"
+	           "          against memcpy, ring shifts on 2 alignd against raw TCP, render time\n"
+	           "          against VolPack, end-to-end frames per second on rings of 1, 2, 4,\n"
+	           "          the ring's memory, the 1 -> 2 node speed-up ('bench speed --help').\n");
 }
 
 int cmd_bench(int argc, char **argv)

@@ -48,6 +48,35 @@ void bench_add(bench *b, const char *metric, const char *unit, double ours, doub
 	fflush(stdout);
 }
 
+/* Seconds for memcpy of `bytes` in copies of buf bytes between two
+ * buffers of that size, best of 3; NaN without memory. */
+static double memcpy_secs(double bytes, size_t buf)
+{
+	unsigned char *src = malloc(buf), *dst = malloc(buf);
+	double best = NAN;
+	if (src && dst) {
+		memset(src, 1, buf);
+		memset(dst, 2, buf); /* fault the pages in before timing */
+		volatile unsigned sink = 0;
+		best = INFINITY;
+		for (int run = 0; run < 3; run++) {
+			double left = bytes, t0 = bench_now();
+			for (size_t k = 0; left > 0 && k < 1000000; k++) {
+				size_t c = left < (double)buf ? (size_t)left : buf;
+				memcpy(dst, src, c);
+				sink += dst[c / 2]; /* the copy is used: not optimised away */
+				left -= (double)c;
+			}
+			double t = bench_now() - t0;
+			best = t < best ? t : best;
+		}
+		(void)sink;
+	}
+	free(src);
+	free(dst);
+	return best;
+}
+
 /* Part 1: the local shear.  Every byte a plan moves inside a PU and
  * between PUs (align_stats: voxels_local * voxel bytes + bytes_moved)
  * against memcpy of as many bytes between two buffers larger than cache. */
@@ -84,32 +113,16 @@ static int shear_one(bench *b, size_t n, unsigned p, unsigned char *vol)
 	if (rc)
 		return cli_align_error(rc, "bench shear");
 	double bytes = (double)tot.voxels_local * 1 + (double)tot.bytes_moved;
-	/* memcpy of as many bytes, 64 MiB at a time between two 64 MiB buffers. */
-	size_t big = (size_t)64 << 20;
-	unsigned char *src = malloc(big), *dst = malloc(big);
-	if (!src || !dst) {
-		free(src);
-		free(dst);
+	/* memcpy of as many bytes between two 64 MiB buffers (the reference)
+	 * and between two of the volume's size (the shear's footprint). */
+	double big = memcpy_secs(bytes, (size_t)64 << 20), small = memcpy_secs(bytes, n * n * n);
+	if (isnan(big + small))
 		return cli_error("bench shear: out of memory");
-	}
-	memset(src, 1, big);
-	memset(dst, 2, big); /* fault the pages in before timing */
-	volatile unsigned sink = 0;
-	double left = bytes, t0 = bench_now();
-	for (size_t k = 0; left > 0 && k < 100000; k++) {
-		size_t c = left < (double)big ? (size_t)left : big;
-		memcpy(dst, src, c);
-		sink += dst[c / 2];
-		left -= (double)c;
-	}
-	double tm = bench_now() - t0;
-	(void)sink;
-	free(src);
-	free(dst);
 	char m[72], note[96];
 	snprintf(m, sizeof m, "shear %zu^3 u8, p=%u, 1-deg 0..90..0", n, p);
-	snprintf(note, sizeof note, "%.0f MB moved in %.3f s (plans' align_stats)", bytes / 1e6, t);
-	bench_add(b, m, "GB/s", bytes / t / 1e9, bytes / tm / 1e9, NAN, GOAL_GE, 0.7, note);
+	snprintf(note, sizeof note, "%.0f MB moved in %.3f s; memcpy %.1f GB/s at volume-sized buffers",
+	         bytes / 1e6, t, bytes / small / 1e9);
+	bench_add(b, m, "GB/s", bytes / t / 1e9, bytes / big / 1e9, NAN, GOAL_GE, 0.7, note);
 	return CLI_OK;
 }
 
@@ -220,7 +233,15 @@ int bench_speed(int argc, char **argv)
 	signal(SIGHUP, on_signal);
 	signal(SIGPIPE, SIG_IGN);
 	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-	printf("bench speed: %ld processors online; numbers are noisy on a shared machine\n\n", cpus);
+	double load = NAN;
+	FILE *la = fopen("/proc/loadavg", "r");
+	if (la) {
+		if (fscanf(la, "%lf", &load) != 1)
+			load = NAN;
+		fclose(la);
+	}
+	/* Other work on the machine shows in every ratio: say how much. */
+	printf("bench speed: %ld processors online, load average %.2f at the start\n\n", cpus, load);
 	static const struct { const char *name; int (*run)(bench *); } parts[] = {
 		{"shear", bench_shear}, {"net", bench_net}, {"volpack", bench_volpack}, {"e2e", bench_e2e},
 	};
