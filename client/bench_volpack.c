@@ -38,7 +38,6 @@
  * material carries it exactly. */
 static const char tf_text[] = "0 1 0.8 0.5 0\n115 1 0.8 0.5 0\n140 1 0.8 0.5 1.5\n"
                               "255 1 0.8 0.5 1.5\n";
-static const float tf_rgb[3] = {1, 0.8f, 0.5f};
 static const double light[3] = {0.3, 0.3, 1};
 static const align_view_angles views[] = {{10, 15, 0}, {35, 15, 0}, {60, 15, 0}, {80, 15, 0}};
 #define NVIEWS (sizeof views / sizeof views[0])
@@ -76,6 +75,8 @@ static void save_ppm(const char *name, const unsigned char *rgb)
 }
 
 #ifdef HAVE_VOLPACK
+static const float tf_rgb[3] = {1, 0.8f, 0.5f}; /* the colour of tf_text */
+
 typedef struct vp_voxel {
 	unsigned short normal;
 	unsigned char scalar, grad;

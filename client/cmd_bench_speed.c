@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include "cli.h"
 #include "bench_speed.h"
@@ -182,9 +183,21 @@ static void usage(FILE *f)
 	           "beside this alignctl).\n");
 }
 
+static char scratch[256]; /* for the signal handler */
+
+/* Kill the children, remove the scratch directory (fork and execv are
+ * async-signal-safe), then die of the signal. */
 static void on_signal(int sig)
 {
 	bench_kill_all();
+	pid_t p = fork();
+	if (p == 0) {
+		char *rm[] = {"/bin/rm", "-rf", scratch, NULL};
+		execv(rm[0], rm);
+		_exit(127);
+	}
+	if (p > 0)
+		waitpid(p, NULL, 0);
 	signal(sig, SIG_DFL);
 	raise(sig);
 }
@@ -227,6 +240,7 @@ int bench_speed(int argc, char **argv)
 	snprintf(b.tmp, sizeof b.tmp, "%s/alignctl-speed.XXXXXX", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp");
 	if (!mkdtemp(b.tmp))
 		return cli_error("bench speed: cannot make a scratch directory");
+	memcpy(scratch, b.tmp, sizeof scratch);
 	atexit(bench_kill_all);
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
