@@ -342,6 +342,23 @@ ALIGN_EXTERN int align_slab_round_apply(align_slab *s, const align_plan *p,
 ALIGN_EXTERN int align_slab_step_end(align_slab *s, const align_plan *p,
                                      size_t st);
 
+/*
+ * Slab files, so a restarted node takes its slab back from disk.  Save
+ * writes the slab, which must be in the initial state (ALIGN_ESTATE), to
+ * path (via path.tmp and a rename) with a header naming the layout and the
+ * node and CRC-32s of header and cells; ALIGN_EIO with the system's reason.
+ * Restore reads such a file into a slab made for the same layout and node
+ * and resets it to the initial state; on any error the slab is unchanged:
+ * ALIGN_EIO, ALIGN_EFORMAT (not a slab file, or data past its end),
+ * ALIGN_ETRUNCATED, ALIGN_ECHECKSUM, ALIGN_EUNSUPPORTED (another version),
+ * ALIGN_EMISMATCH (another layout or node), ALIGN_ENOMEM.  err, if not
+ * NULL, names the file and the problem.
+ */
+ALIGN_EXTERN int align_slab_save(const align_slab *s, const char *path,
+                                 align_error *err);
+ALIGN_EXTERN int align_slab_restore(align_slab *s, const char *path,
+                                    align_error *err);
+
 /* ------------------------------------------------------------------------
  * Distributed volumes simulated in one process
  *

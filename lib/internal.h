@@ -177,4 +177,10 @@ double align__tflut_dt(const align__tflut *L);
 double align__render_lut_dt(const align_render_opts *o, const align_base_geom *g);
 void align__tflut_destroy(align__tflut *L);
 
+/* slab.c, for slab files: the cells as one block; whether a shift step is
+ * under way; replacing every cell and resetting to the initial state. */
+const unsigned char *align__slab_data(const align_slab *s, size_t *len);
+int align__slab_busy(const align_slab *s);
+int align__slab_set_data(align_slab *s, const unsigned char *data, size_t len);
+
 #endif

@@ -439,3 +439,23 @@ const unsigned char *align__slab_column(const align_slab *s, size_t slot)
 		return NULL;
 	return cell_at(s, 0, s->slot_col[slot]);
 }
+
+const unsigned char *align__slab_data(const align_slab *s, size_t *len)
+{
+	*len = s->n * s->rowstride;
+	return s->data;
+}
+
+int align__slab_busy(const align_slab *s)
+{
+	return s->run != NULL;
+}
+
+int align__slab_set_data(align_slab *s, const unsigned char *data, size_t len)
+{
+	if (len != s->n * s->rowstride)
+		return ALIGN_EMISMATCH;
+	align_slab_reset(s);
+	memcpy(s->data, data, len);
+	return 0;
+}
