@@ -341,9 +341,8 @@ static void cast(const env *e, const ray *r, int32_t V0, float out[4], align_ren
 }
 
 static int setup(env *e, const align_slab *sl, const align_volume *vol, const align_tf *tf,
-                 const align_render_opts *o, const align_base *b)
+                 const align_render_opts *o, const align_base_geom *g)
 {
-	const align_base_geom *g = &b->g;
 	const align_layout *l = align_slab_layout(sl);
 	const align_layout_desc *d = align_layout_desc_of(l);
 	if (d->nx != g->nx || d->ny != g->ny || d->nz != g->nz || vol->nx != g->nx ||
@@ -445,13 +444,14 @@ static void build_live(const env *e, float *const *mm, int ncols, unsigned char 
 	}
 }
 
-int align_render_slab(const align_slab *sl, const align_volume *vol, const align_tf *tf,
-                      const align_render_opts *o, align_base *b, align_render_stats *st)
+/* The rays of sl's owned slots into out: column a (ray U0 = g->u0 + a) at
+ * out + 4 * nv * (colmap ? colmap[a] : a). */
+static int render_owned(const align_slab *sl, const align_volume *vol, const align_tf *tf,
+                        const align_render_opts *o, const align_base_geom *g, float *out,
+                        const int32_t *colmap, align_render_stats *st)
 {
-	if (!sl || !vol || !tf || !o || !b)
-		return ALIGN_EINVAL;
 	env e;
-	int rc = setup(&e, sl, vol, tf, o, b);
+	int rc = setup(&e, sl, vol, tf, o, g);
 	if (rc)
 		return rc;
 	align_render_stats local = {0, 0, 0, 0};
@@ -476,8 +476,7 @@ int align_render_slab(const align_slab *sl, const align_volume *vol, const align
 		}
 	}
 	size_t owned = align_layout_owned(l, align_slab_node(sl));
-	size_t nx = b->g.nx, nz = b->g.nz;
-	const align_base_geom *g = &b->g;
+	size_t nx = g->nx, nz = g->nz;
 	for (size_t h = 0; h < owned && rc == 0; h++) {
 		size_t slot = align_slab_held_slot(sl, h);
 		ray r;
@@ -501,7 +500,12 @@ int align_render_slab(const align_slab *sl, const align_volume *vol, const align
 		int64_t first = g->u0 + (((ic - g->u0) % (int64_t)e.n) + (int64_t)e.n) % (int64_t)e.n;
 		for (int64_t U0 = first; U0 < g->u0 + (int64_t)g->nu; U0 += (int64_t)e.n) {
 			r.U0 = (int32_t)U0;
-			float *col = b->rgba + 4 * (size_t)(U0 - g->u0) * g->nv;
+			size_t a = (size_t)(U0 - g->u0);
+			if (colmap && colmap[a] < 0) {
+				rc = ALIGN_ESTATE; /* align_base_runs() disagrees: cannot happen */
+				break;
+			}
+			float *col = out + 4 * (colmap ? (size_t)colmap[a] : a) * g->nv;
 			for (size_t bv = 0; bv < g->nv; bv++)
 				cast(&e, &r, g->v0 + (int32_t)bv, col + 4 * bv, &local);
 		}
@@ -515,5 +519,42 @@ int align_render_slab(const align_slab *sl, const align_volume *vol, const align
 		st->skipped += local.skipped;
 		st->terminated += local.terminated;
 	}
+	return rc;
+}
+
+int align_render_slab(const align_slab *sl, const align_volume *vol, const align_tf *tf,
+                      const align_render_opts *o, align_base *b, align_render_stats *st)
+{
+	if (!sl || !vol || !tf || !o || !b)
+		return ALIGN_EINVAL;
+	return render_owned(sl, vol, tf, o, &b->g, b->rgba, NULL, st);
+}
+
+int align_render_tile(const align_slab *sl, const align_volume *vol, const align_tf *tf,
+                      const align_render_opts *o, const align_base_geom *g, float *tile,
+                      size_t ncols, align_render_stats *st)
+{
+	if (!sl || !vol || !tf || !o || !g || (ncols && !tile))
+		return ALIGN_EINVAL;
+	const align_layout *l = align_slab_layout(sl);
+	size_t nr, nc;
+	uint32_t *runs = malloc((g->nu ? g->nu : 1) * 2 * sizeof *runs);
+	int32_t *colmap = malloc((g->nu ? g->nu : 1) * sizeof *colmap);
+	int rc = runs && colmap ? 0 : ALIGN_ENOMEM;
+	if (rc == 0)
+		rc = align_base_runs(l, align_slab_node(sl), g, runs, g->nu, &nr, &nc);
+	if (rc == 0 && nc != ncols)
+		rc = ALIGN_EINVAL;
+	if (rc == 0) {
+		for (size_t a = 0; a < g->nu; a++)
+			colmap[a] = -1;
+		int32_t k = 0;
+		for (size_t j = 0; j < nr; j++)
+			for (uint32_t c = 0; c < runs[2 * j + 1]; c++)
+				colmap[runs[2 * j] + c] = k++;
+		rc = render_owned(sl, vol, tf, o, g, tile, colmap, st);
+	}
+	free(runs);
+	free(colmap);
 	return rc;
 }

@@ -19,11 +19,49 @@ struct align_renderer {
 	align_dvol *d;
 	align_base *base;
 	align_frame *last;      /* the last frame, for frames that change nothing */
-	int aligned, have_base, have_frame, dirty;
-	double yaw_index;       /* what the volume is aligned to */
-	align_view_angles bview, fview;
-	double fzoom;
+	align_stages st;
 };
+
+void align_stages_reset(align_stages *s)
+{
+	if (s)
+		memset(s, 0, sizeof *s);
+}
+
+unsigned align_stages_need(const align_stages *s, const align_base_geom *g,
+                           const align_view_angles *view, double zoom, size_t w, size_t h)
+{
+	unsigned need = 0;
+	if (!s->aligned || g->yaw_index != s->yaw_index)
+		need |= ALIGN_STAGE_ALIGN;
+	if (!s->have_base || s->dirty || view->yaw != s->bview.yaw || view->pitch != s->bview.pitch)
+		need |= ALIGN_STAGE_RENDER;
+	if ((need & ALIGN_STAGE_RENDER) || !s->have_frame || memcmp(view, &s->fview, sizeof *view) ||
+	    zoom != s->fzoom || w != s->fw || h != s->fh)
+		need |= ALIGN_STAGE_WARP;
+	return need;
+}
+
+void align_stages_done(align_stages *s, unsigned stage, const align_base_geom *g,
+                       const align_view_angles *view, double zoom, size_t w, size_t h)
+{
+	if (stage & ALIGN_STAGE_ALIGN) {
+		s->aligned = 1;
+		s->yaw_index = g->yaw_index;
+	}
+	if (stage & ALIGN_STAGE_RENDER) {
+		s->have_base = 1;
+		s->dirty = 0;
+		s->bview = *view;
+	}
+	if (stage & ALIGN_STAGE_WARP) {
+		s->have_frame = 1;
+		s->fview = *view;
+		s->fzoom = zoom;
+		s->fw = w;
+		s->fh = h;
+	}
+}
 
 static double now(void)
 {
@@ -91,7 +129,7 @@ int align_renderer_set(align_renderer *r, const align_tf *tf, const align_render
 	}
 	if (tf)
 		r->tf = tf;
-	r->dirty = 1;
+	r->st.dirty = 1;
 	return 0;
 }
 
@@ -113,22 +151,21 @@ int align_renderer_frame(align_renderer *r, const align_view_angles *view, doubl
 		return rc;
 	align_frame_stats s;
 	memset(&s, 0, sizeof s);
+	unsigned need = align_stages_need(&r->st, &g, view, zoom, f->w, f->h);
 	double t = now();
-	if (!r->aligned || g.yaw_index != r->yaw_index) {
+	if (need & ALIGN_STAGE_ALIGN) {
 		if ((rc = align_dvol_align(r->d, g.yaw_index, 0, &s.shift)) != 0)
 			return rc;
-		r->aligned = 1;
-		r->yaw_index = g.yaw_index;
+		align_stages_done(&r->st, ALIGN_STAGE_ALIGN, &g, view, zoom, f->w, f->h);
 		s.aligned = 1;
 		s.align_s = now() - t;
 	}
-	if (!r->have_base || r->dirty || view->yaw != r->bview.yaw ||
-	    view->pitch != r->bview.pitch) {
+	if (need & ALIGN_STAGE_RENDER) {
 		t = now();
 		if (!r->base || r->base->g.nu != g.nu || r->base->g.nv != g.nv) {
 			align_base_destroy(r->base);
 			r->base = NULL;
-			r->have_base = 0;
+			r->st.have_base = 0;
 			if ((rc = align_base_create(&r->base, &g)) != 0)
 				return rc;
 		}
@@ -139,31 +176,26 @@ int align_renderer_frame(align_renderer *r, const align_view_angles *view, doubl
 			rc = align_render_slab(align_dvol_slab_c(r->d, q), r->vol, r->tf, &r->o,
 			                       r->base, &s.render);
 		if (rc) {
-			r->have_base = 0;
+			r->st.have_base = 0;
 			return rc;
 		}
-		r->have_base = 1;
-		r->dirty = 0;
-		r->bview = *view;
+		align_stages_done(&r->st, ALIGN_STAGE_RENDER, &g, view, zoom, f->w, f->h);
 		s.rendered = 1;
 		s.render_s = now() - t;
 	}
-	if (s.rendered || !r->have_frame || memcmp(view, &r->fview, sizeof *view) ||
-	    zoom != r->fzoom || r->last->w != f->w || r->last->h != f->h) {
+	if (need & ALIGN_STAGE_WARP) {
 		t = now();
 		if ((rc = align_warp(r->base, view, zoom, f)) != 0)
 			return rc;
 		if (!r->last || r->last->w != f->w || r->last->h != f->h) {
 			align_frame_destroy(r->last);
 			r->last = NULL;
-			r->have_frame = 0;
+			r->st.have_frame = 0;
 			if ((rc = align_frame_create(&r->last, f->w, f->h)) != 0)
 				return rc;
 		}
 		memcpy(r->last->rgba, f->rgba, f->w * f->h * 4 * sizeof(float));
-		r->have_frame = 1;
-		r->fview = *view;
-		r->fzoom = zoom;
+		align_stages_done(&r->st, ALIGN_STAGE_WARP, &g, view, zoom, f->w, f->h);
 		s.warped = 1;
 		s.warp_s = now() - t;
 	} else {

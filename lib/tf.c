@@ -68,11 +68,57 @@ static int tf_finish(align_tf *tf)
 	return 0;
 }
 
+static const char *const field[5] = {"value", "r", "g", "b", "a"};
+
+/* Check point x (value r g b a) against the rules of align_tf_parse() and
+ * append it; where names it in messages ("line 3", "point 2"). */
+static int add_point(align_tf *tf, const double x[5], const char *where,
+                     align_error *err)
+{
+	for (int k = 0; k < 5; k++)
+		if (!isfinite(x[k]))
+			return align__fail(err, ALIGN_ERANGE, "%s: %s is not finite",
+			                   where, field[k]);
+	for (int k = 1; k < 4; k++)
+		if (x[k] < 0 || x[k] > 1)
+			return align__fail(err, ALIGN_ERANGE,
+			                   "%s: %s %g is outside [0, 1]", where,
+			                   field[k], x[k]);
+	/* Opacity per unit length: any finite non-negative float. */
+	if (x[4] < 0 || x[4] > FLT_MAX)
+		return align__fail(err, ALIGN_ERANGE,
+		                   "%s: a %g is negative or too large", where, x[4]);
+	if (tf->n > 0 && x[0] < tf->v[tf->n - 1])
+		return align__fail(err, ALIGN_EFORMAT,
+		                   "%s: value %g is below the previous point's "
+		                   "%g (points must be in non-decreasing order)",
+		                   where, x[0], tf->v[tf->n - 1]);
+	if (tf->n == ALIGN_TF_MAX_POINTS)
+		return align__fail(err, ALIGN_ELIMIT, "%s: more than %d points",
+		                   where, ALIGN_TF_MAX_POINTS);
+	if (tf->n == tf->cap) {
+		size_t ncap = tf->cap * 2;
+		double *nv = realloc(tf->v, ncap * sizeof *tf->v);
+		if (nv)
+			tf->v = nv;
+		float(*nc)[4] = realloc(tf->c, ncap * sizeof *tf->c);
+		if (nc)
+			tf->c = nc;
+		if (!nv || !nc)
+			return align__fail(err, ALIGN_ENOMEM, "out of memory");
+		tf->cap = ncap;
+	}
+	tf->v[tf->n] = x[0];
+	for (int k = 0; k < 4; k++)
+		tf->c[tf->n][k] = (float)x[k + 1];
+	tf->n++;
+	return 0;
+}
+
 /* Parse one line (NUL-terminated, comment already cut) into point tf->n. */
 static int parse_point(align_tf *tf, const char *s, size_t lineno,
                        align_error *err)
 {
-	static const char *const field[5] = {"value", "r", "g", "b", "a"};
 	double x[5];
 	int n = 0;
 	for (;;) {
@@ -105,47 +151,10 @@ static int parse_point(align_tf *tf, const char *s, size_t lineno,
 		return align__fail(err, ALIGN_EFORMAT,
 		                   "line %zu: %d field%s, expected 5 "
 		                   "(value r g b a)", lineno, n, n == 1 ? "" : "s");
-	for (int k = 0; k < 5; k++)
-		if (!isfinite(x[k]))
-			return align__fail(err, ALIGN_ERANGE,
-			                   "line %zu: %s is not finite", lineno,
-			                   field[k]);
-	for (int k = 1; k < 4; k++)
-		if (x[k] < 0 || x[k] > 1)
-			return align__fail(err, ALIGN_ERANGE,
-			                   "line %zu: %s %g is outside [0, 1]", lineno,
-			                   field[k], x[k]);
-	/* Opacity per unit length: any finite non-negative float. */
-	if (x[4] < 0 || x[4] > FLT_MAX)
-		return align__fail(err, ALIGN_ERANGE,
-		                   "line %zu: a %g is negative or too large", lineno,
-		                   x[4]);
-	if (tf->n > 0 && x[0] < tf->v[tf->n - 1])
-		return align__fail(err, ALIGN_EFORMAT,
-		                   "line %zu: value %g is below the previous point's "
-		                   "%g (points must be in non-decreasing order)",
-		                   lineno, x[0], tf->v[tf->n - 1]);
-	if (tf->n == ALIGN_TF_MAX_POINTS)
-		return align__fail(err, ALIGN_ELIMIT,
-		                   "line %zu: more than %d points", lineno,
-		                   ALIGN_TF_MAX_POINTS);
-	if (tf->n == tf->cap) {
-		size_t ncap = tf->cap * 2;
-		double *nv = realloc(tf->v, ncap * sizeof *tf->v);
-		if (nv)
-			tf->v = nv;
-		float(*nc)[4] = realloc(tf->c, ncap * sizeof *tf->c);
-		if (nc)
-			tf->c = nc;
-		if (!nv || !nc)
-			return align__fail(err, ALIGN_ENOMEM, "out of memory");
-		tf->cap = ncap;
-	}
-	tf->v[tf->n] = x[0];
-	for (int k = 0; k < 4; k++)
-		tf->c[tf->n][k] = (float)x[k + 1];
-	tf->n++;
-	return 1;
+	char where[32];
+	snprintf(where, sizeof where, "line %zu", lineno);
+	int rc = add_point(tf, x, where, err);
+	return rc < 0 ? rc : 1;
 }
 
 int align_tf_parse(const char *text, size_t len, align_tf **out,
@@ -292,6 +301,37 @@ int align_tf_ramp(align_tf **out, double vmin, double vmax)
 	if (tf_finish(tf) < 0) {
 		tf_free(tf);
 		return ALIGN_ENOMEM;
+	}
+	*out = tf;
+	return 0;
+}
+
+int align_tf_from_points(align_tf **out, size_t n, const double *values,
+                         const float (*rgba)[4], align_error *err)
+{
+	if (!out || (n && (!values || !rgba)))
+		return align__fail(err, ALIGN_EINVAL, "NULL points or output");
+	if (n == 0)
+		return align__fail(err, ALIGN_EFORMAT, "no points");
+	if (n > ALIGN_TF_MAX_POINTS)
+		return align__fail(err, ALIGN_ELIMIT, "%zu points, at most %d", n,
+		                   ALIGN_TF_MAX_POINTS);
+	align_tf *tf = tf_alloc(n);
+	if (!tf)
+		return align__fail(err, ALIGN_ENOMEM, "out of memory");
+	for (size_t i = 0; i < n; i++) {
+		double x[5] = {values[i], rgba[i][0], rgba[i][1], rgba[i][2], rgba[i][3]};
+		char where[32];
+		snprintf(where, sizeof where, "point %zu", i + 1);
+		int rc = add_point(tf, x, where, err);
+		if (rc < 0) {
+			tf_free(tf);
+			return rc;
+		}
+	}
+	if (tf_finish(tf) < 0) {
+		tf_free(tf);
+		return align__fail(err, ALIGN_ENOMEM, "out of memory");
 	}
 	*out = tf;
 	return 0;

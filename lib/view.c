@@ -135,6 +135,49 @@ void align_base_clear(align_base *b)
 		memset(b->rgba, 0, b->g.nu * b->g.nv * 4 * sizeof(float));
 }
 
+/* Columns by owner: the inverse of the slot intercepts of render.c. */
+int align_base_runs(const align_layout *l, unsigned q, const align_base_geom *g, uint32_t *runs,
+                    size_t cap, size_t *nruns, size_t *ncols)
+{
+	if (!l || !g || (cap && !runs))
+		return ALIGN_EINVAL;
+	const align_layout_desc *d = align_layout_desc_of(l);
+	if (d->nx != g->nx || d->ny != g->ny || d->nz != g->nz || q >= d->nodes ||
+	    g->nu > UINT32_MAX)
+		return ALIGN_EMISMATCH;
+	/* Which PU owns the slot whose intercept is each residue mod n. */
+	size_t n = align_layout_side(l), nr = 0, nc = 0;
+	unsigned *own = malloc(n * sizeof *own);
+	if (!own)
+		return ALIGN_ENOMEM;
+	for (size_t i = 0; i < n; i++)
+		own[align__intercept(g->sector, i, n, g->nx, g->nz)] = align_layout_owner(l, i);
+	int64_t u0 = g->u0, sn = (int64_t)n;
+	size_t end = 0; /* one past the last run's last column */
+	for (size_t a = 0; a < g->nu; a++) {
+		if (own[(((u0 + (int64_t)a) % sn) + sn) % sn] != q)
+			continue;
+		if (nr > 0 && end == a) {
+			if (nr <= cap)
+				runs[2 * (nr - 1) + 1]++;
+		} else {
+			if (nr < cap) {
+				runs[2 * nr] = (uint32_t)a;
+				runs[2 * nr + 1] = 1;
+			}
+			nr++;
+		}
+		end = a + 1;
+		nc++;
+	}
+	free(own);
+	if (nruns)
+		*nruns = nr;
+	if (ncols)
+		*ncols = nc;
+	return nr > cap ? ALIGN_ERANGE : 0;
+}
+
 int align_frame_default_size(const align_volume *vol, size_t *w, size_t *h)
 {
 	if (!vol || !w || !h)

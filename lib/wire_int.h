@@ -48,11 +48,15 @@ static inline double getd(const unsigned char *p)
 	return d;
 }
 
-#define ALIGN__WIRE_FIXED_MAX 56
+#define ALIGN__WIRE_FIXED_MAX ALIGN_WIRE_RENDER_SETTINGS
 
 /* wire_msg.c: the fixed part of m's payload into f (up to FIXED_MAX bytes),
  * and where its bulk (cells, text, records) is. */
 int align__wire_fixed(const align_msg *m, unsigned char *f, size_t *flen,
                       const void **bulk, size_t *blen);
+/* wire_render.c: the same for RENDER, TILE and FRAME, and their decoding. */
+int align__wire_render_fixed(const align_msg *m, unsigned char *f, size_t *flen,
+                             const void **bulk, size_t *blen);
+int align__wire_render_decode(const align_wire_frame *f, align_msg *m, align_error *err);
 
 #endif

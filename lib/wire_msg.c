@@ -165,6 +165,10 @@ int align__wire_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 		put32(f + 4, m->u.lock.origin);
 		*flen = 8;
 		return 0;
+	case ALIGN_MSG_RENDER:
+	case ALIGN_MSG_TILE:
+	case ALIGN_MSG_FRAME:
+		return align__wire_render_fixed(m, f, flen, bulk, blen);
 	default:
 		return ALIGN_EINVAL;
 	}
@@ -203,6 +207,7 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 	memset(m, 0, sizeof *m);
 	m->type = f->type;
 	m->id = f->id;
+	m->wire_len = f->wire_len;
 	const unsigned char *p = f->payload;
 	int rc;
 	switch (f->type) {
@@ -251,8 +256,8 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 			return bad(err, f, "a dimension is zero");
 		if (vb != 1 && vb != 2 && vb != 4 && vb != 8)
 			return bad(err, f, "voxel size is not 1, 2, 4 or 8");
-		if (m->u.submit.partition > ALIGN_PART_CYCLIC || m->u.submit.pad > 2)
-			return bad(err, f, "unknown partition or pad above 2");
+		if (m->u.submit.partition > ALIGN_PART_CYCLIC || m->u.submit.pad > 3)
+			return bad(err, f, "unknown partition or pad above 3");
 		return 0;
 	}
 	case ALIGN_MSG_SLICE:
@@ -306,7 +311,7 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		m->u.report.origin = get32(p + 4);
 		m->u.report.count = get32(p + 8);
 		m->u.report.code = (int32_t)get32(p + 12);
-		if (m->u.report.op < ALIGN_OP_SUBMIT || m->u.report.op > ALIGN_OP_STATUS)
+		if (m->u.report.op < ALIGN_OP_SUBMIT || m->u.report.op > ALIGN_OP_RENDER)
 			return bad(err, f, "unknown operation");
 		if (m->u.report.code > 0)
 			return bad(err, f, "positive result code");
@@ -323,6 +328,10 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		if (m->u.lock.op < ALIGN_LOCK_ACQUIRE || m->u.lock.op > ALIGN_LOCK_RELEASE)
 			return bad(err, f, "unknown lock operation");
 		return 0;
+	case ALIGN_MSG_RENDER:
+	case ALIGN_MSG_TILE:
+	case ALIGN_MSG_FRAME:
+		return align__wire_render_decode(f, m, err);
 	default:
 		return align__fail(err, ALIGN_EUNSUPPORTED, "message type %u (%s) not supported",
 		                   f->type, align_msg_name(f->type));

@@ -162,6 +162,20 @@ ALIGN_EXTERN int align_tf_read(const char *path, align_tf **out,
  */
 ALIGN_EXTERN int align_tf_ramp(align_tf **out, double vmin, double vmax);
 
+/*
+ * A transfer function from n points given by value (values[i], non-
+ * decreasing) and colour and opacity (rgba[i]), checked by the rules of
+ * align_tf_parse() with err naming the point ("point 3: ...").  Built from
+ * the points align_tf_point() returns, it is the same function, bit for
+ * bit: this is how a transfer function crosses a wire.  ALIGN_EINVAL (NULL),
+ * ALIGN_EFORMAT (n = 0, values decreasing), ALIGN_ERANGE, ALIGN_ELIMIT
+ * (n > ALIGN_TF_MAX_POINTS), ALIGN_ENOMEM.  On error *out is untouched.
+ */
+ALIGN_EXTERN int align_tf_from_points(align_tf **out, size_t n,
+                                      const double *values,
+                                      const float (*rgba)[4],
+                                      align_error *err);
+
 /* Free a transfer function; NULL does nothing. */
 ALIGN_EXTERN void align_tf_destroy(align_tf *tf);
 

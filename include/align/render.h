@@ -114,6 +114,37 @@ ALIGN_EXTERN int align_render_slab(const align_slab *s, const align_volume *vol,
                                    const align_render_opts *o, align_base *b,
                                    align_render_stats *st);
 
+/*
+ * Tiles: the columns of a base image that one PU's rays fall on, for
+ * rendering on a ring where every PU sends only its own part to the node
+ * that assembles the frame.  Column a (ray U0 = g->u0 + a) belongs to the
+ * PU owning the slot whose intercept is U0 mod n; every column belongs to
+ * exactly one PU.
+ *
+ * align_base_runs() gives PU q's columns as runs: runs[2j] is the first
+ * column of run j and runs[2j+1] its length, in increasing order, never
+ * adjacent.  At most cap runs are written; *nruns gets the number of runs
+ * and *ncols the number of columns (either may be NULL), also when cap is
+ * too small (then ALIGN_ERANGE; cap = g->nu is always enough).
+ * ALIGN_EINVAL, ALIGN_EMISMATCH (g is not for l's volume).
+ */
+ALIGN_EXTERN int align_base_runs(const align_layout *l, unsigned q,
+                                 const align_base_geom *g, uint32_t *runs,
+                                 size_t cap, size_t *nruns, size_t *ncols);
+/*
+ * align_render_slab() into a tile instead of a whole base image: the
+ * columns align_base_runs() gives for s's PU, in order, each g->nv RGBA
+ * rays (so ncols * g->nv * 4 floats, ncols as align_base_runs() said;
+ * ALIGN_EINVAL if it differs).  Every value is bit for bit what
+ * align_render_slab() writes into the same column.  Errors as
+ * align_render_slab().
+ */
+ALIGN_EXTERN int align_render_tile(const align_slab *s, const align_volume *vol,
+                                   const align_tf *tf,
+                                   const align_render_opts *o,
+                                   const align_base_geom *g, float *tile,
+                                   size_t ncols, align_render_stats *st);
+
 /* Default frame size: ceil of the world-space diagonal of the volume's box
  * (n * spacing per axis), the same for W and H, so every view fits. */
 ALIGN_EXTERN int align_frame_default_size(const align_volume *vol, size_t *w,
@@ -128,6 +159,45 @@ ALIGN_EXTERN int align_frame_default_size(const align_volume *vol, size_t *w,
  */
 ALIGN_EXTERN int align_warp(const align_base *b, const align_view_angles *view,
                             double zoom, align_frame *f);
+
+/* ------------------------------------------------------------------------
+ * Stages: which parts of a frame must run again.  The alignment depends on
+ * the yaw alone (as aligned: g->yaw_index), the base image on yaw, pitch,
+ * the options and the transfer function, the frame on all of those plus
+ * roll, zoom and size.  align_renderer follows these rules, and so can any
+ * other pipeline (alignd's entry node does), so that both do the same work
+ * for the same stream of views.
+ */
+#define ALIGN_STAGE_ALIGN 1u
+#define ALIGN_STAGE_RENDER 2u
+#define ALIGN_STAGE_WARP 4u
+
+typedef struct align_stages {
+	int aligned, have_base, have_frame;
+	int dirty;                    /* options or transfer function changed */
+	double yaw_index;             /* what the volume is aligned to */
+	align_view_angles bview;      /* what the base image shows */
+	align_view_angles fview;      /* and the frame */
+	double fzoom;
+	size_t fw, fh;
+} align_stages;
+
+/* Nothing done yet: the next frame runs every stage. */
+ALIGN_EXTERN void align_stages_reset(align_stages *s);
+/*
+ * The stages (ALIGN_STAGE_* bits) a frame of view at zoom and size w x h
+ * needs, with g its geometry (align_base_geometry).  A frame that needs
+ * none is the previous one again.  RENDER implies WARP.
+ */
+ALIGN_EXTERN unsigned align_stages_need(const align_stages *s,
+                                        const align_base_geom *g,
+                                        const align_view_angles *view,
+                                        double zoom, size_t w, size_t h);
+/* Record that stage (one ALIGN_STAGE_* bit) ran for this frame. */
+ALIGN_EXTERN void align_stages_done(align_stages *s, unsigned stage,
+                                    const align_base_geom *g,
+                                    const align_view_angles *view,
+                                    double zoom, size_t w, size_t h);
 
 /* ------------------------------------------------------------------------
  * The whole pipeline in one process: p simulated PUs, aligned

@@ -68,9 +68,9 @@ enum {
 	ALIGN_MSG_REPORT = 10,      /* R E: per-node records: the reply to
 	                               SUBMIT_END, ALIGN and STATUS */
 	ALIGN_MSG_LOCK = 11,        /* R: the ring's operation lock (node 0) */
-	ALIGN_MSG_RENDER = 32,      /* reserved: render request */
-	ALIGN_MSG_TILE = 33,        /* reserved: a node's partial image */
-	ALIGN_MSG_FRAME = 34        /* reserved: a composited frame */
+	ALIGN_MSG_RENDER = 32,      /* C R: render settings, or a view to render */
+	ALIGN_MSG_TILE = 33,        /* R: a node's columns of the base image */
+	ALIGN_MSG_FRAME = 34        /* E: a composited frame, the reply to a view */
 };
 
 /* Name of a message type ("ALIGN"), "?" if unknown. */
@@ -85,7 +85,14 @@ enum { ALIGN_ROLE_CLIENT = 0, ALIGN_ROLE_NODE = 1 };
 /* LOCK operations. */
 enum { ALIGN_LOCK_ACQUIRE = 1, ALIGN_LOCK_GRANT = 2, ALIGN_LOCK_RELEASE = 3 };
 /* REPORT operations: what the report answers. */
-enum { ALIGN_OP_SUBMIT = 1, ALIGN_OP_ALIGN = 2, ALIGN_OP_STATUS = 3 };
+enum { ALIGN_OP_SUBMIT = 1, ALIGN_OP_ALIGN = 2, ALIGN_OP_STATUS = 3,
+       ALIGN_OP_RENDER = 4 /* accepts RENDER settings; no records */ };
+/* RENDER operations. */
+enum {
+	ALIGN_RENDER_SETUP = 1, /* C: settings for the views that follow */
+	ALIGN_RENDER_VIEW = 2,  /* C: one view; answered by FRAME or ERROR */
+	ALIGN_RENDER_RING = 3   /* R: a view with the settings, round the ring */
+};
 /* "No node" in node fields. */
 #define ALIGN_WIRE_NONE 0xffffffffu
 
@@ -111,10 +118,34 @@ typedef struct align_node_report {
 	uint64_t wire[2];       /* wire bytes sent on the links, framing included */
 } align_node_report;
 
+/*
+ * What rendering one view cost one node; ALIGN_WIRE_RREC bytes on the wire,
+ * in TILE (the node's own) and FRAME (every node's) messages.
+ */
+#define ALIGN_WIRE_RREC 104
+typedef struct align_render_report {
+	uint32_t index;         /* the node */
+	uint32_t flags;         /* ALIGN_STAGE_ALIGN: its plan moved cells;
+	                           ALIGN_STAGE_RENDER: it cast rays */
+	uint64_t rounds, messages; /* of the alignment: rounds, ROUNDs sent */
+	uint64_t sent[2];       /* cell bytes sent for the alignment: right, left */
+	uint64_t tile[2];       /* TILE wire bytes on the links from this node:
+	                           right, left (filled by the entry) */
+	uint64_t rays, samples, skipped, terminated;
+	uint64_t align_us, render_us; /* plan start to aligned; ray casting */
+} align_render_report;
+
+/* One transfer-function point on the wire: value (double), r g b a (floats). */
+#define ALIGN_WIRE_TF_POINT 24
+/* RENDER: the fixed payload of a view alone, and of a view with settings. */
+#define ALIGN_WIRE_RENDER_VIEW 36
+#define ALIGN_WIRE_RENDER_SETTINGS 312
+
 /* A message, decoded.  Pointers point into the frame it came from. */
 typedef struct align_msg {
 	unsigned type;
 	uint32_t id;
+	size_t wire_len;        /* bytes it took on the wire (set by decode) */
 	union {
 		struct { uint32_t role, index, nodes, ring; char name[ALIGN_WIRE_NAME_MAX + 1]; } hello;
 		struct { int32_t code; uint32_t node, origin; char text[ALIGN_WIRE_TEXT_MAX + 1]; } error;
@@ -133,6 +164,31 @@ typedef struct align_msg {
 			const unsigned char *records; /* count * ALIGN_WIRE_RECORD */
 		} report;
 		struct { uint32_t op, origin; } lock;
+		struct {
+			uint32_t op, origin, flags;  /* ALIGN_RENDER_*, flags 0 */
+			align_view_angles view;
+			/* Settings (SETUP and RING only): */
+			uint32_t w, h;               /* 0 x 0: the volume's default */
+			double zoom;
+			align_render_opts opts;
+			uint32_t points;             /* transfer-function points */
+			const unsigned char *tf;     /* points * ALIGN_WIRE_TF_POINT */
+		} render;
+		struct {
+			uint32_t origin, node, nu, nv, nruns;
+			size_t ncols;                /* set by decode */
+			/* a record, nruns runs (first column, count: u32 each), then
+			 * each column's nv RGBA floats */
+			const unsigned char *bulk;
+			size_t len;
+		} tile;
+		struct {
+			uint32_t w, h, stages, count; /* ALIGN_STAGE_* that ran */
+			uint64_t warp_us;
+			/* count records, then w*h RGBA floats, row by row */
+			const unsigned char *bulk;
+			size_t len;
+		} frame;
 	} u;
 } align_msg;
 
@@ -168,6 +224,40 @@ ALIGN_EXTERN int align_msg_decode(const align_wire_frame *f, align_msg *m,
 /* Records of REPORT messages: put writes exactly ALIGN_WIRE_RECORD bytes. */
 ALIGN_EXTERN void align_wire_record_put(unsigned char *p, const align_node_report *r);
 ALIGN_EXTERN void align_wire_record_get(const unsigned char *p, align_node_report *r);
+
+/* Render records: put writes exactly ALIGN_WIRE_RREC bytes. */
+ALIGN_EXTERN void align_wire_rrecord_put(unsigned char *p, const align_render_report *r);
+ALIGN_EXTERN void align_wire_rrecord_get(const unsigned char *p, align_render_report *r);
+/* n floats as big-endian IEEE 754 bit patterns (4 bytes each), and back:
+ * exact, NaN payloads included. */
+ALIGN_EXTERN void align_wire_floats_put(unsigned char *p, const float *v, size_t n);
+ALIGN_EXTERN void align_wire_floats_get(const unsigned char *p, float *v, size_t n);
+
+/* The points of tf into p (align_tf_points(tf) * ALIGN_WIRE_TF_POINT
+ * bytes), and a transfer function from a decoded RENDER's points, the same
+ * bit for bit (errors as align_tf_from_points()). */
+ALIGN_EXTERN void align_wire_tf_put(unsigned char *p, const align_tf *tf);
+ALIGN_EXTERN int align_wire_tf_get(const align_msg *m, align_tf **out, align_error *err);
+
+/*
+ * TILE bulk: *len gets the bytes of a tile of nruns runs and ncols columns
+ * of nv rays (ALIGN_EOVERFLOW if above ALIGN_WIRE_MAX); pack writes the
+ * record, the runs (as align_base_runs() gives them) and the columns
+ * (ncols * nv * 4 floats, as align_render_tile() fills them).
+ */
+ALIGN_EXTERN int align_wire_tile_size(size_t nruns, size_t ncols, size_t nv, size_t *len);
+ALIGN_EXTERN void align_wire_tile_pack(unsigned char *bulk, const align_render_report *r,
+                                       const uint32_t *runs, size_t nruns,
+                                       const float *cols, size_t ncols, size_t nv);
+/*
+ * Copy a decoded TILE's columns into b and its record into r (may be NULL).
+ * With want (want_nruns runs, e.g. align_base_runs() of the sender) the
+ * tile must hold exactly those columns.  ALIGN_EINVAL, ALIGN_EMISMATCH (nu
+ * or nv not b's), ALIGN_EPROTO (other columns than wanted).
+ */
+ALIGN_EXTERN int align_wire_tile_unpack(const align_msg *m, const uint32_t *want,
+                                        size_t want_nruns, align_render_report *r,
+                                        align_base *b);
 
 /*
  * Incremental decoder.  max_payload (1..ALIGN_WIRE_MAX) is the largest

@@ -1,0 +1,271 @@
+/*
+ * Rendering in tiles, as alignd does it: every column of the base image
+ * belongs to exactly one PU, a PU's tile holds exactly what
+ * align_render_slab() writes there, and tiles sent over the wire assemble
+ * into the base image align_renderer makes, bit for bit.  Transfer
+ * functions cross the wire as points, and stay the same function.
+ */
+#include <math.h>
+#include "testutil.h"
+
+static align_volume *smooth(size_t nx, size_t ny, size_t nz)
+{
+	align_volume *v;
+	AOK(align_volume_create(&v, nx, ny, nz, ALIGN_F32));
+	for (size_t z = 0; z < nz; z++)
+		for (size_t y = 0; y < ny; y++)
+			for (size_t x = 0; x < nx; x++)
+				align_volume_set(v, x, y, z,
+				                 sin(0.7 * (double)x) * cos(0.5 * (double)y) +
+				                         0.3 * (double)z / (double)nz);
+	return v;
+}
+
+static align_tf *tf_of(void)
+{
+	static const char text[] = "-1 0 0 0 0\n0 0.2 0.5 1 0.05\n0.5 1 0.6 0.1 0.4\n1.3 1 1 1 0.9\n";
+	align_tf *tf;
+	AOK(align_tf_parse(text, sizeof text - 1, &tf, NULL));
+	return tf;
+}
+
+/* Encode and decode one message. */
+static void wire(const align_msg *in, unsigned char **buf, align_wire_decoder *d, align_msg *out)
+{
+	size_t len, used;
+	AOK(align_msg_encode(in, 64, buf, &len));
+	align_wire_frame f;
+	assert_int_equal(align_wire_feed(d, *buf, len, &used, &f), 1);
+	AOK(align_msg_decode(&f, out, NULL));
+	assert_int_equal(out->wire_len, len);
+}
+
+/* One view on p PUs: tiles through the wire against align_render_slab. */
+static void check_view(const align_volume *v, const align_tf *tf, const align_render_opts *o,
+                       unsigned p, int part, const align_view_angles *view)
+{
+	align_renderer *r;
+	AOK(align_renderer_create(&r, v, p, part, tf, o));
+	align_frame *ref;
+	size_t w, h;
+	AOK(align_frame_default_size(v, &w, &h));
+	AOK(align_frame_create(&ref, w, h));
+	AOK(align_renderer_frame(r, view, 1, ref, NULL));
+	const align_dvol *d = align_renderer_dvol(r);
+	align_base_geom g;
+	AOK(align_base_geometry(v, view, &g));
+	align_base *whole, *joined;
+	AOK(align_base_create(&whole, &g));
+	AOK(align_base_create(&joined, &g));
+	/* Poison the joined image: every column must be overwritten. */
+	memset(joined->rgba, 0x7f, g.nu * g.nv * 4 * sizeof(float));
+	const align_layout *l = align_slab_layout(align_dvol_slab_c(d, 0));
+	size_t total = 0;
+	align_wire_decoder *dec;
+	AOK(align_wire_decoder_create(&dec, ALIGN_WIRE_MAX));
+	for (unsigned q = 0; q < p; q++) {
+		const align_slab *s = align_dvol_slab_c(d, q);
+		AOK(align_render_slab(s, v, tf, o, whole, NULL));
+		uint32_t *runs = malloc(2 * g.nu * sizeof *runs);
+		size_t nr, nc, nr2;
+		int rc0 = align_base_runs(l, q, &g, runs, 0, &nr, &nc);
+		assert_int_equal(rc0, nr ? ALIGN_ERANGE : 0);
+		AOK(align_base_runs(l, q, &g, runs, g.nu, &nr2, &nc));
+		assert_int_equal(nr, nr2);
+		total += nc;
+		float *tile = malloc((nc ? nc : 1) * g.nv * 4 * sizeof *tile);
+		align_render_stats st = {0, 0, 0, 0};
+		AOK(align_render_tile(s, v, tf, o, &g, tile, nc, &st));
+		assert_int_equal(align_render_tile(s, v, tf, o, &g, tile, nc + 1, NULL), ALIGN_EINVAL);
+		align_render_report rr = {.index = q, .flags = ALIGN_STAGE_RENDER, .rays = st.rays,
+		                          .samples = st.samples, .sent = {1, 2}, .render_us = 77};
+		size_t blen;
+		AOK(align_wire_tile_size(nr, nc, g.nv, &blen));
+		unsigned char *bulk = malloc(blen);
+		align_wire_tile_pack(bulk, &rr, runs, nr, tile, nc, g.nv);
+		align_msg m = {.type = ALIGN_MSG_TILE, .id = 9}, o2;
+		m.u.tile.origin = 0;
+		m.u.tile.node = q;
+		m.u.tile.nu = (uint32_t)g.nu;
+		m.u.tile.nv = (uint32_t)g.nv;
+		m.u.tile.nruns = (uint32_t)nr;
+		m.u.tile.bulk = bulk;
+		m.u.tile.len = blen;
+		unsigned char *buf;
+		wire(&m, &buf, dec, &o2);
+		assert_int_equal(o2.u.tile.ncols, nc);
+		align_render_report back;
+		if (nr) { /* other columns than the sender's are refused */
+			runs[0] ^= 1;
+			assert_int_equal(align_wire_tile_unpack(&o2, runs, nr, NULL, joined), ALIGN_EPROTO);
+			runs[0] ^= 1;
+		}
+		AOK(align_wire_tile_unpack(&o2, runs, nr, &back, joined));
+		assert_int_equal(back.index, q);
+		assert_int_equal(back.samples, st.samples);
+		assert_int_equal(back.sent[1], 2);
+		assert_int_equal(back.render_us, 77);
+		free(buf);
+		free(bulk);
+		free(tile);
+		free(runs);
+	}
+	assert_int_equal(total, g.nu); /* every column, once */
+	assert_memory_equal(whole->rgba, joined->rgba, g.nu * g.nv * 4 * sizeof(float));
+	align_frame *f;
+	AOK(align_frame_create(&f, w, h));
+	AOK(align_warp(joined, view, 1, f));
+	assert_true(align_frame_equal(f, ref));
+	align_wire_decoder_destroy(dec);
+	align_frame_destroy(f);
+	align_frame_destroy(ref);
+	align_base_destroy(whole);
+	align_base_destroy(joined);
+	align_renderer_destroy(r);
+}
+
+static void test_tiles_assemble_the_base(void **state)
+{
+	(void)state;
+	align_volume *v = smooth(13, 7, 10);
+	align_tf *tf = tf_of();
+	align_render_opts o;
+	align_render_opts_default(&o);
+	o.sampling = ALIGN_SAMPLE_TRILINEAR;
+	o.nlights = 1;
+	o.light[0][0] = 1, o.light[0][1] = 1, o.light[0][2] = -1;
+	static const align_view_angles views[] = {
+		{0, 0, 0}, {30, 20, 0}, {45, -10, 5}, {100, 35, 0}, {200, 70, 0}, {315, 0, 0},
+		{-80, -89, 10},
+	};
+	for (size_t i = 0; i < sizeof views / sizeof views[0]; i++) {
+		check_view(v, tf, &o, 1, ALIGN_PART_SLAB, &views[i]);
+		check_view(v, tf, &o, 3, ALIGN_PART_SLAB, &views[i]);
+		check_view(v, tf, &o, 4, ALIGN_PART_CYCLIC, &views[i]);
+	}
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
+/* A transfer function through RENDER settings is the same function. */
+static void test_render_settings_roundtrip(void **state)
+{
+	(void)state;
+	align_tf *tf = tf_of(), *back;
+	unsigned char pts[4 * ALIGN_WIRE_TF_POINT];
+	assert_int_equal(align_tf_points(tf), 4);
+	align_wire_tf_put(pts, tf);
+	align_msg m = {.type = ALIGN_MSG_RENDER, .id = 3}, o;
+	m.u.render.op = ALIGN_RENDER_RING;
+	m.u.render.origin = 2;
+	m.u.render.view = (align_view_angles){33.25, -20, 7};
+	m.u.render.w = 40;
+	m.u.render.h = 30;
+	m.u.render.zoom = 1.5;
+	align_render_opts_default(&m.u.render.opts);
+	m.u.render.opts.nlights = 2;
+	m.u.render.opts.light[1][2] = -1;
+	m.u.render.opts.light[0][0] = 0.1;
+	m.u.render.points = 4;
+	m.u.render.tf = pts;
+	align_wire_decoder *dec;
+	AOK(align_wire_decoder_create(&dec, 1 << 20));
+	unsigned char *buf;
+	wire(&m, &buf, dec, &o);
+	assert_int_equal(o.u.render.op, ALIGN_RENDER_RING);
+	assert_int_equal(o.u.render.origin, 2);
+	assert_memory_equal(&o.u.render.view, &m.u.render.view, sizeof o.u.render.view);
+	assert_memory_equal(&o.u.render.opts, &m.u.render.opts, sizeof o.u.render.opts);
+	assert_true(o.u.render.zoom == 1.5 && o.u.render.w == 40 && o.u.render.h == 30);
+	AOK(align_wire_tf_get(&o, &back, NULL));
+	for (size_t i = 0; i < 4; i++) {
+		double a, b;
+		float ca[4], cb[4];
+		AOK(align_tf_point(tf, i, &a, ca));
+		AOK(align_tf_point(back, i, &b, cb));
+		assert_true(a == b);
+		assert_memory_equal(ca, cb, sizeof ca);
+	}
+	assert_true(align_tf_max_alpha(tf) == align_tf_max_alpha(back));
+	free(buf);
+	align_tf_destroy(back);
+	/* A bad point is named. */
+	align_error e = {0, ""};
+	double vals[2] = {1, 0};
+	float c[2][4] = {{0, 0, 0, 0}, {1, 1, 1, 1}};
+	assert_int_equal(align_tf_from_points(&back, 2, vals, (const float(*)[4])c, &e), ALIGN_EFORMAT);
+	assert_non_null(strstr(e.msg, "point 2"));
+	c[0][1] = 2;
+	vals[1] = 2;
+	assert_int_equal(align_tf_from_points(&back, 2, vals, (const float(*)[4])c, &e), ALIGN_ERANGE);
+	assert_int_equal(align_tf_from_points(&back, 0, vals, (const float(*)[4])c, &e), ALIGN_EFORMAT);
+	/* A view alone, and views that are not. */
+	align_msg vm = {.type = ALIGN_MSG_RENDER};
+	vm.u.render.op = ALIGN_RENDER_VIEW;
+	vm.u.render.view.pitch = 90;
+	wire(&vm, &buf, dec, &o);
+	free(buf);
+	unsigned char raw[ALIGN_WIRE_RENDER_SETTINGS] = {0};
+	raw[3] = ALIGN_RENDER_VIEW;
+	align_wire_frame f = {ALIGN_MSG_RENDER, 0, 0, raw, ALIGN_WIRE_RENDER_VIEW + 1, 0};
+	assert_int_equal(align_msg_decode(&f, &o, NULL), ALIGN_EFORMAT);
+	raw[3] = ALIGN_RENDER_SETUP; /* zero settings: samples 0, zoom 0, no points */
+	f.len = ALIGN_WIRE_RENDER_SETTINGS;
+	assert_int_equal(align_msg_decode(&f, &o, NULL), ALIGN_EFORMAT);
+	align_wire_decoder_destroy(dec);
+	align_tf_destroy(tf);
+}
+
+/* FRAME: records and pixels, every bit; lengths checked. */
+static void test_frame_roundtrip(void **state)
+{
+	(void)state;
+	enum { W = 5, H = 3 };
+	float px[W * H * 4];
+	for (int i = 0; i < W * H * 4; i++)
+		px[i] = (float)i / 7.0f - 1.0f;
+	px[3] = -0.0f;
+	unsigned char bulk[2 * ALIGN_WIRE_RREC + W * H * 16];
+	align_render_report r = {.index = 1, .flags = 3, .rounds = 4, .tile = {5, 6},
+	                         .terminated = 1ull << 50};
+	align_wire_rrecord_put(bulk, &r);
+	r.index = 0;
+	align_wire_rrecord_put(bulk + ALIGN_WIRE_RREC, &r);
+	align_wire_floats_put(bulk + 2 * ALIGN_WIRE_RREC, px, W * H * 4);
+	align_msg m = {.type = ALIGN_MSG_FRAME, .id = 12}, o;
+	m.u.frame.w = W;
+	m.u.frame.h = H;
+	m.u.frame.stages = ALIGN_STAGE_RENDER | ALIGN_STAGE_WARP;
+	m.u.frame.count = 2;
+	m.u.frame.warp_us = 99;
+	m.u.frame.bulk = bulk;
+	m.u.frame.len = sizeof bulk;
+	align_wire_decoder *dec;
+	AOK(align_wire_decoder_create(&dec, 1 << 20));
+	unsigned char *buf;
+	wire(&m, &buf, dec, &o);
+	assert_int_equal(o.u.frame.count, 2);
+	assert_int_equal(o.u.frame.warp_us, 99);
+	align_render_report b;
+	align_wire_rrecord_get(o.u.frame.bulk, &b);
+	assert_int_equal(b.index, 1);
+	assert_int_equal(b.tile[1], 6);
+	assert_int_equal(b.terminated, 1ull << 50);
+	float back[W * H * 4];
+	align_wire_floats_get(o.u.frame.bulk + 2 * ALIGN_WIRE_RREC, back, W * H * 4);
+	assert_memory_equal(back, px, sizeof px);
+	free(buf);
+	align_wire_frame f = {ALIGN_MSG_FRAME, 0, 0, bulk, 24 + W * H * 16, 0};
+	assert_int_equal(align_msg_decode(&f, &o, NULL), ALIGN_EFORMAT); /* zero size */
+	align_wire_decoder_destroy(dec);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_tiles_assemble_the_base),
+		cmocka_unit_test(test_render_settings_roundtrip),
+		cmocka_unit_test(test_frame_roundtrip),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
