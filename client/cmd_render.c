@@ -6,17 +6,25 @@
 #include <time.h>
 #include <unistd.h>
 #include "cli.h"
-#include "scene.h"
+#include "ringcmd.h"
 
 static void render_usage(FILE *f)
 {
 	fprintf(f,
 	  "usage: alignctl render --local [--scene FILE] [--volume FILE] [--angles FILE|-]\n"
 	  "                       [--out PATTERN|-] [options]\n"
+	  "       alignctl render --ring FILE [--volume FILE] [--latest] [--node I]\n"
+	  "                       [--timeout S] [--angles FILE|-] [--out PATTERN|-] [options]\n"
 	  "\n"
 	  "Renders one frame per line of the angle stream ('yaw [pitch [roll]]' in degrees,\n"
 	  "'#' comments), aligning the volume incrementally from each frame to the next.\n"
 	  "  --local              run the whole pipeline in this process\n"
+	  "  --ring FILE          on the alignd ring the file lists (one host:port a line);\n"
+	  "                       --volume is submitted first with the pads the options need,\n"
+	  "                       without it the ring's volume is rendered (then --tf is needed)\n"
+	  "  --latest             (ring) drop views queued behind a frame for the newest\n"
+	  "  --node I, --timeout S  (ring) entry node (default: the first that answers) and\n"
+	  "                       seconds to wait for a frame (default 30)\n"
 	  "  --scene FILE         settings from a scene file (conf/example.scene); options override\n"
 	  "  --volume FILE        NRRD (.nrrd/.nhdr), raw (.raw with --raw), or phantom:KIND:N\n"
 	  "  --raw NX,NY,NZ,TYPE[,big]   dimensions and type of a raw volume\n"
@@ -38,7 +46,8 @@ static void render_usage(FILE *f)
 	  "  --partition slab|cyclic   (default slab)\n"
 	  "  --half               half-float EXR (default float)\n"
 	  "  --stats              per frame on stderr: align, render, warp times; samples\n"
-	  "                       taken and skipped; bytes shifted\n"
+	  "                       taken and skipped; bytes shifted (ring: and per node, the\n"
+	  "                       alignment bytes it sent right and left, tile bytes right)\n"
 	  "  --out PATTERN|-      frames/%%04d.exr writes OpenEXR files; - a PPM stream on stdout\n");
 }
 
@@ -131,14 +140,7 @@ static int run(scene *s)
 			break;
 		}
 		if (s->stats)
-			fprintf(stderr,
-			        "frame %lu yaw %g pitch %g roll %g: align %.3f ms (%llu bytes, %llu rounds) "
-			        "render %.3f ms (%llu samples, %llu skipped) warp %.3f ms total %.3f ms\n",
-			        frame, va.yaw, va.pitch, va.roll, st.align_s * 1e3,
-			        (unsigned long long)st.shift.bytes_moved,
-			        (unsigned long long)st.shift.ring_rounds, st.render_s * 1e3,
-			        (unsigned long long)st.render.samples, (unsigned long long)st.render.skipped,
-			        st.warp_s * 1e3, (now() - t0) * 1e3);
+			scene_print_stats(stderr, frame, &va, &st, now() - t0);
 		else if (tty)
 			fprintf(stderr, "\rframe %lu", frame);
 		frame++;
@@ -167,6 +169,7 @@ int cmd_render(int argc, char **argv)
 	scene s;
 	scene_defaults(&s);
 	int local = 0;
+	ring_render rr = {NULL, -1, 30, 0, 0, NULL};
 	/* The scene first, so that options override it wherever they stand. */
 	for (int i = 1; i < argc; i++)
 		if (strcmp(argv[i], "--scene") == 0) {
@@ -182,6 +185,23 @@ int cmd_render(int argc, char **argv)
 			return CLI_OK;
 		} else if (strcmp(a, "--local") == 0) {
 			local = 1;
+		} else if (strcmp(a, "--latest") == 0) {
+			rr.latest = 1;
+		} else if ((strcmp(a, "--ring") == 0 || strcmp(a, "--node") == 0 ||
+		            strcmp(a, "--timeout") == 0)) {
+			size_t n;
+			if (i + 1 >= argc)
+				return cli_usage("render", "%s needs a value", a);
+			const char *v = argv[++i];
+			if (a[2] == 'r')
+				rr.ring = v;
+			else if (cli_parse_size(v, &n) || (a[2] == 'n' ? n >= RING_MAX_NODES : !n || n > 86400))
+				return cli_usage("render", "%s '%s': want a whole number%s", a, v,
+				                 a[2] == 'n' ? "" : " of seconds, 1..86400");
+			else if (a[2] == 'n')
+				rr.node = (int)n;
+			else
+				rr.timeout = n;
 		} else if (strcmp(a, "--stats") == 0) {
 			s.stats = 1;
 		} else if (strcmp(a, "--half") == 0) {
@@ -202,11 +222,13 @@ int cmd_render(int argc, char **argv)
 			return cli_usage("render", "render: unknown option '%s'", a);
 		}
 	}
-	if (!local)
-		return cli_usage("render", "render: say --local (rings: see alignctl(1))");
+	if (local == !!rr.ring)
+		return cli_usage("render", "render: say --local or --ring FILE");
 	if (!s.out[0])
 		return cli_usage("render", "render: --out PATTERN or --out - is required");
-	return run(&s);
+	if (rr.latest && !rr.ring)
+		return cli_usage("render", "render: --latest is for --ring");
+	return rr.ring ? render_ring(&s, &rr) : run(&s);
 }
 
 static void phantom_usage(FILE *f)

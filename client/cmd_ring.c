@@ -9,8 +9,8 @@
 #include <unistd.h>
 #include <zlib.h>
 #include "cli.h"
-#include "ringclient.h"
-#include "volsrc.h"
+#include "ringcmd.h"
+#include "scene.h"
 
 typedef struct ropts {
 	const char *ring;
@@ -20,18 +20,24 @@ typedef struct ropts {
 	size_t size;
 	int partition;
 	size_t pad, nodes;
-	double spacing[3];
+	int pad_set;
+	double spacing[3];      /* 0: the volume's own */
 	const char *angles;
 	int checksums, local;
+	scene sc;               /* render options, for the pad they need */
 } ropts;
 
 static void usage(FILE *f, const char *cmd)
 {
 	if (strcmp(cmd, "submit") == 0)
-		fprintf(f, "usage: alignctl submit --ring FILE (--volume FILE --raw NX,NY,NZ,TYPE |\n"
-		           "                        --phantom sphere|ramp [--size N])\n"
-		           "                        [--partition slab|cyclic] [--pad 0|1|2]\n"
-		           "                        [--spacing SX,SY,SZ] [--node I] [--timeout S]\n");
+		fprintf(f, "usage: alignctl submit --ring FILE (--volume FILE.nrrd|phantom:KIND:N |\n"
+		           "                        --volume FILE --raw NX,NY,NZ,TYPE |\n"
+		           "                        --phantom KIND|ramp [--size N])\n"
+		           "                        [--partition slab|cyclic] [--pad 0..3]\n"
+		           "                        [--sampling S] [--mode M] [--light X,Y,Z]...\n"
+		           "                        [--spacing SX,SY,SZ] [--node I] [--timeout S]\n"
+		           "The pad slices are the ones the render options need (see render --help)\n"
+		           "unless --pad says otherwise.\n");
 	else if (strcmp(cmd, "status") == 0)
 		fprintf(f, "usage: alignctl status --ring FILE [--checksums] [--node I] [--timeout S]\n");
 	else
@@ -49,8 +55,7 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 	memset(o, 0, sizeof *o);
 	o->node = -1;
 	o->timeout = 30;
-	o->pad = 1;
-	o->spacing[0] = o->spacing[1] = o->spacing[2] = 1;
+	scene_defaults(&o->sc);
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
 		int r = volsrc_option(argc, argv, &i, &o->volume, &o->raw, &o->phantom, &o->size);
@@ -71,7 +76,13 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 		if (!v)
 			return cli_usage(cmd, "%s: unknown option or missing value", a);
 		size_t sz;
+		char msg[256];
 		i++;
+		if (strncmp(a, "--", 2) == 0 && scene_is_render_option(a + 2)) {
+			if (scene_set(&o->sc, a + 2, v, NULL, msg, sizeof msg))
+				return cli_usage(cmd, "%s", msg);
+			continue;
+		}
 		if (strcmp(a, "--ring") == 0)
 			o->ring = v;
 		else if (strcmp(a, "--angles") == 0)
@@ -83,8 +94,8 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 			;
 		else if (strcmp(a, "--nodes") == 0 && cli_parse_size(v, &o->nodes) == 0 && o->nodes)
 			;
-		else if (strcmp(a, "--pad") == 0 && cli_parse_size(v, &o->pad) == 0 && o->pad <= 2)
-			;
+		else if (strcmp(a, "--pad") == 0 && cli_parse_size(v, &o->pad) == 0 && o->pad <= 3)
+			o->pad_set = 1;
 		else if (strcmp(a, "--partition") == 0 && (!strcmp(v, "slab") || !strcmp(v, "cyclic")))
 			o->partition = strcmp(v, "cyclic") == 0 ? ALIGN_PART_CYCLIC : ALIGN_PART_SLAB;
 		else if (strcmp(a, "--spacing") == 0 &&
@@ -97,22 +108,33 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 	}
 	if (!o->ring && !o->local)
 		return cli_usage(cmd, "--ring FILE is required");
+	if (!o->pad_set) {
+		int pad = align_render_pad(&o->sc.opts);
+		if (pad < 0)
+			return cli_usage(cmd, "render options: %s", align_strerror(pad));
+		o->pad = (size_t)pad;
+	}
 	return 0;
 }
 
-static int open_ring(const ropts *o, ringclient *c)
+int ring_connect(const char *ring, int node, size_t timeout_s, ringclient *c)
 {
 	ring_list *r = malloc(sizeof *r);
 	char err[600];
 	if (!r)
 		return cli_error("out of memory");
-	int rc = ring_load(o->ring, r, err, sizeof err);
+	int rc = ring_load(ring, r, err, sizeof err);
 	if (rc)
 		cli_error("%s", err);
-	else if ((rc = rc_open(c, r, o->node, (int)o->timeout * 1000)) != 0)
+	else if ((rc = rc_open(c, r, node, (int)timeout_s * 1000)) != 0)
 		cli_error("%s", c->err);
 	free(r);
 	return rc ? CLI_FAIL : 0;
+}
+
+static int open_ring(const ropts *o, ringclient *c)
+{
+	return ring_connect(o->ring, o->node, o->timeout, c);
 }
 
 static void progress(size_t done, size_t total)
@@ -125,17 +147,79 @@ static void progress(size_t done, size_t total)
 		fputc('\n', stderr);
 }
 
-static void print_nodes(const align_msg *m, int crc)
+static void print_nodes(FILE *f, const align_msg *m, int crc)
 {
 	for (uint32_t j = 0; j < m->u.report.count; j++) {
 		align_node_report r;
 		align_wire_record_get(m->u.report.records + (size_t)j * ALIGN_WIRE_RECORD, &r);
-		printf("  node %u slots %u..%u (%u owned, %u held)", r.index, r.owned_first,
-		       r.owned_first + r.owned - (r.owned ? 1 : 0), r.owned, r.held);
+		fprintf(f, "  node %u slots %u..%u (%u owned, %u held)", r.index, r.owned_first,
+		        r.owned_first + r.owned - (r.owned ? 1 : 0), r.owned, r.held);
 		if (crc)
-			printf(" crc 0x%08x", r.crc);
-		printf("\n");
+			fprintf(f, " crc 0x%08x", r.crc);
+		fprintf(f, "\n");
 	}
+}
+
+int ring_submit(ringclient *c, const volsrc *v, int partition, unsigned pad,
+                const double spacing[3], FILE *out)
+{
+	size_t slice = v->ny * v->nz * v->vb;
+	unsigned char *buf = malloc(slice);
+	align_msg m = {.type = ALIGN_MSG_SUBMIT_BEGIN}, r;
+	m.u.submit.nx = (uint32_t)v->nx;
+	m.u.submit.ny = (uint32_t)v->ny;
+	m.u.submit.nz = (uint32_t)v->nz;
+	m.u.submit.voxel_bytes = (uint32_t)v->vb;
+	m.u.submit.vtype = (uint32_t)v->vtype;
+	m.u.submit.partition = (uint32_t)partition;
+	m.u.submit.pad = pad;
+	memcpy(m.u.submit.spacing, spacing && spacing[0] > 0 ? spacing : v->spacing,
+	       sizeof m.u.submit.spacing);
+	int tty = isatty(STDERR_FILENO), rc = CLI_FAIL;
+	if (!buf) {
+		cli_error("out of memory");
+		goto out;
+	}
+	if (rc_send(c, &m) || rc_expect_report(c, m.id, ALIGN_OP_SUBMIT, &r, -1)) {
+		cli_error("submit: %s", c->err);
+		goto out;
+	}
+	for (size_t x = 0; x < v->nx; x++) {
+		volsrc_slice(v, x, buf);
+		align_msg s = {.type = ALIGN_MSG_SLICE};
+		s.u.slice.x = (uint32_t)x;
+		s.u.slice.data = buf;
+		s.u.slice.len = slice;
+		if (rc_send(c, &s)) {
+			cli_error("submit: slice %zu: %s", x, c->err);
+			goto out;
+		}
+		/* The ring answers mid-stream only to refuse: stop at once. */
+		if (rc_pending(c)) {
+			if (rc_recv(c, &r, -1) == 0 && r.type == ALIGN_MSG_ERROR)
+				cli_error("submit: %s", r.u.error.text);
+			else
+				cli_error("submit: %s", c->err[0] ? c->err : "unexpected message");
+			goto out;
+		}
+		if (tty && (x % 8 == 7 || x + 1 == v->nx))
+			progress(x + 1, v->nx);
+	}
+	align_msg e = {.type = ALIGN_MSG_SUBMIT_END};
+	e.u.end.slices = (uint32_t)v->nx;
+	if (rc_send(c, &e) || rc_expect_report(c, e.id, ALIGN_OP_SUBMIT, &r, -1)) {
+		cli_error("submit: %s", c->err);
+		goto out;
+	}
+	if (out) {
+		fprintf(out, "submitted %zux%zux%zu %s to %u nodes (%u pad slices)\n", v->nx, v->ny,
+		        v->nz, volsrc_type_name(v->vtype), c->nodes, pad);
+		print_nodes(out, &r, 1);
+	}
+	rc = CLI_OK;
+out:
+	free(buf);
+	return rc;
 }
 
 int cmd_submit(int argc, char **argv)
@@ -148,65 +232,10 @@ int cmd_submit(int argc, char **argv)
 	if (volsrc_open(&v, o.volume, o.raw, o.phantom, o.size))
 		return CLI_FAIL;
 	ringclient c;
-	if ((rc = open_ring(&o, &c)) != 0) {
-		volsrc_close(&v);
-		return rc;
+	if ((rc = open_ring(&o, &c)) == 0) {
+		rc = ring_submit(&c, &v, o.partition, (unsigned)o.pad, o.spacing, stdout);
+		rc_close(&c);
 	}
-	size_t slice = v.ny * v.nz * v.vb;
-	unsigned char *buf = malloc(slice);
-	align_msg m = {.type = ALIGN_MSG_SUBMIT_BEGIN}, r;
-	m.u.submit.nx = (uint32_t)v.nx;
-	m.u.submit.ny = (uint32_t)v.ny;
-	m.u.submit.nz = (uint32_t)v.nz;
-	m.u.submit.voxel_bytes = (uint32_t)v.vb;
-	m.u.submit.vtype = (uint32_t)v.vtype;
-	m.u.submit.partition = (uint32_t)o.partition;
-	m.u.submit.pad = (uint32_t)o.pad;
-	memcpy(m.u.submit.spacing, o.spacing, sizeof o.spacing);
-	int tty = isatty(STDERR_FILENO);
-	rc = CLI_FAIL;
-	if (!buf) {
-		cli_error("out of memory");
-		goto out;
-	}
-	if (rc_send(&c, &m) || rc_expect_report(&c, m.id, ALIGN_OP_SUBMIT, &r, -1)) {
-		cli_error("submit: %s", c.err);
-		goto out;
-	}
-	for (size_t x = 0; x < v.nx; x++) {
-		volsrc_slice(&v, x, buf);
-		align_msg s = {.type = ALIGN_MSG_SLICE};
-		s.u.slice.x = (uint32_t)x;
-		s.u.slice.data = buf;
-		s.u.slice.len = slice;
-		if (rc_send(&c, &s)) {
-			cli_error("submit: slice %zu: %s", x, c.err);
-			goto out;
-		}
-		/* The ring answers mid-stream only to refuse: stop at once. */
-		if (rc_pending(&c)) {
-			if (rc_recv(&c, &r, -1) == 0 && r.type == ALIGN_MSG_ERROR)
-				cli_error("submit: %s", r.u.error.text);
-			else
-				cli_error("submit: %s", c.err[0] ? c.err : "unexpected message");
-			goto out;
-		}
-		if (tty && (x % 8 == 7 || x + 1 == v.nx))
-			progress(x + 1, v.nx);
-	}
-	align_msg e = {.type = ALIGN_MSG_SUBMIT_END};
-	e.u.end.slices = (uint32_t)v.nx;
-	if (rc_send(&c, &e) || rc_expect_report(&c, e.id, ALIGN_OP_SUBMIT, &r, -1)) {
-		cli_error("submit: %s", c.err);
-		goto out;
-	}
-	printf("submitted %zux%zux%zu %s to %u nodes\n", v.nx, v.ny, v.nz,
-	       volsrc_type_name(v.vtype), c.nodes);
-	print_nodes(&r, 1);
-	rc = CLI_OK;
-out:
-	free(buf);
-	rc_close(&c);
 	volsrc_close(&v);
 	return rc;
 }

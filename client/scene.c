@@ -7,6 +7,7 @@
 #include <string.h>
 #include "cli.h"
 #include "scene.h"
+#include "volsrc.h"
 
 void scene_defaults(scene *s)
 {
@@ -162,6 +163,27 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 	return 0;
 }
 
+int scene_is_render_option(const char *key)
+{
+	static const char *const keys[] = {"sampling", "samples", "classify", "mode",
+	                                   "light", "shading", "ert", "skip", NULL};
+	for (int i = 0; keys[i]; i++)
+		if (strcmp(key, keys[i]) == 0)
+			return 1;
+	return 0;
+}
+
+void scene_print_stats(FILE *f, unsigned long i, const align_view_angles *v,
+                       const align_frame_stats *st, double total_s)
+{
+	fprintf(f, "frame %lu yaw %g pitch %g roll %g: align %.3f ms (%llu bytes, %llu rounds) "
+	        "render %.3f ms (%llu samples, %llu skipped) warp %.3f ms total %.3f ms\n",
+	        i, v->yaw, v->pitch, v->roll, st->align_s * 1e3,
+	        (unsigned long long)st->shift.bytes_moved, (unsigned long long)st->shift.ring_rounds,
+	        st->render_s * 1e3, (unsigned long long)st->render.samples,
+	        (unsigned long long)st->render.skipped, st->warp_s * 1e3, total_s * 1e3);
+}
+
 int scene_read(scene *s, const char *path)
 {
 	FILE *f = fopen(path, "r");
@@ -256,34 +278,25 @@ int scene_out_path(const char *pat, unsigned long i, char *buf, size_t len)
 align_volume *scene_load_volume(const scene *s)
 {
 	align_volume *v = NULL;
-	align_error err = {0, ""};
-	int rc;
 	const char *p = s->volume;
 	size_t plen = strlen(p);
 	if (!*p) {
 		cli_error("no volume: give --volume FILE or a scene with 'volume'");
 		return NULL;
 	}
-	if (strncmp(p, "phantom:", 8) == 0) {
-		char kind[64];
-		unsigned long n = 0;
-		if (sscanf(p + 8, "%63[^:]:%lu", kind, &n) != 2) {
-			cli_error("volume '%s': want phantom:KIND:N", p);
-			return NULL;
-		}
-		rc = align_phantom(&v, kind, n, &err);
-	} else if (plen > 4 && strcmp(p + plen - 4, ".raw") == 0) {
+	if (plen > 4 && strcmp(p + plen - 4, ".raw") == 0) {
 		if (!s->raw_type) {
 			cli_error("%s: a raw volume needs --raw NX,NY,NZ,TYPE", p);
 			return NULL;
 		}
-		rc = align_raw_read(p, s->raw_dims[0], s->raw_dims[1], s->raw_dims[2], s->raw_type,
-		                    s->raw_big, &v, &err);
-	} else {
-		rc = align_nrrd_read(p, &v, &err);
-	}
-	if (rc) {
-		cli_error("%s: %s", p, err.msg[0] ? err.msg : align_strerror(rc));
+		align_error err = {0, ""};
+		int rc = align_raw_read(p, s->raw_dims[0], s->raw_dims[1], s->raw_dims[2],
+		                        s->raw_type, s->raw_big, &v, &err);
+		if (rc) {
+			cli_error("%s: %s", p, err.msg[0] ? err.msg : align_strerror(rc));
+			return NULL;
+		}
+	} else if (!(v = volsrc_read(p))) {
 		return NULL;
 	}
 	if (s->spacing[0] > 0)

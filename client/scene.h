@@ -35,6 +35,14 @@ int scene_read(scene *s, const char *path);
 int scene_set(scene *s, const char *key, const char *value, const char *base,
               char *msg, size_t msglen);
 
+/* Is key one of the render options (sampling, samples, classify, mode,
+ * light, shading, ert, skip), the settings that decide a layout's pads? */
+int scene_is_render_option(const char *key);
+/* The --stats line of frame i (view v, what ran, total seconds), the same
+ * for render --local and --ring. */
+void scene_print_stats(FILE *f, unsigned long i, const align_view_angles *v,
+                       const align_frame_stats *st, double total_s);
+
 /* Load the scene's volume (printing errors); NULL on failure. */
 align_volume *scene_load_volume(const scene *s);
 /* The transfer function, or a ramp over v's value range. */

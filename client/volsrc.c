@@ -1,6 +1,5 @@
 /* Volume sources (volsrc.h). */
 #include <fcntl.h>
-#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -9,8 +8,6 @@
 #include <unistd.h>
 #include "cli.h"
 #include "volsrc.h"
-
-enum { PH_SPHERE = 1, PH_RAMP = 2 };
 
 static const struct { const char *name; int vt; size_t vb; } types[] = {
 	{"u8", VT_U8, 1}, {"u16", VT_U16, 2}, {"i16", VT_I16, 2}, {"f32", VT_F32, 4},
@@ -49,30 +46,73 @@ int volsrc_option(int argc, char **argv, int *i, const char **volume, const char
 	return 1;
 }
 
+align_volume *volsrc_read(const char *spec)
+{
+	align_volume *v = NULL;
+	align_error err = {0, ""};
+	int rc;
+	if (strncmp(spec, "phantom:", 8) == 0) {
+		char kind[64];
+		unsigned long n = 0;
+		char extra;
+		if (sscanf(spec + 8, "%63[^:]:%lu%c", kind, &n, &extra) != 2) {
+			cli_error("volume '%s': want phantom:KIND:N", spec);
+			return NULL;
+		}
+		rc = align_phantom(&v, kind, n, &err);
+	} else {
+		rc = align_nrrd_read(spec, &v, &err);
+	}
+	if (rc) {
+		cli_error("%s: %s", spec, err.msg[0] ? err.msg : align_strerror(rc));
+		return NULL;
+	}
+	return v;
+}
+
+void volsrc_borrow(volsrc *v, const align_volume *vol)
+{
+	memset(v, 0, sizeof *v);
+	v->vol = vol;
+	v->nx = vol->nx;
+	v->ny = vol->ny;
+	v->nz = vol->nz;
+	v->vtype = vol->type;
+	v->vb = align_type_size(vol->type);
+	v->spacing[0] = vol->sx;
+	v->spacing[1] = vol->sy;
+	v->spacing[2] = vol->sz;
+}
+
 int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phantom,
                 size_t size)
 {
 	memset(v, 0, sizeof *v);
-	if (phantom) {
-		if (strcmp(phantom, "sphere") == 0)
-			v->phantom = PH_SPHERE;
-		else if (strcmp(phantom, "ramp") == 0)
-			v->phantom = PH_RAMP;
-		else
-			return cli_error("--phantom: 'sphere' or 'ramp', not '%s'", phantom), -1;
+	v->spacing[0] = v->spacing[1] = v->spacing[2] = 1;
+	if (phantom && strcmp(phantom, "ramp") == 0) {
+		v->ramp = 1;
 		v->nx = v->ny = v->nz = size ? size : 64;
-		v->vtype = v->phantom == PH_SPHERE ? VT_U8 : VT_U32;
-		v->vb = v->phantom == PH_SPHERE ? 1 : 4;
+		v->vtype = VT_U32;
+		v->vb = 4;
+		return 0;
+	}
+	if (phantom || (volume && !raw)) {
+		align_volume *vol;
+		if (phantom) {
+			char spec[128];
+			snprintf(spec, sizeof spec, "phantom:%s:%zu", phantom, size ? size : 64);
+			vol = volsrc_read(spec);
+		} else {
+			vol = volsrc_read(volume);
+		}
+		if (!vol)
+			return -1;
+		volsrc_borrow(v, vol);
+		v->own = vol;
 		return 0;
 	}
 	if (!volume)
-		return cli_error("give --volume FILE (with --raw) or --phantom NAME"), -1;
-	if (!raw) {
-		/* TODO(nrrd): read NRRD headers with align/volume.h once it lands;
-		 * until then raw files only. */
-		return cli_error("%s: NRRD input is not available yet; use --raw NX,NY,NZ,TYPE",
-		                 volume), -1;
-	}
+		return cli_error("give --volume FILE (NRRD, or raw with --raw) or --phantom KIND"), -1;
 	char t[16];
 	unsigned long long a, b, c;
 	if (sscanf(raw, "%llu,%llu,%llu,%15s", &a, &b, &c, t) != 4 || !a || !b || !c ||
@@ -115,23 +155,22 @@ void volsrc_close(volsrc *v)
 	if (v->map)
 		munmap((void *)v->map, v->map_len);
 	v->map = NULL;
+	align_volume_destroy(v->own);
+	v->own = NULL;
+	v->vol = NULL;
 }
 
 void volsrc_slice(const volsrc *v, size_t x, unsigned char *out)
 {
+	const unsigned char *src = v->map ? v->map : v->vol ? v->vol->data : NULL;
 	for (size_t z = 0; z < v->nz; z++)
 		for (size_t y = 0; y < v->ny; y++, out += v->vb) {
 			size_t idx = x + v->nx * (y + v->ny * z);
-			if (v->map) {
-				memcpy(out, v->map + idx * v->vb, v->vb);
-			} else if (v->phantom == PH_RAMP) {
+			if (src) {
+				memcpy(out, src + idx * v->vb, v->vb);
+			} else {
 				uint32_t val = (uint32_t)idx + 1; /* every voxel distinct */
 				memcpy(out, &val, 4);
-			} else {
-				double c = ((double)v->nx - 1) / 2, r = 0.4 * (double)v->nx;
-				double dx = (double)x - c, dy = (double)y - c, dz = (double)z - c;
-				double d = sqrt(dx * dx + dy * dy + dz * dz);
-				*out = d < r ? (unsigned char)(255 - 200 * d / r) : 0;
 			}
 		}
 }

@@ -1,21 +1,28 @@
 /*
- * Volumes for alignctl's ring commands, one x-slice at a time: raw files
- * (mapped, never read whole) and built-in phantoms computed per voxel.
+ * Volumes for alignctl's ring commands, one x-slice at a time: NRRD files
+ * and the library's phantoms (align/volume.h), raw files (mapped, never
+ * read whole), and the "ramp" used to check alignment bit for bit.
  */
 #ifndef ALIGNCTL_VOLSRC_H
 #define ALIGNCTL_VOLSRC_H
 
 #include <stddef.h>
+#include "align.h"
 
-/* Voxel types, as the wire's SUBMIT_BEGIN vtype. */
-enum { VT_U8 = 1, VT_U16 = 2, VT_I16 = 3, VT_F32 = 4, VT_U32 = 5 };
+/* Voxel types, as the wire's SUBMIT_BEGIN vtype: the library's types, and
+ * u32, which can be aligned but not rendered. */
+enum { VT_U8 = ALIGN_U8, VT_U16 = ALIGN_U16, VT_I16 = ALIGN_I16, VT_F32 = ALIGN_F32,
+       VT_U32 = 5 };
 
 typedef struct volsrc {
 	size_t nx, ny, nz, vb;
 	int vtype;
-	int phantom;        /* 0: raw file */
-	const unsigned char *map;
+	int ramp;                 /* u32 voxel index + 1: every voxel distinct */
+	const unsigned char *map; /* a mapped raw file */
 	size_t map_len;
+	const align_volume *vol;  /* a volume in memory (NRRD, phantom) */
+	align_volume *own;        /* vol, when it is ours to free */
+	double spacing[3];        /* the volume's own (1 for raw and phantoms) */
 } volsrc;
 
 /* Parse the shared options at argv[*i] (--volume, --raw, --phantom,
@@ -23,12 +30,20 @@ typedef struct volsrc {
  * bad value (message printed). */
 int volsrc_option(int argc, char **argv, int *i, const char **volume, const char **raw,
                   const char **phantom, size_t *size);
-/* Open what the options name; 0 or -1 (message printed). */
+/* Open what the options name: --phantom KIND (any of align_phantom_kinds(),
+ * or ramp) of --size N (default 64); --volume FILE with --raw
+ * NX,NY,NZ,TYPE; --volume FILE.nrrd or phantom:KIND:N.  0 or -1 (message
+ * printed). */
 int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phantom,
                 size_t size);
+/* A source over a volume the caller keeps alive. */
+void volsrc_borrow(volsrc *v, const align_volume *vol);
 void volsrc_close(volsrc *v);
 /* Slice x: ny*nz voxels, y fastest then z, into out (ny*nz*vb bytes). */
 void volsrc_slice(const volsrc *v, size_t x, unsigned char *out);
 const char *volsrc_type_name(int vtype);
+/* A NRRD file or "phantom:KIND:N" into memory; NULL after printing why.
+ * The one loader of both for every command. */
+align_volume *volsrc_read(const char *spec);
 
 #endif

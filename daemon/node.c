@@ -70,6 +70,7 @@ void node__drop_volume(node *n)
 	n->have = 0;
 	n->yaw = 0;
 	n->alt = 0;
+	n->vol_gen++;
 }
 
 void node_destroy(node *n)
@@ -82,6 +83,7 @@ void node_destroy(node *n)
 	while (n->clients) {
 		client *c = n->clients;
 		n->clients = c->next;
+		node__session_free(c->rs);
 		free(c);
 	}
 	free(n->deferred.records);
@@ -392,7 +394,8 @@ static int from_left_only(unsigned type)
 {
 	return type == ALIGN_MSG_SUBMIT_BEGIN || type == ALIGN_MSG_SLICE ||
 	       type == ALIGN_MSG_SUBMIT_END || type == ALIGN_MSG_ALIGN ||
-	       type == ALIGN_MSG_REPORT || type == ALIGN_MSG_LOCK;
+	       type == ALIGN_MSG_REPORT || type == ALIGN_MSG_LOCK || type == ALIGN_MSG_RENDER ||
+	       type == ALIGN_MSG_TILE;
 }
 
 void node_ring_msg(node *n, int from, const align_msg *m)
@@ -441,6 +444,27 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 		if (rc == 0)
 			node__exec_advance(n);
 		break;
+	case ALIGN_MSG_RENDER:
+		if (m->u.render.op != ALIGN_RENDER_RING) {
+			rc = ALIGN_EPROTO;
+			break;
+		}
+		if (m->u.render.origin == n->q || m->u.render.origin >= n->p)
+			return;
+		if (node__next(n, +1) != m->u.render.origin)
+			node__send_ring(n, +1, m);
+		rc = node__render_begin(n, m, m->id);
+		if (rc == 0)
+			node__exec_advance(n);
+		break;
+	case ALIGN_MSG_TILE:
+		if (m->u.tile.origin == n->q)
+			node__render_tile(n, m);
+		else if (m->u.tile.origin < n->p && node__send_ring(n, +1, m))
+			node__fail(n, ALIGN_ECONN, 1, "node %u: cannot pass a tile on: link to node %u "
+			           "(%s) is down", n->q, node__next(n, +1),
+			           node__addr(n, node__next(n, +1)));
+		return;
 	case ALIGN_MSG_ROUND:
 		node__exec_round(n, from, m);
 		return;

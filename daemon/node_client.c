@@ -50,6 +50,7 @@ void node__origin_free(node *n)
 		cl->streaming = 0;
 		hold(n, cl, 0);
 	}
+	node__render_op_free(n);
 	memset(&n->org, 0, sizeof n->org);
 }
 
@@ -98,6 +99,7 @@ void node_client_gone(node *n, node_client c)
 		if ((*p)->id == c) {
 			client *cl = *p;
 			*p = cl->next;
+			node__session_free(cl->rs);
 			free(cl);
 			break;
 		}
@@ -111,7 +113,7 @@ void node_client_gone(node *n, node_client c)
 static int kind_of(unsigned type)
 {
 	return type == ALIGN_MSG_SUBMIT_BEGIN ? OP_SUBMIT : type == ALIGN_MSG_ALIGN ? OP_ALIGN
-	                                                                        : OP_STATUS;
+	     : type == ALIGN_MSG_RENDER ? OP_RENDER : OP_STATUS;
 }
 
 void node__start_next(node *n)
@@ -145,6 +147,7 @@ void node__start_next(node *n)
 			node__report_pass(n, NULL, OP_STATUS, 0);
 			break;
 		case OP_ALIGN:
+		case OP_RENDER:
 			if (!n->have) {
 				char t[ALIGN_WIRE_TEXT_MAX + 1];
 				snprintf(t, sizeof t, "no volume loaded%s%.200s", n->fault[0] ? ": " : "",
@@ -170,6 +173,10 @@ void node__origin_granted(node *n)
 		node__lock_release(n);
 		node__origin_free(n);
 		node__start_next(n);
+		return;
+	}
+	if (n->org.kind == OP_RENDER) {
+		node__render_granted(n);
 		return;
 	}
 	align_msg m = n->org.req_msg;
@@ -297,6 +304,7 @@ int node_client_msg(node *n, node_client c, const align_msg *m)
 		return -1;
 	case ALIGN_MSG_STATUS:
 	case ALIGN_MSG_ALIGN:
+	case ALIGN_MSG_RENDER:
 	case ALIGN_MSG_SUBMIT_BEGIN: {
 		if (cl->waiting || mine) {
 			node__client_error(n, c, m->id, ALIGN_EPROTO, "one request at a time");
@@ -307,6 +315,9 @@ int node_client_msg(node *n, node_client c, const align_msg *m)
 			node__client_error(n, c, m->id, rc, "%s", why);
 			return 0;
 		}
+		/* Settings, and views that only warp, are answered here. */
+		if (m->type == ALIGN_MSG_RENDER && (rc = node__render_client(n, cl, m)) <= 0)
+			return rc;
 		cl->waiting = 1;
 		cl->ticket = ++n->next_ticket;
 		cl->req = *m;

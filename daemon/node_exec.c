@@ -31,6 +31,7 @@ static void purge(node *n, int all, uint32_t keep)
 
 void node__exec_abort(node *n)
 {
+	node__render_abort(n);
 	align_plan_destroy(n->ex.plan);
 	free(n->ex.buf);
 	memset(&n->ex, 0, sizeof n->ex);
@@ -79,6 +80,7 @@ int node__exec_start(node *n, uint32_t seq, uint32_t origin, double yaw, unsigne
 	e->yaw = yaw;
 	e->flags = flags;
 	e->plan = p;
+	e->steps = align_plan_steps(p);
 	e->buf = buf;
 	e->cap = cap;
 	e->deadline = n->io.now_ms(n->io.ctx) + 1000ull * n->c->timeout;
@@ -201,7 +203,9 @@ static void finish(node *n)
 	log_debug("aligned to %g: %llu rounds, %llu+%llu bytes sent", n->yaw,
 	          (unsigned long long)n->op_rounds, (unsigned long long)n->op_sent[0],
 	          (unsigned long long)n->op_sent[1]);
-	if (e->origin == n->q) {
+	if (e->render) {
+		node__render_done(n);
+	} else if (e->origin == n->q) {
 		node__report_pass(n, NULL, OP_ALIGN, 0);
 	} else if (n->deferred.active && n->deferred.m.id == e->seq) {
 		align_msg m = n->deferred.m;

@@ -6,7 +6,21 @@
 #include "node.h"
 
 enum { OP_NONE = 0, OP_SUBMIT = ALIGN_OP_SUBMIT, OP_ALIGN = ALIGN_OP_ALIGN,
-       OP_STATUS = ALIGN_OP_STATUS };
+       OP_STATUS = ALIGN_OP_STATUS, OP_RENDER = ALIGN_OP_RENDER };
+
+/* A client's render settings and what its last frame was made from; only
+ * the entry node the client talks to holds them (node_render.c). */
+typedef struct rsession {
+	align_render_opts o;
+	align_tf *tf;
+	unsigned char *points;  /* the transfer function as sent, for the ring */
+	uint32_t npoints, w, h; /* w = h = 0: the volume's default size */
+	double zoom;
+	align_stages st;
+	uint64_t vol_gen;       /* the volume the base image shows */
+	align_base *base;
+	align_frame *frame;
+} rsession;
 
 /* One received ROUND, waiting until this node reaches its round. */
 typedef struct inmsg {
@@ -25,6 +39,7 @@ typedef struct client {
 	align_msg req;      /* SUBMIT_BEGIN, ALIGN or STATUS (no pointers) */
 	int streaming;      /* its submit is accepted: slices may come */
 	int held;           /* reading stopped for backpressure */
+	rsession *rs;       /* after RENDER settings */
 } client;
 
 /* A volume being received: slab, and which held slices arrived. */
@@ -36,6 +51,7 @@ typedef struct submit {
 	unsigned char *got; /* nx flags */
 	size_t nx, got_count;
 	int code;           /* first failure, 0 so far */
+	align_volume info;  /* type and spacing; no data */
 } submit;
 
 /* The plan this node is executing. */
@@ -51,7 +67,32 @@ typedef struct exec {
 	uint64_t deadline;
 	unsigned char *buf; /* packing */
 	size_t cap;
+	int render;         /* a RENDER: cast rays once aligned */
+	size_t steps;       /* of the plan */
 } exec;
+
+/* The RENDER this node takes part in: view and settings until its tile is
+ * out. */
+typedef struct rjob {
+	int active;
+	align_view_angles view;
+	align_render_opts o;
+	align_tf *tf;
+	align_base_geom g;
+	uint64_t t0;        /* start, microseconds */
+} rjob;
+
+/* The RENDER this node is the origin of: which tiles are in. */
+typedef struct rop {
+	unsigned char *got;         /* p flags */
+	unsigned ngot;
+	align_render_report *rec;   /* p records, by node */
+	uint64_t *tile;             /* TILE bytes on the link right of each node */
+	align_base_geom g;
+	align_view_angles view;
+	unsigned need;              /* ALIGN_STAGE_* */
+	size_t w, h;
+} rop;
 
 /* The operation this node is the origin of, for one client. */
 typedef struct origin_op {
@@ -81,6 +122,10 @@ struct node {
 	int have;
 	double yaw;
 	int alt;
+	align_volume info;  /* dims, type and spacing of the volume; no data */
+	uint64_t vol_gen;   /* changes whenever the volume does */
+	rjob rj;
+	rop ro;
 
 	submit sub;
 	exec ex;
@@ -140,6 +185,16 @@ int node__exec_start(node *n, uint32_t seq, uint32_t origin, double yaw, unsigne
 void node__exec_round(node *n, int from, const align_msg *m);
 void node__exec_abort(node *n);
 void node__exec_advance(node *n);
+
+/* node_render.c */
+int node__render_client(node *n, client *cl, const align_msg *m);
+int node__render_begin(node *n, const align_msg *m, uint32_t seq);
+void node__render_granted(node *n);
+void node__render_done(node *n);
+void node__render_tile(node *n, const align_msg *m);
+void node__render_abort(node *n);
+void node__render_op_free(node *n);
+void node__session_free(rsession *rs);
 
 /* node_submit.c */
 int node__submit_begin(node *n, const align_msg *m, uint32_t seq);

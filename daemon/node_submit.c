@@ -76,6 +76,13 @@ int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
 		return rc ? rc : ALIGN_ENOMEM;
 	}
 	s->active = 1;
+	s->info.nx = m->u.submit.nx;
+	s->info.ny = m->u.submit.ny;
+	s->info.nz = m->u.submit.nz;
+	s->info.type = (int)m->u.submit.vtype;
+	s->info.sx = m->u.submit.spacing[0];
+	s->info.sy = m->u.submit.spacing[1];
+	s->info.sz = m->u.submit.spacing[2];
 	s->origin = m->u.submit.origin;
 	s->seq = seq;
 	log_info("receiving a %ux%ux%u volume from node %u", m->u.submit.nx, m->u.submit.ny,
@@ -157,6 +164,8 @@ int node__submit_commit(node *n)
 	n->l = s->l;
 	n->s = s->s;
 	n->have = 1;
+	n->info = s->info;
+	n->vol_gen++;
 	n->fault[0] = '\0';
 	free(s->got);
 	memset(s, 0, sizeof *s);

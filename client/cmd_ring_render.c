@@ -1,0 +1,339 @@
+/*
+ * alignctl render --ring: the volume (when given) and the render settings
+ * to an alignd ring, once; then the views of an angle stream, one at a
+ * time, each answered by its frame (alignd-protocol(7)).  Angles are read
+ * as they arrive, so a script can drive the ring live; with --latest the
+ * views that queued up while a frame was on its way are dropped for the
+ * newest, never reordered.  Frames are numbered by their angle line, so a
+ * dropped view leaves a gap in the numbers.
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+#include "cli.h"
+#include "ringcmd.h"
+
+typedef struct view {
+	align_view_angles a;
+	unsigned long index, line;
+} view;
+
+/* Angle lines from a descriptor, parsed into a queue of views. */
+typedef struct lines {
+	int fd, eof, bad, skip;
+	const char *name;
+	char buf[4096];
+	size_t len;
+	unsigned long lineno, index;
+	view *q;
+	size_t qn, qcap;
+} lines;
+
+static double now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static int push_line(lines *l, char *text)
+{
+	l->lineno++;
+	align_view_angles a;
+	align_error err = {0, ""};
+	int k = align_angles_parse_line(text, &a, &err);
+	if (k < 0) {
+		cli_error("%s:%lu: %s", l->name, l->lineno, err.msg);
+		l->bad = 1;
+		return 0;
+	}
+	if (k == 0)
+		return 0;
+	if (l->qn == l->qcap) {
+		size_t ncap = l->qcap ? 2 * l->qcap : 64;
+		view *nq = realloc(l->q, ncap * sizeof *nq);
+		if (!nq)
+			return cli_error("out of memory"), -1;
+		l->q = nq;
+		l->qcap = ncap;
+	}
+	l->q[l->qn++] = (view){a, l->index++, l->lineno};
+	return 0;
+}
+
+/* Read what is there (one read), queue every complete line; 0 or -1. */
+static int lines_read(lines *l)
+{
+	ssize_t got = read(l->fd, l->buf + l->len, sizeof l->buf - 1 - l->len);
+	if (got < 0 && (errno == EINTR || errno == EAGAIN))
+		return 0;
+	if (got < 0)
+		return cli_error("%s: %s", l->name, strerror(errno)), -1;
+	if (got == 0) {
+		l->eof = 1;
+		if (l->len && !l->skip) { /* a last line without its newline */
+			l->buf[l->len] = '\0';
+			l->len = 0;
+			return push_line(l, l->buf);
+		}
+		return 0;
+	}
+	l->len += (size_t)got;
+	char *start = l->buf, *nl;
+	while ((nl = memchr(start, '\n', l->len - (size_t)(start - l->buf))) != NULL) {
+		*nl = '\0';
+		if (l->skip)
+			l->skip = 0, l->lineno++;
+		else if (push_line(l, start))
+			return -1;
+		start = nl + 1;
+	}
+	l->len -= (size_t)(start - l->buf);
+	memmove(l->buf, start, l->len);
+	if (l->len == sizeof l->buf - 1) { /* no line is this long */
+		cli_error("%s:%lu: line too long", l->name, l->lineno + 1);
+		l->bad = l->skip = 1;
+		l->len = 0;
+	}
+	return 0;
+}
+
+/* What the ring says a frame cost, as align_renderer_frame() says it. */
+static void frame_stats(const align_msg *m, align_frame_stats *st)
+{
+	memset(st, 0, sizeof *st);
+	st->aligned = (m->u.frame.stages & ALIGN_STAGE_ALIGN) != 0;
+	st->rendered = (m->u.frame.stages & ALIGN_STAGE_RENDER) != 0;
+	st->warped = (m->u.frame.stages & ALIGN_STAGE_WARP) != 0;
+	st->warp_s = (double)m->u.frame.warp_us * 1e-6;
+	for (uint32_t j = 0; j < m->u.frame.count; j++) {
+		align_render_report r;
+		align_wire_rrecord_get(m->u.frame.bulk + (size_t)j * ALIGN_WIRE_RREC, &r);
+		st->shift.bytes_moved += r.sent[0] + r.sent[1];
+		st->shift.messages += r.messages;
+		if (r.rounds > st->shift.ring_rounds)
+			st->shift.ring_rounds = r.rounds;
+		st->render.rays += r.rays;
+		st->render.samples += r.samples;
+		st->render.skipped += r.skipped;
+		st->render.terminated += r.terminated;
+		if (r.align_us * 1e-6 > st->align_s)
+			st->align_s = (double)r.align_us * 1e-6;
+		if (r.render_us * 1e-6 > st->render_s)
+			st->render_s = (double)r.render_us * 1e-6;
+	}
+	if (!st->aligned)
+		st->align_s = 0;
+}
+
+/* A FRAME into f and out: file or PPM stream.  CLI_OK or CLI_FAIL. */
+static int put_frame(const scene *s, const align_msg *m, const view *v, align_frame **f)
+{
+	size_t w = m->u.frame.w, h = m->u.frame.h;
+	if (!*f || (*f)->w != w || (*f)->h != h) {
+		align_frame_destroy(*f);
+		*f = NULL;
+		int e = align_frame_create(f, w, h);
+		if (e)
+			return cli_align_error(e, "frame");
+	}
+	align_wire_floats_get(m->u.frame.bulk + (size_t)m->u.frame.count * ALIGN_WIRE_RREC,
+	                      (*f)->rgba, w * h * 4);
+	align_error err = {0, ""};
+	int e;
+	if (strcmp(s->out, "-") == 0) {
+		e = align_frame_write_ppm(*f, stdout, s->background, &err);
+		fflush(stdout);
+	} else {
+		char path[1100];
+		scene_out_path(s->out, v->index, path, sizeof path);
+		e = align_frame_write_exr(*f, path, s->half, &err);
+	}
+	if (e)
+		return cli_error("frame %lu: %s", v->index, err.msg[0] ? err.msg : align_strerror(e));
+	return CLI_OK;
+}
+
+static void account(const scene *s, const align_msg *m, const view *v, double t0,
+                    ring_totals *tot)
+{
+	if (s->stats) {
+		align_frame_stats st;
+		frame_stats(m, &st);
+		scene_print_stats(stderr, v->index, &v->a, &st, now() - t0);
+	}
+	for (uint32_t j = 0; j < m->u.frame.count; j++) {
+		align_render_report r;
+		align_wire_rrecord_get(m->u.frame.bulk + (size_t)j * ALIGN_WIRE_RREC, &r);
+		if (s->stats)
+			fprintf(stderr, "  node %u right %llu left %llu tiles %llu\n", r.index,
+			        (unsigned long long)r.sent[0], (unsigned long long)r.sent[1],
+			        (unsigned long long)r.tile[0]);
+		if (tot && r.index < RING_MAX_NODES) {
+			tot->sent[r.index][0] += r.sent[0];
+			tot->sent[r.index][1] += r.sent[1];
+			tot->tile[r.index] += r.tile[0];
+		}
+	}
+}
+
+/* The settings, once: answered by a REPORT without records. */
+static int setup(ringclient *c, const scene *s, const align_tf *tf)
+{
+	size_t n = align_tf_points(tf);
+	unsigned char *pts = malloc(n * ALIGN_WIRE_TF_POINT);
+	if (!pts)
+		return cli_error("out of memory");
+	align_wire_tf_put(pts, tf);
+	align_msg m = {.type = ALIGN_MSG_RENDER}, r;
+	m.u.render.op = ALIGN_RENDER_SETUP;
+	m.u.render.w = (uint32_t)s->w;
+	m.u.render.h = (uint32_t)s->h;
+	m.u.render.zoom = s->zoom;
+	m.u.render.opts = s->opts;
+	m.u.render.points = (uint32_t)n;
+	m.u.render.tf = pts;
+	int rc = rc_send(c, &m) || rc_expect_report(c, m.id, ALIGN_OP_RENDER, &r, -1);
+	free(pts);
+	return rc ? cli_error("render settings: %s", c->err) : CLI_OK;
+}
+
+/* The stream: one view out at a time, frames back as they come. */
+static int stream(ringclient *c, const scene *s, const ring_render *rr, lines *l)
+{
+	align_frame *f = NULL;
+	view cur = {{0, 0, 0}, 0, 0};
+	uint32_t inflight = 0;
+	double t0 = 0;
+	int tty = isatty(2) && !s->stats && !rr->quiet, rc = CLI_FAIL;
+	unsigned long done = 0;
+	for (;;) {
+		if (!inflight && l->qn) {
+			size_t k = rr->latest ? l->qn - 1 : 0;
+			cur = l->q[k];
+			memmove(l->q, l->q + k + 1, (l->qn - k - 1) * sizeof *l->q);
+			l->qn -= k + 1;
+			if (rr->tot)
+				rr->tot->dropped += k;
+			align_msg m = {.type = ALIGN_MSG_RENDER};
+			m.u.render.op = ALIGN_RENDER_VIEW;
+			m.u.render.view = cur.a;
+			if (rc_send(c, &m)) {
+				cli_error("frame %lu: %s", cur.index, c->err);
+				break;
+			}
+			inflight = m.id;
+			t0 = now();
+		}
+		if (!inflight && l->eof) {
+			rc = CLI_OK;
+			break;
+		}
+		int sock = rc_pending(c);
+		if (!sock) {
+			struct pollfd pf[2] = {{c->fd, POLLIN, 0}, {l->fd, POLLIN, 0}};
+			int w = poll(pf, l->eof ? 1 : 2, inflight ? c->timeout_ms : -1);
+			if (w < 0 && errno == EINTR)
+				continue;
+			if (w == 0) {
+				cli_error("frame %lu: node %u (%s): no frame in %d s", cur.index, c->node,
+				          c->addr, c->timeout_ms / 1000);
+				break;
+			}
+			if (!l->eof && (pf[1].revents & (POLLIN | POLLHUP | POLLERR)) && lines_read(l))
+				break;
+			sock = (pf[0].revents & (POLLIN | POLLHUP | POLLERR)) != 0;
+		}
+		if (!sock)
+			continue;
+		align_msg m;
+		if (rc_recv(c, &m, -1)) {
+			cli_error("frame %lu: %s", cur.index, c->err);
+			break;
+		}
+		if (m.type == ALIGN_MSG_ERROR) {
+			cli_error("frame %lu (%s:%lu): %s (%s)", cur.index, l->name, cur.line,
+			          m.u.error.text, align_err_name(m.u.error.code));
+			break;
+		}
+		if (m.type != ALIGN_MSG_FRAME || !inflight || m.id != inflight) {
+			cli_error("node %u (%s): unexpected %s", c->node, c->addr, align_msg_name(m.type));
+			break;
+		}
+		inflight = 0;
+		if (put_frame(s, &m, &cur, &f))
+			break;
+		account(s, &m, &cur, t0, rr->tot);
+		done++;
+		if (tty)
+			fprintf(stderr, "\rframe %lu", cur.index);
+	}
+	if (tty && done)
+		fputc('\n', stderr);
+	if (rr->tot)
+		rr->tot->frames += done;
+	align_frame_destroy(f);
+	return rc;
+}
+
+int render_ring(scene *s, const ring_render *rr)
+{
+	align_volume *v = NULL;
+	align_tf *tf = NULL;
+	ringclient c;
+	int rc = CLI_FAIL, connected = 0;
+	lines *l = calloc(1, sizeof *l);
+	if (!l)
+		return cli_error("out of memory");
+	l->fd = -1;
+	int pad = align_render_pad(&s->opts);
+	if (pad < 0) {
+		cli_align_error(pad, "render options");
+		goto out;
+	}
+	if (!s->volume[0] && !s->tf[0]) {
+		rc = cli_usage("render", "render --ring without --volume needs --tf FILE "
+		                         "(the default ramp spans the volume's values)");
+		goto out;
+	}
+	if ((s->volume[0] && !(v = scene_load_volume(s))) || !(tf = scene_load_tf(s, v)))
+		goto out;
+	if (ring_connect(rr->ring, rr->node, rr->timeout, &c))
+		goto out;
+	connected = 1;
+	if (v) {
+		volsrc vs;
+		volsrc_borrow(&vs, v);
+		if (ring_submit(&c, &vs, s->partition, (unsigned)pad, NULL, NULL))
+			goto out;
+	}
+	if (setup(&c, s, tf))
+		goto out;
+	l->name = s->angles;
+	l->fd = strcmp(s->angles, "-") == 0 ? STDIN_FILENO : open(s->angles, O_RDONLY);
+	if (l->fd < 0) {
+		cli_error("%s: %s", s->angles, strerror(errno));
+		goto out;
+	}
+	double t = now();
+	rc = stream(&c, s, rr, l);
+	if (rr->tot)
+		rr->tot->seconds += now() - t, rr->tot->nodes = c.nodes;
+	if (rc == CLI_OK && l->bad)
+		rc = CLI_FAIL;
+out:
+	if (connected)
+		rc_close(&c);
+	if (l->fd > STDIN_FILENO)
+		close(l->fd);
+	free(l->q);
+	free(l);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+	return rc;
+}

@@ -1,0 +1,47 @@
+/* What the ring commands share (cmd_ring.c): connecting and submitting. */
+#ifndef ALIGNCTL_RINGCMD_H
+#define ALIGNCTL_RINGCMD_H
+
+#include <stdio.h>
+#include "ringclient.h"
+#include "scene.h"
+#include "volsrc.h"
+
+/* Load the ring file and open node `node` (-1: the first that answers);
+ * CLI_OK, or CLI_FAIL after printing why. */
+int ring_connect(const char *ring, int node, size_t timeout_s, ringclient *c);
+/*
+ * Send volume v over c with partition and pad slices; spacing NULL or zero:
+ * the volume's own.  Progress on a terminal; with out, what each node holds
+ * is printed there.  CLI_OK, or CLI_FAIL after printing why.
+ */
+int ring_submit(ringclient *c, const volsrc *v, int partition, unsigned pad,
+                const double spacing[3], FILE *out);
+
+/* What a stream of frames from a ring cost, summed (cmd_ring_render.c). */
+typedef struct ring_totals {
+	unsigned long frames, dropped;
+	double seconds;
+	unsigned nodes;
+	uint64_t sent[RING_MAX_NODES][2]; /* alignment bytes each node sent right, left */
+	uint64_t tile[RING_MAX_NODES];    /* TILE bytes on the link right of each node */
+} ring_totals;
+
+typedef struct ring_render {
+	const char *ring;
+	int node;           /* entry, -1: the first that answers */
+	size_t timeout;     /* seconds */
+	int latest;         /* drop queued views for the newest */
+	int quiet;          /* no progress line */
+	ring_totals *tot;   /* NULL, or summed into */
+} ring_render;
+
+/*
+ * render --ring: with s->volume, submit it (pads from s->opts), then the
+ * settings, then every view of s->angles; frames to s->out.  CLI_OK,
+ * CLI_FAIL (after printing why; also when an angle line was bad) or
+ * CLI_USAGE.
+ */
+int render_ring(scene *s, const ring_render *rr);
+
+#endif

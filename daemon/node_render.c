@@ -1,0 +1,440 @@
+/*
+ * Rendering over the ring (node.h).  A client gives its entry node render
+ * settings once, then views.  The entry decides, by align_renderer's rules
+ * (align_stages), what a view needs: a frame that only turns (roll) or
+ * zooms is warped again at the entry from the base image it keeps; one
+ * that changes yaw, pitch or settings is a ring operation.  Then, holding
+ * the ring lock, the entry sends RENDER (the view and the settings) right;
+ * every node aligns to the view's yaw as for ALIGN, casts the rays of its
+ * own slots into a tile -- only its columns of the base image -- and sends
+ * the tile right, each node passing on tiles that are not for it.  The
+ * entry, once it has every node's tile, holds the whole base image, warps
+ * it and sends the FRAME.  Nodes keep nothing of a render once their tile
+ * is out: every RENDER carries its settings, so a node that restarted
+ * needs only its volume back.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include "node_priv.h"
+
+static uint64_t now_us(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
+}
+
+void node__session_free(rsession *rs)
+{
+	if (!rs)
+		return;
+	align_tf_destroy(rs->tf);
+	free(rs->points);
+	align_base_destroy(rs->base);
+	align_frame_destroy(rs->frame);
+	free(rs);
+}
+
+void node__render_abort(node *n)
+{
+	align_tf_destroy(n->rj.tf);
+	memset(&n->rj, 0, sizeof n->rj);
+}
+
+void node__render_op_free(node *n)
+{
+	free(n->ro.got);
+	free(n->ro.rec);
+	free(n->ro.tile);
+	memset(&n->ro, 0, sizeof n->ro);
+}
+
+/* Can settings o render the volume this node holds?  0, or a code with
+ * the reason in why. */
+static int check(const node *n, const align_render_opts *o, char *why, size_t len)
+{
+	if (!n->have) {
+		snprintf(why, len, "no volume loaded%s%.200s", n->fault[0] ? ": " : "", n->fault);
+		return ALIGN_ESTATE;
+	}
+	if (!align_type_size(n->info.type)) {
+		snprintf(why, len, "voxel type %d cannot be rendered (u8, u16, i16, f32 can)",
+		         n->info.type);
+		return ALIGN_EUNSUPPORTED;
+	}
+	int pad = align_render_pad(o);
+	if (pad < 0) {
+		snprintf(why, len, "render options: %s", align_strerror(pad));
+		return pad;
+	}
+	unsigned have = align_layout_desc_of(n->l)->pad;
+	if ((unsigned)pad > have) {
+		snprintf(why, len, "the volume was submitted with %u pad slice%s but these settings "
+		         "need %d: submit it again with them (or --pad %d)", have,
+		         have == 1 ? "" : "s", pad, pad);
+		return ALIGN_ESTATE;
+	}
+	return 0;
+}
+
+static int frame_size(const node *n, const rsession *rs, size_t *w, size_t *h)
+{
+	if (rs->w) {
+		*w = rs->w;
+		*h = rs->h;
+		return 0;
+	}
+	return align_frame_default_size(&n->info, w, h);
+}
+
+/* Warp the session's base image for view into its frame. */
+static int warp(rsession *rs, const align_view_angles *view, size_t w, size_t h)
+{
+	if (!rs->frame || rs->frame->w != w || rs->frame->h != h) {
+		align_frame_destroy(rs->frame);
+		rs->frame = NULL;
+		rs->st.have_frame = 0;
+		int rc = align_frame_create(&rs->frame, w, h);
+		if (rc)
+			return rc;
+	}
+	return align_warp(rs->base, view, rs->zoom, rs->frame);
+}
+
+static int send_frame(node *n, node_client c, uint32_t id, const rsession *rs, unsigned stages,
+                      const align_render_report *rec, unsigned count, uint64_t warp_us)
+{
+	const align_frame *f = rs->frame;
+	size_t px = f->w * f->h * 4, len = (size_t)count * ALIGN_WIRE_RREC + px * 4;
+	unsigned char *bulk = malloc(len);
+	if (!bulk)
+		return ALIGN_ENOMEM;
+	for (unsigned i = 0; i < count; i++)
+		align_wire_rrecord_put(bulk + (size_t)i * ALIGN_WIRE_RREC, &rec[i]);
+	align_wire_floats_put(bulk + (size_t)count * ALIGN_WIRE_RREC, f->rgba, px);
+	align_msg m = {.type = ALIGN_MSG_FRAME, .id = id};
+	m.u.frame.w = (uint32_t)f->w;
+	m.u.frame.h = (uint32_t)f->h;
+	m.u.frame.stages = stages;
+	m.u.frame.count = count;
+	m.u.frame.warp_us = warp_us;
+	m.u.frame.bulk = bulk;
+	m.u.frame.len = len;
+	node__send_client(n, c, &m);
+	free(bulk);
+	return 0;
+}
+
+/* SETUP and VIEW from a client: 0 answered, 1 a ring operation to queue,
+ * -1 drop the client. */
+int node__render_client(node *n, client *cl, const align_msg *m)
+{
+	char why[ALIGN_WIRE_TEXT_MAX + 1];
+	int rc;
+	if (m->u.render.op == ALIGN_RENDER_SETUP) {
+		align_tf *tf = NULL;
+		align_error e = {0, ""};
+		rc = check(n, &m->u.render.opts, why, sizeof why);
+		if (rc == 0 && (rc = align_wire_tf_get(m, &tf, &e)) != 0)
+			snprintf(why, sizeof why, "transfer function: %s", e.msg);
+		rsession *rs = rc ? NULL : calloc(1, sizeof *rs);
+		size_t plen = (size_t)m->u.render.points * ALIGN_WIRE_TF_POINT;
+		if (rc == 0 && (!rs || !(rs->points = malloc(plen)))) {
+			rc = ALIGN_ENOMEM;
+			snprintf(why, sizeof why, "node %u: out of memory", n->q);
+		}
+		if (rc) {
+			align_tf_destroy(tf);
+			node__session_free(rs);
+			node__client_error(n, cl->id, m->id, rc, "%s", why);
+			return 0;
+		}
+		memcpy(rs->points, m->u.render.tf, plen);
+		rs->npoints = m->u.render.points;
+		rs->tf = tf;
+		rs->o = m->u.render.opts;
+		rs->w = m->u.render.w;
+		rs->h = m->u.render.h;
+		rs->zoom = m->u.render.zoom;
+		align_stages_reset(&rs->st);
+		node__session_free(cl->rs);
+		cl->rs = rs;
+		align_msg ack = {.type = ALIGN_MSG_REPORT, .id = m->id};
+		ack.u.report.op = OP_RENDER;
+		ack.u.report.origin = n->q;
+		node__send_client(n, cl->id, &ack);
+		return 0;
+	}
+	if (m->u.render.op != ALIGN_RENDER_VIEW) {
+		node__client_error(n, cl->id, m->id, ALIGN_EPROTO, "RENDER operation %u is not a "
+		                   "client's", m->u.render.op);
+		return -1;
+	}
+	rsession *rs = cl->rs;
+	if (!rs) {
+		node__client_error(n, cl->id, m->id, ALIGN_EPROTO, "a view before render settings");
+		return -1;
+	}
+	align_base_geom g;
+	size_t w, h;
+	const align_view_angles *v = &m->u.render.view;
+	rc = check(n, &rs->o, why, sizeof why);
+	if (rc == 0 && (rc = align_base_geometry(&n->info, v, &g)) != 0)
+		snprintf(why, sizeof why, "view %g %g %g: %s", v->yaw, v->pitch, v->roll,
+		         align_strerror(rc));
+	if (rc == 0 && (rc = frame_size(n, rs, &w, &h)) != 0)
+		snprintf(why, sizeof why, "frame size: %s", align_strerror(rc));
+	if (rc) {
+		node__client_error(n, cl->id, m->id, rc, "%s", why);
+		return 0;
+	}
+	if (rs->vol_gen != n->vol_gen) {
+		align_stages_reset(&rs->st);
+		rs->vol_gen = n->vol_gen;
+	}
+	unsigned need = align_stages_need(&rs->st, &g, v, rs->zoom, w, h);
+	if (need & ALIGN_STAGE_RENDER)
+		return 1;
+	uint64_t t = now_us();
+	if ((need & ALIGN_STAGE_WARP) && (rc = warp(rs, v, w, h)) != 0) {
+		node__client_error(n, cl->id, m->id, rc, "warp: %s", align_strerror(rc));
+		return 0;
+	}
+	align_stages_done(&rs->st, need, &g, v, rs->zoom, w, h);
+	if ((rc = send_frame(n, cl->id, m->id, rs, need, NULL, 0, now_us() - t)) != 0)
+		node__client_error(n, cl->id, m->id, rc, "frame: %s", align_strerror(rc));
+	return 0;
+}
+
+/* The origin gives up on its render before anything went round. */
+static void refuse(node *n, int code, const char *why)
+{
+	node__client_error(n, n->org.client, n->org.req, code, "%s", why);
+	node__lock_release(n);
+	node__origin_free(n);
+	node__start_next(n);
+}
+
+void node__render_granted(node *n)
+{
+	client *cl = node__client(n, n->org.client);
+	rsession *rs = cl ? cl->rs : NULL;
+	const align_view_angles *v = &n->org.req_msg.u.render.view;
+	rop *ro = &n->ro;
+	char why[ALIGN_WIRE_TEXT_MAX + 1] = "the client's render settings are gone";
+	int rc = rs ? check(n, &rs->o, why, sizeof why) : ALIGN_ESTATE;
+	if (rc == 0 && ((rc = align_base_geometry(&n->info, v, &ro->g)) != 0 ||
+	                (rc = frame_size(n, rs, &ro->w, &ro->h)) != 0))
+		snprintf(why, sizeof why, "%s", align_strerror(rc));
+	if (rc) {
+		refuse(n, rc, why);
+		return;
+	}
+	if (rs->vol_gen != n->vol_gen) {
+		align_stages_reset(&rs->st);
+		rs->vol_gen = n->vol_gen;
+	}
+	ro->view = *v;
+	ro->need = align_stages_need(&rs->st, &ro->g, v, rs->zoom, ro->w, ro->h) |
+	           ALIGN_STAGE_RENDER | ALIGN_STAGE_WARP;
+	ro->got = calloc(n->p, 1);
+	ro->rec = calloc(n->p, sizeof *ro->rec);
+	ro->tile = calloc(n->p, sizeof *ro->tile);
+	rs->st.have_base = 0; /* until every tile is in */
+	if (!rs->base || rs->base->g.nu != ro->g.nu || rs->base->g.nv != ro->g.nv) {
+		align_base_destroy(rs->base);
+		rs->base = NULL;
+		rc = align_base_create(&rs->base, &ro->g);
+	}
+	if (rc || !ro->got || !ro->rec || !ro->tile) {
+		refuse(n, ALIGN_ENOMEM, "out of memory for the base image");
+		return;
+	}
+	rs->base->g = ro->g;
+	align_msg m = {.type = ALIGN_MSG_RENDER, .id = n->org.seq};
+	m.u.render.op = ALIGN_RENDER_RING;
+	m.u.render.origin = n->q;
+	m.u.render.view = *v;
+	m.u.render.w = rs->w;
+	m.u.render.h = rs->h;
+	m.u.render.zoom = rs->zoom;
+	m.u.render.opts = rs->o;
+	m.u.render.points = rs->npoints;
+	m.u.render.tf = rs->points;
+	/* Like ALIGN: the plan first, so nothing leaves for one that cannot run. */
+	if ((rc = node__render_begin(n, &m, n->org.seq)) != 0) {
+		node__fail(n, rc, 1, "node %u: cannot render: %s", n->q, align_strerror(rc));
+		return;
+	}
+	if (n->p > 1 && node__send_ring(n, +1, &m)) {
+		node__fail(n, ALIGN_ECONN, 1, "node %u: link to node %u is down", n->q,
+		           node__next(n, +1));
+		return;
+	}
+	node__exec_advance(n);
+}
+
+int node__render_begin(node *n, const align_msg *m, uint32_t seq)
+{
+	char why[ALIGN_WIRE_TEXT_MAX + 1];
+	align_base_geom g;
+	align_tf *tf = NULL;
+	int rc = check(n, &m->u.render.opts, why, sizeof why);
+	if (rc) {
+		log_warnx("node %u: cannot render: %s", n->q, why);
+		return rc;
+	}
+	if ((rc = align_base_geometry(&n->info, &m->u.render.view, &g)) != 0 ||
+	    (rc = align_wire_tf_get(m, &tf, NULL)) != 0)
+		return rc;
+	if ((rc = node__exec_start(n, seq, m->u.render.origin, g.yaw_index, 0)) != 0) {
+		align_tf_destroy(tf);
+		return rc;
+	}
+	node__render_abort(n);
+	n->ex.render = 1;
+	n->rj.active = 1;
+	n->rj.view = m->u.render.view;
+	n->rj.o = m->u.render.opts;
+	n->rj.tf = tf;
+	n->rj.g = g;
+	n->rj.t0 = now_us();
+	return 0;
+}
+
+/* Every tile is in: warp, answer, free the ring. */
+static void complete(node *n)
+{
+	rop *ro = &n->ro;
+	client *cl = node__client(n, n->org.client);
+	rsession *rs = cl ? cl->rs : NULL;
+	for (unsigned j = 0; j < n->p; j++)
+		ro->rec[j].tile[0] = ro->tile[j];
+	if (rs) {
+		uint64_t t = now_us();
+		int rc = warp(rs, &ro->view, ro->w, ro->h);
+		rs->vol_gen = n->vol_gen;
+		align_stages_done(&rs->st, ro->need & ~(rc ? ALIGN_STAGE_WARP : 0), &ro->g, &ro->view,
+		                  rs->zoom, ro->w, ro->h);
+		if (rc == 0)
+			rc = send_frame(n, cl->id, n->org.req, rs, ro->need, ro->rec, n->p, now_us() - t);
+		if (rc)
+			node__client_error(n, cl->id, n->org.req, rc, "frame: %s", align_strerror(rc));
+	}
+	node__lock_release(n);
+	node__origin_free(n);
+	node__start_next(n);
+}
+
+static void accept(node *n, unsigned j, const align_render_report *r)
+{
+	rop *ro = &n->ro;
+	ro->got[j] = 1;
+	ro->rec[j] = *r;
+	ro->rec[j].index = j;
+	n->org.deadline = n->io.now_ms(n->io.ctx) + 1000ull * n->c->timeout;
+	if (++ro->ngot == n->p)
+		complete(n);
+}
+
+void node__render_done(node *n)
+{
+	rjob *j = &n->rj;
+	if (!j->active)
+		return;
+	uint64_t t1 = now_us();
+	align_render_report r = {.index = n->q, .rounds = n->op_rounds,
+	                         .messages = n->op_messages, .sent = {n->op_sent[0], n->op_sent[1]},
+	                         .align_us = t1 - j->t0};
+	r.flags = ALIGN_STAGE_RENDER | (n->ex.steps ? ALIGN_STAGE_ALIGN : 0);
+	size_t nu = j->g.nu, nv = j->g.nv, nr = 0, nc = 0;
+	uint32_t *runs = malloc(2 * (nu ? nu : 1) * sizeof *runs);
+	float *cols = NULL;
+	align_render_stats st = {0, 0, 0, 0};
+	int rc = runs ? align_base_runs(n->l, n->q, &j->g, runs, nu, &nr, &nc) : ALIGN_ENOMEM;
+	if (rc == 0 && !(cols = malloc((nc ? nc : 1) * nv * 4 * sizeof *cols)))
+		rc = ALIGN_ENOMEM;
+	if (rc == 0)
+		rc = align_render_tile(n->s, &n->info, j->tf, &j->o, &j->g, cols, nc, &st);
+	r.rays = st.rays;
+	r.samples = st.samples;
+	r.skipped = st.skipped;
+	r.terminated = st.terminated;
+	r.render_us = now_us() - t1;
+	uint32_t origin = n->ex.origin, seq = n->ex.seq;
+	node__render_abort(n);
+	unsigned char *bulk = NULL;
+	size_t len = 0;
+	if (rc == 0 && origin == n->q) {
+		/* The entry's own tile goes straight into the base image. */
+		client *cl = node__client(n, n->org.client);
+		align_base *b = cl && cl->rs ? cl->rs->base : NULL;
+		for (size_t k = 0, c = 0; b && k < nr; c += runs[2 * k + 1], k++)
+			memcpy(b->rgba + 4 * (size_t)runs[2 * k] * nv, cols + 4 * c * nv,
+			       (size_t)runs[2 * k + 1] * nv * 4 * sizeof *cols);
+	} else if (rc == 0 && (rc = align_wire_tile_size(nr, nc, nv, &len)) == 0) {
+		if (!(bulk = malloc(len))) {
+			rc = ALIGN_ENOMEM;
+		} else {
+			align_wire_tile_pack(bulk, &r, runs, nr, cols, nc, nv);
+			align_msg m = {.type = ALIGN_MSG_TILE, .id = seq};
+			m.u.tile.origin = origin;
+			m.u.tile.node = n->q;
+			m.u.tile.nu = (uint32_t)nu;
+			m.u.tile.nv = (uint32_t)nv;
+			m.u.tile.nruns = (uint32_t)nr;
+			m.u.tile.bulk = bulk;
+			m.u.tile.len = len;
+			if (node__send_ring(n, +1, &m))
+				rc = ALIGN_ECONN;
+		}
+	}
+	free(bulk);
+	free(cols);
+	free(runs);
+	if (rc) {
+		node__fail(n, rc, 1, "node %u: rendering its tile: %s", n->q, align_strerror(rc));
+		return;
+	}
+	log_debug("rendered %llu rays in %.1f ms", (unsigned long long)r.rays, r.render_us / 1e3);
+	if (origin == n->q && n->org.kind == OP_RENDER && n->org.seq == seq && n->ro.got)
+		accept(n, n->q, &r);
+}
+
+/* A TILE for this node as the origin. */
+void node__render_tile(node *n, const align_msg *m)
+{
+	rop *ro = &n->ro;
+	uint32_t j = m->u.tile.node;
+	if (n->org.kind != OP_RENDER || m->id != n->org.seq || !ro->got)
+		return; /* of a render that failed meanwhile */
+	if (j >= n->p || j == n->q || ro->got[j]) {
+		node__fail(n, ALIGN_EPROTO, 1, "node %u: a stray tile from node %u", n->q, j);
+		return;
+	}
+	client *cl = node__client(n, n->org.client);
+	align_base *b = cl && cl->rs ? cl->rs->base : NULL;
+	align_render_report r;
+	int rc = 0;
+	if (b) {
+		size_t nr;
+		uint32_t *want = malloc(2 * (ro->g.nu ? ro->g.nu : 1) * sizeof *want);
+		rc = want ? align_base_runs(n->l, j, &ro->g, want, ro->g.nu, &nr, NULL) : ALIGN_ENOMEM;
+		if (rc == 0)
+			rc = align_wire_tile_unpack(m, want, nr, &r, b);
+		free(want);
+	} else {
+		align_wire_rrecord_get(m->u.tile.bulk, &r);
+	}
+	if (rc) {
+		node__fail(n, rc, 1, "node %u: tile from node %u (%s): %s", n->q, j,
+		           node__addr(n, j), align_strerror(rc));
+		return;
+	}
+	/* It crossed every link from node j to here, at the size it came. */
+	for (unsigned k = 0, hops = (n->q + n->p - j) % n->p; k < hops; k++)
+		ro->tile[(j + k) % n->p] += m->wire_len;
+	accept(n, j, &r);
+}
