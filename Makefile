@@ -126,8 +126,7 @@ check:
 	@$(MAKE) --no-print-directory SAN=1 test
 
 demo: all
-	./$(ALIGNCTL) model table1
-	./$(ALIGNCTL) demo
+	./$(ALIGNCTL) model table1 && ./$(ALIGNCTL) demo
 
 bench: all
 	ALIGNCTL=$(CURDIR)/$(ALIGNCTL) sh tests/bench/run.sh

@@ -21,6 +21,7 @@ static const struct {
 	{"submit", cmd_submit, "send a volume to an alignd ring"},
 	{"status", cmd_status, "state of every node of a ring"},
 	{"align", cmd_align, "align a ring's volume to a stream of angles"},
+	{"demo", cmd_demo, "start a local ring, render a full turn over it, stop it"},
 	{"probe", cmd_probe, "send a node a broken message (hardening tests)"},
 };
 

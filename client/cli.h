@@ -32,6 +32,8 @@ int cmd_bench(int argc, char **argv);
 int cmd_submit(int argc, char **argv);
 int cmd_status(int argc, char **argv);
 int cmd_align(int argc, char **argv);
+/* cmd_demo.c: a local ring, a phantom, a turn. */
+int cmd_demo(int argc, char **argv);
 /* cmd_probe.c: malformed conversations, for tests. */
 int cmd_probe(int argc, char **argv);
 
