@@ -1,0 +1,215 @@
+#!/bin/sh
+# Rendering over rings of 1 to 5 alignd processes on 127.0.0.1: every frame
+# bit for bit the frame of `alignctl render --local` with the same settings
+# and node count, through all four major-axis switches with pitch, roll and
+# zoom; alignment bytes per link as the library counts them; angles from a
+# pipe with pauses; --latest skipping but never reordering; a client leaving
+# mid-stream; a killed node named within seconds; a restarted node serving
+# again once the volume is back.  Every wait is bounded and every daemon is
+# killed on exit.
+#
+# env: ALIGNCTL, ALIGND (absolute paths to the binaries)
+set -u
+: "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}"
+
+T=$(mktemp -d "${TMPDIR:-/tmp}/it_ring_render.XXXXXX")
+PIDS=""
+FAILS=0
+
+cleanup() {
+	for p in $PIDS; do kill "$p" 2>/dev/null; done
+	sleep 0.2
+	for p in $PIDS; do kill -9 "$p" 2>/dev/null; done
+	if [ "$FAILS" -eq 0 ]; then rm -rf "$T"; else echo "logs kept in $T"; fi
+}
+trap cleanup EXIT
+trap 'exit 1' INT TERM HUP
+
+fail() { echo "FAIL: $*"; FAILS=$((FAILS + 1)); }
+ok() { echo "ok: $*"; }
+ctl() { timeout 30 "$ALIGNCTL" "$@"; }
+
+. "$(dirname "$0")/ringlib.sh"
+
+START=$(date +%s)
+ctl phantom --kind marschner-lobb --size 18 --out "$T/ml.nrrd" || fail "phantom"
+cat > "$T/tf" <<'TF'
+0 0 0 0 0
+0.4 0.1 0.3 0.9 0
+0.5 0.3 0.7 1 0.5
+0.6 1 0.8 0.3 2
+1 1 1 1 4
+TF
+OPTS="--tf $T/tf --sampling trilinear --light 1,1,-1 --light -1,0,0"
+
+# Through 45, 135, 225, 315 and back, with pitch; a roll, a pitch and a
+# zoom-free repeat that need no alignment; a steep pitch (rays along y).
+cat > "$T/angles" <<'ANG'
+# yaw pitch roll
+0 10
+30 20
+44 20
+45 20
+46 20
+46 20 30
+46 -5 30
+90 -30
+134.5 10
+135 10
+136 10
+180 0
+224 40
+225 40
+226.5 40
+270 -20
+300 75
+314 15
+315 15
+316 15
+359 0
+360 0 10
+ANG
+# The yaws that go round the ring: each view whose yaw or pitch changed.
+awk '!/^#/ && ($1 != y || $2 != p) {print $1; y = $1; p = $2}' "$T/angles" > "$T/yaws"
+
+# check NAME P ENTRY [PARTITION]: render on the ring and locally, compare.
+check() {
+	name=$1 p=$2 entry=$3 part=${4:-slab}
+	d=$T/$name
+	mkdir -p "$d/ring" "$d/local"
+	if ! ctl render --ring "$d/ring.conf" --node "$entry" --volume "$T/ml.nrrd" $OPTS \
+		--partition "$part" --angles "$T/angles" --out "$d/ring/%03d.exr" --stats \
+		2> "$d/ring.stats"; then
+		fail "$name: render --ring: $(grep -v '^ *\(frame\|node\)' "$d/ring.stats" | head -3)"
+		return
+	fi
+	ctl render --local --nodes "$p" --partition "$part" --volume "$T/ml.nrrd" $OPTS \
+		--angles "$T/angles" --out "$d/local/%03d.exr" --stats 2> "$d/local.stats" ||
+		fail "$name: render --local: $(head -3 "$d/local.stats")"
+	n=0 same=0
+	for f in "$d/local"/*.exr; do
+		n=$((n + 1))
+		cmp -s "$f" "$d/ring/$(basename "$f")" && same=$((same + 1))
+	done
+	[ "$n" -eq 22 ] && [ "$same" -eq "$n" ] &&
+		ok "$name: $same frames bit-identical to render --local --nodes $p" ||
+		fail "$name: $same of $n frames identical"
+	# The same work: bytes, rounds, samples (times aside).
+	strip='s/ [0-9.]* ms//g'
+	grep '^frame' "$d/ring.stats" | sed "$strip" > "$d/ring.work"
+	sed "$strip" "$d/local.stats" > "$d/local.work"
+	if cmp -s "$d/ring.work" "$d/local.work"; then
+		ok "$name: stages, bytes, rounds and samples as render --local"
+	else
+		fail "$name: stats differ"
+		diff "$d/ring.work" "$d/local.work" | head -6
+	fi
+	# Bytes on each link, as the library's plans count them.
+	ctl align --local --nodes "$p" --partition "$part" --volume "$T/ml.nrrd" --pad 3 \
+		--angles "$T/yaws" | grep '^  node' > "$d/model" || fail "$name: align --local"
+	sed -n 's/^\(  node [0-9]* right [0-9]* left [0-9]*\) tiles [0-9]*$/\1/p' "$d/ring.stats" > "$d/links"
+	cmp -s "$d/links" "$d/model" && [ -s "$d/links" ] &&
+		ok "$name: bytes per link equal align_plan's accounting ($(wc -l < "$d/links") node-views)" ||
+		fail "$name: bytes per link differ from the library's"
+}
+
+start_ring r1 1 && check r1 1 0 && stop_ring r1
+start_ring r2 2 && check r2 2 1 && stop_ring r2
+start_ring r3 3 && check r3 3 2 cyclic && stop_ring r3
+start_ring r5 5 && check r5 5 3 && stop_ring r5
+start_ring r4 4 && check r4 4 0
+
+d=$T/r4
+# --- angles from a pipe, with pauses: every line a frame, in order
+mkdir -p "$d/pipe"
+( for a in "0 10" "40 10" "80 -10" "120 30"; do echo "$a"; sleep 0.3; done ) |
+	ctl render --ring "$d/ring.conf" $OPTS --angles - --out "$d/pipe/%d.exr" 2> "$d/pipe.err" ||
+	fail "pipe: $(cat "$d/pipe.err")"
+printf '0 10\n40 10\n80 -10\n120 30\n' | ctl render --local --nodes 4 --volume "$T/ml.nrrd" $OPTS \
+	--out "$d/pipe/l%d.exr" 2>/dev/null
+same=0
+for i in 0 1 2 3; do cmp -s "$d/pipe/$i.exr" "$d/pipe/l$i.exr" && same=$((same + 1)); done
+[ $same -eq 4 ] && ok "a pipe with pauses: 4 frames, in order, as --local" ||
+	fail "a pipe with pauses: $same of 4 frames as --local ($(ls "$d/pipe"))"
+
+# --- --latest drops what queued up, keeps the newest, never reorders
+awk 'BEGIN {for (i = 0; i < 30; i++) print 12 * i, 15}' > "$T/burst"
+mkdir -p "$d/latest" "$d/all"
+( sed -n 1p "$T/burst"; sleep 0.5; sed -n 2,29p "$T/burst"; sleep 0.5; sed -n 30p "$T/burst" ) |
+	ctl render --ring "$d/ring.conf" $OPTS --latest --angles - --out "$d/latest/%02d.exr" \
+	2> "$d/latest.err" || fail "--latest: $(cat "$d/latest.err")"
+ctl render --local --nodes 4 --volume "$T/ml.nrrd" $OPTS --angles "$T/burst" \
+	--out "$d/all/%02d.exr" 2>/dev/null
+got=$(ls "$d/latest" | tr '\n' ' ')
+bad=0
+for f in "$d/latest"/*.exr; do cmp -s "$f" "$d/all/$(basename "$f")" || bad=1; done
+case "$got" in
+"00.exr "*"29.exr ") [ $bad -eq 0 ] && [ "$(ls "$d/latest" | wc -l)" -lt 30 ] &&
+	ok "--latest: frames $got(the rest dropped), each the frame of its angle" ||
+	fail "--latest: frames $got, mismatch $bad" ;;
+*) fail "--latest: frames $got" ;;
+esac
+
+# --- settings that need more pads than the volume has: a clear error
+ctl submit --ring "$d/ring.conf" --volume "$T/ml.nrrd" > /dev/null 2>&1
+echo 10 | ctl render --ring "$d/ring.conf" $OPTS --out "$d/x%d.exr" 2> "$d/pad.err"
+[ $? -eq 1 ] && grep -q 'pad' "$d/pad.err" && ok "too few pads named: $(cat "$d/pad.err")" ||
+	fail "too few pads: $(cat "$d/pad.err")"
+
+# --- a client that leaves mid-stream; the next one is served
+mkdir -p "$d/gone" "$d/next"
+( echo "0 10"; sleep 0.4; echo "50 10"; echo "60 10"; sleep 10 ) |
+	"$ALIGNCTL" render --ring "$d/ring.conf" --volume "$T/ml.nrrd" $OPTS --angles - \
+	--out "$d/gone/%d.exr" 2>/dev/null &
+cpid=$!
+i=0
+while [ ! -f "$d/gone/0.exr" ] && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
+sleep 0.45
+kill -9 $cpid 2>/dev/null
+wait $cpid 2>/dev/null
+printf '70 10\n80 10\n' | ctl render --ring "$d/ring.conf" --node 1 $OPTS --out "$d/next/%d.exr" \
+	2> "$d/next.err"
+rc=$?
+printf '70 10\n80 10\n' | ctl render --local --nodes 4 --volume "$T/ml.nrrd" $OPTS \
+	--out "$d/next/l%d.exr" 2>/dev/null
+if [ $rc -eq 0 ] && cmp -s "$d/next/1.exr" "$d/next/l1.exr" &&
+	ctl status --ring "$d/ring.conf" > "$d/st" && ! grep -q busy "$d/st"; then
+	ok "a client gone mid-stream: the next client's frames are right"
+else
+	fail "after a client left: rc $rc $(cat "$d/next.err")"
+fi
+
+# --- a killed node: the client fails within seconds, naming it
+( echo "0 10"; sleep 1; echo "20 10"; sleep 1; echo "40 10" ) |
+	"$ALIGNCTL" render --ring "$d/ring.conf" $OPTS --angles - --out "$d/k%d.exr" \
+	2> "$d/killed.err" &
+cpid=$!
+sleep 0.5
+kill -9 "$(cat "$d/n2.pid")"
+t0=$(date +%s)
+wait $cpid
+rc=$?
+t1=$(date +%s)
+if [ $rc -ne 0 ] && [ $((t1 - t0)) -le 5 ] && grep -q 'node 2' "$d/killed.err"; then
+	ok "killed node 2: client failed in $((t1 - t0)) s: $(cat "$d/killed.err")"
+else
+	fail "killed node: rc $rc after $((t1 - t0)) s: $(cat "$d/killed.err")"
+fi
+
+# --- the node restarts, rejoins, and with the volume back the ring renders
+restart_node r4 2
+i=0
+until ctl status --ring "$d/ring.conf" --timeout 2 > /dev/null 2>&1 || [ $i -ge 50 ]; do
+	sleep 0.2; i=$((i + 1))
+done
+mkdir -p "$d/again"
+ctl render --ring "$d/ring.conf" --node 2 --volume "$T/ml.nrrd" $OPTS --angles "$T/angles" \
+	--out "$d/again/%03d.exr" 2> "$d/again.err" || fail "after the restart: $(cat "$d/again.err")"
+same=0
+for f in "$d/local"/*.exr; do cmp -s "$f" "$d/again/$(basename "$f")" && same=$((same + 1)); done
+[ $same -eq 22 ] && ok "node 2 restarted: the ring renders again, all 22 frames as --local" ||
+	fail "after the restart: $same of 22 frames"
+stop_ring r4
+
+echo "it_ring_render: $FAILS failures in $(( $(date +%s) - START )) s"
+[ "$FAILS" -eq 0 ]

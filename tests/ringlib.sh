@@ -1,0 +1,88 @@
+# Rings of alignd processes on 127.0.0.1 for the integration drivers
+# (sourced).  The caller defines T (a scratch directory), PIDS (every daemon
+# started, for its exit trap), fail, and ALIGND and ALIGNCTL.
+
+# start_ring NAME P: daemons for nodes 0..P-1 of ring NAME, ring file
+# $T/NAME/ring.conf.  Client ports come from the kernel (port 0, read back
+# from alignd.ports); ring ports are probed: a base is drawn, and if any
+# node cannot bind, the whole ring is stopped and another base is drawn.
+start_ring() {
+	name=$1 p=$2 attempt=0
+	while [ $attempt -lt 6 ]; do
+		attempt=$((attempt + 1))
+		d=$T/$name
+		rm -rf "$d"
+		mkdir -p "$d"
+		base=$(( ( $(od -An -N2 -tu2 /dev/urandom) % 30000 ) + 20000 ))
+		i=0
+		while [ $i -lt "$p" ]; do
+			mkdir -p "$d/n$i"
+			{
+				echo "listen 127.0.0.1:0"
+				echo "data-dir $d/n$i"
+				echo "timeout 5"
+				echo "log-level debug"
+				j=0
+				while [ $j -lt "$p" ]; do echo "node 127.0.0.1:$((base + j))"; j=$((j + 1)); done
+			} > "$d/n$i.conf"
+			i=$((i + 1))
+		done
+		ring_pids=""
+		i=0
+		while [ $i -lt "$p" ]; do
+			"$ALIGND" -d -f "$d/n$i.conf" -i $i 2> "$d/n$i.log" &
+			ring_pids="$ring_pids $!"
+			PIDS="$PIDS $!"
+			echo $! > "$d/n$i.pid"
+			i=$((i + 1))
+		done
+		# Up to 5 s for every node to bind and write its ports.
+		tries=0 up=0
+		while [ $tries -lt 50 ]; do
+			up=0
+			for i in $(seq 0 $((p - 1))); do [ -s "$d/n$i/alignd.ports" ] && up=$((up + 1)); done
+			[ $up -eq "$p" ] && break
+			dead=0
+			for pid in $ring_pids; do kill -0 "$pid" 2>/dev/null || dead=1; done
+			[ $dead -eq 1 ] && break
+			sleep 0.1
+			tries=$((tries + 1))
+		done
+		if [ $up -eq "$p" ]; then
+			: > "$d/ring.conf"
+			for i in $(seq 0 $((p - 1))); do
+				echo "127.0.0.1:$(awk '/^client/ {print $2}' "$d/n$i/alignd.ports")" >> "$d/ring.conf"
+			done
+			# Up to 5 s for the ring to close: status answers once it has.
+			tries=0
+			while [ $tries -lt 50 ]; do
+				"$ALIGNCTL" status --ring "$d/ring.conf" --timeout 2 > /dev/null 2>&1 && return 0
+				sleep 0.1
+				tries=$((tries + 1))
+			done
+		fi
+		for pid in $ring_pids; do kill "$pid" 2>/dev/null; done
+		sleep 0.2
+	done
+	fail "ring $name of $p did not come up"
+	return 1
+}
+
+stop_ring() {
+	for f in "$T/$1"/n*.pid; do kill "$(cat "$f")" 2>/dev/null; done
+}
+
+# restart_node NAME I: start node I of ring NAME again from its config and
+# put its new client port into the ring file.
+restart_node() {
+	d=$T/$1 i=$2
+	rm -f "$d/n$i/alignd.ports"
+	"$ALIGND" -d -f "$d/n$i.conf" -i "$i" 2>> "$d/n$i.log" &
+	PIDS="$PIDS $!"
+	echo $! > "$d/n$i.pid"
+	tries=0
+	while [ ! -s "$d/n$i/alignd.ports" ] && [ $tries -lt 50 ]; do sleep 0.1; tries=$((tries + 1)); done
+	port=$(awk '/^client/ {print $2}' "$d/n$i/alignd.ports")
+	awk -v n=$((i + 1)) -v a="127.0.0.1:$port" 'NR == n {print a; next} {print}' \
+		"$d/ring.conf" > "$d/ring.new" && mv "$d/ring.new" "$d/ring.conf"
+}
