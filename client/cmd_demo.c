@@ -270,7 +270,7 @@ static int run_demo(unsigned p, size_t n, unsigned frames, const char *out, cons
 	}
 	if (!up)
 		return cli_error("demo: the ring of %u did not come up (logs in %s)", p, dir);
-	fprintf(stderr, "demo: ring of %u alignd on 127.0.0.1 (%s)\n", p, alignd);
+	fprintf(stderr, "demo: ring of %u alignd on 127.0.0.1 (%s) in %s\n", p, alignd, dir);
 	snprintf(path, sizeof path, "%s/ml.tf", dir);
 	if (write_file(path, demo_tf))
 		return CLI_FAIL;
@@ -346,7 +346,9 @@ int cmd_demo(int argc, char **argv)
 		return cli_usage("demo", "demo: %zu nodes need a volume of at least %zu slices", p, p);
 	if (mkdir(out, 0777) && errno != EEXIST)
 		return cli_error("%s: %s", out, strerror(errno));
-	char dir[] = "/tmp/alignctl-demo.XXXXXX";
+	char dir[512];
+	const char *tmp = getenv("TMPDIR");
+	snprintf(dir, sizeof dir, "%s/alignctl-demo.XXXXXX", tmp && *tmp ? tmp : "/tmp");
 	if (!mkdtemp(dir))
 		return cli_error("mkdtemp: %s", strerror(errno));
 	struct sigaction sa;

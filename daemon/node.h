@@ -1,6 +1,6 @@
 /*
  * A ring node's logic: its slab, the operations that cross the ring
- * (submit, align, status), the ring's lock, and its clients' requests.  It
+ * (submit, align, render, status), the ring's lock, and its clients' requests.  It
  * knows nothing of sockets: a transport (net.c, on libuv) hands it decoded
  * messages and link events and carries what it sends, so another transport
  * (MPI, say) can drive the same node.

@@ -9,6 +9,8 @@
  *   ALIGN                        -> REPORT (align, one record per node)
  *   SUBMIT_BEGIN                 -> REPORT with no records: slices may flow
  *   SLICE ... SLICE, SUBMIT_END  -> REPORT (submit, one record per node)
+ *   RENDER settings              -> REPORT (render, no records)
+ *   RENDER view                  -> FRAME (node_render.c)
  */
 #include <stdio.h>
 #include <stdlib.h>

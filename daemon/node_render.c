@@ -138,7 +138,7 @@ int node__render_client(node *n, client *cl, const align_msg *m)
 		align_error e = {0, ""};
 		rc = check(n, &m->u.render.opts, why, sizeof why);
 		if (rc == 0 && (rc = align_wire_tf_get(m, &tf, &e)) != 0)
-			snprintf(why, sizeof why, "transfer function: %s", e.msg);
+			snprintf(why, sizeof why, "transfer function: %.200s", e.msg);
 		rsession *rs = rc ? NULL : calloc(1, sizeof *rs);
 		size_t plen = (size_t)m->u.render.points * ALIGN_WIRE_TF_POINT;
 		if (rc == 0 && (!rs || !(rs->points = malloc(plen)))) {

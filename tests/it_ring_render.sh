@@ -211,5 +211,30 @@ for f in "$d/local"/*.exr; do cmp -s "$f" "$d/again/$(basename "$f")" && same=$(
 	fail "after the restart: $same of 22 frames"
 stop_ring r4
 
+# --- alignctl demo: a small turn, a summary, the ring stopped; and on SIGINT
+if ctl demo --nodes 2 --size 20 --frames 8 --out "$T/demo" > "$T/demo.out" 2> "$T/demo.err" &&
+	[ "$(ls "$T/demo" | wc -l)" -eq 8 ] && grep -q '^demo: 8 frames' "$T/demo.out"; then
+	dir=$(sed -n 's/^demo: ring of .* in \(.*\)$/\1/p' "$T/demo.err")
+	[ -n "$dir" ] && [ ! -d "$dir" ] && ! pgrep -f "$dir/" > /dev/null &&
+		ok "demo: $(head -1 "$T/demo.out")" || fail "demo left $dir or its nodes"
+else
+	fail "demo: $(cat "$T/demo.err")"
+fi
+TMPDIR=$T "$ALIGNCTL" demo --nodes 3 --size 24 --frames 100000 --out "$T/demo2" \
+	> /dev/null 2> "$T/demo2.err" &
+dpid=$!
+i=0
+until [ -n "$(ls "$T/demo2" 2>/dev/null)" ] || [ $i -ge 100 ]; do sleep 0.1; i=$((i + 1)); done
+kill -INT $dpid
+i=0
+while kill -0 $dpid 2>/dev/null && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
+sleep 0.3
+if ! kill -0 $dpid 2>/dev/null && ! pgrep -f "$T/alignctl-demo" > /dev/null; then
+	ok "demo stopped by SIGINT: its ring is gone"
+else
+	fail "demo after SIGINT: still running or nodes left"
+	kill -9 $dpid 2>/dev/null
+fi
+
 echo "it_ring_render: $FAILS failures in $(( $(date +%s) - START )) s"
 [ "$FAILS" -eq 0 ]
