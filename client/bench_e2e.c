@@ -21,7 +21,7 @@ static int has_ring_render(bench *b)
 	char out[400];
 	snprintf(out, sizeof out, "%s/render-help", b->tmp);
 	char *argv[] = {(char *)b->alignctl, "render", "--help", NULL};
-	if (bench_run(argv, out, NULL, 10) != 0)
+	if (proc_run(argv, out, NULL, 10) != 0)
 		return 0;
 	FILE *f = fopen(out, "r");
 	char line[512];
@@ -59,9 +59,9 @@ static double run_fps(bench *b, char **argv, unsigned frames, double *wall, cons
 {
 	char err[400];
 	snprintf(err, sizeof err, "%s/%s.err", b->tmp, tag);
-	double t0 = bench_now();
-	int rc = bench_run(argv, NULL, err, 120);
-	*wall = bench_now() - t0;
+	double t0 = proc_now();
+	int rc = proc_run(argv, NULL, err, 120);
+	*wall = proc_now() - t0;
 	if (rc != 0) {
 		cli_error("bench: %s %s failed (see %s)", argv[1], argv[2], err);
 		return NAN;
@@ -107,13 +107,13 @@ static double inproc_fps(const align_volume *v, const align_tf *tf, unsigned p, 
 		align_renderer_destroy(r);
 		return NAN;
 	}
-	double t0 = bench_now(), c0 = cpu_now();
+	double t0 = proc_now(), c0 = cpu_now();
 	int rc = 0;
 	for (unsigned i = 0; i < frames && rc == 0; i++) {
 		align_view_angles va = {i, 0, 0};
 		rc = align_renderer_frame(r, &va, 1, f, NULL);
 	}
-	double t = bench_now() - t0;
+	double t = proc_now() - t0;
 	*cores = (cpu_now() - c0) / t;
 	align_frame_destroy(f);
 	align_renderer_destroy(r);
@@ -177,22 +177,22 @@ int bench_e2e(bench *b)
 			rc = isnan(fps) ? CLI_FAIL : rc;
 		}
 	for (int i = 0; i < 3; i++) {
-		bench_ring r;
+		localring r;
 		if (bench_ring_start(b, &r, nodes[i])) {
 			rc = CLI_FAIL;
 			continue;
 		}
-		size_t idle = bench_ring_rss(&r);
+		size_t idle = localring_rss(&r);
 		for (int s = 0; s < 2; s++) {
 			char size[24], m[72], note[96];
 			snprintf(size, sizeof size, "%zu", sizes[s]);
 			char *sub[] = {(char *)b->alignctl, "submit", "--ring", r.file, "--phantom", "sphere",
 			               "--size", size, NULL};
-			if (bench_run(sub, NULL, NULL, 120) != 0) {
+			if (proc_run(sub, NULL, NULL, 120) != 0) {
 				rc = cli_error("bench: submit %zu^3 to %u nodes failed", sizes[s], nodes[i]);
 				break;
 			}
-			double vb = (double)sizes[s] * sizes[s] * sizes[s], rss = (double)bench_ring_rss(&r);
+			double vb = (double)sizes[s] * sizes[s] * sizes[s], rss = (double)localring_rss(&r);
 			snprintf(m, sizeof m, "alignd RSS after submit, %u nodes, %zu^3", nodes[i], sizes[s]);
 			snprintf(note, sizeof note, "idle %.1f MB; above idle %.2fx the volume; pad 1",
 			         idle / 1e6, (rss - (double)idle) / vb);
@@ -213,7 +213,7 @@ int bench_e2e(bench *b)
 				bench_add(b, "1->2 nodes speed-up, ring", "fps", fps, ring1[s], NAN, GOAL_GE, 1.8,
 				          "render --ring on loopback, 2 cores");
 		}
-		bench_ring_stop(&r);
+		localring_stop(&r);
 	}
 	printf("5. 1 -> 2 nodes speed-up\n");
 	for (int s = 0; s < 2; s++)

@@ -55,7 +55,7 @@ static double raw_tcp(size_t total, size_t chunk)
 			close(ls);
 		return cli_error("bench tcp: cannot listen on 127.0.0.1"), NAN;
 	}
-	pid_t p = bench_fork();
+	pid_t p = proc_fork();
 	if (p == 0) {
 		close(ls);
 		sender(ntohs(a.sin_port), total, chunk);
@@ -66,7 +66,7 @@ static double raw_tcp(size_t total, size_t chunk)
 	int fd = p > 0 && buf && poll(&pf, 1, 10000) == 1 ? accept(ls, NULL, NULL) : -1;
 	if (fd >= 0) {
 		size_t got = 0;
-		double t0 = bench_now();
+		double t0 = proc_now();
 		for (;;) {
 			pf.fd = fd;
 			if (poll(&pf, 1, 10000) != 1)
@@ -78,14 +78,14 @@ static double raw_tcp(size_t total, size_t chunk)
 				break;
 			got += (size_t)r;
 		}
-		double t = bench_now() - t0;
+		double t = proc_now() - t0;
 		if (got == total)
 			mbs = (double)got / t / 1e6;
 		close(fd);
 	}
 	close(ls);
 	free(buf);
-	if (p > 0 && bench_wait(p, 10) != 0)
+	if (p > 0 && proc_wait(p, 10) != 0)
 		mbs = NAN;
 	if (isnan(mbs))
 		cli_error("bench tcp: the transfer failed");
@@ -93,7 +93,7 @@ static double raw_tcp(size_t total, size_t chunk)
 }
 
 /* Submit an n^3 sphere through alignctl itself, as a user would. */
-static int submit(bench *b, const bench_ring *r, size_t n, const char *partition, int pad)
+static int submit(bench *b, const localring *r, size_t n, const char *partition, int pad)
 {
 	char size[24], pads[8], err[400];
 	snprintf(size, sizeof size, "%zu", n);
@@ -102,7 +102,7 @@ static int submit(bench *b, const bench_ring *r, size_t n, const char *partition
 	char *argv[] = {(char *)b->alignctl, "submit", "--ring", (char *)r->file, "--phantom",
 	                "sphere", "--size", size, "--partition", (char *)partition, "--pad", pads,
 	                NULL};
-	if (bench_run(argv, NULL, err, 120) != 0)
+	if (proc_run(argv, NULL, err, 120) != 0)
 		return cli_error("bench: submit %zu^3 to %u nodes failed (see %s)", n, r->n, err);
 	return 0;
 }
@@ -114,7 +114,7 @@ typedef struct shift_tally {
 } shift_tally;
 
 /* Align the ring to each yaw in turn, timing request to report. */
-static int shifts(const bench_ring *r, const double *yaw, unsigned k, shift_tally *t)
+static int shifts(const localring *r, const double *yaw, unsigned k, shift_tally *t)
 {
 	ring_list *l = malloc(sizeof *l);
 	ringclient *c = malloc(sizeof *c);
@@ -128,12 +128,12 @@ static int shifts(const bench_ring *r, const double *yaw, unsigned k, shift_tall
 	for (unsigned i = 0; i < k; i++) {
 		align_msg m = {.type = ALIGN_MSG_ALIGN}, rep;
 		m.u.align.yaw = yaw[i];
-		double t0 = bench_now();
+		double t0 = proc_now();
 		if (rc_send(c, &m) || rc_expect_report(c, m.id, ALIGN_OP_ALIGN, &rep, -1)) {
 			cli_error("bench: align %g: %s", yaw[i], c->err);
 			goto out;
 		}
-		t->secs += bench_now() - t0;
+		t->secs += proc_now() - t0;
 		for (uint32_t j = 0; j < rep.u.report.count && j < RING_MAX_NODES; j++) {
 			align_node_report n;
 			align_wire_record_get(rep.u.report.records + (size_t)j * ALIGN_WIRE_RECORD, &n);
@@ -164,7 +164,7 @@ int bench_net(bench *b)
 	char note[96];
 	snprintf(note, sizeof note, "%zu MiB in 1 MiB writes, one connection, forked sender", total / MIB);
 	bench_add(b, "raw TCP 127.0.0.1 (reference)", "MB/s", tcp, NAN, NAN, GOAL_NONE, 0, note);
-	bench_ring r;
+	localring r;
 	if (bench_ring_start(b, &r, 2))
 		return CLI_FAIL;
 	size_t n = b->quick ? 64 : 256;
@@ -194,6 +194,6 @@ int bench_net(bench *b)
 	bench_add(b, m, "MB/s", (double)t.bytes / t.secs / 1e6, tcp, NAN, GOAL_GE, 0.7, note);
 	rc = CLI_OK;
 out:
-	bench_ring_stop(&r);
+	localring_stop(&r);
 	return rc;
 }

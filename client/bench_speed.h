@@ -8,6 +8,8 @@
 
 #include <stddef.h>
 #include <sys/types.h>
+#include "localring.h"
+#include "proc.h"
 
 enum { GOAL_NONE = 0, GOAL_GE = 1, GOAL_LE = 2 };
 
@@ -29,7 +31,6 @@ typedef struct bench {
 	char tmp[256];       /* scratch directory, removed at the end */
 } bench;
 
-double bench_now(void);
 /* Add a row; ratio is ours/ref unless given (pass NAN to compute it). */
 void bench_add(bench *b, const char *metric, const char *unit, double ours,
                double ref, double ratio, int goal_kind, double goal,
@@ -41,33 +42,8 @@ int bench_net(bench *b);        /* 2: ring shifts vs raw TCP */
 int bench_volpack(bench *b);    /* 3: render vs VolPack */
 int bench_e2e(bench *b);        /* 4, 5: frames per second, memory, speed-up */
 
-/* bench_proc.c: child processes, always reaped. */
-/* Start argv with stdout/stderr to files (NULL: /dev/null); the child
- * dies with us.  Returns the pid or -1. */
-pid_t bench_spawn(char *const argv[], const char *out, const char *err);
-/* fork() with the same guarantees; 0 in the child. */
-pid_t bench_fork(void);
-/* Reap pid within timeout_s (< 0: no limit; then killed): its exit code,
- * or -1. */
-int bench_wait(pid_t pid, double timeout_s);
-/* Run to completion, at most timeout_s seconds (then killed); exit code,
- * or -1 if it could not run, was killed or timed out. */
-int bench_run(char *const argv[], const char *out, const char *err, double timeout_s);
-/* SIGTERM, up to 1 s, then SIGKILL; reaps it. */
-void bench_kill(pid_t pid);
-/* Kill every child still registered (atexit and signal handler). */
-void bench_kill_all(void);
-/* VmRSS of pid in bytes, or 0. */
-size_t bench_rss(pid_t pid);
-
-/* A ring of alignd processes on 127.0.0.1. */
-typedef struct bench_ring {
-	unsigned n;
-	pid_t pid[8];
-	char dir[300], file[340];    /* its directory and ring file */
-} bench_ring;
-int bench_ring_start(bench *b, bench_ring *r, unsigned nodes);
-void bench_ring_stop(bench_ring *r);
-size_t bench_ring_rss(const bench_ring *r);
+/* A local ring of alignd for a benchmark, in the scratch directory, with
+ * compression off (the link's speed is measured, not zlib's). */
+int bench_ring_start(bench *b, localring *r, unsigned nodes);
 
 #endif

@@ -146,7 +146,7 @@ static double volpack_ms(const align_volume *v, const align_tf *tf, unsigned pas
 	unsigned frames = 0;
 	for (unsigned p = 0; p <= passes; p++)
 		for (size_t i = 0; i < NVIEWS; i++) {
-			double t0 = bench_now();
+			double t0 = proc_now();
 			if (vpCurrentMatrix(vpc, VP_MODEL) || vpIdentityMatrix(vpc) ||
 			    vpRotate(vpc, VP_X_AXIS, views[i].pitch) ||
 			    vpRotate(vpc, VP_Y_AXIS, views[i].yaw) || vpShadeTable(vpc) ||
@@ -155,7 +155,7 @@ static double volpack_ms(const align_volume *v, const align_tf *tf, unsigned pas
 				goto out;
 			}
 			if (p > 0) { /* pass 0 warms up */
-				t += bench_now() - t0;
+				t += proc_now() - t0;
 				frames++;
 			}
 			if (p == 0 && i == 0)
@@ -196,10 +196,10 @@ static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, i
 	for (unsigned p = 0; p <= passes && rc == 0; p++)
 		for (size_t i = 0; i < NVIEWS && rc == 0; i++) {
 			align_frame_stats st;
-			double t0 = bench_now();
+			double t0 = proc_now();
 			rc = align_renderer_frame(r, &views[i], ZOOM, f, &st);
 			if (p > 0) {
-				t += bench_now() - t0;
+				t += proc_now() - t0;
 				frames++;
 				split[0] += st.align_s, split[1] += st.render_s, split[2] += st.warp_s;
 			}

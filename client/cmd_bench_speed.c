@@ -9,17 +9,20 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include "cli.h"
 #include "bench_speed.h"
 
-double bench_now(void)
+int bench_ring_start(bench *b, localring *r, unsigned nodes)
 {
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+	char dir[300];
+	snprintf(dir, sizeof dir, "%s/ring%u", b->tmp, nodes);
+	mkdir(dir, 0755);
+	return localring_start(r, b->alignd, dir, nodes,
+	                       "timeout 30\ncompress-threshold 0\nmax-volume 1G\nlog-level warn\n");
 }
 
 void bench_add(bench *b, const char *metric, const char *unit, double ours, double ref,
@@ -61,14 +64,14 @@ static double memcpy_secs(double bytes, size_t buf)
 		volatile unsigned sink = 0;
 		best = INFINITY;
 		for (int run = 0; run < 3; run++) {
-			double left = bytes, t0 = bench_now();
+			double left = bytes, t0 = proc_now();
 			for (size_t k = 0; left > 0 && k < 1000000; k++) {
 				size_t c = left < (double)buf ? (size_t)left : buf;
 				memcpy(dst, src, c);
 				sink += dst[c / 2]; /* the copy is used: not optimised away */
 				left -= (double)c;
 			}
-			double t = bench_now() - t0;
+			double t = proc_now() - t0;
 			best = t < best ? t : best;
 		}
 		(void)sink;
@@ -102,9 +105,9 @@ static int shear_one(bench *b, size_t n, unsigned p, unsigned char *vol)
 	double t = 0;
 	for (int i = 0; rc == 0 && i < 180; i++) {
 		align_stats st;
-		double t0 = bench_now();
+		double t0 = proc_now();
 		rc = align_dvol_execute(d, pl[i], &st);
-		t += bench_now() - t0;
+		t += proc_now() - t0;
 		align_stats_add(&tot, &st);
 	}
 	for (int i = 0; i < 180; i++)
@@ -189,7 +192,7 @@ static char scratch[256]; /* for the signal handler */
  * async-signal-safe), then die of the signal. */
 static void on_signal(int sig)
 {
-	bench_kill_all();
+	proc_kill_all();
 	pid_t p = fork();
 	if (p == 0) {
 		char *rm[] = {"/bin/rm", "-rf", scratch, NULL};
@@ -202,16 +205,16 @@ static void on_signal(int sig)
 	raise(sig);
 }
 
-/* The daemon beside this client in a build tree: <dir>/../daemon/alignd. */
+/* This client, and the daemon beside it unless named. */
 static void find_binaries(bench *b, char *self, size_t selflen, char *d, size_t dlen)
 {
 	ssize_t k = readlink("/proc/self/exe", self, selflen - 1);
 	self[k > 0 ? k : 0] = '\0';
 	b->alignctl = self;
-	char *slash = strrchr(self, '/');
-	snprintf(d, dlen, "%.*s/../daemon/alignd", slash ? (int)(slash - self) : 1, slash ? self : ".");
 	if (!b->alignd)
-		b->alignd = getenv("ALIGND") ? getenv("ALIGND") : d;
+		b->alignd = getenv("ALIGND");
+	if (!b->alignd && localring_find_alignd(d, dlen) == 0)
+		b->alignd = d;
 }
 
 int bench_speed(int argc, char **argv)
@@ -241,7 +244,7 @@ int bench_speed(int argc, char **argv)
 	if (!mkdtemp(b.tmp))
 		return cli_error("bench speed: cannot make a scratch directory");
 	memcpy(scratch, b.tmp, sizeof scratch);
-	atexit(bench_kill_all);
+	atexit(proc_kill_all);
 	signal(SIGINT, on_signal);
 	signal(SIGTERM, on_signal);
 	signal(SIGHUP, on_signal);
@@ -260,7 +263,7 @@ int bench_speed(int argc, char **argv)
 		{"shear", bench_shear}, {"net", bench_net}, {"volpack", bench_volpack}, {"e2e", bench_e2e},
 	};
 	int rc = CLI_OK;
-	double t0 = bench_now();
+	double t0 = proc_now();
 	for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++) {
 		const char *p = strstr(only, parts[i].name);
 		size_t len = strlen(parts[i].name);
@@ -269,9 +272,9 @@ int bench_speed(int argc, char **argv)
 		if (parts[i].run(&b) != CLI_OK)
 			rc = CLI_FAIL; /* the other parts still run */
 	}
-	bench_kill_all();
+	proc_kill_all();
 	print_table(&b, stdout, 0);
-	printf("\nwhole benchmark: %.0f s\n", bench_now() - t0);
+	printf("\nwhole benchmark: %.0f s\n", proc_now() - t0);
 	if (csv) {
 		FILE *f = fopen(csv, "w");
 		if (!f)
@@ -284,7 +287,7 @@ int bench_speed(int argc, char **argv)
 	}
 	char *rm[] = {"/bin/rm", "-rf", b.tmp, NULL};
 	if (rc == CLI_OK)
-		bench_run(rm, NULL, NULL, 10);
+		proc_run(rm, NULL, NULL, 10);
 	else
 		fprintf(stderr, "bench speed: logs kept in %s\n", b.tmp);
 	free(b.rows);
