@@ -147,9 +147,11 @@ typedef struct align__tflut align__tflut;
 int align__render_slots(const align_slab *sl, const align_volume *vol, const align_tf *tf,
                         const align__tflut *lut, const align_render_opts *o, align_base *b,
                         size_t h0, size_t h1, align_render_stats *st);
-/* The transfer function tabulated for the ray loop (render.c), for the
- * step length align__render_lut_dt() gives. */
-int align__tflut_create(align__tflut **out, const align_tf *tf, double dt);
+/* The per-frame tables of the ray loop (render.c): the transfer function
+ * for the step length align__render_lut_dt() gives, its emptiness, and the
+ * specular power of o. */
+int align__tflut_create(align__tflut **out, const align_tf *tf, const align_render_opts *o,
+                        const align_base_geom *g);
 double align__tflut_dt(const align__tflut *L);
 double align__render_lut_dt(const align_render_opts *o, const align_base_geom *g);
 void align__tflut_destroy(align__tflut *L);

@@ -32,6 +32,14 @@ struct align__tflut {
 	double lo, hi, scale, dt;
 	double below[4], above[4];
 	float c[LUT_BINS + 1][4];
+	/* Emptiness: live[j] counts the bins below j where the function is
+	 * not transparent (bin j spans values j and j+1 of the table). */
+	uint16_t live[LUT_BINS + 1];
+	int below_live, above_live;
+	const align_tf *tf;
+	/* Specular term pow(x, shininess) for x in [0, 1]. */
+	double shininess;
+	float spec[LUT_BINS + 1];
 };
 
 static void entry(const align_tf *tf, double v, double dt, double c[4])
@@ -44,11 +52,14 @@ static void entry(const align_tf *tf, double v, double dt, double c[4])
 	c[3] = w;
 }
 
-int align__tflut_create(align__tflut **out, const align_tf *tf, double dt)
+int align__tflut_create(align__tflut **out, const align_tf *tf, const align_render_opts *o,
+                        const align_base_geom *g)
 {
+	double dt = align__render_lut_dt(o, g);
 	align__tflut *L = malloc(sizeof *L);
 	if (!L)
 		return ALIGN_ENOMEM;
+	L->tf = tf;
 	align_tf_point(tf, 0, &L->lo, NULL);
 	align_tf_point(tf, align_tf_points(tf) - 1, &L->hi, NULL);
 	L->dt = dt;
@@ -63,6 +74,17 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, double dt)
 		for (int k = 0; k < 4; k++)
 			L->c[j][k] = (float)c[k];
 	}
+	L->below_live = L->below[3] > 0;
+	L->above_live = L->above[3] > 0;
+	L->live[0] = 0;
+	for (size_t j = 0; j < LUT_BINS; j++) {
+		double a = L->lo + 2 * (half * ((double)j / LUT_BINS));
+		double b = j + 1 == LUT_BINS ? L->hi : L->lo + 2 * (half * ((double)(j + 1) / LUT_BINS));
+		L->live[j + 1] = (uint16_t)(L->live[j] + (L->scale > 0 && !align_tf_empty(tf, a, b)));
+	}
+	L->shininess = o->shininess;
+	for (size_t j = 0; j <= LUT_BINS; j++)
+		L->spec[j] = (float)pow((double)j / LUT_BINS, o->shininess);
 	*out = L;
 	return 0;
 }
@@ -70,6 +92,30 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, double dt)
 double align__tflut_dt(const align__tflut *L)
 {
 	return L->dt;
+}
+
+/* Is the transfer function transparent on all of [a, b]?  Conservative:
+ * a bin of the table either side is counted too, so rounding can only
+ * make it say "no". */
+static int lut_empty(const align__tflut *L, double a, double b)
+{
+	if ((a < L->lo && L->below_live) || (b > L->hi && L->above_live))
+		return 0;
+	if (b < L->lo || a > L->hi)
+		return 1;
+	if (!(L->scale > 0))
+		return align_tf_empty(L->tf, a, b);
+	double xa = (a * 0.5 - L->lo * 0.5) * L->scale * 2, xb = (b * 0.5 - L->lo * 0.5) * L->scale * 2;
+	long ja = xa > 1 ? (long)xa - 1 : 0, jb = xb < LUT_BINS - 2 ? (long)xb + 2 : LUT_BINS;
+	return L->live[jb] == L->live[ja];
+}
+
+static inline double spec_pow(const align__tflut *L, double x)
+{
+	double f = x * LUT_BINS;
+	size_t i = f < LUT_BINS ? (size_t)f : LUT_BINS - 1;
+	double t = f - (double)i;
+	return L->spec[i] + t * ((double)L->spec[i + 1] - L->spec[i]);
 }
 
 void align__tflut_destroy(align__tflut *L)
@@ -334,7 +380,7 @@ static void shade(const env *e, const double g[3], double rgb[3])
 		double nl = fabs(N[0] * e->L[l][0] + N[1] * e->L[l][1] + N[2] * e->L[l][2]);
 		double nh = fabs(N[0] * e->H[l][0] + N[1] * e->H[l][1] + N[2] * e->H[l][2]);
 		diff += nl;
-		spec += pow(nh, o->shininess);
+		spec += spec_pow(e->lut, nh > 1 ? 1 : nh);
 	}
 	for (int i = 0; i < 3; i++)
 		rgb[i] = rgb[i] * (o->ambient + o->diffuse * diff) + o->specular * spec;
@@ -638,7 +684,7 @@ static void build_live(const env *e, const float *const *mm, int ncols, unsigned
 					lo = p[0] < lo ? p[0] : lo;
 					hi = p[1] > hi ? p[1] : hi;
 				}
-			live[(size_t)k * e->nb + b] = !(lo <= hi) || !align_tf_empty(e->tf, lo, hi);
+			live[(size_t)k * e->nb + b] = !(lo <= hi) || !lut_empty(e->lut, lo, hi);
 		}
 	}
 }
@@ -738,7 +784,7 @@ int align_render_slab(const align_slab *sl, const align_volume *vol, const align
 	if (!sl || !vol || !tf || !o || !b)
 		return ALIGN_EINVAL;
 	align__tflut *lut = NULL;
-	int rc = align__tflut_create(&lut, tf, align__render_lut_dt(o, &b->g));
+	int rc = align__tflut_create(&lut, tf, o, &b->g);
 	if (rc == 0)
 		rc = render_owned(sl, vol, tf, lut, o, &b->g, b->rgba, NULL, 0, SIZE_MAX, st);
 	align__tflut_destroy(lut);
@@ -777,7 +823,7 @@ int align_render_tile(const align_slab *sl, const align_volume *vol, const align
 			for (uint32_t c = 0; c < runs[2 * j + 1]; c++)
 				colmap[runs[2 * j] + c] = k++;
 		align__tflut *lut = NULL;
-		rc = align__tflut_create(&lut, tf, align__render_lut_dt(o, g));
+		rc = align__tflut_create(&lut, tf, o, g);
 		if (rc == 0)
 			rc = render_owned(sl, vol, tf, lut, o, g, tile, colmap, 0, SIZE_MAX, st);
 		align__tflut_destroy(lut);

@@ -79,7 +79,7 @@ static int render_all(align_renderer *r, align_render_stats *st)
 	unsigned p = align_layout_desc_of(r->l)->nodes;
 	job j;
 	align__tflut *lut;
-	int rc = align__tflut_create(&lut, r->tf, align__render_lut_dt(&r->o, &r->base->g));
+	int rc = align__tflut_create(&lut, r->tf, &r->o, &r->base->g);
 	if (rc)
 		return rc;
 	j.r = r;
