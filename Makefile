@@ -6,6 +6,7 @@
 #   make install    PREFIX=/usr/local DESTDIR=
 #   make demo       the main job (see README.md)
 #   make bench      benchmarks and plots (not part of test)
+#   make fuzz       libFuzzer targets (clang), FUZZ_SECONDS each (default 60)
 #
 # WERROR=1 adds -Werror (CI).  SAN=1 builds into build/san with sanitizers.
 
@@ -66,11 +67,15 @@ DMN_OBJ  := $(DMN_SRC:%.c=$(O)/%.o)
 UNIT_SRC := $(sort $(wildcard tests/test_*.c))
 UNIT_BIN := $(UNIT_SRC:tests/%.c=$(O)/tests/%)
 INTEG    := $(sort $(wildcard tests/it_*.sh))
+# Fuzz targets (tests/fuzz/fuzz_NAME.c); replay_NAME is each one with a plain
+# main() that runs it over files, built like the unit tests.
+FUZZ_NAMES := wire nrrd angles tf conf
+REPLAY_BIN := $(FUZZ_NAMES:%=$(O)/tests/fuzz/replay_%)
 HDRS     := $(wildcard include/*.h include/align/*.h lib/*.h client/*.h daemon/*.h)
 
 PROGS    := $(ALIGNCTL) $(if $(DMN_SRC),$(ALIGND))
 
-.PHONY: all test check install uninstall clean demo bench unit integ
+.PHONY: all test check install uninstall clean demo bench unit integ fuzz
 all: $(LIBA) $(LIBSO) $(PROGS)
 
 $(O)/%.o: %.c $(HDRS)
@@ -109,13 +114,23 @@ $(O)/tests/%: tests/%.c $(LIBA) $(HDRS) tests/testutil.h
 	@$(if $(Q),echo "  TEST    $@")
 	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -o $@ $< $(LIBA) $(CMOCKA_LIBS) $(LIBDEPS)
 
+# The conf target also needs the daemon's parser.
+FUZZ_SRC_conf := daemon/conf.c
+
+$(O)/tests/fuzz/replay_%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c tests/fuzz/fuzz.h $(LIBA) $(HDRS)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  REPLAY  $@")
+	$(Q)$(CC) $(CPPFLAGS) -Idaemon $(CFLAGS) -o $@ $< tests/fuzz/replay.c $(FUZZ_SRC_$*) \
+	  $(LIBA) $(LIBDEPS)
+
 # Unit tests, then integration drivers; each binary's exit code decides.
 unit: $(UNIT_BIN)
 	@set -e; for t in $(UNIT_BIN); do echo "== $$t"; ./$$t; done
 
-integ: all $(PROGS)
+integ: all $(PROGS) $(REPLAY_BIN)
 	@set -e; for t in $(INTEG); do echo "== $$t"; \
 	  ALIGNCTL=$(CURDIR)/$(ALIGNCTL) ALIGND=$(CURDIR)/$(ALIGND) LIBA=$(CURDIR)/$(LIBA) \
+	  FUZZ_REPLAY=$(CURDIR)/$(O)/tests/fuzz \
 	  PREFIX_TEST=$(CURDIR)/$(O)/inst sh $$t; done
 
 test: all
@@ -131,6 +146,49 @@ demo: all
 
 bench: all
 	ALIGNCTL=$(CURDIR)/$(ALIGNCTL) sh tests/bench/run.sh
+
+# libFuzzer: the library again with clang, coverage and ASan + UBSan, into
+# build/fuzz; then each target for FUZZ_SECONDS, one process at a time, on a
+# scratch corpus seeded from tests/fuzz/corpus and tests/fuzz/regress.
+# Crashes are written to build/fuzz/crash/ and stop make.
+FUZZ_CC      ?= clang
+FUZZ_SECONDS ?= 60
+FZ           := build/fuzz
+FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+FUZZ_CFLAGS  := $(WARN) -O1 -g $(FUZZ_SAN) $(EXR_CFLAGS)
+# Inputs longer than these find nothing new and slow every run.
+FUZZ_LEN_wire   := 65536
+FUZZ_LEN_nrrd   := 65536
+FUZZ_LEN_angles := 256
+FUZZ_LEN_tf     := 8192
+FUZZ_LEN_conf   := 8192
+
+$(FZ)/%.o: %.c $(HDRS)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  FUZZCC  $@")
+	$(Q)$(FUZZ_CC) $(CPPFLAGS) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -c -o $@ $<
+
+$(FZ)/libalign.a: $(LIB_SRC:%.c=$(FZ)/%.o)
+	$(Q)rm -f $@
+	$(Q)ar rcs $@ $^
+
+$(FZ)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(FZ)/libalign.a $(HDRS)
+	@$(if $(Q),echo "  FUZZLD  $@")
+	$(Q)$(FUZZ_CC) $(CPPFLAGS) -Idaemon $(FUZZ_CFLAGS) -fsanitize=fuzzer -o $@ $< \
+	  $(FUZZ_SRC_$*) $(FZ)/libalign.a $(LIBDEPS)
+
+define fuzz_run
+	@echo "== fuzz_$(1): $(FUZZ_SECONDS) s"
+	@mkdir -p $(FZ)/corpus/$(1) $(FZ)/crash
+	$(Q)$(FZ)/fuzz_$(1) -max_total_time=$(FUZZ_SECONDS) -max_len=$(FUZZ_LEN_$(1)) \
+	  -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+	  -artifact_prefix=$(FZ)/crash/$(1)- $(patsubst %,-dict=%,$(wildcard tests/fuzz/$(1).dict)) \
+	  $(FZ)/corpus/$(1) tests/fuzz/corpus/$(1) $(wildcard tests/fuzz/regress/$(1))
+
+endef
+
+fuzz: $(FUZZ_NAMES:%=$(FZ)/fuzz_%)
+	$(foreach n,$(FUZZ_NAMES),$(call fuzz_run,$(n)))
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/align \

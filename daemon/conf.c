@@ -161,20 +161,30 @@ static int directive(conf *c, char *key, char *val, char *err, size_t elen,
 	return 0;
 }
 
-int conf_load(conf *c, const char *path, char *err, size_t elen)
+int conf_parse(conf *c, const char *name, const char *text, size_t len,
+               char *err, size_t elen)
 {
 	defaults(c);
-	FILE *f = fopen(path, "r");
-	if (!f)
-		return failf(err, elen, "%s: %s", path, strerror(errno));
+	/* Lines as fgets() into this buffer would take them: at most
+	 * sizeof line - 2 characters before the LF. */
 	char line[2048], where[1100];
 	int rc = 0;
-	for (unsigned no = 1; rc == 0 && fgets(line, sizeof line, f); no++) {
-		snprintf(where, sizeof where, "%s:%u", path, no);
-		if (!strchr(line, '\n') && !feof(f)) {
+	unsigned no = 1;
+	for (size_t pos = 0; rc == 0 && pos < len; no++) {
+		const char *nl = memchr(text + pos, '\n', len - pos);
+		size_t n = nl ? (size_t)(nl - (text + pos)) : len - pos;
+		snprintf(where, sizeof where, "%s:%u", name, no);
+		if (n > sizeof line - 2) {
 			rc = failf(err, elen, "%s: line too long", where);
 			break;
 		}
+		if (memchr(text + pos, '\0', n)) {
+			rc = failf(err, elen, "%s: NUL byte", where);
+			break;
+		}
+		memcpy(line, text + pos, n);
+		line[n] = '\0';
+		pos += n + 1;
 		char *hash = strchr(line, '#');
 		if (hash)
 			*hash = '\0';
@@ -186,11 +196,8 @@ int conf_load(conf *c, const char *path, char *err, size_t elen)
 		else
 			rc = directive(c, key, val, err, elen, where);
 	}
-	if (rc == 0 && ferror(f))
-		rc = failf(err, elen, "%s: read error", path);
-	fclose(f);
 	if (rc == 0 && c->nodes == 0)
-		rc = failf(err, elen, "%s: no 'node' lines: the ring needs at least one", path);
+		rc = failf(err, elen, "%s: no 'node' lines: the ring needs at least one", name);
 	if (rc == 0) {
 		/* Every node must list the same ring in the same order. */
 		uLong crc = crc32(0L, Z_NULL, 0);
@@ -202,6 +209,32 @@ int conf_load(conf *c, const char *path, char *err, size_t elen)
 	}
 	if (rc)
 		conf_free(c);
+	return rc;
+}
+
+int conf_load(conf *c, const char *path, char *err, size_t elen)
+{
+	defaults(c);
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return failf(err, elen, "%s: %s", path, strerror(errno));
+	/* One byte more than the limit, to tell a file at the limit from a
+	 * longer one. */
+	char *text = malloc(CONF_FILE_MAX + 1);
+	if (!text) {
+		fclose(f);
+		return failf(err, elen, "%s: out of memory", path);
+	}
+	size_t len = fread(text, 1, CONF_FILE_MAX + 1, f);
+	int rc = 0;
+	if (ferror(f))
+		rc = failf(err, elen, "%s: read error", path);
+	else if (len > CONF_FILE_MAX)
+		rc = failf(err, elen, "%s: larger than %u bytes", path, CONF_FILE_MAX);
+	fclose(f);
+	if (rc == 0)
+		rc = conf_parse(c, path, text, len, err, elen);
+	free(text);
 	return rc;
 }
 

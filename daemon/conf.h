@@ -7,6 +7,7 @@
 
 #define CONF_MAX_NODES 1024
 #define CONF_HOST_MAX 255
+#define CONF_FILE_MAX (1u << 22) /* bytes: far above any real ring's file */
 
 typedef struct conf_addr {
 	char host[CONF_HOST_MAX + 1];
@@ -33,6 +34,10 @@ typedef struct conf {
 /* Defaults, then the file.  On error returns -1 with a message in err
  * ("alignd.conf:12: unknown directive 'lisen'"). */
 int conf_load(conf *c, const char *path, char *err, size_t errlen);
+/* The same from len bytes of text (need not be NUL-terminated); name is
+ * what messages call it.  On error c holds no memory to free. */
+int conf_parse(conf *c, const char *name, const char *text, size_t len,
+               char *err, size_t errlen);
 void conf_free(conf *c);
 /* "host:port" (IPv6 as "[addr]:port") into a; 0 or -1. */
 int conf_parse_addr(const char *s, conf_addr *a, int allow_zero);

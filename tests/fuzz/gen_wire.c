@@ -1,0 +1,136 @@
+/*
+ * Writes the wire target's seed corpus (tests/fuzz/corpus/wire/): one
+ * message of every type from the library's own encoder, a deflated slice,
+ * and a conversation of several messages in one stream.  Each file is the
+ * target's control byte and the stream.  Rebuild the seeds with
+ *
+ *   make && cc -Iinclude tests/fuzz/gen_wire.c lib/libalign.a -lz -lm \
+ *     -o /tmp/gen_wire && /tmp/gen_wire tests/fuzz/corpus/wire
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "align.h"
+#include "align/wire.h"
+
+static void put(const char *dir, const char *name, unsigned ctl,
+                const unsigned char *p, size_t n)
+{
+	char path[512];
+	snprintf(path, sizeof path, "%s/%s", dir, name);
+	FILE *f = fopen(path, "wb");
+	if (!f || fputc((int)ctl, f) == EOF || fwrite(p, 1, n, f) != n || fclose(f)) {
+		perror(path);
+		exit(1);
+	}
+}
+
+/* Append m's encoding to *s (size *n). */
+static void add(unsigned char **s, size_t *n, const align_msg *m, size_t zmin)
+{
+	unsigned char *b;
+	size_t len;
+	if (align_msg_encode(m, zmin, &b, &len)) {
+		fprintf(stderr, "encode %s failed\n", align_msg_name(m->type));
+		exit(1);
+	}
+	unsigned char *t = realloc(*s, *n + len);
+	if (!t)
+		exit(1);
+	memcpy(t + *n, b, len);
+	*s = t;
+	*n += len;
+	free(b);
+}
+
+int main(int argc, char **argv)
+{
+	if (argc != 2) {
+		fprintf(stderr, "usage: gen_wire DIR\n");
+		return 2;
+	}
+	static unsigned char cells[6000], recs[2 * ALIGN_WIRE_RECORD];
+	for (size_t i = 0; i < sizeof cells; i++)
+		cells[i] = (unsigned char)(i / 7);
+	align_node_report r = {0};
+	r.nodes = 2;
+	r.flags = ALIGN_NODE_VOLUME;
+	r.yaw = 12.5;
+	r.nx = r.ny = r.nz = 8;
+	r.owned = 4;
+	r.held = 6;
+	align_wire_record_put(recs, &r);
+	r.index = 1;
+	r.owned_first = 4;
+	align_wire_record_put(recs + ALIGN_WIRE_RECORD, &r);
+
+	align_msg m[12];
+	memset(m, 0, sizeof m);
+	m[0].type = ALIGN_MSG_HELLO;
+	m[0].u.hello.role = ALIGN_ROLE_NODE;
+	m[0].u.hello.nodes = 2;
+	m[0].u.hello.ring = 0xabcdef01u;
+	strcpy(m[0].u.hello.name, "node0");
+	m[1].type = ALIGN_MSG_BYE;
+	m[2].type = ALIGN_MSG_ERROR;
+	m[2].u.error.code = ALIGN_EPROTO;
+	m[2].u.error.node = 1;
+	strcpy(m[2].u.error.text, "bad magic\tfrom peer");
+	m[3].type = ALIGN_MSG_SUBMIT_BEGIN;
+	m[3].u.submit.nx = m[3].u.submit.ny = m[3].u.submit.nz = 8;
+	m[3].u.submit.voxel_bytes = 1;
+	m[3].u.submit.vtype = ALIGN_U8;
+	m[3].u.submit.pad = 1;
+	m[3].u.submit.origin = ALIGN_WIRE_NONE;
+	m[3].u.submit.spacing[0] = m[3].u.submit.spacing[1] = m[3].u.submit.spacing[2] = 1;
+	m[4].type = ALIGN_MSG_SLICE;
+	m[4].u.slice.x = 3;
+	m[4].u.slice.data = cells;
+	m[4].u.slice.len = 64;
+	m[5].type = ALIGN_MSG_SUBMIT_END;
+	m[5].u.end.slices = 8;
+	m[6].type = ALIGN_MSG_ALIGN;
+	m[6].u.align.yaw = 30;
+	m[6].u.align.flags = ALIGN_WIRE_WANT_CRC;
+	m[7].type = ALIGN_MSG_ROUND;
+	m[7].u.round.step = 1;
+	m[7].u.round.round = 1;
+	m[7].u.round.dir = -1;
+	m[7].u.round.data = cells;
+	m[7].u.round.len = 24;
+	m[8].type = ALIGN_MSG_STATUS;
+	m[8].u.status.flags = ALIGN_WIRE_WANT_CRC;
+	m[9].type = ALIGN_MSG_REPORT;
+	m[9].u.report.op = ALIGN_OP_STATUS;
+	m[9].u.report.count = 2;
+	m[9].u.report.records = recs;
+	m[10].type = ALIGN_MSG_LOCK;
+	m[10].u.lock.op = ALIGN_LOCK_GRANT;
+	m[11].type = ALIGN_MSG_SLICE; /* big and compressible: goes deflated */
+	m[11].u.slice.data = cells;
+	m[11].u.slice.len = sizeof cells;
+
+	unsigned char *all = NULL;
+	size_t nall = 0;
+	for (int i = 0; i < 12; i++) {
+		unsigned char *s = NULL;
+		size_t n = 0;
+		m[i].id = (uint32_t)i + 1;
+		add(&s, &n, &m[i], ALIGN_WIRE_ZMIN);
+		add(&all, &nall, &m[i], ALIGN_WIRE_ZMIN);
+		char name[64];
+		snprintf(name, sizeof name, "%02d-%s%s", i, align_msg_name(m[i].type),
+		         i == 11 ? "-deflate" : "");
+		/* Control byte: no limit but the hard one; pieces vary with i. */
+		put(argv[1], name, (unsigned)(i << 2) & 0xfc, s, n);
+		free(s);
+	}
+	/* Pieces of 1 byte, of 20 (a header), of 64 K; a 300-byte limit. */
+	put(argv[1], "stream-1", 0 << 2, all, nall);
+	put(argv[1], "stream-20", 4 << 2, all, nall);
+	put(argv[1], "stream-64k", 7 << 2, all, nall);
+	put(argv[1], "stream-limit300", 2 | 5 << 2, all, nall);
+	put(argv[1], "stream-truncated", 3 << 2, all, nall - 5);
+	free(all);
+	return 0;
+}
