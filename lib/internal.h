@@ -119,6 +119,10 @@ int align__src_tail(align__src *s, size_t n, align_error *err);
  */
 int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
                    align_error *err);
+/* Whether s can hold a stream of skip + need bytes at deflate's largest
+ * ratio: 0, or ETRUNCATED / EOVERFLOW.  Call it before allocating need. */
+int align__inflate_fits(const align__src *s, size_t need, uint64_t skip,
+                        align_error *err);
 /* v's voxels, little-endian, raw or gzip, to f (named path in messages). */
 int align__write_data(FILE *f, const align_volume *v, int gzip,
                       const char *path, align_error *err);

@@ -415,12 +415,15 @@ static int read_data(const hdr *h, align__src *s, align_volume **out,
 
 	if ((rc = align__src_skip_lines(s, h->line_skip, err)) != 0)
 		return rc;
-	if (!h->gzip) {
+	/* Check before allocating: a bad header must not cost gigabytes. */
+	if (h->gzip) {
+		if ((rc = align__inflate_fits(s, h->bytes, h->byte_skip, err)) != 0)
+			return rc;
+	} else {
 		rc = h->tail ? align__src_tail(s, h->bytes, err)
 		             : align__src_skip(s, h->byte_skip, err);
 		if (rc)
 			return rc;
-		/* Check before allocating: a bad header must not cost gigabytes. */
 		if (s->known && s->left < h->bytes)
 			return align__fail(err, ALIGN_ETRUNCATED,
 			                   "%s: expected %zu bytes, got %llu", s->what,

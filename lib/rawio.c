@@ -168,13 +168,10 @@ static int refill(align__src *s, z_stream *zs, unsigned char *buf,
 	return rc;
 }
 
-int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
-                   align_error *err)
+int align__inflate_fits(const align__src *s, size_t need, uint64_t skip,
+                        align_error *err)
 {
-	unsigned char scratch[4096], *inbuf = NULL;
-	uint64_t total = skip + need, made = 0;
-	z_stream zs;
-	int zrc = Z_OK, rc = 0, ended = 0;
+	uint64_t total = skip + need;
 
 	if (total < skip)
 		return align__fail(err, ALIGN_EOVERFLOW, "%s: byte skip overflows",
@@ -185,6 +182,19 @@ int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
 		                   "%s: expected %zu bytes, but %llu bytes of gzip "
 		                   "cannot hold them", s->what, need,
 		                   (unsigned long long)s->left);
+	return 0;
+}
+
+int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
+                   align_error *err)
+{
+	unsigned char scratch[4096], *inbuf = NULL;
+	uint64_t total = skip + need, made = 0;
+	z_stream zs;
+	int zrc = Z_OK, rc = 0, ended = 0;
+
+	if ((rc = align__inflate_fits(s, need, skip, err)) != 0)
+		return rc;
 	if (s->f && !(inbuf = malloc(CHUNK)))
 		return align__fail(err, ALIGN_ENOMEM, "%s: out of memory", s->what);
 	memset(&zs, 0, sizeof zs);

@@ -6,6 +6,10 @@
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 : "${FUZZ_REPLAY:?set by make: where the replay_* programs are}"
+# Under ASan, an allocation above 2 GiB is a failure, as it is under
+# libFuzzer (-rss_limit_mb): a small input must not cost gigabytes.
+ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}max_allocation_size_mb=2048"
+export ASAN_OPTIONS
 n=0
 for t in wire nrrd angles tf conf; do
 	dirs="$top/tests/fuzz/corpus/$t"
