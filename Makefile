@@ -150,7 +150,8 @@ bench: all
 # libFuzzer: the library again with clang, coverage and ASan + UBSan, into
 # build/fuzz; then each target for FUZZ_SECONDS, one process at a time, on a
 # scratch corpus seeded from tests/fuzz/corpus and tests/fuzz/regress.
-# Crashes are written to build/fuzz/crash/ and stop make.
+# Crashes, and single allocations above 256 MiB (no input of max_len bytes
+# should cost that), are written to build/fuzz/crash/ and stop make.
 FUZZ_CC      ?= clang
 FUZZ_SECONDS ?= 60
 FZ           := build/fuzz
@@ -181,7 +182,7 @@ define fuzz_run
 	@echo "== fuzz_$(1): $(FUZZ_SECONDS) s"
 	@mkdir -p $(FZ)/corpus/$(1) $(FZ)/crash
 	$(Q)$(FZ)/fuzz_$(1) -max_total_time=$(FUZZ_SECONDS) -max_len=$(FUZZ_LEN_$(1)) \
-	  -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+	  -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=256 -print_final_stats=1 \
 	  -artifact_prefix=$(FZ)/crash/$(1)- $(patsubst %,-dict=%,$(wildcard tests/fuzz/$(1).dict)) \
 	  $(FZ)/corpus/$(1) tests/fuzz/corpus/$(1) $(wildcard tests/fuzz/regress/$(1))
 

@@ -170,13 +170,6 @@ static int check_header(align_wire_decoder *d)
 		            (unsigned long)len, (unsigned long)d->max);
 	if ((flags & ALIGN_WIRE_F_DEFLATE) && len < 4)
 		return fail(d, ALIGN_EFORMAT, "deflated payload of only %lu bytes", (unsigned long)len);
-	if (len > d->cap) {
-		unsigned char *b = realloc(d->buf, len);
-		if (!b)
-			return fail(d, ALIGN_ENOMEM, "no memory for %lu bytes", (unsigned long)len);
-		d->buf = b;
-		d->cap = len;
-	}
 	d->need = len;
 	d->have = 0;
 	return 0;
@@ -206,6 +199,11 @@ static int complete(align_wire_decoder *d, align_wire_frame *f)
 		if (raw > d->max)
 			return fail(d, ALIGN_ELIMIT, "inflated payload of %lu bytes exceeds %lu",
 			            (unsigned long)raw, (unsigned long)d->max);
+		/* Deflate cannot expand more than 1032:1 (258 bytes per 2 bits):
+		 * a claim beyond that is false, refuse it before allocating. */
+		if (raw / 1032 > d->need - 4)
+			return fail(d, ALIGN_EFORMAT, "%lu deflated bytes cannot inflate to %lu",
+			            (unsigned long)(d->need - 4), (unsigned long)raw);
 		if (raw > d->rawcap) {
 			unsigned char *b = realloc(d->raw, raw ? raw : 1);
 			if (!b)
@@ -264,6 +262,23 @@ int align_wire_feed(align_wire_decoder *d, const void *data, size_t len, size_t 
 	size_t n = d->need - d->have;
 	if (n > len - off)
 		n = len - off;
+	if (n > d->cap - d->have) {
+		/* Grow with the bytes that arrive, not with the length the header
+		 * claims: a peer that announces a big message and stalls holds
+		 * only as much of our memory as it has sent. */
+		size_t cap = d->cap ? d->cap : 4096;
+		while (cap < d->have + n)
+			cap *= 2; /* need <= 2^30: no overflow */
+		if (cap > d->need)
+			cap = d->need;
+		unsigned char *b = realloc(d->buf, cap);
+		if (!b) {
+			*used = off;
+			return fail(d, ALIGN_ENOMEM, "no memory for %lu bytes", (unsigned long)cap);
+		}
+		d->buf = b;
+		d->cap = cap;
+	}
 	if (n)
 		memcpy(d->buf + d->have, p + off, n);
 	d->have += n;

@@ -6,9 +6,10 @@
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 : "${FUZZ_REPLAY:?set by make: where the replay_* programs are}"
-# Under ASan, an allocation above 2 GiB is a failure, as it is under
-# libFuzzer (-rss_limit_mb): a small input must not cost gigabytes.
-ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}max_allocation_size_mb=2048"
+# Under ASan an allocation above 256 MiB is a failure, as it is under
+# make fuzz (-malloc_limit_mb): a small input must not cost gigabytes, and
+# no input here needs more than 70 MB.
+ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}max_allocation_size_mb=256"
 export ASAN_OPTIONS
 n=0
 for t in wire nrrd angles tf conf; do
