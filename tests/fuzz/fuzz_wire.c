@@ -3,8 +3,10 @@
  *
  * Input: one control byte, then the stream.  The low 2 bits pick the
  * decoder's payload limit (so ALIGN_ELIMIT and the inflated-size check are
- * reachable with small inputs); the rest picks how the stream is cut into
- * feeds.  Checked beyond "no crash":
+ * reachable with small inputs); bits 2-6 pick how the stream is cut into
+ * feeds; bit 7 has the target put the right CRC into every whole message
+ * first, since a mutated payload with its old CRC never reaches the
+ * payload decoder.  Checked beyond "no crash":
  *   - fed whole and fed in pieces (some of them empty), the stream gives
  *     the same messages, the same decode results and the same error:
  *     decoding must not depend on how TCP cut the bytes;
@@ -158,21 +160,47 @@ static void run(const uint8_t *p, size_t n, size_t limit, size_t piece_max,
 	align_wire_decoder_destroy(d);
 }
 
+/* Rewrite the CRC of every message that is all there, up to the first that
+ * is not. */
+static void fix_crcs(unsigned char *p, size_t n)
+{
+	for (size_t off = 0; n - off >= ALIGN_WIRE_HEADER;) {
+		unsigned char *h = p + off;
+		size_t len = (size_t)h[12] << 24 | (size_t)h[13] << 16 | (size_t)h[14] << 8 | h[15];
+		if (len > n - off - ALIGN_WIRE_HEADER)
+			break;
+		memset(h + 16, 0, 4);
+		uLong crc = crc32(crc32(0L, h, ALIGN_WIRE_HEADER), h + ALIGN_WIRE_HEADER, (uInt)len);
+		for (int i = 0; i < 4; i++)
+			h[16 + i] = (unsigned char)(crc >> (24 - 8 * i));
+		off += ALIGN_WIRE_HEADER + len;
+	}
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	if (size < 1)
 		return 0;
 	unsigned ctl = data[0];
+	unsigned char *copy = NULL;
+	if (ctl & 0x80) {
+		if (!(copy = malloc(size)))
+			return 0;
+		memcpy(copy, data, size);
+		fix_crcs(copy + 1, size - 1);
+		data = copy;
+	}
 	size_t limit = limits[ctl & 3];
 	/* Piece sizes: single bytes, sizes around the 20-byte header, and
 	 * large pieces that hold several messages. */
 	static const size_t pieces[8] = {1, 3, 7, 19, 20, 21, 128, 65536};
 	size_t piece = pieces[(ctl >> 2) & 7];
-	uint32_t seed = 0x9e3779b9u ^ (ctl >> 5) ^ (uint32_t)size;
+	uint32_t seed = 0x9e3779b9u ^ ((ctl >> 5) & 3) ^ (uint32_t)size;
 	trace whole, cut;
 	run(data + 1, size - 1, limit, 0, seed, &whole);
 	run(data + 1, size - 1, limit, piece, seed, &cut);
 	FUZZ_CHECK(whole.messages == cut.messages);
 	FUZZ_CHECK(whole.crc == cut.crc);
+	free(copy);
 	return 0;
 }

@@ -121,14 +121,15 @@ int main(int argc, char **argv)
 		char name[64];
 		snprintf(name, sizeof name, "%02d-%s%s", i, align_msg_name(m[i].type),
 		         i == 11 ? "-deflate" : "");
-		/* Control byte: no limit but the hard one; pieces vary with i. */
-		put(argv[1], name, (unsigned)(i << 2) & 0xfc, s, n);
+		/* Control byte: no limit but the hard one; pieces vary with i;
+		 * the CRCs are right, but let the target keep them right. */
+		put(argv[1], name, 0x80 | ((unsigned)(i << 2) & 0x7c), s, n);
 		free(s);
 	}
 	/* Pieces of 1 byte, of 20 (a header), of 64 K; a 300-byte limit. */
 	put(argv[1], "stream-1", 0 << 2, all, nall);
 	put(argv[1], "stream-20", 4 << 2, all, nall);
-	put(argv[1], "stream-64k", 7 << 2, all, nall);
+	put(argv[1], "stream-64k", 0x80 | 7 << 2, all, nall);
 	put(argv[1], "stream-limit300", 2 | 5 << 2, all, nall);
 	put(argv[1], "stream-truncated", 3 << 2, all, nall - 5);
 	free(all);
