@@ -8,17 +8,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include "cli.h"
 
 #define PI 3.14159265358979323846
-
-static double now(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 /* The benchmark's transfer function: a band around the 0.5 iso-value. */
 static const char tf_text[] = "0 0 0 0 0\n0.45 0 0 0 0\n0.55 1 0.8 0.5 1.5\n1 1 1 1 1.5\n";
@@ -126,6 +118,30 @@ static double rmse(const align_frame *a, const align_frame *b)
 	return sqrt(s / (double)n);
 }
 
+/* A renderer for o on one node, and its best time for a frame that renders
+ * (rays and warp; the volume stays aligned) over `runs` frames of one
+ * view; ms, or -1 after an error.  st receives the last frame's stats. */
+static double best_render(const align_volume *v, const align_tf *tf, const align_render_opts *o,
+                          align_view_angles va, size_t runs, align_frame *f,
+                          align_frame_stats *st)
+{
+	align_renderer *r;
+	int e = align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, o);
+	if (e) {
+		cli_align_error(e, "renderer");
+		return -1;
+	}
+	double best = INFINITY;
+	for (size_t k = 0; k < runs; k++) {
+		align_renderer_set(r, NULL, o); /* render again */
+		align_renderer_frame(r, &va, 1, f, st);
+		double t = st->render_s + st->warp_s;
+		best = t < best ? t : best;
+	}
+	align_renderer_destroy(r);
+	return best * 1e3;
+}
+
 static int accuracy(int argc, char **argv)
 {
 	size_t sizes[4] = {128, 256}, nsizes = 2, runs = 0;
@@ -193,29 +209,20 @@ static int accuracy(int argc, char **argv)
 						o.samples = K;
 						o.classify = cls;
 						o.nlights = (unsigned)lit;
-						align_renderer *r;
-						int e = align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, &o);
-						if (e) {
-							rc = cli_align_error(e, "renderer");
+						align_frame_stats st;
+						double ms = best_render(v, tf, &o, (align_view_angles){yaw, pitch, 0},
+						                        nruns, f, &st);
+						if (ms < 0) {
+							rc = CLI_FAIL;
 							break;
-						}
-						double best = INFINITY;
-						align_view_angles va = {yaw, pitch, 0};
-						for (size_t k = 0; k < nruns; k++) {
-							align_renderer_set(r, NULL, &o); /* render again */
-							double t0 = now();
-							align_renderer_frame(r, &va, 1, f, NULL);
-							double t = now() - t0;
-							best = t < best ? t : best;
 						}
 						double err2 = rmse(f, ref[lit]);
 						printf("%5zu %-9s %2u %-4s %-5s %10.1f %9.5f\n", n, sm_name[sm], K,
-						       cls ? "pre" : "post", lit ? "on" : "off", best * 1e3, err2);
+						       cls ? "pre" : "post", lit ? "on" : "off", ms, err2);
 						fflush(stdout);
 						if (out)
 							fprintf(out, "%zu,%s,%u,%s,%s,%.3f,%.6f\n", n, sm_name[sm], K,
-							        cls ? "pre" : "post", lit ? "on" : "off", best * 1e3, err2);
-						align_renderer_destroy(r);
+							        cls ? "pre" : "post", lit ? "on" : "off", ms, err2);
 					}
 		align_frame_destroy(f);
 		align_frame_destroy(ref[0]);
@@ -280,22 +287,14 @@ static int effects(int argc, char **argv)
 		case 6: o.sampling = ALIGN_SAMPLE_NEAREST; break;
 		case 7: o.mode = ALIGN_MODE_MIP; break;
 		}
-		align_renderer *r;
-		int e = align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, &o);
-		if (e) {
-			rc = cli_align_error(e, "renderer");
+		align_frame_stats st;
+		double ms = best_render(v, tf, &o, (align_view_angles){30, pitch, 0}, runs, f, &st);
+		if (ms < 0) {
+			rc = CLI_FAIL;
 			break;
 		}
-		double best = INFINITY;
-		align_frame_stats st;
-		for (size_t k = 0; k < runs; k++) {
-			align_renderer_set(r, NULL, &o);
-			align_renderer_frame(r, &(align_view_angles){30, pitch, 0}, 1, f, &st);
-			best = st.render_s < best ? st.render_s : best;
-		}
-		printf("%-42s %10.1f %12llu %12llu\n", names[c], best * 1e3,
+		printf("%-42s %10.1f %12llu %12llu\n", names[c], ms,
 		       (unsigned long long)st.render.samples, (unsigned long long)st.render.skipped);
-		align_renderer_destroy(r);
 	}
 	/* Frames that change one thing: the stages the renderer runs. */
 	align_renderer *r;

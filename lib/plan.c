@@ -84,6 +84,19 @@ static int finish(align_plan *p)
 	return 0;
 }
 
+/* The end of building a plan: derive its steps and hand it out, or free it. */
+static int complete(align_plan *p, int rc, align_plan **out)
+{
+	if (rc == 0)
+		rc = finish(p);
+	if (rc) {
+		align_plan_destroy(p);
+		return rc;
+	}
+	*out = p;
+	return 0;
+}
+
 /* Boundary b (0..3) lies between sectors b and b+1 at 45 + 90b degrees,
  * where the slope is +1 for even b and -1 for odd b in both frames. */
 static double boundary_slope(int b)
@@ -152,14 +165,7 @@ int align_plan_create(align_plan **out, size_t n, size_t nx, size_t nz,
 	}
 	if (rc == 0)
 		rc = push_state(p, sb, tb);
-	if (rc == 0)
-		rc = finish(p);
-	if (rc) {
-		align_plan_destroy(p);
-		return rc;
-	}
-	*out = p;
-	return 0;
+	return complete(p, rc, out);
 }
 
 int align_plan_create_for(align_plan **out, const align_layout *l, double from,
@@ -194,14 +200,7 @@ int align_plan_inverse(align_plan **out, const align_plan *src)
 			memcpy(p->pattern[j], src->pattern[from], p->n * sizeof(int32_t));
 		p->nstates = j + 1;
 	}
-	if (rc == 0)
-		rc = finish(p);
-	if (rc) {
-		align_plan_destroy(p);
-		return rc;
-	}
-	*out = p;
-	return 0;
+	return complete(p, rc, out);
 }
 
 size_t align_plan_side(const align_plan *p)
