@@ -31,6 +31,8 @@ endif
 EXR_CFLAGS := $(shell $(PKG) --cflags OpenEXR)
 EXR_LIBS   := $(filter -lOpenEXRCore%,$(shell $(PKG) --libs OpenEXR)) -pthread
 ZLIB_LIBS  := $(shell $(PKG) --libs zlib)
+SODIUM_CFLAGS := $(shell $(PKG) --cflags libsodium)
+SODIUM_LIBS   := $(shell $(PKG) --libs libsodium)
 UV_CFLAGS  := $(shell $(PKG) --cflags libuv)
 UV_LIBS    := $(shell $(PKG) --libs libuv)
 CMOCKA_CFLAGS := $(shell $(PKG) --cflags cmocka)
@@ -58,9 +60,9 @@ ALIGND   := daemon/alignd
 endif
 
 CPPFLAGS += -Iinclude -D_DEFAULT_SOURCE
-CFLAGS   += $(WARN) $(OPT) $(SANFLAGS) -fPIC -fvisibility=hidden $(EXR_CFLAGS)
+CFLAGS   += $(WARN) $(OPT) $(SANFLAGS) -fPIC -fvisibility=hidden $(EXR_CFLAGS) $(SODIUM_CFLAGS)
 LDFLAGS  += $(SANFLAGS)
-LIBDEPS  := $(EXR_LIBS) $(ZLIB_LIBS) -lm
+LIBDEPS  := $(EXR_LIBS) $(ZLIB_LIBS) $(SODIUM_LIBS) -lm
 
 LIB_SRC  := $(sort $(wildcard lib/*.c))
 LIB_OBJ  := $(LIB_SRC:%.c=$(O)/%.o)

@@ -225,9 +225,12 @@ static void remove_tree(const char *dir, unsigned p)
 		snprintf(path, sizeof path, "%s/%s", dir, files[i]);
 		unlink(path);
 	}
+	static const char *const node_files[] = {"alignd.ports", "alignd.slab", "alignd.volume"};
 	for (unsigned i = 0; i < p; i++) {
-		snprintf(path, sizeof path, "%s/n%u/alignd.ports", dir, i);
-		unlink(path);
+		for (size_t k = 0; k < sizeof node_files / sizeof node_files[0]; k++) {
+			snprintf(path, sizeof path, "%s/n%u/%s", dir, i, node_files[k]);
+			unlink(path);
+		}
 		snprintf(path, sizeof path, "%s/n%u", dir, i);
 		rmdir(path);
 		snprintf(path, sizeof path, "%s/n%u.conf", dir, i);
@@ -301,7 +304,7 @@ static int run_demo(unsigned p, size_t n, unsigned frames, const char *out, cons
 	ring_totals *tot = calloc(1, sizeof *tot);
 	if (!tot)
 		return cli_error("out of memory");
-	ring_render rr = {path, 0, 30, 0, 0, tot};
+	ring_render rr = {path, NULL, 0, 30, 0, 0, tot};
 	fprintf(stderr, "demo: %zu^3 Marschner-Lobb, %u frames of a full turn at pitch 20 -> %s\n",
 	        n, frames, outpat);
 	rc = render_ring(&s, &rr);

@@ -25,6 +25,7 @@ static void render_usage(FILE *f)
 	  "  --latest             (ring) drop views queued behind a frame for the newest\n"
 	  "  --node I, --timeout S  (ring) entry node (default: the first that answers) and\n"
 	  "                       seconds to wait for a frame (default 30)\n"
+	  "  --key FILE           (ring) the cluster key, instead of the ring file's 'key' line\n"
 	  "  --scene FILE         settings from a scene file (conf/example.scene); options override\n"
 	  "  --volume FILE        NRRD (.nrrd/.nhdr), raw (.raw with --raw), or phantom:KIND:N\n"
 	  "  --raw NX,NY,NZ,TYPE[,big]   dimensions and type of a raw volume\n"
@@ -169,7 +170,7 @@ int cmd_render(int argc, char **argv)
 	scene s;
 	scene_defaults(&s);
 	int local = 0;
-	ring_render rr = {NULL, -1, 30, 0, 0, NULL};
+	ring_render rr = {NULL, NULL, -1, 30, 0, 0, NULL};
 	/* The scene first, so that options override it wherever they stand. */
 	for (int i = 1; i < argc; i++)
 		if (strcmp(argv[i], "--scene") == 0) {
@@ -187,6 +188,8 @@ int cmd_render(int argc, char **argv)
 			local = 1;
 		} else if (strcmp(a, "--latest") == 0) {
 			rr.latest = 1;
+		} else if (strcmp(a, "--key") == 0 && i + 1 < argc) {
+			rr.key = argv[++i];
 		} else if ((strcmp(a, "--ring") == 0 || strcmp(a, "--node") == 0 ||
 		            strcmp(a, "--timeout") == 0)) {
 			size_t n;

@@ -13,7 +13,7 @@
 #include "scene.h"
 
 typedef struct ropts {
-	const char *ring;
+	const char *ring, *key;
 	int node;
 	size_t timeout;
 	const char *volume, *raw, *phantom;
@@ -36,13 +36,17 @@ static void usage(FILE *f, const char *cmd)
 		           "                        [--partition slab|cyclic] [--pad 0..3]\n"
 		           "                        [--sampling S] [--mode M] [--light X,Y,Z]...\n"
 		           "                        [--spacing SX,SY,SZ] [--node I] [--timeout S]\n"
+		           "                        [--key FILE]\n"
 		           "The pad slices are the ones the render options need (see render --help)\n"
 		           "unless --pad says otherwise.\n");
 	else if (strcmp(cmd, "status") == 0)
-		fprintf(f, "usage: alignctl status --ring FILE [--checksums] [--node I] [--timeout S]\n");
+		fprintf(f, "usage: alignctl status --ring FILE [--checksums] [--node I] [--timeout S]\n"
+		           "                      [--key FILE]\n"
+		           "Per node: its volume (id and slab), yaw, bytes sent, and a saved volume\n"
+		           "it cannot use (slab file missing, corrupt, truncated, of another volume).\n");
 	else
 		fprintf(f, "usage: alignctl align --ring FILE --angles FILE|- [--checksums]\n"
-		           "                       [--node I] [--timeout S]\n"
+		           "                       [--node I] [--timeout S] [--key FILE]\n"
 		           "       alignctl align --local --nodes P (volume options as for submit)\n"
 		           "                       --angles FILE|- [--checksums]\n"
 		           "Each angle prints its rounds, messages, bytes over all links and on the\n"
@@ -85,6 +89,8 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 		}
 		if (strcmp(a, "--ring") == 0)
 			o->ring = v;
+		else if (strcmp(a, "--key") == 0)
+			o->key = v;
 		else if (strcmp(a, "--angles") == 0)
 			o->angles = v;
 		else if (strcmp(a, "--node") == 0 && cli_parse_size(v, &sz) == 0 && sz < RING_MAX_NODES)
@@ -117,13 +123,16 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 	return 0;
 }
 
-int ring_connect(const char *ring, int node, size_t timeout_s, ringclient *c)
+int ring_connect(const char *ring, const char *key, int node, size_t timeout_s,
+                 ringclient *c)
 {
 	ring_list *r = malloc(sizeof *r);
 	char err[600];
 	if (!r)
 		return cli_error("out of memory");
 	int rc = ring_load(ring, r, err, sizeof err);
+	if (rc == 0 && key)
+		snprintf(r->key, sizeof r->key, "%s", key);
 	if (rc)
 		cli_error("%s", err);
 	else if ((rc = rc_open(c, r, node, (int)timeout_s * 1000)) != 0)
@@ -134,7 +143,7 @@ int ring_connect(const char *ring, int node, size_t timeout_s, ringclient *c)
 
 static int open_ring(const ropts *o, ringclient *c)
 {
-	return ring_connect(o->ring, o->node, o->timeout, c);
+	return ring_connect(o->ring, o->key, o->node, o->timeout, c);
 }
 
 static void progress(size_t done, size_t total)
@@ -240,6 +249,19 @@ int cmd_submit(int argc, char **argv)
 	return rc;
 }
 
+/* Why a node cannot use the volume it saved, in a word or two. */
+static const char *store_problem(int code)
+{
+	switch (code) {
+	case ALIGN_EIO: return "slab file missing or unreadable";
+	case ALIGN_ECHECKSUM: return "slab file corrupt (checksum)";
+	case ALIGN_ETRUNCATED: return "slab file truncated";
+	case ALIGN_EMISMATCH: return "slab file of another volume, node or ring";
+	case ALIGN_EFORMAT: return "slab file malformed";
+	default: return align_strerror(code);
+	}
+}
+
 int cmd_status(int argc, char **argv)
 {
 	ropts o;
@@ -266,6 +288,10 @@ int cmd_status(int argc, char **argv)
 			       n.held, n.yaw, n.sector);
 		else
 			printf("no volume");
+		if (n.volume)
+			printf(", id %016llx", (unsigned long long)n.volume);
+		if (n.store)
+			printf(", saved volume unusable: %s", store_problem(n.store));
 		printf(", sent right %llu left %llu bytes, up %.1f s%s",
 		       (unsigned long long)n.sent[0], (unsigned long long)n.sent[1],
 		       (double)n.uptime_ms / 1000, n.flags & ALIGN_NODE_BUSY ? ", busy" : "");

@@ -303,7 +303,7 @@ int render_ring(scene *s, const ring_render *rr)
 	}
 	if ((s->volume[0] && !(v = scene_load_volume(s))) || !(tf = scene_load_tf(s, v)))
 		goto out;
-	if (ring_connect(rr->ring, rr->node, rr->timeout, &c))
+	if (ring_connect(rr->ring, rr->key, rr->node, rr->timeout, &c))
 		goto out;
 	connected = 1;
 	if (v) {

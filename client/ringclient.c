@@ -22,8 +22,9 @@ int ring_load(const char *path, ring_list *r, char *err, size_t len)
 		snprintf(err, len, "%s: %s", path, strerror(errno));
 		return -1;
 	}
-	char line[512];
+	char line[1100];
 	r->n = 0;
+	r->key[0] = '\0';
 	for (unsigned no = 1; fgets(line, sizeof line, f); no++) {
 		char *h = strchr(line, '#');
 		if (h)
@@ -31,6 +32,18 @@ int ring_load(const char *path, ring_list *r, char *err, size_t len)
 		char *a = strtok(line, " \t\r\n");
 		if (!a)
 			continue;
+		if (strcmp(a, "key") == 0) {
+			char *k = strtok(NULL, " \t\r\n");
+			const char *slash = strrchr(path, '/');
+			int dirlen = k && k[0] != '/' && slash ? (int)(slash - path + 1) : 0;
+			if (!k || strtok(NULL, " \t\r\n") ||
+			    snprintf(r->key, sizeof r->key, "%.*s%s", dirlen, path, k) >= (int)sizeof r->key) {
+				snprintf(err, len, "%s:%u: want 'key FILE'", path, no);
+				fclose(f);
+				return -1;
+			}
+			continue;
+		}
 		if (strtok(NULL, " \t\r\n") || !strchr(a, ':') || strlen(a) >= sizeof r->addr[0] ||
 		    r->n == RING_MAX_NODES) {
 			snprintf(err, len, "%s:%u: want one host:port per line", path, no);
@@ -193,6 +206,34 @@ int rc_expect_report(ringclient *c, uint32_t id, unsigned op, align_msg *m, int 
 	return 0;
 }
 
+/* The key exchange of align/wire.h, as the dialling side. */
+static int authenticate(ringclient *c, const align_auth_key *key)
+{
+	align_msg m = {.type = ALIGN_MSG_AUTH}, in;
+	unsigned char nonce[ALIGN_AUTH_BYTES];
+	align_auth_nonce(nonce);
+	m.u.auth.op = ALIGN_AUTH_CHALLENGE;
+	memcpy(m.u.auth.data, nonce, sizeof nonce);
+	if (rc_send(c, &m) || rc_recv(c, &in, -1))
+		return -1;
+	if (in.type == ALIGN_MSG_ERROR)
+		return fail(c, in.u.error.text);
+	if (in.type != ALIGN_MSG_AUTH || in.u.auth.op != ALIGN_AUTH_CHALLENGE)
+		return fail(c, "authentication failed: the node did not challenge us");
+	unsigned char theirs[ALIGN_AUTH_BYTES];
+	memcpy(theirs, in.u.auth.data, sizeof theirs);
+	m.u.auth.op = ALIGN_AUTH_RESPONSE;
+	align_auth_response(key, 0, theirs, nonce, m.u.auth.data);
+	if (rc_send(c, &m) || rc_recv(c, &in, -1))
+		return -1;
+	if (in.type == ALIGN_MSG_ERROR)
+		return fail(c, in.u.error.text);
+	if (in.type != ALIGN_MSG_AUTH || in.u.auth.op != ALIGN_AUTH_RESPONSE ||
+	    align_auth_check(key, 1, nonce, theirs, in.u.auth.data))
+		return fail(c, "authentication failed: the node does not know our key");
+	return 0;
+}
+
 int rc_open(ringclient *c, const ring_list *r, int which, int timeout_ms)
 {
 	memset(c, 0, sizeof *c);
@@ -221,6 +262,18 @@ int rc_open(ringclient *c, const ring_list *r, int which, int timeout_ms)
 		snprintf(c->err, sizeof c->err, "%s", why);
 		return -1;
 	}
+	if (r->key[0]) {
+		align_auth_key key;
+		align_error e = {0, ""};
+		int rc = align_auth_key_load(&key, r->key, &e);
+		if (rc == 0)
+			rc = authenticate(c, &key);
+		else
+			snprintf(c->err, sizeof c->err, "%s", e.msg);
+		memset(&key, 0, sizeof key);
+		if (rc)
+			return -1;
+	}
 	align_msg h = {.type = ALIGN_MSG_HELLO};
 	h.u.hello.role = ALIGN_ROLE_CLIENT;
 	snprintf(h.u.hello.name, sizeof h.u.hello.name, "alignctl %s", align_version());
@@ -231,6 +284,9 @@ int rc_open(ringclient *c, const ring_list *r, int which, int timeout_ms)
 		snprintf(c->err, sizeof c->err, "node %u (%s): %s", c->node, c->addr, m.u.error.text);
 		return -1;
 	}
+	if (m.type == ALIGN_MSG_AUTH)
+		return fail(c, "authentication failed: the ring requires the cluster key "
+		               "(--key FILE, or a 'key FILE' line in the ring file)");
 	if (m.type != ALIGN_MSG_HELLO || m.u.hello.role != ALIGN_ROLE_NODE)
 		return fail(c, "did not answer HELLO");
 	if (m.u.hello.nodes != r->n || m.u.hello.index != c->node) {

@@ -12,10 +12,12 @@
 
 #define RING_MAX_NODES 1024
 
-/* A ring file: one "host:port" client address per line, in ring order. */
+/* A ring file: one "host:port" client address per line, in ring order,
+ * and optionally "key FILE": the cluster key (relative to the ring file). */
 typedef struct ring_list {
 	unsigned n;
 	char addr[RING_MAX_NODES][272];
+	char key[1100];         /* key file, "" for none */
 } ring_list;
 
 typedef struct ringclient {
@@ -32,7 +34,8 @@ typedef struct ringclient {
 
 /* 0, or -1 with a message in err. */
 int ring_load(const char *path, ring_list *r, char *err, size_t len);
-/* Connect to node `which` (-1: the first that answers) and say HELLO. */
+/* Connect to node `which` (-1: the first that answers), prove the key if
+ * the ring file names one, and say HELLO. */
 int rc_open(ringclient *c, const ring_list *r, int which, int timeout_ms);
 void rc_close(ringclient *c);
 /* Send m with a fresh request id (returned in m->id). */

@@ -8,8 +8,10 @@
 #include "volsrc.h"
 
 /* Load the ring file and open node `node` (-1: the first that answers);
- * CLI_OK, or CLI_FAIL after printing why. */
-int ring_connect(const char *ring, int node, size_t timeout_s, ringclient *c);
+ * key, if not NULL, overrides the ring file's.  CLI_OK, or CLI_FAIL after
+ * printing why. */
+int ring_connect(const char *ring, const char *key, int node, size_t timeout_s,
+                 ringclient *c);
 /*
  * Send volume v over c with partition and pad slices; spacing NULL or zero:
  * the volume's own.  Progress on a terminal; with out, what each node holds
@@ -29,6 +31,7 @@ typedef struct ring_totals {
 
 typedef struct ring_render {
 	const char *ring;
+	const char *key;    /* --key, or NULL */
 	int node;           /* entry, -1: the first that answers */
 	size_t timeout;     /* seconds */
 	int latest;         /* drop queued views for the newest */

@@ -93,6 +93,10 @@ static void defaults(conf *c)
 	c->max_volume = (size_t)1 << 30;
 	c->max_clients = 16;
 	c->timeout = 30;
+	c->client_timeout = 30;
+	c->peer_timeout = 10;
+	c->client_queue = (size_t)64 << 20;
+	c->max_inflight = 8;
 	c->compress_min = 4096;
 	c->log_level = LOG_LEVEL_INFO;
 	snprintf(c->data_dir, sizeof c->data_dir, "/var/lib/alignd");
@@ -135,6 +139,23 @@ static int directive(conf *c, char *key, char *val, char *err, size_t elen,
 	} else if (strcmp(key, "timeout") == 0) {
 		if (parse_uint(val, 86400, &c->timeout) || !c->timeout)
 			return failf(err, elen, "%s: timeout must be 1..86400 seconds", where);
+	} else if (strcmp(key, "client-timeout") == 0) {
+		if (parse_uint(val, 86400, &c->client_timeout) || !c->client_timeout)
+			return failf(err, elen, "%s: client-timeout must be 1..86400 seconds", where);
+	} else if (strcmp(key, "peer-timeout") == 0) {
+		if (parse_uint(val, 86400, &c->peer_timeout) || c->peer_timeout < 2)
+			return failf(err, elen, "%s: peer-timeout must be 2..86400 seconds", where);
+	} else if (strcmp(key, "client-queue") == 0) {
+		if (parse_size(val, &c->client_queue) || c->client_queue < 4096 ||
+		    c->client_queue > ((size_t)4 << 30))
+			return failf(err, elen, "%s: client-queue must be 4K..4G", where);
+	} else if (strcmp(key, "max-inflight") == 0) {
+		if (parse_uint(val, 1024, &c->max_inflight) || !c->max_inflight)
+			return failf(err, elen, "%s: max-inflight must be 1..1024", where);
+	} else if (strcmp(key, "key") == 0) {
+		if (strlen(val) >= sizeof c->key_file)
+			return failf(err, elen, "%s: path too long", where);
+		strcpy(c->key_file, val);
 	} else if (strcmp(key, "compress-threshold") == 0) {
 		if (parse_size(val, &c->compress_min))
 			return failf(err, elen, "%s: bad size '%s'", where, val);

@@ -23,6 +23,12 @@ typedef struct conf {
 	size_t max_volume;       /* largest volume accepted, bytes */
 	unsigned max_clients;
 	unsigned timeout;        /* seconds a ring operation may stall */
+	unsigned client_timeout; /* seconds a client may stall a handshake, a
+	                            message it started, or its output */
+	unsigned peer_timeout;   /* seconds of silence before a link is dead */
+	size_t client_queue;     /* output bytes queued per client before it is paused */
+	unsigned max_inflight;   /* answers queued per client before it is paused */
+	char key_file[1024];     /* cluster key; "" for none (loopback only) */
 	size_t compress_min;     /* deflate payloads from this size; 0: never */
 	int log_level;
 	char log_file[1024];

@@ -10,6 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 #include "align.h"
+#include "align/wire.h"
 #include "conf.h"
 #include "log.h"
 #include "net.h"
@@ -81,6 +82,11 @@ int main(int argc, char **argv)
 		fatalx("%s: index %d, but the ring has %u nodes", file, c.index, c.nodes);
 	if (verbose)
 		c.log_level = LOG_LEVEL_DEBUG;
+	static align_auth_key key;
+	align_error e = {0, ""};
+	if (c.key_file[0] && align_auth_key_load(&key, c.key_file, &e) != 0)
+		fatalx("%s: %s", file, e.msg);
+	net_check_exposure(&c, c.key_file[0] ? &key : NULL, 0);
 	if (check) {
 		fprintf(stderr, "configuration OK: node %d of %u, ring %s, clients on %s\n",
 		        c.index, c.nodes, c.node[c.index].text, c.listen.text);
@@ -92,7 +98,7 @@ int main(int argc, char **argv)
 	if (!foreground)
 		daemonize();
 	log_info("alignd %s starting", align_version());
-	int rc = net_run(&c);
+	int rc = net_run(&c, c.key_file[0] ? &key : NULL);
 	conf_free(&c);
 	return rc;
 }

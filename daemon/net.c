@@ -2,54 +2,21 @@
  * The libuv transport under the node (net.h): a client listener, a ring
  * listener for the left neighbour, a connection to the right neighbour that
  * is retried with backoff until it stays up, and the node_io the node sends
- * through.  Ring peers prove who they are with HELLO (index and ring id)
- * before the node hears anything from them.
+ * through.  Peers prove the cluster key (net_guard.c) and ring peers who
+ * they are with HELLO (index and ring id) before the node hears anything
+ * from them.
  *
  * Link and client losses reach the node from the close callback, never from
  * inside a send: the node may be in the middle of changing its state when a
  * write fails, and must not be re-entered then.
  */
-#include <netdb.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <unistd.h>
-#include <uv.h>
-#include "log.h"
-#include "net.h"
-#include "node.h"
-
-enum { K_CLIENT, K_PENDING, K_LEFT, K_RIGHT };
-#define MAX_PENDING 8
-
-typedef struct conn {
-	uv_tcp_t tcp;
-	struct net *net;
-	struct conn *next;
-	int kind, closing, linked, close_after, reading;
-	node_client id;
-	align_wire_decoder *dec;
-	size_t queued;
-	uint64_t born;
-	char peer[64];
-} conn;
-
-typedef struct net {
-	uv_loop_t loop;
-	const conf *c;
-	node *node;
-	uv_tcp_t client_srv, ring_srv;
-	uv_signal_t sig[3];
-	uv_timer_t tick, retry;
-	struct sockaddr_storage right_addr;
-	conn *conns, *left, *right;
-	unsigned backoff, clients, pending;
-	node_client next_id;
-	int stopping;
-	char rbuf[64 * 1024];
-} net;
+#include "net_priv.h"
 
 typedef struct wreq {
 	uv_write_t req;
@@ -95,7 +62,7 @@ static void close_cb(uv_handle_t *h)
 	free(c);
 }
 
-static void conn_close(conn *c, const char *why)
+void net__close(conn *c, const char *why)
 {
 	if (c->closing)
 		return;
@@ -118,20 +85,20 @@ static void write_cb(uv_write_t *req, int status)
 	conn *c = w->c;
 	net *n = c->net;
 	size_t before = c->queued;
-	c->queued -= w->len;
+	net__queued(c, w->len, 0);
 	free(w->buf);
 	free(w);
 	if (status < 0) {
-		conn_close(c, uv_strerror(status));
+		net__close(c, uv_strerror(status));
 		return;
 	}
 	if (c == n->right && before >= NODE_LOW_WATER && c->queued < NODE_LOW_WATER)
 		node_drain(n->node, +1);
 	if (c->close_after && c->queued == 0)
-		conn_close(c, NULL);
+		net__close(c, NULL);
 }
 
-static int conn_write(conn *c, unsigned char *buf, size_t len)
+int net__write(conn *c, unsigned char *buf, size_t len)
 {
 	wreq *w = c && !c->closing ? malloc(sizeof *w) : NULL;
 	if (!w) {
@@ -142,28 +109,27 @@ static int conn_write(conn *c, unsigned char *buf, size_t len)
 	w->buf = buf;
 	w->len = len;
 	uv_buf_t b = uv_buf_init((char *)buf, (unsigned)len);
-	c->queued += len;
 	int rc = uv_write(&w->req, (uv_stream_t *)&c->tcp, &b, 1, write_cb);
+	if (rc == 0)
+		net__queued(c, len, 1);
 	if (rc) {
-		c->queued -= len;
 		free(buf);
 		free(w);
-		conn_close(c, uv_strerror(rc));
+		net__close(c, uv_strerror(rc));
 		return -1;
 	}
 	return 0;
 }
 
-static void send_msg(conn *c, const align_msg *m)
+void net__send(conn *c, const align_msg *m)
 {
 	unsigned char *buf;
 	size_t len;
 	if (align_msg_encode(m, 0, &buf, &len) == 0)
-		conn_write(c, buf, len);
+		net__write(c, buf, len);
 }
 
-/* Tell the peer what was wrong, then hang up once that is written. */
-static void refuse(conn *c, int code, const char *text)
+void net__refuse(conn *c, int code, const char *text)
 {
 	align_msg e = {.type = ALIGN_MSG_ERROR};
 	e.u.error.code = code < 0 ? code : ALIGN_EPROTO;
@@ -171,15 +137,14 @@ static void refuse(conn *c, int code, const char *text)
 	e.u.error.origin = ALIGN_WIRE_NONE;
 	snprintf(e.u.error.text, sizeof e.u.error.text, "%s", text);
 	log_info("%s %s: %s", kind_name(c), c->peer, text);
-	uv_read_stop((uv_stream_t *)&c->tcp);
-	c->reading = 0;
-	send_msg(c, &e);
 	c->close_after = 1;
+	net__reading(c);
+	net__send(c, &e);
 	if (c->queued == 0)
-		conn_close(c, NULL);
+		net__close(c, NULL);
 }
 
-static void send_hello(conn *c)
+void net__send_hello(conn *c)
 {
 	net *n = c->net;
 	align_msg h = {.type = ALIGN_MSG_HELLO};
@@ -188,7 +153,7 @@ static void send_hello(conn *c)
 	h.u.hello.nodes = n->c->nodes;
 	h.u.hello.ring = n->c->ring_id;
 	snprintf(h.u.hello.name, sizeof h.u.hello.name, "alignd %s", align_version());
-	send_msg(c, &h);
+	net__send(c, &h);
 }
 
 /* A ring peer's HELLO: right index, same ring. */
@@ -216,45 +181,54 @@ static void on_frame(conn *c, const align_wire_frame *f)
 	align_error e = {0, ""};
 	int rc = align_msg_decode(f, &m, &e);
 	if (rc) {
-		refuse(c, rc, e.msg);
+		net__refuse(c, rc, e.msg);
 		return;
 	}
+	if (net__guard_frame(c, &m))
+		return;
 	char why[160];
 	switch (c->kind) {
 	case K_CLIENT:
 		if (node_client_msg(n->node, c->id, &m) < 0) {
-			uv_read_stop((uv_stream_t *)&c->tcp);
-			c->reading = 0;
 			c->close_after = 1;
+			net__reading(c);
 			if (c->queued == 0)
-				conn_close(c, NULL);
+				net__close(c, NULL);
+		} else if (m.type == ALIGN_MSG_HELLO && net__greeted(c)) {
+			net__close(c, "out of memory");
 		}
 		return;
 	case K_PENDING:
 		if (!hello_ok(c, &m, (q + p - 1) % p, why, sizeof why)) {
-			refuse(c, ALIGN_EAUTH, why);
+			net__refuse(c, ALIGN_EAUTH, why);
 			return;
 		}
 		if (n->left) {
 			/* The left neighbour came back: whatever it held is gone. */
 			n->left->linked = 0;
-			conn_close(n->left, "replaced by a new connection");
+			net__close(n->left, "replaced by a new connection");
 			node_link(n->node, -1, 0);
 		}
 		n->pending--;
 		c->kind = K_LEFT;
 		c->linked = 1;
 		n->left = c;
-		send_hello(c);
+		if (net__greeted(c)) {
+			net__close(c, "out of memory");
+			return;
+		}
+		net__send_hello(c);
 		node_link(n->node, -1, 1);
 		return;
 	case K_RIGHT:
 		if (!c->linked) {
 			if (m.type == ALIGN_MSG_ERROR) {
 				log_warnx("right neighbour %s refused us: %s", c->peer, m.u.error.text);
-				conn_close(c, NULL);
+				net__close(c, NULL);
 			} else if (!hello_ok(c, &m, (q + 1) % p, why, sizeof why)) {
-				refuse(c, ALIGN_EAUTH, why);
+				net__refuse(c, ALIGN_EAUTH, why);
+			} else if (net__greeted(c)) {
+				net__close(c, "out of memory");
 			} else {
 				c->linked = 1;
 				n->right = c;
@@ -268,9 +242,11 @@ static void on_frame(conn *c, const align_wire_frame *f)
 		break;
 	}
 	if (m.type == ALIGN_MSG_HELLO) {
-		refuse(c, ALIGN_EPROTO, "HELLO twice");
+		net__refuse(c, ALIGN_EPROTO, "HELLO twice");
 		return;
 	}
+	if (m.type == ALIGN_MSG_PING)
+		return; /* its bytes already showed the neighbour is alive */
 	node_ring_msg(n->node, c->kind == K_RIGHT ? +1 : -1, &m);
 }
 
@@ -287,20 +263,22 @@ static void read_cb(uv_stream_t *s, ssize_t nread, const uv_buf_t *b)
 	conn *c = s->data;
 	if (nread < 0) {
 		int rc = align_wire_finish(c->dec);
-		conn_close(c, rc ? align_wire_error(c->dec) : nread == UV_EOF ? "closed" :
+		net__close(c, rc ? align_wire_error(c->dec) : nread == UV_EOF ? "closed" :
 		                                                          uv_strerror((int)nread));
 		return;
 	}
 	size_t off = 0;
+	c->last_rx = uv_now(&c->net->loop);
 	while (off < (size_t)nread && !c->closing && !c->close_after) {
 		size_t used;
 		align_wire_frame f;
 		int rc = align_wire_feed(c->dec, b->base + off, (size_t)nread - off, &used, &f);
 		off += used;
 		if (rc < 0) {
-			refuse(c, rc, align_wire_error(c->dec));
+			net__refuse(c, rc, align_wire_error(c->dec));
 			return;
 		}
+		c->partial = rc == 0;
 		if (rc == 1)
 			on_frame(c, &f);
 	}
@@ -311,7 +289,7 @@ static conn *conn_new(net *n, int kind)
 	conn *c = calloc(1, sizeof *c);
 	if (!c)
 		return NULL;
-	if (align_wire_decoder_create(&c->dec, n->c->max_message) ||
+	if (align_wire_decoder_create(&c->dec, NET_HANDSHAKE_MAX) ||
 	    uv_tcp_init(&n->loop, &c->tcp)) {
 		align_wire_decoder_destroy(c->dec);
 		free(c);
@@ -320,7 +298,7 @@ static conn *conn_new(net *n, int kind)
 	c->net = n;
 	c->kind = kind;
 	c->tcp.data = c;
-	c->born = uv_now(&n->loop);
+	c->born = c->last_rx = c->last_tx = uv_now(&n->loop);
 	c->next = n->conns;
 	n->conns = c;
 	return c;
@@ -341,6 +319,13 @@ static void start_reading(conn *c)
 		snprintf(c->peer, sizeof c->peer, "%s:%u", host,
 		         ntohs(((struct sockaddr_in *)&ss)->sin_port));
 	}
+	c->started = 1;
+	net__reading(c);
+	net__guard_open(c);
+}
+
+void net__read_start(conn *c)
+{
 	if (uv_read_start((uv_stream_t *)&c->tcp, alloc_cb, read_cb) == 0)
 		c->reading = 1;
 }
@@ -354,7 +339,7 @@ static void on_connection(uv_stream_t *srv, int status, int kind)
 	if (!c)
 		return;
 	if (uv_accept(srv, (uv_stream_t *)&c->tcp)) {
-		conn_close(c, NULL);
+		net__close(c, NULL);
 		return;
 	}
 	if (kind == K_CLIENT) {
@@ -363,13 +348,13 @@ static void on_connection(uv_stream_t *srv, int status, int kind)
 		start_reading(c);
 		node_client_open(n->node, c->id);
 		if (n->clients > n->c->max_clients)
-			refuse(c, ALIGN_ELIMIT, "too many clients (max-clients)");
+			net__refuse(c, ALIGN_ELIMIT, "too many clients (max-clients)");
 		return;
 	}
 	n->pending++;
 	start_reading(c);
 	if (n->pending > MAX_PENDING)
-		refuse(c, ALIGN_ELIMIT, "too many unidentified ring connections");
+		net__refuse(c, ALIGN_ELIMIT, "too many unidentified ring connections");
 }
 
 static void on_client(uv_stream_t *srv, int status)
@@ -390,11 +375,12 @@ static void connect_cb(uv_connect_t *req, int status)
 	if (status < 0 || c->closing) {
 		if (n->backoff < 2000)
 			n->backoff *= 2;
-		conn_close(c, uv_strerror(status));
+		net__close(c, uv_strerror(status));
 		return;
 	}
 	start_reading(c);
-	send_hello(c);
+	if (c->authed) /* keyed links say HELLO once the key checked out */
+		net__send_hello(c);
 }
 
 static void connect_right(net *n)
@@ -405,7 +391,7 @@ static void connect_right(net *n)
 	uv_connect_t *req = c ? malloc(sizeof *req) : NULL;
 	if (!req) {
 		if (c)
-			conn_close(c, NULL);
+			net__close(c, NULL);
 		return;
 	}
 	snprintf(c->peer, sizeof c->peer, "%.63s",
@@ -413,7 +399,7 @@ static void connect_right(net *n)
 	req->data = c;
 	if (uv_tcp_connect(req, &c->tcp, (struct sockaddr *)&n->right_addr, connect_cb)) {
 		free(req);
-		conn_close(c, "cannot connect");
+		net__close(c, "cannot connect");
 	}
 }
 
@@ -431,12 +417,12 @@ static conn *find_client(net *n, node_client id)
 static int io_ring_send(void *ctx, int dir, unsigned char *buf, size_t len)
 {
 	net *n = ctx;
-	return conn_write(dir > 0 ? n->right : n->left, buf, len);
+	return net__write(dir > 0 ? n->right : n->left, buf, len);
 }
 
 static int io_client_send(void *ctx, node_client id, unsigned char *buf, size_t len)
 {
-	return conn_write(find_client(ctx, id), buf, len);
+	return net__write(find_client(ctx, id), buf, len);
 }
 
 static void io_client_close(void *ctx, node_client id)
@@ -445,7 +431,7 @@ static void io_client_close(void *ctx, node_client id)
 	if (c && !c->closing) {
 		c->close_after = 1;
 		if (c->queued == 0)
-			conn_close(c, NULL);
+			net__close(c, NULL);
 	}
 }
 
@@ -460,14 +446,10 @@ static void io_hold(void *ctx, node_client id, int on)
 {
 	net *n = ctx;
 	conn *c = id ? find_client(n, id) : n->left;
-	if (!c || c->closing || c->close_after)
+	if (!c || c->closing)
 		return;
-	if (on && c->reading) {
-		uv_read_stop((uv_stream_t *)&c->tcp);
-		c->reading = 0;
-	} else if (!on && !c->reading && uv_read_start((uv_stream_t *)&c->tcp, alloc_cb, read_cb) == 0) {
-		c->reading = 1;
-	}
+	c->node_hold = on;
+	net__reading(c);
 }
 
 static uint64_t io_now(void *ctx)
@@ -484,7 +466,7 @@ static void stop(net *n)
 		return;
 	n->stopping = 1;
 	for (conn *c = n->conns; c; c = c->next)
-		conn_close(c, NULL);
+		net__close(c, NULL);
 	uv_close((uv_handle_t *)&n->client_srv, NULL);
 	uv_close((uv_handle_t *)&n->ring_srv, NULL);
 	uv_close((uv_handle_t *)&n->tick, NULL);
@@ -509,32 +491,14 @@ static void on_signal(uv_signal_t *s, int signum)
 static void on_tick(uv_timer_t *t)
 {
 	net *n = t->data;
-	uint64_t now = uv_now(&n->loop);
-	for (conn *c = n->conns; c; c = c->next)
-		if (c->kind == K_PENDING && now - c->born > 1000ull * n->c->timeout)
-			conn_close(c, "no HELLO in time");
+	net__guard_tick(n);
 	node_tick(n->node);
-}
-
-static int resolve(const conf_addr *a, struct sockaddr_storage *out)
-{
-	struct addrinfo hints, *res;
-	char port[8];
-	memset(&hints, 0, sizeof hints);
-	hints.ai_family = AF_UNSPEC;
-	hints.ai_socktype = SOCK_STREAM;
-	snprintf(port, sizeof port, "%u", a->port);
-	if (getaddrinfo(a->host, port, &hints, &res) != 0)
-		return -1;
-	memcpy(out, res->ai_addr, res->ai_addrlen);
-	freeaddrinfo(res);
-	return 0;
 }
 
 static unsigned bind_listen(net *n, uv_tcp_t *srv, const conf_addr *a, uv_connection_cb cb)
 {
 	struct sockaddr_storage ss;
-	if (resolve(a, &ss))
+	if (net__resolve(a, &ss))
 		fatalx("cannot resolve %s", a->text);
 	uv_tcp_init(&n->loop, srv);
 	srv->data = n;
@@ -560,12 +524,13 @@ static void write_ports(const conf *c, unsigned cport, unsigned rport)
 		log_warn("cannot write %s", path);
 }
 
-int net_run(const conf *c)
+int net_run(const conf *c, const align_auth_key *key)
 {
 	net *n = calloc(1, sizeof *n);
 	if (!n)
 		fatalx("out of memory");
 	n->c = c;
+	n->key = key;
 	n->backoff = 100;
 	if (uv_loop_init(&n->loop))
 		fatalx("cannot create the event loop");
@@ -573,9 +538,10 @@ int net_run(const conf *c)
 	if (node_create(&n->node, c, &io))
 		fatalx("cannot create the node");
 	unsigned q = (unsigned)c->index;
+	net_check_exposure(c, key, 1);
 	unsigned cport = bind_listen(n, &n->client_srv, &c->listen, on_client);
 	unsigned rport = bind_listen(n, &n->ring_srv, &c->node[q], on_ring);
-	if (c->nodes > 1 && resolve(&c->node[(q + 1) % c->nodes], &n->right_addr))
+	if (c->nodes > 1 && net__resolve(&c->node[(q + 1) % c->nodes], &n->right_addr))
 		fatalx("cannot resolve %s", c->node[(q + 1) % c->nodes].text);
 	int sigs[3] = {SIGTERM, SIGINT, SIGHUP};
 	for (int i = 0; i < 3; i++) {
@@ -586,7 +552,7 @@ int net_run(const conf *c)
 	uv_timer_init(&n->loop, &n->tick);
 	uv_timer_init(&n->loop, &n->retry);
 	n->tick.data = n->retry.data = n;
-	uv_timer_start(&n->tick, on_tick, 1000, 1000);
+	uv_timer_start(&n->tick, on_tick, NET_TICK_MS, NET_TICK_MS);
 	write_ports(c, cport, rport);
 	log_info("node %u of %u: clients on port %u, ring on port %u", q, c->nodes, cport, rport);
 	connect_right(n);

@@ -12,7 +12,8 @@
  * drops its volume and sends an ERROR notice both ways round the ring; each
  * node does the same and passes it on, and the origin tells its client.  A
  * half-executed plan cannot be trusted, so volumes are dropped rather than
- * guessed at; the client resubmits.
+ * guessed at -- and taken back from disk at yaw 0 (node_store.c), the same
+ * state on every node, so the ring serves again without a new upload.
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -57,6 +58,7 @@ int node_create(node **out, const conf *c, const node_io *io)
 	n->next_seq = (uint32_t)(n->start_ms * 7);
 	for (int i = 0; i < 2; i++)
 		n->in_tail[i] = &n->in[i];
+	node__store_load(n);
 	*out = n;
 	return 0;
 }
@@ -70,6 +72,7 @@ void node__drop_volume(node *n)
 	n->have = 0;
 	n->yaw = 0;
 	n->alt = 0;
+	n->vol_id = 0;
 	n->vol_gen++;
 }
 
@@ -174,6 +177,8 @@ void node__record(node *n, align_node_report *r, unsigned op, unsigned flags, in
 	}
 	r->op_rounds = n->op_rounds;
 	r->op_messages = n->op_messages;
+	r->volume = n->vol_id;
+	r->store = n->store_code;
 	(void)op;
 }
 
@@ -222,8 +227,9 @@ static void fail_local(node *n, int code, const char *text)
 	n->deferred.active = 0;
 	n->lock_owner = -1;
 	n->lock_waiting = 0;
-	node__drop_volume(n);
-	snprintf(n->fault, sizeof n->fault, "%s", text);
+	node__store_load(n);
+	if (!n->have && !n->store_code)
+		snprintf(n->fault, sizeof n->fault, "%s", text);
 	if (n->org.kind)
 		node__origin_fail(n, code, text);
 	node__start_next(n);
@@ -440,6 +446,8 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 			return;
 		if (node__next(n, +1) != m->u.align.origin)
 			node__send_ring(n, +1, m);
+		if (node__same_volume(n, m->u.align.volume))
+			return;
 		rc = node__exec_start(n, m->id, m->u.align.origin, m->u.align.yaw, m->u.align.flags);
 		if (rc == 0)
 			node__exec_advance(n);
@@ -453,6 +461,8 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 			return;
 		if (node__next(n, +1) != m->u.render.origin)
 			node__send_ring(n, +1, m);
+		if (node__same_volume(n, m->u.render.volume))
+			return;
 		rc = node__render_begin(n, m, m->id);
 		if (rc == 0)
 			node__exec_advance(n);
@@ -484,6 +494,16 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 		node__fail(n, rc, 1, "node %u: %s: %s%s%.150s", n->q, align_msg_name(m->type),
 		           align_strerror(rc), n->fault[0] && !n->have ? " after: " : "",
 		           n->fault[0] && !n->have ? n->fault : "");
+}
+
+int node__same_volume(node *n, uint64_t id)
+{
+	if (!n->have || id == n->vol_id)
+		return 0; /* no volume: the operation fails on its own, naming why */
+	node__fail(n, ALIGN_EMISMATCH, 1, "node %u holds volume %016llx, the ring %016llx: "
+	           "submit the volume again", n->q, (unsigned long long)n->vol_id,
+	           (unsigned long long)id);
+	return -1;
 }
 
 /* ------------------------------------------------------------------------

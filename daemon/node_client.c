@@ -184,7 +184,12 @@ void node__origin_granted(node *n)
 	align_msg m = n->org.req_msg;
 	m.id = n->org.seq;
 	if (n->org.kind == OP_SUBMIT) {
+		unsigned char r[ALIGN_AUTH_BYTES];
 		m.u.submit.origin = n->q;
+		do { /* every node names the volume by this id, on disk too */
+			align_auth_nonce(r);
+			memcpy(&m.u.submit.volume, r, sizeof m.u.submit.volume);
+		} while (!m.u.submit.volume);
 		if ((rc = node__submit_begin(n, &m, n->org.seq)) != 0) {
 			node__client_error(n, n->org.client, n->org.req, rc, "node %u: %s", n->q,
 			                   align_strerror(rc));
@@ -210,6 +215,7 @@ void node__origin_granted(node *n)
 	}
 	/* ALIGN: the plan first, so nothing leaves for a plan that cannot run. */
 	m.u.align.origin = n->q;
+	m.u.align.volume = n->vol_id;
 	rc = node__exec_start(n, n->org.seq, n->q, m.u.align.yaw, m.u.align.flags);
 	if (rc) {
 		node__fail(n, rc, 1, "node %u: cannot align: %s", n->q, align_strerror(rc));

@@ -274,6 +274,12 @@ void node__exec_advance(node *n)
 		}
 		continue;
 	fail:
+		if (rc == ALIGN_ECONN) {
+			unsigned peer = node__next(n, n->up[0] ? -1 : +1);
+			node__fail(n, rc, 1, "node %u: round %u of step %zu: link to node %u (%s) "
+			           "is down", n->q, e->round, e->step, peer, node__addr(n, peer));
+			return;
+		}
 		node__fail(n, rc, 1, "node %u: round %u of step %zu: %s", n->q, e->round, e->step,
 		           align_strerror(rc));
 		return;

@@ -52,6 +52,7 @@ typedef struct submit {
 	size_t nx, got_count;
 	int code;           /* first failure, 0 so far */
 	align_volume info;  /* type and spacing; no data */
+	uint64_t volume;    /* its id, chosen by the origin */
 } submit;
 
 /* The plan this node is executing. */
@@ -124,6 +125,8 @@ struct node {
 	int alt;
 	align_volume info;  /* dims, type and spacing of the volume; no data */
 	uint64_t vol_gen;   /* changes whenever the volume does */
+	uint64_t vol_id;    /* the ring-wide id of the volume held or saved */
+	int store_code;     /* 0, or why the saved volume cannot be used */
 	rjob rj;
 	rop ro;
 
@@ -195,6 +198,14 @@ void node__render_tile(node *n, const align_msg *m);
 void node__render_abort(node *n);
 void node__render_op_free(node *n);
 void node__session_free(rsession *rs);
+
+/* node_store.c: the volume on disk, in the data directory. */
+void node__store_forget(node *n);
+void node__store_save(node *n);
+/* Drop the volume in memory and take the saved one back, at yaw 0. */
+void node__store_load(node *n);
+/* Is id the volume this node holds?  If not, fail the ring, saying so. */
+int node__same_volume(node *n, uint64_t id);
 
 /* node_submit.c */
 int node__submit_begin(node *n, const align_msg *m, uint32_t seq);

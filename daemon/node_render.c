@@ -256,6 +256,7 @@ void node__render_granted(node *n)
 	align_msg m = {.type = ALIGN_MSG_RENDER, .id = n->org.seq};
 	m.u.render.op = ALIGN_RENDER_RING;
 	m.u.render.origin = n->q;
+	m.u.render.volume = n->vol_id;
 	m.u.render.view = *v;
 	m.u.render.w = rs->w;
 	m.u.render.h = rs->h;

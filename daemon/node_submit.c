@@ -63,6 +63,7 @@ int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
 	node__submit_abort(n);
 	node__exec_abort(n);
 	node__drop_volume(n); /* replaced: never hold two volumes */
+	node__store_forget(n);
 	submit *s = &n->sub;
 	int rc = geometry(n, m, &s->l, why, sizeof why);
 	if (rc) {
@@ -85,6 +86,7 @@ int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
 	s->info.sz = m->u.submit.spacing[2];
 	s->origin = m->u.submit.origin;
 	s->seq = seq;
+	s->volume = m->u.submit.volume;
 	log_info("receiving a %ux%ux%u volume from node %u", m->u.submit.nx, m->u.submit.ny,
 	         m->u.submit.nz, s->origin);
 	return 0;
@@ -165,11 +167,13 @@ int node__submit_commit(node *n)
 	n->s = s->s;
 	n->have = 1;
 	n->info = s->info;
+	n->vol_id = s->volume;
 	n->vol_gen++;
 	n->fault[0] = '\0';
 	free(s->got);
 	memset(s, 0, sizeof *s);
 	log_info("volume loaded: %zu slots owned, %zu held", align_layout_owned(n->l, n->q),
 	         align_slab_held(n->s));
+	node__store_save(n);
 	return 0;
 }

@@ -8,7 +8,7 @@
 
 static const char *const names[] = {
 	"?", "HELLO", "BYE", "ERROR", "SUBMIT_BEGIN", "SLICE", "SUBMIT_END",
-	"ALIGN", "ROUND", "STATUS", "REPORT", "LOCK",
+	"ALIGN", "ROUND", "STATUS", "REPORT", "LOCK", "AUTH", "PING",
 };
 
 const char *align_msg_name(unsigned type)
@@ -50,6 +50,9 @@ void align_wire_record_put(unsigned char *p, const align_node_report *r)
 	put64(p + 104, r->op_messages);
 	put64(p + 112, r->wire[0]);
 	put64(p + 120, r->wire[1]);
+	put64(p + 128, r->volume);
+	put32(p + 136, (uint32_t)r->store);
+	put32(p + 140, 0);
 }
 
 void align_wire_record_get(const unsigned char *p, align_node_report *r)
@@ -76,6 +79,8 @@ void align_wire_record_get(const unsigned char *p, align_node_report *r)
 	r->op_messages = get64(p + 104);
 	r->wire[0] = get64(p + 112);
 	r->wire[1] = get64(p + 120);
+	r->volume = get64(p + 128);
+	r->store = (int32_t)get32(p + 136);
 }
 
 /* ------------------------------------------------------------------------
@@ -118,7 +123,8 @@ int align__wire_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 		put32(f + 28, m->u.submit.origin);
 		for (int i = 0; i < 3; i++)
 			putd(f + 32 + 8 * i, m->u.submit.spacing[i]);
-		*flen = 56;
+		put64(f + 56, m->u.submit.volume);
+		*flen = 64;
 		return 0;
 	case ALIGN_MSG_SLICE:
 		put32(f, m->u.slice.x);
@@ -136,7 +142,8 @@ int align__wire_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 		putd(f, m->u.align.yaw);
 		put32(f + 8, m->u.align.flags);
 		put32(f + 12, m->u.align.origin);
-		*flen = 16;
+		put64(f + 16, m->u.align.volume);
+		*flen = 24;
 		return 0;
 	case ALIGN_MSG_ROUND:
 		put32(f, m->u.round.step);
@@ -164,6 +171,14 @@ int align__wire_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 		put32(f, m->u.lock.op);
 		put32(f + 4, m->u.lock.origin);
 		*flen = 8;
+		return 0;
+	case ALIGN_MSG_AUTH:
+		put32(f, m->u.auth.op);
+		memcpy(f + 4, m->u.auth.data, ALIGN_AUTH_BYTES);
+		*flen = 4 + ALIGN_AUTH_BYTES;
+		return 0;
+	case ALIGN_MSG_PING:
+		*flen = 0;
 		return 0;
 	case ALIGN_MSG_RENDER:
 	case ALIGN_MSG_TILE:
@@ -239,7 +254,7 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		memcpy(m->u.error.text, p + 12, f->len - 12);
 		return 0;
 	case ALIGN_MSG_SUBMIT_BEGIN: {
-		if ((rc = want_len(f, 56, err)) != 0)
+		if ((rc = want_len(f, 64, err)) != 0)
 			return rc;
 		uint32_t *v[] = {&m->u.submit.nx, &m->u.submit.ny, &m->u.submit.nz,
 		                 &m->u.submit.voxel_bytes, &m->u.submit.vtype,
@@ -251,6 +266,7 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 			if (!isfinite(m->u.submit.spacing[i]) || m->u.submit.spacing[i] <= 0)
 				return bad(err, f, "spacing is not a positive number");
 		}
+		m->u.submit.volume = get64(p + 56);
 		uint32_t vb = m->u.submit.voxel_bytes;
 		if (!m->u.submit.nx || !m->u.submit.ny || !m->u.submit.nz)
 			return bad(err, f, "a dimension is zero");
@@ -275,11 +291,12 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		m->u.end.origin = get32(p + 8);
 		return m->u.end.flags & ~ALIGN_WIRE_ABORT ? bad(err, f, "unknown flags") : 0;
 	case ALIGN_MSG_ALIGN:
-		if ((rc = want_len(f, 16, err)) != 0)
+		if ((rc = want_len(f, 24, err)) != 0)
 			return rc;
 		m->u.align.yaw = getd(p);
 		m->u.align.flags = get32(p + 8);
 		m->u.align.origin = get32(p + 12);
+		m->u.align.volume = get64(p + 16);
 		if (!isfinite(m->u.align.yaw))
 			return align__fail(err, ALIGN_EANGLE, "ALIGN message: yaw is not finite");
 		if (m->u.align.flags & ~(ALIGN_TO_ALT | ALIGN_WIRE_WANT_CRC))
@@ -328,6 +345,16 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		if (m->u.lock.op < ALIGN_LOCK_ACQUIRE || m->u.lock.op > ALIGN_LOCK_RELEASE)
 			return bad(err, f, "unknown lock operation");
 		return 0;
+	case ALIGN_MSG_AUTH:
+		if ((rc = want_len(f, 4 + ALIGN_AUTH_BYTES, err)) != 0)
+			return rc;
+		m->u.auth.op = get32(p);
+		memcpy(m->u.auth.data, p + 4, ALIGN_AUTH_BYTES);
+		if (m->u.auth.op != ALIGN_AUTH_CHALLENGE && m->u.auth.op != ALIGN_AUTH_RESPONSE)
+			return bad(err, f, "unknown operation");
+		return 0;
+	case ALIGN_MSG_PING:
+		return want_len(f, 0, err);
 	case ALIGN_MSG_RENDER:
 	case ALIGN_MSG_TILE:
 	case ALIGN_MSG_FRAME:

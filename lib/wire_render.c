@@ -144,6 +144,7 @@ int align__wire_render_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 		putd(f + 12, m->u.render.view.yaw);
 		putd(f + 20, m->u.render.view.pitch);
 		putd(f + 28, m->u.render.view.roll);
+		put64(f + 36, m->u.render.volume);
 		*flen = ALIGN_WIRE_RENDER_VIEW;
 		if (m->u.render.op == ALIGN_RENDER_VIEW)
 			return 0;
@@ -210,6 +211,7 @@ static int decode_render(const align_wire_frame *f, align_msg *m, align_error *e
 	v->yaw = getd(p + 12);
 	v->pitch = getd(p + 20);
 	v->roll = getd(p + 28);
+	m->u.render.volume = get64(p + 36);
 	if (m->u.render.op < ALIGN_RENDER_SETUP || m->u.render.op > ALIGN_RENDER_RING)
 		return bad(err, f, "unknown operation");
 	if (m->u.render.flags)

@@ -292,7 +292,7 @@ static void test_malformed_streams(void **state)
 		assert_int_equal(feed_all(b, len, chunk, MAXP, &msgs), ALIGN_EPROTO);
 		/* Wrong version. */
 		memcpy(b, good, len);
-		b[4] = 2;
+		b[4] = ALIGN_WIRE_VERSION - 1;
 		assert_int_equal(feed_all(b, len, chunk, MAXP, &msgs), ALIGN_EUNSUPPORTED);
 		/* Unknown flag. */
 		memcpy(b, good, len);
@@ -345,14 +345,16 @@ static void test_malformed_payloads(void **state)
 	static const struct { unsigned type; size_t len; int code; } c[] = {
 		{ALIGN_MSG_HELLO, 15, ALIGN_EFORMAT},  {ALIGN_MSG_HELLO, 80, ALIGN_EFORMAT},
 		{ALIGN_MSG_BYE, 1, ALIGN_EFORMAT},     {ALIGN_MSG_ERROR, 11, ALIGN_EFORMAT},
-		{ALIGN_MSG_SUBMIT_BEGIN, 55, ALIGN_EFORMAT},
-		{ALIGN_MSG_SUBMIT_BEGIN, 56, ALIGN_EFORMAT}, /* zeros: dims 0 */
+		{ALIGN_MSG_SUBMIT_BEGIN, 63, ALIGN_EFORMAT},
+		{ALIGN_MSG_SUBMIT_BEGIN, 64, ALIGN_EFORMAT}, /* zeros: dims 0 */
 		{ALIGN_MSG_SLICE, 3, ALIGN_EFORMAT},   {ALIGN_MSG_SUBMIT_END, 13, ALIGN_EFORMAT},
-		{ALIGN_MSG_ALIGN, 15, ALIGN_EFORMAT},  {ALIGN_MSG_ROUND, 11, ALIGN_EFORMAT},
+		{ALIGN_MSG_ALIGN, 23, ALIGN_EFORMAT},  {ALIGN_MSG_ROUND, 11, ALIGN_EFORMAT},
 		{ALIGN_MSG_ROUND, 20, ALIGN_EFORMAT},  /* dir 0 */
 		{ALIGN_MSG_STATUS, 9, ALIGN_EFORMAT},  {ALIGN_MSG_REPORT, 17, ALIGN_EFORMAT},
 		{ALIGN_MSG_REPORT, 16, ALIGN_EFORMAT}, /* op 0 */
 		{ALIGN_MSG_LOCK, 8, ALIGN_EFORMAT},    /* op 0 */
+		{ALIGN_MSG_AUTH, 35, ALIGN_EFORMAT},   {ALIGN_MSG_AUTH, 36, ALIGN_EFORMAT}, /* op 0 */
+		{ALIGN_MSG_PING, 1, ALIGN_EFORMAT},
 		{ALIGN_MSG_RENDER, 0, ALIGN_EFORMAT},  {ALIGN_MSG_TILE, 0, ALIGN_EFORMAT},
 		{ALIGN_MSG_FRAME, 23, ALIGN_EFORMAT},  {0, 0, ALIGN_EUNSUPPORTED},
 		{99, 4, ALIGN_EUNSUPPORTED},
@@ -373,7 +375,7 @@ static void test_malformed_payloads(void **state)
 	unsigned char *buf;
 	size_t len;
 	AOK(align_msg_encode(&m, 0, &buf, &len));
-	align_wire_frame f = {ALIGN_MSG_ALIGN, 0, 0, buf + ALIGN_WIRE_HEADER, 16, len};
+	align_wire_frame f = {ALIGN_MSG_ALIGN, 0, 0, buf + ALIGN_WIRE_HEADER, 24, len};
 	align_msg o;
 	assert_int_equal(align_msg_decode(&f, &o, NULL), ALIGN_EANGLE);
 	free(buf);

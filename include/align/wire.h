@@ -41,7 +41,7 @@ extern "C" {
 #endif
 
 #define ALIGN_WIRE_MAGIC 0x414c4e31u /* "ALN1" */
-#define ALIGN_WIRE_VERSION 1
+#define ALIGN_WIRE_VERSION 2
 #define ALIGN_WIRE_HEADER 20
 /* Hard limit on any payload: no configuration can raise it. */
 #define ALIGN_WIRE_MAX ((size_t)1 << 30)
@@ -68,6 +68,8 @@ enum {
 	ALIGN_MSG_REPORT = 10,      /* R E: per-node records: the reply to
 	                               SUBMIT_END, ALIGN and STATUS */
 	ALIGN_MSG_LOCK = 11,        /* R: the ring's operation lock (node 0) */
+	ALIGN_MSG_AUTH = 12,        /* C R E: challenge or response, before all */
+	ALIGN_MSG_PING = 13,        /* R: heartbeat on an idle link, no payload */
 	ALIGN_MSG_RENDER = 32,      /* C R: render settings, or a view to render */
 	ALIGN_MSG_TILE = 33,        /* R: a node's columns of the base image */
 	ALIGN_MSG_FRAME = 34        /* E: a composited frame, the reply to a view */
@@ -93,11 +95,14 @@ enum {
 	ALIGN_RENDER_VIEW = 2,  /* C: one view; answered by FRAME or ERROR */
 	ALIGN_RENDER_RING = 3   /* R: a view with the settings, round the ring */
 };
+/* AUTH operations and sizes: a nonce, or a MAC (crypto_auth) of one. */
+enum { ALIGN_AUTH_CHALLENGE = 1, ALIGN_AUTH_RESPONSE = 2 };
+#define ALIGN_AUTH_BYTES 32
 /* "No node" in node fields. */
 #define ALIGN_WIRE_NONE 0xffffffffu
 
-/* One node's line of a REPORT; 128 bytes on the wire. */
-#define ALIGN_WIRE_RECORD 128
+/* One node's line of a REPORT; 144 bytes on the wire. */
+#define ALIGN_WIRE_RECORD 144
 #define ALIGN_NODE_VOLUME 1u /* holds a complete volume */
 #define ALIGN_NODE_BUSY 2u   /* an operation is running */
 typedef struct align_node_report {
@@ -116,6 +121,11 @@ typedef struct align_node_report {
 	uint64_t op_rounds;     /* rounds of the last operation */
 	uint64_t op_messages;   /* non-empty ROUND messages it sent */
 	uint64_t wire[2];       /* wire bytes sent on the links, framing included */
+	uint64_t volume;        /* id of the volume held (or saved), 0: none */
+	int32_t store;          /* 0, or why the saved volume cannot be used:
+	                           ALIGN_EIO (missing), ALIGN_ECHECKSUM (corrupt),
+	                           ALIGN_ETRUNCATED, ALIGN_EMISMATCH (another
+	                           volume or layout), ALIGN_EFORMAT */
 } align_node_report;
 
 /*
@@ -138,8 +148,8 @@ typedef struct align_render_report {
 /* One transfer-function point on the wire: value (double), r g b a (floats). */
 #define ALIGN_WIRE_TF_POINT 24
 /* RENDER: the fixed payload of a view alone, and of a view with settings. */
-#define ALIGN_WIRE_RENDER_VIEW 36
-#define ALIGN_WIRE_RENDER_SETTINGS 312
+#define ALIGN_WIRE_RENDER_VIEW 44
+#define ALIGN_WIRE_RENDER_SETTINGS 320
 
 /* A message, decoded.  Pointers point into the frame it came from. */
 typedef struct align_msg {
@@ -152,10 +162,12 @@ typedef struct align_msg {
 		struct {
 			uint32_t nx, ny, nz, voxel_bytes, vtype, partition, pad, origin;
 			double spacing[3];
+			uint64_t volume; /* the volume's id: 0 from a client */
 		} submit;
 		struct { uint32_t x; const void *data; size_t len; } slice;
 		struct { uint32_t slices, flags, origin; } end;
-		struct { double yaw; uint32_t flags, origin; } align;
+		/* volume: the id the ring must hold, 0 from a client */
+		struct { double yaw; uint32_t flags, origin; uint64_t volume; } align;
 		struct { uint32_t step, round; int32_t dir; const void *data; size_t len; } round;
 		struct { uint32_t flags, origin; } status;
 		struct {
@@ -164,8 +176,10 @@ typedef struct align_msg {
 			const unsigned char *records; /* count * ALIGN_WIRE_RECORD */
 		} report;
 		struct { uint32_t op, origin; } lock;
+		struct { uint32_t op; unsigned char data[ALIGN_AUTH_BYTES]; } auth;
 		struct {
 			uint32_t op, origin, flags;  /* ALIGN_RENDER_*, flags 0 */
+			uint64_t volume;             /* as for ALIGN */
 			align_view_angles view;
 			/* Settings (SETUP and RING only): */
 			uint32_t w, h;               /* 0 x 0: the volume's default */
@@ -258,6 +272,34 @@ ALIGN_EXTERN void align_wire_tile_pack(unsigned char *bulk, const align_render_r
 ALIGN_EXTERN int align_wire_tile_unpack(const align_msg *m, const uint32_t *want,
                                         size_t want_nruns, align_render_report *r,
                                         align_base *b);
+
+/*
+ * Authentication (libsodium): both ends of a connection prove that they know
+ * the cluster key.  Each sends a CHALLENGE with a fresh random nonce; the
+ * connecting side answers the other's nonce first, and the accepting side
+ * answers only once that answer checked out, so it never computes a MAC for
+ * a stranger.  A RESPONSE is crypto_auth (HMAC-SHA-512-256) under the key
+ * of a label naming the responder's side, the challenger's nonce and the
+ * responder's own, so a response cannot be reflected or replayed.
+ *
+ * align_auth_key_load reads a key file (16 to 4096 bytes of any content,
+ * hashed into the MAC key) and refuses one that group or others may read:
+ * ALIGN_EIO (cannot read), ALIGN_EAUTH (mode), ALIGN_EFORMAT (size).
+ * align_auth_check is constant-time: 0 or ALIGN_EAUTH.
+ */
+typedef struct align_auth_key { unsigned char k[32]; } align_auth_key;
+ALIGN_EXTERN int align_auth_key_load(align_auth_key *key, const char *path,
+                                     align_error *err);
+ALIGN_EXTERN void align_auth_nonce(unsigned char nonce[ALIGN_AUTH_BYTES]);
+/* acceptor: 1 when the responder accepted the connection, 0 if it dialled. */
+ALIGN_EXTERN void align_auth_response(const align_auth_key *key, int acceptor,
+                                      const unsigned char challenge[ALIGN_AUTH_BYTES],
+                                      const unsigned char own[ALIGN_AUTH_BYTES],
+                                      unsigned char mac[ALIGN_AUTH_BYTES]);
+ALIGN_EXTERN int align_auth_check(const align_auth_key *key, int acceptor,
+                                  const unsigned char challenge[ALIGN_AUTH_BYTES],
+                                  const unsigned char own[ALIGN_AUTH_BYTES],
+                                  const unsigned char mac[ALIGN_AUTH_BYTES]);
 
 /*
  * Incremental decoder.  max_payload (1..ALIGN_WIRE_MAX) is the largest

@@ -1,0 +1,263 @@
+/*
+ * What keeps alignd standing among bad peers (net_priv.h): the key
+ * exchange before anything else is read, small buffers for strangers,
+ * per-client output limits, and timeouts for every way a peer can stall --
+ * a handshake never finished, half a message, answers never read, and a
+ * neighbour gone silent (links carry a PING when idle, so silence means a
+ * dead or stopped peer, found within peer-timeout).
+ */
+#include <netdb.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include "net_priv.h"
+
+static void read_toggle(conn *c, int on);
+
+void net__reading(conn *c)
+{
+	int want = c->started && !c->closing && !c->close_after && !c->node_hold && !c->out_full;
+	if (want != c->reading)
+		read_toggle(c, want);
+}
+
+/* libuv's read callbacks live in net.c; this only flips the switch. */
+static void read_toggle(conn *c, int on)
+{
+	if (on) {
+		net__read_start(c);
+	} else {
+		uv_read_stop((uv_stream_t *)&c->tcp);
+		c->reading = 0;
+	}
+}
+
+static void send_auth(conn *c, unsigned op, const unsigned char *data)
+{
+	align_msg m = {.type = ALIGN_MSG_AUTH};
+	m.u.auth.op = op;
+	memcpy(m.u.auth.data, data, ALIGN_AUTH_BYTES);
+	net__send(c, &m);
+}
+
+void net__guard_open(conn *c)
+{
+	c->authed = c->net->key == NULL;
+	if (c->net->key) {
+		align_auth_nonce(c->nonce);
+		send_auth(c, ALIGN_AUTH_CHALLENGE, c->nonce);
+	}
+}
+
+static void auth_failed(conn *c, const char *why)
+{
+	log_warnx("%s %s: authentication failed: %s",
+	          c->kind == K_CLIENT ? "client" : "ring peer", c->peer, why);
+	char t[200];
+	snprintf(t, sizeof t, "authentication failed: %s", why);
+	net__refuse(c, ALIGN_EAUTH, t);
+}
+
+int net__guard_frame(conn *c, const align_msg *m)
+{
+	net *n = c->net;
+	int dialer = c->kind == K_RIGHT;
+	if (c->authed) {
+		if (m->type == ALIGN_MSG_AUTH) {
+			if (n->key)
+				net__refuse(c, ALIGN_EPROTO, "AUTH twice");
+			else
+				auth_failed(c, "this node has no key configured");
+			return 1;
+		}
+		return 0;
+	}
+	if (m->type == ALIGN_MSG_ERROR && dialer) {
+		log_warnx("right neighbour %s refused us: %s", c->peer, m->u.error.text);
+		net__close(c, NULL);
+		return 1;
+	}
+	if (m->type != ALIGN_MSG_AUTH) {
+		char t[120];
+		snprintf(t, sizeof t, "this ring requires the cluster key (got %s, not AUTH)",
+		         align_msg_name(m->type));
+		auth_failed(c, t);
+		return 1;
+	}
+	if (m->u.auth.op == ALIGN_AUTH_CHALLENGE) {
+		if (c->got_challenge) {
+			auth_failed(c, "challenged twice");
+			return 1;
+		}
+		c->got_challenge = 1;
+		memcpy(c->peer_nonce, m->u.auth.data, ALIGN_AUTH_BYTES);
+		if (dialer) { /* the dialer answers first */
+			unsigned char mac[ALIGN_AUTH_BYTES];
+			align_auth_response(n->key, 0, c->peer_nonce, c->nonce, mac);
+			send_auth(c, ALIGN_AUTH_RESPONSE, mac);
+		}
+		return 1;
+	}
+	if (!c->got_challenge) {
+		auth_failed(c, "a response before the challenge");
+		return 1;
+	}
+	if (align_auth_check(n->key, !dialer, c->nonce, c->peer_nonce, m->u.auth.data)) {
+		auth_failed(c, dialer ? "the neighbour's key differs from ours" : "wrong key");
+		return 1;
+	}
+	c->authed = 1;
+	if (dialer) {
+		net__send_hello(c);
+	} else {
+		unsigned char mac[ALIGN_AUTH_BYTES];
+		align_auth_response(n->key, 1, c->peer_nonce, c->nonce, mac);
+		send_auth(c, ALIGN_AUTH_RESPONSE, mac);
+	}
+	return 1;
+}
+
+int net__greeted(conn *c)
+{
+	if (c->greeted)
+		return 0;
+	align_wire_decoder *d;
+	/* Called between messages, so nothing of the old decoder is lost. */
+	if (align_wire_decoder_create(&d, c->net->c->max_message))
+		return -1;
+	align_wire_decoder_destroy(c->dec);
+	c->dec = d;
+	c->greeted = 1;
+	return 0;
+}
+
+void net__queued(conn *c, size_t len, int add)
+{
+	const conf *cf = c->net->c;
+	uint64_t now = uv_now(&c->net->loop);
+	if (add) {
+		if (c->queued == 0)
+			c->last_drain = now;
+		c->queued += len;
+		c->nqueued++;
+		c->last_tx = now;
+	} else {
+		c->queued -= len;
+		c->nqueued--;
+		c->last_drain = now;
+	}
+	if (c->kind != K_CLIENT)
+		return;
+	/* Pause a client that does not take its answers: it cannot ask for
+	 * more until they drain, so what it costs us stays bounded. */
+	int full = c->queued >= cf->client_queue || c->nqueued >= cf->max_inflight;
+	int low = c->queued <= cf->client_queue / 2 && c->nqueued < cf->max_inflight;
+	if (full && !c->out_full) {
+		c->out_full = 1;
+		log_debug("client %s: %zu bytes in %zu answers queued: paused", c->peer, c->queued,
+		          c->nqueued);
+	} else if (c->out_full && low) {
+		c->out_full = 0;
+	}
+	net__reading(c);
+}
+
+static void timed_out(conn *c, const char *what, unsigned s)
+{
+	char t[200];
+	snprintf(t, sizeof t, "%s for %u s (%s)", what, s,
+	         c->kind == K_CLIENT ? "client-timeout" : "peer-timeout");
+	if (c->kind == K_CLIENT || c->kind == K_PENDING) {
+		net__refuse(c, ALIGN_ETIMEDOUT, t);
+	} else {
+		log_warnx("%s %s: %s", c->kind == K_LEFT ? "left link" : "right link", c->peer, t);
+		net__close(c, NULL);
+	}
+}
+
+void net__guard_tick(net *n)
+{
+	const conf *cf = n->c;
+	uint64_t now = uv_now(&n->loop), ct = 1000ull * cf->client_timeout,
+	         pt = 1000ull * cf->peer_timeout;
+	conn *next;
+	for (conn *c = n->conns; c; c = next) {
+		next = c->next;
+		if (c->closing)
+			continue;
+		if (c->close_after) {
+			/* An ERROR that cannot be delivered does not keep a peer. */
+			if (!c->close_at)
+				c->close_at = now + 2000;
+			else if (now > c->close_at)
+				net__close(c, "its last message was not taken in time");
+			continue;
+		}
+		if (c->kind == K_CLIENT || c->kind == K_PENDING) {
+			if (!c->greeted && now - c->born > ct)
+				timed_out(c, "no handshake", cf->client_timeout);
+			else if (c->partial && now - c->last_rx > ct)
+				timed_out(c, "half a message, then nothing", cf->client_timeout);
+			else if (c->queued && now - c->last_drain > ct)
+				timed_out(c, "answers not read", cf->client_timeout);
+			continue;
+		}
+		if (!c->linked) {
+			if (now - c->born > pt)
+				timed_out(c, "no handshake", cf->peer_timeout);
+			continue;
+		}
+		if (now - c->last_rx > pt) {
+			timed_out(c, "neighbour silent", cf->peer_timeout);
+		} else if (now - c->last_tx >= pt / 4) {
+			align_msg ping = {.type = ALIGN_MSG_PING};
+			net__send(c, &ping);
+		}
+	}
+}
+
+int net__resolve(const conf_addr *a, struct sockaddr_storage *out)
+{
+	struct addrinfo hints, *res;
+	char port[8];
+	memset(&hints, 0, sizeof hints);
+	hints.ai_family = AF_UNSPEC;
+	hints.ai_socktype = SOCK_STREAM;
+	snprintf(port, sizeof port, "%u", a->port);
+	if (getaddrinfo(a->host, port, &hints, &res) != 0)
+		return -1;
+	memcpy(out, res->ai_addr, res->ai_addrlen);
+	freeaddrinfo(res);
+	return 0;
+}
+
+static int loopback(const struct sockaddr_storage *ss)
+{
+	if (ss->ss_family == AF_INET)
+		return (ntohl(((const struct sockaddr_in *)ss)->sin_addr.s_addr) >> 24) == 127;
+	if (ss->ss_family == AF_INET6)
+		return IN6_IS_ADDR_LOOPBACK(&((const struct sockaddr_in6 *)ss)->sin6_addr);
+	return 0;
+}
+
+void net_check_exposure(const conf *c, const align_auth_key *key, int say)
+{
+	if (key) {
+		if (say)
+			log_info("peers and clients must prove the cluster key (%s)", c->key_file);
+		return;
+	}
+	struct sockaddr_storage ss;
+	const conf_addr *bad = NULL;
+	if (net__resolve(&c->listen, &ss) || !loopback(&ss))
+		bad = &c->listen;
+	for (unsigned i = 0; !bad && i < c->nodes; i++)
+		if (net__resolve(&c->node[i], &ss) || !loopback(&ss))
+			bad = &c->node[i];
+	if (bad)
+		fatalx("%s is not a loopback address, and no 'key' is configured: without a "
+		       "cluster key alignd serves this machine only (see alignd.conf(5))", bad->text);
+	if (say)
+		log_info("no key configured: unauthenticated, on the loopback interface only");
+}

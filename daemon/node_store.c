@@ -1,0 +1,199 @@
+/*
+ * The volume on disk (node.h), so that nothing is lost when a node dies:
+ * after a submit every node keeps its slab in the initial state
+ * (align_slab_save) and, beside it, a small checksummed state file with
+ * the volume's id, geometry, type and spacing.  At start-up and after
+ * every ring failure a node takes its slab back from there, at yaw 0 -- so
+ * every node of the ring starts again from the same, known state and the
+ * next view aligns from it; no client uploads again.  A file that is
+ * missing, damaged or of another volume or ring is named in the node's
+ * status and never rendered from.
+ *
+ * State file, 96 bytes, big-endian: magic "ALNVOL1\n", u32 node, nodes,
+ * ring id, reserved (0); u64 volume id; u32 nx, ny, nz, voxel bytes, type,
+ * partition, pad, reserved; f64 spacing x, y, z; u32 reserved, CRC-32 of
+ * the 92 bytes before it.
+ */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zlib.h>
+#include "node_priv.h"
+
+#define STATE 96
+static const char magic[8] = {'A', 'L', 'N', 'V', 'O', 'L', '1', '\n'};
+
+static void put32(unsigned char *p, uint32_t v)
+{
+	for (int i = 0; i < 4; i++)
+		p[i] = (unsigned char)(v >> (24 - 8 * i));
+}
+
+static uint32_t get32(const unsigned char *p)
+{
+	return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
+}
+
+static void put64(unsigned char *p, uint64_t v)
+{
+	put32(p, (uint32_t)(v >> 32));
+	put32(p + 4, (uint32_t)v);
+}
+
+static uint64_t get64(const unsigned char *p)
+{
+	return (uint64_t)get32(p) << 32 | get32(p + 4);
+}
+
+static void path(const node *n, const char *name, char *buf, size_t len)
+{
+	snprintf(buf, len, "%s/%s", n->c->data_dir, name);
+}
+
+static uint32_t crc(const unsigned char *p, size_t len)
+{
+	return (uint32_t)crc32(crc32(0L, Z_NULL, 0), p, (uInt)len);
+}
+
+void node__store_forget(node *n)
+{
+	char p[1100];
+	path(n, "alignd.volume", p, sizeof p);
+	if (remove(p) != 0 && errno != ENOENT)
+		log_warn("cannot remove %s", p);
+	path(n, "alignd.slab", p, sizeof p);
+	remove(p);
+	n->store_code = 0;
+}
+
+void node__store_save(node *n)
+{
+	char sp[1100], vp[1100], tmp[1110];
+	align_error e = {0, ""};
+	path(n, "alignd.slab", sp, sizeof sp);
+	path(n, "alignd.volume", vp, sizeof vp);
+	int rc = align_slab_save(n->s, sp, &e);
+	if (rc) {
+		log_warnx("the volume is not saved: %s", e.msg);
+		n->store_code = rc;
+		return;
+	}
+	const align_layout_desc *d = align_layout_desc_of(n->l);
+	unsigned char h[STATE] = {0};
+	memcpy(h, magic, 8);
+	put32(h + 8, n->q);
+	put32(h + 12, n->p);
+	put32(h + 16, n->c->ring_id);
+	put64(h + 24, n->vol_id);
+	const uint32_t u[7] = {(uint32_t)d->nx, (uint32_t)d->ny, (uint32_t)d->nz,
+	                       (uint32_t)d->voxel_bytes, (uint32_t)n->info.type,
+	                       (uint32_t)d->partition, d->pad};
+	for (int i = 0; i < 7; i++)
+		put32(h + 32 + 4 * i, u[i]);
+	const double sp3[3] = {n->info.sx, n->info.sy, n->info.sz};
+	for (int i = 0; i < 3; i++) {
+		uint64_t v;
+		memcpy(&v, &sp3[i], sizeof v);
+		put64(h + 64 + 8 * i, v);
+	}
+	put32(h + 92, crc(h, 92));
+	snprintf(tmp, sizeof tmp, "%s.tmp", vp);
+	FILE *f = fopen(tmp, "wb");
+	int ok = f && fwrite(h, 1, STATE, f) == STATE;
+	if (f)
+		ok = fclose(f) == 0 && ok;
+	if (!ok || rename(tmp, vp) != 0) {
+		log_warn("the volume is not saved: %s", vp);
+		remove(tmp);
+		n->store_code = ALIGN_EIO;
+		return;
+	}
+	n->store_code = 0;
+	log_info("volume %016llx saved in %s", (unsigned long long)n->vol_id, n->c->data_dir);
+}
+
+/* The state file into d and info; 0, or a code with the reason in why. */
+static int read_state(node *n, const char *vp, align_layout_desc *d, char *why, size_t len)
+{
+	unsigned char h[STATE + 1];
+	FILE *f = fopen(vp, "rb");
+	if (!f) {
+		snprintf(why, len, "%.150s: %s", vp, strerror(errno));
+		return errno == ENOENT ? 1 : ALIGN_EIO; /* 1: nothing was saved */
+	}
+	size_t got = fread(h, 1, sizeof h, f);
+	fclose(f);
+	if (got < 8 || memcmp(h, magic, 8)) {
+		snprintf(why, len, "%.150s: not a volume state file", vp);
+		return ALIGN_EFORMAT;
+	}
+	if (got != STATE) {
+		snprintf(why, len, "%.150s: %zu bytes, want %d", vp, got, STATE);
+		return got < STATE ? ALIGN_ETRUNCATED : ALIGN_EFORMAT;
+	}
+	if (get32(h + 92) != crc(h, 92)) {
+		snprintf(why, len, "%.150s: checksum mismatch (corrupt)", vp);
+		return ALIGN_ECHECKSUM;
+	}
+	n->vol_id = get64(h + 24);
+	if (get32(h + 8) != n->q || get32(h + 12) != n->p || get32(h + 16) != n->c->ring_id) {
+		snprintf(why, len, "%.150s: saved by node %u of another ring of %u nodes", vp,
+		         get32(h + 8), get32(h + 12));
+		return ALIGN_EMISMATCH;
+	}
+	d->nx = get32(h + 32);
+	d->ny = get32(h + 36);
+	d->nz = get32(h + 40);
+	d->voxel_bytes = get32(h + 44);
+	d->nodes = n->p;
+	d->partition = (int)get32(h + 52);
+	d->pad = get32(h + 56);
+	double sp3[3];
+	for (int i = 0; i < 3; i++) {
+		uint64_t v = get64(h + 64 + 8 * i);
+		memcpy(&sp3[i], &v, sizeof v);
+	}
+	n->info = (align_volume){d->nx, d->ny, d->nz, (int)get32(h + 48), sp3[0], sp3[1],
+	                         sp3[2], NULL};
+	return 0;
+}
+
+void node__store_load(node *n)
+{
+	char sp[1100], vp[1100], why[ALIGN_WIRE_TEXT_MAX + 1];
+	align_layout_desc d;
+	align_layout *l = NULL;
+	align_slab *s = NULL;
+	align_error e = {0, ""};
+	node__drop_volume(n);
+	path(n, "alignd.slab", sp, sizeof sp);
+	path(n, "alignd.volume", vp, sizeof vp);
+	int rc = read_state(n, vp, &d, why, sizeof why);
+	if (rc == 1) { /* never saved, or forgotten for a new submit */
+		n->store_code = 0;
+		n->vol_id = 0;
+		return;
+	}
+	if (rc == 0 && (rc = align_layout_create(&l, &d)) != 0)
+		snprintf(why, sizeof why, "%.150s: geometry %zux%zux%zu: %s", vp, d.nx, d.ny, d.nz,
+		         align_strerror(rc));
+	if (rc == 0 && (rc = align_slab_create(&s, l, n->q)) != 0)
+		snprintf(why, sizeof why, "%.150s: %s", sp, align_strerror(rc));
+	if (rc == 0 && (rc = align_slab_restore(s, sp, &e)) != 0)
+		snprintf(why, sizeof why, "slab file %.200s", e.msg);
+	n->store_code = rc;
+	if (rc) {
+		align_slab_destroy(s);
+		align_layout_destroy(l);
+		snprintf(n->fault, sizeof n->fault, "node %u: saved volume unusable: %.200s", n->q, why);
+		log_warnx("%s", n->fault);
+		return;
+	}
+	n->l = l;
+	n->s = s;
+	n->have = 1;
+	n->fault[0] = '\0';
+	log_info("volume %016llx restored from %s at yaw 0", (unsigned long long)n->vol_id,
+	         n->c->data_dir);
+}

@@ -1,0 +1,93 @@
+/* Authentication: key files only their owner reads, responses that check
+ * out under the same key only, and never for the other side's role. */
+#include <sys/stat.h>
+#include <unistd.h>
+#include "testutil.h"
+#include "align/wire.h"
+
+static void write_key(const char *p, const char *text, mode_t mode)
+{
+	FILE *f = fopen(p, "w");
+	assert_non_null(f);
+	fputs(text, f);
+	fclose(f);
+	assert_int_equal(chmod(p, mode), 0);
+}
+
+static void test_key_files(void **state)
+{
+	(void)state;
+	char p[] = "/tmp/test_auth.XXXXXX";
+	int fd = mkstemp(p);
+	assert_true(fd >= 0);
+	close(fd);
+	align_auth_key k;
+	align_error e = {0, ""};
+	write_key(p, "0123456789abcdef-cluster", 0600);
+	AOK(align_auth_key_load(&k, p, &e));
+	write_key(p, "0123456789abcdef-cluster", 0644);
+	assert_int_equal(align_auth_key_load(&k, p, &e), ALIGN_EAUTH);
+	assert_non_null(strstr(e.msg, "chmod 600"));
+	write_key(p, "short", 0600);
+	assert_int_equal(align_auth_key_load(&k, p, &e), ALIGN_EFORMAT);
+	unlink(p);
+	assert_int_equal(align_auth_key_load(&k, p, &e), ALIGN_EIO);
+}
+
+static void test_responses(void **state)
+{
+	(void)state;
+	align_auth_key a, b;
+	memset(&a, 1, sizeof a);
+	memset(&b, 2, sizeof b);
+	unsigned char n1[ALIGN_AUTH_BYTES], n2[ALIGN_AUTH_BYTES], mac[ALIGN_AUTH_BYTES];
+	align_auth_nonce(n1);
+	align_auth_nonce(n2);
+	assert_memory_not_equal(n1, n2, sizeof n1);
+	align_auth_response(&a, 0, n1, n2, mac);
+	AOK(align_auth_check(&a, 0, n1, n2, mac));
+	assert_int_equal(align_auth_check(&b, 0, n1, n2, mac), ALIGN_EAUTH); /* other key */
+	assert_int_equal(align_auth_check(&a, 1, n1, n2, mac), ALIGN_EAUTH); /* reflected */
+	assert_int_equal(align_auth_check(&a, 0, n2, n1, mac), ALIGN_EAUTH); /* swapped */
+	mac[7] ^= 1;
+	assert_int_equal(align_auth_check(&a, 0, n1, n2, mac), ALIGN_EAUTH);
+}
+
+/* AUTH and PING survive the wire; the volume ids travel with their ops. */
+static void test_messages(void **state)
+{
+	(void)state;
+	align_msg m = {.type = ALIGN_MSG_AUTH, .id = 3}, o;
+	m.u.auth.op = ALIGN_AUTH_RESPONSE;
+	for (int i = 0; i < ALIGN_AUTH_BYTES; i++)
+		m.u.auth.data[i] = (unsigned char)(i * 7);
+	align_msg a = {.type = ALIGN_MSG_ALIGN, .id = 4};
+	a.u.align.yaw = 10;
+	a.u.align.volume = 0x0123456789abcdefull;
+	align_msg p = {.type = ALIGN_MSG_PING, .id = 5};
+	const align_msg *in[] = {&m, &a, &p};
+	for (int i = 0; i < 3; i++) {
+		unsigned char *buf;
+		size_t len;
+		AOK(align_msg_encode(in[i], 0, &buf, &len));
+		align_wire_frame f = {in[i]->type, 0, in[i]->id, buf + ALIGN_WIRE_HEADER,
+		                      len - ALIGN_WIRE_HEADER, len};
+		AOK(align_msg_decode(&f, &o, NULL));
+		free(buf);
+		assert_int_equal(o.type, in[i]->type);
+		if (i == 0)
+			assert_memory_equal(o.u.auth.data, m.u.auth.data, ALIGN_AUTH_BYTES);
+		if (i == 1)
+			assert_true(o.u.align.volume == a.u.align.volume);
+	}
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_key_files),
+		cmocka_unit_test(test_responses),
+		cmocka_unit_test(test_messages),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
