@@ -9,20 +9,30 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <time.h>
 #include <unistd.h>
 #include "cli.h"
 #include "ringclient.h"
 
 static const char *const cases[] = {"magic", "version", "length", "checksum", "truncated",
-                                    "garbage", "type", "nohello", "midstream", NULL};
+                                    "garbage", "type", "nohello", "midstream", "half",
+                                    "noread", "flood", "many", NULL};
 
 static void usage(FILE *f)
 {
-	fprintf(f, "usage: alignctl probe --to HOST:PORT --case CASE\n"
+	fprintf(f, "usage: alignctl probe --to HOST:PORT --case CASE [--wait S]\n"
 	           "cases: magic version length checksum truncated garbage type nohello\n"
 	           "       midstream (HELLO, a submit, two slices, then hang up)\n"
+	           "       half (HELLO, then 10 bytes of a message, then nothing)\n"
+	           "       noread (render settings and a view, then roll-only views for S\n"
+	           "               seconds without reading a frame; the ring needs a volume)\n"
+	           "       flood (random bytes as fast as the node takes them, reconnecting,\n"
+	           "              for S seconds)\n"
+	           "       many (--count N clients at once, each HELLO then STATUS; counts\n"
+	           "             those served and those refused)\n"
 	           "Prints the node's ERROR as 'refused CODE: text', or 'closed' or\n"
-	           "'silent'; exit 0 unless the connection could not be made.\n");
+	           "'silent' (after S seconds, default 3); exit 0 unless the connection\n"
+	           "could not be made.\n");
 }
 
 static int dial(const char *addr)
@@ -95,9 +105,173 @@ static void answer(int fd, int ms)
 	align_wire_decoder_destroy(d);
 }
 
+static double now_s(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* All of m, waiting while the node does not read, until the deadline. */
+static int put_until(int fd, const align_msg *m, double deadline)
+{
+	unsigned char *buf;
+	size_t len, off = 0;
+	if (align_msg_encode(m, 0, &buf, &len))
+		return -1;
+	while (off < len && now_s() < deadline) {
+		ssize_t n = send(fd, buf + off, len - off, MSG_NOSIGNAL | MSG_DONTWAIT);
+		if (n > 0) {
+			off += (size_t)n;
+		} else if (n < 0 && (errno == EAGAIN || errno == EINTR)) {
+			struct pollfd p = {fd, POLLOUT, 0};
+			poll(&p, 1, 100);
+		} else {
+			break;
+		}
+	}
+	free(buf);
+	return off == len ? 0 : -1;
+}
+
+/* Messages until one of type `want` (1) or an ERROR, printed unless quiet
+ * (0); -1 if neither came in ms. */
+static int until_q(int fd, unsigned want, int ms, int quiet);
+static int until(int fd, unsigned want, int ms)
+{
+	return until_q(fd, want, ms, 0);
+}
+
+static int until_q(int fd, unsigned want, int ms, int quiet)
+{
+	align_wire_decoder *d;
+	unsigned char buf[65536];
+	int found = -1;
+	if (align_wire_decoder_create(&d, ALIGN_WIRE_MAX))
+		return -1;
+	for (double end = now_s() + ms / 1e3; found < 0 && now_s() < end;) {
+		struct pollfd p = {fd, POLLIN, 0};
+		if (poll(&p, 1, 100) <= 0)
+			continue;
+		ssize_t n = recv(fd, buf, sizeof buf, 0);
+		if (n <= 0)
+			break;
+		size_t off = 0, used;
+		align_wire_frame f;
+		align_msg m;
+		int rc;
+		while (found < 0 && off < (size_t)n &&
+		       (rc = align_wire_feed(d, buf + off, (size_t)n - off, &used, &f)) >= 0) {
+			off += used;
+			if (rc == 1 && align_msg_decode(&f, &m, NULL) == 0 && m.type == ALIGN_MSG_ERROR) {
+				if (!quiet)
+					printf("refused %s: %s\n", align_err_name(m.u.error.code),
+					       m.u.error.text);
+				found = 0;
+			} else if (rc == 1 && f.type == want) {
+				found = 1;
+			}
+		}
+	}
+	align_wire_decoder_destroy(d);
+	return found;
+}
+
+/* Settings and a view; once its frame is in, views that only roll --
+ * answered at once by the entry -- without ever reading again. */
+static void noread(int fd, const align_msg *hello, double secs)
+{
+	align_tf *tf;
+	double end = now_s() + secs;
+	if (align_tf_ramp(&tf, 0, 255))
+		return;
+	size_t np = align_tf_points(tf);
+	unsigned char *pts = malloc(np * ALIGN_WIRE_TF_POINT);
+	if (!pts) {
+		align_tf_destroy(tf);
+		return;
+	}
+	align_wire_tf_put(pts, tf);
+	align_tf_destroy(tf);
+	align_msg m = {.type = ALIGN_MSG_RENDER, .id = 2};
+	m.u.render.op = ALIGN_RENDER_SETUP;
+	m.u.render.zoom = 1;
+	align_render_opts_default(&m.u.render.opts);
+	m.u.render.points = (uint32_t)np;
+	m.u.render.tf = pts;
+	put(fd, hello);
+	put(fd, &m);
+	free(pts);
+	align_msg v = {.type = ALIGN_MSG_RENDER, .id = 3};
+	v.u.render.op = ALIGN_RENDER_VIEW;
+	put(fd, &v);
+	if (until(fd, ALIGN_MSG_FRAME, 10000) != 1) {
+		printf("no first frame\n");
+		return;
+	}
+	unsigned long sent = 0;
+	while (now_s() < end) {
+		v.id++;
+		v.u.render.view.roll = (double)(sent % 359) + 1;
+		if (put_until(fd, &v, end))
+			break;
+		sent++;
+	}
+	printf("%s after %lu views sent and no frame read\n",
+	       now_s() < end ? "dropped by the node" : "still connected", sent);
+}
+
+/* n clients at once: all connect and say HELLO, then those let in ask for
+ * STATUS while the others still hold their connections. */
+static void many(const char *to, const align_msg *hello, int n)
+{
+	int fd[256], served = 0, refused = 0, other = 0;
+	for (int i = 0; i < n; i++)
+		if ((fd[i] = dial(to)) >= 0)
+			put(fd[i], hello);
+	for (int i = 0; i < n; i++) {
+		int r = fd[i] < 0 ? -1 : until_q(fd[i], ALIGN_MSG_HELLO, 5000, 1);
+		if (r == 1) {
+			align_msg st = {.type = ALIGN_MSG_STATUS, .id = 2};
+			put(fd[i], &st);
+			r = until_q(fd[i], ALIGN_MSG_REPORT, 5000, 1) == 1 ? 2 : -1;
+		}
+		served += r == 2, refused += r == 0, other += r != 2 && r != 0;
+	}
+	for (int i = 0; i < n; i++)
+		if (fd[i] >= 0)
+			close(fd[i]);
+	printf("%d clients: %d served, %d refused, %d neither\n", n, served, refused, other);
+}
+
+/* Random bytes at full speed, a new connection whenever one is dropped. */
+static void flood(const char *to, double secs)
+{
+	static unsigned char junk[65536];
+	uint64_t x = 0x9e3779b97f4a7c15ull ^ (uint64_t)getpid();
+	for (size_t i = 0; i < sizeof junk; i++) {
+		x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+		junk[i] = (unsigned char)x;
+	}
+	unsigned long conns = 0;
+	unsigned long long bytes = 0;
+	for (double end = now_s() + secs; now_s() < end; conns++) {
+		int fd = dial(to);
+		if (fd < 0)
+			break;
+		ssize_t n;
+		while (now_s() < end && (n = send(fd, junk, sizeof junk, MSG_NOSIGNAL)) > 0)
+			bytes += (unsigned long long)n;
+		close(fd);
+	}
+	printf("flooded %lu connections with %llu bytes\n", conns, bytes);
+}
+
 int cmd_probe(int argc, char **argv)
 {
 	const char *to = NULL, *what = NULL;
+	double wait = 3;
+	size_t count = 50;
 	for (int i = 1; i < argc; i++) {
 		if (strcmp(argv[i], "--help") == 0) {
 			usage(stdout);
@@ -106,6 +280,12 @@ int cmd_probe(int argc, char **argv)
 			to = argv[++i];
 		else if (strcmp(argv[i], "--case") == 0 && i + 1 < argc)
 			what = argv[++i];
+		else if (strcmp(argv[i], "--count") == 0 && i + 1 < argc &&
+		         cli_parse_size(argv[i + 1], &count) == 0 && count && count <= 256)
+			i++;
+		else if (strcmp(argv[i], "--wait") == 0 && i + 1 < argc &&
+		         cli_parse_double(argv[i + 1], &wait) == 0 && wait > 0 && wait <= 600)
+			i++;
 		else
 			return cli_usage("probe", "probe: unknown option '%s'", argv[i]);
 	}
@@ -114,6 +294,16 @@ int cmd_probe(int argc, char **argv)
 		known |= strcmp(what, cases[i]) == 0;
 	if (!to || !known)
 		return cli_usage("probe", "probe: give --to HOST:PORT and a known --case");
+	if (strcmp(what, "flood") == 0) {
+		flood(to, wait);
+		return CLI_OK;
+	}
+	if (strcmp(what, "many") == 0) {
+		align_msg h = {.type = ALIGN_MSG_HELLO, .id = 1};
+		h.u.hello.role = ALIGN_ROLE_CLIENT;
+		many(to, &h, (int)count);
+		return CLI_OK;
+	}
 	int fd = dial(to);
 	if (fd < 0)
 		return cli_error("probe: cannot connect to %s: %s", to, strerror(errno));
@@ -146,6 +336,21 @@ int cmd_probe(int argc, char **argv)
 			free(buf);
 			return CLI_OK;
 		}
+	} else if (strcmp(what, "noread") == 0) {
+		noread(fd, &hello, wait);
+		close(fd);
+		free(buf);
+		return CLI_OK;
+	} else if (strcmp(what, "half") == 0) {
+		put(fd, &hello);
+		align_msg st = {.type = ALIGN_MSG_STATUS, .id = 2};
+		unsigned char *sb;
+		size_t sl;
+		if (align_msg_encode(&st, 0, &sb, &sl) == 0) {
+			if (send(fd, sb, 10, MSG_NOSIGNAL) < 0)
+				perror("send");
+			free(sb);
+		}
 	} else if (strcmp(what, "type") == 0) {
 		align_msg r = {.type = ALIGN_MSG_LOCK, .id = 2};
 		r.u.lock.op = ALIGN_LOCK_ACQUIRE;
@@ -174,7 +379,7 @@ int cmd_probe(int argc, char **argv)
 		}
 	}
 	free(buf);
-	answer(fd, 3000);
+	answer(fd, (int)(wait * 1000));
 	close(fd);
 	return CLI_OK;
 }

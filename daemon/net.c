@@ -59,6 +59,7 @@ static void close_cb(uv_handle_t *h)
 	if (c->kind == K_RIGHT && !n->stopping)
 		uv_timer_start(&n->retry, on_retry, n->backoff, 0);
 	align_wire_decoder_destroy(c->dec);
+	free(c->stash);
 	free(c);
 }
 
@@ -267,12 +268,30 @@ static void read_cb(uv_stream_t *s, ssize_t nread, const uv_buf_t *b)
 		                                                          uv_strerror((int)nread));
 		return;
 	}
-	size_t off = 0;
 	c->last_rx = uv_now(&c->net->loop);
-	while (off < (size_t)nread && !c->closing && !c->close_after) {
+	net__feed(c, (const unsigned char *)b->base, (size_t)nread);
+}
+
+void net__feed(conn *c, const unsigned char *p, size_t len)
+{
+	size_t off = 0;
+	while (off < len && !c->closing && !c->close_after) {
+		if (c->node_hold || c->out_full) {
+			/* Paused: a buffer of small requests must not turn into as
+			 * many answers queued at once. */
+			unsigned char *rest = malloc(len - off);
+			if (!rest) {
+				net__close(c, "out of memory");
+				return;
+			}
+			memcpy(rest, p + off, len - off);
+			c->stash = rest;
+			c->stash_len = len - off;
+			return;
+		}
 		size_t used;
 		align_wire_frame f;
-		int rc = align_wire_feed(c->dec, b->base + off, (size_t)nread - off, &used, &f);
+		int rc = align_wire_feed(c->dec, p + off, len - off, &used, &f);
 		off += used;
 		if (rc < 0) {
 			net__refuse(c, rc, align_wire_error(c->dec));
@@ -471,6 +490,7 @@ static void stop(net *n)
 	uv_close((uv_handle_t *)&n->ring_srv, NULL);
 	uv_close((uv_handle_t *)&n->tick, NULL);
 	uv_close((uv_handle_t *)&n->retry, NULL);
+	uv_close((uv_handle_t *)&n->resume, NULL);
 	for (int i = 0; i < 3; i++)
 		uv_close((uv_handle_t *)&n->sig[i], NULL);
 }
@@ -551,7 +571,8 @@ int net_run(const conf *c, const align_auth_key *key)
 	}
 	uv_timer_init(&n->loop, &n->tick);
 	uv_timer_init(&n->loop, &n->retry);
-	n->tick.data = n->retry.data = n;
+	uv_idle_init(&n->loop, &n->resume);
+	n->tick.data = n->retry.data = n->resume.data = n;
 	uv_timer_start(&n->tick, on_tick, NET_TICK_MS, NET_TICK_MS);
 	write_ports(c, cport, rport);
 	log_info("node %u of %u: clients on port %u, ring on port %u", q, c->nodes, cport, rport);

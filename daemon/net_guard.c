@@ -15,9 +15,41 @@
 
 static void read_toggle(conn *c, int on);
 
+static int may_read(const conn *c)
+{
+	return c->started && !c->closing && !c->close_after && !c->node_hold && !c->out_full;
+}
+
+/* Stashed bytes first, outside any callback of the node's. */
+static void on_resume(uv_idle_t *h)
+{
+	net *n = h->data;
+	int more = 0;
+	conn *next;
+	for (conn *c = n->conns; c; c = next) {
+		next = c->next;
+		if (!c->stash || !may_read(c)) {
+			more |= c->stash && !c->closing;
+			continue;
+		}
+		unsigned char *p = c->stash;
+		size_t len = c->stash_len;
+		c->stash = NULL;
+		net__feed(c, p, len);
+		free(p);
+		net__reading(c);
+	}
+	if (!more)
+		uv_idle_stop(h);
+}
+
 void net__reading(conn *c)
 {
-	int want = c->started && !c->closing && !c->close_after && !c->node_hold && !c->out_full;
+	int want = may_read(c);
+	if (want && c->stash) {
+		uv_idle_start(&c->net->resume, on_resume);
+		want = 0;
+	}
 	if (want != c->reading)
 		read_toggle(c, want);
 }
@@ -52,8 +84,9 @@ void net__guard_open(conn *c)
 
 static void auth_failed(conn *c, const char *why)
 {
-	log_warnx("%s %s: authentication failed: %s",
-	          c->kind == K_CLIENT ? "client" : "ring peer", c->peer, why);
+	net *n = c->net;
+	if (c->kind == K_RIGHT && n->backoff < 2000)
+		n->backoff *= 2; /* a neighbour with another key: do not hammer it */
 	char t[200];
 	snprintf(t, sizeof t, "authentication failed: %s", why);
 	net__refuse(c, ALIGN_EAUTH, t);
@@ -75,6 +108,8 @@ int net__guard_frame(conn *c, const align_msg *m)
 	}
 	if (m->type == ALIGN_MSG_ERROR && dialer) {
 		log_warnx("right neighbour %s refused us: %s", c->peer, m->u.error.text);
+		if (n->backoff < 2000)
+			n->backoff *= 2;
 		net__close(c, NULL);
 		return 1;
 	}
@@ -103,7 +138,8 @@ int net__guard_frame(conn *c, const align_msg *m)
 		auth_failed(c, "a response before the challenge");
 		return 1;
 	}
-	if (align_auth_check(n->key, !dialer, c->nonce, c->peer_nonce, m->u.auth.data)) {
+	/* The peer answered our nonce: it accepted if we dialled. */
+	if (align_auth_check(n->key, dialer, c->nonce, c->peer_nonce, m->u.auth.data)) {
 		auth_failed(c, dialer ? "the neighbour's key differs from ours" : "wrong key");
 		return 1;
 	}

@@ -28,6 +28,8 @@ typedef struct conn {
 	int partial;        /* the decoder is inside a message */
 	node_client id;
 	align_wire_decoder *dec;
+	unsigned char *stash;   /* bytes read but not fed while it was paused */
+	size_t stash_len;
 	size_t queued, nqueued; /* bytes and messages not yet written */
 	uint64_t born, last_rx, last_tx, last_drain, close_at;
 	unsigned char nonce[ALIGN_AUTH_BYTES], peer_nonce[ALIGN_AUTH_BYTES];
@@ -42,6 +44,7 @@ typedef struct net {
 	uv_tcp_t client_srv, ring_srv;
 	uv_signal_t sig[3];
 	uv_timer_t tick, retry;
+	uv_idle_t resume;          /* feeds stashed bytes once a peer may go on */
 	struct sockaddr_storage right_addr;
 	conn *conns, *left, *right;
 	unsigned backoff, clients, pending;
@@ -58,6 +61,9 @@ void net__close(conn *c, const char *why);
 void net__refuse(conn *c, int code, const char *text);
 void net__send_hello(conn *c);
 void net__read_start(conn *c);
+/* Feed bytes read from c to its decoder and on; when c is paused midway,
+ * the rest waits in its stash. */
+void net__feed(conn *c, const unsigned char *p, size_t len);
 
 /* net_guard.c: authentication, limits, timeouts, heartbeats. */
 /* Read from c exactly when nobody holds it. */

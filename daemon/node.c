@@ -492,7 +492,7 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 	}
 	if (rc)
 		node__fail(n, rc, 1, "node %u: %s: %s%s%.150s", n->q, align_msg_name(m->type),
-		           align_strerror(rc), n->fault[0] && !n->have ? " after: " : "",
+		           align_strerror(rc), n->fault[0] && !n->have ? "; " : "",
 		           n->fault[0] && !n->have ? n->fault : "");
 }
 

@@ -1,6 +1,8 @@
 # Rings of alignd processes on 127.0.0.1 for the integration drivers
 # (sourced).  The caller defines T (a scratch directory), PIDS (every daemon
-# started, for its exit trap), fail, and ALIGND and ALIGNCTL.
+# started, for its exit trap), fail, and ALIGND and ALIGNCTL.  Optional:
+# RING_KEY (a key file: the ring is keyed, and so is its ring file) and
+# RING_EXTRA (more alignd.conf lines for every node).
 
 # start_ring NAME P: daemons for nodes 0..P-1 of ring NAME, ring file
 # $T/NAME/ring.conf.  Client ports come from the kernel (port 0, read back
@@ -22,6 +24,8 @@ start_ring() {
 				echo "data-dir $d/n$i"
 				echo "timeout 5"
 				echo "log-level debug"
+				[ -n "${RING_KEY:-}" ] && echo "key $RING_KEY"
+				[ -n "${RING_EXTRA:-}" ] && printf '%s\n' "$RING_EXTRA"
 				j=0
 				while [ $j -lt "$p" ]; do echo "node 127.0.0.1:$((base + j))"; j=$((j + 1)); done
 			} > "$d/n$i.conf"
@@ -50,6 +54,7 @@ start_ring() {
 		done
 		if [ $up -eq "$p" ]; then
 			: > "$d/ring.conf"
+			[ -n "${RING_KEY:-}" ] && echo "key $RING_KEY" >> "$d/ring.conf"
 			for i in $(seq 0 $((p - 1))); do
 				echo "127.0.0.1:$(awk '/^client/ {print $2}' "$d/n$i/alignd.ports")" >> "$d/ring.conf"
 			done
@@ -83,6 +88,6 @@ restart_node() {
 	tries=0
 	while [ ! -s "$d/n$i/alignd.ports" ] && [ $tries -lt 50 ]; do sleep 0.1; tries=$((tries + 1)); done
 	port=$(awk '/^client/ {print $2}' "$d/n$i/alignd.ports")
-	awk -v n=$((i + 1)) -v a="127.0.0.1:$port" 'NR == n {print a; next} {print}' \
+	awk -v n=$((i + 1)) -v a="127.0.0.1:$port" '/^key / {print; next} {k++} k == n {print a; next} {print}' \
 		"$d/ring.conf" > "$d/ring.new" && mv "$d/ring.new" "$d/ring.conf"
 }

@@ -1,0 +1,262 @@
+#!/bin/sh
+# Faults and bad input on rings of alignd processes on 127.0.0.1: a node
+# killed mid-rotation, restarted and serving from its saved slab without a
+# new upload, bit for bit; a node stopped past the heartbeat; links dropped
+# and restored; a corrupt slab file named and never rendered from; a client
+# sending half a message, one that never reads its frames, fifty at once,
+# and one sending garbage at full speed -- the daemon's memory bounded
+# throughout; and a keyed ring: the right key works, a wrong or missing key
+# is refused, a readable key file or an unkeyed public address is refused
+# at start-up.  Every wait is bounded and every daemon is killed on exit.
+#
+# env: ALIGNCTL, ALIGND (absolute paths to the binaries)
+set -u
+: "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}"
+
+T=$(mktemp -d "${TMPDIR:-/tmp}/it_faults.XXXXXX")
+PIDS=""
+FAILS=0
+
+cleanup() {
+	for p in $PIDS; do kill "$p" 2>/dev/null; kill -CONT "$p" 2>/dev/null; done
+	sleep 0.2
+	for p in $PIDS; do kill -9 "$p" 2>/dev/null; done
+	if [ "$FAILS" -eq 0 ]; then rm -rf "$T"; else echo "logs kept in $T"; fi
+}
+trap cleanup EXIT
+trap 'exit 1' INT TERM HUP
+
+fail() { echo "FAIL: $*"; FAILS=$((FAILS + 1)); }
+ok() { echo "ok: $*"; }
+ctl() { timeout 30 "$ALIGNCTL" "$@"; }
+rss() { awk '/^VmRSS/ {print $2}' "/proc/$1/status" 2>/dev/null || echo 0; }
+pid_of() { cat "$T/$1/n$2.pid"; }
+
+# wait_ring NAME: until status answers (up to 10 s).
+wait_ring() {
+	i=0
+	until ctl status --ring "$T/$1/ring.conf" --timeout 2 > "$T/$1/status" 2>&1 || [ $i -ge 50 ]; do
+		sleep 0.2; i=$((i + 1))
+	done
+	[ $i -lt 50 ]
+}
+
+# same NAME DIR: every frame of DIR as the local frames.
+same() {
+	n=0 s=0
+	for f in "$T/local"/*.exr; do
+		n=$((n + 1))
+		cmp -s "$f" "$T/$1/$2/$(basename "$f")" && s=$((s + 1))
+	done
+	[ "$n" -gt 0 ] && [ "$s" -eq "$n" ]
+}
+
+# render_again NAME DIR [ARGS]: the angles on the ring's volume, no upload.
+render_again() {
+	rn=$1 rd=$2
+	shift 2
+	mkdir -p "$T/$rn/$rd"
+	ctl render --ring "$T/$rn/ring.conf" $OPTS --angles "$T/angles" --out "$T/$rn/$rd/%02d.exr" \
+		"$@" 2> "$T/$rn/$rd.err"
+}
+
+. "$(dirname "$0")/ringlib.sh"
+
+START=$(date +%s)
+ctl phantom --kind marschner-lobb --size 18 --out "$T/ml.nrrd" > /dev/null || fail "phantom"
+printf '0 0 0 0 0\n0.4 0.1 0.3 0.9 0\n0.6 1 0.8 0.3 2\n1 1 1 1 4\n' > "$T/tf"
+OPTS="--tf $T/tf --sampling trilinear"
+printf '0 10\n30 10\n50 -20\n100 0\n160 30\n230 10\n' > "$T/angles"
+mkdir -p "$T/local"
+ctl render --local --nodes 3 --volume "$T/ml.nrrd" $OPTS --angles "$T/angles" \
+	--out "$T/local/%02d.exr" 2> /dev/null || fail "render --local"
+
+RING_EXTRA="peer-timeout 2
+client-timeout 2
+max-clients 8
+client-queue 1M
+max-inflight 4"
+start_ring f 3 || exit 1
+d=$T/f
+mkdir -p "$d/first"
+ctl render --ring "$d/ring.conf" --volume "$T/ml.nrrd" $OPTS --angles "$T/angles" \
+	--out "$d/first/%02d.exr" 2> "$d/first.err" && same f first &&
+	ok "unkeyed ring of 3: frames as render --local" || fail "first render: $(cat "$d/first.err")"
+for i in 0 1 2; do
+	[ -s "$d/n$i/alignd.slab" ] && [ -s "$d/n$i/alignd.volume" ] || fail "node $i saved no slab"
+done
+
+# --- kill -9 mid-rotation: the client fails fast, naming the node
+( echo "0 10"; sleep 0.6; echo "40 10"; sleep 0.6; echo "80 10"; sleep 1 ) |
+	"$ALIGNCTL" render --ring "$d/ring.conf" $OPTS --angles - --out "$d/k%d.exr" \
+	2> "$d/killed.err" &
+cpid=$!
+sleep 0.8
+kill -9 "$(pid_of f 1)"
+t0=$(date +%s)
+wait $cpid
+rc=$?
+t=$(( $(date +%s) - t0 ))
+[ $rc -ne 0 ] && [ $t -le 6 ] && grep -q 'node 1' "$d/killed.err" &&
+	ok "kill -9 node 1 mid-rotation: client failed in $t s: $(cut -c1-110 "$d/killed.err")" ||
+	fail "kill -9: rc $rc after $t s: $(cat "$d/killed.err")"
+
+# --- it restarts from its slab file; no upload, the same frames
+restart_node f 1
+wait_ring f || fail "ring did not come back after the restart"
+ids=$(sed -n 's/.*, id \([0-9a-f]*\).*/\1/p' "$d/status" | sort -u)
+[ "$(grep -c 'volume 18x18x18' "$d/status")" -eq 3 ] && [ "$(echo "$ids" | wc -l)" -eq 1 ] &&
+	ok "node 1 restarted: all 3 nodes hold volume $ids again" || fail "after restart: $(cat "$d/status")"
+render_again f restarted && same f restarted &&
+	ok "frames after the restart bit-identical to render --local, nothing resubmitted" ||
+	fail "after the restart: $(cat "$d/restarted.err")"
+
+# --- SIGSTOP past the heartbeat: detected in bounded time; after SIGCONT
+# the ring serves again, still without an upload
+kill -STOP "$(pid_of f 2)"
+sleep 0.3
+t0=$(date +%s)
+ctl status --ring "$d/ring.conf" --node 0 --timeout 10 > /dev/null 2> "$d/stopped.err"
+rc=$?
+t=$(( $(date +%s) - t0 ))
+sleep 1
+grep -q 'neighbour silent for 2 s (peer-timeout)' "$d/n0.log" "$d/n1.log" && [ $rc -ne 0 ] && [ $t -le 5 ] &&
+	ok "SIGSTOP node 2: silence found, request failed in $t s: $(cut -c1-100 "$d/stopped.err")" ||
+	fail "SIGSTOP: rc $rc after $t s: $(cat "$d/stopped.err")"
+kill -CONT "$(pid_of f 2)"
+wait_ring f && render_again f resumed && same f resumed &&
+	ok "SIGCONT: the ring serves again, frames bit-identical, nothing resubmitted" ||
+	fail "after SIGCONT: $(cat "$d/status" "$d/resumed.err" 2>/dev/null)"
+
+# --- links dropped and restored: node 0 restarted (SIGTERM) drops both
+kill -TERM "$(pid_of f 0)"
+i=0
+while kill -0 "$(pid_of f 0)" 2>/dev/null && [ $i -lt 30 ]; do sleep 0.1; i=$((i + 1)); done
+restart_node f 0
+wait_ring f && render_again f relinked && same f relinked &&
+	grep -q 'link to left neighbour node 0 .* is up' "$d/n1.log" &&
+	ok "links to node 0 dropped and restored: frames bit-identical" ||
+	fail "after relinking: $(cat "$d/relinked.err" 2>/dev/null)"
+
+cport=$(sed -n 1p "$d/ring.conf")
+# --- half a message, then nothing: timed out, the others served
+t0=$(date +%s)
+out=$(ctl probe --to "$cport" --case half --wait 8)
+t=$(( $(date +%s) - t0 ))
+case "$out" in
+"refused ALIGN_ETIMEDOUT: half a message"*) [ $t -le 4 ] && ctl status --ring "$d/ring.conf" > /dev/null &&
+	ok "half a message: dropped after $t s ($out); the ring serves" || fail "half: $t s" ;;
+*) fail "half a message: $out after $t s" ;;
+esac
+
+# --- a client that never reads its frames: paused, then dropped; memory
+# bounded meanwhile, other clients served
+p0=$(pid_of f 0)
+before=$(rss "$p0")
+ctl probe --to "$cport" --case noread --wait 10 > "$d/noread.out" &
+npid=$!
+sleep 1.5
+during=$(rss "$p0")
+ctl status --ring "$d/ring.conf" --timeout 2 > /dev/null 2>&1 && served=1 || served=0
+wait $npid
+grep -q 'answers not read' "$d/n0.log" && grep -q '^dropped by the node' "$d/noread.out" &&
+	[ $((during - before)) -lt 16384 ] && [ $served -eq 1 ] &&
+	ok "a client not reading: $(cat "$d/noread.out"); VmRSS ${before} -> ${during} kB; others served" ||
+	fail "noread: $(cat "$d/noread.out"), VmRSS $before -> $during kB, served $served"
+
+# --- fifty clients at once: max-clients served, the rest refused cleanly
+out=$(ctl probe --to "$cport" --case many --count 50)
+[ "$out" = "50 clients: 8 served, 42 refused, 0 neither" ] &&
+	grep -q 'too many clients' "$d/n0.log" && ok "fifty at once: $out (max-clients 8)" ||
+	fail "fifty at once: $out"
+
+# --- garbage at full speed for 3 s: responsive, memory bounded
+before=$(rss "$p0")
+ctl probe --to "$cport" --case flood --wait 3 > "$d/flood.out" &
+fpid=$!
+slow=0 k=0
+while [ $k -lt 4 ]; do
+	sleep 0.5
+	ctl status --ring "$d/ring.conf" --timeout 2 > /dev/null 2>&1 || slow=$((slow + 1))
+	k=$((k + 1))
+done
+during=$(rss "$p0")
+wait $fpid
+[ $slow -eq 0 ] && [ $((during - before)) -lt 16384 ] && kill -0 "$p0" &&
+	ok "garbage for 3 s ($(cat "$d/flood.out")): status answered every time, VmRSS ${before} -> ${during} kB" ||
+	fail "flood: $slow status failures, VmRSS $before -> $during kB"
+
+# --- a corrupt slab file: named, never rendered from, until resubmitted
+printf '\377' | dd of="$d/n1/alignd.slab" bs=1 seek=100 conv=notrunc 2> /dev/null
+kill -9 "$(pid_of f 1)"
+sleep 0.2
+restart_node f 1
+wait_ring f
+grep -q 'node 1: no volume.*saved volume unusable: slab file corrupt' "$d/status" &&
+	ok "corrupt slab: $(grep '^node 1' "$d/status" | sed 's/, sent.*unusable/: .../')" ||
+	fail "corrupt slab, status: $(cat "$d/status")"
+render_again f corrupt && fail "rendered from a corrupt slab"
+grep -q 'node 1' "$d/corrupt.err" && ! ls "$d/corrupt"/*.exr > /dev/null 2>&1 &&
+	ok "render refused: $(cut -c1-140 "$d/corrupt.err")" || fail "corrupt: $(cat "$d/corrupt.err")"
+render_again f resubmitted --volume "$T/ml.nrrd" && same f resubmitted &&
+	ok "resubmitted: frames bit-identical again" || fail "resubmit: $(cat "$d/resubmitted.err")"
+stop_ring f
+
+# --- a keyed ring
+RING_EXTRA="peer-timeout 2
+client-timeout 2"
+head -c 32 /dev/urandom > "$T/key" && chmod 600 "$T/key"
+head -c 32 /dev/urandom > "$T/wrong" && chmod 600 "$T/wrong"
+RING_KEY=$T/key
+start_ring k 3 || exit 1
+RING_KEY=
+d=$T/k
+mkdir -p "$d/frames"
+ctl render --ring "$d/ring.conf" --volume "$T/ml.nrrd" $OPTS --angles "$T/angles" \
+	--out "$d/frames/%02d.exr" 2> "$d/frames.err" && same k frames &&
+	ok "keyed ring of 3: submit and render, frames as render --local" ||
+	fail "keyed render: $(cat "$d/frames.err")"
+t0=$(date +%s)
+ctl status --ring "$d/ring.conf" --key "$T/wrong" --timeout 5 > /dev/null 2> "$d/wrong.err"
+rc=$?
+t=$(( $(date +%s) - t0 ))
+[ $rc -ne 0 ] && [ $t -le 3 ] && grep -q 'authentication failed' "$d/wrong.err" &&
+	ok "wrong key refused in $t s: $(cat "$d/wrong.err")" || fail "wrong key: rc $rc: $(cat "$d/wrong.err")"
+grep -v '^key' "$d/ring.conf" > "$d/nokey.conf"
+t0=$(date +%s)
+ctl status --ring "$d/nokey.conf" --timeout 5 > /dev/null 2> "$d/nokey.err"
+rc=$?
+t=$(( $(date +%s) - t0 ))
+[ $rc -ne 0 ] && [ $t -le 3 ] && grep -q 'authentication failed' "$d/nokey.err" &&
+	ok "no key refused in $t s: $(cat "$d/nokey.err")" || fail "no key: rc $rc: $(cat "$d/nokey.err")"
+out=$(ctl probe --to "$(sed -n 2p "$d/ring.conf")" --case garbage)
+case "$out" in "refused ALIGN_EPROTO"*) ok "keyed: garbage before AUTH refused" ;;
+*) fail "keyed garbage: $out" ;; esac
+kill "$(pid_of k 0)"
+i=0
+while kill -0 "$(pid_of k 0)" 2>/dev/null && [ $i -lt 30 ]; do sleep 0.1; i=$((i + 1)); done
+sed "s|^key .*|key $T/wrong|" "$d/n0.conf" > "$d/wrong.conf"
+"$ALIGND" -d -f "$d/wrong.conf" -i 0 2> "$d/wrongnode.log" &
+wpid=$!
+PIDS="$PIDS $wpid"
+sleep 2.5
+kill "$wpid" 2>/dev/null
+grep -q 'authentication failed: wrong key' "$d/n1.log" &&
+	grep -q 'refused us: authentication failed' "$d/n2.log" &&
+	ok "a node with another key is refused by both neighbours" ||
+	fail "a node with the wrong key was not refused"
+stop_ring k
+
+# --- refused at start-up: a readable key, an unkeyed public address
+cp "$T/key" "$T/open.key" && chmod 644 "$T/open.key"
+printf 'node 127.0.0.1:1\nindex 0\nlisten 127.0.0.1:0\nkey %s\n' "$T/open.key" > "$T/open.conf"
+"$ALIGND" -n -f "$T/open.conf" 2> "$T/open.err" && fail "a readable key file was accepted" ||
+	{ grep -q 'accessible by group or others' "$T/open.err" &&
+		ok "readable key file refused: $(cat "$T/open.err")" || fail "open key: $(cat "$T/open.err")"; }
+printf 'node 127.0.0.1:1\nindex 0\nlisten 0.0.0.0:0\n' > "$T/public.conf"
+"$ALIGND" -n -f "$T/public.conf" 2> "$T/public.err" && fail "unkeyed 0.0.0.0 accepted" ||
+	{ grep -q 'not a loopback address' "$T/public.err" &&
+		ok "unkeyed public address refused: $(cat "$T/public.err")" || fail "public: $(cat "$T/public.err")"; }
+
+echo "it_faults: $FAILS failures in $(( $(date +%s) - START )) s"
+[ "$FAILS" -eq 0 ]
