@@ -234,7 +234,22 @@ static int authenticate(ringclient *c, const align_auth_key *key)
 	return 0;
 }
 
+static int open_hello(ringclient *c, const ring_list *r, int which, int timeout_ms);
+
 int rc_open(ringclient *c, const ring_list *r, int which, int timeout_ms)
+{
+	int rc = open_hello(c, r, which, timeout_ms);
+	if (rc) { /* c->err says why; nothing stays open */
+		if (c->fd >= 0)
+			close(c->fd);
+		c->fd = -1;
+		align_wire_decoder_destroy(c->dec);
+		c->dec = NULL;
+	}
+	return rc;
+}
+
+static int open_hello(ringclient *c, const ring_list *r, int which, int timeout_ms)
 {
 	memset(c, 0, sizeof *c);
 	c->fd = -1;

@@ -269,38 +269,40 @@ static void read_cb(uv_stream_t *s, ssize_t nread, const uv_buf_t *b)
 		return;
 	}
 	c->last_rx = uv_now(&c->net->loop);
-	net__feed(c, (const unsigned char *)b->base, (size_t)nread);
+	size_t used = net__feed(c, (const unsigned char *)b->base, (size_t)nread);
+	if (used < (size_t)nread) { /* the rest waits until it may go on */
+		if (!(c->stash = malloc((size_t)nread - used))) {
+			net__close(c, "out of memory");
+			return;
+		}
+		memcpy(c->stash, b->base + used, (size_t)nread - used);
+		c->stash_len = (size_t)nread - used;
+		c->stash_off = 0;
+	}
 }
 
-void net__feed(conn *c, const unsigned char *p, size_t len)
+/* Bytes up to a pause (or the end); how many were consumed. */
+size_t net__feed(conn *c, const unsigned char *p, size_t len)
 {
 	size_t off = 0;
 	while (off < len && !c->closing && !c->close_after) {
-		if (c->node_hold || c->out_full) {
-			/* Paused: a buffer of small requests must not turn into as
-			 * many answers queued at once. */
-			unsigned char *rest = malloc(len - off);
-			if (!rest) {
-				net__close(c, "out of memory");
-				return;
-			}
-			memcpy(rest, p + off, len - off);
-			c->stash = rest;
-			c->stash_len = len - off;
-			return;
-		}
+		/* Paused: a buffer of small requests must not turn into as many
+		 * answers queued at once. */
+		if (c->node_hold || c->out_full)
+			break;
 		size_t used;
 		align_wire_frame f;
 		int rc = align_wire_feed(c->dec, p + off, len - off, &used, &f);
 		off += used;
 		if (rc < 0) {
 			net__refuse(c, rc, align_wire_error(c->dec));
-			return;
+			return len;
 		}
 		c->partial = rc == 0;
 		if (rc == 1)
 			on_frame(c, &f);
 	}
+	return c->closing || c->close_after ? len : off;
 }
 
 static conn *conn_new(net *n, int kind)

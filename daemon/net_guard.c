@@ -20,25 +20,26 @@ static int may_read(const conn *c)
 	return c->started && !c->closing && !c->close_after && !c->node_hold && !c->out_full;
 }
 
-/* Stashed bytes first, outside any callback of the node's. */
+/* Stashed bytes first, outside any callback of the node's.  A peer paused
+ * again keeps the rest; net__reading() calls us back when it may go on. */
 static void on_resume(uv_idle_t *h)
 {
 	net *n = h->data;
-	int more = 0;
 	conn *next;
 	for (conn *c = n->conns; c; c = next) {
 		next = c->next;
-		if (!c->stash || !may_read(c)) {
-			more |= c->stash && !c->closing;
+		if (!c->stash || !may_read(c))
 			continue;
+		c->stash_off += net__feed(c, c->stash + c->stash_off, c->stash_len - c->stash_off);
+		if (c->stash_off == c->stash_len) {
+			free(c->stash);
+			c->stash = NULL;
 		}
-		unsigned char *p = c->stash;
-		size_t len = c->stash_len;
-		c->stash = NULL;
-		net__feed(c, p, len);
-		free(p);
 		net__reading(c);
 	}
+	int more = 0;
+	for (conn *c = n->conns; c; c = c->next)
+		more |= c->stash && may_read(c);
 	if (!more)
 		uv_idle_stop(h);
 }

@@ -29,7 +29,7 @@ typedef struct conn {
 	node_client id;
 	align_wire_decoder *dec;
 	unsigned char *stash;   /* bytes read but not fed while it was paused */
-	size_t stash_len;
+	size_t stash_len, stash_off;
 	size_t queued, nqueued; /* bytes and messages not yet written */
 	uint64_t born, last_rx, last_tx, last_drain, close_at;
 	unsigned char nonce[ALIGN_AUTH_BYTES], peer_nonce[ALIGN_AUTH_BYTES];
@@ -61,9 +61,9 @@ void net__close(conn *c, const char *why);
 void net__refuse(conn *c, int code, const char *text);
 void net__send_hello(conn *c);
 void net__read_start(conn *c);
-/* Feed bytes read from c to its decoder and on; when c is paused midway,
- * the rest waits in its stash. */
-void net__feed(conn *c, const unsigned char *p, size_t len);
+/* Feed bytes read from c to its decoder and on, until c is paused; returns
+ * how many were consumed (the rest waits in its stash). */
+size_t net__feed(conn *c, const unsigned char *p, size_t len);
 
 /* net_guard.c: authentication, limits, timeouts, heartbeats. */
 /* Read from c exactly when nobody holds it. */

@@ -14,6 +14,10 @@ set -u
 : "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}"
 
 T=$(mktemp -d "${TMPDIR:-/tmp}/it_faults.XXXXXX")
+# Under AddressSanitizer (make check) freed memory is held in quarantine;
+# keep it small so that VmRSS shows what the daemon really holds.
+ASAN_OPTIONS=quarantine_size_mb=4${ASAN_OPTIONS:+:$ASAN_OPTIONS}
+export ASAN_OPTIONS
 PIDS=""
 FAILS=0
 
