@@ -204,7 +204,7 @@ static void timed_out(conn *c, const char *what, unsigned s)
 {
 	char t[200];
 	snprintf(t, sizeof t, "%s for %u s (%s)", what, s,
-	         c->kind == K_CLIENT ? "client-timeout" : "peer-timeout");
+	         c->kind == K_CLIENT || c->kind == K_PENDING ? "client-timeout" : "peer-timeout");
 	if (c->kind == K_CLIENT || c->kind == K_PENDING) {
 		net__refuse(c, ALIGN_ETIMEDOUT, t);
 	} else {

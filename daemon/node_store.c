@@ -10,9 +10,11 @@
  * status and never rendered from.
  *
  * State file, 96 bytes, big-endian: magic "ALNVOL1\n", u32 node, nodes,
- * ring id, reserved (0); u64 volume id; u32 nx, ny, nz, voxel bytes, type,
- * partition, pad, reserved; f64 spacing x, y, z; u32 reserved, CRC-32 of
- * the 92 bytes before it.
+ * ring id, the slab file's data CRC; u64 volume id; u32 nx, ny, nz, voxel
+ * bytes, type, partition, pad, reserved; f64 spacing x, y, z; u32 the slab
+ * file's header CRC, CRC-32 of the 92 bytes before it.  The slab file's
+ * two CRCs bind it to this volume: another slab of the same geometry is
+ * refused.
  */
 #include <errno.h>
 #include <stdio.h>
@@ -56,6 +58,23 @@ static uint32_t crc(const unsigned char *p, size_t len)
 	return (uint32_t)crc32(crc32(0L, Z_NULL, 0), p, (uInt)len);
 }
 
+/* The data and header CRC-32s a slab file's header ends with (lib/slabfile.c:
+ * little-endian, at bytes 72 and 76). */
+static int slab_crcs(const char *sp, uint32_t crcs[2])
+{
+	unsigned char h[80];
+	FILE *f = fopen(sp, "rb");
+	size_t got = f ? fread(h, 1, sizeof h, f) : 0;
+	if (f)
+		fclose(f);
+	if (got != sizeof h)
+		return -1;
+	for (int k = 0; k < 2; k++)
+		crcs[k] = (uint32_t)h[72 + 4 * k] | (uint32_t)h[73 + 4 * k] << 8 |
+		          (uint32_t)h[74 + 4 * k] << 16 | (uint32_t)h[75 + 4 * k] << 24;
+	return 0;
+}
+
 void node__store_forget(node *n)
 {
 	char p[1100];
@@ -81,6 +100,14 @@ void node__store_save(node *n)
 	}
 	const align_layout_desc *d = align_layout_desc_of(n->l);
 	unsigned char h[STATE] = {0};
+	uint32_t sc[2] = {0, 0};
+	if (slab_crcs(sp, sc)) {
+		log_warn("the volume is not saved: %s", sp);
+		n->store_code = ALIGN_EIO;
+		return;
+	}
+	put32(h + 20, sc[0]);
+	put32(h + 88, sc[1]);
 	memcpy(h, magic, 8);
 	put32(h + 8, n->q);
 	put32(h + 12, n->p);
@@ -114,7 +141,8 @@ void node__store_save(node *n)
 }
 
 /* The state file into d and info; 0, or a code with the reason in why. */
-static int read_state(node *n, const char *vp, align_layout_desc *d, char *why, size_t len)
+static int read_state(node *n, const char *vp, align_layout_desc *d, uint32_t slab[2],
+                      char *why, size_t len)
 {
 	unsigned char h[STATE + 1];
 	FILE *f = fopen(vp, "rb");
@@ -156,6 +184,8 @@ static int read_state(node *n, const char *vp, align_layout_desc *d, char *why, 
 	}
 	n->info = (align_volume){d->nx, d->ny, d->nz, (int)get32(h + 48), sp3[0], sp3[1],
 	                         sp3[2], NULL};
+	slab[0] = get32(h + 20);
+	slab[1] = get32(h + 88);
 	return 0;
 }
 
@@ -169,11 +199,17 @@ void node__store_load(node *n)
 	node__drop_volume(n);
 	path(n, "alignd.slab", sp, sizeof sp);
 	path(n, "alignd.volume", vp, sizeof vp);
-	int rc = read_state(n, vp, &d, why, sizeof why);
+	uint32_t want[2], have[2];
+	int rc = read_state(n, vp, &d, want, why, sizeof why);
 	if (rc == 1) { /* never saved, or forgotten for a new submit */
 		n->store_code = 0;
 		n->vol_id = 0;
 		return;
+	}
+	if (rc == 0 && slab_crcs(sp, have) == 0 && (have[0] != want[0] || have[1] != want[1])) {
+		snprintf(why, sizeof why, "slab file %.150s: not the slab of volume %016llx "
+		         "(another volume's?)", sp, (unsigned long long)n->vol_id);
+		rc = ALIGN_EMISMATCH;
 	}
 	if (rc == 0 && (rc = align_layout_create(&l, &d)) != 0)
 		snprintf(why, sizeof why, "%.150s: geometry %zux%zux%zu: %s", vp, d.nx, d.ny, d.nz,

@@ -191,6 +191,7 @@ wait $fpid
 	fail "flood: $slow status failures, VmRSS $before -> $during kB"
 
 # --- a corrupt slab file: named, never rendered from, until resubmitted
+cp "$d/n1/alignd.slab" "$T/old.slab"
 printf '\377' | dd of="$d/n1/alignd.slab" bs=1 seek=100 conv=notrunc 2> /dev/null
 kill -9 "$(pid_of f 1)"
 sleep 0.2
@@ -204,6 +205,18 @@ grep -q 'node 1' "$d/corrupt.err" && ! ls "$d/corrupt"/*.exr > /dev/null 2>&1 &&
 	ok "render refused: $(cut -c1-140 "$d/corrupt.err")" || fail "corrupt: $(cat "$d/corrupt.err")"
 render_again f resubmitted --volume "$T/ml.nrrd" && same f resubmitted &&
 	ok "resubmitted: frames bit-identical again" || fail "resubmit: $(cat "$d/resubmitted.err")"
+
+# --- the slab of another volume (the same geometry) put back: refused
+ctl submit --ring "$d/ring.conf" --phantom sphere --size 18 --pad 2 > /dev/null 2>&1 || fail "sphere submit"
+kill -9 "$(pid_of f 1)"
+cp "$T/old.slab" "$d/n1/alignd.slab"
+sleep 0.2
+restart_node f 1
+wait_ring f
+grep -q 'node 1: no volume.*saved volume unusable: slab file of another volume' "$d/status" &&
+	! render_again f other && grep -q 'node 1' "$d/other.err" &&
+	ok "another volume's slab: named in status, render refused" ||
+	fail "another volume's slab: $(cat "$d/status" "$d/other.err")"
 stop_ring f
 
 # --- a keyed ring
