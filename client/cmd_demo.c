@@ -93,7 +93,7 @@ static int run_demo(localring *ring, unsigned p, size_t n, unsigned frames, cons
 	ring_totals *tot = calloc(1, sizeof *tot);
 	if (!tot)
 		return cli_error("out of memory");
-	ring_render rr = {path, 0, 30, 0, 0, tot};
+	ring_render rr = {path, NULL, 0, 30, 0, 0, tot};
 	fprintf(stderr, "demo: %zu^3 Marschner-Lobb, %u frames of a full turn at pitch 20 -> %s\n",
 	        n, frames, outpat);
 	rc = render_ring(&s, &rr);
