@@ -336,6 +336,11 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		    (f->len - 16) % ALIGN_WIRE_RECORD)
 			return bad(err, f, "record count does not match its length");
 		m->u.report.records = p + 16;
+		/* The last word of a record is reserved: zero, so that a record
+		 * reads back to the bytes it came from. */
+		for (uint32_t i = 0; i < m->u.report.count; i++)
+			if (get32(m->u.report.records + (size_t)i * ALIGN_WIRE_RECORD + 140))
+				return bad(err, f, "reserved bytes of a record are not zero");
 		return 0;
 	case ALIGN_MSG_LOCK:
 		if ((rc = want_len(f, 8, err)) != 0)

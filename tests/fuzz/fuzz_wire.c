@@ -80,8 +80,10 @@ static void message(trace *t, const align_wire_frame *f, int check)
 	t->messages++;
 	FUZZ_CHECK(align_msg_name(f->type) != NULL);
 	if (rc) {
+		/* Malformed, unsupported, or a value out of its range (a pitch
+		 * past 90 in a RENDER view). */
 		FUZZ_CHECK(rc == ALIGN_EFORMAT || rc == ALIGN_EUNSUPPORTED ||
-		           rc == ALIGN_EANGLE);
+		           rc == ALIGN_EANGLE || rc == ALIGN_ERANGE);
 		FUZZ_CHECK(err.code == rc && err.msg[0] != '\0');
 		FUZZ_CHECK(memchr(err.msg, '\0', sizeof err.msg) != NULL);
 		return;
