@@ -118,7 +118,7 @@ $(ALIGND): $(DMN_OBJ) $(LIBA)
 
 $(O)/daemon/%.o: CFLAGS += $(UV_CFLAGS)
 
-$(O)/tests/%: tests/%.c $(LIBA) $(HDRS) tests/testutil.h
+$(O)/tests/%: tests/%.c $(LIBA) $(HDRS) $(wildcard tests/*.h)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  TEST    $@")
 	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -o $@ $< $(LIBA) $(CMOCKA_LIBS) $(LIBDEPS)

@@ -13,26 +13,12 @@
 set -u
 : "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}"
 
-T=$(mktemp -d "${TMPDIR:-/tmp}/it_faults.XXXXXX")
+. "$(dirname "$0")/ringlib.sh"
+ring_harness it_faults 30
 # Under AddressSanitizer (make check) freed memory is held in quarantine;
 # keep it small so that VmRSS shows what the daemon really holds.
 ASAN_OPTIONS=quarantine_size_mb=4${ASAN_OPTIONS:+:$ASAN_OPTIONS}
 export ASAN_OPTIONS
-PIDS=""
-FAILS=0
-
-cleanup() {
-	for p in $PIDS; do kill "$p" 2>/dev/null; kill -CONT "$p" 2>/dev/null; done
-	sleep 0.2
-	for p in $PIDS; do kill -9 "$p" 2>/dev/null; done
-	if [ "$FAILS" -eq 0 ]; then rm -rf "$T"; else echo "logs kept in $T"; fi
-}
-trap cleanup EXIT
-trap 'exit 1' INT TERM HUP
-
-fail() { echo "FAIL: $*"; FAILS=$((FAILS + 1)); }
-ok() { echo "ok: $*"; }
-ctl() { timeout 30 "$ALIGNCTL" "$@"; }
 rss() { awk '/^VmRSS/ {print $2}' "/proc/$1/status" 2>/dev/null || echo 0; }
 pid_of() { cat "$T/$1/n$2.pid"; }
 
@@ -63,8 +49,6 @@ render_again() {
 	ctl render --ring "$T/$rn/ring.conf" $OPTS --angles "$T/angles" --out "$T/$rn/$rd/%02d.exr" \
 		"$@" 2> "$T/$rn/$rd.err"
 }
-
-. "$(dirname "$0")/ringlib.sh"
 
 START=$(date +%s)
 ctl phantom --kind marschner-lobb --size 18 --out "$T/ml.nrrd" > /dev/null || fail "phantom"

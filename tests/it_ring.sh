@@ -9,24 +9,8 @@
 set -u
 : "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}"
 
-T=$(mktemp -d "${TMPDIR:-/tmp}/it_ring.XXXXXX")
-PIDS=""
-FAILS=0
-
-cleanup() {
-	for p in $PIDS; do kill "$p" 2>/dev/null; done
-	sleep 0.2
-	for p in $PIDS; do kill -9 "$p" 2>/dev/null; done
-	if [ "$FAILS" -eq 0 ]; then rm -rf "$T"; else echo "logs kept in $T"; fi
-}
-trap cleanup EXIT
-trap 'exit 1' INT TERM HUP
-
-fail() { echo "FAIL: $*"; FAILS=$((FAILS + 1)); }
-ok() { echo "ok: $*"; }
-ctl() { timeout 20 "$ALIGNCTL" "$@"; }
-
 . "$(dirname "$0")/ringlib.sh"
+ring_harness it_ring 20
 
 # The rotation: small steps, onto, across and off every boundary, a full
 # turn and beyond, and back.

@@ -12,24 +12,8 @@
 set -u
 : "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}"
 
-T=$(mktemp -d "${TMPDIR:-/tmp}/it_ring_render.XXXXXX")
-PIDS=""
-FAILS=0
-
-cleanup() {
-	for p in $PIDS; do kill "$p" 2>/dev/null; done
-	sleep 0.2
-	for p in $PIDS; do kill -9 "$p" 2>/dev/null; done
-	if [ "$FAILS" -eq 0 ]; then rm -rf "$T"; else echo "logs kept in $T"; fi
-}
-trap cleanup EXIT
-trap 'exit 1' INT TERM HUP
-
-fail() { echo "FAIL: $*"; FAILS=$((FAILS + 1)); }
-ok() { echo "ok: $*"; }
-ctl() { timeout 30 "$ALIGNCTL" "$@"; }
-
 . "$(dirname "$0")/ringlib.sh"
+ring_harness it_ring_render 30
 
 START=$(date +%s)
 ctl phantom --kind marschner-lobb --size 18 --out "$T/ml.nrrd" || fail "phantom"

@@ -1,8 +1,32 @@
 # Rings of alignd processes on 127.0.0.1 for the integration drivers
-# (sourced).  The caller defines T (a scratch directory), PIDS (every daemon
-# started, for its exit trap), fail, and ALIGND and ALIGNCTL.  Optional:
+# (sourced).  The caller defines ALIGND and ALIGNCTL, and either calls
+# ring_harness or defines T (a scratch directory), PIDS (every daemon
+# started, for its exit trap) and fail itself.  Optional:
 # RING_KEY (a key file: the ring is keyed, and so is its ring file) and
 # RING_EXTRA (more alignd.conf lines for every node).
+
+# ring_harness NAME [SECONDS]: the scratch directory $T, PIDS and FAILS; an
+# exit trap that stops every daemon (SIGCONT first, in case one is stopped)
+# and keeps the logs only if something failed; fail, ok, and ctl (alignctl
+# bounded to SECONDS, default 20).
+ring_harness() {
+	T=$(mktemp -d "${TMPDIR:-/tmp}/$1.XXXXXX")
+	PIDS=""
+	FAILS=0
+	CTL_SECONDS=${2:-20}
+	trap ring_cleanup EXIT
+	trap 'exit 1' INT TERM HUP
+	fail() { echo "FAIL: $*"; FAILS=$((FAILS + 1)); }
+	ok() { echo "ok: $*"; }
+	ctl() { timeout "$CTL_SECONDS" "$ALIGNCTL" "$@"; }
+}
+
+ring_cleanup() {
+	for p in $PIDS; do kill "$p" 2>/dev/null; kill -CONT "$p" 2>/dev/null; done
+	sleep 0.2
+	for p in $PIDS; do kill -9 "$p" 2>/dev/null; done
+	if [ "$FAILS" -eq 0 ]; then rm -rf "$T"; else echo "logs kept in $T"; fi
+}
 
 # start_ring NAME P: daemons for nodes 0..P-1 of ring NAME, ring file
 # $T/NAME/ring.conf.  Client ports come from the kernel (port 0, read back
