@@ -186,10 +186,14 @@ $(FZ)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(FZ)/libalign.a $(HDRS)
 	$(Q)$(FUZZ_CC) $(CPPFLAGS) -Idaemon $(FUZZ_CFLAGS) -fsanitize=fuzzer -o $@ $< \
 	  $(FUZZ_SRC_$*) $(FZ)/libalign.a $(LIBDEPS)
 
+# FUZZ_RUNS=N FUZZ_SEED=S instead runs N inputs from seed S: a pass bounded
+# in work rather than time, near-repeatable, which is what CI wants.
+FUZZ_BOUND = $(if $(FUZZ_RUNS),-runs=$(FUZZ_RUNS) -seed=$(or $(FUZZ_SEED),1),-max_total_time=$(FUZZ_SECONDS))
+
 define fuzz_run
-	@echo "== fuzz_$(1): $(FUZZ_SECONDS) s"
+	@echo "== fuzz_$(1): $(if $(FUZZ_RUNS),$(FUZZ_RUNS) runs,$(FUZZ_SECONDS) s)"
 	@mkdir -p $(FZ)/corpus/$(1) $(FZ)/crash
-	$(Q)$(FZ)/fuzz_$(1) -max_total_time=$(FUZZ_SECONDS) -max_len=$(FUZZ_LEN_$(1)) \
+	$(Q)$(FZ)/fuzz_$(1) $(FUZZ_BOUND) -max_len=$(FUZZ_LEN_$(1)) \
 	  -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=256 -print_final_stats=1 \
 	  -artifact_prefix=$(FZ)/crash/$(1)- $(patsubst %,-dict=%,$(wildcard tests/fuzz/$(1).dict)) \
 	  $(FZ)/corpus/$(1) tests/fuzz/corpus/$(1) $(wildcard tests/fuzz/regress/$(1))
