@@ -153,6 +153,13 @@ int bench_e2e(bench *b)
 	printf("4. end-to-end frames per second, 1-degree steps%s\n",
 	       ring_render ? "" : " (no 'render --ring' in this alignctl: render --local"
 	                          " and align --ring measured instead)");
+	/* The sphere phantom's values 0..255; render --ring needs the transfer
+	 * function named, since the client does not hold the volume. */
+	char tf[300];
+	snprintf(tf, sizeof tf, "%s/sphere.tf", b->tmp);
+	FILE *tff = fopen(tf, "w");
+	if (!tff || fputs("0 0 0 0 0\n255 1 1 1 0.1\n", tff) < 0 || fclose(tff))
+		return cli_error("bench: cannot write %s", tf);
 	char angles[2][300];
 	for (int s = 0; s < 2; s++) {
 		snprintf(angles[s], sizeof angles[s], "%s/angles%d", b->tmp, s);
@@ -198,8 +205,8 @@ int bench_e2e(bench *b)
 			         idle / 1e6, (rss - (double)idle) / vb);
 			bench_add(b, m, "MB", rss / 1e6, vb / 1e6, NAN, GOAL_LE, 1.1, note);
 			char *al[] = {(char *)b->alignctl, "align", "--ring", r.file, "--angles", angles[s], NULL};
-			char *rr[] = {(char *)b->alignctl, "render", "--ring", r.file, "--angles", angles[s],
-			              "--out", "-", "--stats", NULL};
+			char *rr[] = {(char *)b->alignctl, "render", "--ring", r.file, "--tf", tf, "--angles",
+			              angles[s], "--out", "-", "--stats", NULL};
 			double wall, fps = run_fps(b, ring_render ? rr : al, frames[s], &wall, "ring");
 			if (i == 0)
 				ring1[s] = fps;
