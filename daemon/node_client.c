@@ -221,12 +221,7 @@ void node__origin_granted(node *n)
 		node__fail(n, rc, 1, "node %u: cannot align: %s", n->q, align_strerror(rc));
 		return;
 	}
-	if (n->p > 1 && node__send_ring(n, +1, &m)) {
-		node__fail(n, ALIGN_ECONN, 1, "node %u: link to node %u is down", n->q,
-		           node__next(n, +1));
-		return;
-	}
-	node__exec_advance(n);
+	node__exec_launch(n, &m);
 }
 
 void node__origin_report(node *n, const align_msg *r)

@@ -217,6 +217,16 @@ static void finish(node *n)
 	}
 }
 
+void node__exec_launch(node *n, const align_msg *m)
+{
+	if (n->p > 1 && node__send_ring(n, +1, m)) {
+		node__fail(n, ALIGN_ECONN, 1, "node %u: link to node %u is down", n->q,
+		           node__next(n, +1));
+		return;
+	}
+	node__exec_advance(n);
+}
+
 void node__exec_advance(node *n)
 {
 	exec *e = &n->ex;

@@ -188,6 +188,9 @@ int node__exec_start(node *n, uint32_t seq, uint32_t origin, double yaw, unsigne
 void node__exec_round(node *n, int from, const align_msg *m);
 void node__exec_abort(node *n);
 void node__exec_advance(node *n);
+/* At the origin, once its own plan is set up: pass the operation m to the
+ * right neighbour (failing it everywhere if that link is down), then run. */
+void node__exec_launch(node *n, const align_msg *m);
 
 /* node_render.c */
 int node__render_client(node *n, client *cl, const align_msg *m);

@@ -269,12 +269,7 @@ void node__render_granted(node *n)
 		node__fail(n, rc, 1, "node %u: cannot render: %s", n->q, align_strerror(rc));
 		return;
 	}
-	if (n->p > 1 && node__send_ring(n, +1, &m)) {
-		node__fail(n, ALIGN_ECONN, 1, "node %u: link to node %u is down", n->q,
-		           node__next(n, +1));
-		return;
-	}
-	node__exec_advance(n);
+	node__exec_launch(n, &m);
 }
 
 int node__render_begin(node *n, const align_msg *m, uint32_t seq)

@@ -151,6 +151,8 @@ typedef struct align__tflut align__tflut;
 int align__render_slots(const align_slab *sl, const align_volume *vol, const align_tf *tf,
                         const align__tflut *lut, const align_render_opts *o, align_base *b,
                         size_t h0, size_t h1, align_render_stats *st);
+/* Add b's counts into a (a may be NULL). */
+void align__render_stats_add(align_render_stats *a, const align_render_stats *b);
 /* The per-frame tables of the ray loop (render.c): the transfer function
  * for the step length align__render_lut_dt() gives, its emptiness, and the
  * specular power of o. */

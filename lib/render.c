@@ -735,9 +735,11 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 		size_t slot = align_slab_held_slot(sl, h);
 		ray r;
 		memset(&r, 0, sizeof r);
+		size_t near[2 * MAXPAD + 1]; /* slot i + sigma*d, for d = -pad..pad */
 		for (int d = -e.pad; d <= e.pad; d++) {
 			int64_t sd = ((int64_t)slot + e.sigma * d) % (int64_t)e.n;
-			r.col[d + MAXPAD] = align__slab_column(sl, (size_t)(sd < 0 ? sd + (int64_t)e.n : sd));
+			near[d + MAXPAD] = (size_t)(sd < 0 ? sd + (int64_t)e.n : sd);
+			r.col[d + MAXPAD] = align__slab_column(sl, near[d + MAXPAD]);
 			if (!r.col[d + MAXPAD])
 				rc = ALIGN_ESTATE; /* the layout holds every pad: cannot happen */
 		}
@@ -745,11 +747,8 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 			break;
 		if (skip) {
 			const float *mm[2 * MAXPAD + 1];
-			for (int d = -spad; d <= spad; d++) {
-				int64_t sd = ((int64_t)slot + e.sigma * d) % (int64_t)e.n;
-				mm[d + spad] = summary(&e, &sc, (size_t)(sd < 0 ? sd + (int64_t)e.n : sd),
-				                       r.col[d + MAXPAD]);
-			}
+			for (int d = -spad; d <= spad; d++)
+				mm[d + spad] = summary(&e, &sc, near[d + MAXPAD], r.col[d + MAXPAD]);
 			build_live(&e, mm, ncols, live);
 			e.live = live;
 		}
@@ -769,13 +768,18 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 	free(live);
 	for (int c = 0; c < sc.count; c++)
 		free(sc.mm[c]);
-	if (st) {
-		st->rays += local.rays;
-		st->samples += local.samples;
-		st->skipped += local.skipped;
-		st->terminated += local.terminated;
-	}
+	align__render_stats_add(st, &local);
 	return rc;
+}
+
+void align__render_stats_add(align_render_stats *a, const align_render_stats *b)
+{
+	if (!a)
+		return;
+	a->rays += b->rays;
+	a->samples += b->samples;
+	a->skipped += b->skipped;
+	a->terminated += b->terminated;
 }
 
 int align_render_slab(const align_slab *sl, const align_volume *vol, const align_tf *tf,

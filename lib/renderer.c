@@ -65,10 +65,7 @@ static void *render_worker(void *arg)
 			atomic_store(&j->rc, rc);
 	}
 	pthread_mutex_lock(&j->lock);
-	j->st.rays += st.rays;
-	j->st.samples += st.samples;
-	j->st.skipped += st.skipped;
-	j->st.terminated += st.terminated;
+	align__render_stats_add(&j->st, &st);
 	pthread_mutex_unlock(&j->lock);
 	return NULL;
 }
@@ -107,10 +104,7 @@ static int render_all(align_renderer *r, align_render_stats *st)
 		pthread_join(th[i], NULL);
 	pthread_mutex_destroy(&j.lock);
 	align__tflut_destroy(lut);
-	st->rays += j.st.rays;
-	st->samples += j.st.samples;
-	st->skipped += j.st.skipped;
-	st->terminated += j.st.terminated;
+	align__render_stats_add(st, &j.st);
 	return atomic_load(&j.rc);
 }
 
