@@ -60,6 +60,11 @@ ALIGNCTL := client/alignctl
 ALIGND   := daemon/alignd
 endif
 
+# gcc's -O2 vectorizes only loops of known trip counts; the ray caster's
+# row loops are not, so the library asks for its cost model instead.
+VECFLAGS := $(shell $(CC) -fvect-cost-model=dynamic -Werror -E -x c /dev/null >/dev/null 2>&1 && \
+              echo -fvect-cost-model=dynamic)
+
 CPPFLAGS += -Iinclude -D_DEFAULT_SOURCE
 CFLAGS   += $(WARN) $(OPT) $(SANFLAGS) -fPIC -fvisibility=hidden $(EXR_CFLAGS) $(SODIUM_CFLAGS)
 LDFLAGS  += $(SANFLAGS)
@@ -110,6 +115,7 @@ $(ALIGNCTL): $(CLI_OBJ) $(LIBA)
 	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIBA) $(VOLPACK_LIBS) $(LIBDEPS)
 
 $(O)/client/bench_volpack.o: CPPFLAGS += $(VOLPACK_CPPFLAGS)
+$(O)/lib/%.o: CFLAGS += $(VECFLAGS)
 
 $(ALIGND): $(DMN_OBJ) $(LIBA)
 	@mkdir -p $(dir $@)

@@ -20,7 +20,7 @@ typedef struct bench_row {
 	double ratio;        /* NaN: none */
 	int goal_kind;       /* GOAL_* on ratio */
 	double goal;
-	char note[96];
+	char note[200];
 } bench_row;
 
 typedef struct bench {

@@ -172,7 +172,8 @@ out:
 
 /* ms per frame of align_renderer over the views (1 node). */
 static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, int classify,
-                      unsigned threads, unsigned passes, double split[3])
+                      unsigned threads, unsigned passes, double split[3],
+                      align_render_stats *rs)
 {
 	align_render_opts o;
 	align_render_opts_default(&o);
@@ -193,6 +194,7 @@ static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, i
 	unsigned frames = 0;
 	int rc = 0;
 	split[0] = split[1] = split[2] = 0;
+	memset(rs, 0, sizeof *rs);
 	for (unsigned p = 0; p <= passes && rc == 0; p++)
 		for (size_t i = 0; i < NVIEWS && rc == 0; i++) {
 			align_frame_stats st;
@@ -202,6 +204,8 @@ static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, i
 				t += proc_now() - t0;
 				frames++;
 				split[0] += st.align_s, split[1] += st.render_s, split[2] += st.warp_s;
+				rs->rays += st.render.rays, rs->samples += st.render.samples;
+				rs->skipped += st.render.skipped, rs->terminated += st.render.terminated;
 			}
 			if (p == 0 && i == 0 && sampling == ALIGN_SAMPLE_BILINEAR && threads == 0 &&
 			    classify == ALIGN_CLASSIFY_POST && getenv("BENCH_IMAGES")) {
@@ -219,6 +223,10 @@ static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, i
 	align_renderer_destroy(r);
 	for (int k = 0; k < 3; k++)
 		split[k] = frames ? split[k] / frames * 1e3 : 0;
+	if (frames) {
+		rs->rays /= frames, rs->samples /= frames;
+		rs->skipped /= frames, rs->terminated /= frames;
+	}
 	return rc ? NAN : t / frames * 1e3;
 }
 
@@ -259,13 +267,19 @@ int bench_volpack(bench *b)
 	};
 	int rc = CLI_OK;
 	for (size_t i = 0; i < sizeof runs / sizeof runs[0]; i++) {
-		double split[3], ms = ours_ms(v, tf, runs[i].sampling, runs[i].classify,
-		                              runs[i].threads, passes, split);
+		double split[3];
+		align_render_stats rs = {0, 0, 0, 0};
+		double ms = ours_ms(v, tf, runs[i].sampling, runs[i].classify, runs[i].threads,
+		                    passes, split, &rs);
 		if (isnan(ms))
 			rc = cli_error("bench: %s failed", runs[i].name);
-		char note[96];
-		snprintf(note, sizeof note, "per frame: align %.2f + render %.2f + warp %.2f ms; ert 0.99",
-		         split[0], split[1], split[2]);
+		char note[200];
+		snprintf(note, sizeof note,
+		         "per frame: align %.2f + render %.2f + warp %.2f ms; ert 0.99; "
+		         "%llu rays, %llu samples, %llu skipped, %llu stopped early",
+		         split[0], split[1], split[2], (unsigned long long)rs.rays,
+		         (unsigned long long)rs.samples, (unsigned long long)rs.skipped,
+		         (unsigned long long)rs.terminated);
 		bench_add(b, runs[i].name, "ms", ms, vp, NAN, GOAL_LE, runs[i].goal, note);
 	}
 	align_tf_destroy(tf);

@@ -12,173 +12,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "internal.h"
+#include "render_int.h"
 
-#define MAXPAD 3
 
-/*
- * The transfer function as a table at LUT_BINS + 1 evenly spaced values
- * between its first and last point, interpolated linearly; below and above
- * them its end colours, as the transfer function clamps.  A lookup is a few
- * instructions where the function's own evaluation is a search.  With a
- * step length dt > 0 the table holds what one step of that length adds,
- * (a r, a g, a b, a) with a = 1 - exp(-sigma dt) -- no exponential per
- * sample; with dt = 0, (sigma r, sigma g, sigma b, sigma), for
- * pre-classification, which interpolates densities.
- */
-#define LUT_BINS 1024 /* 16 KiB of floats: the table stays in L1 */
-
-struct align__tflut {
-	double lo, hi, scale, dt;
-	double below[4], above[4];
-	float c[LUT_BINS + 1][4];
-	/* Emptiness: live[j] counts the bins below j where the function is
-	 * not transparent (bin j spans values j and j+1 of the table). */
-	uint16_t live[LUT_BINS + 1];
-	int below_live, above_live;
-	const align_tf *tf;
-	/* Specular term pow(x, shininess) for x in [0, 1]. */
-	double shininess;
-	float spec[LUT_BINS + 1];
-};
-
-static void entry(const align_tf *tf, double v, double dt, double c[4])
-{
-	float t[4];
-	align_tf_eval(tf, v, t);
-	double s = isfinite(t[3]) && t[3] > 0 ? t[3] : 0, w = dt > 0 ? -expm1(-s * dt) : s;
-	for (int k = 0; k < 3; k++)
-		c[k] = w * (isfinite(t[k]) ? t[k] : 0);
-	c[3] = w;
-}
-
-int align__tflut_create(align__tflut **out, const align_tf *tf, const align_render_opts *o,
-                        const align_base_geom *g)
-{
-	double dt = align__render_lut_dt(o, g);
-	align__tflut *L = malloc(sizeof *L);
-	if (!L)
-		return ALIGN_ENOMEM;
-	L->tf = tf;
-	align_tf_point(tf, 0, &L->lo, NULL);
-	align_tf_point(tf, align_tf_points(tf) - 1, &L->hi, NULL);
-	L->dt = dt;
-	entry(tf, -INFINITY, dt, L->below);
-	entry(tf, INFINITY, dt, L->above);
-	/* Halving keeps hi - lo finite across the whole double range. */
-	double half = L->hi * 0.5 - L->lo * 0.5;
-	L->scale = half > 0 ? LUT_BINS / 2 / half : 0;
-	for (size_t j = 0; j <= LUT_BINS; j++) {
-		double c[4];
-		entry(tf, L->scale > 0 ? L->lo + 2 * (half * ((double)j / LUT_BINS)) : L->lo, dt, c);
-		for (int k = 0; k < 4; k++)
-			L->c[j][k] = (float)c[k];
-	}
-	L->below_live = L->below[3] > 0;
-	L->above_live = L->above[3] > 0;
-	L->live[0] = 0;
-	for (size_t j = 0; j < LUT_BINS; j++) {
-		double a = L->lo + 2 * (half * ((double)j / LUT_BINS));
-		double b = j + 1 == LUT_BINS ? L->hi : L->lo + 2 * (half * ((double)(j + 1) / LUT_BINS));
-		L->live[j + 1] = (uint16_t)(L->live[j] + (L->scale > 0 && !align_tf_empty(tf, a, b)));
-	}
-	L->shininess = o->shininess;
-	for (size_t j = 0; j <= LUT_BINS; j++)
-		L->spec[j] = (float)pow((double)j / LUT_BINS, o->shininess);
-	*out = L;
-	return 0;
-}
-
-double align__tflut_dt(const align__tflut *L)
-{
-	return L->dt;
-}
-
-/* Is the transfer function transparent on all of [a, b]?  Conservative:
- * a bin of the table either side is counted too, so rounding can only
- * make it say "no". */
-static int lut_empty(const align__tflut *L, double a, double b)
-{
-	if ((a < L->lo && L->below_live) || (b > L->hi && L->above_live))
-		return 0;
-	if (b < L->lo || a > L->hi)
-		return 1;
-	if (!(L->scale > 0))
-		return align_tf_empty(L->tf, a, b);
-	double xa = (a * 0.5 - L->lo * 0.5) * L->scale * 2, xb = (b * 0.5 - L->lo * 0.5) * L->scale * 2;
-	long ja = xa > 1 ? (long)xa - 1 : 0, jb = xb < LUT_BINS - 2 ? (long)xb + 2 : LUT_BINS;
-	return L->live[jb] == L->live[ja];
-}
-
-static inline double spec_pow(const align__tflut *L, double x)
-{
-	double f = x * LUT_BINS;
-	size_t i = f < LUT_BINS ? (size_t)f : LUT_BINS - 1;
-	double t = f - (double)i;
-	return L->spec[i] + t * ((double)L->spec[i + 1] - L->spec[i]);
-}
-
-void align__tflut_destroy(align__tflut *L)
-{
-	free(L);
-}
-
-static inline void lut_eval(const align__tflut *L, double v, double c[4])
-{
-	const double *a;
-	if (v >= L->lo && v <= L->hi && L->scale > 0) {
-		double x = (v * 0.5 - L->lo * 0.5) * L->scale * 2;
-		size_t i = x < LUT_BINS ? (size_t)x : LUT_BINS - 1;
-		double f = x - (double)i;
-		const float *p = L->c[i], *q = L->c[i + 1];
-		for (int k = 0; k < 4; k++)
-			c[k] = p[k] + f * ((double)q[k] - p[k]);
-		return;
-	}
-	if (v < L->lo)
-		a = L->below;
-	else if (v > L->hi)
-		a = L->above;
-	else if (v == L->lo) {
-		for (int k = 0; k < 4; k++) /* a single value: the later point of a step */
-			c[k] = L->c[0][k];
-		return;
-	} else {
-		c[0] = c[1] = c[2] = c[3] = 0; /* NaN */
-		return;
-	}
-	for (int k = 0; k < 4; k++)
-		c[k] = a[k];
-}
-
-typedef struct env {
-	const align_base_geom *g;
-	const align__tflut *lut;
-	const align_render_opts *o;
-	const align_tf *tf;
-	const int32_t *P;
-	int type, sigma, pad, ua, ma;
-	size_t vb, rowstride, n;
-	int32_t eu, em, ey;    /* extents along u, m and y */
-	double cm, cy;
-	double spc[3];         /* spacing along u, y, m */
-	double L[ALIGN_MAX_LIGHTS][3], H[ALIGN_MAX_LIGHTS][3]; /* in (u, y, m) world axes */
-	double dt;             /* world length between samples */
-	int post, lit;
-	/* Empty-space skipping: per plane k and block of SKIP_ROWS rows, 0 if
-	 * the transfer function is transparent over every value a sample in
-	 * planes k..k+1 and that block can reconstruct from (the ray's slot
-	 * and its sampling neighbours); NULL when not skipping. */
-	const unsigned char *live;
-	size_t nb;
-} env;
-
-#define SKIP_ROWS 8
-
-typedef struct ray {
-	const unsigned char *col[2 * MAXPAD + 1];
-	int32_t U0;
-} ray;
 
 void align_render_opts_default(align_render_opts *o)
 {
@@ -223,24 +59,8 @@ int align_render_pad(const align_render_opts *o)
 	return o->sampling + lit;
 }
 
-static inline float load(const unsigned char *p, int type)
-{
-	switch (type) {
-	case ALIGN_U8: return *p;
-	case ALIGN_U16: { uint16_t v; memcpy(&v, p, 2); return v; }
-	case ALIGN_I16: { int16_t v; memcpy(&v, p, 2); return v; }
-	default: { float v; memcpy(&v, p, 4); return v; }
-	}
-}
 
 /* Voxel (U, y, k), inside the volume by the caller's checks. */
-/* The ray loop is compiled once per voxel type (cast_typed below): the
- * type travels as a constant argument through these always-inlined steps. */
-#if defined(__GNUC__)
-#define HOT static inline __attribute__((always_inline))
-#else
-#define HOT static inline
-#endif
 
 HOT float vox(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, int type)
 {
@@ -249,18 +69,6 @@ HOT float vox(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, int t
 	return load(c + (size_t)k * e->rowstride + (size_t)y * e->vb, type);
 }
 
-/* floor() for the coordinates of a march (|x| < 2^31): a libm call on
- * baseline x86-64, this is two instructions. */
-static inline double ffloor(double x)
-{
-	double t = (double)(int64_t)x;
-	return t - (t > x);
-}
-
-static inline int32_t clampi(int32_t v, int32_t lo, int32_t hi)
-{
-	return v < lo ? lo : v > hi ? hi : v;
-}
 
 /* Central-difference gradient at voxel (U, y, k) in world units along
  * (u, y, m), one-sided at the volume's faces. */
@@ -274,25 +82,6 @@ HOT void grad(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, doubl
 	g[2] = b > a ? ((double)vox(e, r, U, y, b, type) - vox(e, r, U, y, a, type)) / ((b - a) * e->spc[2]) : 0;
 }
 
-/* A reconstructed sample: scalar or classified colour, and its gradient. */
-typedef struct sample {
-	double v;        /* scalar (post-classification, MIP) */
-	double c[4];     /* pre-classification: sigma*r, sigma*g, sigma*b, sigma */
-	double g[3];
-} sample;
-
-static inline void classify(const env *e, double v, double c[4])
-{
-	lut_eval(e->lut, v, c);
-}
-
-/* Which table a pass needs: opacity per step for post-classification
- * (and MIP, which reads none), densities for pre-classification. */
-double align__render_lut_dt(const align_render_opts *o, const align_base_geom *g)
-{
-	return o->classify == ALIGN_CLASSIFY_PRE && o->mode == ALIGN_MODE_COMPOSITE
-	       ? 0 : g->step / o->samples;
-}
 
 /* Accumulate corner (U, y, k) with weight w into the sample. */
 HOT void corner(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, double w,
@@ -329,8 +118,27 @@ HOT void plane(const env *e, const ray *r, double u, double y, int32_t k, double
 	corner(e, r, U + 1, Y + 1, k, w * au * ay, s, type);
 }
 
-/* Reconstruct at (u, y, m); 0 if the sample lies outside the volume. */
-HOT int reconstruct(const env *e, const ray *r, double u, double y, double m, sample *s, int type)
+/* Whether the pass's filter can sample at (u, y, m): inside the volume. */
+HOT int inside(const env *e, const ray *r, double u, double y, double m)
+{
+	if (e->o->sampling == ALIGN_SAMPLE_NEAREST) {
+		int32_t k = (int32_t)ffloor(m + 0.5), Y = (int32_t)ffloor(y + 0.5);
+		if (k < 0 || k >= e->em || Y < 0 || Y >= e->ey)
+			return 0;
+		int32_t U = r->U0 + e->P[k];
+		return U >= 0 && U < e->eu;
+	}
+	if (!(u >= 0 && u <= e->eu - 1 && y >= 0 && y <= e->ey - 1))
+		return 0;
+	if (e->o->sampling == ALIGN_SAMPLE_BILINEAR) {
+		int32_t k = (int32_t)ffloor(m + 0.5);
+		return k >= 0 && k < e->em;
+	}
+	return m >= 0 && m <= e->em - 1;
+}
+
+/* Reconstruct at (u, y, m), inside() the volume. */
+HOT void reconstruct(const env *e, const ray *r, double u, double y, double m, sample *s, int type)
 {
 	s->v = 0;
 	if (!e->post)
@@ -339,36 +147,21 @@ HOT int reconstruct(const env *e, const ray *r, double u, double y, double m, sa
 		s->g[0] = s->g[1] = s->g[2] = 0;
 	if (e->o->sampling == ALIGN_SAMPLE_NEAREST) {
 		int32_t k = (int32_t)ffloor(m + 0.5), Y = (int32_t)ffloor(y + 0.5);
-		if (k < 0 || k >= e->em || Y < 0 || Y >= e->ey)
-			return 0;
-		int32_t U = r->U0 + e->P[k];
-		if (U < 0 || U >= e->eu)
-			return 0;
-		corner(e, r, U, Y, k, 1, s, type);
-		return 1;
+		corner(e, r, r->U0 + e->P[k], Y, k, 1, s, type);
+	} else if (e->o->sampling == ALIGN_SAMPLE_BILINEAR) {
+		plane(e, r, u, y, (int32_t)ffloor(m + 0.5), 1, s, type);
+	} else {
+		double fm = ffloor(m), am = m - fm;
+		int32_t k = (int32_t)fm;
+		plane(e, r, u, y, k, 1 - am, s, type);
+		if (am > 0)
+			plane(e, r, u, y, k + 1, am, s, type);
 	}
-	if (!(u >= 0 && u <= e->eu - 1 && y >= 0 && y <= e->ey - 1))
-		return 0;
-	if (e->o->sampling == ALIGN_SAMPLE_BILINEAR) {
-		int32_t k = (int32_t)ffloor(m + 0.5);
-		if (k < 0 || k >= e->em)
-			return 0;
-		plane(e, r, u, y, k, 1, s, type);
-		return 1;
-	}
-	if (!(m >= 0 && m <= e->em - 1))
-		return 0;
-	double fm = ffloor(m), am = m - fm;
-	int32_t k = (int32_t)fm;
-	plane(e, r, u, y, k, 1 - am, s, type);
-	if (am > 0)
-		plane(e, r, u, y, k + 1, am, s, type);
-	return 1;
 }
 
 /* Blinn-Phong on colour rgb with gradient g (world units along u, y, m),
  * two-sided: a surface is lit from whichever side faces the viewer. */
-static void shade(const env *e, const double g[3], double rgb[3])
+void align__shade(const env *e, const double g[3], double rgb[3])
 {
 	double n2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
 	if (!(n2 > 0) || !isfinite(n2))
@@ -387,7 +180,7 @@ static void shade(const env *e, const double g[3], double rgb[3])
 }
 
 /* t-interval on which a + b t stays in [lo, hi], intersected into [*t0, *t1]. */
-static void clip(double a, double b, double lo, double hi, double *t0, double *t1)
+void align__clip(double a, double b, double lo, double hi, double *t0, double *t1)
 {
 	if (b == 0) {
 		if (a < lo || a > hi)
@@ -418,15 +211,15 @@ HOT void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render
 	if (!g->ymajor) {
 		t1 = e->em - 0.5;
 		um = r->U0 - e->cm * s;
-		clip(um, s, -0.5, e->eu - 0.5, &t0, &t1);
-		clip(V0 - e->cm * ty, ty, -0.5, e->ey - 0.5, &t0, &t1);
+		align__clip(um, s, -0.5, e->eu - 0.5, &t0, &t1);
+		align__clip(V0 - e->cm * ty, ty, -0.5, e->ey - 0.5, &t0, &t1);
 		mm = 0;
 	} else {
 		t1 = e->ey - 0.5;
 		mm = V0 - e->cy * ty;
 		um = r->U0 - e->cm * s;
-		clip(mm, ty, -0.5, e->em - 0.5, &t0, &t1);
-		clip(um + s * mm, s * ty, -1.5, e->eu + 0.5, &t0, &t1);
+		align__clip(mm, ty, -0.5, e->em - 0.5, &t0, &t1);
+		align__clip(um + s * mm, s * ty, -1.5, e->eu + 0.5, &t0, &t1);
 	}
 	out[0] = out[1] = out[2] = out[3] = 0;
 	if (t0 > t1)
@@ -443,6 +236,8 @@ HOT void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render
 			m = t, y = V0 + (t - e->cm) * ty;
 		else
 			y = t, m = mm + ty * t;
+		if (!inside(e, r, um + s * m, y, m))
+			continue;
 		if (e->live) {
 			double fm = ffloor(m), fy = ffloor(y);
 			int32_t k = clampi((int32_t)fm, 0, e->em - 1);
@@ -453,8 +248,7 @@ HOT void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render
 			}
 		}
 		sample smp;
-		if (!reconstruct(e, r, um + s * m, y, m, &smp, type))
-			continue;
+		reconstruct(e, r, um + s * m, y, m, &smp, type);
 		st->samples++;
 		if (e->o->mode == ALIGN_MODE_MIP) {
 			if (smp.v > vmax)
@@ -462,34 +256,8 @@ HOT void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render
 			any = 1;
 			continue;
 		}
-		/* c: what this step adds, opacity-weighted, and its opacity. */
-		double c[4], alpha;
-		if (e->post) {
-			classify(e, smp.v, c);
-			alpha = c[3];
-		} else {
-			/* Densities interpolated: opacity per unit length over
-			 * this step's world length. */
-			double sigma = smp.c[3];
-			alpha = sigma > 0 ? -expm1(-sigma * e->dt) : 0;
-			for (int i = 0; i < 3; i++)
-				c[i] = sigma > 0 ? smp.c[i] / sigma * alpha : 0;
-		}
-		if (!(alpha > 0))
-			continue;
-		if (e->lit) {
-			double rgb[3] = {c[0] / alpha, c[1] / alpha, c[2] / alpha};
-			shade(e, smp.g, rgb);
-			for (int i = 0; i < 3; i++)
-				c[i] = alpha * (isfinite(rgb[i]) ? rgb[i] : 0);
-		}
-		for (int i = 0; i < 3; i++)
-			C[i] += T * c[i];
-		T *= 1 - alpha;
-		if (e->o->ert > 0 && 1 - T >= e->o->ert) {
-			st->terminated++;
+		if (accumulate(e, &smp, C, &T, st))
 			break;
-		}
 	}
 	if (e->o->mode == ALIGN_MODE_MIP) {
 		if (any && isfinite(vmax)) {
@@ -583,6 +351,10 @@ CAST_TYPED(cast_f32, ALIGN_F32)
 
 static void cast_column(const env *e, const ray *r, float *col, align_render_stats *st)
 {
+	if (e->bt) {
+		align__march_column(e, r, col, st);
+		return;
+	}
 	switch (e->type) {
 	case ALIGN_U8: cast_u8(e, r, col, st); break;
 	case ALIGN_U16: cast_u16(e, r, col, st); break;
@@ -591,55 +363,80 @@ static void cast_column(const env *e, const ray *r, float *col, align_render_sta
 	}
 }
 
-/* Min and max of one column per plane and row block (rows one past the
- * block on each side, for interpolation), over the volume's planes.  One
- * loop per voxel type: this pass reads every voxel a PU holds. */
-#define SUMMARIZE(T, CONV)                                                          \
-	for (int32_t k = 0; k < e->em; k++) {                                       \
-		const unsigned char *c = col + (size_t)k * e->rowstride;            \
-		for (size_t b = 0; b < e->nb; b++) {                                \
-			int32_t y0 = (int32_t)(b * SKIP_ROWS) - 1, y1 = (int32_t)((b + 1) * SKIP_ROWS); \
-			y0 = y0 < 0 ? 0 : y0;                                       \
-			y1 = y1 > e->ey - 1 ? e->ey - 1 : y1;                       \
-			T lo, hi, v;                                                \
-			memcpy(&lo, c + (size_t)y0 * sizeof(T), sizeof(T));         \
-			hi = lo;                                                    \
-			for (int32_t y = y0 + 1; y <= y1; y++) {                    \
-				memcpy(&v, c + (size_t)y * sizeof(T), sizeof(T));   \
-				lo = v < lo ? v : lo;                               \
-				hi = v > hi ? v : hi;                               \
-			}                                                           \
-			mm[2 * ((size_t)k * e->nb + b)] = CONV(lo);                 \
-			mm[2 * ((size_t)k * e->nb + b) + 1] = CONV(hi);             \
-		}                                                                   \
-	}
-#define AS_FLOAT(x) ((float)(x))
-
-static void summarize(const env *e, const unsigned char *col, float *mm)
+/*
+ * Column summaries: per plane k and block b of SKIP_ROWS rows, the range
+ * of values there (rows one past the block on each side, for
+ * interpolation) as the transfer function's interval indices, lo at
+ * mm[k * nb + b] and hi at mm[(em + k) * nb + b].  This pass reads every
+ * voxel a PU holds, so u8 -- the common case -- gets a loop of its own.
+ */
+static void block_rows(const env *e, size_t b, int32_t *y0, int32_t *y1)
 {
-	switch (e->type) {
-	case ALIGN_U8: SUMMARIZE(uint8_t, AS_FLOAT) break;
-	case ALIGN_U16: SUMMARIZE(uint16_t, AS_FLOAT) break;
-	case ALIGN_I16: SUMMARIZE(int16_t, AS_FLOAT) break;
-	default: {
-		/* Floats: NaN compares false both ways, so a block whose first
-		 * voxel is NaN must not pin lo and hi; start from the infinities. */
-		for (int32_t k = 0; k < e->em; k++)
-			for (size_t b = 0; b < e->nb; b++) {
-				int32_t y0 = (int32_t)(b * SKIP_ROWS) - 1, y1 = (int32_t)((b + 1) * SKIP_ROWS);
-				y0 = y0 < 0 ? 0 : y0;
-				y1 = y1 > e->ey - 1 ? e->ey - 1 : y1;
-				float lo = INFINITY, hi = -INFINITY, v;
-				const unsigned char *c = col + (size_t)k * e->rowstride;
-				for (int32_t y = y0; y <= y1; y++) {
-					memcpy(&v, c + (size_t)y * 4, 4);
-					lo = v < lo ? v : lo;
-					hi = v > hi ? v : hi;
-				}
-				mm[2 * ((size_t)k * e->nb + b)] = lo;
-				mm[2 * ((size_t)k * e->nb + b) + 1] = hi;
+	*y0 = (int32_t)(b * SKIP_ROWS) - 1, *y1 = (int32_t)((b + 1) * SKIP_ROWS);
+	*y0 = *y0 < 0 ? 0 : *y0;
+	*y1 = *y1 > e->ey - 1 ? e->ey - 1 : *y1;
+}
+
+#define MIN8(a, b) ((a) < (b) ? (a) : (b))
+#define MAX8(a, b) ((a) > (b) ? (a) : (b))
+
+/* u8: minima and maxima over windows of 2, 4 and 8 rows, each a pass the
+ * compiler vectorizes; a block's 10 rows are then two windows. */
+static void summarize_u8(const env *e, const unsigned char *col, uint16_t *mm, uint8_t *w)
+{
+	const align__tflut *L = e->lut;
+	int32_t ey = e->ey;
+	uint8_t *lo2 = w, *hi2 = w + ey, *lo8 = w + 2 * (size_t)ey, *hi8 = w + 3 * (size_t)ey;
+	for (int32_t k = 0; k < e->em; k++) {
+		const uint8_t *p = col + (size_t)k * e->rowstride;
+		for (int32_t y = 0; y + 1 < ey; y++)
+			lo2[y] = MIN8(p[y], p[y + 1]), hi2[y] = MAX8(p[y], p[y + 1]);
+		for (int32_t y = 0; y + 3 < ey; y++)
+			lo8[y] = MIN8(lo2[y], lo2[y + 2]), hi8[y] = MAX8(hi2[y], hi2[y + 2]);
+		for (int32_t y = 0; y + 7 < ey; y++)
+			lo8[y] = MIN8(lo8[y], lo8[y + 4]), hi8[y] = MAX8(hi8[y], hi8[y + 4]);
+		for (size_t b = 0; b < e->nb; b++) {
+			int32_t y0, y1;
+			block_rows(e, b, &y0, &y1);
+			uint8_t lo, hi;
+			if (y1 - y0 >= 7) { /* [y0, y0 + 7] and [y1 - 1, y1] */
+				lo = MIN8(lo8[y0], lo2[y1 - 1]);
+				hi = MAX8(hi8[y0], hi2[y1 - 1]);
+			} else { /* a short block at the last face */
+				lo = hi = p[y0];
+				for (int32_t y = y0 + 1; y <= y1; y++)
+					lo = MIN8(lo, p[y]), hi = MAX8(hi, p[y]);
 			}
+			mm[(size_t)k * e->nb + b] = L->u8lo[lo];
+			mm[((size_t)e->em + k) * e->nb + b] = L->u8hi[hi];
+		}
 	}
+}
+
+static void summarize(const env *e, const unsigned char *col, uint16_t *mm, uint8_t *w)
+{
+	if (e->type == ALIGN_U8) {
+		summarize_u8(e, col, mm, w);
+		return;
+	}
+	for (int32_t k = 0; k < e->em; k++) {
+		const unsigned char *c = col + (size_t)k * e->rowstride;
+		for (size_t b = 0; b < e->nb; b++) {
+			int32_t y0, y1;
+			block_rows(e, b, &y0, &y1);
+			/* NaN compares false both ways, so it never enters a
+			 * range: a NaN sample is transparent anyway.  A block of
+			 * NaN alone stays an empty range (lo > hi). */
+			double lo = INFINITY, hi = -INFINITY;
+			for (int32_t y = y0; y <= y1; y++) {
+				double v = load(c + (size_t)y * e->vb, e->type);
+				lo = v < lo ? v : lo;
+				hi = v > hi ? v : hi;
+			}
+			int none = !(lo <= hi);
+			mm[(size_t)k * e->nb + b] = none ? LUT_BINS + 2 : align__lut_lo_index(e->lut, lo);
+			mm[((size_t)e->em + k) * e->nb + b] = none ? 0 : align__lut_hi_index(e->lut, hi);
+		}
 	}
 }
 
@@ -647,12 +444,13 @@ static void summarize(const env *e, const unsigned char *col, float *mm)
  * of slots slides along a PU: each column is summarized once per call. */
 typedef struct sumcache {
 	size_t slot[2 * MAXPAD + 2];
-	float *mm[2 * MAXPAD + 2];
+	uint16_t *mm[2 * MAXPAD + 2];
 	unsigned long used[2 * MAXPAD + 2], clock;
 	int count;
+	uint8_t *w; /* summarize_u8's windows */
 } sumcache;
 
-static const float *summary(const env *e, sumcache *sc, size_t slot, const unsigned char *col)
+static const uint16_t *summary(const env *e, sumcache *sc, size_t slot, const unsigned char *col)
 {
 	int victim = 0;
 	for (int i = 0; i < sc->count; i++) {
@@ -665,28 +463,33 @@ static const float *summary(const env *e, sumcache *sc, size_t slot, const unsig
 	}
 	sc->slot[victim] = slot;
 	sc->used[victim] = ++sc->clock;
-	summarize(e, col, sc->mm[victim]);
+	summarize(e, col, sc->mm[victim], sc->w);
 	return sc->mm[victim];
 }
 
 /* The skip table of one ray slot from the summaries of its neighbourhood:
- * live if the union of value ranges meets the transfer function anywhere.
- * NaN never enters a range, and a range with NaN ends reads as live. */
-static void build_live(const env *e, const float *const *mm, int ncols, unsigned char *live)
+ * live where the union of ranges over the columns and planes k, k + 1
+ * meets the transfer function.  lo and hi: em * nb indices of scratch. */
+static void build_live(const env *e, const uint16_t *const *mm, int ncols, unsigned char *live,
+                       uint16_t *lo, uint16_t *hi)
 {
-	for (int32_t k = 0; k < e->em; k++) {
-		int32_t k1 = k + 1 < e->em ? k + 1 : k;
-		for (size_t b = 0; b < e->nb; b++) {
-			double lo = INFINITY, hi = -INFINITY;
-			for (int c = 0; c < ncols; c++)
-				for (int32_t kk = k; kk <= k1; kk++) {
-					const float *p = mm[c] + 2 * ((size_t)kk * e->nb + b);
-					lo = p[0] < lo ? p[0] : lo;
-					hi = p[1] > hi ? p[1] : hi;
-				}
-			live[(size_t)k * e->nb + b] = !(lo <= hi) || !lut_empty(e->lut, lo, hi);
+	size_t nb = e->nb, n = (size_t)e->em * nb, inner = n - nb; /* planes with a next */
+	for (size_t i = 0; i < n; i++)
+		lo[i] = LUT_BINS + 2, hi[i] = 0;
+	for (int c = 0; c < ncols; c++) {
+		const uint16_t *ml = mm[c], *mh = mm[c] + n;
+		for (size_t i = 0; i < n; i++) {
+			lo[i] = MIN8(lo[i], ml[i]);
+			hi[i] = MAX8(hi[i], mh[i]);
+		}
+		for (size_t i = 0; i < inner; i++) {
+			lo[i] = MIN8(lo[i], ml[i + nb]);
+			hi[i] = MAX8(hi[i], mh[i + nb]);
 		}
 	}
+	const uint16_t *ext = e->lut->ext;
+	for (size_t i = 0; i < n; i++)
+		live[i] = ext[hi[i]] > ext[lo[i] < hi[i] ? lo[i] : hi[i]];
 }
 
 /* The rays of sl's owned slots into out: column a (ray U0 = g->u0 + a) at
@@ -706,26 +509,41 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 	align_render_stats local = {0, 0, 0, 0};
 	const align_layout *l = align_slab_layout(sl);
 	/* Skipping needs the columns a sample can read: the sampling's pad. */
-	int spad = o->sampling, ncols = 2 * spad + 1, skip = o->skip_empty && o->mode == ALIGN_MODE_COMPOSITE;
-	unsigned char *live = NULL;
+	int spad = o->sampling, ncols = 2 * spad + 1;
+	int skip = o->skip_empty && o->mode == ALIGN_MODE_COMPOSITE && lut->skip;
 	sumcache sc;
 	memset(&sc, 0, sizeof sc);
 	e.nb = ((size_t)e.ey + SKIP_ROWS - 1) / SKIP_ROWS;
+	/* One block of scratch: the march's doubles (per ray C, T; three
+	 * rows; the rays still marching), the summaries, the skip table. */
+	size_t cells = (size_t)e.em * e.nb, nv = g->nv, ey = (size_t)e.ey;
+	size_t nd = align__batch_ok(&e) ? 4 * nv + 3 * ey : 0;
+	size_t nw = skip ? (size_t)(ncols + 1) * 2 * cells + 2 * cells : 0;
+	size_t nc = skip ? cells + 4 * ey : 0;
+	double *scratch = malloc(nd * sizeof(double) + (nd ? (nv + 1) * sizeof(int32_t) : 0) +
+	                         nw * sizeof(uint16_t) + nc + 1);
+	if (!scratch)
+		return ALIGN_ENOMEM;
+	int32_t *next = (int32_t *)(scratch + nd);
+	uint16_t *w16 = (uint16_t *)(next + (nd ? nv + 1 : 0));
+	unsigned char *c8 = (unsigned char *)(w16 + nw), *live = c8;
+	uint16_t *lo = NULL, *hi = NULL;
 	if (skip) {
-		live = malloc((size_t)e.em * e.nb);
-		int ok = live != NULL;
 		sc.count = ncols + 1;
 		for (int c = 0; c < sc.count; c++) {
-			sc.mm[c] = malloc((size_t)e.em * e.nb * 2 * sizeof(float));
+			sc.mm[c] = w16 + (size_t)c * 2 * cells;
 			sc.slot[c] = (size_t)-1;
-			ok = ok && sc.mm[c];
 		}
-		if (!ok) {
-			free(live);
-			for (int c = 0; c < sc.count; c++)
-				free(sc.mm[c]);
-			return ALIGN_ENOMEM;
-		}
+		lo = w16 + (size_t)sc.count * 2 * cells, hi = lo + cells;
+		sc.w = c8 + cells;
+		c8 += cells + 4 * ey;
+	}
+	batch bt;
+	if (nd) {
+		bt.C = scratch, bt.T = bt.C + 3 * nv, bt.A = bt.T + nv;
+		bt.Gu = bt.A + ey, bt.Gm = bt.Gu + ey;
+		bt.next = next;
+		e.bt = &bt;
 	}
 	size_t owned = align_layout_owned(l, align_slab_node(sl));
 	size_t nx = g->nx, nz = g->nz;
@@ -746,10 +564,10 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 		if (rc)
 			break;
 		if (skip) {
-			const float *mm[2 * MAXPAD + 1];
+			const uint16_t *mm[2 * MAXPAD + 1];
 			for (int d = -spad; d <= spad; d++)
 				mm[d + spad] = summary(&e, &sc, near[d + MAXPAD], r.col[d + MAXPAD]);
-			build_live(&e, mm, ncols, live);
+			build_live(&e, mm, ncols, live, lo, hi);
 			e.live = live;
 		}
 		/* Every base column congruent to this slot's intercept mod n. */
@@ -765,9 +583,7 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 			cast_column(&e, &r, out + 4 * (colmap ? (size_t)colmap[a] : a) * g->nv, &local);
 		}
 	}
-	free(live);
-	for (int c = 0; c < sc.count; c++)
-		free(sc.mm[c]);
+	free(scratch);
 	align__render_stats_add(st, &local);
 	return rc;
 }

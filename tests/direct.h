@@ -6,7 +6,9 @@
  * marching axis (the major axis in x-z, or y when the pitch is steeper than
  * that), nearest / bilinear-on-the-nearest-slice / trilinear
  * reconstruction, samples outside the box of voxel centres empty, a grey
- * ramp transfer function and front-to-back emission-absorption.
+ * ramp transfer function and front-to-back emission-absorption; with a
+ * light, two-sided Blinn-Phong on the interpolated central-difference
+ * gradients of the corners.
  */
 #ifndef ALIGN_DIRECT_H
 #define ALIGN_DIRECT_H
@@ -15,6 +17,7 @@
 #include "testutil.h"
 
 typedef struct dr_tf { double v0, v1, amax; } dr_tf; /* grey ramp, alpha per unit length */
+typedef struct dr_light { double L[3], ka, kd, ks, n; } dr_light; /* a direction in world axes */
 
 static inline void dr_sincos(double deg, double *s, double *c)
 {
@@ -42,8 +45,23 @@ static inline double dr_ramp(const dr_tf *tf, double val)
 }
 
 /* With tf, classify first: out[0] = interpolated sigma*grey, out[1] = sigma. */
-static inline int dr_sample2(const align_volume *v, const double p[3], const int lin[3],
-                             const dr_tf *tf, double out[2])
+/* Central difference along axis a at voxel q in world units, one-sided at faces. */
+static inline double dr_diff(const align_volume *v, const long q[3], int a, const double spc[3])
+{
+	long n[3] = {(long)v->nx, (long)v->ny, (long)v->nz}, lo[3], hi[3];
+	for (int b = 0; b < 3; b++)
+		lo[b] = hi[b] = q[b];
+	lo[a] = q[a] > 0 ? q[a] - 1 : 0;
+	hi[a] = q[a] + 1 < n[a] ? q[a] + 1 : n[a] - 1;
+	if (hi[a] == lo[a])
+		return 0;
+	return (dr_voxel(v, hi[0], hi[1], hi[2]) - dr_voxel(v, lo[0], lo[1], lo[2])) /
+	       ((double)(hi[a] - lo[a]) * spc[a]);
+}
+
+/* With grad, also the corners' gradients interpolated alike. */
+static inline int dr_sample3(const align_volume *v, const double p[3], const int lin[3],
+                             const dr_tf *tf, double out[2], double *grad)
 {
 	long n[3] = {(long)v->nx, (long)v->ny, (long)v->nz}, i0[3];
 	double w[3];
@@ -72,6 +90,11 @@ static inline int dr_sample2(const align_volume *v, const double p[3], const int
 		if (wt == 0)
 			continue;
 		double val = dr_voxel(v, q[0], q[1], q[2]);
+		if (grad) {
+			double spc[3] = {v->sx, v->sy, v->sz};
+			for (int a = 0; a < 3; a++)
+				grad[a] += wt * dr_diff(v, q, a, spc);
+		}
 		if (tf) {
 			double g = dr_ramp(tf, val);
 			acc += wt * g * tf->amax * g;
@@ -84,10 +107,36 @@ static inline int dr_sample2(const align_volume *v, const double p[3], const int
 	return 1;
 }
 
+static inline int dr_sample2(const align_volume *v, const double p[3], const int lin[3],
+                             const dr_tf *tf, double out[2])
+{
+	return dr_sample3(v, p, lin, tf, out, NULL);
+}
+
+/* Two-sided Blinn-Phong of grey under light lt, viewed along world direction d. */
+static inline double dr_shade(const dr_light *lt, const double g[3], const double d[3], double grey)
+{
+	double n2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+	if (!(n2 > 0))
+		return grey;
+	double ln = sqrt(lt->L[0] * lt->L[0] + lt->L[1] * lt->L[1] + lt->L[2] * lt->L[2]);
+	double h[3], hn = 0, nl = 0, nh = 0;
+	for (int a = 0; a < 3; a++) {
+		h[a] = lt->L[a] / ln - d[a];
+		hn += h[a] * h[a];
+	}
+	for (int a = 0; a < 3; a++) {
+		nl += -g[a] / sqrt(n2) * lt->L[a] / ln;
+		nh += -g[a] / sqrt(n2) * h[a] / sqrt(hn);
+	}
+	return grey * (lt->ka + lt->kd * fabs(nl)) + lt->ks * pow(fabs(nh) > 1 ? 1 : fabs(nh), lt->n);
+}
+
 /* Render one frame into rgba (w*h*4 doubles). */
-static inline void dr_render(const align_volume *v, const dr_tf *tf, int sampling, unsigned K,
-                             int mip, int pre, double yaw, double pitch, double roll, size_t W, size_t H,
-                             double zoom, double *rgba)
+static inline void dr_render_lit(const align_volume *v, const dr_tf *tf, const dr_light *lt,
+                                 int sampling, unsigned K, int mip, int pre, double yaw,
+                                 double pitch, double roll, size_t W, size_t H, double zoom,
+                                 double *rgba)
 {
 	double st, ct, sp, cp, sr, cr;
 	dr_sincos(yaw, &st, &ct);
@@ -125,11 +174,11 @@ static inline void dr_render(const align_volume *v, const dr_tf *tf, int samplin
 			long jlo = -2 * (long)K, jhi = (nk[mk] + 1) * (long)K;
 			long jj = D[mk] > 0 ? jlo : jhi, dj = D[mk] > 0 ? 1 : -1;
 			for (long cnt = jhi - jlo + 1; cnt > 0; cnt--, jj += dj) {
-				double t = (double)jj / K, p[3], sv[2];
+				double t = (double)jj / K, p[3], sv[2], g[3] = {0, 0, 0};
 				for (int a = 0; a < 3; a++)
 					p[a] = p0[a] + (t - p0[mk]) * D[a] / D[mk];
 				p[mk] = t;
-				if (!dr_sample2(v, p, lin, pre && !mip ? tf : NULL, sv))
+				if (!dr_sample3(v, p, lin, pre && !mip ? tf : NULL, sv, lt ? g : NULL))
 					continue;
 				if (mip) {
 					if (sv[0] > vmax)
@@ -148,6 +197,8 @@ static inline void dr_render(const align_volume *v, const dr_tf *tf, int samplin
 				if (!(sigma > 0))
 					continue;
 				double a = -expm1(-sigma * dt);
+				if (lt)
+					grey = dr_shade(lt, g, d, grey);
 				C += T * a * grey;
 				T *= 1 - a;
 			}
@@ -161,6 +212,13 @@ static inline void dr_render(const align_volume *v, const dr_tf *tf, int samplin
 				o[3] = 1 - T;
 			}
 		}
+}
+
+static inline void dr_render(const align_volume *v, const dr_tf *tf, int sampling, unsigned K,
+                             int mip, int pre, double yaw, double pitch, double roll, size_t W,
+                             size_t H, double zoom, double *rgba)
+{
+	dr_render_lit(v, tf, NULL, sampling, K, mip, pre, yaw, pitch, roll, W, H, zoom, rgba);
 }
 
 #endif

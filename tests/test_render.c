@@ -142,6 +142,56 @@ static void test_against_direct(void **state)
 	align_volume_destroy(v);
 }
 
+/*
+ * Shading against the direct renderer: post-classification with a light,
+ * every sampling, views along either marching axis, 1 and 3 PUs, so the
+ * column march and the per-ray march both answer.  Views with base rays on
+ * pixel centres (the last four) agree to float rounding; the others within
+ * what the warp's interpolation costs, larger than unlit for the sharp
+ * specular highlights (seen: 0.083, 0.044, 0.052).
+ */
+static void test_lit_against_direct(void **state)
+{
+	(void)state;
+	static const double views[][3] = {{30, 30, 0}, {200, -30, 0}, {60, 60, 0},  {20, 10, 30},
+	                                  {135, 0, 0}, {300, -75, 0}, {95, 20, 0},  {0, 0, 0},
+	                                  {0, 90, 0},  {90, 0, 0},    {0, -90, 0}, {270, 0, 0}};
+	static const double bound[3] = {0.12, 0.07, 0.08};
+	align_volume *v = blobs(22, 18, 26, 1, 1, 1);
+	align_tf *tf = ramp_tf(0, 1, 0.15);
+	dr_tf dtf = {0, 1, 0.15};
+	dr_light lt = {{0.3, -0.5, 1}, 0.3, 0.7, 0.3, 20};
+	size_t W = 30, H = 30, nviews = sizeof views / sizeof views[0];
+	double *ref = malloc(W * H * 4 * sizeof *ref);
+	for (int sm = 0; sm < 3; sm++) {
+		double worst = 0;
+		for (size_t vi = 0; vi < nviews; vi++) {
+			align_render_opts o;
+			align_render_opts_default(&o);
+			o.sampling = sm;
+			o.ert = 0;
+			o.samples = 1 + (unsigned)vi % 2;
+			o.nlights = 1;
+			memcpy(o.light[0], lt.L, sizeof lt.L);
+			dr_render_lit(v, &dtf, &lt, sm, o.samples, 0, 0, views[vi][0], views[vi][1],
+			              views[vi][2], W, H, 1, ref);
+			unsigned p = vi % 2 ? 3 : 1;
+			align_frame *f = render_local(v, tf, &o, p, ALIGN_PART_SLAB, views[vi], W, H);
+			double d = max_diff(f, ref), b = vi + 4 >= nviews ? 1e-4 : bound[sm];
+			worst = d > worst ? d : worst;
+			if (d > b)
+				fail_msg("lit: sampling %d view (%g, %g, %g) on %u PUs: off by %g (bound %g)",
+				         sm, views[vi][0], views[vi][1], views[vi][2], p, d, b);
+			align_frame_destroy(f);
+		}
+		print_message("lit, sampling %d: worst difference %.3g (bound %.3g)\n", sm, worst,
+		              bound[sm]);
+	}
+	free(ref);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
 static align_volume *random_u8(size_t nx, size_t ny, size_t nz, uint64_t seed)
 {
 	align_volume *v;
@@ -540,8 +590,13 @@ static void test_skip_is_invisible(void **state)
 			}
 			assert_true(align_frame_equal(f[0], f[1]));
 			assert_int_equal(st[0].render.skipped, 0);
-			/* About half of each ray lies in front of the sphere. */
-			assert_true(st[1].render.skipped > st[1].render.samples / 2);
+			/* Every sample inside the volume is taken or skipped, and
+			 * about half of each ray lies in front of the sphere (the
+			 * tables, 8 rows a block on a 20^3 volume, see a quarter
+			 * of it and more). */
+			assert_int_equal(st[1].render.samples + st[1].render.skipped,
+			                 st[0].render.samples);
+			assert_true(st[1].render.skipped > st[0].render.samples / 4);
 			align_frame_destroy(f[0]);
 			align_frame_destroy(f[1]);
 		}
@@ -553,6 +608,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_against_direct),
+		cmocka_unit_test(test_lit_against_direct),
 		cmocka_unit_test(test_mip_exact),
 		cmocka_unit_test(test_frames_independent_of_nodes),
 		cmocka_unit_test(test_threads_invisible),

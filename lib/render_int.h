@@ -1,0 +1,219 @@
+/*
+ * Internals of the ray caster (not installed), shared by render.c (set-up,
+ * the per-ray march, skip tables), render_lut.c (the per-frame tables) and
+ * render_batch.c (the column march).
+ */
+#ifndef ALIGN_RENDER_INT_H
+#define ALIGN_RENDER_INT_H
+
+#include <math.h>
+#include <string.h>
+#include "internal.h"
+
+#define MAXPAD 3
+
+/*
+ * The transfer function as a table at LUT_BINS + 1 evenly spaced values
+ * between its first and last point, interpolated linearly; below and above
+ * them its end colours, as the transfer function clamps.  A lookup is a few
+ * instructions where the function's own evaluation is a search.  With a
+ * step length dt > 0 the table holds what one step of that length adds,
+ * (a r, a g, a b, a) with a = 1 - exp(-sigma dt) -- no exponential per
+ * sample; with dt = 0, (sigma r, sigma g, sigma b, sigma), for
+ * pre-classification, which interpolates densities.
+ */
+#define LUT_BINS 1024 /* 16 KiB of floats: the table stays in L1 */
+
+struct align__tflut {
+	double lo, hi, scale, dt;
+	double below[4], above[4];
+	float c[LUT_BINS + 1][4];
+	/* Emptiness: live[j] counts the bins below j where the function is
+	 * not transparent (bin j spans values j and j+1 of the table). */
+	uint16_t live[LUT_BINS + 1];
+	int below_live, above_live;
+	/* The same as interval indices (align__lut_lo/hi_index): ext[i]
+	 * counts the live regions below index i, region 0 lying below the
+	 * table and region LUT_BINS + 2 above it; for u8 voxels, the indices
+	 * of every value.  skip: whether the indices serve (the table has
+	 * more than one point). */
+	uint16_t ext[LUT_BINS + 3];
+	uint16_t u8lo[256], u8hi[256];
+	int skip;
+	const align_tf *tf;
+	/* Specular term pow(x, shininess) for x in [0, 1]. */
+	double shininess;
+	float spec[LUT_BINS + 1];
+};
+
+/* Emptiness of value ranges as integers: [a, b] maps to the indices
+ * lo_index(a) and hi_index(b), and the transfer function is transparent
+ * on all of it iff ext[hi] <= ext[lo].  Both maps are monotonic, so a
+ * union of ranges is the min of their lo and the max of their hi indices.
+ * Conservative: a bin of the table either side is counted, so rounding can
+ * only make a range live.  A NaN end widens its range to everything. */
+uint16_t align__lut_lo_index(const align__tflut *L, double a);
+uint16_t align__lut_hi_index(const align__tflut *L, double b);
+
+static inline double spec_pow(const align__tflut *L, double x)
+{
+	double f = x * LUT_BINS;
+	size_t i = f < LUT_BINS ? (size_t)f : LUT_BINS - 1;
+	double t = f - (double)i;
+	return L->spec[i] + t * ((double)L->spec[i + 1] - L->spec[i]);
+}
+
+static inline void lut_eval(const align__tflut *L, double v, double c[4])
+{
+	const double *a;
+	if (v >= L->lo && v <= L->hi && L->scale > 0) {
+		double x = (v * 0.5 - L->lo * 0.5) * L->scale * 2;
+		size_t i = x < LUT_BINS ? (size_t)x : LUT_BINS - 1;
+		double f = x - (double)i;
+		const float *p = L->c[i], *q = L->c[i + 1];
+		for (int k = 0; k < 4; k++)
+			c[k] = p[k] + f * ((double)q[k] - p[k]);
+		return;
+	}
+	if (v < L->lo)
+		a = L->below;
+	else if (v > L->hi)
+		a = L->above;
+	else if (v == L->lo) {
+		for (int k = 0; k < 4; k++) /* a single value: the later point of a step */
+			c[k] = L->c[0][k];
+		return;
+	} else {
+		c[0] = c[1] = c[2] = c[3] = 0; /* NaN */
+		return;
+	}
+	for (int k = 0; k < 4; k++)
+		c[k] = a[k];
+}
+
+/* Scratch of the column march (render_batch.c), per call of a renderer:
+ * per ray its colour, transmittance and the next ray still marching; per row of
+ * voxels the filtered value and gradient parts. */
+typedef struct batch {
+	double *C, *T, *A, *Gu, *Gm;
+	int32_t *next; /* nv + 1: rays still marching (render_batch.c) */
+} batch;
+
+typedef struct env {
+	const align_base_geom *g;
+	const align__tflut *lut;
+	const align_render_opts *o;
+	const align_tf *tf;
+	const int32_t *P;
+	int type, sigma, pad, ua, ma;
+	size_t vb, rowstride, n;
+	int32_t eu, em, ey;    /* extents along u, m and y */
+	double cm, cy;
+	double spc[3];         /* spacing along u, y, m */
+	double L[ALIGN_MAX_LIGHTS][3], H[ALIGN_MAX_LIGHTS][3]; /* in (u, y, m) world axes */
+	double dt;             /* world length between samples */
+	int post, lit;
+	/* Empty-space skipping: per plane k and block of SKIP_ROWS rows, 0 if
+	 * the transfer function is transparent over every value a sample in
+	 * planes k..k+1 and that block can reconstruct from (the ray's slot
+	 * and its sampling neighbours); NULL when not skipping. */
+	const unsigned char *live;
+	size_t nb;
+	batch *bt;             /* the column march's scratch; NULL: per ray */
+} env;
+
+#define SKIP_ROWS 8
+
+typedef struct ray {
+	const unsigned char *col[2 * MAXPAD + 1];
+	int32_t U0;
+} ray;
+
+static inline float load(const unsigned char *p, int type)
+{
+	switch (type) {
+	case ALIGN_U8: return *p;
+	case ALIGN_U16: { uint16_t v; memcpy(&v, p, 2); return v; }
+	case ALIGN_I16: { int16_t v; memcpy(&v, p, 2); return v; }
+	default: { float v; memcpy(&v, p, 4); return v; }
+	}
+}
+
+/* The ray loop is compiled once per voxel type (cast_typed below): the
+ * type travels as a constant argument through these always-inlined steps. */
+#if defined(__GNUC__)
+#define HOT static inline __attribute__((always_inline))
+#else
+#define HOT static inline
+#endif
+
+/* floor() for the coordinates of a march (|x| < 2^31): a libm call on
+ * baseline x86-64, this is two instructions. */
+static inline double ffloor(double x)
+{
+	double t = (double)(int64_t)x;
+	return t - (t > x);
+}
+
+static inline int32_t clampi(int32_t v, int32_t lo, int32_t hi)
+{
+	return v < lo ? lo : v > hi ? hi : v;
+}
+
+/* A reconstructed sample: scalar or classified colour, and its gradient. */
+typedef struct sample {
+	double v;        /* scalar (post-classification, MIP) */
+	double c[4];     /* pre-classification: sigma*r, sigma*g, sigma*b, sigma */
+	double g[3];
+} sample;
+
+static inline void classify(const env *e, double v, double c[4])
+{
+	lut_eval(e->lut, v, c);
+}
+
+void align__shade(const env *e, const double g[3], double rgb[3]);
+void align__clip(double a, double b, double lo, double hi, double *t0, double *t1);
+
+/* One sample into its ray, front to back: C and T take what it adds.
+ * 1 when the ray is now opaque enough to stop. */
+HOT int accumulate(const env *e, const sample *smp, double C[3], double *T,
+                   align_render_stats *st)
+{
+	/* c: what this step adds, opacity-weighted, and its opacity. */
+	double c[4], alpha;
+	if (e->post) {
+		classify(e, smp->v, c);
+		alpha = c[3];
+	} else {
+		/* Densities interpolated: opacity per unit length over
+		 * this step's world length. */
+		double sigma = smp->c[3];
+		alpha = sigma > 0 ? -expm1(-sigma * e->dt) : 0;
+		for (int i = 0; i < 3; i++)
+			c[i] = sigma > 0 ? smp->c[i] / sigma * alpha : 0;
+	}
+	if (!(alpha > 0))
+		return 0;
+	if (e->lit) {
+		double rgb[3] = {c[0] / alpha, c[1] / alpha, c[2] / alpha};
+		align__shade(e, smp->g, rgb);
+		for (int i = 0; i < 3; i++)
+			c[i] = alpha * (isfinite(rgb[i]) ? rgb[i] : 0);
+	}
+	for (int i = 0; i < 3; i++)
+		C[i] += *T * c[i];
+	*T *= 1 - alpha;
+	if (e->o->ert > 0 && 1 - *T >= e->o->ert) {
+		st->terminated++;
+		return 1;
+	}
+	return 0;
+}
+
+/* render_batch.c: whether the column march serves e's pass, and the march
+ * of all nv rays of ray slot r's base column into col. */
+int align__batch_ok(const env *e);
+void align__march_column(const env *e, const ray *r, float *col, align_render_stats *st);
+
+#endif

@@ -1,0 +1,102 @@
+/*
+ * The per-frame tables of the ray loop: the transfer function sampled into
+ * LUT_BINS + 1 bins with what one step adds, its emptiness as prefix
+ * counts, and the specular power (render_int.h).
+ */
+#include <math.h>
+#include <stdlib.h>
+#include "render_int.h"
+
+static void entry(const align_tf *tf, double v, double dt, double c[4])
+{
+	float t[4];
+	align_tf_eval(tf, v, t);
+	double s = isfinite(t[3]) && t[3] > 0 ? t[3] : 0, w = dt > 0 ? -expm1(-s * dt) : s;
+	for (int k = 0; k < 3; k++)
+		c[k] = w * (isfinite(t[k]) ? t[k] : 0);
+	c[3] = w;
+}
+
+int align__tflut_create(align__tflut **out, const align_tf *tf, const align_render_opts *o,
+                        const align_base_geom *g)
+{
+	double dt = align__render_lut_dt(o, g);
+	align__tflut *L = malloc(sizeof *L);
+	if (!L)
+		return ALIGN_ENOMEM;
+	L->tf = tf;
+	align_tf_point(tf, 0, &L->lo, NULL);
+	align_tf_point(tf, align_tf_points(tf) - 1, &L->hi, NULL);
+	L->dt = dt;
+	entry(tf, -INFINITY, dt, L->below);
+	entry(tf, INFINITY, dt, L->above);
+	/* Halving keeps hi - lo finite across the whole double range. */
+	double half = L->hi * 0.5 - L->lo * 0.5;
+	L->scale = half > 0 ? LUT_BINS / 2 / half : 0;
+	for (size_t j = 0; j <= LUT_BINS; j++) {
+		double c[4];
+		entry(tf, L->scale > 0 ? L->lo + 2 * (half * ((double)j / LUT_BINS)) : L->lo, dt, c);
+		for (int k = 0; k < 4; k++)
+			L->c[j][k] = (float)c[k];
+	}
+	L->below_live = L->below[3] > 0;
+	L->above_live = L->above[3] > 0;
+	L->live[0] = 0;
+	for (size_t j = 0; j < LUT_BINS; j++) {
+		double a = L->lo + 2 * (half * ((double)j / LUT_BINS));
+		double b = j + 1 == LUT_BINS ? L->hi : L->lo + 2 * (half * ((double)(j + 1) / LUT_BINS));
+		L->live[j + 1] = (uint16_t)(L->live[j] + (L->scale > 0 && !align_tf_empty(tf, a, b)));
+	}
+	L->skip = L->scale > 0;
+	L->ext[0] = 0;
+	for (size_t j = 0; j <= LUT_BINS; j++)
+		L->ext[1 + j] = (uint16_t)(L->below_live + L->live[j]);
+	L->ext[LUT_BINS + 2] = (uint16_t)(L->ext[LUT_BINS + 1] + L->above_live);
+	for (int v = 0; v < 256; v++) {
+		L->u8lo[v] = L->skip ? align__lut_lo_index(L, v) : 0;
+		L->u8hi[v] = L->skip ? align__lut_hi_index(L, v) : LUT_BINS + 2;
+	}
+	L->shininess = o->shininess;
+	for (size_t j = 0; j <= LUT_BINS; j++)
+		L->spec[j] = (float)pow((double)j / LUT_BINS, o->shininess);
+	*out = L;
+	return 0;
+}
+
+double align__tflut_dt(const align__tflut *L)
+{
+	return L->dt;
+}
+
+uint16_t align__lut_lo_index(const align__tflut *L, double a)
+{
+	if (a < L->lo || isnan(a))
+		return 0;
+	if (a > L->hi)
+		return LUT_BINS + 1;
+	double x = (a * 0.5 - L->lo * 0.5) * L->scale * 2;
+	return (uint16_t)(1 + (x > 1 ? (long)x - 1 : 0));
+}
+
+uint16_t align__lut_hi_index(const align__tflut *L, double b)
+{
+	if (b < L->lo)
+		return 1;
+	if (b > L->hi || isnan(b))
+		return LUT_BINS + 2;
+	double x = (b * 0.5 - L->lo * 0.5) * L->scale * 2;
+	return (uint16_t)(1 + (x < LUT_BINS - 2 ? (long)x + 2 : LUT_BINS));
+}
+
+void align__tflut_destroy(align__tflut *L)
+{
+	free(L);
+}
+
+/* Which table a pass needs: opacity per step for post-classification
+ * (and MIP, which reads none), densities for pre-classification. */
+double align__render_lut_dt(const align_render_opts *o, const align_base_geom *g)
+{
+	return o->classify == ALIGN_CLASSIFY_PRE && o->mode == ALIGN_MODE_COMPOSITE
+	       ? 0 : g->step / o->samples;
+}
