@@ -148,9 +148,16 @@ const unsigned char *align__slab_column(const align_slab *s, size_t slot);
 /* render.c: align_render_slab() for owned slots h0 <= h < h1 only (the
  * order align_slab_held_slot() gives), so threads can share a slab. */
 typedef struct align__tflut align__tflut;
+typedef struct align__vsum align__vsum;
 int align__render_slots(const align_slab *sl, const align_volume *vol, const align_tf *tf,
-                        const align__tflut *lut, const align_render_opts *o, align_base *b,
-                        size_t h0, size_t h1, align_render_stats *st);
+                        const align__tflut *lut, const align__vsum *vs,
+                        const align_render_opts *o, align_base *b, size_t h0, size_t h1,
+                        align_render_stats *st);
+/* render_sum.c: the value ranges of every voxel row (x, z) of v by the
+ * skip tables' row blocks, taken once so that frames only look them up
+ * (vs may be NULL: ranges from the slab).  A quarter of v's size for u8. */
+int align__vsum_create(align__vsum **out, const align_volume *v);
+void align__vsum_destroy(align__vsum *s);
 /* Add b's counts into a (a may be NULL). */
 void align__render_stats_add(align_render_stats *a, const align_render_stats *b);
 /* The per-frame tables of the ray loop (render.c): the transfer function

@@ -159,13 +159,15 @@ HOT void reconstruct(const env *e, const ray *r, double u, double y, double m, s
 	}
 }
 
-/* Blinn-Phong on colour rgb with gradient g (world units along u, y, m),
- * two-sided: a surface is lit from whichever side faces the viewer. */
-void align__shade(const env *e, const double g[3], double rgb[3])
+/* Blinn-Phong with gradient g (world units along u, y, m), two-sided: a
+ * surface is lit from whichever side faces the viewer.  A colour c becomes
+ * c * scale + add; no surface (g zero or not finite) leaves it unlit. */
+void align__shade(const env *e, const double g[3], double *scale, double *add)
 {
 	double n2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+	*scale = 1, *add = 0;
 	if (!(n2 > 0) || !isfinite(n2))
-		return; /* no surface here: leave the colour unlit */
+		return;
 	double inv = 1 / sqrt(n2), N[3] = {-g[0] * inv, -g[1] * inv, -g[2] * inv};
 	const align_render_opts *o = e->o;
 	double diff = 0, spec = 0;
@@ -175,8 +177,8 @@ void align__shade(const env *e, const double g[3], double rgb[3])
 		diff += nl;
 		spec += spec_pow(e->lut, nh > 1 ? 1 : nh);
 	}
-	for (int i = 0; i < 3; i++)
-		rgb[i] = rgb[i] * (o->ambient + o->diffuse * diff) + o->specular * spec;
+	*scale = o->ambient + o->diffuse * diff;
+	*add = o->specular * spec;
 }
 
 /* t-interval on which a + b t stays in [lo, hi], intersected into [*t0, *t1]. */
@@ -363,141 +365,12 @@ static void cast_column(const env *e, const ray *r, float *col, align_render_sta
 	}
 }
 
-/*
- * Column summaries: per plane k and block b of SKIP_ROWS rows, the range
- * of values there (rows one past the block on each side, for
- * interpolation) as the transfer function's interval indices, lo at
- * mm[k * nb + b] and hi at mm[(em + k) * nb + b].  This pass reads every
- * voxel a PU holds, so u8 -- the common case -- gets a loop of its own.
- */
-static void block_rows(const env *e, size_t b, int32_t *y0, int32_t *y1)
-{
-	*y0 = (int32_t)(b * SKIP_ROWS) - 1, *y1 = (int32_t)((b + 1) * SKIP_ROWS);
-	*y0 = *y0 < 0 ? 0 : *y0;
-	*y1 = *y1 > e->ey - 1 ? e->ey - 1 : *y1;
-}
-
-#define MIN8(a, b) ((a) < (b) ? (a) : (b))
-#define MAX8(a, b) ((a) > (b) ? (a) : (b))
-
-/* u8: minima and maxima over windows of 2, 4 and 8 rows, each a pass the
- * compiler vectorizes; a block's 10 rows are then two windows. */
-static void summarize_u8(const env *e, const unsigned char *col, uint16_t *mm, uint8_t *w)
-{
-	const align__tflut *L = e->lut;
-	int32_t ey = e->ey;
-	uint8_t *lo2 = w, *hi2 = w + ey, *lo8 = w + 2 * (size_t)ey, *hi8 = w + 3 * (size_t)ey;
-	for (int32_t k = 0; k < e->em; k++) {
-		const uint8_t *p = col + (size_t)k * e->rowstride;
-		for (int32_t y = 0; y + 1 < ey; y++)
-			lo2[y] = MIN8(p[y], p[y + 1]), hi2[y] = MAX8(p[y], p[y + 1]);
-		for (int32_t y = 0; y + 3 < ey; y++)
-			lo8[y] = MIN8(lo2[y], lo2[y + 2]), hi8[y] = MAX8(hi2[y], hi2[y + 2]);
-		for (int32_t y = 0; y + 7 < ey; y++)
-			lo8[y] = MIN8(lo8[y], lo8[y + 4]), hi8[y] = MAX8(hi8[y], hi8[y + 4]);
-		for (size_t b = 0; b < e->nb; b++) {
-			int32_t y0, y1;
-			block_rows(e, b, &y0, &y1);
-			uint8_t lo, hi;
-			if (y1 - y0 >= 7) { /* [y0, y0 + 7] and [y1 - 1, y1] */
-				lo = MIN8(lo8[y0], lo2[y1 - 1]);
-				hi = MAX8(hi8[y0], hi2[y1 - 1]);
-			} else { /* a short block at the last face */
-				lo = hi = p[y0];
-				for (int32_t y = y0 + 1; y <= y1; y++)
-					lo = MIN8(lo, p[y]), hi = MAX8(hi, p[y]);
-			}
-			mm[(size_t)k * e->nb + b] = L->u8lo[lo];
-			mm[((size_t)e->em + k) * e->nb + b] = L->u8hi[hi];
-		}
-	}
-}
-
-static void summarize(const env *e, const unsigned char *col, uint16_t *mm, uint8_t *w)
-{
-	if (e->type == ALIGN_U8) {
-		summarize_u8(e, col, mm, w);
-		return;
-	}
-	for (int32_t k = 0; k < e->em; k++) {
-		const unsigned char *c = col + (size_t)k * e->rowstride;
-		for (size_t b = 0; b < e->nb; b++) {
-			int32_t y0, y1;
-			block_rows(e, b, &y0, &y1);
-			/* NaN compares false both ways, so it never enters a
-			 * range: a NaN sample is transparent anyway.  A block of
-			 * NaN alone stays an empty range (lo > hi). */
-			double lo = INFINITY, hi = -INFINITY;
-			for (int32_t y = y0; y <= y1; y++) {
-				double v = load(c + (size_t)y * e->vb, e->type);
-				lo = v < lo ? v : lo;
-				hi = v > hi ? v : hi;
-			}
-			int none = !(lo <= hi);
-			mm[(size_t)k * e->nb + b] = none ? LUT_BINS + 2 : align__lut_lo_index(e->lut, lo);
-			mm[((size_t)e->em + k) * e->nb + b] = none ? 0 : align__lut_hi_index(e->lut, hi);
-		}
-	}
-}
-
-/* Column summaries for the slots a ray slot reads, kept while the window
- * of slots slides along a PU: each column is summarized once per call. */
-typedef struct sumcache {
-	size_t slot[2 * MAXPAD + 2];
-	uint16_t *mm[2 * MAXPAD + 2];
-	unsigned long used[2 * MAXPAD + 2], clock;
-	int count;
-	uint8_t *w; /* summarize_u8's windows */
-} sumcache;
-
-static const uint16_t *summary(const env *e, sumcache *sc, size_t slot, const unsigned char *col)
-{
-	int victim = 0;
-	for (int i = 0; i < sc->count; i++) {
-		if (sc->slot[i] == slot) {
-			sc->used[i] = ++sc->clock;
-			return sc->mm[i];
-		}
-		if (sc->used[i] < sc->used[victim])
-			victim = i;
-	}
-	sc->slot[victim] = slot;
-	sc->used[victim] = ++sc->clock;
-	summarize(e, col, sc->mm[victim], sc->w);
-	return sc->mm[victim];
-}
-
-/* The skip table of one ray slot from the summaries of its neighbourhood:
- * live where the union of ranges over the columns and planes k, k + 1
- * meets the transfer function.  lo and hi: em * nb indices of scratch. */
-static void build_live(const env *e, const uint16_t *const *mm, int ncols, unsigned char *live,
-                       uint16_t *lo, uint16_t *hi)
-{
-	size_t nb = e->nb, n = (size_t)e->em * nb, inner = n - nb; /* planes with a next */
-	for (size_t i = 0; i < n; i++)
-		lo[i] = LUT_BINS + 2, hi[i] = 0;
-	for (int c = 0; c < ncols; c++) {
-		const uint16_t *ml = mm[c], *mh = mm[c] + n;
-		for (size_t i = 0; i < n; i++) {
-			lo[i] = MIN8(lo[i], ml[i]);
-			hi[i] = MAX8(hi[i], mh[i]);
-		}
-		for (size_t i = 0; i < inner; i++) {
-			lo[i] = MIN8(lo[i], ml[i + nb]);
-			hi[i] = MAX8(hi[i], mh[i + nb]);
-		}
-	}
-	const uint16_t *ext = e->lut->ext;
-	for (size_t i = 0; i < n; i++)
-		live[i] = ext[hi[i]] > ext[lo[i] < hi[i] ? lo[i] : hi[i]];
-}
-
 /* The rays of sl's owned slots into out: column a (ray U0 = g->u0 + a) at
  * out + 4 * nv * (colmap ? colmap[a] : a). */
 static int render_owned(const align_slab *sl, const align_volume *vol, const align_tf *tf,
-                        const align__tflut *lut, const align_render_opts *o,
-                        const align_base_geom *g, float *out, const int32_t *colmap, size_t h0,
-                        size_t h1, align_render_stats *st)
+                        const align__tflut *lut, const align__vsum *vs,
+                        const align_render_opts *o, const align_base_geom *g, float *out,
+                        const int32_t *colmap, size_t h0, size_t h1, align_render_stats *st)
 {
 	env e;
 	int rc = setup(&e, sl, vol, tf, o, g);
@@ -512,36 +385,26 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 	int spad = o->sampling, ncols = 2 * spad + 1;
 	int skip = o->skip_empty && o->mode == ALIGN_MODE_COMPOSITE && lut->skip;
 	sumcache sc;
-	memset(&sc, 0, sizeof sc);
 	e.nb = ((size_t)e.ey + SKIP_ROWS - 1) / SKIP_ROWS;
-	/* One block of scratch: the march's doubles (per ray C, T; three
+	e.vs = vs;
+	/* One block of scratch: the march's doubles (per ray C, T; four
 	 * rows; the rays still marching), the summaries, the skip table. */
 	size_t cells = (size_t)e.em * e.nb, nv = g->nv, ey = (size_t)e.ey;
-	size_t nd = align__batch_ok(&e) ? 4 * nv + 3 * ey : 0;
-	size_t nw = skip ? (size_t)(ncols + 1) * 2 * cells + 2 * cells : 0;
-	size_t nc = skip ? cells + 4 * ey : 0;
-	double *scratch = malloc(nd * sizeof(double) + (nd ? (nv + 1) * sizeof(int32_t) : 0) +
-	                         nw * sizeof(uint16_t) + nc + 1);
+	size_t nd = align__batch_ok(&e) ? 4 * nv + 4 * ey : 0, ni = nd ? nv + 1 : 0;
+	size_t nw = skip ? 2 * cells : 0, ns = skip ? align__sumcache_bytes(&e, ncols) : 0;
+	double *scratch = malloc(nd * sizeof(double) + ni * sizeof(int32_t) + nw * sizeof(uint16_t) +
+	                         ns + (skip ? cells : 0) + 1);
 	if (!scratch)
 		return ALIGN_ENOMEM;
 	int32_t *next = (int32_t *)(scratch + nd);
-	uint16_t *w16 = (uint16_t *)(next + (nd ? nv + 1 : 0));
-	unsigned char *c8 = (unsigned char *)(w16 + nw), *live = c8;
-	uint16_t *lo = NULL, *hi = NULL;
-	if (skip) {
-		sc.count = ncols + 1;
-		for (int c = 0; c < sc.count; c++) {
-			sc.mm[c] = w16 + (size_t)c * 2 * cells;
-			sc.slot[c] = (size_t)-1;
-		}
-		lo = w16 + (size_t)sc.count * 2 * cells, hi = lo + cells;
-		sc.w = c8 + cells;
-		c8 += cells + 4 * ey;
-	}
+	uint16_t *lo = (uint16_t *)(next + ni), *hi = lo + cells; /* 4-byte aligned */
+	unsigned char *live = (unsigned char *)(lo + nw) + ns;
+	if (skip)
+		align__sumcache_init(&sc, &e, ncols, lo + nw);
 	batch bt;
 	if (nd) {
 		bt.C = scratch, bt.T = bt.C + 3 * nv, bt.A = bt.T + nv;
-		bt.Gu = bt.A + ey, bt.Gm = bt.Gu + ey;
+		bt.Gu = bt.A + ey, bt.Gy = bt.Gu + ey, bt.Gm = bt.Gy + ey;
 		bt.next = next;
 		e.bt = &bt;
 	}
@@ -566,8 +429,8 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 		if (skip) {
 			const uint16_t *mm[2 * MAXPAD + 1];
 			for (int d = -spad; d <= spad; d++)
-				mm[d + spad] = summary(&e, &sc, near[d + MAXPAD], r.col[d + MAXPAD]);
-			build_live(&e, mm, ncols, live, lo, hi);
+				mm[d + spad] = align__summary(&e, &sc, near[d + MAXPAD], r.col[d + MAXPAD]);
+			align__build_live(&e, mm, ncols, live, lo, hi);
 			e.live = live;
 		}
 		/* Every base column congruent to this slot's intercept mod n. */
@@ -606,18 +469,19 @@ int align_render_slab(const align_slab *sl, const align_volume *vol, const align
 	align__tflut *lut = NULL;
 	int rc = align__tflut_create(&lut, tf, o, &b->g);
 	if (rc == 0)
-		rc = render_owned(sl, vol, tf, lut, o, &b->g, b->rgba, NULL, 0, SIZE_MAX, st);
+		rc = render_owned(sl, vol, tf, lut, NULL, o, &b->g, b->rgba, NULL, 0, SIZE_MAX, st);
 	align__tflut_destroy(lut);
 	return rc;
 }
 
 int align__render_slots(const align_slab *sl, const align_volume *vol, const align_tf *tf,
-                        const align__tflut *lut, const align_render_opts *o, align_base *b,
-                        size_t h0, size_t h1, align_render_stats *st)
+                        const align__tflut *lut, const align__vsum *vs,
+                        const align_render_opts *o, align_base *b, size_t h0, size_t h1,
+                        align_render_stats *st)
 {
 	if (!sl || !vol || !tf || !lut || !o || !b)
 		return ALIGN_EINVAL;
-	return render_owned(sl, vol, tf, lut, o, &b->g, b->rgba, NULL, h0, h1, st);
+	return render_owned(sl, vol, tf, lut, vs, o, &b->g, b->rgba, NULL, h0, h1, st);
 }
 
 int align_render_tile(const align_slab *sl, const align_volume *vol, const align_tf *tf,
@@ -645,7 +509,7 @@ int align_render_tile(const align_slab *sl, const align_volume *vol, const align
 		align__tflut *lut = NULL;
 		rc = align__tflut_create(&lut, tf, o, g);
 		if (rc == 0)
-			rc = render_owned(sl, vol, tf, lut, o, g, tile, colmap, 0, SIZE_MAX, st);
+			rc = render_owned(sl, vol, tf, lut, NULL, o, g, tile, colmap, 0, SIZE_MAX, st);
 		align__tflut_destroy(lut);
 	}
 	free(runs);

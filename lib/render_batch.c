@@ -5,8 +5,8 @@
  * With m the marching axis, the rays of a base column share u and m at
  * every sample, and their y differ by whole voxels: the filter's weights
  * along u and m are the same for all of them.  So that part of the filter
- * is done once per row of voxels, into rows A (value) and Gu, Gm (the u
- * and m parts of the gradient), and each ray then blends two neighbouring
+ * is done once per row of voxels, into rows A (value) and Gu, Gy, Gm (the
+ * gradient), and each ray then blends two neighbouring
  * rows -- shear-warp's slice compositing.  A row block that the skip table
  * marks empty is passed over for all its rays with one test, and rays that
  * are done are stepped over.
@@ -93,26 +93,36 @@ HOT void fill_rows(const env *e, const ray *r, int32_t U, double au, int32_t k, 
 		if (au > 0)
 			add_column(e, r, U + 1, k + pk, wk * au, a0, a1, y0, ye, type);
 	}
+	if (!e->lit)
+		return;
+	/* The y part from the filtered values, one-sided at the faces. */
+	const double *A = bt->A;
+	double h1 = 1 / e->spc[1], h2 = 1 / (2 * e->spc[1]);
+	int32_t i0 = y0 > 0 ? y0 : 1, i1 = ye < e->ey - 1 ? ye : e->ey - 2;
+	for (int32_t y = i0; y <= i1; y++)
+		bt->Gy[y] = (A[y + 1] - A[y - 1]) * h2;
+	if (y0 == 0)
+		bt->Gy[0] = e->ey > 1 ? (A[1] - A[0]) * h1 : 0;
+	if (ye == e->ey - 1 && e->ey > 1)
+		bt->Gy[ye] = (A[ye] - A[ye - 1]) * h1;
 }
 
 /* The ray's sample from rows Y and Y + 1 (weight ay). */
 static inline void blend(const env *e, int32_t Y, double ay, sample *s)
 {
 	const batch *bt = e->bt;
-	s->v = ay > 0 ? (1 - ay) * bt->A[Y] + ay * bt->A[Y + 1] : bt->A[Y];
-	if (!e->lit)
-		return;
-	double gy[2];
-	for (int i = 0; i < 1 + (ay > 0); i++) {
-		int32_t a = clampi(Y + i - 1, 0, e->ey - 1), b = clampi(Y + i + 1, 0, e->ey - 1);
-		gy[i] = b > a ? (bt->A[b] - bt->A[a]) / ((b - a) * e->spc[1]) : 0;
-	}
 	if (ay > 0) {
-		s->g[0] = (1 - ay) * bt->Gu[Y] + ay * bt->Gu[Y + 1];
-		s->g[1] = (1 - ay) * gy[0] + ay * gy[1];
-		s->g[2] = (1 - ay) * bt->Gm[Y] + ay * bt->Gm[Y + 1];
+		double by = 1 - ay;
+		s->v = by * bt->A[Y] + ay * bt->A[Y + 1];
+		if (e->lit) {
+			s->g[0] = by * bt->Gu[Y] + ay * bt->Gu[Y + 1];
+			s->g[1] = by * bt->Gy[Y] + ay * bt->Gy[Y + 1];
+			s->g[2] = by * bt->Gm[Y] + ay * bt->Gm[Y + 1];
+		}
 	} else {
-		s->g[0] = bt->Gu[Y], s->g[1] = gy[0], s->g[2] = bt->Gm[Y];
+		s->v = bt->A[Y];
+		if (e->lit)
+			s->g[0] = bt->Gu[Y], s->g[1] = bt->Gy[Y], s->g[2] = bt->Gm[Y];
 	}
 }
 

@@ -95,7 +95,7 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
  * per ray its colour, transmittance and the next ray still marching; per row of
  * voxels the filtered value and gradient parts. */
 typedef struct batch {
-	double *C, *T, *A, *Gu, *Gm;
+	double *C, *T, *A, *Gu, *Gy, *Gm;
 	int32_t *next; /* nv + 1: rays still marching (render_batch.c) */
 } batch;
 
@@ -120,6 +120,7 @@ typedef struct env {
 	const unsigned char *live;
 	size_t nb;
 	batch *bt;             /* the column march's scratch; NULL: per ray */
+	const align__vsum *vs; /* the volume's row ranges, or NULL */
 } env;
 
 #define SKIP_ROWS 8
@@ -172,7 +173,7 @@ static inline void classify(const env *e, double v, double c[4])
 	lut_eval(e->lut, v, c);
 }
 
-void align__shade(const env *e, const double g[3], double rgb[3]);
+void align__shade(const env *e, const double g[3], double *scale, double *add);
 void align__clip(double a, double b, double lo, double hi, double *t0, double *t1);
 
 /* One sample into its ray, front to back: C and T take what it adds.
@@ -195,11 +196,13 @@ HOT int accumulate(const env *e, const sample *smp, double C[3], double *T,
 	}
 	if (!(alpha > 0))
 		return 0;
-	if (e->lit) {
-		double rgb[3] = {c[0] / alpha, c[1] / alpha, c[2] / alpha};
-		align__shade(e, smp->g, rgb);
-		for (int i = 0; i < 3; i++)
-			c[i] = alpha * (isfinite(rgb[i]) ? rgb[i] : 0);
+	if (e->lit) { /* c is the colour times alpha, and the light adds alpha * add */
+		double scale, add;
+		align__shade(e, smp->g, &scale, &add);
+		for (int i = 0; i < 3; i++) {
+			c[i] = c[i] * scale + alpha * add;
+			c[i] = isfinite(c[i]) ? c[i] : 0;
+		}
 	}
 	for (int i = 0; i < 3; i++)
 		C[i] += *T * c[i];
@@ -210,6 +213,26 @@ HOT int accumulate(const env *e, const sample *smp, double C[3], double *T,
 	}
 	return 0;
 }
+
+/* render_sum.c: column summaries for the slots a ray slot reads, kept
+ * while the window of slots slides along a PU, so that each column is
+ * summarized once per call; and the skip table of a ray slot from them. */
+typedef struct sumcache {
+	size_t slot[2 * MAXPAD + 2];
+	uint16_t *mm[2 * MAXPAD + 2];
+	unsigned long used[2 * MAXPAD + 2], clock;
+	int count;
+	float *lof, *hif;      /* one plane's ranges taken from the slab */
+	uint8_t *lo8, *hi8, *w;
+} sumcache;
+size_t align__sumcache_bytes(const env *e, int ncols);
+void align__sumcache_init(sumcache *sc, const env *e, int ncols, void *mem);
+const uint16_t *align__summary(const env *e, sumcache *sc, size_t slot, const unsigned char *col);
+/* live[k * nb + b]: whether the union of ranges of the ncols summaries mm
+ * over planes k, k + 1 meets the transfer function; lo, hi: em * nb
+ * indices of scratch. */
+void align__build_live(const env *e, const uint16_t *const *mm, int ncols, unsigned char *live,
+                       uint16_t *lo, uint16_t *hi);
 
 /* render_batch.c: whether the column march serves e's pass, and the march
  * of all nv rays of ray slot r's base column into col. */

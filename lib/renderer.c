@@ -24,6 +24,7 @@ struct align_renderer {
 	align_frame *last;      /* the last frame, for frames that change nothing */
 	align_stages st;
 	unsigned threads;       /* 0: one per online processor */
+	align__vsum *vs;        /* the volume's row ranges, for the skip tables */
 };
 
 /* Work for the render threads: chunks of CHUNK owned slots of some PU,
@@ -59,8 +60,8 @@ static void *render_worker(void *arg)
 			per = (own + CHUNK - 1) / CHUNK;
 		}
 		size_t skip = c * CHUNK, end = skip + CHUNK < own ? skip + CHUNK : own;
-		int rc = align__render_slots(align_dvol_slab_c(r->d, q), r->vol, r->tf, j->lut, &r->o,
-		                             r->base, skip, end, &st);
+		int rc = align__render_slots(align_dvol_slab_c(r->d, q), r->vol, r->tf, j->lut, r->vs,
+		                             &r->o, r->base, skip, end, &st);
 		if (rc)
 			atomic_store(&j->rc, rc);
 	}
@@ -169,6 +170,7 @@ void align_renderer_destroy(align_renderer *r)
 	if (!r)
 		return;
 	align_frame_destroy(r->last);
+	align__vsum_destroy(r->vs);
 	align_base_destroy(r->base);
 	align_dvol_destroy(r->d);
 	align_layout_destroy(r->l);
@@ -201,6 +203,8 @@ int align_renderer_create(align_renderer **out, const align_volume *vol, unsigne
 		rc = align_dvol_create(&r->d, r->l);
 	if (rc == 0)
 		rc = align_dvol_load(r->d, vol->data, align_volume_bytes(vol));
+	if (rc == 0)
+		rc = align__vsum_create(&r->vs, vol);
 	if (rc) {
 		align_renderer_destroy(r);
 		return rc;

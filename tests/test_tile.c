@@ -50,7 +50,9 @@ static void check_view(const align_volume *v, const align_tf *tf, const align_re
 	size_t w, h;
 	AOK(align_frame_default_size(v, &w, &h));
 	AOK(align_frame_create(&ref, w, h));
-	AOK(align_renderer_frame(r, view, 1, ref, NULL));
+	align_frame_stats fst;
+	AOK(align_renderer_frame(r, view, 1, ref, &fst));
+	uint64_t samples = 0, skipped = 0;
 	const align_dvol *d = align_renderer_dvol(r);
 	align_base_geom g;
 	AOK(align_base_geometry(v, view, &g));
@@ -76,6 +78,7 @@ static void check_view(const align_volume *v, const align_tf *tf, const align_re
 		float *tile = malloc((nc ? nc : 1) * g.nv * 4 * sizeof *tile);
 		align_render_stats st = {0, 0, 0, 0};
 		AOK(align_render_tile(s, v, tf, o, &g, tile, nc, &st));
+		samples += st.samples, skipped += st.skipped;
 		assert_int_equal(align_render_tile(s, v, tf, o, &g, tile, nc + 1, NULL), ALIGN_EINVAL);
 		align_render_report rr = {.index = q, .flags = ALIGN_STAGE_RENDER, .rays = st.rays,
 		                          .samples = st.samples, .sent = {1, 2}, .render_us = 77};
@@ -111,6 +114,10 @@ static void check_view(const align_volume *v, const align_tf *tf, const align_re
 		free(runs);
 	}
 	assert_int_equal(total, g.nu); /* every column, once */
+	/* The renderer's skip tables come from the volume's row ranges, the
+	 * tiles' from the slabs: the same decisions. */
+	assert_int_equal(samples, fst.render.samples);
+	assert_int_equal(skipped, fst.render.skipped);
 	assert_memory_equal(whole->rgba, joined->rgba, g.nu * g.nv * 4 * sizeof(float));
 	align_frame *f;
 	AOK(align_frame_create(&f, w, h));
@@ -142,6 +149,26 @@ static void test_tiles_assemble_the_base(void **state)
 		check_view(v, tf, &o, 1, ALIGN_PART_SLAB, &views[i]);
 		check_view(v, tf, &o, 3, ALIGN_PART_SLAB, &views[i]);
 		check_view(v, tf, &o, 4, ALIGN_PART_CYCLIC, &views[i]);
+	}
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+	/* u8, a blob the band leaves mostly empty around, every sampling. */
+	AOK(align_volume_create(&v, 17, 29, 11, ALIGN_U8));
+	for (size_t z = 0; z < 11; z++)
+		for (size_t y = 0; y < 29; y++)
+			for (size_t x = 0; x < 17; x++) {
+				double r2 = (x - 8.0) * (x - 8.0) + (y - 12.0) * (y - 12.0) + (z - 5.0) * (z - 5.0);
+				align_volume_set(v, x, y, z, 220 * exp(-r2 / 30));
+			}
+	static const char band[] = "120 1 0.5 0 0\n140 1 0.5 0 0.6\n170 0 1 1 0.6\n180 0 1 1 0\n";
+	AOK(align_tf_parse(band, sizeof band - 1, &tf, NULL));
+	for (int sm = 0; sm < 3; sm++) {
+		o.sampling = sm;
+		o.samples = 1 + (unsigned)sm % 2;
+		for (size_t i = 0; i < sizeof views / sizeof views[0]; i++) {
+			check_view(v, tf, &o, 1, ALIGN_PART_SLAB, &views[i]);
+			check_view(v, tf, &o, 3, ALIGN_PART_CYCLIC, &views[i]);
+		}
 	}
 	align_tf_destroy(tf);
 	align_volume_destroy(v);
