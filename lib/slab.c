@@ -3,15 +3,25 @@
  *
  * Storage is row-major by plane: row k holds the PU's groups one after the
  * other, each group `len` consecutive slots, each slot one cell of ny voxels.
- * A unit shift of plane k is then one memmove inside each group plus the one
- * cell that enters from the neighbour; a whole plane of the PU is contiguous,
- * which is what both the shift and the network want.
+ * A whole plane of the PU is contiguous, which is what both the shift and
+ * the network want.
+ *
+ * During a shift step each (plane, group) run is a ring buffer: head[] says
+ * which physical column holds its logical column 0, so a unit shift is the
+ * one cell that enters from the neighbour, written over the one that leaves,
+ * instead of moving the other len - 1.  step_end rotates every run back to
+ * head 0 in one pass, so outside a step storage is plain: column c of group
+ * g holds slot gstart[g] + c, and nothing else needs to know about heads.
  */
 #include <stdlib.h>
 #include <string.h>
 #include "internal.h"
 
 #define NONE ((size_t)-1)
+
+typedef struct colref {
+	size_t g, c; /* column c of group g */
+} colref;
 
 struct align_slab {
 	const align_layout *l;
@@ -21,11 +31,12 @@ struct align_slab {
 	size_t *slot_col;    /* n: storage column of a slot, or NONE */
 	size_t *held;        /* held slots: owned first, then pads */
 	size_t nheld, nowned;
-	size_t *send_r;      /* my column for each group of q+1 (cells moving right) */
-	size_t *send_l;      /* my column for each group of q-1 (cells moving left) */
+	colref *send_r;      /* my column for each group of q+1 (cells moving right) */
+	colref *send_l;      /* my column for each group of q-1 (cells moving left) */
 	size_t ng_r, ng_l;
 	unsigned char *data; /* n rows of rowstride bytes */
-	unsigned char *tmp;  /* one column (n cells), for reorders */
+	unsigned char *tmp;  /* max(n, len) cells, for reorders and rotations */
+	uint32_t *head;      /* n * groups: physical column of each run's logical 0 */
 	int sector;
 	int32_t *pattern;
 	const align_plan *run; /* shift step in progress: plan, step, rounds done */
@@ -44,13 +55,14 @@ void align_slab_destroy(align_slab *s)
 	free(s->send_l);
 	free(s->data);
 	free(s->tmp);
+	free(s->head);
 	free(s->pattern);
 	free(s);
 }
 
 /* For each group of PU `to`, the column of this slab holding the slot just
  * outside that group on the side facing us. */
-static int sender_columns(align_slab *s, unsigned to, int dir, size_t **cols,
+static int sender_columns(align_slab *s, unsigned to, int dir, colref **cols,
                           size_t *count)
 {
 	size_t g, len;
@@ -62,9 +74,10 @@ static int sender_columns(align_slab *s, unsigned to, int dir, size_t **cols,
 	for (size_t i = 0; i < g; i++) {
 		size_t start = align__layout_group_start(s->l, to, i);
 		size_t slot = dir > 0 ? (start + s->n - 1) % s->n : (start + len) % s->n;
-		(*cols)[i] = s->slot_col[slot];
-		if ((*cols)[i] == NONE)
+		size_t col = s->slot_col[slot];
+		if (col == NONE)
 			return ALIGN_ESTATE; /* the layout broke its promise */
+		(*cols)[i] = (colref){col / s->len, col % s->len};
 	}
 	return 0;
 }
@@ -94,9 +107,11 @@ int align_slab_create(align_slab **out, const align_layout *l, unsigned q)
 	s->slot_col = malloc(s->n * sizeof *s->slot_col);
 	s->held = malloc(s->n * sizeof *s->held);
 	s->pattern = calloc(s->n, sizeof *s->pattern);
-	s->tmp = malloc(s->n * s->cell);
+	s->tmp = malloc((s->len > s->n ? s->len : s->n) * s->cell);
+	s->head = calloc(s->n * s->groups, sizeof *s->head);
 	s->data = calloc(s->n, s->rowstride); /* sizes checked by the layout */
-	if (!s->gstart || !s->slot_col || !s->held || !s->pattern || !s->tmp || !s->data)
+	if (!s->gstart || !s->slot_col || !s->held || !s->pattern || !s->tmp || !s->head ||
+	    !s->data)
 		goto fail;
 	for (size_t i = 0; i < s->n; i++)
 		s->slot_col[i] = NONE;
@@ -147,14 +162,23 @@ int align_slab_reset(align_slab *s)
 		return ALIGN_EINVAL;
 	memset(s->data, 0, s->n * s->rowstride);
 	memset(s->pattern, 0, s->n * sizeof *s->pattern);
+	memset(s->head, 0, s->n * s->groups * sizeof *s->head);
 	s->sector = 0;
 	s->run = NULL;
 	return 0;
 }
 
+/* Physical column col of plane k. */
 static unsigned char *cell_at(const align_slab *s, size_t k, size_t col)
 {
 	return s->data + k * s->rowstride + col * s->cell;
+}
+
+/* Logical column c of group g at plane k: where the heads say it is. */
+static unsigned char *run_cell(const align_slab *s, size_t k, size_t g, size_t c)
+{
+	c += s->head[k * s->groups + g];
+	return cell_at(s, k, g * s->len + (c < s->len ? c : c - s->len));
 }
 
 int align_slab_load_slice(align_slab *s, size_t x, const void *slice, size_t bytes)
@@ -238,7 +262,8 @@ const void *align_slab_cell(const align_slab *s, size_t slot, size_t k)
 {
 	if (!s || slot >= s->n || k >= s->n || s->slot_col[slot] == NONE)
 		return NULL;
-	return cell_at(s, k, s->slot_col[slot]);
+	size_t col = s->slot_col[slot];
+	return run_cell(s, k, col / s->len, col % s->len);
 }
 
 /* (slot, plane) -> footprint voxel in a given frame. */
@@ -321,14 +346,14 @@ int align_slab_round_pack(const align_slab *s, const align_plan *p, size_t st,
 	    (len && !buf))
 		return ALIGN_EINVAL;
 	const int32_t *d = align_plan_shifts(p, st);
-	const size_t *cols = dir > 0 ? s->send_r : s->send_l;
+	const colref *cols = dir > 0 ? s->send_r : s->send_l;
 	size_t ng = dir > 0 ? s->ng_r : s->ng_l;
 	unsigned char *o = buf;
 	for (size_t k = 0; k < s->n; k++) {
 		if (dir > 0 ? d[k] < (int32_t)r : d[k] > -(int32_t)r)
 			continue;
 		for (size_t g = 0; g < ng; g++, o += s->cell)
-			memcpy(o, cell_at(s, k, cols[g]), s->cell);
+			memcpy(o, run_cell(s, k, cols[g].g, cols[g].c), s->cell);
 	}
 	return 0;
 }
@@ -348,20 +373,24 @@ int align_slab_round_apply(align_slab *s, const align_plan *p, size_t st, unsign
 	if ((want_l && !from_left) || (want_r && !from_right))
 		return ALIGN_EINVAL;
 	const unsigned char *inl = from_left, *inr = from_right;
-	size_t span = (s->len - 1) * s->cell;
+	/* Moving right, the run's last cell leaves and the one entering takes
+	 * its place as the new first; moving left, the first leaves and the
+	 * entering one becomes the last. */
 	for (size_t k = 0; k < s->n; k++) {
 		int dir = d[k] >= (int32_t)r ? 1 : d[k] <= -(int32_t)r ? -1 : 0;
 		if (!dir)
 			continue;
+		uint32_t *h = s->head + k * s->groups;
 		for (size_t g = 0; g < s->groups; g++) {
-			unsigned char *base = cell_at(s, k, g * s->len);
+			size_t at = h[g];
 			if (dir > 0) {
-				memmove(base + s->cell, base, span);
-				memcpy(base, inl, s->cell);
+				at = (at ? at : s->len) - 1;
+				h[g] = (uint32_t)at;
+				memcpy(cell_at(s, k, g * s->len + at), inl, s->cell);
 				inl += s->cell;
 			} else {
-				memmove(base, base + s->cell, span);
-				memcpy(base + span, inr, s->cell);
+				h[g] = (uint32_t)(at + 1 < s->len ? at + 1 : 0);
+				memcpy(cell_at(s, k, g * s->len + at), inr, s->cell);
 				inr += s->cell;
 			}
 		}
@@ -370,6 +399,29 @@ int align_slab_round_apply(align_slab *s, const align_plan *p, size_t st, unsign
 	s->run_step = st;
 	s->run_round = r;
 	return 0;
+}
+
+/* Every run back to head 0: a rotation through tmp of the shorter side. */
+static void unwind(align_slab *s)
+{
+	size_t cb = s->cell;
+	for (size_t k = 0; k < s->n; k++)
+		for (size_t g = 0; g < s->groups; g++) {
+			size_t h = s->head[k * s->groups + g], m = s->len - h;
+			if (!h)
+				continue;
+			unsigned char *b = cell_at(s, k, g * s->len);
+			if (h <= m) {
+				memcpy(s->tmp, b, h * cb);
+				memmove(b, b + h * cb, m * cb);
+				memcpy(b + m * cb, s->tmp, h * cb);
+			} else {
+				memcpy(s->tmp, b + h * cb, m * cb);
+				memmove(b + m * cb, b, h * cb);
+				memcpy(b, s->tmp, m * cb);
+			}
+			s->head[k * s->groups + g] = 0;
+		}
 }
 
 /* The major-axis switch: each column's planes are renumbered by the
@@ -409,6 +461,7 @@ int align_slab_step_end(align_slab *s, const align_plan *p, size_t st)
 	const int32_t *P;
 	int before = s->sector;
 	int sec = align__plan_state(p, st + 1, &P);
+	unwind(s);
 	if (kind == ALIGN_STEP_SWITCH)
 		reorder(s, before, s->pattern);
 	s->sector = sec;
@@ -433,9 +486,10 @@ size_t align__slab_rowstride(const align_slab *s)
 	return s->rowstride;
 }
 
+/* Mid-step a column is not rowstride apart (and not in any frame). */
 const unsigned char *align__slab_column(const align_slab *s, size_t slot)
 {
-	if (slot >= s->n || s->slot_col[slot] == NONE)
+	if (slot >= s->n || s->slot_col[slot] == NONE || s->run)
 		return NULL;
 	return cell_at(s, 0, s->slot_col[slot]);
 }
