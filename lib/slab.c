@@ -426,16 +426,21 @@ static void unwind(align_slab *s)
 
 /* The major-axis switch: each column's planes are renumbered by the
  * coordinate along the new plane axis, which at a boundary is a rotation or
- * reflection of the rows; nothing leaves the PU. */
+ * reflection of the rows; nothing leaves the PU.  That coordinate is the one
+ * voxel_of() derives from the slot, (intercept + P[k]) mod n, whichever the
+ * old major axis was. */
 static void reorder(align_slab *s, int from_sector, const int32_t *P)
 {
+	const align_layout_desc *d = align_layout_desc_of(s->l);
+	int64_t n = (int64_t)s->n;
 	for (size_t col = 0; col < s->groups * s->len; col++) {
 		size_t slot = (s->gstart[col / s->len] + col % s->len) % s->n;
+		int64_t ic = (int64_t)align__intercept(from_sector, slot, s->n, d->nx, d->nz);
 		for (size_t k = 0; k < s->n; k++) {
-			size_t x, z;
-			voxel_of(s, from_sector, P, slot, k, &x, &z);
-			size_t nk = align_sector_major(from_sector) == ALIGN_MAJOR_Z ? x : z;
-			memcpy(s->tmp + nk * s->cell, cell_at(s, k, col), s->cell);
+			int64_t nk = ic + P[k];
+			if (nk < 0 || nk >= n)
+				nk = (nk % n + n) % n;
+			memcpy(s->tmp + (size_t)nk * s->cell, cell_at(s, k, col), s->cell);
 		}
 		for (size_t k = 0; k < s->n; k++)
 			memcpy(cell_at(s, k, col), s->tmp + k * s->cell, s->cell);
