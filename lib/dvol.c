@@ -128,12 +128,18 @@ static int run_round(align_dvol *d, const align_plan *p, size_t st, unsigned r,
 	for (unsigned i = 0; i < 2 * P; i++) {
 		int dir = (i & 1) ? -1 : 1;
 		d->len[i] = align_slab_round_bytes(d->slab[i / 2], p, st, r, dir);
-		int rc = align_slab_round_pack(d->slab[i / 2], p, st, r, dir, d->out[i],
-		                               d->len[i]);
+		int rc = P == 1 ? 0 : align_slab_round_pack(d->slab[i / 2], p, st, r, dir,
+		                                            d->out[i], d->len[i]);
 		if (rc)
 			return rc;
 	}
-	for (unsigned q = 0; q < P; q++) {
+	/* A ring of one is its own neighbour: its cells need no messages. */
+	if (P == 1) {
+		int rc = align__slab_round_self(d->slab[0], p, st, r);
+		if (rc)
+			return rc;
+	}
+	for (unsigned q = 0; P > 1 && q < P; q++) {
 		unsigned left = (q + P - 1) % P, right = (q + 1) % P;
 		int rc = align_slab_round_apply(d->slab[q], p, st, r, d->out[2 * left],
 		                                d->len[2 * left], d->out[2 * right + 1],

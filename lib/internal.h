@@ -44,6 +44,9 @@ size_t align__layout_group_start(const align_layout *l, unsigned q, size_t g);
 /* slab.c: cells moved inside a PU per plane unit shift; columns held. */
 size_t align__slab_local_cells(const align_slab *s);
 size_t align__slab_columns(const align_slab *s);
+/* slab.c: round r of step st on a ring of one, whose messages are its own
+ * cells: align_slab_round_pack() and _apply() without the buffers. */
+int align__slab_round_self(align_slab *s, const align_plan *p, size_t st, unsigned r);
 
 /* account.c: planes of d still moving toward dir in round r. */
 size_t align__moving(const int32_t *d, size_t n, unsigned r, int dir);

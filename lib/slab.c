@@ -336,6 +336,51 @@ size_t align_slab_round_bytes(const align_slab *s, const align_plan *p, size_t s
 	return align__moving(align_plan_shifts(p, st), s->n, r, dir) * groups * s->cell;
 }
 
+/* Plane k's cells leaving toward dir, one per group of the receiver, to o. */
+static void leave(const align_slab *s, size_t k, int dir, unsigned char *o)
+{
+	const colref *cols = dir > 0 ? s->send_r : s->send_l;
+	size_t ng = dir > 0 ? s->ng_r : s->ng_l;
+	for (size_t g = 0; g < ng; g++, o += s->cell)
+		memcpy(o, run_cell(s, k, cols[g].g, cols[g].c), s->cell);
+}
+
+/* Moving right, a run's last cell leaves and the one entering takes its
+ * place as the new first; moving left, the first leaves and the entering
+ * one becomes the last.  Moves the head of plane k's group g; returns where
+ * the entering cell goes. */
+static unsigned char *advance(align_slab *s, size_t k, size_t g, int dir)
+{
+	uint32_t *h = s->head + k * s->groups + g;
+	size_t at = *h;
+	if (dir > 0)
+		*h = (uint32_t)(at = (at ? at : s->len) - 1);
+	else
+		*h = (uint32_t)(at + 1 < s->len ? at + 1 : 0);
+	return cell_at(s, k, g * s->len + at);
+}
+
+/* The cells entering plane k from dir's side, one per group, from in. */
+static const unsigned char *enter(align_slab *s, size_t k, int dir, const unsigned char *in)
+{
+	for (size_t g = 0; g < s->groups; g++, in += s->cell)
+		memcpy(advance(s, k, g, dir), in, s->cell);
+	return in;
+}
+
+/* Which way plane k moves in round r of a step with shifts d, or 0. */
+static int moves(const int32_t *d, size_t k, unsigned r)
+{
+	return d[k] >= (int32_t)r ? 1 : d[k] <= -(int32_t)r ? -1 : 0;
+}
+
+static void ran(align_slab *s, const align_plan *p, size_t st, unsigned r)
+{
+	s->run = p;
+	s->run_step = st;
+	s->run_round = r;
+}
+
 int align_slab_round_pack(const align_slab *s, const align_plan *p, size_t st,
                           unsigned r, int dir, void *buf, size_t len)
 {
@@ -346,15 +391,12 @@ int align_slab_round_pack(const align_slab *s, const align_plan *p, size_t st,
 	    (len && !buf))
 		return ALIGN_EINVAL;
 	const int32_t *d = align_plan_shifts(p, st);
-	const colref *cols = dir > 0 ? s->send_r : s->send_l;
-	size_t ng = dir > 0 ? s->ng_r : s->ng_l;
 	unsigned char *o = buf;
-	for (size_t k = 0; k < s->n; k++) {
-		if (dir > 0 ? d[k] < (int32_t)r : d[k] > -(int32_t)r)
-			continue;
-		for (size_t g = 0; g < ng; g++, o += s->cell)
-			memcpy(o, run_cell(s, k, cols[g].g, cols[g].c), s->cell);
-	}
+	for (size_t k = 0; k < s->n; k++)
+		if (moves(d, k, r) == dir) {
+			leave(s, k, dir, o);
+			o += (dir > 0 ? s->ng_r : s->ng_l) * s->cell;
+		}
 	return 0;
 }
 
@@ -373,31 +415,43 @@ int align_slab_round_apply(align_slab *s, const align_plan *p, size_t st, unsign
 	if ((want_l && !from_left) || (want_r && !from_right))
 		return ALIGN_EINVAL;
 	const unsigned char *inl = from_left, *inr = from_right;
-	/* Moving right, the run's last cell leaves and the one entering takes
-	 * its place as the new first; moving left, the first leaves and the
-	 * entering one becomes the last. */
 	for (size_t k = 0; k < s->n; k++) {
-		int dir = d[k] >= (int32_t)r ? 1 : d[k] <= -(int32_t)r ? -1 : 0;
+		int dir = moves(d, k, r);
+		if (dir > 0)
+			inl = enter(s, k, dir, inl);
+		else if (dir < 0)
+			inr = enter(s, k, dir, inr);
+	}
+	ran(s, p, st, r);
+	return 0;
+}
+
+int align__slab_round_self(align_slab *s, const align_plan *p, size_t st, unsigned r)
+{
+	int rc = check_round(s, p, st, r);
+	if (rc)
+		return rc;
+	if (s->p != 1)
+		return ALIGN_EINVAL;
+	const int32_t *d = align_plan_shifts(p, st);
+	for (size_t k = 0; k < s->n; k++) {
+		int dir = moves(d, k, r);
 		if (!dir)
 			continue;
-		uint32_t *h = s->head + k * s->groups;
-		for (size_t g = 0; g < s->groups; g++) {
-			size_t at = h[g];
-			if (dir > 0) {
-				at = (at ? at : s->len) - 1;
-				h[g] = (uint32_t)at;
-				memcpy(cell_at(s, k, g * s->len + at), inl, s->cell);
-				inl += s->cell;
-			} else {
-				h[g] = (uint32_t)(at + 1 < s->len ? at + 1 : 0);
-				memcpy(cell_at(s, k, g * s->len + at), inr, s->cell);
-				inr += s->cell;
-			}
+		if (s->groups == 1) {
+			/* The entering cell is one of the run's own, read before the
+			 * head moves; without pads it is the leaving cell itself. */
+			const colref *c = dir > 0 ? s->send_r : s->send_l;
+			const unsigned char *from = run_cell(s, k, c->g, c->c);
+			unsigned char *to = advance(s, k, 0, dir);
+			if (to != from)
+				memcpy(to, from, s->cell);
+		} else {
+			leave(s, k, dir, s->tmp); /* groups <= n: tmp holds them */
+			enter(s, k, dir, s->tmp);
 		}
 	}
-	s->run = p;
-	s->run_step = st;
-	s->run_round = r;
+	ran(s, p, st, r);
 	return 0;
 }
 

@@ -36,7 +36,7 @@ typedef struct ref {
 } ref;
 
 typedef struct ring {
-	dvt t;
+	dvt t, twin;         /* twin: the same plans through align_dvol_execute() */
 	size_t cb;
 	ref *pu;
 	unsigned char **msg; /* [2q]: to q+1, [2q+1]: to q-1 */
@@ -86,6 +86,7 @@ static void ring_open(ring *g, const cfg *c)
 {
 	memset(g, 0, sizeof *g);
 	dvt_open(&g->t, c->nx, c->ny, c->nz, c->p, c->part, c->pad);
+	dvt_open(&g->twin, c->nx, c->ny, c->nz, c->p, c->part, c->pad);
 	g->cb = align_layout_cell_bytes(g->t.l);
 	g->pu = calloc(c->p, sizeof *g->pu);
 	g->msg = calloc(2 * (size_t)c->p, sizeof *g->msg);
@@ -108,6 +109,7 @@ static void ring_close(ring *g)
 	free(g->msg);
 	free(g->len);
 	dvt_close(&g->t);
+	dvt_close(&g->twin);
 }
 
 /* The message PU q's reference sends toward dir in round r. */
@@ -279,6 +281,15 @@ static void go(ring *g, double from, double to)
 	align_plan *pl;
 	AOK(align_plan_create_for(&pl, g->t.l, from, to, 0));
 	run_plan(g, pl);
+	/* align_dvol_execute() (on a ring of one: no messages) lands on the
+	 * same storage. */
+	AOK(align_dvol_execute(g->twin.d, pl, NULL));
+	for (unsigned q = 0; q < g->t.p; q++) {
+		size_t la, lb;
+		const unsigned char *a = align__slab_data(align_dvol_slab_c(g->t.d, q), &la);
+		const unsigned char *b = align__slab_data(align_dvol_slab_c(g->twin.d, q), &lb);
+		assert_memory_equal(a, b, la);
+	}
 	align_plan_destroy(pl);
 }
 
