@@ -153,8 +153,9 @@ static int run_round(align_dvol *d, const align_plan *p, size_t st, unsigned r,
 		unsigned q = i / 2;
 		uint64_t cells = d->len[i] / align_layout_cell_bytes(d->l);
 		uint64_t vox = d->len[i] / vb;
-		/* Each cell received enters one group of the receiver, whose
-		 * other len-1 cells then move up by one inside its memory. */
+		/* The model's local cost: each cell received enters one group of
+		 * the receiver, whose other len-1 cells move up by one (the slab
+		 * itself writes only the entering cell, lib/slab.c). */
 		const align_slab *to = d->slab[(i & 1) ? (q + P - 1) % P : (q + 1) % P];
 		size_t local = align__slab_local_cells(to);
 		size_t groups = align__slab_columns(to) - local;

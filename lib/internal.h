@@ -144,7 +144,7 @@ void align__sincosd(double deg, double *s, double *c);
 /* The slot axis ua and marching axis ma (0 = x, 2 = z) of a sector. */
 int align__axes(int sector, int *ua, int *ma);
 /* slab.c: bytes between planes of a column, and a held slot's column
- * (its cell at plane 0), or NULL. */
+ * (its cell at plane 0), or NULL (also during a shift step). */
 size_t align__slab_rowstride(const align_slab *s);
 const unsigned char *align__slab_column(const align_slab *s, size_t slot);
 

@@ -266,17 +266,21 @@ const void *align_slab_cell(const align_slab *s, size_t slot, size_t k)
 	return run_cell(s, k, col / s->len, col % s->len);
 }
 
+/* v mod n in [0, n): of a slot's intercept plus a plane's pattern entry,
+ * the voxel's coordinate along the slots' axis. */
+static size_t wrap(int64_t v, size_t n)
+{
+	if (v < 0 || v >= (int64_t)n)
+		v = (v % (int64_t)n + (int64_t)n) % (int64_t)n;
+	return (size_t)v;
+}
+
 /* (slot, plane) -> footprint voxel in a given frame. */
 static void voxel_of(const align_slab *s, int sector, const int32_t *P, size_t slot,
                      size_t k, size_t *x, size_t *z)
 {
-	size_t nx, nz;
 	const align_layout_desc *d = align_layout_desc_of(s->l);
-	nx = d->nx;
-	nz = d->nz;
-	int64_t v = ((int64_t)align__intercept(sector, slot, s->n, nx, nz) + P[k]) %
-	            (int64_t)s->n;
-	size_t u = (size_t)(v < 0 ? v + (int64_t)s->n : v);
+	size_t u = wrap((int64_t)align__intercept(sector, slot, s->n, d->nx, d->nz) + P[k], s->n);
 	if (align_sector_major(sector) == ALIGN_MAJOR_Z) {
 		*x = u;
 		*z = k;
@@ -374,7 +378,8 @@ static int moves(const int32_t *d, size_t k, unsigned r)
 	return d[k] >= (int32_t)r ? 1 : d[k] <= -(int32_t)r ? -1 : 0;
 }
 
-static void ran(align_slab *s, const align_plan *p, size_t st, unsigned r)
+/* Round r of step st is done: next comes r + 1 or the step's end. */
+static void record_round(align_slab *s, const align_plan *p, size_t st, unsigned r)
 {
 	s->run = p;
 	s->run_step = st;
@@ -422,7 +427,7 @@ int align_slab_round_apply(align_slab *s, const align_plan *p, size_t st, unsign
 		else if (dir < 0)
 			inr = enter(s, k, dir, inr);
 	}
-	ran(s, p, st, r);
+	record_round(s, p, st, r);
 	return 0;
 }
 
@@ -451,7 +456,7 @@ int align__slab_round_self(align_slab *s, const align_plan *p, size_t st, unsign
 			enter(s, k, dir, s->tmp);
 		}
 	}
-	ran(s, p, st, r);
+	record_round(s, p, st, r);
 	return 0;
 }
 
@@ -486,16 +491,11 @@ static void unwind(align_slab *s)
 static void reorder(align_slab *s, int from_sector, const int32_t *P)
 {
 	const align_layout_desc *d = align_layout_desc_of(s->l);
-	int64_t n = (int64_t)s->n;
 	for (size_t col = 0; col < s->groups * s->len; col++) {
 		size_t slot = (s->gstart[col / s->len] + col % s->len) % s->n;
 		int64_t ic = (int64_t)align__intercept(from_sector, slot, s->n, d->nx, d->nz);
-		for (size_t k = 0; k < s->n; k++) {
-			int64_t nk = ic + P[k];
-			if (nk < 0 || nk >= n)
-				nk = (nk % n + n) % n;
-			memcpy(s->tmp + (size_t)nk * s->cell, cell_at(s, k, col), s->cell);
-		}
+		for (size_t k = 0; k < s->n; k++)
+			memcpy(s->tmp + wrap(ic + P[k], s->n) * s->cell, cell_at(s, k, col), s->cell);
 		for (size_t k = 0; k < s->n; k++)
 			memcpy(cell_at(s, k, col), s->tmp + k * s->cell, s->cell);
 	}
@@ -545,7 +545,7 @@ size_t align__slab_rowstride(const align_slab *s)
 	return s->rowstride;
 }
 
-/* Mid-step a column is not rowstride apart (and not in any frame). */
+/* Mid-step a column's cells are not rowstride apart, nor in any frame. */
 const unsigned char *align__slab_column(const align_slab *s, size_t slot)
 {
 	if (slot >= s->n || s->slot_col[slot] == NONE || s->run)
@@ -553,6 +553,7 @@ const unsigned char *align__slab_column(const align_slab *s, size_t slot)
 	return cell_at(s, 0, s->slot_col[slot]);
 }
 
+/* Mid-step the runs are rotated: callers check align__slab_busy(). */
 const unsigned char *align__slab_data(const align_slab *s, size_t *len)
 {
 	*len = s->n * s->rowstride;
