@@ -387,10 +387,10 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 	sumcache sc;
 	e.nb = ((size_t)e.ey + SKIP_ROWS - 1) / SKIP_ROWS;
 	e.vs = vs;
-	/* One block of scratch: the march's doubles (per ray C, T; four
-	 * rows; the rays still marching), the summaries, the skip table. */
+	/* One block of scratch: the march's doubles (per ray C, T; the rows;
+	 * the rays still marching), the summaries, the skip table. */
 	size_t cells = (size_t)e.em * e.nb, nv = g->nv, ey = (size_t)e.ey;
-	size_t nd = align__batch_ok(&e) ? 4 * nv + 4 * ey : 0, ni = nd ? nv + 1 : 0;
+	size_t nd = align__batch_ok(&e) ? 4 * nv + 8 * ey : 0, ni = nd ? nv + 1 : 0;
 	size_t nw = skip ? 2 * cells : 0, ns = skip ? align__sumcache_bytes(&e, ncols) : 0;
 	double *scratch = malloc(nd * sizeof(double) + ni * sizeof(int32_t) + nw * sizeof(uint16_t) +
 	                         ns + (skip ? cells : 0) + 1);
@@ -404,7 +404,7 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 	batch bt;
 	if (nd) {
 		bt.C = scratch, bt.T = bt.C + 3 * nv, bt.A = bt.T + nv;
-		bt.Gu = bt.A + ey, bt.Gy = bt.Gu + ey, bt.Gm = bt.Gy + ey;
+		bt.A4 = bt.A + ey, bt.Gu = bt.A4 + 4 * ey, bt.Gy = bt.Gu + ey, bt.Gm = bt.Gy + ey;
 		bt.next = next;
 		e.bt = &bt;
 	}

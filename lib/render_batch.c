@@ -21,7 +21,7 @@
 
 int align__batch_ok(const env *e)
 {
-	return !e->g->ymajor && e->post && e->o->mode == ALIGN_MODE_COMPOSITE &&
+	return !e->g->ymajor && e->o->mode == ALIGN_MODE_COMPOSITE &&
 	       e->o->sampling != ALIGN_SAMPLE_NEAREST;
 }
 
@@ -45,17 +45,26 @@ HOT void add_diff(double *d, const unsigned char *a, const unsigned char *b, dou
 		d[y] += f * ((double)load(b + (size_t)y * vb, type) - load(a + (size_t)y * vb, type));
 }
 
-/* Column U of plane k with weight w: its values into A on [a0, a1], its
- * central differences along u and m (one-sided at faces) into Gu, Gm on
- * [g0, g1] when the pass is lit. */
+/* Column U of plane k with weight w: its values into A on [a0, a1] (for
+ * post-classification, or the y differences), its classified values into
+ * A4 on [g0, g1] for pre-classification, and its central differences along
+ * u and m (one-sided at faces) into Gu, Gm on [g0, g1] when lit. */
 HOT void add_column(const env *e, const ray *r, int32_t U, int32_t k, double w, int32_t a0,
                     int32_t a1, int32_t g0, int32_t g1, int type)
 {
 	const batch *bt = e->bt;
 	const unsigned char *p = colk(e, r, U, k);
 	size_t vb = type_bytes(type);
-	for (int32_t y = a0; y <= a1; y++)
-		bt->A[y] += w * load(p + (size_t)y * vb, type);
+	if (e->post || e->lit)
+		for (int32_t y = a0; y <= a1; y++)
+			bt->A[y] += w * load(p + (size_t)y * vb, type);
+	if (!e->post)
+		for (int32_t y = g0; y <= g1; y++) {
+			double c[4];
+			classify(e, load(p + (size_t)y * vb, type), c);
+			for (int i = 0; i < 4; i++)
+				bt->A4[4 * y + i] += w * c[i];
+		}
 	if (!e->lit)
 		return;
 	int32_t a = clampi(U - 1, 0, e->eu - 1), b = clampi(U + 1, 0, e->eu - 1);
@@ -80,7 +89,10 @@ HOT void fill_rows(const env *e, const ray *r, int32_t U, double au, int32_t k, 
 		a0 = y0 > 0 ? y0 - 1 : 0;
 		a1 = ye < e->ey - 1 ? ye + 1 : ye;
 	}
-	memset(bt->A + a0, 0, (size_t)(a1 - a0 + 1) * sizeof *bt->A);
+	if (e->post || e->lit)
+		memset(bt->A + a0, 0, (size_t)(a1 - a0 + 1) * sizeof *bt->A);
+	if (!e->post)
+		memset(bt->A4 + 4 * y0, 0, 4 * (size_t)(ye - y0 + 1) * sizeof *bt->A4);
 	if (e->lit) {
 		memset(bt->Gu + y0, 0, (size_t)(ye - y0 + 1) * sizeof *bt->Gu);
 		memset(bt->Gm + y0, 0, (size_t)(ye - y0 + 1) * sizeof *bt->Gm);
@@ -111,16 +123,21 @@ HOT void fill_rows(const env *e, const ray *r, int32_t U, double au, int32_t k, 
 static inline void blend(const env *e, int32_t Y, double ay, sample *s)
 {
 	const batch *bt = e->bt;
+	if (!e->post) {
+		const double *a = bt->A4 + 4 * Y;
+		for (int i = 0; i < 4; i++)
+			s->c[i] = ay > 0 ? (1 - ay) * a[i] + ay * a[i + 4] : a[i];
+	}
 	if (ay > 0) {
 		double by = 1 - ay;
-		s->v = by * bt->A[Y] + ay * bt->A[Y + 1];
+		s->v = e->post ? by * bt->A[Y] + ay * bt->A[Y + 1] : 0;
 		if (e->lit) {
 			s->g[0] = by * bt->Gu[Y] + ay * bt->Gu[Y + 1];
 			s->g[1] = by * bt->Gy[Y] + ay * bt->Gy[Y + 1];
 			s->g[2] = by * bt->Gm[Y] + ay * bt->Gm[Y + 1];
 		}
 	} else {
-		s->v = bt->A[Y];
+		s->v = e->post ? bt->A[Y] : 0;
 		if (e->lit)
 			s->g[0] = bt->Gu[Y], s->g[1] = bt->Gy[Y], s->g[2] = bt->Gm[Y];
 	}

@@ -95,7 +95,7 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
  * per ray its colour, transmittance and the next ray still marching; per row of
  * voxels the filtered value and gradient parts. */
 typedef struct batch {
-	double *C, *T, *A, *Gu, *Gy, *Gm;
+	double *C, *T, *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
 	int32_t *next; /* nv + 1: rays still marching (render_batch.c) */
 } batch;
 

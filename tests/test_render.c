@@ -143,7 +143,7 @@ static void test_against_direct(void **state)
 }
 
 /*
- * Shading against the direct renderer: post-classification with a light,
+ * Shading against the direct renderer: a light, pre- and post-classification,
  * every sampling, views along either marching axis, 1 and 3 PUs, so the
  * column march and the per-ray march both answer.  Views with base rays on
  * pixel centres (the last four) agree to float rounding; the others within
@@ -172,9 +172,10 @@ static void test_lit_against_direct(void **state)
 			o.ert = 0;
 			o.samples = 1 + (unsigned)vi % 2;
 			o.nlights = 1;
+			o.classify = vi % 3 == 1 ? ALIGN_CLASSIFY_PRE : ALIGN_CLASSIFY_POST;
 			memcpy(o.light[0], lt.L, sizeof lt.L);
-			dr_render_lit(v, &dtf, &lt, sm, o.samples, 0, 0, views[vi][0], views[vi][1],
-			              views[vi][2], W, H, 1, ref);
+			dr_render_lit(v, &dtf, &lt, sm, o.samples, 0, o.classify == ALIGN_CLASSIFY_PRE,
+			              views[vi][0], views[vi][1], views[vi][2], W, H, 1, ref);
 			unsigned p = vi % 2 ? 3 : 1;
 			align_frame *f = render_local(v, tf, &o, p, ALIGN_PART_SLAB, views[vi], W, H);
 			double d = max_diff(f, ref), b = vi + 4 >= nviews ? 1e-4 : bound[sm];
