@@ -140,6 +140,17 @@ int align__frame_check(const align_frame *f, float limit, align_error *err);
 void align__sincosd(double deg, double *s, double *c);
 /* The slot axis ua and marching axis ma (0 = x, 2 = z) of a sector. */
 int align__axes(int sector, int *ua, int *ma);
+/* view.c: align_warp() in two parts, so threads can share a frame: the
+ * affine map from pixel (i, j) to base-plane coordinates (a0 + i ai +
+ * j aj, b0 + i bi + j bj), checked as align_warp() checks it, then rows
+ * j0 <= j < j1 of f (each the same whatever the rows of the call). */
+typedef struct align__warp_map {
+	double a0, b0, ai, bi, aj, bj;
+} align__warp_map;
+int align__warp_setup(const align_base *b, const align_view_angles *view, double zoom,
+                      const align_frame *f, align__warp_map *m);
+void align__warp_rows(const align__warp_map *m, const align_base *b, align_frame *f,
+                      size_t j0, size_t j1);
 /* slab.c: bytes between planes of a column, and a held slot's column
  * (its cell at plane 0), or NULL. */
 size_t align__slab_rowstride(const align_slab *s);

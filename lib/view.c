@@ -203,10 +203,10 @@ static void base_coords(const align_base_geom *g, const double p[3], double *a, 
 	*b = V - g->v0;
 }
 
-int align_warp(const align_base *b, const align_view_angles *view, double zoom,
-               align_frame *f)
+int align__warp_setup(const align_base *b, const align_view_angles *view, double zoom,
+                      const align_frame *f, align__warp_map *m)
 {
-	if (!b || !view || !f || !f->rgba)
+	if (!b || !view || !f || !f->rgba || !m)
 		return ALIGN_EINVAL;
 	int rc = check_view(view);
 	if (rc)
@@ -234,43 +234,164 @@ int align_warp(const align_base *b, const align_view_angles *view, double zoom,
 	}
 	double spc[3] = {g.sx, g.sy, g.sz};
 	double c[3] = {((double)g.nx - 1) / 2, ((double)g.ny - 1) / 2, ((double)g.nz - 1) / 2};
-	double hw = ((double)f->w - 1) / 2, hh = ((double)f->h - 1) / 2;
+	double hw = ((double)f->w - 1) / 2, hh = ((double)f->h - 1) / 2, p[3];
 	/* The map from pixel to base-plane coordinates is affine: find it from
-	 * three pixels, then step along rows. */
-	double a0, b0, ai, bi, aj, bj, p[3];
+	 * three pixels. */
 	for (int k = 0; k < 3; k++)
 		p[k] = c[k] + ((-hw) * R[k] + hh * Uv[k]) / zoom / spc[k];
-	base_coords(&g, p, &a0, &b0);
+	base_coords(&g, p, &m->a0, &m->b0);
 	for (int k = 0; k < 3; k++)
 		p[k] = c[k] + ((1 - hw) * R[k] + hh * Uv[k]) / zoom / spc[k];
-	base_coords(&g, p, &ai, &bi);
+	base_coords(&g, p, &m->ai, &m->bi);
 	for (int k = 0; k < 3; k++)
 		p[k] = c[k] + ((-hw) * R[k] + (hh - 1) * Uv[k]) / zoom / spc[k];
-	base_coords(&g, p, &aj, &bj);
-	ai -= a0, bi -= b0, aj -= a0, bj -= b0;
-	double nu = (double)g.nu, nv = (double)g.nv;
-	for (size_t j = 0; j < f->h; j++)
-		for (size_t i = 0; i < f->w; i++) {
-			double a = a0 + (double)i * ai + (double)j * aj;
-			double bb = b0 + (double)i * bi + (double)j * bj;
-			float *o = f->rgba + 4 * (j * f->w + i);
-			o[0] = o[1] = o[2] = o[3] = 0;
-			if (!(a > -1 && bb > -1 && a < nu && bb < nv))
-				continue; /* no base ray within reach: transparent */
-			double fa = floor(a), fb = floor(bb), wa = a - fa, wb = bb - fb;
-			double acc[4] = {0, 0, 0, 0};
-			for (int dy = 0; dy < 2; dy++)
-				for (int dx = 0; dx < 2; dx++) {
-					double w = (dx ? wa : 1 - wa) * (dy ? wb : 1 - wb);
-					double ia = fa + dx, ib = fb + dy;
-					if (w == 0 || ia < 0 || ib < 0 || ia >= nu || ib >= nv)
-						continue;
-					const float *s = b->rgba + 4 * ((size_t)ia * g.nv + (size_t)ib);
-					for (int k = 0; k < 4; k++)
-						acc[k] += w * s[k];
-				}
-			for (int k = 0; k < 4; k++)
-				o[k] = (float)acc[k];
-		}
+	base_coords(&g, p, &m->aj, &m->bj);
+	m->ai -= m->a0, m->bi -= m->b0, m->aj -= m->a0, m->bj -= m->b0;
 	return 0;
+}
+
+/* Coordinate x(i) = x0 + i dx of pixel i in a row, as the loops compute it.
+ * In float: within an ulp of nu (2^-15 of a ray spacing at 256 rays) of the
+ * exact map, far below what the interpolation itself resolves, and half the
+ * cost of double. */
+static inline float at(float x0, float dx, size_t i)
+{
+	return x0 + (float)i * dx;
+}
+
+/* The first i in [s, e] from which on x(i) has passed c, going the way dx
+ * goes (passed upward: x > c, or x >= c when not strict; downward: not
+ * that); e if it never does.  x(i) is monotonic (so is rounding): walk from
+ * where the exact line crosses c. */
+static size_t cross(float x0, float dx, float c, int strict, size_t s, size_t e)
+{
+	int up = dx > 0;
+#define PASSED(i) ((strict ? at(x0, dx, i) > c : at(x0, dx, i) >= c) == up)
+	double t = ceil(((double)c - x0) / dx);
+	size_t i = !(t > (double)s) ? s : !(t < (double)e) ? e : (size_t)t;
+	while (i > s && PASSED(i - 1))
+		i--;
+	while (i < e && !PASSED(i))
+		i++;
+	return i;
+#undef PASSED
+}
+
+/* Narrow [*s, *e) to the pixels with lo < x(i) < hi (lo <= x(i) if closed). */
+static void clip(float x0, float dx, float lo, float hi, int closed, size_t *s, size_t *e)
+{
+	if (*s >= *e)
+		return;
+	if (dx == 0) {
+		if (!((closed ? x0 >= lo : x0 > lo) && x0 < hi))
+			*e = *s;
+		return;
+	}
+	size_t tl = cross(x0, dx, lo, !closed, *s, *e), th = cross(x0, dx, hi, 0, *s, *e);
+	size_t from = dx > 0 ? tl : th, to = dx > 0 ? th : tl;
+	*s = from > *s ? from : *s;
+	*e = to < *e ? to : *e;
+	if (*e < *s)
+		*e = *s;
+}
+
+/* Bilinear from the four rays around (fa + wa, fb + wb), t[dx][dy]. */
+static inline void blend(const float *restrict t00, const float *restrict t01,
+                         const float *restrict t10, const float *restrict t11, float wa,
+                         float wb, float *restrict o)
+{
+	float w00 = (1 - wa) * (1 - wb), w01 = (1 - wa) * wb;
+	float w10 = wa * (1 - wb), w11 = wa * wb;
+	for (int k = 0; k < 4; k++)
+		o[k] = w00 * t00[k] + w01 * t01[k] + w10 * t10[k] + w11 * t11[k];
+}
+
+/* A pixel near the base image's edge: rays outside it are transparent. */
+static void edge_pixel(const align_base *b, float a, float bb, float *o)
+{
+	static const float zero[4] = {0, 0, 0, 0};
+	size_t nu = b->g.nu, nv = b->g.nv;
+	if (!(a > -1 && bb > -1 && a < (float)nu && bb < (float)nv)) {
+		memset(o, 0, 4 * sizeof *o); /* no ray within reach */
+		return;
+	}
+	float fa = floorf(a), fb = floorf(bb);
+	const float *t[2][2];
+	for (int dx = 0; dx < 2; dx++)
+		for (int dy = 0; dy < 2; dy++) {
+			float ia = fa + (float)dx, ib = fb + (float)dy;
+			t[dx][dy] = ia < 0 || ib < 0 || ia >= (float)nu || ib >= (float)nv ? zero
+			          : b->rgba + 4 * ((size_t)ia * nv + (size_t)ib);
+		}
+	blend(t[0][0], t[0][1], t[1][0], t[1][1], a - fa, bb - fb, o);
+}
+
+/* Pixels whose rays are all inside, a run at a time: first where they
+ * fall (a loop the compiler vectorizes: a whole run, clamped, so that
+ * pixels past the run's end and rounding cannot leave the image), then
+ * the rays. */
+#define RUN 64
+
+static void inside_run(const float *src, size_t nv, float amax, float bmax, float ar,
+                       float ai, float br, float bi, size_t i, size_t n, float *out)
+{
+	int32_t ia[RUN], ib[RUN];
+	float wa[RUN], wb[RUN], fi = (float)i;
+	for (int k = 0; k < RUN; k++) {
+		float a = ar + (fi + (float)k) * ai, bb = br + (fi + (float)k) * bi;
+		a = a > 0 ? a : 0;
+		a = a < amax ? a : amax;
+		bb = bb > 0 ? bb : 0;
+		bb = bb < bmax ? bb : bmax;
+		ia[k] = (int32_t)a, ib[k] = (int32_t)bb; /* >= 0: floor */
+		wa[k] = a - (float)ia[k], wb[k] = bb - (float)ib[k];
+	}
+	for (size_t k = 0; k < n; k++) {
+		const float *t0 = src + 4 * ((size_t)ia[k] * nv + (size_t)ib[k]), *t1 = t0 + 4 * nv;
+		blend(t0, t0 + 4, t1, t1 + 4, wa[k], wb[k], out + 4 * k);
+	}
+}
+
+void align__warp_rows(const align__warp_map *m, const align_base *b, align_frame *f,
+                      size_t j0, size_t j1)
+{
+	size_t w = f->w, nv = b->g.nv;
+	float nuf = (float)b->g.nu, nvf = (float)b->g.nv;
+	/* The largest coordinates whose four rays are inside. */
+	float amax = nextafterf(nuf - 1, 0), bmax = nextafterf(nvf - 1, 0);
+	float ai = (float)m->ai, bi = (float)m->bi;
+	for (size_t j = j0; j < j1; j++) {
+		float *row = f->rgba + 4 * j * w;
+		/* Each row steps from its own start, so rows do not depend on
+		 * which rows a call was given. */
+		float ar = (float)(m->a0 + (double)j * m->aj), br = (float)(m->b0 + (double)j * m->bj);
+		/* [s, e): a ray within reach; [is, ie): all four inside. */
+		size_t s = 0, e = w;
+		clip(ar, ai, -1, nuf, 1, &s, &e);
+		clip(br, bi, -1, nvf, 1, &s, &e);
+		size_t is = s, ie = e;
+		clip(ar, ai, 0, nuf - 1, 0, &is, &ie);
+		clip(br, bi, 0, nvf - 1, 0, &is, &ie);
+		if (is >= ie)
+			is = ie = e;
+		memset(row, 0, 4 * s * sizeof *row);
+		memset(row + 4 * e, 0, 4 * (w - e) * sizeof *row);
+		for (size_t i = s; i < is; i++)
+			edge_pixel(b, at(ar, ai, i), at(br, bi, i), row + 4 * i);
+		for (size_t i = is; i < ie; i += RUN)
+			inside_run(b->rgba, nv, amax, bmax, ar, ai, br, bi, i,
+			           ie - i < RUN ? ie - i : RUN, row + 4 * i);
+		for (size_t i = ie; i < e; i++)
+			edge_pixel(b, at(ar, ai, i), at(br, bi, i), row + 4 * i);
+	}
+}
+
+int align_warp(const align_base *b, const align_view_angles *view, double zoom,
+               align_frame *f)
+{
+	align__warp_map m;
+	int rc = align__warp_setup(b, view, zoom, f, &m);
+	if (rc == 0)
+		align__warp_rows(&m, b, f, 0, f->h);
+	return rc;
 }
