@@ -26,41 +26,63 @@ struct align_renderer {
 	unsigned threads;       /* 0: one per online processor */
 };
 
-/* Work for the render threads: chunks of CHUNK owned slots of some PU,
- * taken in turn from a shared counter so that fast threads take more. */
-#define CHUNK 4
+/*
+ * Work for the render threads: the owned slots of every PU in a row,
+ * taken in chunks from a shared position so that fast threads take more.
+ * Each chunk is one call of the ray loop, which sets up and summarizes a
+ * chunk's neighbour columns afresh, so chunks are as large as balance
+ * allows: a share of what is left (guided scheduling), never less than
+ * MIN_CHUNK slots, never across two PUs, and the whole rest on one thread.
+ */
+#define MIN_CHUNK 2
 
 typedef struct job {
 	align_renderer *r;
 	const align__tflut *lut;
+	const size_t *start;    /* PU q's slots are positions start[q] .. start[q+1] */
+	unsigned p, threads;
 	atomic_size_t next;
-	size_t chunks;
 	atomic_int rc;
 	pthread_mutex_t lock;
 	align_render_stats st;
 } job;
 
+/* Take the next chunk: PU *q's owned slots [*h0, *h1); 0 when none is left. */
+static int take(job *j, unsigned *q, size_t *h0, size_t *h1)
+{
+	size_t total = j->start[j->p], c = atomic_load(&j->next), end;
+	do {
+		if (c >= total)
+			return 0;
+		/* The PU holding position c: the last with start <= c. */
+		unsigned lo = 0, hi = j->p - 1;
+		while (lo < hi) {
+			unsigned mid = lo + (hi - lo + 1) / 2;
+			if (j->start[mid] <= c)
+				lo = mid;
+			else
+				hi = mid - 1;
+		}
+		*q = lo;
+		size_t left = total - c, k = j->threads > 1 ? left / (2 * j->threads) : left;
+		k = k < MIN_CHUNK ? MIN_CHUNK : k;
+		end = c + k < j->start[lo + 1] ? c + k : j->start[lo + 1];
+	} while (!atomic_compare_exchange_weak(&j->next, &c, end));
+	*h0 = c - j->start[*q];
+	*h1 = end - j->start[*q];
+	return 1;
+}
+
 static void *render_worker(void *arg)
 {
 	job *j = arg;
 	align_renderer *r = j->r;
-	unsigned p = align_layout_desc_of(r->l)->nodes;
 	align_render_stats st = {0, 0, 0, 0};
-	for (;;) {
-		size_t c = atomic_fetch_add(&j->next, 1);
-		if (c >= j->chunks || atomic_load(&j->rc))
-			break;
-		/* Chunk c: the PUs' chunks in order, ceil(owned / CHUNK) each. */
-		unsigned q = 0;
-		size_t own = align_layout_owned(r->l, 0), per = (own + CHUNK - 1) / CHUNK;
-		while (c >= per && q + 1 < p) {
-			c -= per;
-			own = align_layout_owned(r->l, ++q);
-			per = (own + CHUNK - 1) / CHUNK;
-		}
-		size_t skip = c * CHUNK, end = skip + CHUNK < own ? skip + CHUNK : own;
+	unsigned q;
+	size_t h0, h1;
+	while (!atomic_load(&j->rc) && take(j, &q, &h0, &h1)) {
 		int rc = align__render_slots(align_dvol_slab_c(r->d, q), r->vol, r->tf, j->lut, &r->o,
-		                             r->base, skip, end, &st);
+		                             r->base, h0, h1, &st);
 		if (rc)
 			atomic_store(&j->rc, rc);
 	}
@@ -74,26 +96,33 @@ static void *render_worker(void *arg)
 static int render_all(align_renderer *r, align_render_stats *st)
 {
 	unsigned p = align_layout_desc_of(r->l)->nodes;
-	job j;
+	size_t *start = malloc((p + 1) * sizeof *start);
+	if (!start)
+		return ALIGN_ENOMEM;
 	align__tflut *lut;
 	int rc = align__tflut_create(&lut, r->tf, &r->o, &r->base->g);
-	if (rc)
+	if (rc) {
+		free(start);
 		return rc;
-	j.r = r;
-	j.lut = lut;
-	j.chunks = 0;
-	/* Chunks never straddle two PUs: count them PU by PU. */
+	}
+	start[0] = 0;
 	for (unsigned q = 0; q < p; q++)
-		j.chunks += (align_layout_owned(r->l, q) + CHUNK - 1) / CHUNK;
-	atomic_init(&j.next, 0);
-	atomic_init(&j.rc, 0);
-	memset(&j.st, 0, sizeof j.st);
-	pthread_mutex_init(&j.lock, NULL);
+		start[q + 1] = start[q] + align_layout_owned(r->l, q);
 	unsigned t = r->threads;
 	if (!t) {
 		long cpus = sysconf(_SC_NPROCESSORS_ONLN);
 		t = cpus > 0 && cpus < 64 ? (unsigned)cpus : 1;
 	}
+	job j;
+	j.r = r;
+	j.lut = lut;
+	j.start = start;
+	j.p = p;
+	j.threads = t;
+	atomic_init(&j.next, 0);
+	atomic_init(&j.rc, 0);
+	memset(&j.st, 0, sizeof j.st);
+	pthread_mutex_init(&j.lock, NULL);
 	pthread_t th[64];
 	unsigned started = 0;
 	for (unsigned i = 1; i < t && i < 64; i++)
@@ -104,6 +133,7 @@ static int render_all(align_renderer *r, align_render_stats *st)
 		pthread_join(th[i], NULL);
 	pthread_mutex_destroy(&j.lock);
 	align__tflut_destroy(lut);
+	free(start);
 	align__render_stats_add(st, &j.st);
 	return atomic_load(&j.rc);
 }
