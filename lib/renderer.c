@@ -20,8 +20,7 @@ struct align_renderer {
 	align_render_opts o;
 	align_layout *l;
 	align_dvol *d;
-	align_base *base;
-	align_frame *last;      /* the last frame, for frames that change nothing */
+	align_base *base;       /* also what a frame that changes nothing is warped from */
 	align_stages st;
 	unsigned threads;       /* 0: one per online processor */
 };
@@ -198,7 +197,6 @@ void align_renderer_destroy(align_renderer *r)
 {
 	if (!r)
 		return;
-	align_frame_destroy(r->last);
 	align_base_destroy(r->base);
 	align_dvol_destroy(r->d);
 	align_layout_destroy(r->l);
@@ -304,23 +302,16 @@ int align_renderer_frame(align_renderer *r, const align_view_angles *view, doubl
 		s.rendered = 1;
 		s.render_s = now() - t;
 	}
+	/* A frame that needs no stage is the last one again: warped again from
+	 * the same base image, bit for bit, which costs less than a copy of
+	 * every frame kept for it. */
+	t = now();
+	if ((rc = align_warp(r->base, view, zoom, f)) != 0)
+		return rc;
 	if (need & ALIGN_STAGE_WARP) {
-		t = now();
-		if ((rc = align_warp(r->base, view, zoom, f)) != 0)
-			return rc;
-		if (!r->last || r->last->w != f->w || r->last->h != f->h) {
-			align_frame_destroy(r->last);
-			r->last = NULL;
-			r->st.have_frame = 0;
-			if ((rc = align_frame_create(&r->last, f->w, f->h)) != 0)
-				return rc;
-		}
-		memcpy(r->last->rgba, f->rgba, f->w * f->h * 4 * sizeof(float));
 		align_stages_done(&r->st, ALIGN_STAGE_WARP, &g, view, zoom, f->w, f->h);
 		s.warped = 1;
 		s.warp_s = now() - t;
-	} else {
-		memcpy(f->rgba, r->last->rgba, f->w * f->h * 4 * sizeof(float));
 	}
 	if (st)
 		*st = s;
