@@ -29,8 +29,9 @@ static void reference(const align_base *b, double a, double bb, double o[4])
 		}
 }
 
-/* Least squares x = c0 + c1 i + c2 j over n samples (Cramer's rule). */
-static void fit(double (*s)[3], size_t n, double c[3])
+/* Least squares x = c0 + c1 i + c2 j over n samples (Cramer's rule); 0
+ * when the samples do not span two dimensions. */
+static int fit(double (*s)[3], size_t n, double c[3])
 {
 	double m[3][3] = {{0}}, r[3] = {0};
 	for (size_t k = 0; k < n; k++) {
@@ -45,7 +46,8 @@ static void fit(double (*s)[3], size_t n, double c[3])
                 A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) + \
                 A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]))
 	double d = DET(m);
-	assert_true(fabs(d) > 0);
+	if (!(fabs(d) > 1e-9 * m[1][1] * m[2][2]))
+		return 0;
 	for (int p = 0; p < 3; p++) {
 		double t[3][3];
 		memcpy(t, m, sizeof t);
@@ -54,9 +56,11 @@ static void fit(double (*s)[3], size_t n, double c[3])
 		c[p] = DET(t) / d;
 	}
 #undef DET
+	return 1;
 }
 
-static void check(const align_volume *v, const align_view_angles *view, double zoom,
+/* Whether the case could be checked: some pixels must see four rays. */
+static int check(const align_volume *v, const align_view_angles *view, double zoom,
                   size_t w, size_t h, uint64_t *seed)
 {
 	align_base_geom g;
@@ -85,9 +89,8 @@ static void check(const align_volume *v, const align_view_angles *view, double z
 			n++;
 		}
 	double ca[3] = {0, 0, 0}, cb[3] = {0, 0, 0};
-	if (n >= 3 && w > 1 && h > 1) {
-		fit(sa, n, ca);
-		fit(sb, n, cb);
+	int checked = fit(sa, n, ca) && fit(sb, n, cb);
+	if (checked) {
 		for (size_t k = 0; k < n; k++) /* affine indeed */
 			assert_true(fabs(ca[0] + ca[1] * sa[k][0] + ca[2] * sa[k][1] - sa[k][2]) < 1e-3 &&
 			            fabs(cb[0] + cb[1] * sb[k][0] + cb[2] * sb[k][1] - sb[k][2]) < 1e-3);
@@ -111,6 +114,7 @@ static void check(const align_volume *v, const align_view_angles *view, double z
 	free(sb);
 	align_frame_destroy(f);
 	align_base_destroy(b);
+	return checked;
 }
 
 static void test_warp_definition(void **state)
@@ -123,6 +127,7 @@ static void test_warp_definition(void **state)
 	static const double zooms[] = {0.37, 1, 2.9, 13};
 	static const size_t sizes[][2] = {{64, 48}, {37, 37}, {5, 40}, {90, 3}};
 	uint64_t seed = 11;
+	size_t checked = 0, cases = 0;
 	align_volume *v[2];
 	AOK(align_volume_create(&v[0], 9, 7, 5, ALIGN_U8));
 	AOK(align_volume_create(&v[1], 20, 12, 17, ALIGN_U8));
@@ -131,8 +136,11 @@ static void test_warp_definition(void **state)
 		for (size_t i = 0; i < sizeof views / sizeof views[0]; i++)
 			for (size_t z = 0; z < sizeof zooms / sizeof zooms[0]; z++) {
 				size_t s = (i + z + (size_t)k) % 4;
-				check(v[k], &views[i], zooms[z], sizes[s][0], sizes[s][1], &seed);
+				checked += (size_t)check(v[k], &views[i], zooms[z], sizes[s][0], sizes[s][1],
+				                         &seed);
+				cases++;
 			}
+	assert_true(checked > cases * 3 / 4);
 	align_volume_destroy(v[0]);
 	align_volume_destroy(v[1]);
 }
