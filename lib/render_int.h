@@ -201,7 +201,8 @@ HOT int accumulate(const env *e, const sample *smp, double C[3], double *T,
 		align__shade(e, smp->g, &scale, &add);
 		for (int i = 0; i < 3; i++) {
 			c[i] = c[i] * scale + alpha * add;
-			c[i] = isfinite(c[i]) ? c[i] : 0;
+			if (!e->post) /* the table's colours are finite; densities may not be */
+				c[i] = isfinite(c[i]) ? c[i] : 0;
 		}
 	}
 	for (int i = 0; i < 3; i++)
