@@ -391,21 +391,24 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 	 * the rays still marching), the summaries, the skip table. */
 	size_t cells = (size_t)e.em * e.nb, nv = g->nv, ey = (size_t)e.ey;
 	size_t nd = align__batch_ok(&e) ? 4 * nv + 8 * ey : 0, ni = nd ? nv + 1 : 0;
-	size_t nw = skip ? 2 * cells : 0, ns = skip ? align__sumcache_bytes(&e, ncols) : 0;
-	double *scratch = malloc(nd * sizeof(double) + ni * sizeof(int32_t) + nw * sizeof(uint16_t) +
-	                         ns + (skip ? cells : 0) + 1);
+	size_t ns = skip ? align__sumcache_bytes(&e, ncols) : 0, nl = skip ? cells : 0;
+	e.nw = (e.nb + 63) / 64;
+	size_t nbits = skip ? (size_t)e.em * e.nw : 0;
+	/* Doubles and bit words, the summaries' pointers and ranges, int32s, bytes. */
+	double *scratch = malloc((nd + nbits) * sizeof(double) + ns + 2 * ni * sizeof(int32_t) + nl + 1);
 	if (!scratch)
 		return ALIGN_ENOMEM;
-	int32_t *next = (int32_t *)(scratch + nd);
-	uint16_t *lo = (uint16_t *)(next + ni), *hi = lo + cells; /* 4-byte aligned */
-	unsigned char *live = (unsigned char *)(lo + nw) + ns;
+	uint64_t *bits = (uint64_t *)(void *)(scratch + nd);
+	unsigned char *sums = (unsigned char *)(bits + nbits);
+	int32_t *next = (int32_t *)(void *)(sums + ns);
+	unsigned char *live = (unsigned char *)(next + 2 * ni);
 	if (skip)
-		align__sumcache_init(&sc, &e, ncols, lo + nw);
+		align__sumcache_init(&sc, &e, ncols, sums);
 	batch bt;
 	if (nd) {
 		bt.C = scratch, bt.T = bt.C + 3 * nv, bt.A = bt.T + nv;
 		bt.A4 = bt.A + ey, bt.Gu = bt.A4 + 4 * ey, bt.Gy = bt.Gu + ey, bt.Gm = bt.Gy + ey;
-		bt.next = next;
+		bt.next = next, bt.fen = next + ni;
 		e.bt = &bt;
 	}
 	size_t owned = align_layout_owned(l, align_slab_node(sl));
@@ -427,11 +430,11 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 		if (rc)
 			break;
 		if (skip) {
-			const uint16_t *mm[2 * MAXPAD + 1];
+			const colsum *cs[2 * MAXPAD + 1];
 			for (int d = -spad; d <= spad; d++)
-				mm[d + spad] = align__summary(&e, &sc, near[d + MAXPAD], r.col[d + MAXPAD]);
-			align__build_live(&e, mm, ncols, live, lo, hi);
-			e.live = live;
+				cs[d + spad] = align__summary(&e, &sc, near[d + MAXPAD], r.col[d + MAXPAD]);
+			align__build_live(&e, cs, ncols, live, bits);
+			e.live = live, e.bits = bits;
 		}
 		/* Every base column congruent to this slot's intercept mod n. */
 		int64_t ic = (int64_t)align__intercept(g->sector, slot, e.n, nx, nz);

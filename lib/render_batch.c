@@ -154,6 +154,45 @@ static inline int64_t alive(int32_t *next, int64_t q)
 	return q;
 }
 
+/* A Fenwick tree over the rays, fen[1..nv]: how many still march. */
+static void fen_build(int32_t *fen, const int32_t *next, int64_t nv)
+{
+	for (int64_t i = 1; i <= nv; i++)
+		fen[i] = next[i - 1] == i - 1;
+	for (int64_t i = 1; i <= nv; i++) {
+		int64_t j = i + (i & -i);
+		if (j <= nv)
+			fen[j] += fen[i];
+	}
+}
+
+static void fen_add(int32_t *fen, int64_t nv, int64_t q, int32_t d)
+{
+	for (int64_t i = q + 1; i <= nv; i += i & -i)
+		fen[i] += d;
+}
+
+/* Rays below q still marching. */
+static int64_t fen_sum(const int32_t *fen, int64_t q)
+{
+	int64_t n = 0;
+	for (int64_t i = q; i > 0; i -= i & -i)
+		n += fen[i];
+	return n;
+}
+
+static inline int ctz64(uint64_t m)
+{
+#if defined(__GNUC__)
+	return __builtin_ctzll(m);
+#else
+	int n = 0;
+	for (; !(m & 1); m >>= 1)
+		n++;
+	return n;
+#endif
+}
+
 HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, int type)
 {
 	const align_base_geom *g = e->g;
@@ -178,6 +217,7 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 		bt->T[q] = 1;
 	}
 	bt->next[nv] = (int32_t)nv;
+	fen_build(bt->fen, bt->next, nv);
 	st->rays += (uint64_t)left;
 	int64_t j0 = (int64_t)ceil(t0 * K), j1 = (int64_t)floor(t1 * K);
 	int64_t j = g->front > 0 ? j0 : j1, dj = g->front > 0 ? 1 : -1;
@@ -205,27 +245,42 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 			qn = nv - 1;
 		double fu = ffloor(u), au = u - fu;
 		int32_t U = (int32_t)fu, kl = clampi((int32_t)ffloor(m), 0, e->em - 1);
-		/* Row block by row block: one skip test serves all its rays. */
-		while ((q0 = alive(bt->next, q0)) <= qn) {
-			int32_t blk = (int32_t)(q0 + off) / SKIP_ROWS;
-			int64_t lo = q0, hi = (int64_t)(blk + 1) * SKIP_ROWS - 1 - off;
-			if (hi > qn)
-				hi = qn;
-			q0 = hi + 1;
-			if (e->live && !e->live[(size_t)kl * e->nb + (size_t)blk]) {
-				for (int64_t q = lo; q <= hi; q = alive(bt->next, q + 1))
-					st->skipped++;
-				continue;
-			}
-			fill_rows(e, r, U, au, k, am, ay > 0, (int32_t)(lo + off), (int32_t)(hi + off), type);
-			for (int64_t q = lo; q <= hi; q = alive(bt->next, q + 1)) {
-				sample smp;
-				blend(e, (int32_t)(q + off), ay, &smp);
-				st->samples++;
-				if (accumulate(e, &smp, bt->C + 3 * q, bt->T + q, st))
-					bt->next[q] = (int32_t)q + 1, left--;
+		if (q0 > qn)
+			continue;
+		/* The live row blocks of the rays' rows, by the skip table's bits:
+		 * an empty block costs nothing, and what its rays skip is the
+		 * count of rays marching less those that took a sample. */
+		int64_t before = e->live ? fen_sum(bt->fen, qn + 1) - fen_sum(bt->fen, q0) : 0, taken = 0;
+		size_t b0 = (size_t)(q0 + off) / SKIP_ROWS, b1 = (size_t)(qn + off) / SKIP_ROWS;
+		for (size_t wi = b0 / 64; wi <= b1 / 64; wi++) {
+			uint64_t bm = e->live ? e->bits[(size_t)kl * e->nw + wi] : ~(uint64_t)0;
+			if (wi == b0 / 64)
+				bm &= ~(uint64_t)0 << (b0 % 64);
+			if (wi == b1 / 64 && b1 % 64 != 63)
+				bm &= ((uint64_t)1 << (b1 % 64 + 1)) - 1;
+			for (; bm; bm &= bm - 1) {
+				int64_t blk = (int64_t)(wi * 64) + ctz64(bm);
+				int64_t lo = blk * SKIP_ROWS - off, hi = lo + SKIP_ROWS - 1;
+				lo = alive(bt->next, lo < q0 ? q0 : lo);
+				hi = hi > qn ? qn : hi;
+				if (lo > hi)
+					continue;
+				fill_rows(e, r, U, au, k, am, ay > 0, (int32_t)(lo + off), (int32_t)(hi + off),
+				          type);
+				for (int64_t q = lo; q <= hi; q = alive(bt->next, q + 1)) {
+					sample smp;
+					blend(e, (int32_t)(q + off), ay, &smp);
+					taken++;
+					if (accumulate(e, &smp, bt->C + 3 * q, bt->T + q, st)) {
+						bt->next[q] = (int32_t)q + 1, left--;
+						fen_add(bt->fen, nv, q, -1);
+					}
+				}
 			}
 		}
+		st->samples += (uint64_t)taken;
+		if (e->live)
+			st->skipped += (uint64_t)(before - taken);
 	}
 	for (int64_t q = 0; q < nv; q++) {
 		for (int i = 0; i < 3; i++)

@@ -52,8 +52,26 @@ struct align__tflut {
  * union of ranges is the min of their lo and the max of their hi indices.
  * Conservative: a bin of the table either side is counted, so rounding can
  * only make a range live.  A NaN end widens its range to everything. */
-uint16_t align__lut_lo_index(const align__tflut *L, double a);
-uint16_t align__lut_hi_index(const align__tflut *L, double b);
+static inline uint16_t align__lut_lo_index(const align__tflut *L, double a)
+{
+	if (a < L->lo || isnan(a))
+		return 0;
+	if (a > L->hi)
+		return LUT_BINS + 1;
+	double x = (a * 0.5 - L->lo * 0.5) * L->scale * 2;
+	return (uint16_t)(1 + (x > 1 ? (long)x - 1 : 0));
+}
+
+static inline uint16_t align__lut_hi_index(const align__tflut *L, double b)
+{
+	if (b < L->lo)
+		return 1;
+	if (b > L->hi || isnan(b))
+		return LUT_BINS + 2;
+	double x = (b * 0.5 - L->lo * 0.5) * L->scale * 2;
+	return (uint16_t)(1 + (x < LUT_BINS - 2 ? (long)x + 2 : LUT_BINS));
+}
+
 
 static inline double spec_pow(const align__tflut *L, double x)
 {
@@ -97,6 +115,7 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
 typedef struct batch {
 	double *C, *T, *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
 	int32_t *next; /* nv + 1: rays still marching (render_batch.c) */
+	int32_t *fen;  /* nv + 1: a Fenwick tree counting them */
 } batch;
 
 typedef struct env {
@@ -119,6 +138,8 @@ typedef struct env {
 	 * and its sampling neighbours); NULL when not skipping. */
 	const unsigned char *live;
 	size_t nb;
+	const uint64_t *bits;  /* the same as bits, nw words per plane */
+	size_t nw;
 	batch *bt;             /* the column march's scratch; NULL: per ray */
 	const align__vsum *vs; /* the volume's row ranges, or NULL */
 } env;
@@ -217,23 +238,30 @@ HOT int accumulate(const env *e, const sample *smp, double C[3], double *T,
 
 /* render_sum.c: column summaries for the slots a ray slot reads, kept
  * while the window of slots slides along a PU, so that each column is
- * summarized once per call; and the skip table of a ray slot from them. */
+ * summarized once per call; and the skip table of a ray slot from them.
+ * A summary is, per plane, a pointer to nb block minima followed by nb
+ * maxima, u8 for u8 voxels and float for the others. */
+typedef struct colsum {
+	const uint8_t **lo8;
+	const float **lof;
+	uint8_t *own8;         /* storage for ranges taken from the slab */
+	float *ownf;
+} colsum;
 typedef struct sumcache {
 	size_t slot[2 * MAXPAD + 2];
-	uint16_t *mm[2 * MAXPAD + 2];
+	colsum col[2 * MAXPAD + 2];
 	unsigned long used[2 * MAXPAD + 2], clock;
 	int count;
-	float *lof, *hif;      /* one plane's ranges taken from the slab */
-	uint8_t *lo8, *hi8, *w;
+	uint8_t *w;            /* the u8 windows' scratch */
 } sumcache;
 size_t align__sumcache_bytes(const env *e, int ncols);
 void align__sumcache_init(sumcache *sc, const env *e, int ncols, void *mem);
-const uint16_t *align__summary(const env *e, sumcache *sc, size_t slot, const unsigned char *col);
-/* live[k * nb + b]: whether the union of ranges of the ncols summaries mm
- * over planes k, k + 1 meets the transfer function; lo, hi: em * nb
- * indices of scratch. */
-void align__build_live(const env *e, const uint16_t *const *mm, int ncols, unsigned char *live,
-                       uint16_t *lo, uint16_t *hi);
+const colsum *align__summary(const env *e, sumcache *sc, size_t slot, const unsigned char *col);
+/* live[k * nb + b]: whether the union of ranges of the ncols summaries cs
+ * over planes k, k + 1 meets the transfer function; bits[k * nw + b / 64]
+ * holds it in bit b % 64. */
+void align__build_live(const env *e, const colsum *const *cs, int ncols, unsigned char *live,
+                       uint64_t *bits);
 
 /* render_batch.c: whether the column march serves e's pass, and the march
  * of all nv rays of ray slot r's base column into col. */

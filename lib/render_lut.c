@@ -68,26 +68,6 @@ double align__tflut_dt(const align__tflut *L)
 	return L->dt;
 }
 
-uint16_t align__lut_lo_index(const align__tflut *L, double a)
-{
-	if (a < L->lo || isnan(a))
-		return 0;
-	if (a > L->hi)
-		return LUT_BINS + 1;
-	double x = (a * 0.5 - L->lo * 0.5) * L->scale * 2;
-	return (uint16_t)(1 + (x > 1 ? (long)x - 1 : 0));
-}
-
-uint16_t align__lut_hi_index(const align__tflut *L, double b)
-{
-	if (b < L->lo)
-		return 1;
-	if (b > L->hi || isnan(b))
-		return LUT_BINS + 2;
-	double x = (b * 0.5 - L->lo * 0.5) * L->scale * 2;
-	return (uint16_t)(1 + (x < LUT_BINS - 2 ? (long)x + 2 : LUT_BINS));
-}
-
 void align__tflut_destroy(align__tflut *L)
 {
 	free(L);

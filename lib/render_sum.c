@@ -123,18 +123,18 @@ void align__vsum_destroy(align__vsum *s)
 	free(s);
 }
 
-/* The summary of a column, from the volume's table for cells inside the
- * volume and from the slab for the others (the torus's spare slots). */
-static void summarize(const env *e, const align__vsum *vs, size_t slot, const unsigned char *col,
-                      uint16_t *mm, sumcache *sc)
+/* A column's summary: per plane, pointers to its block ranges, into the
+ * volume's table for cells inside the volume and into the entry's own
+ * storage, taken from the slab, for the others (the torus's spare slots). */
+static void summarize(const env *e, size_t slot, const unsigned char *col, colsum *cs,
+                      const sumcache *sc)
 {
-	const align__tflut *L = e->lut;
+	const align__vsum *vs = e->vs;
 	size_t nb = e->nb;
 	int32_t ic = -1;
 	if (vs && vs->nb == nb && vs->type == e->type)
 		ic = (int32_t)align__intercept(e->g->sector, slot, e->n, e->g->nx, e->g->nz);
 	for (int32_t k = 0; k < e->em; k++) {
-		uint16_t *ml = mm + (size_t)k * nb, *mh = mm + ((size_t)e->em + k) * nb;
 		int64_t u = -1;
 		if (ic >= 0) {
 			u = ((int64_t)ic + e->P[k]) % (int64_t)e->n;
@@ -148,87 +148,107 @@ static void summarize(const env *e, const align__vsum *vs, size_t slot, const un
 		}
 		const unsigned char *p = col + (size_t)k * e->rowstride;
 		if (e->type == ALIGN_U8) {
-			const uint8_t *lo = sc->lo8, *hi = sc->hi8;
+			uint8_t *own = cs->own8 + (size_t)k * 2 * nb;
 			if (u >= 0)
-				lo = vs->u8 + row, hi = lo + nb;
+				cs->lo8[k] = vs->u8 + row;
 			else
-				ranges_u8(p, e->ey, nb, sc->lo8, sc->hi8, sc->w);
-			for (size_t b = 0; b < nb; b++)
-				ml[b] = L->u8lo[lo[b]], mh[b] = L->u8hi[hi[b]];
+				ranges_u8(p, e->ey, nb, own, own + nb, sc->w), cs->lo8[k] = own;
 		} else {
-			const float *lo = sc->lof, *hi = sc->hif;
+			float *own = cs->ownf + (size_t)k * 2 * nb;
 			if (u >= 0)
-				lo = vs->f + row, hi = lo + nb;
+				cs->lof[k] = vs->f + row;
 			else
-				ranges_any(p, e->type, e->vb, e->ey, nb, sc->lof, sc->hif);
-			for (size_t b = 0; b < nb; b++) {
-				int none = !(lo[b] <= hi[b]);
-				ml[b] = none ? LUT_BINS + 2 : align__lut_lo_index(L, lo[b]);
-				mh[b] = none ? 0 : align__lut_hi_index(L, hi[b]);
-			}
+				ranges_any(p, e->type, e->vb, e->ey, nb, own, own + nb), cs->lof[k] = own;
 		}
 	}
 }
 
 size_t align__sumcache_bytes(const env *e, int ncols)
 {
-	size_t cells = (size_t)e->em * e->nb;
-	return (size_t)(ncols + 1) * 2 * cells * sizeof(uint16_t) + 2 * e->nb * sizeof(float) +
-	       2 * e->nb + 4 * (size_t)e->ey;
+	size_t em = (size_t)e->em, per = em * sizeof(void *) + em * 2 * e->nb * sizeof(float);
+	return (size_t)(ncols + 1) * per + 4 * (size_t)e->ey;
 }
 
 void align__sumcache_init(sumcache *sc, const env *e, int ncols, void *mem)
 {
-	size_t cells = (size_t)e->em * e->nb;
+	size_t em = (size_t)e->em, nb = e->nb;
 	memset(sc, 0, sizeof *sc);
 	sc->count = ncols + 1;
-	uint16_t *m = mem;
-	for (int c = 0; c < sc->count; c++) {
-		sc->mm[c] = m + (size_t)c * 2 * cells;
+	unsigned char *m = mem; /* pointers first: mem is aligned for them */
+	for (int c = 0; c < sc->count; c++, m += em * sizeof(void *)) {
+		sc->col[c].lo8 = (const uint8_t **)(void *)m;
+		sc->col[c].lof = (const float **)(void *)m;
 		sc->slot[c] = (size_t)-1;
 	}
-	sc->lof = (float *)(m + (size_t)sc->count * 2 * cells);
-	sc->hif = sc->lof + e->nb;
-	sc->lo8 = (uint8_t *)(sc->hif + e->nb);
-	sc->hi8 = sc->lo8 + e->nb;
-	sc->w = sc->hi8 + e->nb;
+	for (int c = 0; c < sc->count; c++, m += em * 2 * nb * sizeof(float)) {
+		sc->col[c].ownf = (float *)(void *)m;
+		sc->col[c].own8 = m;
+	}
+	sc->w = m;
 }
 
-const uint16_t *align__summary(const env *e, sumcache *sc, size_t slot, const unsigned char *col)
+const colsum *align__summary(const env *e, sumcache *sc, size_t slot, const unsigned char *col)
 {
 	int victim = 0;
 	for (int i = 0; i < sc->count; i++) {
 		if (sc->slot[i] == slot) {
 			sc->used[i] = ++sc->clock;
-			return sc->mm[i];
+			return &sc->col[i];
 		}
 		if (sc->used[i] < sc->used[victim])
 			victim = i;
 	}
 	sc->slot[victim] = slot;
 	sc->used[victim] = ++sc->clock;
-	summarize(e, e->vs, slot, col, sc->mm[victim], sc);
-	return sc->mm[victim];
+	summarize(e, slot, col, &sc->col[victim], sc);
+	return &sc->col[victim];
 }
 
-void align__build_live(const env *e, const uint16_t *const *mm, int ncols, unsigned char *live,
-                       uint16_t *lo, uint16_t *hi)
+/* The union of ranges is taken in values (the indices are monotonic in
+ * them) and mapped to the transfer function's indices once per entry. */
+void align__build_live(const env *e, const colsum *const *cs, int ncols, unsigned char *live,
+                       uint64_t *bits)
 {
-	size_t nb = e->nb, n = (size_t)e->em * nb, inner = n - nb; /* planes with a next */
-	for (size_t i = 0; i < n; i++)
-		lo[i] = LUT_BINS + 2, hi[i] = 0;
-	for (int c = 0; c < ncols; c++) {
-		const uint16_t *ml = mm[c], *mh = mm[c] + n;
-		for (size_t i = 0; i < n; i++) {
-			lo[i] = MIN(lo[i], ml[i]);
-			hi[i] = MAX(hi[i], mh[i]);
+	const align__tflut *L = e->lut;
+	size_t nb = e->nb;
+	for (int32_t k = 0; k < e->em; k++) {
+		int32_t k1 = k + 1 < e->em ? k + 1 : k;
+		unsigned char *lv = live + (size_t)k * nb;
+		if (e->type == ALIGN_U8) {
+			uint8_t lo[64], hi[64];
+			for (size_t b0 = 0; b0 < nb; b0 += 64) {
+				size_t n = nb - b0 < 64 ? nb - b0 : 64;
+				memset(lo, 255, n), memset(hi, 0, n);
+				for (int c = 0; c < ncols; c++)
+					for (int32_t kk = k; kk <= k1; kk++) {
+						const uint8_t *l = cs[c]->lo8[kk] + b0, *h = l + nb;
+						for (size_t b = 0; b < n; b++)
+							lo[b] = MIN(lo[b], l[b]), hi[b] = MAX(hi[b], h[b]);
+					}
+				for (size_t b = 0; b < n; b++)
+					lv[b0 + b] = L->ext[L->u8hi[hi[b]]] > L->ext[L->u8lo[lo[b]]];
+			}
+		} else {
+			float lo[64], hi[64];
+			for (size_t b0 = 0; b0 < nb; b0 += 64) {
+				size_t n = nb - b0 < 64 ? nb - b0 : 64;
+				for (size_t b = 0; b < n; b++)
+					lo[b] = INFINITY, hi[b] = -INFINITY;
+				for (int c = 0; c < ncols; c++)
+					for (int32_t kk = k; kk <= k1; kk++) {
+						const float *l = cs[c]->lof[kk] + b0, *h = l + nb;
+						for (size_t b = 0; b < n; b++)
+							lo[b] = MIN(lo[b], l[b]), hi[b] = MAX(hi[b], h[b]);
+					}
+				for (size_t b = 0; b < n; b++)
+					lv[b0 + b] = lo[b] <= hi[b] &&
+					             L->ext[align__lut_hi_index(L, hi[b])] >
+					                     L->ext[align__lut_lo_index(L, lo[b])];
+			}
 		}
-		for (size_t i = 0; i < inner; i++) {
-			lo[i] = MIN(lo[i], ml[i + nb]);
-			hi[i] = MAX(hi[i], mh[i + nb]);
-		}
+		uint64_t *w = bits + (size_t)k * e->nw;
+		memset(w, 0, e->nw * sizeof *w);
+		for (size_t b = 0; b < nb; b++)
+			w[b / 64] |= (uint64_t)lv[b] << (b % 64);
 	}
-	const uint16_t *ext = e->lut->ext;
-	for (size_t i = 0; i < n; i++)
-		live[i] = ext[hi[i]] > ext[lo[i] < hi[i] ? lo[i] : hi[i]];
 }
