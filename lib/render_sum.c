@@ -204,6 +204,21 @@ const colsum *align__summary(const env *e, sumcache *sc, size_t slot, const unsi
 	return &sc->col[victim];
 }
 
+/* Blocks [b0, b0 + n) of plane k: the union over the columns and planes
+ * k..k1 of field F (lo8 or lof, of type T) into lo, hi, which start at
+ * LO0, HI0. */
+#define UNITE(T, F, LO0, HI0)                                                        \
+	do {                                                                      \
+		for (size_t b = 0; b < n; b++)                                    \
+			lo[b] = LO0, hi[b] = HI0;                                 \
+		for (int c = 0; c < ncols; c++)                                   \
+			for (int32_t kk = k; kk <= k1; kk++) {                    \
+				const T *l = cs[c]->F[kk] + b0, *h = l + nb;            \
+				for (size_t b = 0; b < n; b++)                    \
+					lo[b] = MIN(lo[b], l[b]), hi[b] = MAX(hi[b], h[b]); \
+			}                                                         \
+	} while (0)
+
 /* The union of ranges is taken in values (the indices are monotonic in
  * them) and mapped to the transfer function's indices once per entry. */
 void align__build_live(const env *e, const colsum *const *cs, int ncols, unsigned char *live,
@@ -214,32 +229,16 @@ void align__build_live(const env *e, const colsum *const *cs, int ncols, unsigne
 	for (int32_t k = 0; k < e->em; k++) {
 		int32_t k1 = k + 1 < e->em ? k + 1 : k;
 		unsigned char *lv = live + (size_t)k * nb;
-		if (e->type == ALIGN_U8) {
-			uint8_t lo[64], hi[64];
-			for (size_t b0 = 0; b0 < nb; b0 += 64) {
-				size_t n = nb - b0 < 64 ? nb - b0 : 64;
-				memset(lo, 255, n), memset(hi, 0, n);
-				for (int c = 0; c < ncols; c++)
-					for (int32_t kk = k; kk <= k1; kk++) {
-						const uint8_t *l = cs[c]->lo8[kk] + b0, *h = l + nb;
-						for (size_t b = 0; b < n; b++)
-							lo[b] = MIN(lo[b], l[b]), hi[b] = MAX(hi[b], h[b]);
-					}
+		for (size_t b0 = 0; b0 < nb; b0 += 64) {
+			size_t n = nb - b0 < 64 ? nb - b0 : 64;
+			if (e->type == ALIGN_U8) {
+				uint8_t lo[64], hi[64];
+				UNITE(uint8_t, lo8, 255, 0);
 				for (size_t b = 0; b < n; b++)
 					lv[b0 + b] = L->ext[L->u8hi[hi[b]]] > L->ext[L->u8lo[lo[b]]];
-			}
-		} else {
-			float lo[64], hi[64];
-			for (size_t b0 = 0; b0 < nb; b0 += 64) {
-				size_t n = nb - b0 < 64 ? nb - b0 : 64;
-				for (size_t b = 0; b < n; b++)
-					lo[b] = INFINITY, hi[b] = -INFINITY;
-				for (int c = 0; c < ncols; c++)
-					for (int32_t kk = k; kk <= k1; kk++) {
-						const float *l = cs[c]->lof[kk] + b0, *h = l + nb;
-						for (size_t b = 0; b < n; b++)
-							lo[b] = MIN(lo[b], l[b]), hi[b] = MAX(hi[b], h[b]);
-					}
+			} else {
+				float lo[64], hi[64];
+				UNITE(float, lof, INFINITY, -INFINITY);
 				for (size_t b = 0; b < n; b++)
 					lv[b0 + b] = lo[b] <= hi[b] &&
 					             L->ext[align__lut_hi_index(L, hi[b])] >

@@ -9,6 +9,14 @@
 
 #include "testutil.h"
 
+/* A configuration of the tables of cases: dimensions, PUs, partition, pad. */
+typedef struct cfg {
+	size_t nx, ny, nz;
+	unsigned p;
+	int part;
+	unsigned pad;
+} cfg;
+
 typedef struct dvt {
 	align_layout *l;
 	align_dvol *d;

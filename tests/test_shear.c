@@ -5,13 +5,6 @@
 #include <math.h>
 #include "dvtest.h"
 
-typedef struct cfg {
-	size_t nx, ny, nz;
-	unsigned p;
-	int part;
-	unsigned pad;
-} cfg;
-
 /* 2-D (ny = 1) and 3-D, slab and cyclic, p dividing n or not, pads, nx != nz. */
 static const cfg cfgs[] = {
 	{16, 1, 16, 1, ALIGN_PART_SLAB, 0},  {16, 1, 16, 4, ALIGN_PART_SLAB, 0},

@@ -9,13 +9,6 @@
 #include "dvtest.h"
 #include "../lib/internal.h"
 
-typedef struct cfg {
-	size_t nx, ny, nz;
-	unsigned p;
-	int part;
-	unsigned pad;
-} cfg;
-
 /* p = 1..5, slab and cyclic, pads 0..3, runs longer than the side. */
 static const cfg cfgs[] = {
 	{16, 2, 16, 1, ALIGN_PART_SLAB, 0},   {17, 3, 17, 1, ALIGN_PART_SLAB, 2},
