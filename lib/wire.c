@@ -12,6 +12,119 @@
 #include "wire_int.h"
 
 /* ------------------------------------------------------------------------
+ * The payload sum
+ *
+ * CRC-32 over every payload was a third of a ring shift's time.  Payloads
+ * get a 64-bit sum of our own instead: eight lanes over 8-byte
+ * little-endian words, each step h = (h ^ w) * K, h ^= h >> 29.  Both
+ * halves of a step are bijections, so a change within one word always
+ * changes its lane, and the xor-shift carries high bits down so that
+ * changes in two words do not cancel as they would under a bare multiply.
+ * The lanes are independent, which lets the loop run at memory speed.  The
+ * header keeps a CRC-32: of itself and of this sum.
+ */
+#define SUM_K 0x9e3779b97f4a7c15ull /* odd: multiplying by it is a bijection */
+
+static inline uint64_t load_le64(const unsigned char *p)
+{
+	uint64_t v;
+	memcpy(&v, p, sizeof v);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+	v = __builtin_bswap64(v);
+#endif
+	return v;
+}
+
+static inline uint64_t sum_step(uint64_t h, uint64_t w)
+{
+	h = (h ^ w) * SUM_K;
+	return h ^ (h >> 29);
+}
+
+/* Lanes in named locals: the compiler keeps them in registers (an array
+ * gets vectorized with 64-bit multiplies emulated, at half the speed). */
+static void sum_blocks(uint64_t *lanes, const unsigned char *p, size_t blocks)
+{
+	uint64_t h0 = lanes[0], h1 = lanes[1], h2 = lanes[2], h3 = lanes[3];
+	uint64_t h4 = lanes[4], h5 = lanes[5], h6 = lanes[6], h7 = lanes[7];
+	for (size_t b = 0; b < blocks; b++, p += SUM_BLOCK) {
+		h0 = sum_step(h0, load_le64(p));
+		h1 = sum_step(h1, load_le64(p + 8));
+		h2 = sum_step(h2, load_le64(p + 16));
+		h3 = sum_step(h3, load_le64(p + 24));
+		h4 = sum_step(h4, load_le64(p + 32));
+		h5 = sum_step(h5, load_le64(p + 40));
+		h6 = sum_step(h6, load_le64(p + 48));
+		h7 = sum_step(h7, load_le64(p + 56));
+	}
+	lanes[0] = h0, lanes[1] = h1, lanes[2] = h2, lanes[3] = h3;
+	lanes[4] = h4, lanes[5] = h5, lanes[6] = h6, lanes[7] = h7;
+}
+
+void align__sum_init(align__sum *s)
+{
+	for (int i = 0; i < SUM_LANES; i++)
+		s->h[i] = SUM_K * (uint64_t)(2 * i + 1);
+	s->len = 0;
+	s->nt = 0;
+}
+
+void align__sum_add(align__sum *s, const void *data, size_t n)
+{
+	const unsigned char *p = data;
+	s->len += n;
+	if (s->nt) {
+		size_t k = SUM_BLOCK - s->nt < n ? SUM_BLOCK - s->nt : n;
+		memcpy(s->tail + s->nt, p, k);
+		s->nt += k;
+		p += k;
+		n -= k;
+		if (s->nt < SUM_BLOCK)
+			return;
+		sum_blocks(s->h, s->tail, 1);
+		s->nt = 0;
+	}
+	sum_blocks(s->h, p, n / SUM_BLOCK);
+	s->nt = n % SUM_BLOCK;
+	memcpy(s->tail, p + n - s->nt, s->nt);
+}
+
+/* The length goes in last, so zero padding of the tail is unambiguous. */
+uint64_t align__sum_end(align__sum *s)
+{
+	if (s->nt) {
+		memset(s->tail + s->nt, 0, SUM_BLOCK - s->nt);
+		sum_blocks(s->h, s->tail, 1);
+		s->nt = 0;
+	}
+	uint64_t f = SUM_K;
+	for (int i = 0; i < SUM_LANES; i++)
+		f = sum_step(f, s->h[i]);
+	return sum_step(f, s->len);
+}
+
+/* The header's check field: CRC-32 of the header with the field zero,
+ * then of the payload's sum (big-endian). */
+static uint32_t header_check(const unsigned char *h, uint64_t sum)
+{
+	unsigned char t[ALIGN_WIRE_HEADER + 8];
+	memcpy(t, h, ALIGN_WIRE_HEADER);
+	memset(t + 16, 0, 4);
+	put64(t + ALIGN_WIRE_HEADER, sum);
+	return (uint32_t)crc32(0L, t, sizeof t);
+}
+
+void align_wire_seal(unsigned char *msg, size_t len)
+{
+	if (!msg || len < ALIGN_WIRE_HEADER)
+		return;
+	align__sum s;
+	align__sum_init(&s);
+	align__sum_add(&s, msg + ALIGN_WIRE_HEADER, len - ALIGN_WIRE_HEADER);
+	put32(msg + 16, header_check(msg, align__sum_end(&s)));
+}
+
+/* ------------------------------------------------------------------------
  * Framing
  */
 static void put_header(unsigned char *h, unsigned type, unsigned flags, uint32_t id,
@@ -24,17 +137,7 @@ static void put_header(unsigned char *h, unsigned type, unsigned flags, uint32_t
 	h[7] = (unsigned char)flags;
 	put32(h + 8, id);
 	put32(h + 12, (uint32_t)len);
-	put32(h + 16, 0);
-	uLong crc = crc32(0L, h, ALIGN_WIRE_HEADER);
-	/* zlib's crc32 takes uInt lengths: feed big payloads in pieces. */
-	const unsigned char *p = h + ALIGN_WIRE_HEADER;
-	for (size_t left = len; left;) {
-		uInt n = left > (1u << 30) ? (1u << 30) : (uInt)left;
-		crc = crc32(crc, p, n);
-		p += n;
-		left -= n;
-	}
-	put32(h + 16, (uint32_t)crc);
+	put32(h + 16, 0); /* sealed once the payload is in */
 }
 
 /* Replace frame *buf (payload of len bytes) by its deflated form when that
@@ -62,6 +165,23 @@ static void try_deflate(unsigned char **buf, size_t *len)
 	*len = zlen + 4;
 }
 
+/* A new buffer holding m's header (unsealed) and fixed part, with room
+ * for its bulk; *bulk and *blen say where m's own bulk is. */
+static int encode_begin(const align_msg *m, unsigned char **out, size_t *flen,
+                        const void **bulk, size_t *blen)
+{
+	unsigned char fixed[ALIGN__WIRE_FIXED_MAX];
+	int rc = align__wire_fixed(m, fixed, flen, bulk, blen);
+	if (rc)
+		return rc;
+	if (*blen > ALIGN_WIRE_MAX - *flen)
+		return ALIGN_ELIMIT;
+	if (!(*out = malloc(ALIGN_WIRE_HEADER + *flen + *blen)))
+		return ALIGN_ENOMEM;
+	memcpy(*out + ALIGN_WIRE_HEADER, fixed, *flen);
+	return 0;
+}
+
 int align_msg_encode(const align_msg *m, size_t zmin, unsigned char **out, size_t *len)
 {
 	if (!out || !len)
@@ -70,22 +190,15 @@ int align_msg_encode(const align_msg *m, size_t zmin, unsigned char **out, size_
 	*len = 0;
 	if (!m)
 		return ALIGN_EINVAL;
-	unsigned char fixed[ALIGN__WIRE_FIXED_MAX];
-	size_t flen;
+	unsigned char *buf;
+	size_t flen, blen;
 	const void *bulk;
-	size_t blen;
-	int rc = align__wire_fixed(m, fixed, &flen, &bulk, &blen);
+	int rc = encode_begin(m, &buf, &flen, &bulk, &blen);
 	if (rc)
 		return rc;
-	if (blen > ALIGN_WIRE_MAX - flen)
-		return ALIGN_ELIMIT;
-	size_t plen = flen + blen;
-	unsigned char *buf = malloc(ALIGN_WIRE_HEADER + plen);
-	if (!buf)
-		return ALIGN_ENOMEM;
-	memcpy(buf + ALIGN_WIRE_HEADER, fixed, flen);
 	if (blen)
 		memcpy(buf + ALIGN_WIRE_HEADER + flen, bulk, blen);
+	size_t plen = flen + blen;
 	unsigned flags = 0;
 	if (zmin && plen >= zmin) {
 		size_t before = plen;
@@ -94,8 +207,39 @@ int align_msg_encode(const align_msg *m, size_t zmin, unsigned char **out, size_
 			flags |= ALIGN_WIRE_F_DEFLATE;
 	}
 	put_header(buf, m->type, flags, m->id, plen);
+	align_wire_seal(buf, ALIGN_WIRE_HEADER + plen);
 	*out = buf;
 	*len = ALIGN_WIRE_HEADER + plen;
+	return 0;
+}
+
+int align_msg_encode_open(const align_msg *m, unsigned char **out, size_t *len,
+                          unsigned char **bulk)
+{
+	static const unsigned char none[1];
+	if (!out || !len || !bulk)
+		return ALIGN_EINVAL;
+	*out = *bulk = NULL;
+	*len = 0;
+	if (!m)
+		return ALIGN_EINVAL;
+	align_msg t = *m; /* the bulk is not read: any pointer will do */
+	if (t.type == ALIGN_MSG_ROUND)
+		t.u.round.data = none;
+	else if (t.type == ALIGN_MSG_SLICE)
+		t.u.slice.data = none;
+	else
+		return ALIGN_EINVAL;
+	unsigned char *buf;
+	size_t flen, blen;
+	const void *ignored;
+	int rc = encode_begin(&t, &buf, &flen, &ignored, &blen);
+	if (rc)
+		return rc;
+	put_header(buf, t.type, 0, t.id, flen + blen);
+	*out = buf;
+	*len = ALIGN_WIRE_HEADER + flen + blen;
+	*bulk = buf + ALIGN_WIRE_HEADER + flen;
 	return 0;
 }
 
@@ -110,6 +254,8 @@ struct align_wire_decoder {
 	size_t cap, have, need;
 	unsigned char *raw;    /* inflated payload */
 	size_t rawcap;
+	align__sum sum;        /* of the payload bytes so far */
+	int plain;             /* the last message's payload is buf: take may have it */
 	int err;
 	char msg[128];
 };
@@ -172,22 +318,18 @@ static int check_header(align_wire_decoder *d)
 		return fail(d, ALIGN_EFORMAT, "deflated payload of only %lu bytes", (unsigned long)len);
 	d->need = len;
 	d->have = 0;
+	align__sum_init(&d->sum);
 	return 0;
 }
 
 /* The message is all here: check it and fill f. */
 static int complete(align_wire_decoder *d, align_wire_frame *f)
 {
-	unsigned char h[ALIGN_WIRE_HEADER];
-	memcpy(h, d->hdr, sizeof h);
-	uint32_t want = get32(h + 16);
-	memset(h + 16, 0, 4);
-	uLong crc = crc32(0L, h, sizeof h);
-	if (d->need)
-		crc = crc32(crc, d->buf, (uInt)d->need); /* need <= 2^30 */
-	if ((uint32_t)crc != want)
+	const unsigned char *h = d->hdr;
+	uint32_t want = get32(h + 16), check = header_check(h, align__sum_end(&d->sum));
+	if (check != want)
 		return fail(d, ALIGN_ECHECKSUM, "checksum 0x%08lx, header says 0x%08lx",
-		            (unsigned long)(uint32_t)crc, (unsigned long)want);
+		            (unsigned long)check, (unsigned long)want);
 	f->type = h[5];
 	f->flags = (unsigned)h[6] << 8 | h[7];
 	f->id = get32(h + 8);
@@ -219,6 +361,7 @@ static int complete(align_wire_decoder *d, align_wire_frame *f)
 		f->payload = d->raw;
 		f->len = raw;
 	}
+	d->plain = !(f->flags & ALIGN_WIRE_F_DEFLATE) && d->need;
 	d->hlen = 0;
 	d->have = d->need = 0;
 	return 1;
@@ -233,6 +376,7 @@ int align_wire_feed(align_wire_decoder *d, const void *data, size_t len, size_t 
 		return ALIGN_EINVAL;
 	if (d->err)
 		return d->err;
+	d->plain = 0;
 	const unsigned char *p = data;
 	size_t off = 0;
 	if (d->hlen < ALIGN_WIRE_HEADER) {
@@ -279,14 +423,61 @@ int align_wire_feed(align_wire_decoder *d, const void *data, size_t len, size_t 
 		d->buf = b;
 		d->cap = cap;
 	}
-	if (n)
+	if (n) {
 		memcpy(d->buf + d->have, p + off, n);
+		align__sum_add(&d->sum, d->buf + d->have, n); /* while the bytes are in cache */
+	}
 	d->have += n;
 	off += n;
 	*used = off;
 	if (d->have < d->need)
 		return 0;
 	return complete(d, f);
+}
+
+void *align_wire_space(align_wire_decoder *d, size_t min, size_t *n)
+{
+	if (n)
+		*n = 0;
+	if (!d || !n || d->err || d->hlen < ALIGN_WIRE_HEADER || d->need - d->have < min ||
+	    d->need == d->have)
+		return NULL;
+	if (d->cap < d->need) {
+		/* The whole payload at once: its pages become resident only as
+		 * the bytes written into them arrive. */
+		unsigned char *b = realloc(d->buf, d->need);
+		if (!b)
+			return NULL;
+		d->buf = b;
+		d->cap = d->need;
+	}
+	d->plain = 0;
+	*n = d->need - d->have;
+	return d->buf + d->have;
+}
+
+int align_wire_wrote(align_wire_decoder *d, size_t n, align_wire_frame *f)
+{
+	if (!d || !f)
+		return ALIGN_EINVAL;
+	if (d->err)
+		return d->err;
+	if (d->hlen < ALIGN_WIRE_HEADER || n > d->need - d->have || n > d->cap - d->have)
+		return ALIGN_EINVAL;
+	align__sum_add(&d->sum, d->buf + d->have, n);
+	d->have += n;
+	return d->have < d->need ? 0 : complete(d, f);
+}
+
+void *align_wire_take(align_wire_decoder *d)
+{
+	if (!d || !d->plain)
+		return NULL;
+	void *b = d->buf;
+	d->buf = NULL;
+	d->cap = 0;
+	d->plain = 0;
+	return b;
 }
 
 int align_wire_finish(const align_wire_decoder *d)

@@ -48,6 +48,19 @@ static inline double getd(const unsigned char *p)
 	return d;
 }
 
+/* wire.c: the payload sum (see there), fed in pieces of any size. */
+#define SUM_LANES 8
+#define SUM_BLOCK (8 * SUM_LANES)
+typedef struct align__sum {
+	uint64_t h[SUM_LANES];
+	uint64_t len;
+	unsigned char tail[SUM_BLOCK];
+	size_t nt;
+} align__sum;
+void align__sum_init(align__sum *s);
+void align__sum_add(align__sum *s, const void *data, size_t n);
+uint64_t align__sum_end(align__sum *s);
+
 #define ALIGN__WIRE_FIXED_MAX ALIGN_WIRE_RENDER_SETTINGS
 
 /* wire_msg.c: the fixed part of m's payload into f (up to FIXED_MAX bytes),

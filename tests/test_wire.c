@@ -4,7 +4,6 @@
  * never crashes the decoder.
  */
 #include <math.h>
-#include <zlib.h>
 #include "testutil.h"
 #include "align/wire.h"
 
@@ -255,13 +254,7 @@ static int feed_all(const unsigned char *buf, size_t len, size_t chunk, size_t m
 
 static void fix_crc(unsigned char *buf, size_t len)
 {
-	/* Recompute the CRC the way a sender does: header with zero crc. */
-	memset(buf + 16, 0, 4);
-	uint32_t c = (uint32_t)crc32(0L, buf, (uInt)len);
-	buf[16] = (unsigned char)(c >> 24);
-	buf[17] = (unsigned char)(c >> 16);
-	buf[18] = (unsigned char)(c >> 8);
-	buf[19] = (unsigned char)c;
+	align_wire_seal(buf, len); /* the check a sender would write */
 }
 
 static void test_malformed_streams(void **state)
@@ -459,6 +452,124 @@ static void test_garbage_never_crashes(void **state)
 	}
 }
 
+/* Every single-bit flip of a payload is caught, and so are changes that
+ * cancel under a bare multiply-xor: the top bit of two words of one lane,
+ * two words swapped, a run zeroed. */
+static void test_payload_corruption(void **state)
+{
+	(void)state;
+	uint64_t seed = 7;
+	unsigned char data[1000 + 37];
+	for (size_t i = 0; i < sizeof data; i++)
+		data[i] = (unsigned char)tu_rand(&seed);
+	align_msg m = {.type = ALIGN_MSG_SLICE, .id = 4};
+	m.u.slice.data = data;
+	m.u.slice.len = sizeof data;
+	unsigned char *good, *b;
+	size_t len;
+	int msgs;
+	AOK(align_msg_encode(&m, 0, &good, &len));
+	assert_non_null(b = malloc(len));
+	size_t pay = ALIGN_WIRE_HEADER + 4; /* the cells, after the slice's x */
+	for (size_t i = ALIGN_WIRE_HEADER; i < len; i++)
+		for (int bit = 0; bit < 8; bit++) {
+			memcpy(b, good, len);
+			b[i] ^= (unsigned char)(1u << bit);
+			assert_int_equal(feed_all(b, len, len, MAXP, &msgs), ALIGN_ECHECKSUM);
+		}
+	for (size_t w = 0; w + 8 * 8 + 8 <= len - pay; w += 8) {
+		memcpy(b, good, len); /* bit 63 of words w and w + 8 (one lane) */
+		b[pay + w + 7] ^= 0x80;
+		b[pay + w + 64 + 7] ^= 0x80;
+		assert_int_equal(feed_all(b, len, len, MAXP, &msgs), ALIGN_ECHECKSUM);
+		memcpy(b, good, len); /* words w and w + 8 swapped */
+		memcpy(b + pay + w, good + pay + w + 64, 8);
+		memcpy(b + pay + w + 64, good + pay + w, 8);
+		assert_int_equal(feed_all(b, len, len, MAXP, &msgs), ALIGN_ECHECKSUM);
+		memcpy(b, good, len); /* 24 bytes zeroed */
+		memset(b + pay + w, 0, 24);
+		assert_int_equal(feed_all(b, len, len, MAXP, &msgs), ALIGN_ECHECKSUM);
+	}
+	free(b);
+	free(good);
+}
+
+/* Receiving in place (space, wrote) gives what feed gives, in any pieces,
+ * and take hands the payload over. */
+static void test_receive_in_place(void **state)
+{
+	(void)state;
+	uint64_t seed = 11;
+	static unsigned char cells[70000];
+	for (size_t i = 0; i < sizeof cells; i++)
+		cells[i] = (unsigned char)tu_rand(&seed);
+	align_msg m = {.type = ALIGN_MSG_ROUND, .id = 5};
+	m.u.round.round = 2;
+	m.u.round.dir = -1;
+	m.u.round.len = sizeof cells;
+	unsigned char *buf, *bulk;
+	size_t len;
+	AOK(align_msg_encode_open(&m, &buf, &len, &bulk));
+	memcpy(bulk, cells, sizeof cells);
+	align_wire_seal(buf, len);
+	m.u.round.data = cells;
+	unsigned char *ref;
+	size_t rlen;
+	AOK(align_msg_encode(&m, 0, &ref, &rlen));
+	assert_int_equal(len, rlen);
+	assert_memory_equal(buf, ref, len);
+	for (int it = 0; it < 20; it++) {
+		align_wire_decoder *d;
+		AOK(align_wire_decoder_create(&d, MAXP));
+		size_t off = 0, used, n;
+		align_wire_frame f;
+		int rc = 0;
+		while (rc == 0 && off < len) {
+			void *sp = align_wire_space(d, 1 + it * 100, &n);
+			size_t k = 1 + tu_rand(&seed) % 9000;
+			if (sp) {
+				k = k < n ? k : n;
+				memcpy(sp, buf + off, k);
+				rc = align_wire_wrote(d, k, &f);
+			} else {
+				k = k < len - off ? k : len - off;
+				rc = align_wire_feed(d, buf + off, k, &used, &f);
+				k = used;
+			}
+			off += k;
+		}
+		assert_int_equal(rc, 1);
+		assert_int_equal(off, len);
+		align_msg o;
+		AOK(align_msg_decode(&f, &o, NULL));
+		assert_int_equal(o.u.round.len, sizeof cells);
+		assert_memory_equal(o.u.round.data, cells, sizeof cells);
+		unsigned char *own = align_wire_take(d);
+		assert_ptr_equal(own, f.payload);
+		assert_null(align_wire_take(d));
+		assert_int_equal(align_wire_finish(d), 0);
+		/* A flipped byte is caught on this path too. */
+		buf[len - 1 - (size_t)it] ^= 4;
+		for (off = 0, rc = 0; rc == 0 && off < len;) {
+			void *sp = align_wire_space(d, 1, &n);
+			if (sp) {
+				memcpy(sp, buf + off, n);
+				rc = align_wire_wrote(d, n, &f);
+				off += n;
+			} else {
+				rc = align_wire_feed(d, buf + off, len - off, &used, &f);
+				off += used;
+			}
+		}
+		assert_int_equal(rc, ALIGN_ECHECKSUM);
+		buf[len - 1 - (size_t)it] ^= 4;
+		free(own);
+		align_wire_decoder_destroy(d);
+	}
+	free(buf);
+	free(ref);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -466,6 +577,8 @@ int main(void)
 		cmocka_unit_test(test_compression_only_when_it_pays),
 		cmocka_unit_test(test_malformed_streams),
 		cmocka_unit_test(test_malformed_payloads),
+		cmocka_unit_test(test_payload_corruption),
+		cmocka_unit_test(test_receive_in_place),
 		cmocka_unit_test(test_garbage_never_crashes),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -12,8 +12,9 @@
  *   8       4     id       request id: chosen by the requester, echoed in
  *                          the reply; the operation's sequence on the ring
  *   12      4     length   payload bytes that follow on the wire
- *   16      4     crc      CRC-32 (zlib) of the header with this field zero,
- *                          then the payload as sent
+ *   16      4     check    CRC-32 (zlib) of the header with this field
+ *                          zero, then of the payload's 64-bit sum
+ *                          (big-endian) as sent: see align_wire_seal
  *
  * With ALIGN_WIRE_F_DEFLATE the payload on the wire is a 4-byte length of
  * the real payload followed by a zlib stream of it.  Encoders compress only
@@ -25,7 +26,7 @@
  * state, no allocation beyond one message.  It never crashes on garbage, and
  * every malformed stream gets one precise code: ALIGN_EPROTO (bad magic),
  * ALIGN_EUNSUPPORTED (other version, unknown flag), ALIGN_ELIMIT (length
- * above the limit), ALIGN_ECHECKSUM (CRC), ALIGN_EFORMAT (a zlib stream that
+ * above the limit), ALIGN_ECHECKSUM (check field), ALIGN_EFORMAT (a zlib stream that
  * does not inflate to its stated length), ALIGN_ETRUNCATED (the stream ends
  * inside a message).  After an error the decoder refuses further input: a
  * byte stream cannot be resynchronised, so the peer is dropped.
@@ -41,7 +42,7 @@ extern "C" {
 #endif
 
 #define ALIGN_WIRE_MAGIC 0x414c4e31u /* "ALN1" */
-#define ALIGN_WIRE_VERSION 2
+#define ALIGN_WIRE_VERSION 3
 #define ALIGN_WIRE_HEADER 20
 /* Hard limit on any payload: no configuration can raise it. */
 #define ALIGN_WIRE_MAX ((size_t)1 << 30)
@@ -217,6 +218,24 @@ typedef struct align_msg {
 ALIGN_EXTERN int align_msg_encode(const align_msg *m, size_t zmin,
                                   unsigned char **out, size_t *len);
 
+/*
+ * For senders that write a ROUND's or SLICE's bulk in place: m encoded
+ * into a new buffer (len bytes, freed with free()) with the bulk left for
+ * the caller to write at *bulk (m's bulk pointer is not read, its length
+ * is); then align_wire_seal.  Never deflated.  Errors as align_msg_encode,
+ * and ALIGN_EINVAL for other types.
+ */
+ALIGN_EXTERN int align_msg_encode_open(const align_msg *m, unsigned char **out,
+                                       size_t *len, unsigned char **bulk);
+/*
+ * Write the check field of a whole message (header and payload, len bytes):
+ * CRC-32 of the header with the field zero and of the payload's sum, eight
+ * lanes h = (h ^ w) * 0x9e3779b97f4a7c15, h ^= h >> 29 over its 8-byte
+ * little-endian words (the last zero-padded to 64 bytes), folded with the
+ * length (man alignd-protocol(7) has the details).
+ */
+ALIGN_EXTERN void align_wire_seal(unsigned char *msg, size_t len);
+
 /* One message as the decoder delivers it. */
 typedef struct align_wire_frame {
 	unsigned type, flags;
@@ -320,6 +339,22 @@ ALIGN_EXTERN void align_wire_decoder_destroy(align_wire_decoder *d);
  */
 ALIGN_EXTERN int align_wire_feed(align_wire_decoder *d, const void *data,
                                  size_t len, size_t *used, align_wire_frame *f);
+
+/*
+ * Receiving straight into the decoder, without align_wire_feed's copy:
+ * inside a payload with at least min bytes to come, align_wire_space
+ * returns where they go (room for all of them, *n bytes; the caller's
+ * limit of the decoder bounds it), else NULL.  After writing k <= *n bytes
+ * there, align_wire_wrote(d, k, f) returns as align_wire_feed would.
+ */
+ALIGN_EXTERN void *align_wire_space(align_wire_decoder *d, size_t min, size_t *n);
+ALIGN_EXTERN int align_wire_wrote(align_wire_decoder *d, size_t n, align_wire_frame *f);
+/*
+ * Right after a message was returned: its payload buffer (f->payload, not
+ * deflated), now the caller's to free(); NULL when it cannot be had.  The
+ * decoder allocates a new one for the next message.
+ */
+ALIGN_EXTERN void *align_wire_take(align_wire_decoder *d);
 
 /* At end of stream: 0 if it ended between messages, ALIGN_ETRUNCATED if
  * inside one, or the sticky error. */

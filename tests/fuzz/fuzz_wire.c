@@ -4,8 +4,8 @@
  * Input: one control byte, then the stream.  The low 2 bits pick the
  * decoder's payload limit (so ALIGN_ELIMIT and the inflated-size check are
  * reachable with small inputs); bits 2-6 pick how the stream is cut into
- * feeds; bit 7 has the target put the right CRC into every whole message
- * first, since a mutated payload with its old CRC never reaches the
+ * feeds; bit 7 has the target put the right check into every whole message
+ * first, since a mutated payload with its old check never reaches the
  * payload decoder.  Checked beyond "no crash":
  *   - fed whole and fed in pieces (some of them empty), the stream gives
  *     the same messages, the same decode results and the same error:
@@ -162,7 +162,7 @@ static void run(const uint8_t *p, size_t n, size_t limit, size_t piece_max,
 	align_wire_decoder_destroy(d);
 }
 
-/* Rewrite the CRC of every message that is all there, up to the first that
+/* Rewrite the check field of every message that is all there, up to the first that
  * is not. */
 static void fix_crcs(unsigned char *p, size_t n)
 {
@@ -171,10 +171,7 @@ static void fix_crcs(unsigned char *p, size_t n)
 		size_t len = (size_t)h[12] << 24 | (size_t)h[13] << 16 | (size_t)h[14] << 8 | h[15];
 		if (len > n - off - ALIGN_WIRE_HEADER)
 			break;
-		memset(h + 16, 0, 4);
-		uLong crc = crc32(crc32(0L, h, ALIGN_WIRE_HEADER), h + ALIGN_WIRE_HEADER, (uInt)len);
-		for (int i = 0; i < 4; i++)
-			h[16 + i] = (unsigned char)(crc >> (24 - 8 * i));
+		align_wire_seal(h, ALIGN_WIRE_HEADER + len);
 		off += ALIGN_WIRE_HEADER + len;
 	}
 }
