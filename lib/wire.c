@@ -140,11 +140,27 @@ static void put_header(unsigned char *h, unsigned type, unsigned flags, uint32_t
 	put32(h + 16, 0); /* sealed once the payload is in */
 }
 
+/* Does a sample from the middle of p deflate to less than 7/8?  A big
+ * payload that does not is sent as it is, at a small fraction of the cost
+ * of deflating all of it in vain. */
+#define ZSAMPLE ((size_t)16 << 10)
+static int sample_pays(const unsigned char *p, size_t len)
+{
+	unsigned char z[ZSAMPLE + ZSAMPLE / 8 + 64]; /* above compressBound(ZSAMPLE) */
+	uLongf zlen = sizeof z;
+	if (len < 4 * ZSAMPLE)
+		return 1;
+	if (compress2(z, &zlen, p + len / 2 - ZSAMPLE / 2, (uLong)ZSAMPLE, 1) != Z_OK)
+		return 0;
+	return zlen < ZSAMPLE / 8 * 7;
+}
+
 /* Replace frame *buf (payload of len bytes) by its deflated form when that
  * is smaller; on any failure the plain frame stands. */
 static void try_deflate(unsigned char **buf, size_t *len)
 {
-	if (*len > 0xffffffffu || *len > (size_t)ULONG_MAX)
+	if (*len > 0xffffffffu || *len > (size_t)ULONG_MAX ||
+	    !sample_pays(*buf + ALIGN_WIRE_HEADER, *len))
 		return;
 	uLong bound = compressBound((uLong)*len);
 	if (bound >= *len)
