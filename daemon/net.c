@@ -157,154 +157,6 @@ void net__send_hello(conn *c)
 	net__send(c, &h);
 }
 
-/* A ring peer's HELLO: right index, same ring. */
-static int hello_ok(conn *c, const align_msg *m, unsigned want, char *why, size_t len)
-{
-	const conf *cf = c->net->c;
-	if (m->type == ALIGN_MSG_HELLO && m->u.hello.role != ALIGN_ROLE_NODE)
-		snprintf(why, len, "a client's HELLO on the ring port");
-	else if (m->type != ALIGN_MSG_HELLO)
-		snprintf(why, len, "expected a node's HELLO, got %s", align_msg_name(m->type));
-	else if (m->u.hello.ring != cf->ring_id || m->u.hello.nodes != cf->nodes)
-		snprintf(why, len, "ring mismatch: the peer's node list differs from ours");
-	else if (m->u.hello.index != want)
-		snprintf(why, len, "peer is node %u, expected node %u", m->u.hello.index, want);
-	else
-		return 1;
-	return 0;
-}
-
-static void on_frame(conn *c, const align_wire_frame *f)
-{
-	net *n = c->net;
-	unsigned p = n->c->nodes, q = (unsigned)n->c->index;
-	align_msg m;
-	align_error e = {0, ""};
-	int rc = align_msg_decode(f, &m, &e);
-	if (rc) {
-		net__refuse(c, rc, e.msg);
-		return;
-	}
-	if (net__guard_frame(c, &m))
-		return;
-	char why[160];
-	switch (c->kind) {
-	case K_CLIENT:
-		if (node_client_msg(n->node, c->id, &m) < 0) {
-			c->close_after = 1;
-			net__reading(c);
-			if (c->queued == 0)
-				net__close(c, NULL);
-		} else if (m.type == ALIGN_MSG_HELLO && net__greeted(c)) {
-			net__close(c, "out of memory");
-		}
-		return;
-	case K_PENDING:
-		if (!hello_ok(c, &m, (q + p - 1) % p, why, sizeof why)) {
-			net__refuse(c, ALIGN_EAUTH, why);
-			return;
-		}
-		if (n->left) {
-			/* The left neighbour came back: whatever it held is gone. */
-			n->left->linked = 0;
-			net__close(n->left, "replaced by a new connection");
-			node_link(n->node, -1, 0);
-		}
-		n->pending--;
-		c->kind = K_LEFT;
-		c->linked = 1;
-		n->left = c;
-		if (net__greeted(c)) {
-			net__close(c, "out of memory");
-			return;
-		}
-		net__send_hello(c);
-		node_link(n->node, -1, 1);
-		return;
-	case K_RIGHT:
-		if (!c->linked) {
-			if (m.type == ALIGN_MSG_ERROR) {
-				log_warnx("right neighbour %s refused us: %s", c->peer, m.u.error.text);
-				net__close(c, NULL);
-			} else if (!hello_ok(c, &m, (q + 1) % p, why, sizeof why)) {
-				net__refuse(c, ALIGN_EAUTH, why);
-			} else if (net__greeted(c)) {
-				net__close(c, "out of memory");
-			} else {
-				c->linked = 1;
-				n->right = c;
-				n->backoff = 100;
-				node_link(n->node, +1, 1);
-			}
-			return;
-		}
-		break;
-	default:
-		break;
-	}
-	if (m.type == ALIGN_MSG_HELLO) {
-		net__refuse(c, ALIGN_EPROTO, "HELLO twice");
-		return;
-	}
-	if (m.type == ALIGN_MSG_PING)
-		return; /* its bytes already showed the neighbour is alive */
-	node_ring_msg(n->node, c->kind == K_RIGHT ? +1 : -1, &m);
-}
-
-static void alloc_cb(uv_handle_t *h, size_t hint, uv_buf_t *b)
-{
-	net *n = ((conn *)h->data)->net;
-	(void)hint;
-	b->base = n->rbuf;
-	b->len = sizeof n->rbuf;
-}
-
-static void read_cb(uv_stream_t *s, ssize_t nread, const uv_buf_t *b)
-{
-	conn *c = s->data;
-	if (nread < 0) {
-		int rc = align_wire_finish(c->dec);
-		net__close(c, rc ? align_wire_error(c->dec) : nread == UV_EOF ? "closed" :
-		                                                          uv_strerror((int)nread));
-		return;
-	}
-	c->last_rx = uv_now(&c->net->loop);
-	size_t used = net__feed(c, (const unsigned char *)b->base, (size_t)nread);
-	if (used < (size_t)nread) { /* the rest waits until it may go on */
-		if (!(c->stash = malloc((size_t)nread - used))) {
-			net__close(c, "out of memory");
-			return;
-		}
-		memcpy(c->stash, b->base + used, (size_t)nread - used);
-		c->stash_len = (size_t)nread - used;
-		c->stash_off = 0;
-	}
-}
-
-/* Bytes up to a pause (or the end); how many were consumed. */
-size_t net__feed(conn *c, const unsigned char *p, size_t len)
-{
-	size_t off = 0;
-	while (off < len && !c->closing && !c->close_after) {
-		/* Paused: a buffer of small requests must not turn into as many
-		 * answers queued at once. */
-		if (c->node_hold || c->out_full)
-			break;
-		size_t used;
-		align_wire_frame f;
-		int rc = align_wire_feed(c->dec, p + off, len - off, &used, &f);
-		off += used;
-		if (rc < 0) {
-			net__refuse(c, rc, align_wire_error(c->dec));
-			return len;
-		}
-		c->partial = rc == 0;
-		if (rc == 1)
-			on_frame(c, &f);
-	}
-	return c->closing || c->close_after ? len : off;
-}
-
 static conn *conn_new(net *n, int kind)
 {
 	conn *c = calloc(1, sizeof *c);
@@ -343,12 +195,6 @@ static void start_reading(conn *c)
 	c->started = 1;
 	net__reading(c);
 	net__guard_open(c);
-}
-
-void net__read_start(conn *c)
-{
-	if (uv_read_start((uv_stream_t *)&c->tcp, alloc_cb, read_cb) == 0)
-		c->reading = 1;
 }
 
 static void on_connection(uv_stream_t *srv, int status, int kind)
@@ -478,6 +324,12 @@ static uint64_t io_now(void *ctx)
 	return uv_now(&((net *)ctx)->loop);
 }
 
+static void *io_take(void *ctx)
+{
+	net *n = ctx;
+	return n->delivering ? align_wire_take(n->delivering->dec) : NULL;
+}
+
 /* ------------------------------------------------------------------------
  * Start, signals, stop
  */
@@ -556,7 +408,8 @@ int net_run(const conf *c, const align_auth_key *key)
 	n->backoff = 100;
 	if (uv_loop_init(&n->loop))
 		fatalx("cannot create the event loop");
-	node_io io = {n, io_ring_send, io_client_send, io_client_close, io_backlog, io_hold, io_now};
+	node_io io = {n, io_ring_send, io_client_send, io_client_close, io_backlog, io_hold, io_now,
+	              io_take};
 	if (node_create(&n->node, c, &io))
 		fatalx("cannot create the node");
 	unsigned q = (unsigned)c->index;

@@ -13,6 +13,7 @@ enum { K_CLIENT, K_PENDING, K_LEFT, K_RIGHT };
  * AUTH or a HELLO fits, a stranger's garbage cannot make us buffer more. */
 #define NET_HANDSHAKE_MAX 256
 #define NET_TICK_MS 500
+#define NET_READ_MAX ((size_t)256 << 10)
 
 typedef struct conn {
 	uv_tcp_t tcp;
@@ -47,6 +48,7 @@ typedef struct net {
 	uv_idle_t resume;          /* feeds stashed bytes once a peer may go on */
 	struct sockaddr_storage right_addr;
 	conn *conns, *left, *right;
+	conn *delivering;          /* whose message the node is handling */
 	unsigned backoff, clients, pending;
 	node_client next_id;
 	int stopping;
@@ -60,6 +62,8 @@ void net__close(conn *c, const char *why);
 /* Tell the peer what was wrong, then hang up once that is written. */
 void net__refuse(conn *c, int code, const char *text);
 void net__send_hello(conn *c);
+
+/* net_read.c */
 void net__read_start(conn *c);
 /* Feed bytes read from c to its decoder and on, until c is paused; returns
  * how many were consumed (the rest waits in its stash). */

@@ -106,6 +106,15 @@ int node__send_ring(node *n, int dir, const align_msg *m)
 		log_warnx("cannot encode %s: %s", align_msg_name(m->type), align_strerror(rc));
 		return -1;
 	}
+	return node__send_ring_wire(n, dir, buf, len);
+}
+
+int node__send_ring_wire(node *n, int dir, unsigned char *buf, size_t len)
+{
+	if (n->p == 1 || !n->up[DIR_IDX(dir)]) {
+		free(buf);
+		return -1;
+	}
 	n->wire[DIR_IDX(dir)] += len;
 	return n->io.ring_send(n->io.ctx, dir, buf, len);
 }

@@ -33,6 +33,10 @@ typedef struct node_io {
 	/* Stop (on = 1) or resume reading a client, or the left link (c = 0). */
 	void (*hold)(void *ctx, node_client c, int on);
 	uint64_t (*now_ms)(void *ctx);
+	/* During node_ring_msg: the buffer the message's payload is in (its
+	 * pointers point into it), now the node's to free(); NULL when the
+	 * transport cannot give it up, and then the node copies.  May be NULL. */
+	void *(*take)(void *ctx);
 } node_io;
 
 /* Backpressure: a source of slices is held while the right link has more

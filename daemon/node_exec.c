@@ -11,6 +11,12 @@
 #include <string.h>
 #include "node_priv.h"
 
+static void inmsg_free(inmsg *m)
+{
+	free(m->block);
+	free(m);
+}
+
 static void purge(node *n, int all, uint32_t keep)
 {
 	for (int i = 0; i < 2; i++) {
@@ -20,7 +26,7 @@ static void purge(node *n, int all, uint32_t keep)
 			if (all || m->seq != keep) {
 				*pp = m->next;
 				n->in_bytes -= m->len;
-				free(m);
+				inmsg_free(m);
 			} else {
 				pp = &m->next;
 			}
@@ -33,7 +39,6 @@ void node__exec_abort(node *n)
 {
 	node__render_abort(n);
 	align_plan_destroy(n->ex.plan);
-	free(n->ex.buf);
 	memset(&n->ex, 0, sizeof n->ex);
 	purge(n, 1, 0);
 }
@@ -65,13 +70,7 @@ int node__exec_start(node *n, uint32_t seq, uint32_t origin, double yaw, unsigne
 		align_plan_destroy(p);
 		return ALIGN_ELIMIT;
 	}
-	unsigned char *buf = malloc(cap ? cap : 1);
-	if (!buf) {
-		align_plan_destroy(p);
-		return ALIGN_ENOMEM;
-	}
 	align_plan_destroy(n->ex.plan);
-	free(n->ex.buf);
 	memset(&n->ex, 0, sizeof n->ex);
 	exec *e = &n->ex;
 	e->active = 1;
@@ -81,30 +80,34 @@ int node__exec_start(node *n, uint32_t seq, uint32_t origin, double yaw, unsigne
 	e->flags = flags;
 	e->plan = p;
 	e->steps = align_plan_steps(p);
-	e->buf = buf;
-	e->cap = cap;
 	e->deadline = n->io.now_ms(n->io.ctx) + 1000ull * n->c->timeout;
 	n->op_sent[0] = n->op_sent[1] = n->op_rounds = n->op_messages = 0;
 	purge(n, 0, seq);
 	return 0;
 }
 
+/* Queue a round's cells: in block (taken, data points into it, freed with
+ * the message even on failure), or copied when block is NULL. */
 static int enqueue(node *n, int idx, uint32_t seq, uint32_t step, uint32_t round,
-                   const void *data, size_t len)
+                   const void *data, size_t len, void *block)
 {
 	/* Early rounds of one plan can never add up to more than the volume. */
-	if (n->in_bytes + len > n->c->max_volume + n->c->max_message)
-		return ALIGN_ELIMIT;
-	inmsg *m = malloc(sizeof *m + len);
-	if (!m)
-		return ALIGN_ENOMEM;
+	inmsg *m = n->in_bytes + len <= n->c->max_volume + n->c->max_message ?
+	           malloc(sizeof *m + (block ? 0 : len)) : NULL;
+	if (!m) {
+		free(block);
+		return n->in_bytes + len > n->c->max_volume + n->c->max_message ? ALIGN_ELIMIT :
+		                                                                   ALIGN_ENOMEM;
+	}
 	m->next = NULL;
 	m->seq = seq;
 	m->step = step;
 	m->round = round;
 	m->len = len;
-	if (len)
-		memcpy(m->data, data, len);
+	m->block = block;
+	m->data = block ? data : m->cells;
+	if (len && !block)
+		memcpy(m->cells, data, len);
 	*n->in_tail[idx] = m;
 	n->in_tail[idx] = &m->next;
 	n->in_bytes += len;
@@ -113,8 +116,10 @@ static int enqueue(node *n, int idx, uint32_t seq, uint32_t step, uint32_t round
 
 void node__exec_round(node *n, int from, const align_msg *m)
 {
+	/* The transport's receive buffer, when it can give it: no copy. */
+	void *block = n->io.take ? n->io.take(n->io.ctx) : NULL;
 	int rc = enqueue(n, from < 0 ? 0 : 1, m->id, m->u.round.step, m->u.round.round,
-	                 m->u.round.data, m->u.round.len);
+	                 m->u.round.data, m->u.round.len, block);
 	if (rc) {
 		unsigned peer = node__next(n, from);
 		node__fail(n, rc, 1, "node %u: node %u (%s) sent more rounds than fit", n->q, peer,
@@ -132,7 +137,7 @@ static inmsg *head(node *n, int idx)
 		inmsg *m = n->in[idx];
 		n->in[idx] = m->next;
 		n->in_bytes -= m->len;
-		free(m);
+		inmsg_free(m);
 	}
 	if (!n->in[idx])
 		n->in_tail[idx] = &n->in[idx];
@@ -146,7 +151,7 @@ static void pop(node *n, int idx)
 	if (!n->in[idx])
 		n->in_tail[idx] = &n->in[idx];
 	n->in_bytes -= m->len;
-	free(m);
+	inmsg_free(m);
 }
 
 static int owed(const int32_t *d, size_t side, unsigned r, int dir)
@@ -157,6 +162,35 @@ static int owed(const int32_t *d, size_t side, unsigned r, int dir)
 	return 0;
 }
 
+/* Round e->round's message toward dir, packed where it is sent from: in
+ * the wire buffer itself, unless deflate may be tried on it. */
+static int send_dir(node *n, int dir, size_t len)
+{
+	exec *e = &n->ex;
+	align_msg m = {.type = ALIGN_MSG_ROUND, .id = e->seq};
+	m.u.round.step = (uint32_t)e->step;
+	m.u.round.round = e->round;
+	m.u.round.dir = dir;
+	m.u.round.len = len;
+	unsigned char *buf, *cells;
+	size_t wlen;
+	int rc = align_msg_encode_open(&m, &buf, &wlen, &cells);
+	if (rc)
+		return rc;
+	if ((rc = align_slab_round_pack(n->s, e->plan, e->step, e->round, dir, cells, len))) {
+		free(buf);
+		return rc;
+	}
+	if (n->c->compress_min && len >= n->c->compress_min) {
+		m.u.round.data = cells;
+		rc = node__send_ring(n, dir, &m) ? ALIGN_ECONN : 0;
+		free(buf);
+		return rc;
+	}
+	align_wire_seal(buf, wlen);
+	return node__send_ring_wire(n, dir, buf, wlen) ? ALIGN_ECONN : 0;
+}
+
 static int send_round(node *n)
 {
 	exec *e = &n->ex;
@@ -164,24 +198,23 @@ static int send_round(node *n)
 		size_t len = align_slab_round_bytes(n->s, e->plan, e->step, e->round, dir);
 		if (!len)
 			continue;
-		int rc = align_slab_round_pack(n->s, e->plan, e->step, e->round, dir, e->buf, len);
-		if (rc)
-			return rc;
+		int rc;
 		if (n->p == 1) {
 			/* A ring of one is its own neighbour on both sides. */
-			if ((rc = enqueue(n, dir > 0 ? 0 : 1, e->seq, (uint32_t)e->step, e->round,
-			                  e->buf, len)) != 0)
+			unsigned char *b = malloc(len);
+			if (!b)
+				return ALIGN_ENOMEM;
+			if ((rc = align_slab_round_pack(n->s, e->plan, e->step, e->round, dir, b, len))) {
+				free(b);
+				return rc;
+			}
+			if ((rc = enqueue(n, dir > 0 ? 0 : 1, e->seq, (uint32_t)e->step, e->round, b,
+			                  len, b)) != 0)
 				return rc;
 			continue;
 		}
-		align_msg m = {.type = ALIGN_MSG_ROUND, .id = e->seq};
-		m.u.round.step = (uint32_t)e->step;
-		m.u.round.round = e->round;
-		m.u.round.dir = dir;
-		m.u.round.data = e->buf;
-		m.u.round.len = len;
-		if (node__send_ring(n, dir, &m))
-			return ALIGN_ECONN;
+		if ((rc = send_dir(n, dir, len)) != 0)
+			return rc;
 		n->sent[DIR_IDX(dir)] += len;
 		n->op_sent[DIR_IDX(dir)] += len;
 		n->op_messages++;
@@ -197,9 +230,7 @@ static void finish(node *n)
 	n->yaw = remainder(e->yaw, 360.0);
 	n->alt = (e->flags & ALIGN_TO_ALT) != 0;
 	align_plan_destroy(e->plan);
-	free(e->buf);
 	e->plan = NULL;
-	e->buf = NULL;
 	log_debug("aligned to %g: %llu rounds, %llu+%llu bytes sent", n->yaw,
 	          (unsigned long long)n->op_rounds, (unsigned long long)n->op_sent[0],
 	          (unsigned long long)n->op_sent[1]);

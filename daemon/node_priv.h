@@ -27,7 +27,9 @@ typedef struct inmsg {
 	struct inmsg *next;
 	uint32_t seq, step, round;
 	size_t len;
-	unsigned char data[];
+	const unsigned char *data; /* into block, or cells */
+	void *block;               /* the transport's receive buffer, or NULL */
+	unsigned char cells[];
 } inmsg;
 
 typedef struct client {
@@ -66,8 +68,6 @@ typedef struct exec {
 	unsigned round;     /* in progress, 1-based; 0 between steps */
 	int sent;           /* this round's messages are out */
 	uint64_t deadline;
-	unsigned char *buf; /* packing */
-	size_t cap;
 	int render;         /* a RENDER: cast rays once aligned */
 	size_t steps;       /* of the plan */
 } exec;
@@ -158,6 +158,8 @@ struct node {
 
 /* node.c */
 int node__send_ring(node *n, int dir, const align_msg *m);
+/* A whole sealed message in buf (taken, even on failure); 0 or -1. */
+int node__send_ring_wire(node *n, int dir, unsigned char *buf, size_t len);
 int node__send_client(node *n, node_client c, const align_msg *m);
 void node__client_error(node *n, node_client c, uint32_t req, int code, const char *fmt, ...)
 	LOG_PRINTF(5, 6);
