@@ -16,6 +16,9 @@
 #include <string.h>
 #include <sys/socket.h>
 #include <unistd.h>
+#ifdef __GLIBC__ /* defined by the headers above */
+#include <malloc.h>
+#endif
 #include "net_priv.h"
 
 typedef struct wreq {
@@ -36,6 +39,18 @@ static const char *kind_name(const conn *c)
 {
 	static const char *const k[] = {"client", "ring peer", "left link", "right link"};
 	return k[c->kind];
+}
+
+/* glibc keeps freed memory, and once a big block was freed it serves the
+ * next big ones from the heap too (fast for the rounds of one operation),
+ * so without this a node would stay resident with its last operation's
+ * buffers. */
+static void io_trim(void *ctx)
+{
+	(void)ctx;
+#ifdef __GLIBC__
+	malloc_trim(0);
+#endif
 }
 
 static void close_cb(uv_handle_t *h)
@@ -61,6 +76,8 @@ static void close_cb(uv_handle_t *h)
 	align_wire_decoder_destroy(c->dec);
 	free(c->stash);
 	free(c);
+	if (!n->stopping)
+		io_trim(n); /* a client's session and buffers went */
 }
 
 void net__close(conn *c, const char *why)
@@ -409,7 +426,7 @@ int net_run(const conf *c, const align_auth_key *key)
 	if (uv_loop_init(&n->loop))
 		fatalx("cannot create the event loop");
 	node_io io = {n, io_ring_send, io_client_send, io_client_close, io_backlog, io_hold, io_now,
-	              io_take};
+	              io_take, io_trim};
 	if (node_create(&n->node, c, &io))
 		fatalx("cannot create the node");
 	unsigned q = (unsigned)c->index;

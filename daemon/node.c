@@ -74,6 +74,13 @@ void node__drop_volume(node *n)
 	n->alt = 0;
 	n->vol_id = 0;
 	n->vol_gen++;
+	node__trim(n);
+}
+
+void node__trim(node *n)
+{
+	if (n->io.trim)
+		n->io.trim(n->io.ctx);
 }
 
 void node_destroy(node *n)
@@ -222,6 +229,7 @@ void node__report_pass(node *n, const align_msg *m, unsigned op, int code)
 		node__fail(n, ALIGN_ECONN, 1, "node %u: cannot pass the report on: link to node %u (%s) is down",
 		           n->q, node__next(n, +1), node__addr(n, node__next(n, +1)));
 	free(rec);
+	node__trim(n); /* the operation is over here: round and slice buffers went */
 }
 
 /* ------------------------------------------------------------------------

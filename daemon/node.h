@@ -37,6 +37,9 @@ typedef struct node_io {
 	 * pointers point into it), now the node's to free(); NULL when the
 	 * transport cannot give it up, and then the node copies.  May be NULL. */
 	void *(*take)(void *ctx);
+	/* An operation ended here or a volume went: what was freed may go
+	 * back to the system.  May be NULL. */
+	void (*trim)(void *ctx);
 } node_io;
 
 /* Backpressure: a source of slices is held while the right link has more

@@ -171,6 +171,8 @@ void node__record(node *n, align_node_report *r, unsigned op, unsigned flags, in
  * node's record appended; at the end of the ring, hand it to the origin. */
 void node__report_pass(node *n, const align_msg *m, unsigned op, int code);
 void node__drop_volume(node *n);
+/* Give freed memory back (io trim): after operations, not per frame. */
+void node__trim(node *n);
 const char *node__addr(const node *n, unsigned q);
 unsigned node__next(const node *n, int dir);
 void node__lock_request(node *n);
