@@ -1,7 +1,8 @@
 /*
  * alignctl bench speed, parts 4 and 5: end-to-end frames per second of
- * alignctl on rings of 1, 2 and 4 nodes, the ring's resident memory
- * against the volume, and the speed-up from 1 to 2 nodes.
+ * alignctl on rings of 1, 2 and 4 nodes, the ring's memory against the
+ * volume (resident, and private anonymous: RSS also counts the shared
+ * library pages of every process), and the speed-up from 1 to 2 nodes.
  *
  * `alignctl render --ring` is measured when this alignctl has it;
  * otherwise `render --local --nodes P` (the pipeline in one process) and
@@ -120,6 +121,29 @@ static double inproc_fps(const align_volume *v, const align_tf *tf, unsigned p, 
 	return rc ? NAN : frames / t;
 }
 
+/* Private anonymous bytes of the ring's daemons (Anonymous: in
+ * /proc/PID/smaps_rollup): what they allocated, without the shared library
+ * pages that RSS also counts in every process.  NaN if unreadable. */
+static double ring_anon(const localring *r)
+{
+	double sum = 0;
+	for (unsigned i = 0; i < r->n; i++) {
+		char path[64], line[256];
+		snprintf(path, sizeof path, "/proc/%ld/smaps_rollup", (long)r->pid[i]);
+		FILE *f = fopen(path, "r");
+		size_t kb = 0;
+		int found = 0;
+		while (f && !found && fgets(line, sizeof line, f))
+			found = sscanf(line, "Anonymous: %zu kB", &kb) == 1;
+		if (f)
+			fclose(f);
+		if (!found)
+			return NAN;
+		sum += (double)kb * 1024;
+	}
+	return sum;
+}
+
 static int speedup(bench *b, size_t n, unsigned frames)
 {
 	align_volume *v;
@@ -204,6 +228,12 @@ int bench_e2e(bench *b)
 			snprintf(note, sizeof note, "idle %.1f MB; above idle %.2fx the volume; pad 1",
 			         idle / 1e6, (rss - (double)idle) / vb);
 			bench_add(b, m, "MB", rss / 1e6, vb / 1e6, NAN, GOAL_LE, 1.1, note);
+			double anon = ring_anon(&r);
+			snprintf(m, sizeof m, "alignd private after submit, %u nodes, %zu^3", nodes[i],
+			         sizes[s]);
+			snprintf(note, sizeof note, "Anonymous of smaps_rollup; RSS adds %.1f MB of mapped "
+			         "files (libraries)", (rss - anon) / 1e6);
+			bench_add(b, m, "MB", anon / 1e6, vb / 1e6, NAN, GOAL_LE, 1.1, note);
 			char *al[] = {(char *)b->alignctl, "align", "--ring", r.file, "--angles", angles[s], NULL};
 			char *rr[] = {(char *)b->alignctl, "render", "--ring", r.file, "--tf", tf, "--angles",
 			              angles[s], "--out", "-", "--stats", NULL};
