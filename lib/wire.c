@@ -451,6 +451,10 @@ int align_wire_feed(align_wire_decoder *d, const void *data, size_t len, size_t 
 	return complete(d, f);
 }
 
+/* How far align_wire_space allocates ahead of the bytes in: a stalled
+ * peer holds at most twice what it sent, or this. */
+#define SPACE_AHEAD ((size_t)4 << 20)
+
 void *align_wire_space(align_wire_decoder *d, size_t min, size_t *n)
 {
 	if (n)
@@ -458,17 +462,17 @@ void *align_wire_space(align_wire_decoder *d, size_t min, size_t *n)
 	if (!d || !n || d->err || d->hlen < ALIGN_WIRE_HEADER || d->need - d->have < min ||
 	    d->need == d->have)
 		return NULL;
-	if (d->cap < d->need) {
-		/* The whole payload at once: its pages become resident only as
-		 * the bytes written into them arrive. */
-		unsigned char *b = realloc(d->buf, d->need);
+	size_t ahead = d->have > SPACE_AHEAD ? d->have : SPACE_AHEAD;
+	size_t want = d->need - d->have > ahead ? d->have + ahead : d->need;
+	if (d->cap < want) {
+		unsigned char *b = realloc(d->buf, want);
 		if (!b)
 			return NULL;
 		d->buf = b;
-		d->cap = d->need;
+		d->cap = want;
 	}
 	d->plain = 0;
-	*n = d->need - d->have;
+	*n = (d->cap < d->need ? d->cap : d->need) - d->have;
 	return d->buf + d->have;
 }
 

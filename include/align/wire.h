@@ -343,9 +343,10 @@ ALIGN_EXTERN int align_wire_feed(align_wire_decoder *d, const void *data,
 /*
  * Receiving straight into the decoder, without align_wire_feed's copy:
  * inside a payload with at least min bytes to come, align_wire_space
- * returns where they go (room for all of them, *n bytes; the caller's
- * limit of the decoder bounds it), else NULL.  After writing k <= *n bytes
- * there, align_wire_wrote(d, k, f) returns as align_wire_feed would.
+ * returns where the next *n of them go (all of them, unless that is more
+ * than 4 MiB, or than twice what came, ahead of the bytes in), else NULL.
+ * After writing k <= *n bytes there, align_wire_wrote(d, k, f) returns as
+ * align_wire_feed would.
  */
 ALIGN_EXTERN void *align_wire_space(align_wire_decoder *d, size_t min, size_t *n);
 ALIGN_EXTERN int align_wire_wrote(align_wire_decoder *d, size_t n, align_wire_frame *f);

@@ -136,7 +136,19 @@ static void run(const uint8_t *p, size_t n, size_t limit, size_t piece_max,
 			if (k < want)
 				want = k;
 		}
-		rc = align_wire_feed(d, p + off, want, &used, &f);
+		/* The in-place path must decode the same; under the smaller
+		 * limits only, since it allocates ahead (up to 4 MiB). */
+		size_t room;
+		void *sp = piece_max && limit <= ((size_t)1 << 16) && (seed & 0x100) ?
+		           align_wire_space(d, 1, &room) : NULL;
+		if (sp) {
+			used = want < room ? want : room;
+			memcpy(sp, p + off, used);
+			rc = align_wire_wrote(d, used, &f);
+			want = used;
+		} else {
+			rc = align_wire_feed(d, p + off, want, &used, &f);
+		}
 		FUZZ_CHECK(used <= want);
 		off += used;
 		if (rc < 0)
