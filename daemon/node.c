@@ -74,6 +74,13 @@ void node__drop_volume(node *n)
 	n->alt = 0;
 	n->vol_id = 0;
 	n->vol_gen++;
+	node__trim(n);
+}
+
+void node__trim(node *n)
+{
+	if (n->io.trim)
+		n->io.trim(n->io.ctx);
 }
 
 void node_destroy(node *n)
@@ -104,6 +111,15 @@ int node__send_ring(node *n, int dir, const align_msg *m)
 	int rc = align_msg_encode(m, n->c->compress_min, &buf, &len);
 	if (rc) {
 		log_warnx("cannot encode %s: %s", align_msg_name(m->type), align_strerror(rc));
+		return -1;
+	}
+	return node__send_ring_wire(n, dir, buf, len);
+}
+
+int node__send_ring_wire(node *n, int dir, unsigned char *buf, size_t len)
+{
+	if (n->p == 1 || !n->up[DIR_IDX(dir)]) {
+		free(buf);
 		return -1;
 	}
 	n->wire[DIR_IDX(dir)] += len;
@@ -213,6 +229,7 @@ void node__report_pass(node *n, const align_msg *m, unsigned op, int code)
 		node__fail(n, ALIGN_ECONN, 1, "node %u: cannot pass the report on: link to node %u (%s) is down",
 		           n->q, node__next(n, +1), node__addr(n, node__next(n, +1)));
 	free(rec);
+	node__trim(n); /* the operation is over here: round and slice buffers went */
 }
 
 /* ------------------------------------------------------------------------
