@@ -97,7 +97,7 @@ static void defaults(conf *c)
 	c->peer_timeout = 10;
 	c->client_queue = (size_t)64 << 20;
 	c->max_inflight = 8;
-	c->compress_min = 4096;
+	c->compress_min = 0; /* deflate is slower than the links rings run on */
 	c->log_level = LOG_LEVEL_INFO;
 	snprintf(c->data_dir, sizeof c->data_dir, "/var/lib/alignd");
 }
