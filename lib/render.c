@@ -159,28 +159,6 @@ HOT void reconstruct(const env *e, const ray *r, double u, double y, double m, s
 	}
 }
 
-/* Blinn-Phong with gradient g (world units along u, y, m), two-sided: a
- * surface is lit from whichever side faces the viewer.  A colour c becomes
- * c * scale + add; no surface (g zero or not finite) leaves it unlit. */
-void align__shade(const env *e, const double g[3], double *scale, double *add)
-{
-	double n2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-	*scale = 1, *add = 0;
-	if (!(n2 > 0) || !isfinite(n2))
-		return;
-	double inv = 1 / sqrt(n2), N[3] = {-g[0] * inv, -g[1] * inv, -g[2] * inv};
-	const align_render_opts *o = e->o;
-	double diff = 0, spec = 0;
-	for (unsigned l = 0; l < o->nlights; l++) {
-		double nl = fabs(N[0] * e->L[l][0] + N[1] * e->L[l][1] + N[2] * e->L[l][2]);
-		double nh = fabs(N[0] * e->H[l][0] + N[1] * e->H[l][1] + N[2] * e->H[l][2]);
-		diff += nl;
-		spec += spec_pow(e->lut, nh > 1 ? 1 : nh);
-	}
-	*scale = o->ambient + o->diffuse * diff;
-	*add = o->specular * spec;
-}
-
 /* t-interval on which a + b t stays in [lo, hi], intersected into [*t0, *t1]. */
 void align__clip(double a, double b, double lo, double hi, double *t0, double *t1)
 {
@@ -307,6 +285,8 @@ static int setup(env *e, const align_slab *sl, const align_volume *vol, const al
 	e->dt = g->step / o->samples;
 	e->post = o->classify == ALIGN_CLASSIFY_POST || o->mode == ALIGN_MODE_MIP;
 	e->lit = o->nlights && o->mode == ALIGN_MODE_COMPOSITE;
+	e->nlights = o->nlights;
+	e->ka = o->ambient, e->kd = o->diffuse, e->ks = o->specular;
 	/* The slab must be in the state the geometry asks for. */
 	if (align_slab_sector(sl) != g->sector)
 		return ALIGN_ESTATE;

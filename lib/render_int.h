@@ -34,9 +34,9 @@ struct align__tflut {
 	int below_live, above_live;
 	/* The same as interval indices (align__lut_lo/hi_index): ext[i]
 	 * counts the live regions below index i, region 0 lying below the
-	 * table and region LUT_BINS + 2 above it; for u8 voxels, the indices
-	 * of every value.  skip: whether the indices serve (the table has
-	 * more than one point). */
+	 * table and region LUT_BINS + 2 above it; for u8 voxels, ext at the
+	 * indices of every value.  skip: whether the indices serve (the table
+	 * has more than one point). */
 	uint16_t ext[LUT_BINS + 3];
 	uint16_t u8lo[256], u8hi[256];
 	int skip;
@@ -75,8 +75,8 @@ static inline uint16_t align__lut_hi_index(const align__tflut *L, double b)
 
 static inline double spec_pow(const align__tflut *L, double x)
 {
-	double f = x * LUT_BINS;
-	size_t i = f < LUT_BINS ? (size_t)f : LUT_BINS - 1;
+	double f = x * LUT_BINS; /* x in [0, 1]: int conversions are the cheap ones */
+	int32_t i = f < LUT_BINS ? (int32_t)f : LUT_BINS - 1;
 	double t = f - (double)i;
 	return L->spec[i] + t * ((double)L->spec[i + 1] - L->spec[i]);
 }
@@ -86,7 +86,7 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
 	const double *a;
 	if (v >= L->lo && v <= L->hi && L->scale > 0) {
 		double x = (v * 0.5 - L->lo * 0.5) * L->scale * 2;
-		size_t i = x < LUT_BINS ? (size_t)x : LUT_BINS - 1;
+		int32_t i = x < LUT_BINS ? (int32_t)x : LUT_BINS - 1;
 		double f = x - (double)i;
 		const float *p = L->c[i], *q = L->c[i + 1];
 		for (int k = 0; k < 4; k++)
@@ -132,6 +132,8 @@ typedef struct env {
 	double L[ALIGN_MAX_LIGHTS][3], H[ALIGN_MAX_LIGHTS][3]; /* in (u, y, m) world axes */
 	double dt;             /* world length between samples */
 	int post, lit;
+	unsigned nlights;
+	double ka, kd, ks;     /* ambient, diffuse, specular */
 	/* Empty-space skipping: per plane k and block of SKIP_ROWS rows, 0 if
 	 * the transfer function is transparent over every value a sample in
 	 * planes k..k+1 and that block can reconstruct from (the ray's slot
@@ -194,7 +196,26 @@ static inline void classify(const env *e, double v, double c[4])
 	lut_eval(e->lut, v, c);
 }
 
-void align__shade(const env *e, const double g[3], double *scale, double *add);
+/* Blinn-Phong with gradient g (world units along u, y, m), two-sided: a
+ * surface is lit from whichever side faces the viewer.  A colour c becomes
+ * c * scale + add; no surface (g zero or not finite) leaves it unlit. */
+HOT void shade(const env *e, const double g[3], double *scale, double *add)
+{
+	double n2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+	*scale = 1, *add = 0;
+	if (!(n2 > 0) || !isfinite(n2))
+		return;
+	double inv = 1 / sqrt(n2), N[3] = {-g[0] * inv, -g[1] * inv, -g[2] * inv};
+	double diff = 0, spec = 0;
+	for (unsigned l = 0; l < e->nlights; l++) {
+		double nl = fabs(N[0] * e->L[l][0] + N[1] * e->L[l][1] + N[2] * e->L[l][2]);
+		double nh = fabs(N[0] * e->H[l][0] + N[1] * e->H[l][1] + N[2] * e->H[l][2]);
+		diff += nl;
+		spec += spec_pow(e->lut, nh > 1 ? 1 : nh);
+	}
+	*scale = e->ka + e->kd * diff;
+	*add = e->ks * spec;
+}
 void align__clip(double a, double b, double lo, double hi, double *t0, double *t1);
 
 /* One sample into its ray, front to back: C and T take what it adds.
@@ -219,7 +240,7 @@ HOT int accumulate(const env *e, const sample *smp, double C[3], double *T,
 		return 0;
 	if (e->lit) { /* c is the colour times alpha, and the light adds alpha * add */
 		double scale, add;
-		align__shade(e, smp->g, &scale, &add);
+		shade(e, smp->g, &scale, &add);
 		for (int i = 0; i < 3; i++) {
 			c[i] = c[i] * scale + alpha * add;
 			if (!e->post) /* the table's colours are finite; densities may not be */

@@ -53,8 +53,8 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
 		L->ext[1 + j] = (uint16_t)(L->below_live + L->live[j]);
 	L->ext[LUT_BINS + 2] = (uint16_t)(L->ext[LUT_BINS + 1] + L->above_live);
 	for (int v = 0; v < 256; v++) {
-		L->u8lo[v] = L->skip ? align__lut_lo_index(L, v) : 0;
-		L->u8hi[v] = L->skip ? align__lut_hi_index(L, v) : LUT_BINS + 2;
+		L->u8lo[v] = L->ext[L->skip ? align__lut_lo_index(L, v) : 0];
+		L->u8hi[v] = L->ext[L->skip ? align__lut_hi_index(L, v) : LUT_BINS + 2];
 	}
 	L->shininess = o->shininess;
 	for (size_t j = 0; j <= LUT_BINS; j++)

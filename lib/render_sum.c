@@ -229,25 +229,29 @@ void align__build_live(const env *e, const colsum *const *cs, int ncols, unsigne
 	for (int32_t k = 0; k < e->em; k++) {
 		int32_t k1 = k + 1 < e->em ? k + 1 : k;
 		unsigned char *lv = live + (size_t)k * nb;
+		uint64_t *w = bits + (size_t)k * e->nw;
 		for (size_t b0 = 0; b0 < nb; b0 += 64) {
 			size_t n = nb - b0 < 64 ? nb - b0 : 64;
+			uint64_t word = 0;
 			if (e->type == ALIGN_U8) {
 				uint8_t lo[64], hi[64];
 				UNITE(uint8_t, lo8, 255, 0);
-				for (size_t b = 0; b < n; b++)
-					lv[b0 + b] = L->ext[L->u8hi[hi[b]]] > L->ext[L->u8lo[lo[b]]];
+				for (size_t b = 0; b < n; b++) {
+					int on = L->u8hi[hi[b]] > L->u8lo[lo[b]];
+					lv[b0 + b] = (unsigned char)on;
+					word |= (uint64_t)on << b;
+				}
 			} else {
 				float lo[64], hi[64];
 				UNITE(float, lof, INFINITY, -INFINITY);
-				for (size_t b = 0; b < n; b++)
-					lv[b0 + b] = lo[b] <= hi[b] &&
-					             L->ext[align__lut_hi_index(L, hi[b])] >
-					                     L->ext[align__lut_lo_index(L, lo[b])];
+				for (size_t b = 0; b < n; b++) {
+					int on = lo[b] <= hi[b] && L->ext[align__lut_hi_index(L, hi[b])] >
+					                                   L->ext[align__lut_lo_index(L, lo[b])];
+					lv[b0 + b] = (unsigned char)on;
+					word |= (uint64_t)on << b;
+				}
 			}
+			w[b0 / 64] = word;
 		}
-		uint64_t *w = bits + (size_t)k * e->nw;
-		memset(w, 0, e->nw * sizeof *w);
-		for (size_t b = 0; b < nb; b++)
-			w[b / 64] |= (uint64_t)lv[b] << (b % 64);
 	}
 }
