@@ -261,13 +261,19 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 			for (; bm; bm &= bm - 1) {
 				int64_t blk = (int64_t)(wi * 64) + ctz64(bm);
 				int64_t lo = blk * SKIP_ROWS - off, hi = lo + SKIP_ROWS - 1;
-				lo = alive(bt->next, lo < q0 ? q0 : lo);
 				hi = hi > qn ? qn : hi;
-				if (lo > hi)
+				/* The block's rays still marching: rows only as far as they reach. */
+				int64_t qs[SKIP_ROWS];
+				int nq = 0;
+				for (int64_t q = alive(bt->next, lo < q0 ? q0 : lo); q <= hi;
+				     q = alive(bt->next, q + 1))
+					qs[nq++] = q;
+				if (!nq)
 					continue;
-				fill_rows(e, r, U, au, k, am, ay > 0, (int32_t)(lo + off), (int32_t)(hi + off),
-				          type);
-				for (int64_t q = lo; q <= hi; q = alive(bt->next, q + 1)) {
+				fill_rows(e, r, U, au, k, am, ay > 0, (int32_t)(qs[0] + off),
+				          (int32_t)(qs[nq - 1] + off), type);
+				for (int i = 0; i < nq; i++) {
+					int64_t q = qs[i];
 					sample smp;
 					blend(e, (int32_t)(q + off), ay, &smp);
 					taken++;
