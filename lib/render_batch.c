@@ -21,8 +21,7 @@
 
 int align__batch_ok(const env *e)
 {
-	return !e->g->ymajor && e->o->mode == ALIGN_MODE_COMPOSITE &&
-	       e->o->sampling != ALIGN_SAMPLE_NEAREST;
+	return !e->g->ymajor && e->o->mode == ALIGN_MODE_COMPOSITE;
 }
 
 HOT size_t type_bytes(int type)
@@ -201,6 +200,7 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 	unsigned K = e->o->samples;
 	double s = g->slope, ty = g->ty, um = r->U0 - e->cm * s, invk = 1.0 / K;
 	int tri = e->o->sampling == ALIGN_SAMPLE_TRILINEAR;
+	int near = e->o->sampling == ALIGN_SAMPLE_NEAREST;
 	/* The samples of the column: as the per-ray march clips, with half a
 	 * voxel of margin; each ray is clipped along y on its own. */
 	double t0 = -0.5, t1 = e->em - 0.5;
@@ -222,29 +222,36 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 	int64_t j0 = (int64_t)ceil(t0 * K), j1 = (int64_t)floor(t1 * K);
 	int64_t j = g->front > 0 ? j0 : j1, dj = g->front > 0 ? 1 : -1;
 	for (int64_t cnt = j1 - j0 + 1; cnt > 0 && left > 0; cnt--, j += dj) {
-		double t = (double)j * invk, m = t, u = um + s * m;
-		if (!(u >= 0 && u <= e->eu - 1))
-			continue;
-		int32_t k;
-		double am = 0;
-		if (!tri) {
+		double t = (double)j * invk, m = t, u = um + s * m, am = 0, au = 0;
+		int32_t k, U;
+		if (near) { /* the slot's own voxel of the nearest plane */
 			k = (int32_t)ffloor(m + 0.5);
-			if (k < 0 || k >= e->em)
+			if (k < 0 || k >= e->em || (U = r->U0 + e->P[k]) < 0 || U >= e->eu)
 				continue;
 		} else {
-			if (!(m >= 0 && m <= e->em - 1))
+			if (!(u >= 0 && u <= e->eu - 1))
 				continue;
-			double fm = ffloor(m);
-			k = (int32_t)fm, am = m - fm;
+			if (!tri) {
+				k = (int32_t)ffloor(m + 0.5);
+				if (k < 0 || k >= e->em)
+					continue;
+			} else {
+				if (!(m >= 0 && m <= e->em - 1))
+					continue;
+				double fm = ffloor(m);
+				k = (int32_t)fm, am = m - fm;
+			}
+			double fu = ffloor(u);
+			U = (int32_t)fu, au = u - fu;
 		}
-		/* Ray q's row is Y = q + off, the same fraction ay for all. */
-		double dy = (t - e->cm) * ty, fdy = ffloor(dy), ay = dy - fdy;
+		/* Ray q's row is Y = q + off, the same fraction ay for all (the
+		 * nearest row, ay = 0, for nearest sampling). */
+		double dy = (t - e->cm) * ty, fdy = ffloor(near ? dy + 0.5 : dy), ay = near ? 0 : dy - fdy;
 		int32_t off = (int32_t)fdy + g->v0, last = e->ey - 1 - (ay > 0);
 		int64_t q0 = off < 0 ? -(int64_t)off : 0, qn = (int64_t)last - off;
 		if (qn > nv - 1)
 			qn = nv - 1;
-		double fu = ffloor(u), au = u - fu;
-		int32_t U = (int32_t)fu, kl = clampi((int32_t)ffloor(m), 0, e->em - 1);
+		int32_t kl = clampi((int32_t)ffloor(m), 0, e->em - 1);
 		if (q0 > qn)
 			continue;
 		/* The live row blocks of the rays' rows, by the skip table's bits:
