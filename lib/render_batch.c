@@ -119,7 +119,7 @@ HOT void fill_rows(const env *e, const ray *r, int32_t U, double au, int32_t k, 
 }
 
 /* The ray's sample from rows Y and Y + 1 (weight ay). */
-static inline void blend(const env *e, int32_t Y, double ay, sample *s)
+HOT void blend(const env *e, int32_t Y, double ay, sample *s)
 {
 	const batch *bt = e->bt;
 	if (!e->post) {
@@ -221,6 +221,7 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 	st->rays += (uint64_t)left;
 	int64_t j0 = (int64_t)ceil(t0 * K), j1 = (int64_t)floor(t1 * K);
 	int64_t j = g->front > 0 ? j0 : j1, dj = g->front > 0 ? 1 : -1;
+	sample smp = {0, {0, 0, 0, 0}, {0, 0, 0}}; /* blend sets what the pass reads */
 	for (int64_t cnt = j1 - j0 + 1; cnt > 0 && left > 0; cnt--, j += dj) {
 		double t = (double)j * invk, m = t, u = um + s * m, am = 0, au = 0;
 		int32_t k, U;
@@ -281,7 +282,6 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 				          (int32_t)(qs[nq - 1] + off), type);
 				for (int i = 0; i < nq; i++) {
 					int64_t q = qs[i];
-					sample smp;
 					blend(e, (int32_t)(q + off), ay, &smp);
 					taken++;
 					if (accumulate(e, &smp, bt->C + 3 * q, bt->T + q, st)) {

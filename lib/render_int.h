@@ -87,10 +87,12 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
 	if (v >= L->lo && v <= L->hi && L->scale > 0) {
 		double x = (v * 0.5 - L->lo * 0.5) * L->scale * 2;
 		int32_t i = x < LUT_BINS ? (int32_t)x : LUT_BINS - 1;
-		double f = x - (double)i;
+		float f = (float)(x - (double)i), t[4];
 		const float *p = L->c[i], *q = L->c[i + 1];
+		for (int k = 0; k < 4; k++) /* four floats: one vector */
+			t[k] = p[k] + f * (q[k] - p[k]);
 		for (int k = 0; k < 4; k++)
-			c[k] = p[k] + f * ((double)q[k] - p[k]);
+			c[k] = t[k];
 		return;
 	}
 	if (v < L->lo)
