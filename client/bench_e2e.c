@@ -170,7 +170,7 @@ int bench_e2e(bench *b)
 {
 	static const unsigned nodes[3] = {1, 2, 4};
 	size_t sizes[2] = {128, 256};
-	unsigned frames[2] = {30, 12};
+	unsigned frames[2] = {120, 40}; /* a few seconds each: runs vary less */
 	if (b->quick)
 		sizes[0] = 32, sizes[1] = 64, frames[0] = frames[1] = 5;
 	int ring_render = has_ring_render(b), rc = CLI_OK;
