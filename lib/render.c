@@ -8,6 +8,10 @@
  * columns, fixed per ray, found once before the march.  Coordinates here
  * are unwrapped (u in [0, nx) is inside the volume), which is what keeps a
  * wrapped ray from ever blending with the ray across the seam.
+ *
+ * This file sets a pass up, walks a PU's slots and marches rays one at a
+ * time where the column march (render_batch.c) does not serve: steep
+ * pitches, whose rays step along y, and MIP.
  */
 #include <math.h>
 #include <stdlib.h>

@@ -40,9 +40,7 @@ struct align__tflut {
 	uint16_t ext[LUT_BINS + 3];
 	uint16_t u8lo[256], u8hi[256];
 	int skip;
-	const align_tf *tf;
 	/* Specular term pow(x, shininess) for x in [0, 1]. */
-	double shininess;
 	float spec[LUT_BINS + 1];
 };
 

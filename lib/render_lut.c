@@ -24,7 +24,6 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
 	align__tflut *L = malloc(sizeof *L);
 	if (!L)
 		return ALIGN_ENOMEM;
-	L->tf = tf;
 	align_tf_point(tf, 0, &L->lo, NULL);
 	align_tf_point(tf, align_tf_points(tf) - 1, &L->hi, NULL);
 	L->dt = dt;
@@ -56,7 +55,6 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
 		L->u8lo[v] = L->ext[L->skip ? align__lut_lo_index(L, v) : 0];
 		L->u8hi[v] = L->ext[L->skip ? align__lut_hi_index(L, v) : LUT_BINS + 2];
 	}
-	L->shininess = o->shininess;
 	for (size_t j = 0; j <= LUT_BINS; j++)
 		L->spec[j] = (float)pow((double)j / LUT_BINS, o->shininess);
 	*out = L;
