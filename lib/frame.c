@@ -58,9 +58,13 @@ int align__frame_check(const align_frame *f, float limit, align_error *err)
 		                   "outside 1..%zu", f->w, f->h,
 		                   ALIGN_FRAME_MAX_SIDE);
 	size_t n = f->w * f->h * 4;
-	for (size_t k = 0; k < n; k++) {
+	/* A pass without exits, which vectorizes, then the first bad value if
+	 * there is one.  !(|v| <= limit) is also true for NaN. */
+	int ok = 1;
+	for (size_t k = 0; k < n; k++)
+		ok &= fabsf(f->rgba[k]) <= limit;
+	for (size_t k = 0; !ok && k < n; k++) {
 		float v = f->rgba[k];
-		/* !(|v| <= limit) is also true for NaN. */
 		if (!(fabsf(v) <= limit)) {
 			size_t px = k / 4;
 			return align__fail(err, ALIGN_ERANGE,
@@ -75,11 +79,10 @@ int align__frame_check(const align_frame *f, float limit, align_error *err)
 
 static unsigned char to_byte(float c)
 {
-	if (!(c > 0))
-		return 0;
-	if (c >= 1)
-		return 255;
-	return (unsigned char)(c * 255.0f + 0.5f);
+	/* Clamped first (NaN to 0): the conversion then always fits. */
+	c = c > 0 ? c : 0;
+	c = c < 1 ? c : 1;
+	return (unsigned char)(int)(c * 255.0f + 0.5f);
 }
 
 int align_frame_write_ppm(const align_frame *f, FILE *out,
