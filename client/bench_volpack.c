@@ -11,10 +11,9 @@
  * resamples bilinearly within slices, and drops voxels under its minimum
  * opacity (0.05, as its examples): our bilinear + shading is its quality.
  *
- * Opacity: our transfer function gives sigma per unit world length;
- * VolPack's table gives alpha per voxel (it corrects that for the slice
- * spacing of oblique views itself), so its table is
- * alpha_voxel(v) = 1 - exp(-sigma(v) * 1) for unit voxel spacing.
+ * Opacity: both transfer functions give the opacity of one unit of
+ * material (ours a world unit, VolPack's a voxel: the same at unit
+ * spacing), each corrected for the length of its own steps.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -36,8 +35,8 @@
 
 /* A band around the 0.5 iso-value, constant colour so that VolPack's one
  * material carries it exactly. */
-static const char tf_text[] = "0 1 0.8 0.5 0\n115 1 0.8 0.5 0\n140 1 0.8 0.5 1.5\n"
-                              "255 1 0.8 0.5 1.5\n";
+static const char tf_text[] = "0 1 0.8 0.5 0\n115 1 0.8 0.5 0\n140 1 0.8 0.5 0.78\n"
+                              "255 1 0.8 0.5 0.78\n";
 static const double light[3] = {0.3, 0.3, 1};
 static const align_view_angles views[] = {{10, 15, 0}, {35, 15, 0}, {60, 15, 0}, {80, 15, 0}};
 #define NVIEWS (sizeof views / sizeof views[0])
@@ -103,7 +102,7 @@ static double volpack_ms(const align_volume *v, const align_tf *tf, unsigned pas
 	for (int i = 0; i <= VP_SCALAR_MAX; i++) {
 		float c[4];
 		align_tf_eval(tf, i, c);
-		opac[i] = (float)-expm1(-(double)c[3]);
+		opac[i] = c[3];
 	}
 	if (vpSetVolumeSize(vpc, VX, VY, VZ) ||
 	    vpSetVoxelSize(vpc, sizeof(vp_voxel), 3, 1, 1) ||

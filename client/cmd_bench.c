@@ -13,7 +13,7 @@
 #define PI 3.14159265358979323846
 
 /* The benchmark's transfer function: a band around the 0.5 iso-value. */
-static const char tf_text[] = "0 0 0 0 0\n0.45 0 0 0 0\n0.55 1 0.8 0.5 1.5\n1 1 1 1 1.5\n";
+static const char tf_text[] = "0 0 0 0 0\n0.45 0 0 0 0\n0.55 1 0.8 0.5 0.78\n1 1 1 1 0.78\n";
 
 typedef struct ref_view {
 	double yaw, pitch;
@@ -33,13 +33,15 @@ static double ml_at(const double p[3], size_t n)
 /*
  * The reference image: every pixel's ray through the continuous signal in
  * steps of 1/8 voxel, shaded with its exact-to-1e-4 gradient, composited
- * as the renderer composites (opacity per unit length, front to back).
+ * as the renderer composites (1 - (1 - a)^h for a step of length h, front
+ * to back).
  */
 static void reference(const ref_view *rv, align_frame *f)
 {
 	double st = sin(rv->yaw * PI / 180), ct = cos(rv->yaw * PI / 180);
 	double sp = sin(rv->pitch * PI / 180), cp = cos(rv->pitch * PI / 180);
-	double d[3] = {st * cp, sp, ct * cp}, r[3] = {ct, 0, -st}, u[3] = {-st * sp, cp, -ct * sp};
+	/* Rays from the camera, which sits along e = -d (DESIGN.md). */
+	double d[3] = {-st * cp, -sp, -ct * cp}, r[3] = {ct, 0, -st}, u[3] = {-st * sp, cp, -ct * sp};
 	double c = ((double)rv->n - 1) / 2, hi = (double)rv->n - 1, h = 0.125;
 	double hw = ((double)f->w - 1) / 2, hh = ((double)f->h - 1) / 2, R = sqrt(3.0) * c + 1;
 	const align_render_opts *o = rv->o;
@@ -95,7 +97,7 @@ static void reference(const ref_view *rv, align_frame *f)
 							col[a] = col[a] * (o->ambient + o->diffuse * diff) + o->specular * spec;
 					}
 				}
-				double al = -expm1(-rgba[3] * h);
+				double al = rgba[3] < 1 ? -expm1(log1p(-(double)rgba[3]) * h) : 1;
 				for (int a = 0; a < 3; a++)
 					C[a] += T * al * col[a];
 				T *= 1 - al;

@@ -51,8 +51,8 @@ static const char demo_tf[] =
 	"0    0    0    0    0\n"
 	"0.38 0.1  0.2  0.9  0\n"
 	"0.48 0.2  0.6  1    0.4\n"
-	"0.55 1    0.8  0.3  3\n"
-	"1    1    1    1    6\n";
+	"0.55 1    0.8  0.3  0.95\n"
+	"1    1    1    1    1\n";
 
 static int run_demo(localring *ring, unsigned p, size_t n, unsigned frames, const char *out,
                     const char *dir)

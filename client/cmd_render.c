@@ -39,6 +39,8 @@ static void render_usage(FILE *f)
 	  "  --light X,Y,Z        a directional light (repeat for more); turns shading on\n"
 	  "  --shading KA,KD,KS,N Blinn-Phong coefficients (default 0.3,0.7,0.3,20)\n"
 	  "  --ert A              early ray termination opacity, 0 turns it off (default 0.99)\n"
+	  "  --opacity-unit L     world length whose opacity the transfer function gives\n"
+	  "                       (VTK's scalar opacity unit distance; default 1)\n"
 	  "  --skip on|off        empty-space skipping (default on)\n"
 	  "  --size WxH           frame size (default: the volume's diagonal, square)\n"
 	  "  --zoom Z             pixels per world unit (default 1)\n"
@@ -54,7 +56,7 @@ static void render_usage(FILE *f)
 
 static const char *const valued[] = {
 	"volume", "raw", "spacing", "angles", "tf", "sampling", "samples", "classify", "mode",
-	"light", "shading", "ert", "skip", "size", "zoom", "background", "nodes", "partition",
+	"light", "shading", "ert", "opacity-unit", "skip", "size", "zoom", "background", "nodes", "partition",
 	"out", NULL,
 };
 

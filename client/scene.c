@@ -112,6 +112,10 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 		if (numbers(v, d, 1) != 1 || d[0] < 0 || d[0] > 1)
 			BAD("ert '%s': want an opacity in [0, 1] (0 turns it off)", v);
 		s->opts.ert = d[0];
+	} else if (strcmp(key, "opacity-unit") == 0) {
+		if (numbers(v, d, 1) != 1 || !(d[0] > 0))
+			BAD("opacity-unit '%s': want a positive world length", v);
+		s->opts.opacity_unit = d[0];
 	} else if (strcmp(key, "skip") == 0) {
 		if (pick(v, onoff, &s->opts.skip_empty))
 			BAD("skip '%s': want on or off", v);
@@ -166,7 +170,7 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 int scene_is_render_option(const char *key)
 {
 	static const char *const keys[] = {"sampling", "samples", "classify", "mode",
-	                                   "light", "shading", "ert", "skip", NULL};
+	                                   "light", "shading", "ert", "opacity-unit", "skip", NULL};
 	for (int i = 0; keys[i]; i++)
 		if (strcmp(key, keys[i]) == 0)
 			return 1;

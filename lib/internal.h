@@ -181,6 +181,13 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
                         const align_base_geom *g);
 double align__tflut_dt(const align__tflut *L);
 double align__render_lut_dt(const align_render_opts *o, const align_base_geom *g);
+/* One step's length in opacity units: the world length between samples
+ * over o->opacity_unit. */
+double align__render_dt(const align_render_opts *o, const align_base_geom *g);
+/* The extinction (per opacity unit) of opacity a: -ln(1 - a), so that a step
+ * of length dt composites with 1 - exp(-sigma dt) = 1 - (1 - a)^dt; for a = 1
+ * a value large enough that every step is opaque, yet finite. */
+double align__extinction(double a);
 void align__tflut_destroy(align__tflut *L);
 
 /* slab.c, for slab files: the cells as one block; whether a shift step is

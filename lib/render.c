@@ -30,6 +30,7 @@ void align_render_opts_default(align_render_opts *o)
 	o->classify = ALIGN_CLASSIFY_POST;
 	o->mode = ALIGN_MODE_COMPOSITE;
 	o->ert = 0.99;
+	o->opacity_unit = 1;
 	o->skip_empty = 1;
 	o->ambient = 0.3;
 	o->diffuse = 0.7;
@@ -43,7 +44,7 @@ int align_render_pad(const align_render_opts *o)
 	    o->samples > ALIGN_MAX_SAMPLES || (o->classify != 0 && o->classify != 1) ||
 	    (o->mode != 0 && o->mode != 1) || o->nlights > ALIGN_MAX_LIGHTS)
 		return ALIGN_EINVAL;
-	if (!(o->ert >= 0 && o->ert <= 1))
+	if (!(o->ert >= 0 && o->ert <= 1) || !(o->opacity_unit > 0) || !isfinite(o->opacity_unit))
 		return ALIGN_ERANGE;
 	for (unsigned l = 0; l < o->nlights; l++) {
 		double n2 = 0;
@@ -286,7 +287,7 @@ static int setup(env *e, const align_slab *sl, const align_volume *vol, const al
 	e->eu = (int32_t)dims[e->ua], e->em = (int32_t)dims[e->ma], e->ey = (int32_t)g->ny;
 	e->cm = ((double)e->em - 1) / 2, e->cy = ((double)e->ey - 1) / 2;
 	e->spc[0] = spc[e->ua], e->spc[1] = spc[1], e->spc[2] = spc[e->ma];
-	e->dt = g->step / o->samples;
+	e->dt = align__render_dt(o, g);
 	e->post = o->classify == ALIGN_CLASSIFY_POST || o->mode == ALIGN_MODE_MIP;
 	e->lit = o->nlights && o->mode == ALIGN_MODE_COMPOSITE;
 	e->nlights = o->nlights;

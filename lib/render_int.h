@@ -16,11 +16,13 @@
  * The transfer function as a table at LUT_BINS + 1 evenly spaced values
  * between its first and last point, interpolated linearly; below and above
  * them its end colours, as the transfer function clamps.  A lookup is a few
- * instructions where the function's own evaluation is a search.  With a
- * step length dt > 0 the table holds what one step of that length adds,
- * (a r, a g, a b, a) with a = 1 - exp(-sigma dt) -- no exponential per
- * sample; with dt = 0, (sigma r, sigma g, sigma b, sigma), for
- * pre-classification, which interpolates densities.
+ * instructions where the function's own evaluation is a search.  Its
+ * opacity alpha becomes the extinction sigma = -ln(1 - alpha) (per opacity
+ * unit).  With a step length dt > 0 (in opacity units) the table holds what
+ * one step of that length adds, (a r, a g, a b, a) with
+ * a = 1 - exp(-sigma dt) = 1 - (1 - alpha)^dt -- no exponential per sample;
+ * with dt = 0, (sigma r, sigma g, sigma b, sigma), for pre-classification,
+ * which interpolates extinctions.
  */
 #define LUT_BINS 1024 /* 16 KiB of floats: the table stays in L1 */
 
@@ -229,7 +231,7 @@ HOT int accumulate(const env *e, const sample *smp, double C[3], double *T,
 		classify(e, smp->v, c);
 		alpha = c[3];
 	} else {
-		/* Densities interpolated: opacity per unit length over
+		/* Extinctions interpolated: opacity over
 		 * this step's world length. */
 		double sigma = smp->c[3];
 		alpha = sigma > 0 ? -expm1(-sigma * e->dt) : 0;

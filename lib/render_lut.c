@@ -11,7 +11,7 @@ static void entry(const align_tf *tf, double v, double dt, double c[4])
 {
 	float t[4];
 	align_tf_eval(tf, v, t);
-	double s = isfinite(t[3]) && t[3] > 0 ? t[3] : 0, w = dt > 0 ? -expm1(-s * dt) : s;
+	double s = align__extinction(t[3]), w = dt > 0 ? -expm1(-s * dt) : s;
 	for (int k = 0; k < 3; k++)
 		c[k] = w * (isfinite(t[k]) ? t[k] : 0);
 	c[3] = w;
@@ -76,5 +76,22 @@ void align__tflut_destroy(align__tflut *L)
 double align__render_lut_dt(const align_render_opts *o, const align_base_geom *g)
 {
 	return o->classify == ALIGN_CLASSIFY_PRE && o->mode == ALIGN_MODE_COMPOSITE
-	       ? 0 : g->step / o->samples;
+	       ? 0 : align__render_dt(o, g);
+}
+
+double align__render_dt(const align_render_opts *o, const align_base_geom *g)
+{
+	return g->step / o->samples / o->opacity_unit;
+}
+
+/* 1e30 times the shortest step a volume can have (spacings are finite and
+ * positive, so well above 1e-30 in practice) is far past where exp() is 0;
+ * and eight of them still add up in a float. */
+#define EXTINCTION_OPAQUE 1e30
+
+double align__extinction(double a)
+{
+	if (!(a > 0))
+		return 0; /* NaN too */
+	return a < 1 ? -log1p(-a) : EXTINCTION_OPAQUE;
 }

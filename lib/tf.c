@@ -79,15 +79,14 @@ static int add_point(align_tf *tf, const double x[5], const char *where,
 		if (!isfinite(x[k]))
 			return align__fail(err, ALIGN_ERANGE, "%s: %s is not finite",
 			                   where, field[k]);
-	for (int k = 1; k < 4; k++)
+	/* Colour and opacity alike: the opacity is that of one opacity unit
+	 * of material (VTK's, VolPack's and ParaView's meaning). */
+	for (int k = 1; k < 5; k++)
 		if (x[k] < 0 || x[k] > 1)
 			return align__fail(err, ALIGN_ERANGE,
-			                   "%s: %s %g is outside [0, 1]", where,
-			                   field[k], x[k]);
-	/* Opacity per unit length: any finite non-negative float. */
-	if (x[4] < 0 || x[4] > FLT_MAX)
-		return align__fail(err, ALIGN_ERANGE,
-		                   "%s: a %g is negative or too large", where, x[4]);
+			                   "%s: %s %g is outside [0, 1]%s", where,
+			                   field[k], x[k],
+			                   k == 4 ? " (an opacity, not an extinction)" : "");
 	if (tf->n > 0 && x[0] < tf->v[tf->n - 1])
 		return align__fail(err, ALIGN_EFORMAT,
 		                   "%s: value %g is below the previous point's "

@@ -65,7 +65,8 @@ int align_base_geometry(const align_volume *vol, const align_view_angles *view,
 	double st, ct, sp, cp;
 	align__sincosd(view->yaw, &st, &ct);
 	align__sincosd(view->pitch, &sp, &cp);
-	double D[3] = {st * cp / vol->sx, sp / vol->sy, ct * cp / vol->sz};
+	/* Rays run from the camera, which sits along e, toward the centre. */
+	double D[3] = {-st * cp / vol->sx, -sp / vol->sy, -ct * cp / vol->sz};
 	memcpy(g->dir, D, sizeof D);
 	g->yaw_index = vol->sx == vol->sz ? view->yaw
 	                                  : atan2(st / vol->sx, ct / vol->sz) * (180 / PI);

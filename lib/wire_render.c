@@ -164,6 +164,7 @@ int align__wire_render_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 			for (int k = 0; k < 3; k++)
 				putd(p + 80 + 24 * l + 8 * k, l < (int)o->nlights ? o->light[l][k] : 0);
 		put32(p + 272, m->u.render.points);
+		putd(p + 276, o->opacity_unit);
 		*flen = ALIGN_WIRE_RENDER_SETTINGS;
 		*bulk = m->u.render.tf;
 		*blen = (size_t)m->u.render.points * ALIGN_WIRE_TF_POINT;
@@ -245,6 +246,7 @@ static int decode_render(const align_wire_frame *f, align_msg *m, align_error *e
 		for (int k = 0; k < 3; k++)
 			o->light[l][k] = getd(p + 80 + 24 * l + 8 * k);
 	m->u.render.points = get32(p + 272);
+	o->opacity_unit = getd(p + 276);
 	o->skip_empty = (int)skip;
 	if (skip > 1 || o->sampling < 0 || o->classify < 0 || o->mode < 0 ||
 	    o->nlights > ALIGN_MAX_LIGHTS || align_render_pad(o) < 0)

@@ -6,7 +6,9 @@
  * marching axis (the major axis in x-z, or y when the pitch is steeper than
  * that), nearest / bilinear-on-the-nearest-slice / trilinear
  * reconstruction, samples outside the box of voxel centres empty, a grey
- * ramp transfer function and front-to-back emission-absorption; with a
+ * ramp transfer function of opacities (VTK's meaning: a world unit of
+ * material at opacity a lets 1 - a through) and front-to-back
+ * emission-absorption; with a
  * light, two-sided Blinn-Phong on the interpolated central-difference
  * gradients of the corners.
  */
@@ -16,7 +18,7 @@
 #include <math.h>
 #include "testutil.h"
 
-typedef struct dr_tf { double v0, v1, amax; } dr_tf; /* grey ramp, alpha per unit length */
+typedef struct dr_tf { double v0, v1, amax; } dr_tf; /* grey ramp to opacity amax (< 1) */
 typedef struct dr_light { double L[3], ka, kd, ks, n; } dr_light; /* a direction in world axes */
 
 static inline void dr_sincos(double deg, double *s, double *c)
@@ -42,6 +44,13 @@ static inline double dr_ramp(const dr_tf *tf, double val)
 {
 	double g = (val - tf->v0) / (tf->v1 - tf->v0);
 	return g < 0 ? 0 : g > 1 ? 1 : g;
+}
+
+/* Extinction of the ramp at grey g: -ln(1 - opacity), so that a step of
+ * world length dt is 1 - (1 - opacity)^dt opaque. */
+static inline double dr_sigma(const dr_tf *tf, double g)
+{
+	return -log1p(-g * tf->amax);
 }
 
 /* With tf, classify first: out[0] = interpolated sigma*grey, out[1] = sigma. */
@@ -97,8 +106,8 @@ static inline int dr_sample3(const align_volume *v, const double p[3], const int
 		}
 		if (tf) {
 			double g = dr_ramp(tf, val);
-			acc += wt * g * tf->amax * g;
-			acc2 += wt * g * tf->amax;
+			acc += wt * dr_sigma(tf, g) * g;
+			acc2 += wt * dr_sigma(tf, g);
 		} else
 			acc += wt * val;
 	}
@@ -142,7 +151,7 @@ static inline void dr_render_lit(const align_volume *v, const dr_tf *tf, const d
 	dr_sincos(yaw, &st, &ct);
 	dr_sincos(pitch, &sp, &cp);
 	dr_sincos(roll, &sr, &cr);
-	double d[3] = {st * cp, sp, ct * cp}, r[3] = {ct, 0, -st}, u[3] = {-st * sp, cp, -ct * sp};
+	double d[3] = {-st * cp, -sp, -ct * cp}, r[3] = {ct, 0, -st}, u[3] = {-st * sp, cp, -ct * sp};
 	double R[3], U[3], spc[3] = {v->sx, v->sy, v->sz};
 	for (int a = 0; a < 3; a++) {
 		R[a] = cr * r[a] + sr * u[a];
@@ -192,7 +201,7 @@ static inline void dr_render_lit(const align_volume *v, const dr_tf *tf, const d
 					grey = sigma > 0 ? sv[0] / sigma : 0;
 				} else {
 					grey = dr_ramp(tf, sv[0]);
-					sigma = grey * tf->amax;
+					sigma = dr_sigma(tf, grey);
 				}
 				if (!(sigma > 0))
 					continue;

@@ -52,7 +52,7 @@ render_again() {
 
 START=$(date +%s)
 ctl phantom --kind marschner-lobb --size 18 --out "$T/ml.nrrd" > /dev/null || fail "phantom"
-printf '0 0 0 0 0\n0.4 0.1 0.3 0.9 0\n0.6 1 0.8 0.3 2\n1 1 1 1 4\n' > "$T/tf"
+printf '0 0 0 0 0\n0.4 0.1 0.3 0.9 0\n0.6 1 0.8 0.3 0.86\n1 1 1 1 0.98\n' > "$T/tf"
 OPTS="--tf $T/tf --sampling trilinear"
 printf '0 10\n30 10\n50 -20\n100 0\n160 30\n230 10\n' > "$T/angles"
 mkdir -p "$T/local"

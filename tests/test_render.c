@@ -354,14 +354,15 @@ static void test_seam(void **state)
 }
 
 /* A constant column: every sample has the same colour and opacity, so a
- * double-precision reference is closed-form. */
+ * double-precision reference is closed-form: T world units of material of
+ * opacity a let (1 - a)^T through, and a = 1 is opaque at once. */
 static void test_compositing_stable(void **state)
 {
 	(void)state;
-	static const double sigmas[] = {1e-7, 1 - 1e-7, 3.0};
+	static const double alphas[] = {1e-7, 1 - 1e-7, 0.95, 1};
 	static const double spacing[] = {1e-3, 1, 1e3};
 	static const size_t lengths[] = {16, 256, 4096};
-	for (size_t a = 0; a < 3; a++)
+	for (size_t a = 0; a < 4; a++)
 		for (size_t b = 0; b < 3; b++)
 			for (size_t c = 0; c < 3; c++)
 				for (int sm = 0; sm < 3; sm++) {
@@ -372,7 +373,7 @@ static void test_compositing_stable(void **state)
 					for (size_t i = 0; i < 3 * nz; i++)
 						((float *)v->data)[i] = 1;
 					char t[128];
-					snprintf(t, sizeof t, "0 0.25 0.5 1 %.17g\n2 0.25 0.5 1 %.17g\n", sigmas[a], sigmas[a]);
+					snprintf(t, sizeof t, "0 0.25 0.5 1 %.17g\n2 0.25 0.5 1 %.17g\n", alphas[a], alphas[a]);
 					align_tf *tf;
 					AOK(align_tf_parse(t, strlen(t), &tf, NULL));
 					align_render_opts o;
@@ -380,8 +381,11 @@ static void test_compositing_stable(void **state)
 					o.sampling = sm;
 					o.ert = 0;
 					align_frame *f = render_local(v, tf, &o, 1, ALIGN_PART_SLAB, (double[3]){0, 0, 0}, 1, 1);
-					/* Samples on planes 0..nz-1, each one slice long. */
-					double A = -expm1(-sigmas[a] * spacing[b] * (double)nz);
+					/* Samples on planes 0..nz-1, each one slice long; the
+					 * transfer function holds its opacity as a float. */
+					double A = -expm1(log1p(-(double)(float)alphas[a]) * spacing[b] * (double)nz);
+					if (alphas[a] == 1)
+						assert_true(f->rgba[3] == 1 && f->rgba[0] == 0.25f);
 					assert_true(fabs(f->rgba[3] - A) <= 1e-6);
 					assert_true(fabs(f->rgba[0] - 0.25 * A) <= 1e-6);
 					assert_true(fabs(f->rgba[2] - 1.0 * A) <= 1e-6);
@@ -407,7 +411,7 @@ static void test_compositing_stable(void **state)
 	align_frame_stats st;
 	AOK(align_renderer_frame(r, &(align_view_angles){0, 0, 0}, 1, f, &st));
 	/* Trilinear samples on [0, 63] at steps of 1/64: 63 * 64 + 1 of them. */
-	double A = -expm1(-0.01 * (63 * 64 + 1) / 64.0);
+	double A = -expm1(log1p(-0.01) * (63 * 64 + 1) / 64.0);
 	assert_true(fabs(f->rgba[3] - A) <= 1e-6);
 	assert_true(st.render.samples >= 4033);
 	align_frame_destroy(f);
@@ -431,7 +435,7 @@ static void test_extreme_values(void **state)
 	AOK(align_volume_range(v, &lo, &hi));
 	align_tf *ramp, *step;
 	AOK(align_tf_ramp(&ramp, lo, hi));
-	const char *st = "0 0 0 0 0\n1e-30 0 0 0 0\n1e-30 1 0.5 0 1e30\n1e30 1 1 1 1\n";
+	const char *st = "0 0 0 0 0\n1e-30 0 0 0 0\n1e-30 1 0.5 0 1\n1e30 1 1 1 1\n";
 	AOK(align_tf_parse(st, strlen(st), &step, NULL));
 	const align_tf *tfs[2] = {ramp, step};
 	for (int t = 0; t < 2; t++)
@@ -541,7 +545,7 @@ static void test_early_termination(void **state)
 {
 	(void)state;
 	align_volume *v = blobs(16, 12, 16, 1, 1, 1);
-	align_tf *tf = ramp_tf(0, 0.5, 2);
+	align_tf *tf = ramp_tf(0, 0.5, 0.85);
 	align_render_opts o;
 	align_render_opts_default(&o);
 	o.ert = 0;

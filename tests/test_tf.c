@@ -31,7 +31,7 @@ static void test_tf_parse_good(void **state)
 		"# value r g b a\n"
 		"\n"
 		"0   0 0 0 0      # transparent\r\n"
-		"\t0.5 1 0.25 0 2.5\r\n"
+		"\t0.5 1 0.25 0 0.625\r\n"
 		"   \n"
 		"1 1 1 1 1");  /* no final newline */
 	assert_int_equal(align_tf_points(tf), 3);
@@ -39,13 +39,12 @@ static void test_tf_parse_good(void **state)
 	float c[4];
 	AOK(align_tf_point(tf, 1, &v, c));
 	assert_true(v == 0.5);
-	assert_true(c[0] == 1 && c[1] == 0.25f && c[2] == 0 && c[3] == 2.5f);
+	assert_true(c[0] == 1 && c[1] == 0.25f && c[2] == 0 && c[3] == 0.625f);
 	AOK(align_tf_point(tf, 2, &v, NULL));
 	assert_true(v == 1);
 	assert_int_equal(align_tf_point(tf, 3, &v, c), ALIGN_EINVAL);
 	assert_int_equal(align_tf_point(NULL, 0, &v, c), ALIGN_EINVAL);
-	/* Opacity per unit length is not bounded by 1. */
-	assert_true(align_tf_max_alpha(tf) == 2.5);
+	assert_true(align_tf_max_alpha(tf) == 1);
 	align_tf_destroy(tf);
 	align_tf_destroy(NULL);
 
@@ -82,8 +81,11 @@ static void test_tf_parse_bad(void **state)
 		{"0 0 0 nan 0\n", 0, ALIGN_ERANGE, "line 1: b is not finite"},
 		{"0 1.5 0 0 0\n", 0, ALIGN_ERANGE, "line 1: r 1.5 is outside [0, 1]"},
 		{"0 0 -0.1 0 0\n", 0, ALIGN_ERANGE, "line 1: g -0.1 is outside"},
-		{"0 0 0 0 -1\n", 0, ALIGN_ERANGE, "line 1: a -1 is negative"},
-		{"0 0 0 0 1e39\n", 0, ALIGN_ERANGE, "too large"},
+		{"0 0 0 0 -1\n", 0, ALIGN_ERANGE, "line 1: a -1 is outside [0, 1]"},
+		/* An opacity, not an extinction as our first versions read it. */
+		{"0 0 0 0 0\n1 1 1 1 1.5\n", 0, ALIGN_ERANGE,
+		 "line 2: a 1.5 is outside [0, 1] (an opacity, not an extinction)"},
+		{"0 0 0 0 1e39\n", 0, ALIGN_ERANGE, "outside [0, 1]"},
 		{"1 0 0 0 0\n0.5 0 0 0 0\n", 0, ALIGN_EFORMAT,
 		 "line 2: value 0.5 is below the previous point's 1"},
 		{"", 0, ALIGN_EFORMAT, "no points"},
@@ -134,17 +136,17 @@ static void test_tf_eval(void **state)
 	(void)state;
 	align_tf *tf = parse_ok("0 0 0 0 0\n"
 	                        "1 1 0 0 1\n"
-	                        "1 0 1 0 2\n"   /* zero-width step at 1 */
+	                        "1 0 1 0 0.5\n" /* zero-width step at 1 */
 	                        "2 0 0 1 0\n");
 	/* At the points. */
 	expect_rgba(tf, 0, 0, 0, 0, 0);
 	expect_rgba(tf, 2, 0, 0, 1, 0);
 	/* At the step: value >= 1 takes the later point. */
-	expect_rgba(tf, 1, 0, 1, 0, 2);
+	expect_rgba(tf, 1, 0, 1, 0, 0.5f);
 	/* Between points (values exact in binary). */
 	expect_rgba(tf, 0.25, 0.25f, 0, 0, 0.25f);
 	expect_rgba(tf, 0.75, 0.75f, 0, 0, 0.75f);
-	expect_rgba(tf, 1.5, 0, 0.5f, 0.5f, 1);
+	expect_rgba(tf, 1.5, 0, 0.5f, 0.5f, 0.25f);
 	/* Just below the step: close to the earlier point. */
 	float c[4];
 	align_tf_eval(tf, nextafter(1, 0), c);
@@ -158,15 +160,15 @@ static void test_tf_eval(void **state)
 	c[0] = c[1] = c[2] = c[3] = 7;
 	align_tf_eval(tf, NAN, c);
 	assert_true(c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0);
-	assert_true(align_tf_max_alpha(tf) == 2);
+	assert_true(align_tf_max_alpha(tf) == 1);
 	align_tf_destroy(tf);
 
 	/* A step at the first point and three points at one value. */
 	tf = parse_ok("0 1 0 0 1\n0 0 1 0 1\n5 0 0 1 1\n5 1 1 1 1\n"
-	              "5 0.5 0.5 0.5 3\n");
+	              "5 0.5 0.5 0.5 0.75\n");
 	expect_rgba(tf, -1, 1, 0, 0, 1);
 	expect_rgba(tf, 0, 0, 1, 0, 1);
-	expect_rgba(tf, 5, 0.5f, 0.5f, 0.5f, 3);
+	expect_rgba(tf, 5, 0.5f, 0.5f, 0.5f, 0.75f);
 	expect_rgba(tf, 2.5, 0, 0.5f, 0.5f, 1);
 	align_tf_destroy(tf);
 

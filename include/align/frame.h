@@ -109,9 +109,11 @@ ALIGN_EXTERN int align_frame_equal(const align_frame *a, const align_frame *b);
  * Transfer functions
  *
  * Piecewise-linear RGBA over the scalar value, given by points sorted by
- * value.  Colour is not premultiplied; alpha is opacity per unit world
- * length (the renderer corrects it for its step), finite, >= 0 and not
- * bounded above.  Two points at the same value make a zero-width step.
+ * value.  Colour is not premultiplied; alpha, in [0, 1], is the opacity of
+ * one opacity unit (default one world unit) of material, as VTK, ParaView
+ * and VolPack mean it: the renderer composites a step of length ds with
+ * 1 - (1 - alpha)^ds, so 1 is opaque at once.  Two points at the same value
+ * make a zero-width step.
  *
  * Text format: one point per line, "value r g b a", separated by blanks;
  * '#' starts a comment that runs to the end of the line; blank lines are
@@ -122,7 +124,7 @@ typedef struct align_tf align_tf;
 
 /* Most points a transfer function may have. */
 #define ALIGN_TF_MAX_POINTS 65536
-/* Opacity per unit length at the top of align_tf_ramp(). */
+/* Opacity at the top of align_tf_ramp(). */
 #define ALIGN_TF_RAMP_ALPHA 0.1
 /* Largest transfer-function file align_tf_read() accepts: 64 MiB. */
 #define ALIGN_TF_MAX_FILE ((size_t)64 << 20)
@@ -135,7 +137,7 @@ typedef struct align_tf align_tf;
  *   a field that is not a decimal number, a NUL byte    ALIGN_EFORMAT
  *   any field NaN or infinite (also "1e999")            ALIGN_ERANGE
  *   r, g or b outside [0, 1]                            ALIGN_ERANGE
- *   a (opacity) negative or above FLT_MAX               ALIGN_ERANGE
+ *   a (opacity) outside [0, 1]                          ALIGN_ERANGE
  *   a value less than the previous point's              ALIGN_EFORMAT
  *   more than ALIGN_TF_MAX_POINTS points                ALIGN_ELIMIT
  * and no points at all is ALIGN_EFORMAT.  Also ALIGN_EINVAL (out NULL, or
@@ -180,7 +182,7 @@ ALIGN_EXTERN int align_tf_from_points(align_tf **out, size_t n,
 ALIGN_EXTERN void align_tf_destroy(align_tf *tf);
 
 /*
- * The colour (not premultiplied) and opacity per unit length at value, into
+ * The colour (not premultiplied) and opacity at value, into
  * rgba.  Between two points: linear interpolation.  Below the first point
  * or above the last: that end point.  At a zero-width step, value == step
  * takes the later point (so does any value above it).  A NaN value (or a
@@ -200,7 +202,7 @@ ALIGN_EXTERN int align_tf_point(const align_tf *tf, size_t i, double *value,
                                 float rgba[4]);
 
 /*
- * Largest opacity per unit length anywhere (the largest of the points'; 0
+ * Largest opacity anywhere (the largest of the points'; 0
  * for a NULL tf): a bound for early ray termination and step choice.
  */
 ALIGN_EXTERN double align_tf_max_alpha(const align_tf *tf);

@@ -32,6 +32,8 @@ typedef struct align_render_opts {
 	int classify;      /* ALIGN_CLASSIFY_POST or _PRE */
 	int mode;          /* ALIGN_MODE_COMPOSITE (emission-absorption) or _MIP */
 	double ert;        /* stop a ray at this opacity, in (0, 1]; 0: never */
+	double opacity_unit; /* world length over which a sample of opacity a
+	                        blocks a (VTK's ScalarOpacityUnitDistance); > 0 */
 	int skip_empty;    /* skip samples the transfer function makes empty */
 	unsigned nlights;  /* 0: no shading, and no gradients are computed */
 	double light[ALIGN_MAX_LIGHTS][3]; /* world directions toward each light */
@@ -39,7 +41,8 @@ typedef struct align_render_opts {
 } align_render_opts;
 
 /* Defaults: nearest, 1 sample, post-classification, composite, ert 0.99,
- * empty-space skipping on, no lights, ka 0.3 kd 0.7 ks 0.3 shininess 20. */
+ * opacity unit 1, empty-space skipping on, no lights, ka 0.3 kd 0.7 ks 0.3
+ * shininess 20. */
 ALIGN_EXTERN void align_render_opts_default(align_render_opts *o);
 
 /*
@@ -106,8 +109,10 @@ typedef struct align_render_stats {
  * are left untouched), reading only cells s holds.  vol gives the voxel
  * type and spacing (data not read).  s must be aligned to b->g (its sector
  * and pattern; ALIGN_ESTATE otherwise) with at least align_render_pad(o)
- * pad slices (ALIGN_ESTATE).  tf maps values to colour and opacity per
- * unit world length.  st may be NULL; counts are added to it.
+ * pad slices (ALIGN_ESTATE).  tf maps values to colour and opacity a, the
+ * opacity of o->opacity_unit of material: a step of world length ds
+ * composites with 1 - (1 - a)^(ds / opacity_unit).  st may be NULL;
+ * counts are added to it.
  */
 ALIGN_EXTERN int align_render_slab(const align_slab *s, const align_volume *vol,
                                    const align_tf *tf,
