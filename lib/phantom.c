@@ -8,7 +8,7 @@
 #define ML_ALPHA 0.25
 
 static const char *const kinds[] = {
-	"marschner-lobb", "sphere", "seam", "checker", "dot", NULL,
+	"marschner-lobb", "sphere", "seam", "checker", "dot", "chiral", NULL,
 };
 
 const char *const *align_phantom_kinds(void)
@@ -75,6 +75,31 @@ static void fill_checker(align_volume *v, size_t n)
 				*p++ = (x / b + y / b + z / b) % 2 ? 255 : 0;
 }
 
+/* In cells of b = n/8 voxels (cell k spans [k b, (k+1) b)): an F facing +z
+ * at z cell 6 (stem x 2, y 2..5; bar y 5, x 2..5; bar y 3, x 2..4), 255;
+ * a block at z cell 1, x 4..6, y 1..6, 128.  Nothing in it is symmetric, so
+ * a mirror image, a wrong side or a wrong up shows. */
+static int chiral_at(size_t x, size_t y, size_t z, size_t b)
+{
+	size_t X = x / b, Y = y / b, Z = z / b;
+	if (Z == 6 && ((X == 2 && Y >= 2 && Y <= 5) || (Y == 5 && X >= 2 && X <= 5) ||
+	               (Y == 3 && X >= 2 && X <= 4)))
+		return 255;
+	if (Z == 1 && X >= 4 && X <= 6 && Y >= 1 && Y <= 6)
+		return 128;
+	return 0;
+}
+
+static void fill_chiral(align_volume *v, size_t n)
+{
+	uint8_t *p = v->data;
+	size_t b = n / 8 > 0 ? n / 8 : 1;
+	for (size_t z = 0; z < n; z++)
+		for (size_t y = 0; y < n; y++)
+			for (size_t x = 0; x < n; x++)
+				*p++ = (uint8_t)chiral_at(x, y, z, b);
+}
+
 int align_phantom(align_volume **out, const char *kind, size_t n,
                   align_error *err)
 {
@@ -89,7 +114,7 @@ int align_phantom(align_volume **out, const char *kind, size_t n,
 	if (k < 0)
 		return align__fail(err, ALIGN_EINVAL,
 		                   "unknown phantom '%.40s' "
-		                   "(marschner-lobb, sphere, seam, checker, dot)",
+		                   "(marschner-lobb, sphere, seam, checker, dot, chiral)",
 		                   kind ? kind : "(null)");
 	rc = align__volume_new(&v, n, n, n, k == 0 ? ALIGN_F32 : ALIGN_U8, err);
 	if (rc)
@@ -99,6 +124,7 @@ int align_phantom(align_volume **out, const char *kind, size_t n,
 	case 1: fill_sphere(v, n); break;
 	case 2: fill_seam(v, n); break;
 	case 3: fill_checker(v, n); break;
+	case 5: fill_chiral(v, n); break;
 	default:
 		((uint8_t *)v->data)[n / 2 + n * (n / 2 + n * (n / 2))] = 255;
 		break;

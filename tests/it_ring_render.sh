@@ -193,6 +193,23 @@ same=0
 for f in "$d/local"/*.exr; do cmp -s "$f" "$d/again/$(basename "$f")" && same=$((same + 1)); done
 [ $same -eq 22 ] && ok "node 2 restarted: the ring renders again, all 22 frames as --local" ||
 	fail "after the restart: $same of 22 frames"
+
+# --- the chiral phantom (its pictures are checked by hand in
+# test_conventions): the ring's front, back, side and top views are the
+# frames of --local
+ctl phantom --kind chiral --size 32 --out "$T/chiral.nrrd" || fail "chiral phantom"
+printf '0 0 0 0 0\n100 0 0 0 0\n100 1 0 0 1\n200 1 0 0 1\n200 0 1 0 1\n255 0 1 0 1\n' > "$T/chiral.tf"
+printf '0\n90\n180\n270\n0 90\n0 -90\n' > "$T/chiral.angles"
+mkdir -p "$d/chiral"
+ctl render --ring "$d/ring.conf" --volume "$T/chiral.nrrd" --tf "$T/chiral.tf" --size 32x32 \
+	--angles "$T/chiral.angles" --out "$d/chiral/r%d.exr" 2> "$d/chiral.err" ||
+	fail "chiral: $(cat "$d/chiral.err")"
+ctl render --local --volume "$T/chiral.nrrd" --tf "$T/chiral.tf" --size 32x32 \
+	--angles "$T/chiral.angles" --out "$d/chiral/l%d.exr" 2> /dev/null
+same=0
+for i in 0 1 2 3 4 5; do cmp -s "$d/chiral/r$i.exr" "$d/chiral/l$i.exr" && same=$((same + 1)); done
+[ $same -eq 6 ] && ok "chiral phantom: 6 views on the ring as --local" ||
+	fail "chiral phantom: $same of 6 views as --local"
 stop_ring r4
 
 # --- alignctl demo: a small turn, a summary, the ring stopped; and on SIGINT

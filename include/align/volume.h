@@ -164,6 +164,13 @@ ALIGN_EXTERN int align_raw_read(const char *path, size_t nx, size_t ny,
  *   "checker"         u8: blocks of b = max(1, n/8) voxels, 255 where
  *                     x/b + y/b + z/b is odd, 0 where even.
  *   "dot"             u8: 255 at (n/2, n/2, n/2), 0 elsewhere.
+ *   "chiral"          u8, in cells of b = max(1, n/8) voxels (cell k holds
+ *                     indices k*b .. k*b + b - 1): a letter F of 255 in the
+ *                     x-y plane at z cell 6, read from +z with +y up (stem
+ *                     x cell 2, y cells 2..5; top bar y 5, x 2..5; middle
+ *                     bar y 3, x 2..4), and behind it a block of 128 at
+ *                     z cell 1, x cells 4..6, y cells 1..6: no symmetry,
+ *                     so a mirrored or upside-down frame shows.
  *
  * Errors: ALIGN_EINVAL (NULL out, or an unknown or NULL kind: the message
  * lists the kinds), ALIGN_EDIMS (n = 0), ALIGN_EOVERFLOW (n^3 voxels do not
