@@ -93,8 +93,12 @@ static void reference(const ref_view *rv, align_frame *f)
 							diff += fabs(nl);
 							spec += pow(fabs(nh), o->shininess);
 						}
+						/* Faded in up to a 64th of the tf's span (0..1) per voxel, as the
+						 * renderer does. */
+						double w = fmin(1, sqrt(n2) * 64);
 						for (int a = 0; a < 3; a++)
-							col[a] = col[a] * (o->ambient + o->diffuse * diff) + o->specular * spec;
+							col[a] += w * (col[a] * (o->ambient + o->diffuse * diff - 1) +
+							               o->specular * spec);
 					}
 				}
 				double al = rgba[3] < 1 ? -expm1(log1p(-(double)rgba[3]) * h) : 1;

@@ -188,6 +188,10 @@ double align__render_dt(const align_render_opts *o, const align_base_geom *g);
  * of length dt composites with 1 - exp(-sigma dt) = 1 - (1 - a)^dt; for a = 1
  * a value large enough that every step is opaque, yet finite. */
 double align__extinction(double a);
+/* The gradient length (value per world unit) from which shading is whole:
+ * a 64th of the transfer function's value span per voxel of the finest
+ * spacing; 0 (always whole) for a transfer function of one value. */
+double align__shade_full(const align_tf *tf, const align_base_geom *g);
 void align__tflut_destroy(align__tflut *L);
 
 /* slab.c, for slab files: the cells as one block; whether a shift step is

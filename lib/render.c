@@ -292,6 +292,7 @@ static int setup(env *e, const align_slab *sl, const align_volume *vol, const al
 	e->lit = o->nlights && o->mode == ALIGN_MODE_COMPOSITE;
 	e->nlights = o->nlights;
 	e->ka = o->ambient, e->kd = o->diffuse, e->ks = o->specular;
+	e->gfull = align__shade_full(tf, g);
 	/* The slab must be in the state the geometry asks for. */
 	if (align_slab_sector(sl) != g->sector)
 		return ALIGN_ESTATE;

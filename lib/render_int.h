@@ -136,6 +136,7 @@ typedef struct env {
 	int post, lit;
 	unsigned nlights;
 	double ka, kd, ks;     /* ambient, diffuse, specular */
+	double gfull;          /* gradient length from which shading is whole */
 	/* Empty-space skipping: per plane k and block of SKIP_ROWS rows, 0 if
 	 * the transfer function is transparent over every value a sample in
 	 * planes k..k+1 and that block can reconstruct from (the ray's slot
@@ -200,14 +201,18 @@ static inline void classify(const env *e, double v, double c[4])
 
 /* Blinn-Phong with gradient g (world units along u, y, m), two-sided: a
  * surface is lit from whichever side faces the viewer.  A colour c becomes
- * c * scale + add; no surface (g zero or not finite) leaves it unlit. */
+ * c * scale + add.  No surface (g zero or not finite) leaves it unlit, and
+ * a faint one is lit in proportion to its gradient's length up to
+ * e->gfull: where the gradient is little more than noise its direction is
+ * noise, and shading it whole would scatter bright and dark pixels over
+ * flat regions. */
 HOT void shade(const env *e, const double g[3], double *scale, double *add)
 {
 	double n2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
 	*scale = 1, *add = 0;
 	if (!(n2 > 0) || !isfinite(n2))
 		return;
-	double inv = 1 / sqrt(n2), N[3] = {-g[0] * inv, -g[1] * inv, -g[2] * inv};
+	double len = sqrt(n2), inv = 1 / len, N[3] = {-g[0] * inv, -g[1] * inv, -g[2] * inv};
 	double diff = 0, spec = 0;
 	for (unsigned l = 0; l < e->nlights; l++) {
 		double nl = fabs(N[0] * e->L[l][0] + N[1] * e->L[l][1] + N[2] * e->L[l][2]);
@@ -215,8 +220,9 @@ HOT void shade(const env *e, const double g[3], double *scale, double *add)
 		diff += nl;
 		spec += spec_pow(e->lut, nh > 1 ? 1 : nh);
 	}
-	*scale = e->ka + e->kd * diff;
-	*add = e->ks * spec;
+	double w = len < e->gfull ? len / e->gfull : 1;
+	*scale = 1 + w * (e->ka + e->kd * diff - 1);
+	*add = w * e->ks * spec;
 }
 void align__clip(double a, double b, double lo, double hi, double *t0, double *t1);
 

@@ -89,6 +89,16 @@ double align__render_dt(const align_render_opts *o, const align_base_geom *g)
  * and eight of them still add up in a float. */
 #define EXTINCTION_OPAQUE 1e30
 
+double align__shade_full(const align_tf *tf, const align_base_geom *g)
+{
+	double lo, hi;
+	align_tf_point(tf, 0, &lo, NULL);
+	align_tf_point(tf, align_tf_points(tf) - 1, &hi, NULL);
+	double s = fmin(g->sx, fmin(g->sy, g->sz)), span = hi * 0.5 - lo * 0.5;
+	double v = span / 32 / s; /* (hi - lo) / 64, halved against overflow */
+	return isfinite(v) ? v : 0;
+}
+
 double align__extinction(double a)
 {
 	if (!(a > 0))

@@ -122,12 +122,15 @@ static inline int dr_sample2(const align_volume *v, const double p[3], const int
 	return dr_sample3(v, p, lin, tf, out, NULL);
 }
 
-/* Two-sided Blinn-Phong of grey under light lt, viewed along world direction d. */
-static inline double dr_shade(const dr_light *lt, const double g[3], const double d[3], double grey)
+/* Two-sided Blinn-Phong of grey under light lt, viewed along world
+ * direction d, faded to the unlit grey as |g| falls below gfull. */
+static inline double dr_shade(const dr_light *lt, const double g[3], const double d[3], double grey,
+                              double gfull)
 {
 	double n2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
 	if (!(n2 > 0))
 		return grey;
+	double w = sqrt(n2) < gfull ? sqrt(n2) / gfull : 1;
 	double ln = sqrt(lt->L[0] * lt->L[0] + lt->L[1] * lt->L[1] + lt->L[2] * lt->L[2]);
 	double h[3], hn = 0, nl = 0, nh = 0;
 	for (int a = 0; a < 3; a++) {
@@ -138,7 +141,8 @@ static inline double dr_shade(const dr_light *lt, const double g[3], const doubl
 		nl += -g[a] / sqrt(n2) * lt->L[a] / ln;
 		nh += -g[a] / sqrt(n2) * h[a] / sqrt(hn);
 	}
-	return grey * (lt->ka + lt->kd * fabs(nl)) + lt->ks * pow(fabs(nh) > 1 ? 1 : fabs(nh), lt->n);
+	double lit = grey * (lt->ka + lt->kd * fabs(nl)) + lt->ks * pow(fabs(nh) > 1 ? 1 : fabs(nh), lt->n);
+	return grey + w * (lit - grey);
 }
 
 /* Render one frame into rgba (w*h*4 doubles). */
@@ -173,6 +177,8 @@ static inline void dr_render_lit(const align_volume *v, const dr_tf *tf, const d
 		len += (D[a] / D[mk] * spc[a]) * (D[a] / D[mk] * spc[a]);
 	double dt = sqrt(len) / K;
 	long nk[3] = {(long)v->nx, (long)v->ny, (long)v->nz};
+	/* Shading is whole from a 64th of the ramp's span per finest voxel. */
+	double gfull = (tf->v1 - tf->v0) / 64 / fmin(spc[0], fmin(spc[1], spc[2]));
 	for (size_t j = 0; j < H; j++)
 		for (size_t i = 0; i < W; i++) {
 			double p0[3];
@@ -207,7 +213,7 @@ static inline void dr_render_lit(const align_volume *v, const dr_tf *tf, const d
 					continue;
 				double a = -expm1(-sigma * dt);
 				if (lt)
-					grey = dr_shade(lt, g, d, grey);
+					grey = dr_shade(lt, g, d, grey, gfull);
 				C += T * a * grey;
 				T *= 1 - a;
 			}

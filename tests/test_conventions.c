@@ -6,6 +6,7 @@
  * by anything the library shares.
  */
 #include <math.h>
+#include <stdlib.h>
 #include "testutil.h"
 
 /* The chiral phantom at n = 32, in cells of 4 voxels: 255 (the F) green,
@@ -175,11 +176,70 @@ static void test_uniform_opacity(void **state)
 	align_volume_destroy(v);
 }
 
+static int cmp_float(const void *a, const void *b)
+{
+	float x = *(const float *)a, y = *(const float *)b;
+	return (x > y) - (x < y);
+}
+
+/*
+ * Lighting without sparkle: a volume that is flat but for noise far below
+ * anything its transfer function shows, seen where every ray crosses it.
+ * The noise's gradients point anywhere; shaded whole they would light and
+ * darken single pixels.  No pixel may differ from the median of its 3x3
+ * neighbourhood by more than 0.1 in any channel.  (At the same settings the
+ * lit tests against the direct renderer check that real surfaces are still
+ * shaded whole.)
+ */
+static void test_flat_regions_unlit(void **state)
+{
+	(void)state;
+	const size_t n = 40, w = 20;
+	align_volume *v;
+	AOK(align_volume_create(&v, n, n, n, ALIGN_F32));
+	float *d = v->data;
+	uint64_t seed = 11;
+	for (size_t i = 0; i < n * n * n; i++)
+		d[i] = (float)(0.7 + 1e-3 * (tu_unit(&seed) - 0.5));
+	static const char tft[] = "0 0 0 0 0\n0.2 0 0 0 0\n0.5 1 0.8 0.6 0.6\n1 1 0.8 0.6 0.6\n";
+	align_tf *tf;
+	AOK(align_tf_parse(tft, strlen(tft), &tf, NULL));
+	static const double angles[][2] = {{0, 0}, {30, 20}, {120, -40}, {250, 70}};
+	for (int sm = 0; sm < 3; sm++)
+		for (size_t k = 0; k < 4; k++) {
+			align_render_opts o;
+			align_render_opts_default(&o);
+			o.sampling = sm;
+			o.samples = 2;
+			o.nlights = 1;
+			o.light[0][0] = 0.3, o.light[0][1] = 0.3, o.light[0][2] = 1;
+			align_frame *f = render(v, tf, &o, 2, ALIGN_PART_SLAB, angles[k][0], angles[k][1], w, w);
+			double worst = 0;
+			for (size_t j = 1; j + 1 < w; j++)
+				for (size_t i = 1; i + 1 < w; i++)
+					for (int ch = 0; ch < 4; ch++) {
+						float nb[9];
+						for (int q = 0; q < 9; q++)
+							nb[q] = f->rgba[4 * ((j + q / 3 - 1) * w + i + q % 3 - 1) + ch];
+						qsort(nb, 9, sizeof nb[0], cmp_float);
+						double dev = fabs(f->rgba[4 * (j * w + i) + ch] - nb[4]);
+						worst = dev > worst ? dev : worst;
+					}
+			if (!(worst <= 0.1))
+				fail_msg("sampling %d yaw %g pitch %g: a pixel %.3f from its 3x3 median", sm,
+				         angles[k][0], angles[k][1], worst);
+			align_frame_destroy(f);
+		}
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_chiral_views),
 		cmocka_unit_test(test_uniform_opacity),
+		cmocka_unit_test(test_flat_regions_unlit),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -24,7 +24,7 @@ static void test_kinds(void **state)
 		assert_true(v->sx == 1 && v->sy == 1 && v->sz == 1);
 		align_volume_destroy(v);
 	}
-	assert_int_equal(n, 5);
+	assert_int_equal(n, 6);
 }
 
 static void test_errors(void **state)

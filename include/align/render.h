@@ -39,6 +39,14 @@ typedef struct align_render_opts {
 	double light[ALIGN_MAX_LIGHTS][3]; /* world directions toward each light */
 	double ambient, diffuse, specular, shininess; /* Blinn-Phong */
 } align_render_opts;
+/*
+ * Shading is two-sided Blinn-Phong on the normalized gradient of the
+ * scalar.  Where the gradient is faint its direction is noise, so a sample
+ * is shaded in proportion to the gradient's length up to a 64th of the
+ * transfer function's value span (last point minus first) per voxel of the
+ * finest spacing, and left unlit at zero: flat regions keep their colour
+ * instead of sparkling.
+ */
 
 /* Defaults: nearest, 1 sample, post-classification, composite, ert 0.99,
  * opacity unit 1, empty-space skipping on, no lights, ka 0.3 kd 0.7 ks 0.3
