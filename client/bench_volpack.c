@@ -141,14 +141,19 @@ static double volpack_ms(const align_volume *v, const align_tf *tf, unsigned pas
 		vp_fail(vpc, "set-up");
 		goto out;
 	}
+	/* VolPack's viewer looks along +z of the rotated volume, ours along -z
+	 * (DESIGN.md: the camera sits on +z at yaw 0): a half turn about y and
+	 * the pitch reversed give VolPack the side we see, the same rays
+	 * through the same voxels (its picture comes out mirrored left to
+	 * right against ours, which costs nothing; BENCH_IMAGES=DIR shows both). */
 	double t = 0;
 	unsigned frames = 0;
 	for (unsigned p = 0; p <= passes; p++)
 		for (size_t i = 0; i < NVIEWS; i++) {
 			double t0 = proc_now();
 			if (vpCurrentMatrix(vpc, VP_MODEL) || vpIdentityMatrix(vpc) ||
-			    vpRotate(vpc, VP_X_AXIS, views[i].pitch) ||
-			    vpRotate(vpc, VP_Y_AXIS, views[i].yaw) || vpShadeTable(vpc) ||
+			    vpRotate(vpc, VP_X_AXIS, -views[i].pitch) ||
+			    vpRotate(vpc, VP_Y_AXIS, views[i].yaw + 180) || vpShadeTable(vpc) ||
 			    vpRenderClassifiedVolume(vpc)) {
 				vp_fail(vpc, "render");
 				goto out;
