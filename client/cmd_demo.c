@@ -72,7 +72,7 @@ static int run_demo(localring *ring, unsigned p, size_t n, unsigned frames, cons
 	snprintf(vol, sizeof vol, "phantom:marschner-lobb:%zu", n);
 	snprintf(outpat, sizeof outpat, "%s/%%04d.exr", out);
 	const char *set[][2] = {{"volume", vol}, {"tf", path}, {"sampling", "trilinear"},
-	                        {"light", "1,1,-1"}, {"nodes", "1"}, {"out", outpat}};
+	                        {"light", "1,1,1"}, {"nodes", "1"}, {"out", outpat}};
 	for (size_t i = 0; i < sizeof set / sizeof set[0]; i++)
 		if (scene_set(&s, set[i][0], set[i][1], NULL, msg, sizeof msg))
 			return cli_error("demo: %s", msg);
