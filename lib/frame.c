@@ -1,5 +1,7 @@
-/* Frames: RGBA float images, PPM output (align/frame.h). */
+/* Frames: RGBA float images, their 8-bit sRGB encoding, PPM output
+ * (align/frame.h). */
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -77,53 +79,131 @@ int align__frame_check(const align_frame *f, float limit, align_error *err)
 	return 0;
 }
 
+/* Coverage to a byte: clamped (NaN to 0), rounded to nearest, not encoded. */
 static unsigned char to_byte(float c)
 {
-	/* Clamped first (NaN to 0): the conversion then always fits. */
 	c = c > 0 ? c : 0;
 	c = c < 1 ? c : 1;
 	return (unsigned char)(int)(c * 255.0f + 0.5f);
 }
 
+/*
+ * The sRGB transfer function of IEC 61966-2-1 on a linear value c:
+ *   c clamped to [0, 1] (NaN to 0),
+ *   S(c) = 12.92 c                   for c <= 0.0031308,
+ *          1.055 c^(1/2.4) - 0.055   above,
+ *   byte = floor(255 S(c) + 1/2), rounded to nearest.
+ * S increases, so byte >= k exactly when c >= S^-1((k - 1/2) / 255).  Those
+ * 255 thresholds, computed once per frame, give every value in eight
+ * comparisons instead of a pow() each.  (No threshold falls between the
+ * two pieces' ends, 0.0031308 and 0.04045 / 12.92, so the inverse below is
+ * that of S exactly.)
+ */
+typedef struct srgb_table {
+	double t[256]; /* t[k]: the least c that encodes to k or more; t[0] unused */
+} srgb_table;
+
+static void srgb_table_init(srgb_table *s)
+{
+	s->t[0] = 0;
+	for (int k = 1; k < 256; k++) {
+		double y = (k - 0.5) / 255.0;
+		s->t[k] = y <= 0.04045 ? y / 12.92 : pow((y + 0.055) / 1.055, 2.4);
+	}
+}
+
+static unsigned char srgb_byte(const srgb_table *s, double c)
+{
+	unsigned k = 0;
+	for (unsigned step = 128; step; step >>= 1)
+		if (c >= s->t[k + step]) /* false for NaN */
+			k += step;
+	return (unsigned char)k;
+}
+
+/* The background, NULL for black, checked; NULL after filling *err. */
+static const float *background_of(const float bg[3], align_error *err)
+{
+	static const float black[3] = {0, 0, 0};
+	if (!bg)
+		return black;
+	for (int k = 0; k < 3; k++)
+		if (!(bg[k] >= 0 && bg[k] <= 1)) {
+			align__fail(err, ALIGN_ERANGE, "background component %d (%g) "
+			            "is outside [0, 1]", k, (double)bg[k]);
+			return NULL;
+		}
+	return bg;
+}
+
+/* align_frame_srgb8() on arguments already checked. */
+static void encode(const align_frame *f, int channels, const float bg[3],
+                   unsigned char *out)
+{
+	srgb_table s;
+	srgb_table_init(&s);
+	size_t n = f->w * f->h;
+	const float *p = f->rgba;
+	for (size_t i = 0; i < n; i++, p += 4, out += channels) {
+		double a = p[3];
+		for (int k = 0; k < 3; k++) {
+			/* PNG's alpha is straight: un-premultiply (nothing
+			 * there, a = 0, is black).  PPM has none: composite. */
+			double c = channels == 4 ? (a > 0 ? p[k] / a : 0)
+			                         : p[k] + (1 - a) * bg[k];
+			out[k] = srgb_byte(&s, c);
+		}
+		if (channels == 4)
+			out[3] = to_byte(p[3]);
+	}
+}
+
+int align_frame_srgb8(const align_frame *f, int channels,
+                      const float background[3], unsigned char *out,
+                      align_error *err)
+{
+	if (!out)
+		return align__fail(err, ALIGN_EINVAL, "NULL output");
+	if (channels != 3 && channels != 4)
+		return align__fail(err, ALIGN_EINVAL, "channels must be 3 or 4, "
+		                   "not %d", channels);
+	/* FLT_MAX: infinities are refused too, not clamped. */
+	int rc = align__frame_check(f, FLT_MAX, err);
+	if (rc < 0)
+		return rc;
+	const float *bg = background_of(background, err);
+	if (!bg)
+		return ALIGN_ERANGE;
+	encode(f, channels, bg, out);
+	return 0;
+}
+
 int align_frame_write_ppm(const align_frame *f, FILE *out,
                           const float background[3], align_error *err)
 {
-	static const float black[3] = {0, 0, 0};
 	if (!out)
 		return align__fail(err, ALIGN_EINVAL, "NULL stream");
-	int rc = align__frame_check(f, HUGE_VALF, err);
+	int rc = align__frame_check(f, FLT_MAX, err);
 	if (rc < 0)
 		return rc;
-	const float *bg = background ? background : black;
-	for (int k = 0; k < 3; k++)
-		if (!(bg[k] >= 0 && bg[k] <= 1))
-			return align__fail(err, ALIGN_ERANGE,
-			                   "background component %d (%g) is outside "
-			                   "[0, 1]", k, (double)bg[k]);
-
-	unsigned char *row = malloc(f->w * 3);
-	if (!row)
+	const float *bg = background_of(background, err);
+	if (!bg)
+		return ALIGN_ERANGE;
+	size_t n = f->w * f->h * 3;
+	unsigned char *px = malloc(n);
+	if (!px)
 		return align__fail(err, ALIGN_ENOMEM, "out of memory");
-	if (fprintf(out, "P6\n%zu %zu\n255\n", f->w, f->h) < 0)
-		goto ioerr;
-	for (size_t j = 0; j < f->h; j++) {
-		const float *p = f->rgba + j * f->w * 4;
-		for (size_t i = 0; i < f->w; i++, p += 4)
-			for (int k = 0; k < 3; k++)
-				row[3 * i + k] = to_byte(p[k] + (1 - p[3]) * bg[k]);
-		if (fwrite(row, 3, f->w, out) != f->w)
-			goto ioerr;
-	}
+	encode(f, 3, bg, px);
 	/* Flush so a consumer at the other end of a pipe gets the whole frame
 	 * now, and so a closed pipe is reported here. */
-	if (fflush(out) != 0)
-		goto ioerr;
-	free(row);
+	if (fprintf(out, "P6\n%zu %zu\n255\n", f->w, f->h) < 0 ||
+	    fwrite(px, 1, n, out) != n || fflush(out) != 0) {
+		char eb[128];
+		int e = errno;
+		free(px);
+		return align__fail(err, ALIGN_EIO, "writing the PPM frame: %s",
+		                   align__syserr(e, eb, sizeof eb));
+	}
+	free(px);
 	return 0;
-ioerr:;
-	char eb[128];
-	int e = errno;
-	free(row);
-	return align__fail(err, ALIGN_EIO, "writing the PPM frame: %s",
-	                   align__syserr(e, eb, sizeof eb));
 }

@@ -1,4 +1,5 @@
-/* Frames: creation, OpenEXR round trips, exrheader, write failures, PPM. */
+/* Frames: creation, OpenEXR round trips, exrheader, write failures, the
+ * sRGB encoding, PPM. */
 #include "frameutil.h"
 
 static void test_frame_create(void **state)
@@ -232,6 +233,78 @@ static void test_exr_args(void **state)
 	align_frame_destroy(f);
 }
 
+/* ---- 8-bit sRGB */
+
+/* IEC 61966-2-1 as the header states it, in double: the reference. */
+static unsigned char srgb_ref(double c)
+{
+	c = c > 0 ? c : 0;
+	c = c < 1 ? c : 1;
+	double s = c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1 / 2.4) - 0.055;
+	return (unsigned char)floor(255 * s + 0.5);
+}
+
+static void test_srgb8(void **state)
+{
+	(void)state;
+	/* Known pixels: linear 0.5 grey is 188; half-covered premultiplied
+	 * colour is un-premultiplied first for PNG's straight alpha; PPM's
+	 * three channels composite over the background first. */
+	align_frame *f = make(4, 1);
+	const float px[16] = {
+		0.5f, 0.5f, 0.5f, 1,      /* opaque grey */
+		0.25f, 0.1f, 0, 0.5f,     /* half covered: 0.5, 0.2, 0 */
+		0, 0, 0, 0,               /* nothing: background */
+		0.002f, 1.5f, -1, 1,      /* linear piece, clamped both ways */
+	};
+	memcpy(f->rgba, px, sizeof px);
+	unsigned char rgba[16], rgb[12];
+	AOK(align_frame_srgb8(f, 4, NULL, rgba, NULL));
+	static const unsigned char want4[16] = {
+		188, 188, 188, 255,  188, 124, 0, 128,
+		0, 0, 0, 0,  7, 255, 0, 255,
+	};
+	assert_memory_equal(rgba, want4, sizeof want4);
+	const float bg[3] = {0.5f, 0, 1};
+	AOK(align_frame_srgb8(f, 3, bg, rgb, NULL));
+	/* 0.25 + 0.5 * 0.5 = 0.5 -> 188; 0.1 -> 89; 0 + 0.5 * 1 -> 188. */
+	static const unsigned char want3[12] = {
+		188, 188, 188,  188, 89, 188,  188, 0, 255,  7, 255, 0,
+	};
+	assert_memory_equal(rgb, want3, sizeof want3);
+
+	/* Every 2^-16 step of [0, 1] and a little beyond, as the formula. */
+	align_frame *g = make(256, 257);
+	for (size_t i = 0; i < 256 * 257; i++) {
+		g->rgba[4 * i] = (float)((double)i / 65536 - 0.0001);
+		g->rgba[4 * i + 3] = 1;
+	}
+	unsigned char *out = malloc(256 * 257 * 3);
+	assert_non_null(out);
+	AOK(align_frame_srgb8(g, 3, NULL, out, NULL));
+	for (size_t i = 0; i < 256 * 257; i++)
+		if (out[3 * i] != srgb_ref(g->rgba[4 * i]))
+			fail_msg("S(%.9g): %u, want %u", (double)g->rgba[4 * i],
+			         out[3 * i], srgb_ref(g->rgba[4 * i]));
+	free(out);
+	align_frame_destroy(g);
+
+	align_error err = {0, ""};
+	assert_int_equal(align_frame_srgb8(f, 2, NULL, rgb, &err), ALIGN_EINVAL);
+	expect_in(err.msg, "channels");
+	assert_int_equal(align_frame_srgb8(f, 3, NULL, NULL, NULL), ALIGN_EINVAL);
+	assert_int_equal(align_frame_srgb8(NULL, 3, NULL, rgb, NULL), ALIGN_EINVAL);
+	const float badbg[3] = {0, -0.5f, 0};
+	assert_int_equal(align_frame_srgb8(f, 4, badbg, rgba, &err), ALIGN_ERANGE);
+	expect_in(err.msg, "background component 1");
+	f->rgba[6] = INFINITY;
+	memset(rgb, 7, sizeof rgb);
+	assert_int_equal(align_frame_srgb8(f, 3, NULL, rgb, &err), ALIGN_ERANGE);
+	expect_in(err.msg, "pixel (1, 0) channel B is infinite");
+	assert_true(rgb[0] == 7 && rgb[11] == 7);  /* untouched */
+	align_frame_destroy(f);
+}
+
 /* ---- PPM */
 
 static void test_ppm(void **state)
@@ -246,8 +319,9 @@ static void test_ppm(void **state)
 	};
 	memcpy(f->rgba, px, sizeof px);
 	const float bg[3] = {0, 0, 1};
+	/* sRGB after compositing: 0.5 -> 188, 0.25 -> 137. */
 	static const unsigned char want[] = "P6\n2 2\n255\n"
-		"\x80\x40\x80" "\xff\xff\xff"
+		"\xbc\x89\xbc" "\xff\xff\xff"
 		"\x00\x00\xff" "\xff\x00\xff";
 	FILE *fp = tmpfile();
 	assert_non_null(fp);
@@ -267,7 +341,7 @@ static void test_ppm(void **state)
 	n = fread(got, 1, sizeof got, fp);
 	assert_int_equal(n, 11 + 12);
 	assert_true(got[11 + 6] == 0 && got[11 + 7] == 0 && got[11 + 8] == 0);
-	assert_true(got[11 + 11] == 51);  /* 0.2 * 255 = 51 */
+	assert_true(got[11 + 11] == 124);  /* S(0.2) = 0.4845 */
 	fclose(fp);
 
 	align_error err = {0, ""};
@@ -310,6 +384,7 @@ int main(void)
 		cmocka_unit_test(test_exr_unwritable),
 		cmocka_unit_test(test_exr_nonfinite),
 		cmocka_unit_test(test_exr_args),
+		cmocka_unit_test(test_srgb8),
 		cmocka_unit_test(test_ppm),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);

@@ -82,12 +82,33 @@ ALIGN_EXTERN int align_frame_read_exr(const char *path, align_frame **out,
                                       align_error *err);
 
 /*
+ * f as 8-bit sRGB, what the eight-bit outputs (PNG, PPM) hold: w * h
+ * pixels of `channels` bytes each into out, rows top first.
+ *   channels 4: straight (not premultiplied) RGBA, as PNG stores it: the
+ *     colour is rgb / a (0 where a is 0), then encoded; alpha is
+ *     floor(255 a + 1/2), clamped, not encoded (coverage is linear).
+ *   channels 3: opaque, composited over the background in linear light:
+ *     rgb + (1 - a) * background, then encoded.  background is linear like
+ *     the frame (0.5 shows as 188); NULL is black; with 4 channels it is
+ *     only checked.
+ * The encoding, IEC 61966-2-1's transfer function: a linear value c is
+ * clamped to [0, 1], S(c) = 12.92 c for c <= 0.0031308 and
+ * 1.055 c^(1/2.4) - 0.055 above, and the byte is floor(255 S(c) + 1/2).
+ *
+ * Errors: ALIGN_EINVAL (f, f->rgba or out NULL, channels not 3 or 4),
+ * ALIGN_EDIMS (f->w or f->h out of range), ALIGN_ERANGE (a pixel value is
+ * NaN or infinite, or a background component is not within [0, 1]; out is
+ * untouched).
+ */
+ALIGN_EXTERN int align_frame_srgb8(const align_frame *f, int channels,
+                                   const float background[3],
+                                   unsigned char *out, align_error *err);
+
+/*
  * Write f as a binary PPM (P6, maxval 255) to out, e.g. a pipe into a video
- * encoder: each pixel is composited over the opaque background colour,
- * c = rgb + (1 - a) * background, clamped to [0, 1] and rounded to the
- * nearest of 0..255.  No transfer curve is applied (values are written as
- * they are, linear if the frame is).  background may be NULL for black.  The
- * stream is flushed before returning.
+ * encoder: the 3-channel bytes of align_frame_srgb8(), sRGB composited over
+ * the opaque background (NULL: black), so that it looks right in any
+ * viewer.  The stream is flushed before returning.
  *
  * Errors: ALIGN_EINVAL (f, f->rgba or out NULL), ALIGN_EDIMS (f->w or f->h
  * out of range), ALIGN_ERANGE (a pixel value is NaN or infinite, or a
