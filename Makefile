@@ -38,6 +38,13 @@ UV_CFLAGS  := $(shell $(PKG) --cflags libuv)
 UV_LIBS    := $(shell $(PKG) --libs libuv)
 CMOCKA_CFLAGS := $(shell $(PKG) --cflags cmocka)
 CMOCKA_LIBS   := $(shell $(PKG) --libs cmocka)
+# The client's own dependencies, never the library's: PNG frames
+# (client/frameout.c) and ParaView's JSON presets (client/tfjson.c).
+PNG_CFLAGS := $(shell $(PKG) --cflags libpng)
+PNG_LIBS   := $(shell $(PKG) --libs libpng)
+JSON_CFLAGS := $(shell $(PKG) --cflags jansson)
+JSON_LIBS   := $(shell $(PKG) --libs jansson)
+CLI_LIBS   := $(PNG_LIBS) $(JSON_LIBS)
 # VolPack is optional: only `alignctl bench speed` compares against it.
 ifneq ($(wildcard /usr/include/volpack.h),)
 VOLPACK_CPPFLAGS := -DHAVE_VOLPACK
@@ -112,8 +119,9 @@ endif
 $(ALIGNCTL): $(CLI_OBJ) $(LIBA)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIBA) $(VOLPACK_LIBS) $(LIBDEPS)
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIBA) $(VOLPACK_LIBS) $(CLI_LIBS) $(LIBDEPS)
 
+$(O)/client/%.o: CFLAGS += $(PNG_CFLAGS) $(JSON_CFLAGS)
 $(O)/client/bench_volpack.o: CPPFLAGS += $(VOLPACK_CPPFLAGS)
 $(O)/lib/%.o: CFLAGS += $(VECFLAGS)
 
@@ -124,10 +132,19 @@ $(ALIGND): $(DMN_OBJ) $(LIBA)
 
 $(O)/daemon/%.o: CFLAGS += $(UV_CFLAGS)
 
+# Unit tests of client pieces also build the piece and link what it needs.
+CLIENT_SRC_test_frameout  := client/frameout.c
+CLIENT_LIBS_test_frameout := $(PNG_LIBS)
+CLIENT_SRC_test_tfjson    := client/tfjson.c
+CLIENT_LIBS_test_tfjson   := $(JSON_LIBS)
+$(O)/tests/test_frameout: $(CLIENT_SRC_test_frameout)
+$(O)/tests/test_tfjson: $(CLIENT_SRC_test_tfjson)
+
 $(O)/tests/%: tests/%.c $(LIBA) $(HDRS) $(wildcard tests/*.h)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  TEST    $@")
-	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) $(CMOCKA_CFLAGS) -o $@ $< $(LIBA) $(CMOCKA_LIBS) $(LIBDEPS)
+	$(Q)$(CC) $(CPPFLAGS) -Iclient $(CFLAGS) $(CMOCKA_CFLAGS) $(if $(CLIENT_SRC_$*),$(PNG_CFLAGS) $(JSON_CFLAGS)) \
+	  -o $@ $< $(CLIENT_SRC_$*) $(LIBA) $(CMOCKA_LIBS) $(CLIENT_LIBS_$*) $(LIBDEPS)
 
 # The conf target also needs the daemon's parser.
 FUZZ_SRC_conf := daemon/conf.c

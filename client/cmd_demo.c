@@ -13,11 +13,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
-#include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 #include "cli.h"
+#include "frameout.h"
 #include "localring.h"
 #include "proc.h"
 #include "ringcmd.h"
@@ -54,7 +54,7 @@ static const char demo_tf[] =
 	"0.55 1    0.8  0.3  0.95\n"
 	"1    1    1    1    1\n";
 
-static int run_demo(localring *ring, unsigned p, size_t n, unsigned frames, const char *out,
+static int run_demo(localring *ring, unsigned p, size_t n, unsigned frames, const char *outpat,
                     const char *dir)
 {
 	char path[PATH_MAX], alignd[PATH_MAX], msg[256];
@@ -68,9 +68,8 @@ static int run_demo(localring *ring, unsigned p, size_t n, unsigned frames, cons
 		return CLI_FAIL;
 	scene s;
 	scene_defaults(&s);
-	char vol[64], outpat[PATH_MAX];
+	char vol[64];
 	snprintf(vol, sizeof vol, "phantom:marschner-lobb:%zu", n);
-	snprintf(outpat, sizeof outpat, "%s/%%04d.exr", out);
 	const char *set[][2] = {{"volume", vol}, {"tf", path}, {"sampling", "trilinear"},
 	                        {"light", "1,1,-1"}, {"nodes", "1"}, {"out", outpat}};
 	for (size_t i = 0; i < sizeof set / sizeof set[0]; i++)
@@ -136,8 +135,20 @@ int cmd_demo(int argc, char **argv)
 	}
 	if (p > n)
 		return cli_usage("demo", "demo: %zu nodes need a volume of at least %zu slices", p, p);
-	if (mkdir(out, 0777) && errno != EEXIST)
-		return cli_error("%s: %s", out, strerror(errno));
+	/* DIR/NNNN.exr, '%' in DIR escaped; checked and DIR made (frameout)
+	 * before any node starts. */
+	char outpat[PATH_MAX];
+	size_t o = 0;
+	for (const char *c = out; *c && o + 12 < sizeof outpat; c++) {
+		if (*c == '%')
+			outpat[o++] = '%';
+		outpat[o++] = *c;
+	}
+	snprintf(outpat + o, sizeof outpat - o, "/%%04d.exr");
+	frameout fo;
+	align_error err = {0, ""};
+	if (frameout_open(&fo, outpat, 0, (const float[3]){0, 0, 0}, &err))
+		return cli_error("demo: %s", err.msg);
 	char dir[512];
 	const char *tmp = getenv("TMPDIR");
 	snprintf(dir, sizeof dir, "%s/alignctl-demo.XXXXXX", tmp && *tmp ? tmp : "/tmp");
@@ -151,7 +162,7 @@ int cmd_demo(int argc, char **argv)
 		sigaction((int[]){SIGINT, SIGTERM, SIGHUP}[s], &sa, NULL);
 	localring ring;
 	memset(&ring, 0, sizeof ring);
-	int rc = run_demo(&ring, (unsigned)p, n, (unsigned)frames, out, dir);
+	int rc = run_demo(&ring, (unsigned)p, n, (unsigned)frames, outpat, dir);
 	localring_stop(&ring);
 	if (rc == CLI_OK) {
 		char f[PATH_MAX];

@@ -6,6 +6,7 @@
 #include <time.h>
 #include <unistd.h>
 #include "cli.h"
+#include "frameout.h"
 #include "ringcmd.h"
 
 static void render_usage(FILE *f)
@@ -44,14 +45,20 @@ static void render_usage(FILE *f)
 	  "  --skip on|off        empty-space skipping (default on)\n"
 	  "  --size WxH           frame size (default: the volume's diagonal, square)\n"
 	  "  --zoom Z             pixels per world unit (default 1)\n"
-	  "  --background R,G,B   behind the volume in PPM output (default black)\n"
+	  "  --background R,G,B   linear colour behind the volume in the 8-bit outputs: PPM\n"
+	  "                       composites over it, PNG records it (bKGD) and keeps alpha;\n"
+	  "                       EXR ignores it (default black)\n"
 	  "  --nodes P            simulated processing units (default 1)\n"
 	  "  --partition slab|cyclic   (default slab)\n"
-	  "  --half               half-float EXR (default float)\n"
+	  "  --half               half-float EXR (default float; PNG and PPM ignore it)\n"
 	  "  --stats              per frame on stderr: align, render, warp times; samples\n"
 	  "                       taken and skipped; bytes shifted (ring: and per node, the\n"
 	  "                       alignment bytes it sent right and left, tile bytes right)\n"
-	  "  --out PATTERN|-      frames/%%04d.exr writes OpenEXR files; - a PPM stream on stdout\n");
+	  "  --out PATTERN|-      one file per frame, the pattern holding one %%d, its format by\n"
+	  "                       extension: .exr (OpenEXR, linear, premultiplied alpha),\n"
+	  "                       .png (8-bit sRGB, straight alpha), .ppm (8-bit sRGB over the\n"
+	  "                       background); missing directories are made.  - : the .ppm\n"
+	  "                       bytes as a stream on stdout (e.g. into ffplay)\n");
 }
 
 static const char *const valued[] = {
@@ -101,12 +108,18 @@ static int run(scene *s)
 		cli_align_error(e, "frame");
 		goto out;
 	}
+	frameout fo;
+	align_error oerr = {0, ""};
+	if (frameout_open(&fo, s->out, s->half, s->background, &oerr)) {
+		cli_error("%s", oerr.msg);
+		goto out;
+	}
 	in = strcmp(s->angles, "-") == 0 ? stdin : fopen(s->angles, "r");
 	if (!in) {
 		cli_error("%s: %s", s->angles, strerror(errno));
 		goto out;
 	}
-	int to_stdout = strcmp(s->out, "-") == 0, tty = isatty(2) && !s->stats, bad = 0;
+	int tty = isatty(2) && !s->stats, bad = 0;
 	unsigned long frame = 0, lineno = 0;
 	ssize_t got;
 	rc = CLI_OK;
@@ -129,15 +142,7 @@ static int run(scene *s)
 			bad = 1;
 			continue;
 		}
-		if (to_stdout) {
-			e = align_frame_write_ppm(f, stdout, s->background, &err);
-			fflush(stdout);
-		} else {
-			char path[1100];
-			scene_out_path(s->out, frame, path, sizeof path);
-			e = align_frame_write_exr(f, path, s->half, &err);
-		}
-		if (e) {
+		if ((e = frameout_write(&fo, f, frame, &err)) != 0) {
 			cli_error("frame %lu: %s", frame, err.msg[0] ? err.msg : align_strerror(e));
 			rc = CLI_FAIL;
 			break;

@@ -16,6 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 #include "cli.h"
+#include "frameout.h"
 #include "ringcmd.h"
 
 typedef struct view {
@@ -131,8 +132,8 @@ static void frame_stats(const align_msg *m, align_frame_stats *st)
 		st->align_s = 0;
 }
 
-/* A FRAME into f and out: file or PPM stream.  CLI_OK or CLI_FAIL. */
-static int put_frame(const scene *s, const align_msg *m, const view *v, align_frame **f)
+/* A FRAME into f and out to o.  CLI_OK or CLI_FAIL. */
+static int put_frame(frameout *o, const align_msg *m, const view *v, align_frame **f)
 {
 	size_t w = m->u.frame.w, h = m->u.frame.h;
 	if (!*f || (*f)->w != w || (*f)->h != h) {
@@ -145,15 +146,7 @@ static int put_frame(const scene *s, const align_msg *m, const view *v, align_fr
 	align_wire_floats_get(m->u.frame.bulk + (size_t)m->u.frame.count * ALIGN_WIRE_RREC,
 	                      (*f)->rgba, w * h * 4);
 	align_error err = {0, ""};
-	int e;
-	if (strcmp(s->out, "-") == 0) {
-		e = align_frame_write_ppm(*f, stdout, s->background, &err);
-		fflush(stdout);
-	} else {
-		char path[1100];
-		scene_out_path(s->out, v->index, path, sizeof path);
-		e = align_frame_write_exr(*f, path, s->half, &err);
-	}
+	int e = frameout_write(o, *f, v->index, &err);
 	if (e)
 		return cli_error("frame %lu: %s", v->index, err.msg[0] ? err.msg : align_strerror(e));
 	return CLI_OK;
@@ -204,7 +197,8 @@ static int setup(ringclient *c, const scene *s, const align_tf *tf)
 }
 
 /* The stream: one view out at a time, frames back as they come. */
-static int stream(ringclient *c, const scene *s, const ring_render *rr, lines *l)
+static int stream(ringclient *c, const scene *s, const ring_render *rr, lines *l,
+                  frameout *o)
 {
 	align_frame *f = NULL;
 	view cur = {{0, 0, 0}, 0, 0};
@@ -266,7 +260,7 @@ static int stream(ringclient *c, const scene *s, const ring_render *rr, lines *l
 			break;
 		}
 		inflight = 0;
-		if (put_frame(s, &m, &cur, &f))
+		if (put_frame(o, &m, &cur, &f))
 			break;
 		account(s, &m, &cur, t0, rr->tot);
 		done++;
@@ -286,6 +280,8 @@ int render_ring(scene *s, const ring_render *rr)
 	align_volume *v = NULL;
 	align_tf *tf = NULL;
 	ringclient c;
+	frameout o;
+	align_error err = {0, ""};
 	int rc = CLI_FAIL, connected = 0;
 	lines *l = calloc(1, sizeof *l);
 	if (!l)
@@ -303,6 +299,10 @@ int render_ring(scene *s, const ring_render *rr)
 	}
 	if ((s->volume[0] && !(v = scene_load_volume(s))) || !(tf = scene_load_tf(s, v)))
 		goto out;
+	if (frameout_open(&o, s->out, s->half, s->background, &err)) {
+		cli_error("%s", err.msg);
+		goto out;
+	}
 	if (ring_connect(rr->ring, rr->key, rr->node, rr->timeout, &c))
 		goto out;
 	connected = 1;
@@ -321,7 +321,7 @@ int render_ring(scene *s, const ring_render *rr)
 		goto out;
 	}
 	double t = now();
-	rc = stream(&c, s, rr, l);
+	rc = stream(&c, s, rr, l, &o);
 	if (rr->tot)
 		rr->tot->seconds += now() - t, rr->tot->nodes = c.nodes;
 	if (rc == CLI_OK && l->bad)

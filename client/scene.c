@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
+#include "frameout.h"
 #include "scene.h"
 #include "volsrc.h"
 
@@ -79,10 +80,10 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 		if (path_set(s->angles, sizeof s->angles, v, base))
 			BAD("angles path too long");
 	} else if (strcmp(key, "out") == 0) {
-		char probe[1100];
-		if (path_set(s->out, sizeof s->out, v, base) ||
-		    (strcmp(s->out, "-") && scene_out_path(s->out, 0, probe, sizeof probe)))
-			BAD("out '%s': want '-' or a path with one %%d (e.g. frames/%%04d.exr)", v);
+		if (path_set(s->out, sizeof s->out, v, base))
+			BAD("out path too long");
+		if (frameout_kind(s->out, msg, ml) < 0)
+			return -1;
 	} else if (strcmp(key, "raw") == 0) {
 		char t[16] = "", e[8] = "";
 		unsigned long long a, b, cc;
@@ -242,41 +243,6 @@ int scene_read(scene *s, const char *path)
 	}
 	fclose(f);
 	return rc;
-}
-
-int scene_out_path(const char *pat, unsigned long i, char *buf, size_t len)
-{
-	/* Exactly one %[0]N d conversion and %% escapes: never a format string
-	 * handed to printf as it came. */
-	size_t o = 0;
-	int convs = 0;
-	for (const char *p = pat; *p; p++) {
-		char tmp[32];
-		const char *add = tmp;
-		size_t n;
-		if (*p != '%') {
-			tmp[0] = *p, tmp[1] = 0;
-		} else if (p[1] == '%') {
-			tmp[0] = '%', tmp[1] = 0;
-			p++;
-		} else {
-			const char *q = p + 1;
-			int zero = *q == '0', width = 0;
-			while (isdigit((unsigned char)*q) && width < 100)
-				width = width * 10 + (*q++ - '0');
-			if (*q != 'd' || width > 20 || convs++)
-				return -1;
-			snprintf(tmp, sizeof tmp, zero ? "%0*lu" : "%*lu", width, i);
-			p = q;
-		}
-		n = strlen(add);
-		if (o + n >= len)
-			return -1;
-		memcpy(buf + o, add, n);
-		o += n;
-	}
-	buf[o] = 0;
-	return convs == 1 ? 0 : -1;
 }
 
 align_volume *scene_load_volume(const scene *s)

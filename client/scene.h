@@ -14,10 +14,10 @@ typedef struct scene {
 	double spacing[3];        /* 0: from the volume */
 	char tf[1024];            /* "" : a ramp over the volume's range */
 	char angles[1024];        /* FILE or "-" */
-	char out[1024];           /* PATTERN with one %d (e.g. frames/%04d.exr), or "-" */
+	char out[1024];           /* "-" or PATTERN with one %d, .exr, .png or .ppm (frameout.h) */
 	align_render_opts opts;
 	int lights_set;           /* a --light replaces the scene's lights */
-	float background[3];
+	float background[3];      /* linear, behind the 8-bit outputs */
 	size_t w, h;              /* 0: the default size */
 	double zoom;
 	unsigned nodes;
@@ -47,7 +47,5 @@ void scene_print_stats(FILE *f, unsigned long i, const align_view_angles *v,
 align_volume *scene_load_volume(const scene *s);
 /* The transfer function, or a ramp over v's value range. */
 align_tf *scene_load_tf(const scene *s, const align_volume *v);
-/* Expand the out pattern for frame i into buf; -1 if the pattern is bad. */
-int scene_out_path(const char *pattern, unsigned long i, char *buf, size_t len);
 
 #endif

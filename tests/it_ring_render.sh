@@ -116,6 +116,21 @@ for i in 0 1 2 3; do cmp -s "$d/pipe/$i.exr" "$d/pipe/l$i.exr" && same=$((same +
 [ $same -eq 4 ] && ok "a pipe with pauses: 4 frames, in order, as --local" ||
 	fail "a pipe with pauses: $same of 4 frames as --local ($(ls "$d/pipe"))"
 
+# --- 8-bit outputs: the ring writes the PNG files (directories made) and the
+# sRGB PPM stream of render --local, byte for byte
+printf '0 10\n100 20\n' > "$T/two"
+B="--background 0.2,0.3,0.4"
+ctl render --ring "$d/ring.conf" $OPTS $B --angles "$T/two" --out "$d/8/ring/png/%d.png" \
+	2> "$d/8.err" && ctl render --ring "$d/ring.conf" $OPTS $B --angles "$T/two" --out - \
+	> "$d/ring.ppm" 2>> "$d/8.err" || fail "8-bit over the ring: $(cat "$d/8.err")"
+ctl render --local --nodes 4 --volume "$T/ml.nrrd" $OPTS $B --angles "$T/two" \
+	--out "$d/8/local/%d.png" 2>/dev/null
+ctl render --local --nodes 4 --volume "$T/ml.nrrd" $OPTS $B --angles "$T/two" --out - \
+	> "$d/local.ppm" 2>/dev/null
+cmp -s "$d/8/ring/png/1.png" "$d/8/local/1.png" && cmp -s "$d/ring.ppm" "$d/local.ppm" &&
+	[ -s "$d/ring.ppm" ] && ok "8-bit outputs: PNG files and the PPM stream as --local" ||
+	fail "8-bit outputs differ from --local ($(ls "$d/8/ring/png" 2>&1))"
+
 # --- --latest drops what queued up, keeps the newest, never reorders
 awk 'BEGIN {for (i = 0; i < 30; i++) print 12 * i, 15}' > "$T/burst"
 mkdir -p "$d/latest" "$d/all"

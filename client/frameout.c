@@ -1,0 +1,283 @@
+/*
+ * Frames to files or to the PPM stream (frameout.h).  The 8-bit bytes come
+ * from the library (align_frame_srgb8: one sRGB rule for PNG, PPM files and
+ * the stream); PNG is libpng's, which libalign does not link.
+ */
+#include <ctype.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <png.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include "cli.h"
+#include "frameout.h"
+
+static int fail(align_error *err, int code, const char *fmt, ...) CLI_PRINTF(3, 4);
+
+static int fail(align_error *err, int code, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	err->code = code;
+	vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+	va_end(ap);
+	return code;
+}
+
+int frameout_path(const char *pat, unsigned long i, char *buf, size_t len)
+{
+	/* Exactly one %[0]N d conversion and %% escapes: never a format string
+	 * handed to printf as it came. */
+	size_t o = 0;
+	int convs = 0;
+	for (const char *p = pat; *p; p++) {
+		char tmp[32];
+		size_t n;
+		if (*p != '%') {
+			tmp[0] = *p, tmp[1] = 0;
+		} else if (p[1] == '%') {
+			tmp[0] = '%', tmp[1] = 0;
+			p++;
+		} else {
+			const char *q = p + 1;
+			int zero = *q == '0', width = 0;
+			while (isdigit((unsigned char)*q) && width < 100)
+				width = width * 10 + (*q++ - '0');
+			if (*q != 'd' || width > 20 || convs++)
+				return -1;
+			snprintf(tmp, sizeof tmp, zero ? "%0*lu" : "%*lu", width, i);
+			p = q;
+		}
+		n = strlen(tmp);
+		if (o + n >= len)
+			return -1;
+		memcpy(buf + o, tmp, n);
+		o += n;
+	}
+	buf[o] = 0;
+	return convs == 1 ? 0 : -1;
+}
+
+int frameout_kind(const char *out, char *msg, size_t len)
+{
+	static const char *const ext[] = {".exr", ".png", ".ppm"};
+	char probe[1100];
+	if (strcmp(out, "-") == 0)
+		return FRAMEOUT_STREAM;
+	const char *base = strrchr(out, '/'), *dot;
+	dot = strrchr(base ? base + 1 : out, '.');
+	if (frameout_path(out, 0, probe, sizeof probe) == 0 && dot)
+		for (int k = 0; k < 3; k++)
+			if (strcasecmp(dot, ext[k]) == 0)
+				return FRAMEOUT_EXR + k;
+	snprintf(msg, len, "out '%s': want '-' (a PPM stream on standard output) or a "
+	         "path with one %%d ending in .exr, .png or .ppm (e.g. frames/%%04d.png)", out);
+	return -1;
+}
+
+/* mkdir -p of the directory part of path; "" when there is none. */
+static int make_dirs(frameout *o, const char *path, align_error *err)
+{
+	char dir[sizeof o->dir];
+	const char *slash = strrchr(path, '/');
+	size_t n = slash ? (size_t)(slash - path) : 0;
+	if (n >= sizeof dir)
+		return fail(err, ALIGN_ELIMIT, "%s: path too long", path);
+	memcpy(dir, path, n);
+	dir[n] = 0;
+	if (strcmp(dir, o->dir) == 0)
+		return 0;
+	for (size_t k = 1; k <= n; k++) {
+		if (dir[k] != '/' && dir[k] != 0)
+			continue;
+		dir[k] = 0;
+		struct stat sb;
+		int bad = mkdir(dir, 0777) != 0, e = errno;
+		/* Already there (EEXIST, or EACCES from a parent we may not
+		 * write) is fine when it is a directory. */
+		if (bad && stat(dir, &sb) == 0 && S_ISDIR(sb.st_mode))
+			bad = 0;
+		if (k < n)
+			dir[k] = '/';
+		if (bad)
+			return fail(err, ALIGN_EIO, "cannot create the directory %.*s for %s: %s",
+			            (int)k, dir, path, strerror(e));
+	}
+	memcpy(o->dir, dir, n + 1);
+	return 0;
+}
+
+int frameout_open(frameout *o, const char *out, int half, const float background[3],
+                  align_error *err)
+{
+	char path[sizeof o->out + 32];
+	memset(o, 0, sizeof *o);
+	if ((o->kind = frameout_kind(out, err->msg, sizeof err->msg)) < 0)
+		return err->code = ALIGN_EINVAL;
+	snprintf(o->out, sizeof o->out, "%s", out);
+	o->half = half;
+	memcpy(o->background, background, sizeof o->background);
+	if (o->kind == FRAMEOUT_STREAM)
+		return 0;
+	if (frameout_path(out, 0, path, sizeof path))
+		return fail(err, ALIGN_EINVAL, "out '%s': path too long", out);
+	return make_dirs(o, path, err);
+}
+
+/* ---- PNG through libpng: its errors longjmp back to put_png(). */
+
+typedef struct png_io {
+	FILE *fp;
+	int err_no;         /* errno of a failed write, or 0 */
+	char msg[128];      /* libpng's message */
+	jmp_buf jb;
+} png_io;
+
+static void png_fail(png_structp png, png_const_charp msg)
+{
+	png_io *io = png_get_error_ptr(png);
+	snprintf(io->msg, sizeof io->msg, "%s", msg);
+	longjmp(io->jb, 1);
+}
+
+/* libpng's warnings concern its input, ours and well-formed: not shown. */
+static void png_quiet(png_structp png, png_const_charp msg)
+{
+	(void)png;
+	(void)msg;
+}
+
+static void png_put(png_structp png, png_bytep data, size_t n)
+{
+	png_io *io = png_get_io_ptr(png);
+	if (fwrite(data, 1, n, io->fp) != n) {
+		io->err_no = errno ? errno : EIO;
+		png_error(png, "write failed");
+	}
+}
+
+static void png_flush(png_structp png)
+{
+	(void)png;
+}
+
+/* Nothing here changes after setjmp(), so nothing needs to be volatile. */
+static int put_png(png_structp png, png_infop info, png_io *io, const align_frame *f,
+                   png_bytep *rows, const unsigned char bg[3])
+{
+	if (setjmp(io->jb))
+		return -1;
+	png_set_write_fn(png, io, png_put, png_flush);
+	png_set_IHDR(png, info, (png_uint_32)f->w, (png_uint_32)f->h, 8,
+	             PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE,
+	             PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+	/* sRGB, so that a colour-managed viewer takes the bytes as they are;
+	 * the background as bKGD, what a viewer may show behind the alpha. */
+	png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+	png_color_16 b = {0, bg[0], bg[1], bg[2], 0};
+	png_set_bKGD(png, info, &b);
+	png_set_rows(png, info, rows);
+	png_write_png(png, info, PNG_TRANSFORM_IDENTITY, NULL);
+	return 0;
+}
+
+static int fill_png(FILE *fp, const frameout *o, const align_frame *f, align_error *err)
+{
+	/* The background as the PPM shows it: a transparent pixel over it. */
+	float clear[4] = {0, 0, 0, 0};
+	align_frame one = {1, 1, clear};
+	unsigned char bg[3];
+	unsigned char *px = malloc(f->w * f->h * 4);
+	png_bytep *rows = malloc(f->h * sizeof *rows);
+	int rc = !px || !rows ? fail(err, ALIGN_ENOMEM, "out of memory") : 0;
+	if (!rc)
+		rc = align_frame_srgb8(f, 4, o->background, px, err);
+	if (!rc)
+		rc = align_frame_srgb8(&one, 3, o->background, bg, err);
+	png_io io = {.fp = fp};
+	png_structp png = NULL;
+	png_infop info = NULL;
+	if (!rc && (!(png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &io, png_fail,
+	                                            png_quiet)) ||
+	            !(info = png_create_info_struct(png))))
+		rc = fail(err, ALIGN_ENOMEM, "out of memory");
+	if (!rc) {
+		for (size_t j = 0; j < f->h; j++)
+			rows[j] = px + j * f->w * 4;
+		if (put_png(png, info, &io, f, rows, bg))
+			rc = io.err_no ? fail(err, ALIGN_EIO, "%s", strerror(io.err_no))
+			               : fail(err, ALIGN_EIO, "libpng: %s", io.msg);
+	}
+	png_destroy_write_struct(&png, &info);
+	free(rows);
+	free(px);
+	return rc;
+}
+
+static int fill_ppm(FILE *fp, const frameout *o, const align_frame *f, align_error *err)
+{
+	return align_frame_write_ppm(f, fp, o->background, err);
+}
+
+/*
+ * fill() into "<path>.tmp-<pid>", renamed over path once complete, as
+ * align_frame_write_exr() does it.  One process writes its frames one at a
+ * time, so the pid makes the name unique; one left by a crashed process of
+ * the same pid is replaced.  O_EXCL never follows a link planted there.
+ */
+static int write_file(const frameout *o, const align_frame *f, const char *path,
+                      int (*fill)(FILE *, const frameout *, const align_frame *, align_error *),
+                      align_error *err)
+{
+	char tmp[sizeof o->out + 64];
+	snprintf(tmp, sizeof tmp, "%s.tmp-%ld", path, (long)getpid());
+	int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+	if (fd < 0 && errno == EEXIST && unlink(tmp) == 0)
+		fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+	FILE *fp = fd >= 0 ? fdopen(fd, "wb") : NULL;
+	if (!fp) {
+		int e = errno;
+		if (fd >= 0) {
+			close(fd);
+			unlink(tmp);
+		}
+		return fail(err, ALIGN_EIO, "%s: cannot create a temporary file beside it: %s",
+		            path, strerror(e));
+	}
+	int rc = fill(fp, o, f, err);
+	if (fclose(fp) != 0 && !rc)
+		rc = fail(err, ALIGN_EIO, "%s: %s", path, strerror(errno));
+	else if (rc) {
+		char why[sizeof err->msg];
+		snprintf(why, sizeof why, "%s", err->msg);
+		fail(err, rc, "%s: %s", path, why);
+	} else if (rename(tmp, path) != 0)
+		rc = fail(err, ALIGN_EIO, "%s: cannot rename the finished frame onto it: %s",
+		          path, strerror(errno));
+	if (rc)
+		unlink(tmp);
+	return rc;
+}
+
+int frameout_write(frameout *o, const align_frame *f, unsigned long i, align_error *err)
+{
+	char path[sizeof o->out + 32];
+	int rc;
+	if (o->kind == FRAMEOUT_STREAM)
+		return align_frame_write_ppm(f, stdout, o->background, err);
+	if (frameout_path(o->out, i, path, sizeof path))
+		return fail(err, ALIGN_EINVAL, "out '%s': path too long", o->out);
+	if ((rc = make_dirs(o, path, err)) != 0)
+		return rc;
+	switch (o->kind) {
+	case FRAMEOUT_EXR: return align_frame_write_exr(f, path, o->half, err);
+	case FRAMEOUT_PNG: return write_file(o, f, path, fill_png, err);
+	default:           return write_file(o, f, path, fill_ppm, err);
+	}
+}

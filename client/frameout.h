@@ -1,0 +1,53 @@
+/*
+ * Where frames go (--out), for render --local, render --ring and demo
+ * alike: files named by a pattern with one %d, in the format the pattern's
+ * extension names -- .exr (linear, premultiplied), .png (8-bit sRGB,
+ * straight alpha), .ppm (8-bit sRGB over the background) -- or "-", the
+ * PPM stream on standard output.  Independent of the rest of alignctl, so
+ * that its unit test links it alone.
+ */
+#ifndef ALIGNCTL_FRAMEOUT_H
+#define ALIGNCTL_FRAMEOUT_H
+
+#include <stddef.h>
+#include "align.h"
+
+enum { FRAMEOUT_STREAM, FRAMEOUT_EXR, FRAMEOUT_PNG, FRAMEOUT_PPM };
+
+/*
+ * The format of an --out value: FRAMEOUT_STREAM for "-", else that of the
+ * pattern's extension (any case).  -1 for a pattern without exactly one
+ * %d (%%, %0Nd allowed) or with another extension, msg saying what is
+ * accepted.
+ */
+int frameout_kind(const char *out, char *msg, size_t len);
+
+/* The pattern for frame i into buf; -1 if the pattern is bad or buf short. */
+int frameout_path(const char *pattern, unsigned long i, char *buf, size_t len);
+
+typedef struct frameout {
+	char out[1100];       /* "-" or the pattern */
+	int kind;
+	int half;             /* EXR: half floats */
+	float background[3];  /* linear, behind the 8-bit outputs */
+	char dir[1100];       /* the directory the last frame went to, made */
+} frameout;
+
+/*
+ * Check out and create the directories of frame 0's path (mkdir -p), so
+ * that a path that cannot be written fails before any work.  0, or a
+ * negative ALIGN_E* code with err saying why.
+ */
+int frameout_open(frameout *o, const char *out, int half,
+                  const float background[3], align_error *err);
+
+/*
+ * Frame f as number i: to the stream, or to its file (its directories made
+ * first when they differ from the last frame's), written beside it and
+ * renamed over it once complete, so a reader never sees part of a frame.
+ * 0, or a negative ALIGN_E* code with err naming the file and the problem.
+ */
+int frameout_write(frameout *o, const align_frame *f, unsigned long i,
+                   align_error *err);
+
+#endif

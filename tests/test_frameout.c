@@ -1,0 +1,170 @@
+/*
+ * alignctl's frame output (client/frameout.c): the format by extension,
+ * PNG read back with libpng to the byte, PPM files over the background,
+ * directories made as needed.
+ */
+#include <png.h>
+#include <setjmp.h>
+#include "frameutil.h"
+#include "frameout.h"
+
+/* Three pixels whose bytes are known (align_frame_srgb8's rule): linear
+ * 0.5 grey is 188; premultiplied (0.25, 0.1, 0) at alpha 0.5 is straight
+ * (0.5, 0.2, 0): 188, 124, 0 with alpha 128; nothing there is 0, 0, 0, 0. */
+static align_frame *known(void)
+{
+	static const float px[12] = {
+		0.5f, 0.5f, 0.5f, 1,
+		0.25f, 0.1f, 0, 0.5f,
+		0, 0, 0, 0,
+	};
+	align_frame *f = make(3, 1);
+	memcpy(f->rgba, px, sizeof px);
+	return f;
+}
+
+static const float bg[3] = {0, 0, 0.5f}; /* blue 0.5 -> 188 */
+
+static void test_kind(void **state)
+{
+	(void)state;
+	char msg[256] = "";
+	assert_int_equal(frameout_kind("-", msg, sizeof msg), FRAMEOUT_STREAM);
+	assert_int_equal(frameout_kind("f/%04d.exr", msg, sizeof msg), FRAMEOUT_EXR);
+	assert_int_equal(frameout_kind("a.b/f%d.PNG", msg, sizeof msg), FRAMEOUT_PNG);
+	assert_int_equal(frameout_kind("%d.ppm", msg, sizeof msg), FRAMEOUT_PPM);
+	assert_int_equal(frameout_kind("n%d/x.png", msg, sizeof msg), FRAMEOUT_PNG);
+	static const char *const bad[] = {
+		"frame%d.jpg", "frame%d", "frames.png/%d", "f.png", "f%d%d.png",
+		"f%s.png", "%d.png.gz", ".png%d",
+	};
+	for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+		msg[0] = 0;
+		if (frameout_kind(bad[i], msg, sizeof msg) != -1)
+			fail_msg("'%s' accepted", bad[i]);
+		expect_in(msg, bad[i]);
+		expect_in(msg, ".exr, .png or .ppm");
+	}
+	char p[64];
+	AOK(frameout_path("f%04d.png", 7, p, sizeof p));
+	assert_string_equal(p, "f0007.png");
+	AOK(frameout_path("%%%d.exr", 3, p, sizeof p));
+	assert_string_equal(p, "%3.exr");
+	assert_int_equal(frameout_path("f%d.png", 12345, p, 8), -1);
+}
+
+/* The PNG at path through libpng's own reader: pixels, bKGD, sRGB. */
+static void read_png(const char *path, unsigned char *px, size_t len, png_color_16 *bkgd,
+                     int *srgb)
+{
+	FILE *fp = fopen(path, "rb");
+	assert_non_null(fp);
+	png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+	png_infop info = png_create_info_struct(png);
+	assert_non_null(info);
+	if (setjmp(png_jmpbuf(png)))
+		fail_msg("libpng cannot read %s", path);
+	png_init_io(png, fp);
+	png_read_png(png, info, PNG_TRANSFORM_IDENTITY, NULL);
+	assert_int_equal(png_get_color_type(png, info), PNG_COLOR_TYPE_RGB_ALPHA);
+	assert_int_equal(png_get_bit_depth(png, info), 8);
+	size_t w = png_get_image_width(png, info), h = png_get_image_height(png, info);
+	assert_int_equal(w * h * 4, len);
+	png_bytepp rows = png_get_rows(png, info);
+	for (size_t j = 0; j < h; j++)
+		memcpy(px + j * w * 4, rows[j], w * 4);
+	png_color_16p b;
+	assert_true(png_get_bKGD(png, info, &b) != 0);
+	*bkgd = *b;
+	assert_true(png_get_sRGB(png, info, srgb) != 0);
+	png_destroy_read_struct(&png, &info, NULL);
+	fclose(fp);
+}
+
+static void test_png(void **state)
+{
+	(void)state;
+	align_frame *f = known();
+	frameout o;
+	align_error err = {0, ""};
+	char pat[256];
+	snprintf(pat, sizeof pat, "%s/png/%%02d.png", dir);
+	AOK(frameout_open(&o, pat, 0, bg, &err));
+	AOK(frameout_write(&o, f, 4, &err));
+	unsigned char px[12];
+	png_color_16 b;
+	int intent;
+	read_png(tpath("png/04.png"), px, sizeof px, &b, &intent);
+	static const unsigned char want[12] = {188, 188, 188, 255, 188, 124, 0, 128, 0, 0, 0, 0};
+	assert_memory_equal(px, want, sizeof want);
+	assert_true(b.red == 0 && b.green == 0 && b.blue == 188);
+	assert_int_equal(intent, PNG_sRGB_INTENT_PERCEPTUAL);
+	assert_int_equal(temp_files(tpath("png")), 0);
+	align_frame_destroy(f);
+}
+
+static void test_ppm_file(void **state)
+{
+	(void)state;
+	align_frame *f = known();
+	frameout o;
+	align_error err = {0, ""};
+	char pat[256];
+	snprintf(pat, sizeof pat, "%s/ppm/f%%d.ppm", dir);
+	AOK(frameout_open(&o, pat, 1, bg, &err));
+	AOK(frameout_write(&o, f, 0, &err));
+	size_t n;
+	unsigned char *got = slurp(tpath("ppm/f0.ppm"), &n);
+	/* Over (0, 0, 0.5): 188 grey; (0.25, 0.1, 0.25) is 137, 89, 137;
+	 * the background itself 0, 0, 188. */
+	static const unsigned char want[] = "P6\n3 1\n255\n"
+		"\xbc\xbc\xbc" "\x89\x59\x89" "\x00\x00\xbc";
+	assert_int_equal(n, sizeof want - 1);
+	assert_memory_equal(got, want, n);
+	free(got);
+	align_frame_destroy(f);
+}
+
+/* Missing directories, nested, are made -- also where the %d is in one. */
+static void test_dirs(void **state)
+{
+	(void)state;
+	align_frame *f = known();
+	frameout o;
+	align_error err = {0, ""};
+	char pat[256];
+	snprintf(pat, sizeof pat, "%s/a/b/c/%%d.exr", dir);
+	AOK(frameout_open(&o, pat, 0, bg, &err));
+	assert_true(exists(tpath("a/b/c")));    /* before the first frame */
+	AOK(frameout_write(&o, f, 0, &err));
+	assert_true(exists(tpath("a/b/c/0.exr")));
+
+	snprintf(pat, sizeof pat, "%s//turn%%d/x/f.png", dir);
+	AOK(frameout_open(&o, pat, 0, bg, &err));
+	for (unsigned long i = 0; i < 3; i++)
+		AOK(frameout_write(&o, f, i, &err));
+	assert_true(exists(tpath("turn0/x/f.png")) && exists(tpath("turn2/x/f.png")));
+
+	/* A file where a directory should be: named. */
+	spill(tpath("file"), (const unsigned char *)"x", 1);
+	snprintf(pat, sizeof pat, "%s/file/d/%%d.ppm", dir);
+	assert_int_equal(frameout_open(&o, pat, 0, bg, &err), ALIGN_EIO);
+	expect_in(err.msg, "cannot create the directory");
+	expect_in(err.msg, "/file for");
+
+	snprintf(pat, sizeof pat, "%s/x%%d.tif", dir);
+	assert_int_equal(frameout_open(&o, pat, 0, bg, &err), ALIGN_EINVAL);
+	expect_in(err.msg, "x%d.tif");
+	align_frame_destroy(f);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_kind),
+		cmocka_unit_test(test_png),
+		cmocka_unit_test(test_ppm_file),
+		cmocka_unit_test(test_dirs),
+	};
+	return cmocka_run_group_tests(tests, setup, teardown);
+}
