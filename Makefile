@@ -133,9 +133,9 @@ $(ALIGND): $(DMN_OBJ) $(LIBA)
 $(O)/daemon/%.o: CFLAGS += $(UV_CFLAGS)
 
 # Unit tests of client pieces also build the piece and link what it needs.
-CLIENT_SRC_test_frameout  := client/frameout.c
+CLIENT_SRC_test_frameout  := client/frameout.c client/seterr.c
 CLIENT_LIBS_test_frameout := $(PNG_LIBS)
-CLIENT_SRC_test_tfjson    := client/tfjson.c
+CLIENT_SRC_test_tfjson    := client/tfjson.c client/seterr.c
 CLIENT_LIBS_test_tfjson   := $(JSON_LIBS)
 $(O)/tests/test_frameout: $(CLIENT_SRC_test_frameout)
 $(O)/tests/test_tfjson: $(CLIENT_SRC_test_tfjson)

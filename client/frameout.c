@@ -8,27 +8,14 @@
 #include <fcntl.h>
 #include <png.h>
 #include <setjmp.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include "cli.h"
 #include "frameout.h"
-
-static int fail(align_error *err, int code, const char *fmt, ...) CLI_PRINTF(3, 4);
-
-static int fail(align_error *err, int code, const char *fmt, ...)
-{
-	va_list ap;
-	va_start(ap, fmt);
-	err->code = code;
-	vsnprintf(err->msg, sizeof err->msg, fmt, ap);
-	va_end(ap);
-	return code;
-}
+#include "seterr.h"
 
 int frameout_path(const char *pat, unsigned long i, char *buf, size_t len)
 {
@@ -88,7 +75,7 @@ static int make_dirs(frameout *o, const char *path, align_error *err)
 	const char *slash = strrchr(path, '/');
 	size_t n = slash ? (size_t)(slash - path) : 0;
 	if (n >= sizeof dir)
-		return fail(err, ALIGN_ELIMIT, "%s: path too long", path);
+		return set_err(err, ALIGN_ELIMIT, "%s: path too long", path);
 	memcpy(dir, path, n);
 	dir[n] = 0;
 	if (strcmp(dir, o->dir) == 0)
@@ -106,7 +93,7 @@ static int make_dirs(frameout *o, const char *path, align_error *err)
 		if (k < n)
 			dir[k] = '/';
 		if (bad)
-			return fail(err, ALIGN_EIO, "cannot create the directory %.*s for %s: %s",
+			return set_err(err, ALIGN_EIO, "cannot create the directory %.*s for %s: %s",
 			            (int)k, dir, path, strerror(e));
 	}
 	memcpy(o->dir, dir, n + 1);
@@ -126,7 +113,7 @@ int frameout_open(frameout *o, const char *out, int half, const float background
 	if (o->kind == FRAMEOUT_STREAM)
 		return 0;
 	if (frameout_path(out, 0, path, sizeof path))
-		return fail(err, ALIGN_EINVAL, "out '%s': path too long", out);
+		return set_err(err, ALIGN_EINVAL, "out '%s': path too long", out);
 	return make_dirs(o, path, err);
 }
 
@@ -195,7 +182,7 @@ static int fill_png(FILE *fp, const frameout *o, const align_frame *f, align_err
 	unsigned char bg[3];
 	unsigned char *px = malloc(f->w * f->h * 4);
 	png_bytep *rows = malloc(f->h * sizeof *rows);
-	int rc = !px || !rows ? fail(err, ALIGN_ENOMEM, "out of memory") : 0;
+	int rc = !px || !rows ? set_err(err, ALIGN_ENOMEM, "out of memory") : 0;
 	if (!rc)
 		rc = align_frame_srgb8(f, 4, o->background, px, err);
 	if (!rc)
@@ -206,13 +193,13 @@ static int fill_png(FILE *fp, const frameout *o, const align_frame *f, align_err
 	if (!rc && (!(png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &io, png_fail,
 	                                            png_quiet)) ||
 	            !(info = png_create_info_struct(png))))
-		rc = fail(err, ALIGN_ENOMEM, "out of memory");
+		rc = set_err(err, ALIGN_ENOMEM, "out of memory");
 	if (!rc) {
 		for (size_t j = 0; j < f->h; j++)
 			rows[j] = px + j * f->w * 4;
 		if (put_png(png, info, &io, f, rows, bg))
-			rc = io.err_no ? fail(err, ALIGN_EIO, "%s", strerror(io.err_no))
-			               : fail(err, ALIGN_EIO, "libpng: %s", io.msg);
+			rc = io.err_no ? set_err(err, ALIGN_EIO, "%s", strerror(io.err_no))
+			               : set_err(err, ALIGN_EIO, "libpng: %s", io.msg);
 	}
 	png_destroy_write_struct(&png, &info);
 	free(rows);
@@ -247,18 +234,18 @@ static int write_file(const frameout *o, const align_frame *f, const char *path,
 			close(fd);
 			unlink(tmp);
 		}
-		return fail(err, ALIGN_EIO, "%s: cannot create a temporary file beside it: %s",
+		return set_err(err, ALIGN_EIO, "%s: cannot create a temporary file beside it: %s",
 		            path, strerror(e));
 	}
 	int rc = fill(fp, o, f, err);
 	if (fclose(fp) != 0 && !rc)
-		rc = fail(err, ALIGN_EIO, "%s: %s", path, strerror(errno));
+		rc = set_err(err, ALIGN_EIO, "%s: %s", path, strerror(errno));
 	else if (rc) {
 		char why[sizeof err->msg];
 		snprintf(why, sizeof why, "%s", err->msg);
-		fail(err, rc, "%s: %s", path, why);
+		set_err(err, rc, "%s: %s", path, why);
 	} else if (rename(tmp, path) != 0)
-		rc = fail(err, ALIGN_EIO, "%s: cannot rename the finished frame onto it: %s",
+		rc = set_err(err, ALIGN_EIO, "%s: cannot rename the finished frame onto it: %s",
 		          path, strerror(errno));
 	if (rc)
 		unlink(tmp);
@@ -272,7 +259,7 @@ int frameout_write(frameout *o, const align_frame *f, unsigned long i, align_err
 	if (o->kind == FRAMEOUT_STREAM)
 		return align_frame_write_ppm(f, stdout, o->background, err);
 	if (frameout_path(o->out, i, path, sizeof path))
-		return fail(err, ALIGN_EINVAL, "out '%s': path too long", o->out);
+		return set_err(err, ALIGN_EINVAL, "out '%s': path too long", o->out);
 	if ((rc = make_dirs(o, path, err)) != 0)
 		return rc;
 	switch (o->kind) {

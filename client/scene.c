@@ -8,6 +8,7 @@
 #include "cli.h"
 #include "frameout.h"
 #include "scene.h"
+#include "tfjson.h"
 #include "volsrc.h"
 
 void scene_defaults(scene *s)
@@ -279,7 +280,13 @@ align_tf *scene_load_tf(const scene *s, const align_volume *v)
 	align_tf *tf = NULL;
 	align_error err = {0, ""};
 	int rc;
-	if (s->tf[0]) {
+	if (s->tf[0] && tfjson_is_json(s->tf)) {
+		char note[512];
+		if ((rc = tfjson_read(s->tf, &tf, note, sizeof note, &err)) == 0 && note[0])
+			fprintf(stderr, "alignctl: note: %s\n", note);
+		if (rc) /* err names the file */
+			return cli_error("%s", err.msg), NULL;
+	} else if (s->tf[0]) {
 		rc = align_tf_read(s->tf, &tf, &err);
 	} else {
 		double lo, hi;

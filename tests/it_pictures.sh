@@ -2,7 +2,8 @@
 # Pictures anyone can open: --out picks EXR, PNG or PPM by extension and
 # refuses anything else; the 8-bit outputs are sRGB over the background
 # (known bytes from a volume that is opaque 0.5 grey at once); missing
-# directories are made.
+# directories are made.  --tf reads ParaView's JSON presets: the same
+# frames as the same transfer function written as text.
 set -u
 A=${ALIGNCTL:?}
 tmp=$(mktemp -d)
@@ -61,6 +62,42 @@ printf 'volume phantom:dot:8\nout x%%d.bmp\n' >"$tmp/s.scene"
 : >"$tmp/file"
 echo 0 | R --out "$tmp/file/%d.png" 2>"$tmp/err"
 [ $? -eq 1 ] && grep -q "cannot create the directory .*/file for" "$tmp/err" && ok || no "dir over a file: $(cat "$tmp/err")"
+
+# A ParaView preset, as its Export writes one, and the same function as
+# text: colour and opacity points merged where either has one.
+cat >"$tmp/glow.json" <<'JSON'
+[
+   {
+      "ColorSpace" : "RGB",
+      "Name" : "glow",
+      "NanColor" : [ 1, 1, 0 ],
+      "Points" : [ 0, 0, 0.5, 0, 0.5, 0.25, 0.5, 0, 1, 0.75, 0.5, 0 ],
+      "RGBPoints" : [ 0, 0, 0, 1, 0.25, 0, 1, 0, 0.75, 1, 0.5, 0 ]
+   }
+]
+JSON
+cat >"$tmp/glow.tf" <<'TF'
+0    0    0    1  0
+0.25 0    1    0  0.125
+0.5  0.5  0.75 0  0.25
+0.75 1    0.5  0  0.5
+1    1    0.5  0  0.75
+TF
+cp "$tmp/glow.json" "$tmp/glow.preset"  # no extension: read by its first byte
+for tf in glow.tf glow.json glow.preset; do
+	echo "30 20" | "$A" render --local --volume phantom:marschner-lobb:24 --sampling trilinear \
+		--tf "$tmp/$tf" --out "$tmp/j/$tf%d.exr" 2>"$tmp/err" || no "--tf $tf: $(cat "$tmp/err")"
+done
+cmp -s "$tmp/j/glow.tf0.exr" "$tmp/j/glow.json0.exr" && cmp -s "$tmp/j/glow.tf0.exr" "$tmp/j/glow.preset0.exr" &&
+	ok || no "the ParaView preset renders other frames than the same function as text"
+sed 's/"RGB"/"Diverging"/' "$tmp/glow.json" >"$tmp/div.json"
+echo 0 | "$A" render --local --volume phantom:marschner-lobb:24 --tf "$tmp/div.json" --out "$tmp/j/d%d.exr" 2>"$tmp/err" &&
+	grep -q "note: .*div.json: ColorSpace 'Diverging' is interpolated in RGB" "$tmp/err" && ok ||
+	no "non-RGB colour space: $(cat "$tmp/err")"
+# Bad JSON: the file, line and column.
+sed '5s/\]/,]/' "$tmp/glow.json" >"$tmp/bad.json"
+echo 0 | "$A" render --local --volume phantom:marschner-lobb:24 --tf "$tmp/bad.json" --out - 2>"$tmp/err" >/dev/null
+[ $? -eq 1 ] && grep -q "bad.json:5:[0-9]*: " "$tmp/err" && ok || no "bad JSON: $(cat "$tmp/err")"
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
