@@ -43,7 +43,7 @@ static void usage(FILE *f)
 	           "Starts P alignd processes on 127.0.0.1 (default 4), submits an N^3\n"
 	           "Marschner-Lobb phantom (default 128), renders F frames of a full turn at\n"
 	           "pitch 20 with a light over the ring (default 120) into DIR/NNNN.exr\n"
-	           "(default ./demo-frames), prints a summary and stops the ring.\n");
+	           "(default ./demo-frames, made if missing), prints a summary and stops the ring.\n");
 }
 
 static const char demo_tf[] =
