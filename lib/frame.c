@@ -121,19 +121,22 @@ static unsigned char srgb_byte(const srgb_table *s, double c)
 	return (unsigned char)k;
 }
 
-/* The background, NULL for black, checked; NULL after filling *err. */
-static const float *background_of(const float bg[3], align_error *err)
+/* The frame's values and the background (NULL: black, into *bg) checked.
+ * FLT_MAX: infinities are refused too, not clamped. */
+static int check(const align_frame *f, const float background[3],
+                 const float **bg, align_error *err)
 {
 	static const float black[3] = {0, 0, 0};
-	if (!bg)
-		return black;
+	int rc = align__frame_check(f, FLT_MAX, err);
+	if (rc < 0)
+		return rc;
+	*bg = background ? background : black;
 	for (int k = 0; k < 3; k++)
-		if (!(bg[k] >= 0 && bg[k] <= 1)) {
-			align__fail(err, ALIGN_ERANGE, "background component %d (%g) "
-			            "is outside [0, 1]", k, (double)bg[k]);
-			return NULL;
-		}
-	return bg;
+		if (!((*bg)[k] >= 0 && (*bg)[k] <= 1))
+			return align__fail(err, ALIGN_ERANGE, "background component "
+			                   "%d (%g) is outside [0, 1]", k,
+			                   (double)(*bg)[k]);
+	return 0;
 }
 
 /* align_frame_srgb8() on arguments already checked. */
@@ -167,13 +170,10 @@ int align_frame_srgb8(const align_frame *f, int channels,
 	if (channels != 3 && channels != 4)
 		return align__fail(err, ALIGN_EINVAL, "channels must be 3 or 4, "
 		                   "not %d", channels);
-	/* FLT_MAX: infinities are refused too, not clamped. */
-	int rc = align__frame_check(f, FLT_MAX, err);
+	const float *bg;
+	int rc = check(f, background, &bg, err);
 	if (rc < 0)
 		return rc;
-	const float *bg = background_of(background, err);
-	if (!bg)
-		return ALIGN_ERANGE;
 	encode(f, channels, bg, out);
 	return 0;
 }
@@ -183,12 +183,10 @@ int align_frame_write_ppm(const align_frame *f, FILE *out,
 {
 	if (!out)
 		return align__fail(err, ALIGN_EINVAL, "NULL stream");
-	int rc = align__frame_check(f, FLT_MAX, err);
+	const float *bg;
+	int rc = check(f, background, &bg, err);
 	if (rc < 0)
 		return rc;
-	const float *bg = background_of(background, err);
-	if (!bg)
-		return ALIGN_ERANGE;
 	size_t n = f->w * f->h * 3;
 	unsigned char *px = malloc(n);
 	if (!px)

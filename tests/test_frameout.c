@@ -25,6 +25,19 @@ static align_frame *known(void)
 
 static const float bg[3] = {0, 0, 0.5f}; /* blue 0.5 -> 188 */
 
+/* known() as frame i of the pattern dir/rel, through frameout. */
+static void put(const char *rel, int half, unsigned long i)
+{
+	align_frame *f = known();
+	frameout o;
+	align_error err = {0, ""};
+	char pat[256];
+	snprintf(pat, sizeof pat, "%s/%s", dir, rel);
+	AOK(frameout_open(&o, pat, half, bg, &err));
+	AOK(frameout_write(&o, f, i, &err));
+	align_frame_destroy(f);
+}
+
 static void test_kind(void **state)
 {
 	(void)state;
@@ -84,13 +97,7 @@ static void read_png(const char *path, unsigned char *px, size_t len, png_color_
 static void test_png(void **state)
 {
 	(void)state;
-	align_frame *f = known();
-	frameout o;
-	align_error err = {0, ""};
-	char pat[256];
-	snprintf(pat, sizeof pat, "%s/png/%%02d.png", dir);
-	AOK(frameout_open(&o, pat, 0, bg, &err));
-	AOK(frameout_write(&o, f, 4, &err));
+	put("png/%02d.png", 0, 4);
 	unsigned char px[12];
 	png_color_16 b;
 	int intent;
@@ -100,19 +107,12 @@ static void test_png(void **state)
 	assert_true(b.red == 0 && b.green == 0 && b.blue == 188);
 	assert_int_equal(intent, PNG_sRGB_INTENT_PERCEPTUAL);
 	assert_int_equal(temp_files(tpath("png")), 0);
-	align_frame_destroy(f);
 }
 
 static void test_ppm_file(void **state)
 {
 	(void)state;
-	align_frame *f = known();
-	frameout o;
-	align_error err = {0, ""};
-	char pat[256];
-	snprintf(pat, sizeof pat, "%s/ppm/f%%d.ppm", dir);
-	AOK(frameout_open(&o, pat, 1, bg, &err));
-	AOK(frameout_write(&o, f, 0, &err));
+	put("ppm/f%d.ppm", 1, 0);
 	size_t n;
 	unsigned char *got = slurp(tpath("ppm/f0.ppm"), &n);
 	/* Over (0, 0, 0.5): 188 grey; (0.25, 0.1, 0.25) is 137, 89, 137;
@@ -122,7 +122,6 @@ static void test_ppm_file(void **state)
 	assert_int_equal(n, sizeof want - 1);
 	assert_memory_equal(got, want, n);
 	free(got);
-	align_frame_destroy(f);
 }
 
 /* Missing directories, nested, are made -- also where the %d is in one. */

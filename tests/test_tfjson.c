@@ -43,6 +43,15 @@ static void same_as_text(const align_tf *tf, const char *text)
 	align_tf_destroy(t);
 }
 
+/* The preset json, written to name, reads as the text function. */
+static void json_is_text(const char *name, const char *json, const char *text)
+{
+	char note[256];
+	align_tf *tf = read_ok(preset(name, json), note, sizeof note);
+	same_as_text(tf, text);
+	align_tf_destroy(tf);
+}
+
 /* As ParaView 5 exports one: an array holding one preset. */
 static const char exported[] =
 	"[\n"
@@ -78,21 +87,15 @@ static void test_exported(void **state)
 static void test_merge(void **state)
 {
 	(void)state;
-	char note[256];
-	align_tf *tf = read_ok(preset("m.json",
-		"{\"RGBPoints\": [0, 0, 0, 0,  2, 1, 0.5, 0,  2, 0, 0, 1,  4, 0, 1, 1],"
-		" \"Points\": [1, 0, 0.5, 0,  3, 1, 0.5, 0]}"), note, sizeof note);
 	/* Opacity 0 up to 1, 0.5 at 2, 1 from 3; colour from 0 to 2, a step
 	 * at 2, on to 4: at 1 half of (1, 0.5, 0), at 3 half of the last. */
-	same_as_text(tf, "0 0 0 0 0\n1 0.5 0.25 0 0\n2 1 0.5 0 0.5\n2 0 0 1 0.5\n"
-	                 "3 0 0.5 1 1\n4 0 1 1 1\n");
-	align_tf_destroy(tf);
-
+	json_is_text("m.json",
+		"{\"RGBPoints\": [0, 0, 0, 0,  2, 1, 0.5, 0,  2, 0, 0, 1,  4, 0, 1, 1],"
+		" \"Points\": [1, 0, 0.5, 0,  3, 1, 0.5, 0]}",
+		"0 0 0 0 0\n1 0.5 0.25 0 0\n2 1 0.5 0 0.5\n2 0 0 1 0.5\n3 0 0.5 1 1\n4 0 1 1 1\n");
 	/* No "Points": opacity ramps from 0 to 1 over the colours' range. */
-	tf = read_ok(preset("r.json", "[{\"RGBPoints\": [10, 1, 0, 0, 20, 0, 0, 1, 30, 0, 1, 0]}]"),
-	             note, sizeof note);
-	same_as_text(tf, "10 1 0 0 0\n20 0 0 1 0.5\n30 0 1 0 1\n");
-	align_tf_destroy(tf);
+	json_is_text("r.json", "[{\"RGBPoints\": [10, 1, 0, 0, 20, 0, 0, 1, 30, 0, 1, 0]}]",
+	             "10 1 0 0 0\n20 0 0 1 0.5\n30 0 1 0 1\n");
 }
 
 static void test_midpoint_sharpness(void **state)
@@ -100,22 +103,19 @@ static void test_midpoint_sharpness(void **state)
 	(void)state;
 	char note[256];
 	/* Sharpness 0 with midpoint 0.25: linear through 0.5 at x = 1. */
-	align_tf *tf = read_ok(preset("k.json", "{\"RGBPoints\": [0, 1, 1, 1, 4, 1, 1, 1],"
-	                               " \"Points\": [0, 0, 0.25, 0, 4, 1, 0.5, 0]}"),
-	                       note, sizeof note);
-	same_as_text(tf, "0 1 1 1 0\n1 1 1 1 0.5\n4 1 1 1 1\n");
-	align_tf_destroy(tf);
-
+	json_is_text("k.json", "{\"RGBPoints\": [0, 1, 1, 1, 4, 1, 1, 1],"
+	             " \"Points\": [0, 0, 0.25, 0, 4, 1, 0.5, 0]}",
+	             "0 1 1 1 0\n1 1 1 1 0.5\n4 1 1 1 1\n");
 	/* Sharpness 1: a step at the midpoint, the later value from it on. */
-	tf = read_ok(preset("s.json", "{\"RGBPoints\": [0, 1, 1, 1, 4, 1, 1, 1],"
-	                     " \"Points\": [0, 0.25, 0.75, 1, 4, 1, 0.5, 0]}"), note, sizeof note);
-	same_as_text(tf, "0 1 1 1 0.25\n3 1 1 1 0.25\n3 1 1 1 1\n4 1 1 1 1\n");
-	align_tf_destroy(tf);
+	json_is_text("s.json", "{\"RGBPoints\": [0, 1, 1, 1, 4, 1, 1, 1],"
+	             " \"Points\": [0, 0.25, 0.75, 1, 4, 1, 0.5, 0]}",
+	             "0 1 1 1 0.25\n3 1 1 1 0.25\n3 1 1 1 1\n4 1 1 1 1\n");
 
 	/* In between: vtkPiecewiseFunction's curve, sampled; these values are
 	 * its formula's (midpoint 0.3, sharpness 0.8) at t = 0.25, 0.4, 0.5. */
-	tf = read_ok(preset("c.json", "{\"RGBPoints\": [0, 1, 1, 1, 1, 1, 1, 1],"
-	                     " \"Points\": [0, 0, 0.3, 0.8, 1, 1, 0.5, 0]}"), note, sizeof note);
+	align_tf *tf = read_ok(preset("c.json", "{\"RGBPoints\": [0, 1, 1, 1, 1, 1, 1, 1],"
+	                              " \"Points\": [0, 0, 0.3, 0.8, 1, 1, 0.5, 0]}"),
+	                       note, sizeof note);
 	assert_int_equal(align_tf_points(tf), 2 + 2 * 64 - 1);
 	static const double t[][2] = {{0.25, 0.04046137588939124}, {0.4, 0.940721139017405},
 	                              {0.5, 0.9937770995200439}, {0.3, 0.5}};
