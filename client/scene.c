@@ -6,7 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
+#include "frameout.h"
 #include "scene.h"
+#include "tfjson.h"
 #include "volsrc.h"
 
 void scene_defaults(scene *s)
@@ -79,10 +81,10 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 		if (path_set(s->angles, sizeof s->angles, v, base))
 			BAD("angles path too long");
 	} else if (strcmp(key, "out") == 0) {
-		char probe[1100];
-		if (path_set(s->out, sizeof s->out, v, base) ||
-		    (strcmp(s->out, "-") && scene_out_path(s->out, 0, probe, sizeof probe)))
-			BAD("out '%s': want '-' or a path with one %%d (e.g. frames/%%04d.exr)", v);
+		if (path_set(s->out, sizeof s->out, v, base))
+			BAD("out path too long");
+		if (frameout_kind(s->out, msg, ml) < 0)
+			return -1;
 	} else if (strcmp(key, "raw") == 0) {
 		char t[16] = "", e[8] = "";
 		unsigned long long a, b, cc;
@@ -244,41 +246,6 @@ int scene_read(scene *s, const char *path)
 	return rc;
 }
 
-int scene_out_path(const char *pat, unsigned long i, char *buf, size_t len)
-{
-	/* Exactly one %[0]N d conversion and %% escapes: never a format string
-	 * handed to printf as it came. */
-	size_t o = 0;
-	int convs = 0;
-	for (const char *p = pat; *p; p++) {
-		char tmp[32];
-		const char *add = tmp;
-		size_t n;
-		if (*p != '%') {
-			tmp[0] = *p, tmp[1] = 0;
-		} else if (p[1] == '%') {
-			tmp[0] = '%', tmp[1] = 0;
-			p++;
-		} else {
-			const char *q = p + 1;
-			int zero = *q == '0', width = 0;
-			while (isdigit((unsigned char)*q) && width < 100)
-				width = width * 10 + (*q++ - '0');
-			if (*q != 'd' || width > 20 || convs++)
-				return -1;
-			snprintf(tmp, sizeof tmp, zero ? "%0*lu" : "%*lu", width, i);
-			p = q;
-		}
-		n = strlen(add);
-		if (o + n >= len)
-			return -1;
-		memcpy(buf + o, add, n);
-		o += n;
-	}
-	buf[o] = 0;
-	return convs == 1 ? 0 : -1;
-}
-
 align_volume *scene_load_volume(const scene *s)
 {
 	align_volume *v = NULL;
@@ -313,7 +280,13 @@ align_tf *scene_load_tf(const scene *s, const align_volume *v)
 	align_tf *tf = NULL;
 	align_error err = {0, ""};
 	int rc;
-	if (s->tf[0]) {
+	if (s->tf[0] && tfjson_is_json(s->tf)) {
+		char note[512];
+		if ((rc = tfjson_read(s->tf, &tf, note, sizeof note, &err)) == 0 && note[0])
+			fprintf(stderr, "alignctl: note: %s\n", note);
+		if (rc) /* err names the file */
+			return cli_error("%s", err.msg), NULL;
+	} else if (s->tf[0]) {
 		rc = align_tf_read(s->tf, &tf, &err);
 	} else {
 		double lo, hi;
