@@ -147,7 +147,7 @@ int cmd_demo(int argc, char **argv)
 	snprintf(outpat + o, sizeof outpat - o, "/%%04d.exr");
 	frameout fo;
 	align_error err = {0, ""};
-	if (frameout_open(&fo, outpat, 0, (const float[3]){0, 0, 0}, &err))
+	if (frameout_open(&fo, outpat, 0, FRAMEOUT_EXR_DEFAULT, (const float[3]){0, 0, 0}, &err))
 		return cli_error("demo: %s", err.msg);
 	char dir[512];
 	const char *tmp = getenv("TMPDIR");

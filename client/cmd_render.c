@@ -53,6 +53,8 @@ static void render_usage(FILE *f)
 	  "  --nodes P            simulated processing units (default 1)\n"
 	  "  --partition slab|cyclic   (default slab)\n"
 	  "  --half               half-float EXR (default float; PNG and PPM ignore it)\n"
+	  "  --exr-compression C  none, rle (default: cheap, shrinks the empty space), zips,\n"
+	  "                       zip or piz (smaller files, slower to write)\n"
 	  "  --stats              per frame on stderr: align, render, warp times; samples\n"
 	  "                       taken and skipped; bytes shifted (ring: and per node, the\n"
 	  "                       alignment bytes it sent right and left, tile bytes right)\n"
@@ -66,7 +68,7 @@ static void render_usage(FILE *f)
 static const char *const valued[] = {
 	"volume", "raw", "spacing", "angles", "tf", "sampling", "samples", "classify", "mode",
 	"light", "shading", "ert", "opacity-unit", "skip", "size", "zoom", "background", "nodes", "partition",
-	"out", NULL,
+	"exr-compression", "out", NULL,
 };
 
 static int is_valued(const char *k)
@@ -91,6 +93,7 @@ static int run(scene *s)
 	align_tf *tf = v ? scene_load_tf(s, v) : NULL;
 	align_renderer *r = NULL;
 	align_frame *f = NULL;
+	frameout fo = {.q = NULL};
 	FILE *in = NULL;
 	char *line = NULL;
 	size_t cap = 0;
@@ -110,9 +113,9 @@ static int run(scene *s)
 		cli_align_error(e, "frame");
 		goto out;
 	}
-	frameout fo;
 	align_error oerr = {0, ""};
-	if (frameout_open(&fo, s->out, s->half, s->background, &oerr)) {
+	if (frameout_open(&fo, s->out, s->half, s->exr_compression, s->background, &oerr) ||
+	    frameout_start(&fo, &oerr)) {
 		cli_error("%s", oerr.msg);
 		goto out;
 	}
@@ -144,8 +147,8 @@ static int run(scene *s)
 			bad = 1;
 			continue;
 		}
-		if ((e = frameout_write(&fo, f, frame, &err)) != 0) {
-			cli_error("frame %lu: %s", frame, err.msg[0] ? err.msg : align_strerror(e));
+		if (frameout_write(&fo, f, frame, &err) != 0) {
+			cli_error("%s", err.msg);
 			rc = CLI_FAIL;
 			break;
 		}
@@ -163,7 +166,13 @@ static int run(scene *s)
 	}
 	if (bad && rc == CLI_OK)
 		rc = CLI_FAIL;
-out:
+out:;
+	/* The frames still being written: a late failure fails the run. */
+	align_error cerr = {0, ""};
+	if (frameout_close(&fo, &cerr) != 0 && rc != CLI_USAGE) {
+		cli_error("%s", cerr.msg);
+		rc = CLI_FAIL;
+	}
 	free(line);
 	if (in && in != stdin)
 		fclose(in);

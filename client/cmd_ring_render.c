@@ -146,9 +146,8 @@ static int put_frame(frameout *o, const align_msg *m, const view *v, align_frame
 	align_wire_floats_get(m->u.frame.bulk + (size_t)m->u.frame.count * ALIGN_WIRE_RREC,
 	                      (*f)->rgba, w * h * 4);
 	align_error err = {0, ""};
-	int e = frameout_write(o, *f, v->index, &err);
-	if (e)
-		return cli_error("frame %lu: %s", v->index, err.msg[0] ? err.msg : align_strerror(e));
+	if (frameout_write(o, *f, v->index, &err))
+		return cli_error("%s", err.msg);
 	return CLI_OK;
 }
 
@@ -280,7 +279,7 @@ int render_ring(scene *s, const ring_render *rr)
 	align_volume *v = NULL;
 	align_tf *tf = NULL;
 	ringclient c;
-	frameout o;
+	frameout o = {.q = NULL};
 	align_error err = {0, ""};
 	int rc = CLI_FAIL, connected = 0;
 	lines *l = calloc(1, sizeof *l);
@@ -299,7 +298,8 @@ int render_ring(scene *s, const ring_render *rr)
 	}
 	if ((s->volume[0] && !(v = scene_load_volume(s))) || !(tf = scene_load_tf(s, v)))
 		goto out;
-	if (frameout_open(&o, s->out, s->half, s->background, &err)) {
+	if (frameout_open(&o, s->out, s->half, s->exr_compression, s->background, &err) ||
+	    frameout_start(&o, &err)) {
 		cli_error("%s", err.msg);
 		goto out;
 	}
@@ -322,11 +322,20 @@ int render_ring(scene *s, const ring_render *rr)
 	}
 	double t = now();
 	rc = stream(&c, s, rr, l, &o);
+	/* The last frames are still being written: they count, and can fail. */
+	if (frameout_close(&o, &err) != 0) {
+		cli_error("%s", err.msg);
+		rc = CLI_FAIL;
+	}
 	if (rr->tot)
 		rr->tot->seconds += now() - t, rr->tot->nodes = c.nodes;
 	if (rc == CLI_OK && l->bad)
 		rc = CLI_FAIL;
 out:
+	if (frameout_close(&o, &err) != 0) {
+		cli_error("%s", err.msg);
+		rc = CLI_FAIL;
+	}
 	if (connected)
 		rc_close(&c);
 	if (l->fd > STDIN_FILENO)

@@ -7,6 +7,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <png.h>
+#include <pthread.h>
 #include <setjmp.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -100,15 +101,28 @@ static int make_dirs(frameout *o, const char *path, align_error *err)
 	return 0;
 }
 
-int frameout_open(frameout *o, const char *out, int half, const float background[3],
-                  align_error *err)
+const char *const frameout_compressions[] = {"none", "rle", "zips", "zip", "piz", NULL};
+
+int frameout_compression(const char *name)
+{
+	for (int k = 0; frameout_compressions[k]; k++)
+		if (strcmp(name, frameout_compressions[k]) == 0)
+			return k;
+	return -1;
+}
+
+int frameout_open(frameout *o, const char *out, int half, int compression,
+                  const float background[3], align_error *err)
 {
 	char path[sizeof o->out + 32];
 	memset(o, 0, sizeof *o);
 	if ((o->kind = frameout_kind(out, err->msg, sizeof err->msg)) < 0)
 		return err->code = ALIGN_EINVAL;
+	if (compression < ALIGN_EXR_NONE || compression > ALIGN_EXR_PIZ)
+		return set_err(err, ALIGN_EINVAL, "unknown EXR compression %d", compression);
 	snprintf(o->out, sizeof o->out, "%s", out);
 	o->half = half;
+	o->compression = compression;
 	memcpy(o->background, background, sizeof o->background);
 	if (o->kind == FRAMEOUT_STREAM)
 		return 0;
@@ -252,19 +266,146 @@ static int write_file(const frameout *o, const align_frame *f, const char *path,
 	return rc;
 }
 
-int frameout_write(frameout *o, const align_frame *f, unsigned long i, align_error *err)
+/* Frame f as number i, now, in the calling thread. */
+static int write_now(frameout *o, const align_frame *f, unsigned long i, align_error *err)
 {
 	char path[sizeof o->out + 32];
 	int rc;
-	if (o->kind == FRAMEOUT_STREAM)
-		return align_frame_write_ppm(f, stdout, o->background, err);
-	if (frameout_path(o->out, i, path, sizeof path))
-		return set_err(err, ALIGN_EINVAL, "out '%s': path too long", o->out);
-	if ((rc = make_dirs(o, path, err)) != 0)
-		return rc;
-	switch (o->kind) {
-	case FRAMEOUT_EXR: return align_frame_write_exr(f, path, o->half, err);
-	case FRAMEOUT_PNG: return write_file(o, f, path, fill_png, err);
-	default:           return write_file(o, f, path, fill_ppm, err);
+	if (o->kind == FRAMEOUT_STREAM) {
+		rc = align_frame_write_ppm(f, stdout, o->background, err);
+		if (!rc && fflush(stdout) != 0)
+			rc = set_err(err, ALIGN_EIO, "standard output: %s", strerror(errno));
+	} else if (frameout_path(o->out, i, path, sizeof path)) {
+		rc = set_err(err, ALIGN_EINVAL, "out '%s': path too long", o->out);
+	} else if ((rc = make_dirs(o, path, err)) == 0) {
+		switch (o->kind) {
+		case FRAMEOUT_EXR:
+			rc = align_frame_write_exr_as(f, path, o->half, o->compression, err);
+			break;
+		case FRAMEOUT_PNG: rc = write_file(o, f, path, fill_png, err); break;
+		default:           rc = write_file(o, f, path, fill_ppm, err); break;
+		}
 	}
+	if (rc) {
+		char why[sizeof err->msg];
+		snprintf(why, sizeof why, "%s", err->msg[0] ? err->msg : align_strerror(rc));
+		set_err(err, rc, "frame %lu: %s", i, why);
+	}
+	return rc;
+}
+
+/* ---- The writer thread: two buffers, filled by frameout_write() and
+ * emptied in order.  Two are enough: one being written while the next
+ * frame renders into the other; a third would only hold memory. */
+
+#define NSLOT 2
+
+struct frameout_q {
+	pthread_t th;
+	pthread_mutex_t mu;
+	pthread_cond_t cv;
+	align_frame *slot[NSLOT];
+	unsigned long index[NSLOT];
+	size_t head, count; /* the next to write; how many wait */
+	int stop, rc;
+	align_error err;    /* the first failure */
+};
+
+static void *writer(void *arg)
+{
+	frameout *o = arg;
+	frameout_q *q = o->q;
+	pthread_mutex_lock(&q->mu);
+	for (;;) {
+		while (q->count == 0 && !q->stop)
+			pthread_cond_wait(&q->cv, &q->mu);
+		if (q->count == 0)
+			break;
+		size_t h = q->head;
+		pthread_mutex_unlock(&q->mu);
+		align_error e = {0, ""};
+		/* Once a frame failed the rest are dropped: the caller stops. */
+		int rc = q->rc ? 0 : write_now(o, q->slot[h], q->index[h], &e);
+		pthread_mutex_lock(&q->mu);
+		if (rc && !q->rc)
+			q->rc = rc, q->err = e;
+		q->head = (h + 1) % NSLOT;
+		q->count--;
+		pthread_cond_broadcast(&q->cv);
+	}
+	pthread_mutex_unlock(&q->mu);
+	return NULL;
+}
+
+int frameout_start(frameout *o, align_error *err)
+{
+	frameout_q *q = calloc(1, sizeof *q);
+	if (!q)
+		return set_err(err, ALIGN_ENOMEM, "out of memory");
+	pthread_mutex_init(&q->mu, NULL);
+	pthread_cond_init(&q->cv, NULL);
+	o->q = q;
+	if (pthread_create(&q->th, NULL, writer, o) != 0) {
+		o->q = NULL;
+		pthread_cond_destroy(&q->cv);
+		pthread_mutex_destroy(&q->mu);
+		free(q);
+		return set_err(err, ALIGN_ENOMEM, "cannot start the frame writer thread");
+	}
+	return 0;
+}
+
+int frameout_write(frameout *o, const align_frame *f, unsigned long i, align_error *err)
+{
+	frameout_q *q = o->q;
+	if (!q)
+		return write_now(o, f, i, err);
+	pthread_mutex_lock(&q->mu);
+	while (q->count == NSLOT && !q->rc)
+		pthread_cond_wait(&q->cv, &q->mu);
+	int rc = q->rc;
+	if (rc)
+		*err = q->err;
+	pthread_mutex_unlock(&q->mu);
+	if (rc)
+		return rc;
+	/* The slot past the waiting ones is the caller's until published. */
+	size_t t = (q->head + q->count) % NSLOT;
+	align_frame *s = q->slot[t];
+	if (!s || s->w != f->w || s->h != f->h) {
+		align_frame_destroy(s);
+		q->slot[t] = NULL;
+		if ((rc = align_frame_create(&q->slot[t], f->w, f->h)) != 0)
+			return set_err(err, rc, "frame %lu: out of memory", i);
+		s = q->slot[t];
+	}
+	memcpy(s->rgba, f->rgba, f->w * f->h * 4 * sizeof *f->rgba);
+	pthread_mutex_lock(&q->mu);
+	q->index[t] = i;
+	q->count++;
+	pthread_cond_broadcast(&q->cv);
+	pthread_mutex_unlock(&q->mu);
+	return 0;
+}
+
+int frameout_close(frameout *o, align_error *err)
+{
+	frameout_q *q = o->q;
+	if (!q)
+		return 0;
+	pthread_mutex_lock(&q->mu);
+	q->stop = 1;
+	pthread_cond_broadcast(&q->cv);
+	pthread_mutex_unlock(&q->mu);
+	pthread_join(q->th, NULL);
+	int rc = q->rc;
+	if (rc)
+		*err = q->err;
+	for (int k = 0; k < NSLOT; k++)
+		align_frame_destroy(q->slot[k]);
+	pthread_cond_destroy(&q->cv);
+	pthread_mutex_destroy(&q->mu);
+	free(q);
+	o->q = NULL;
+	return rc;
 }

@@ -18,6 +18,7 @@ void scene_defaults(scene *s)
 	s->zoom = 1;
 	s->nodes = 1;
 	s->partition = ALIGN_PART_SLAB;
+	s->exr_compression = FRAMEOUT_EXR_DEFAULT;
 	strcpy(s->angles, "-");
 }
 
@@ -158,6 +159,9 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 	} else if (strcmp(key, "partition") == 0) {
 		if (pick(v, part, &s->partition))
 			BAD("partition '%s': want slab or cyclic", v);
+	} else if (strcmp(key, "exr-compression") == 0) {
+		if ((s->exr_compression = frameout_compression(v)) < 0)
+			BAD("exr-compression '%s': want none, rle, zips, zip or piz", v);
 	} else if (strcmp(key, "half") == 0) {
 		if (pick(v, onoff, &c))
 			BAD("half '%s': want on or off", v);

@@ -23,6 +23,7 @@ typedef struct scene {
 	unsigned nodes;
 	int partition;
 	int half;
+	int exr_compression;      /* ALIGN_EXR_* (frameout.h) */
 	int stats;
 } scene;
 

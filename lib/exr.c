@@ -125,7 +125,7 @@ static int open_temp(const char *path, char **name, int *fd, int *err_no)
 
 /* Define the part and write the header (the context's pixel setup). */
 static exr_result_t write_header(exr_context_t c, const align_frame *f,
-                                 int half)
+                                 int half, exr_compression_t comp)
 {
 	static const char *const chan[4] = {"R", "G", "B", "A"};
 	exr_pixel_type_t pt = half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
@@ -133,7 +133,7 @@ static exr_result_t write_header(exr_context_t c, const align_frame *f,
 	exr_result_t rv = exr_add_part(c, NULL, EXR_STORAGE_SCANLINE, &part);
 	if (rv == EXR_ERR_SUCCESS)
 		rv = exr_initialize_required_attr_simple(
-			c, part, (int32_t)f->w, (int32_t)f->h, EXR_COMPRESSION_ZIP);
+			c, part, (int32_t)f->w, (int32_t)f->h, comp);
 	for (int k = 0; k < 4 && rv == EXR_ERR_SUCCESS; k++)
 		rv = exr_add_channel(c, part, chan[k], pt,
 		                     k == 3 ? EXR_PERCEPTUALLY_LINEAR :
@@ -210,6 +210,19 @@ static exr_result_t write_pixels(exr_context_t c, const align_frame *f)
 int align_frame_write_exr(const align_frame *f, const char *path, int half,
                           align_error *err)
 {
+	return align_frame_write_exr_as(f, path, half, ALIGN_EXR_ZIP, err);
+}
+
+int align_frame_write_exr_as(const align_frame *f, const char *path, int half,
+                             int compression, align_error *err)
+{
+	static const exr_compression_t comps[] = {
+		EXR_COMPRESSION_NONE, EXR_COMPRESSION_RLE, EXR_COMPRESSION_ZIPS,
+		EXR_COMPRESSION_ZIP, EXR_COMPRESSION_PIZ,
+	};
+	if (compression < 0 || compression > ALIGN_EXR_PIZ)
+		return align__fail(err, ALIGN_EINVAL, "unknown EXR compression %d",
+		                   compression);
 	if (!path || !path[0])
 		return align__fail(err, ALIGN_EINVAL, "NULL or empty path");
 	if (half != 0 && half != 1)
@@ -239,7 +252,7 @@ int align_frame_write_exr(const align_frame *f, const char *path, int half,
 	exr_result_t rv = exr_start_write(&c, tmp, EXR_WRITE_FILE_DIRECTLY,
 	                                  &init);
 	if (rv == EXR_ERR_SUCCESS)
-		rv = write_header(c, f, half);
+		rv = write_header(c, f, half, comps[compression]);
 	if (rv == EXR_ERR_SUCCESS)
 		rv = write_pixels(c, f);
 	/* exr_finish() writes the chunk offset table: it can fail too. */

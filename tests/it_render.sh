@@ -20,7 +20,14 @@ mkdir "$tmp/f"
 	--out "$tmp/f/%03d.exr" 2>"$tmp/err" && ok || no "render from a pipe: $(cat "$tmp/err")"
 [ "$(ls "$tmp/f" | wc -l)" -eq 4 ] && ok || no "expected 4 frames, got $(ls "$tmp/f")"
 exrheader "$tmp/f/003.exr" >"$tmp/hdr" 2>&1 && ok || no "exrheader rejects the frame"
-grep -q 'zip' "$tmp/hdr" && grep -q '(0 0) - (41 41)' "$tmp/hdr" && ok || no "EXR header: $(cat "$tmp/hdr")"
+grep -q 'compression.*run-length' "$tmp/hdr" && grep -q '(0 0) - (41 41)' "$tmp/hdr" && ok ||
+	no "EXR header (rle by default): $(cat "$tmp/hdr")"
+# On request, zip; an unknown compression is a usage error.
+echo 10 | "$A" render --local --volume "$tmp/s.nrrd" --exr-compression zip --out "$tmp/z%d.exr" &&
+	exrheader "$tmp/z0.exr" | grep -q 'compression.*zip' && ok || no "--exr-compression zip"
+echo 10 | "$A" render --local --volume "$tmp/s.nrrd" --exr-compression lzw --out "$tmp/z%d.exr" \
+	2>"$tmp/err"
+[ $? -eq 2 ] && grep -q "exr-compression 'lzw'" "$tmp/err" && ok || no "bad compression: $(cat "$tmp/err")"
 
 # Frames do not depend on the number of nodes: byte-identical files.
 mkdir "$tmp/g" "$tmp/h"

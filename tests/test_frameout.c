@@ -33,7 +33,7 @@ static void put(const char *rel, int half, unsigned long i)
 	align_error err = {0, ""};
 	char pat[256];
 	snprintf(pat, sizeof pat, "%s/%s", dir, rel);
-	AOK(frameout_open(&o, pat, half, bg, &err));
+	AOK(frameout_open(&o, pat, half, ALIGN_EXR_ZIP, bg, &err));
 	AOK(frameout_write(&o, f, i, &err));
 	align_frame_destroy(f);
 }
@@ -133,13 +133,13 @@ static void test_dirs(void **state)
 	align_error err = {0, ""};
 	char pat[256];
 	snprintf(pat, sizeof pat, "%s/a/b/c/%%d.exr", dir);
-	AOK(frameout_open(&o, pat, 0, bg, &err));
+	AOK(frameout_open(&o, pat, 0, ALIGN_EXR_ZIP, bg, &err));
 	assert_true(exists(tpath("a/b/c")));    /* before the first frame */
 	AOK(frameout_write(&o, f, 0, &err));
 	assert_true(exists(tpath("a/b/c/0.exr")));
 
 	snprintf(pat, sizeof pat, "%s//turn%%d/x/f.png", dir);
-	AOK(frameout_open(&o, pat, 0, bg, &err));
+	AOK(frameout_open(&o, pat, 0, ALIGN_EXR_ZIP, bg, &err));
 	for (unsigned long i = 0; i < 3; i++)
 		AOK(frameout_write(&o, f, i, &err));
 	assert_true(exists(tpath("turn0/x/f.png")) && exists(tpath("turn2/x/f.png")));
@@ -147,13 +147,68 @@ static void test_dirs(void **state)
 	/* A file where a directory should be: named. */
 	spill(tpath("file"), (const unsigned char *)"x", 1);
 	snprintf(pat, sizeof pat, "%s/file/d/%%d.ppm", dir);
-	assert_int_equal(frameout_open(&o, pat, 0, bg, &err), ALIGN_EIO);
+	assert_int_equal(frameout_open(&o, pat, 0, ALIGN_EXR_ZIP, bg, &err), ALIGN_EIO);
 	expect_in(err.msg, "cannot create the directory");
 	expect_in(err.msg, "/file for");
 
 	snprintf(pat, sizeof pat, "%s/x%%d.tif", dir);
-	assert_int_equal(frameout_open(&o, pat, 0, bg, &err), ALIGN_EINVAL);
+	assert_int_equal(frameout_open(&o, pat, 0, ALIGN_EXR_ZIP, bg, &err), ALIGN_EINVAL);
 	expect_in(err.msg, "x%d.tif");
+	align_frame_destroy(f);
+}
+
+/* The writer thread: frames of changing content and size come out in
+ * order, each the bytes the caller's frame had when handed over (the
+ * caller reuses its frame at once); every compression reads back; a
+ * failure is reported by a later write or by close, and nothing after the
+ * failed frame is written. */
+static void test_writer_thread(void **state)
+{
+	(void)state;
+	frameout o;
+	align_error err = {0, ""};
+	char pat[256];
+	for (int c = ALIGN_EXR_NONE; c <= ALIGN_EXR_PIZ; c++) {
+		snprintf(pat, sizeof pat, "%s/w%d/%%d.exr", dir, c);
+		AOK(frameout_open(&o, pat, 0, c, bg, &err));
+		AOK(frameout_start(&o, &err));
+		align_frame *f = NULL;
+		for (unsigned long i = 0; i < 7; i++) {
+			align_frame_destroy(f);
+			f = random_frame(5 + i % 3, 4, 100 + i);
+			AOK(frameout_write(&o, f, i, &err));
+			memset(f->rgba, 0, f->w * f->h * 4 * sizeof *f->rgba); /* reused */
+		}
+		align_frame_destroy(f);
+		AOK(frameout_close(&o, &err));
+		for (unsigned long i = 0; i < 7; i++) {
+			char rel[32];
+			snprintf(rel, sizeof rel, "w%d/%lu.exr", c, i);
+			align_frame *back, *want = random_frame(5 + i % 3, 4, 100 + i);
+			AOK(align_frame_read_exr(tpath(rel), &back, NULL));
+			if (!align_frame_equal(back, want))
+				fail_msg("compression %d frame %lu differs", c, i);
+			align_frame_destroy(back);
+			align_frame_destroy(want);
+		}
+	}
+	/* Frame 2's directory is a file: frame 2 fails, later writes or close
+	 * say so, and frame 3 on are not written. */
+	snprintf(pat, sizeof pat, "%s/e%%d/f.exr", dir);
+	spill(tpath("e2"), (const unsigned char *)"x", 1);
+	AOK(frameout_open(&o, pat, 0, ALIGN_EXR_RLE, bg, &err));
+	AOK(frameout_start(&o, &err));
+	align_frame *f = known();
+	int failed = 0;
+	for (unsigned long i = 0; i < 6 && !failed; i++)
+		failed = frameout_write(&o, f, i, &err) != 0;
+	int rc = frameout_close(&o, &err);
+	assert_true(failed || rc == ALIGN_EIO);
+	expect_in(err.msg, "frame 2: ");
+	expect_in(err.msg, "/e2 for");
+	assert_true(exists(tpath("e1/f.exr")) && !exists(tpath("e3/f.exr")) &&
+	            !exists(tpath("e5/f.exr")));
+	AOK(frameout_close(&o, &err)); /* again: nothing left */
 	align_frame_destroy(f);
 }
 
@@ -164,6 +219,7 @@ int main(void)
 		cmocka_unit_test(test_png),
 		cmocka_unit_test(test_ppm_file),
 		cmocka_unit_test(test_dirs),
+		cmocka_unit_test(test_writer_thread),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }

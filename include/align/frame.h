@@ -62,6 +62,28 @@ ALIGN_EXTERN int align_frame_write_exr(const align_frame *f, const char *path,
                                        int half, align_error *err);
 
 /*
+ * EXR compressions, by purpose: NONE and RLE cost next to nothing to write
+ * (RLE only shrinks runs of equal values: the empty space around a
+ * volume); ZIPS and ZIP (zlib over 1 or 16 scanlines) shrink float frames
+ * most for archiving; PIZ (wavelet) suits noisy images.
+ */
+enum {
+	ALIGN_EXR_NONE = 0,
+	ALIGN_EXR_RLE = 1,
+	ALIGN_EXR_ZIPS = 2,
+	ALIGN_EXR_ZIP = 3,
+	ALIGN_EXR_PIZ = 4
+};
+/*
+ * align_frame_write_exr() with the given compression (ALIGN_EXR_*; the
+ * former writes ZIP).  ALIGN_EINVAL for an unknown compression, the rest
+ * as align_frame_write_exr().
+ */
+ALIGN_EXTERN int align_frame_write_exr_as(const align_frame *f, const char *path,
+                                          int half, int compression,
+                                          align_error *err);
+
+/*
  * Read an OpenEXR file into a new frame (*out, owned by the caller).  The
  * first part must be a scanline image; its R, G and B channels must exist
  * and A may be missing (then alpha is 1).  Channels may be HALF or FLOAT
