@@ -463,7 +463,7 @@ def main():
         cmd = [o.alignctl, "render", "--local", "--volume", vol, "--tf", tf,
                "--sampling", "trilinear", "--samples", str(o.samples), "--ert", "0",
                "--size", "%dx%d" % (w, h), "--angles", behind if name == "behind" else angles,
-               "--out", os.path.join(o.dir, name + "%d.exr")]
+               "--exr-compression", "zip", "--out", os.path.join(o.dir, name + "%d.exr")]
         r = subprocess.run(cmd, stdin=subprocess.DEVNULL)
         if r.returncode != 0:
             print("FAIL: %s exited %d" % (" ".join(cmd), r.returncode))
