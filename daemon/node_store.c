@@ -182,8 +182,9 @@ static int read_state(node *n, const char *vp, align_layout_desc *d, uint32_t sl
 		uint64_t v = get64(h + 64 + 8 * i);
 		memcpy(&sp3[i], &v, sizeof v);
 	}
-	n->info = (align_volume){d->nx, d->ny, d->nz, (int)get32(h + 48), sp3[0], sp3[1],
-	                         sp3[2], NULL};
+	n->info = (align_volume){.nx = d->nx, .ny = d->ny, .nz = d->nz,
+	                         .type = (int)get32(h + 48),
+	                         .sx = sp3[0], .sy = sp3[1], .sz = sp3[2]};
 	slab[0] = get32(h + 20);
 	slab[1] = get32(h + 88);
 	return 0;

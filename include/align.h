@@ -79,7 +79,9 @@ ALIGN_EXTERN const char *align_err_name(int code);
 /*
  * Details of a failure, filled by functions that take one (pass NULL when
  * the code is enough).  msg names what was wrong, e.g. "line 3: unknown
- * type 'u9'".  Owned by the caller; never needs freeing.
+ * type 'u9'".  Functions that say so also fill it on success, with code 0
+ * and a note of what they changed in what they read (a type converted),
+ * or an empty msg.  Owned by the caller; never needs freeing.
  */
 typedef struct align_error {
 	int code;

@@ -13,8 +13,20 @@
 
 enum {
 	F_DIMENSION, F_TYPE, F_SIZES, F_ENCODING, F_ENDIAN, F_SPACINGS,
-	F_SPACEDIRS, F_DATAFILE, F_LINESKIP, F_BYTESKIP, F_COUNT,
+	F_SPACEDIRS, F_SPACEORIGIN, F_DATAFILE, F_LINESKIP, F_BYTESKIP, F_COUNT,
 	F_IGNORED = F_COUNT
+};
+
+enum { ENC_RAW, ENC_GZIP, ENC_BZIP2, ENC_ASCII, ENC_REFUSED };
+
+static const struct {
+	const char *name;
+	int enc;
+} encodings[] = {
+	{"raw", ENC_RAW}, {"gzip", ENC_GZIP}, {"gz", ENC_GZIP},
+	{"bzip2", ENC_BZIP2}, {"bz2", ENC_BZIP2}, {"ascii", ENC_ASCII},
+	{"text", ENC_ASCII}, {"txt", ENC_ASCII}, {"hex", ENC_REFUSED},
+	{"zrl", ENC_REFUSED},
 };
 
 /* Field names without blanks, lower case ("data file" == "datafile"). */
@@ -25,13 +37,13 @@ static const struct {
 	{"dimension", F_DIMENSION}, {"type", F_TYPE}, {"sizes", F_SIZES},
 	{"encoding", F_ENCODING}, {"endian", F_ENDIAN},
 	{"spacings", F_SPACINGS}, {"spacedirections", F_SPACEDIRS},
-	{"datafile", F_DATAFILE}, {"lineskip", F_LINESKIP},
+	{"spaceorigin", F_SPACEORIGIN}, {"datafile", F_DATAFILE}, {"lineskip", F_LINESKIP},
 	{"byteskip", F_BYTESKIP},
 	{"content", F_IGNORED}, {"number", F_IGNORED}, {"blocksize", F_IGNORED},
 	{"min", F_IGNORED}, {"max", F_IGNORED}, {"oldmin", F_IGNORED},
 	{"oldmax", F_IGNORED}, {"space", F_IGNORED},
 	{"spacedimension", F_IGNORED}, {"spaceunits", F_IGNORED},
-	{"spaceorigin", F_IGNORED}, {"measurementframe", F_IGNORED},
+	{"measurementframe", F_IGNORED},
 	{"sampleunits", F_IGNORED}, {"thicknesses", F_IGNORED},
 	{"axismins", F_IGNORED}, {"axismaxs", F_IGNORED},
 	{"centers", F_IGNORED}, {"centerings", F_IGNORED},
@@ -40,18 +52,24 @@ static const struct {
 
 static const char *const field_label[F_COUNT] = {
 	"dimension", "type", "sizes", "encoding", "endian", "spacings",
-	"space directions", "data file", "line skip", "byte skip",
+	"space directions", "space origin", "data file", "line skip", "byte skip",
 };
 
 /* What a header says, once parsed. */
 typedef struct hdr {
 	const char *val[F_COUNT]; /* value text of each field, or NULL */
 	int line[F_COUNT];
-	int dim, type, gzip, big;
-	size_t size[AXES_MAX], bytes;
-	double sp[3];
+	int dim, enc, big;
+	int ftype, type;          /* the file's sample type, the volume's */
+	size_t size[AXES_MAX], count, bytes; /* voxels; bytes of the file's samples */
+	double sp[3], origin[3];
+	double dir[9];            /* space directions of the spatial axes */
+	int oriented;             /* dir to be honoured as orient says */
+	align__orient orient;
 	uint64_t line_skip, byte_skip;
 	int tail; /* byte skip -1 */
+	unsigned flags;           /* ALIGN_IGNORE_ORIENTATION */
+	char note[sizeof ((align_error *)0)->msg];
 } hdr;
 
 /* Offsets where the header text ends and the data begin: after the first
@@ -195,7 +213,7 @@ static int parse_sizes(hdr *h, align_error *err)
 {
 	const char *p = h->val[F_SIZES], *t;
 	int ln = h->line[F_SIZES], n = 0;
-	size_t len, prod = align_type_size(h->type);
+	size_t len, es = align__sample_size(h->ftype), prod = es;
 
 	while ((len = token(&p, &t)) > 0) {
 		uint64_t u;
@@ -227,16 +245,19 @@ static int parse_sizes(hdr *h, align_error *err)
 			                   "line %d: size %zu on axis %d is above 2^30",
 			                   ln, h->size[a], a);
 	h->bytes = prod;
+	h->count = prod / es;
 	return 0;
 }
 
-/* spacings: one number per axis; "nan" (unknown) means 1, sign dropped. */
-static int parse_spacings(hdr *h, double *sp, align_error *err)
+/* spacings: one number per axis; "nan" (unknown) means 1, sign dropped.
+ * *known counts the numbers that are not nan. */
+static int parse_spacings(hdr *h, double *sp, int *known, align_error *err)
 {
 	const char *p = h->val[F_SPACINGS], *t;
 	int ln = h->line[F_SPACINGS], n = 0;
 	size_t len;
 
+	*known = 0;
 	while ((len = token(&p, &t)) > 0) {
 		double d;
 		if (parse_double(t, len, &d) || d == 0 || isinf(d))
@@ -244,70 +265,167 @@ static int parse_spacings(hdr *h, double *sp, align_error *err)
 			                   ln, (int)(len > 24 ? 24 : len), t);
 		if (n < AXES_MAX)
 			sp[n] = isnan(d) ? 1.0 : fabs(d);
+		*known += !isnan(d);
 		n++;
 	}
 	return axis_count(h, F_SPACINGS, n, err);
 }
 
-/* space directions: "(a,b,c)" or "none" per axis; spacing = vector length. */
-static int parse_dirs(hdr *h, double *sp, align_error *err)
+/* A vector "(a,b,...)" at *pp, its components into c (at most AXES_MAX):
+ * their number, 0 for "none", -1 if malformed.  *pp moves past it. */
+static int parse_vector(const char **pp, double *c)
+{
+	const char *p = *pp;
+	int n = 0;
+
+	if (strncasecmp(p, "none", 4) == 0) {
+		*pp = p + 4;
+		return 0;
+	}
+	if (*p++ != '(')
+		return -1;
+	for (;;) {
+		char *end;
+		double x = strtod(p, &end);
+		if (end == p || n >= AXES_MAX)
+			return -1;
+		c[n++] = x;
+		for (p = end; *p == ' ' || *p == '\t';)
+			p++;
+		if (*p == ')')
+			break;
+		if (*p++ != ',')
+			return -1;
+	}
+	*pp = p + 1;
+	return n;
+}
+
+static void note_dropped(hdr *h)
+{
+	align__note(h->note, sizeof h->note,
+	            "line %d: space directions taken as lengths only (orientation ignored)",
+	            h->line[F_SPACEDIRS]);
+}
+
+/*
+ * space directions: a vector or "none" per axis.  Three vectors of three
+ * components on the spatial axes are planned as align_volume_orient()
+ * does; no vector at all leaves spacing 1; anything else is refused
+ * unless orientation is ignored, when the lengths are the spacings.
+ */
+static int parse_dirs(hdr *h, align_error *err)
 {
 	const char *p = h->val[F_SPACEDIRS];
-	int ln = h->line[F_SPACEDIRS], n = 0;
+	int ln = h->line[F_SPACEDIRS], n = 0, comps = 0, vecs = 0, none = -1, rc;
+	double c[AXES_MAX], len[3] = {1, 1, 1};
 
 	for (;;) {
 		while (*p == ' ' || *p == '\t')
 			p++;
 		if (!*p)
 			break;
-		double len2 = 0, d = 1;
-		if (strncasecmp(p, "none", 4) == 0) {
-			p += 4;
-		} else if (*p == '(') {
-			int comps = 0;
-			p++;
-			for (;;) {
-				char *end;
-				double c = strtod(p, &end);
-				if (end == p || comps++ >= AXES_MAX)
-					goto bad;
-				len2 += c * c;
-				for (p = end; *p == ' ' || *p == '\t';)
-					p++;
-				if (*p == ')')
-					break;
-				if (*p++ != ',')
-					goto bad;
-			}
-			p++;
-			d = isnan(len2) ? 1.0 : sqrt(len2);
-			if (d == 0 || isinf(d))
-				goto bad;
-		} else {
-			goto bad;
+		const char *at = p;
+		int k = parse_vector(&p, c), nan = 0, a = n++ - (h->dim - 3);
+		double l = 0;
+		if (k < 0 || (*p && *p != ' ' && *p != '\t'))
+			return align__fail(err, ALIGN_EFORMAT,
+			                   "line %d: bad space directions near '%.24s'", ln, at);
+		for (int i = 0; i < k; i++) {
+			nan |= isnan(c[i]);
+			l = hypot(l, c[i]);
 		}
-		if (*p && *p != ' ' && *p != '\t')
-			goto bad;
-		if (n < AXES_MAX)
-			sp[n] = d;
-		n++;
+		if (k == 0 || nan) { /* no direction, like "none" */
+			if (a >= 0)
+				none = a;
+			continue;
+		}
+		if (comps && k != comps)
+			return align__fail(err, ALIGN_EFORMAT,
+			                   "line %d: space directions of %d and of %d components",
+			                   ln, comps, k);
+		comps = k;
+		if (l == 0 || isinf(l))
+			return align__fail(err, ALIGN_EFORMAT,
+			                   "line %d: bad space directions near '%.24s' (%s vector)",
+			                   ln, at, l == 0 ? "a zero" : "an infinite");
+		if (a < 0 || a >= 3)
+			continue;
+		vecs++;
+		len[a] = l;
+		if (k == 3)
+			memcpy(h->dir + 3 * a, c, 3 * sizeof *c);
 	}
-	return axis_count(h, F_SPACEDIRS, n, err);
-bad:
-	return align__fail(err, ALIGN_EFORMAT,
-	                   "line %d: bad space directions near '%.24s'", ln, p);
+	if ((rc = axis_count(h, F_SPACEDIRS, n, err)) != 0 || vecs == 0)
+		return rc;
+	if (vecs == 3 && comps == 3) {
+		align_error e;
+		if ((rc = align__orient_plan(h->dir, h->flags, &h->orient, &e)) != 0)
+			return align__fail(err, rc, "line %d: space directions: %s", ln, e.msg);
+		h->oriented = 1;
+		if (h->orient.dropped)
+			note_dropped(h);
+		return 0;
+	}
+	if (!(h->flags & ALIGN_IGNORE_ORIENTATION)) {
+		if (vecs < 3)
+			return align__fail(err, ALIGN_EUNSUPPORTED,
+			                   "line %d: space directions: spatial axis %d has none "
+			                   "while others have one " ALIGN__IGNORE_HINT, ln, none);
+		return align__fail(err, ALIGN_EUNSUPPORTED,
+		                   "line %d: space directions of %d components: only 3-D "
+		                   "spaces are honoured " ALIGN__IGNORE_HINT, ln, comps);
+	}
+	memcpy(h->sp, len, sizeof len);
+	note_dropped(h);
+	return 0;
 }
 
-static int parse_header(char *text, size_t len, hdr *h, align_error *err)
+/* space origin: a vector of the directions' components; NaN ones are 0.
+ * Kept only in a 3-D space. */
+static int parse_origin(hdr *h, align_error *err)
+{
+	const char *p = h->val[F_SPACEORIGIN];
+	int ln = h->line[F_SPACEORIGIN], k;
+	double c[AXES_MAX];
+
+	k = parse_vector(&p, c);
+	while (k > 0 && (*p == ' ' || *p == '\t'))
+		p++;
+	if (k <= 0 || *p)
+		return align__fail(err, ALIGN_EFORMAT, "line %d: bad space origin '%.40s'",
+		                   ln, h->val[F_SPACEORIGIN]);
+	for (int i = 0; i < k; i++)
+		if (isinf(c[i]))
+			return align__fail(err, ALIGN_EFORMAT,
+			                   "line %d: space origin '%.40s' is not finite", ln,
+			                   h->val[F_SPACEORIGIN]);
+	if (k != 3 && h->oriented)
+		return align__fail(err, ALIGN_EFORMAT,
+		                   "line %d: space origin of %d components, space directions of 3",
+		                   ln, k);
+	if (k != 3) {
+		align__note(h->note, sizeof h->note,
+		            "line %d: space origin of %d components not kept", ln, k);
+		return 0;
+	}
+	for (int i = 0; i < 3; i++)
+		h->origin[i] = isnan(c[i]) ? 0 : c[i];
+	return 0;
+}
+
+static int parse_header(char *text, size_t len, unsigned flags, hdr *h,
+                        align_error *err)
 {
 	static const char *const required[] = {"dimension", "type", "sizes", "encoding"};
 	static const int req_id[] = {F_DIMENSION, F_TYPE, F_SIZES, F_ENCODING};
 	double sp[AXES_MAX];
 	uint64_t u;
-	int rc, ln;
+	int rc, ln, known = 0;
 	const char *v;
 
 	memset(h, 0, sizeof *h);
+	h->flags = flags;
 	if ((rc = scan_lines(text, len, h, err)) != 0)
 		return rc;
 	for (int i = 0; i < 4; i++)
@@ -327,30 +445,30 @@ static int parse_header(char *text, size_t len, hdr *h, align_error *err)
 		                   "(3, or 4 with a first size of 1)", ln, h->dim);
 
 	v = h->val[F_TYPE];
-	rc = align_type_parse(v, &h->type);
+	rc = align__type_parse_file(v, &h->ftype);
 	if (rc == ALIGN_EUNSUPPORTED)
 		return align__fail(err, rc,
-		                   "line %d: type '%.40s' is not supported (u8, u16, i16, f32 only)",
+		                   "line %d: type '%.40s' is not supported "
+		                   "(8- to 32-bit integers, float, double)",
 		                   h->line[F_TYPE], v);
 	if (rc)
 		return align__fail(err, ALIGN_EFORMAT, "line %d: unknown type '%.40s'",
 		                   h->line[F_TYPE], v);
+	h->type = align__held_type(h->ftype);
 
 	v = h->val[F_ENCODING];
 	ln = h->line[F_ENCODING];
-	if (strcasecmp(v, "gzip") == 0 || strcasecmp(v, "gz") == 0) {
-		h->gzip = 1;
-	} else if (strcasecmp(v, "raw") != 0) {
-		static const char *const known[] = {"txt", "text", "ascii", "hex",
-		                                    "bz2", "bzip2", "zrl"};
-		for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
-			if (strcasecmp(v, known[i]) == 0)
-				return align__fail(err, ALIGN_EUNSUPPORTED,
-				                   "line %d: encoding '%s' is not supported (raw, gzip)",
-				                   ln, v);
+	h->enc = -1;
+	for (size_t i = 0; i < sizeof encodings / sizeof encodings[0]; i++)
+		if (strcasecmp(v, encodings[i].name) == 0)
+			h->enc = encodings[i].enc;
+	if (h->enc == ENC_REFUSED)
+		return align__fail(err, ALIGN_EUNSUPPORTED,
+		                   "line %d: encoding '%s' is not supported "
+		                   "(raw, gzip, bzip2, ascii)", ln, v);
+	if (h->enc < 0)
 		return align__fail(err, ALIGN_EFORMAT, "line %d: unknown encoding '%.40s'",
 		                   ln, v);
-	}
 
 	if ((v = h->val[F_ENDIAN]) != NULL) {
 		if (strcasecmp(v, "big") == 0)
@@ -365,14 +483,22 @@ static int parse_header(char *text, size_t len, hdr *h, align_error *err)
 
 	for (int a = 0; a < AXES_MAX; a++)
 		sp[a] = 1.0;
-	if (h->val[F_SPACINGS])
-		rc = parse_spacings(h, sp, err);
-	else if (h->val[F_SPACEDIRS])
-		rc = parse_dirs(h, sp, err);
-	if (rc)
+	if (h->val[F_SPACINGS] && (rc = parse_spacings(h, sp, &known, err)) != 0)
 		return rc;
 	for (int a = 0; a < 3; a++)
 		h->sp[a] = sp[a + h->dim - 3];
+	if (h->val[F_SPACEDIRS]) {
+		/* NRRD allows one of the two (teem refuses both): which would win? */
+		if (known)
+			return align__fail(err, ALIGN_EFORMAT,
+			                   "line %d: spacings and space directions (line %d) "
+			                   "both given", h->line[F_SPACINGS],
+			                   h->line[F_SPACEDIRS]);
+		if ((rc = parse_dirs(h, err)) != 0)
+			return rc;
+	}
+	if (h->val[F_SPACEORIGIN] && (rc = parse_origin(h, err)) != 0)
+		return rc;
 
 	if ((v = h->val[F_DATAFILE]) != NULL) {
 		ln = h->line[F_DATAFILE];
@@ -397,56 +523,201 @@ static int parse_header(char *text, size_t len, hdr *h, align_error *err)
 		else if (parse_u64(v, strlen(v), &h->byte_skip))
 			return align__fail(err, ALIGN_EFORMAT, "line %d: bad byte skip '%.24s'",
 			                   ln, v);
-		if (h->tail && h->gzip)
+		if (h->tail && h->enc != ENC_RAW)
 			return align__fail(err, ALIGN_EFORMAT,
 			                   "line %d: byte skip -1 needs encoding raw", ln);
 	}
 	return 0;
 }
 
-/* The voxels after the header, from s (attached data or the data file). */
-static int read_data(const hdr *h, align__src *s, align_volume **out,
-                     align_error *err)
+/* The range of an integer sample type: 1; 0 for float types. */
+static int int_range(int type, double *lo, double *hi)
 {
-	size_t es = align_type_size(h->type), got;
-	const size_t *d = h->size + (h->dim - 3);
-	align_volume *v = NULL;
+	switch (type) {
+	case ALIGN_U8: *lo = 0, *hi = UINT8_MAX; return 1;
+	case ALIGN_I8: *lo = INT8_MIN, *hi = INT8_MAX; return 1;
+	case ALIGN_U16: *lo = 0, *hi = UINT16_MAX; return 1;
+	case ALIGN_I16: *lo = INT16_MIN, *hi = INT16_MAX; return 1;
+	case ALIGN_U32: *lo = 0, *hi = UINT32_MAX; return 1;
+	case ALIGN_I32: *lo = INT32_MIN, *hi = INT32_MAX; return 1;
+	default: return 0;
+	}
+}
+
+/* The token tok of data line ln as voxel i: a number of the file's type. */
+static int ascii_value(const hdr *h, const align__src *s, const char *tok,
+                       uint64_t ln, align_volume *v, size_t i, size_t *changed,
+                       align_error *err)
+{
+	const char *end;
+	double d, lo, hi;
+	int rc = align__parse_number(tok, &end, &d);
+
+	if (rc == ALIGN_ENOMEM)
+		return align__fail(err, rc, "%s: out of memory", s->what);
+	if (rc || *end)
+		return align__fail(err, ALIGN_EFORMAT, "%s line %llu: '%s' is not a number",
+		                   s->what, (unsigned long long)ln, tok);
+	if (int_range(h->ftype, &lo, &hi) && !(d >= lo && d <= hi && d == floor(d)))
+		return align__fail(err, ALIGN_EFORMAT,
+		                   "%s line %llu: '%s' is not a whole number in the range "
+		                   "of type '%.24s'", s->what, (unsigned long long)ln, tok,
+		                   h->val[F_TYPE]);
+	*changed += (size_t)align__store(v, i, d);
+	return 0;
+}
+
+/* Encoding ascii: the first count numbers of s, separated by blanks or
+ * commas, into v; the rest is not read. */
+static int read_ascii(const hdr *h, align__src *s, align_volume *v, size_t *changed,
+                      align_error *err)
+{
+	unsigned char buf[4096];
+	char tok[72];
+	size_t have = 0, pos = 0, i = 0, tn = 0;
+	uint64_t ln = 1;
 	int rc;
 
-	if ((rc = align__src_skip_lines(s, h->line_skip, err)) != 0)
-		return rc;
-	/* Check before allocating: a bad header must not cost gigabytes. */
-	if (h->gzip) {
-		if ((rc = align__inflate_fits(s, h->bytes, h->byte_skip, err)) != 0)
+	while (i < h->count) {
+		int c = -1;
+		if (pos == have) {
+			if ((rc = align__src_read(s, buf, sizeof buf, &have, err)) != 0)
+				return rc;
+			pos = 0;
+		}
+		if (pos < have)
+			c = buf[pos++];
+		if (c >= 0 && !align__blank(c) && c != ',') {
+			if (tn + 1 >= sizeof tok)
+				return align__fail(err, ALIGN_EFORMAT,
+				                   "%s line %llu: value '%.24s...' is too long",
+				                   s->what, (unsigned long long)ln, tok);
+			tok[tn++] = (char)c;
+			tok[tn] = '\0';
+			continue;
+		}
+		if (tn > 0 && (rc = ascii_value(h, s, tok, ln, v, i++, changed, err)) != 0)
 			return rc;
-	} else {
-		rc = h->tail ? align__src_tail(s, h->bytes, err)
-		             : align__src_skip(s, h->byte_skip, err);
-		if (rc)
-			return rc;
-		if (s->known && s->left < h->bytes)
-			return align__fail(err, ALIGN_ETRUNCATED,
-			                   "%s: expected %zu bytes, got %llu", s->what,
-			                   h->bytes, (unsigned long long)s->left);
+		tn = 0;
+		ln += c == '\n';
+		if (c < 0)
+			break;
 	}
-	if ((rc = align__volume_new(&v, d[0], d[1], d[2], h->type, err)) != 0)
+	if (i < h->count)
+		return align__fail(err, ALIGN_ETRUNCATED,
+		                   "%s: ascii data end after %zu of %zu values", s->what, i,
+		                   h->count);
+	return 0;
+}
+
+/* Encoding bzip2: the rest of s through the caller's decoder. */
+static int bunzip(const hdr *h, align__src *s, const align_nrrd_opts *o, void *dst,
+                  align_error *err)
+{
+	const unsigned char *in;
+	size_t n;
+	void *owned;
+	align_error e = {0, ""};
+	int rc = align__src_all(s, &in, &n, &owned, err);
+
+	if (rc)
 		return rc;
-	if (h->gzip) {
-		rc = align__inflate(s, v->data, h->bytes, h->byte_skip, err);
-	} else if ((rc = align__src_read(s, v->data, h->bytes, &got, err)) == 0 &&
-	           got < h->bytes) {
-		rc = align__fail(err, ALIGN_ETRUNCATED, "%s: expected %zu bytes, got %zu",
-		                 s->what, h->bytes, got);
+	rc = o->bzip2(o->ctx, in, n, h->byte_skip, dst, h->bytes, &e);
+	free(owned);
+	if (rc)
+		return align__fail(err, rc < 0 ? rc : ALIGN_EFORMAT, "%s: %s", s->what,
+		                   e.msg[0] ? e.msg : "bzip2 stream cannot be decoded");
+	return 0;
+}
+
+/* Check, before allocating, that s can hold what h says: a bad header
+ * must not cost gigabytes.  (bzip2 has no useful bound on its ratio.) */
+static int check_room(const hdr *h, align__src *s, align_error *err)
+{
+	int rc;
+
+	if (h->enc == ENC_GZIP)
+		return align__inflate_fits(s, h->bytes, h->byte_skip, err);
+	if (h->enc == ENC_BZIP2)
+		return 0;
+	rc = h->tail ? align__src_tail(s, h->bytes, err)
+	             : align__src_skip(s, h->byte_skip, err);
+	if (rc)
+		return rc;
+	if (h->enc == ENC_ASCII && s->known && s->left < h->count)
+		return align__fail(err, ALIGN_ETRUNCATED,
+		                   "%s: %zu values need at least %zu bytes of text, got %llu",
+		                   s->what, h->count, h->count, (unsigned long long)s->left);
+	if (h->enc == ENC_RAW && s->known && s->left < h->bytes)
+		return align__fail(err, ALIGN_ETRUNCATED, "%s: expected %zu bytes, got %llu",
+		                   s->what, h->bytes, (unsigned long long)s->left);
+	return 0;
+}
+
+/* The file's samples (h->bytes) from s into dst; ascii straight into v. */
+static int decode(const hdr *h, align__src *s, const align_nrrd_opts *o, void *dst,
+                  align_volume *v, size_t *changed, align_error *err)
+{
+	size_t got;
+	int rc;
+
+	switch (h->enc) {
+	case ENC_GZIP:
+		return align__inflate(s, dst, h->bytes, h->byte_skip, err);
+	case ENC_BZIP2:
+		return bunzip(h, s, o, dst, err);
+	case ENC_ASCII:
+		return read_ascii(h, s, v, changed, err);
+	default:
+		if ((rc = align__src_read(s, dst, h->bytes, &got, err)) == 0 && got < h->bytes)
+			rc = align__fail(err, ALIGN_ETRUNCATED, "%s: expected %zu bytes, got %zu",
+			                 s->what, h->bytes, got);
+		return rc;
+	}
+}
+
+/* The voxels after the header, from s (attached data or the data file):
+ * decoded, in host byte order, converted to the volume's type, oriented. */
+static int read_data(hdr *h, align__src *s, const align_nrrd_opts *o,
+                     align_volume **out, align_error *err)
+{
+	size_t es = align__sample_size(h->ftype), changed = 0;
+	const size_t *d = h->size + (h->dim - 3);
+	align_volume *v = NULL;
+	unsigned char *buf = NULL; /* the file's samples, when they convert */
+	int rc, text = h->enc == ENC_ASCII;
+
+	if ((rc = align__src_skip_lines(s, h->line_skip, err)) != 0 ||
+	    (rc = check_room(h, s, err)) != 0 ||
+	    (rc = align__volume_new(&v, d[0], d[1], d[2], h->type, err)) != 0)
+		return rc;
+	if (!text && h->ftype != h->type && !(buf = malloc(h->bytes)))
+		rc = align__fail(err, ALIGN_ENOMEM, "%s: out of memory for %zu bytes",
+		                 s->what, h->bytes);
+	else
+		rc = decode(h, s, o, buf ? buf : v->data, v, &changed, err);
+	if (!rc && !text && es > 1 && h->big != align__host_big_endian())
+		align__swap_bytes(buf ? buf : v->data, h->count, es);
+	if (!rc && buf)
+		changed = align__convert(v, h->ftype, buf, 1, 0);
+	free(buf);
+	if (!rc && h->oriented) {
+		rc = align__orient_apply(v, &h->orient, h->dir, h->origin, err);
+	} else if (!rc) {
+		v->sx = h->sp[0], v->sy = h->sp[1], v->sz = h->sp[2];
+		v->ox = h->origin[0], v->oy = h->origin[1], v->oz = h->origin[2];
 	}
 	if (rc) {
 		align_volume_destroy(v);
 		return rc;
 	}
-	if (es > 1 && h->big != align__host_big_endian())
-		align__swap_bytes(v->data, h->bytes / es, es);
-	v->sx = h->sp[0];
-	v->sy = h->sp[1];
-	v->sz = h->sp[2];
+	if (h->ftype != h->type) {
+		char what[64];
+		snprintf(what, sizeof what, "line %d: type '%.24s'", h->line[F_TYPE],
+		         h->val[F_TYPE]);
+		align__convert_note(h->note, sizeof h->note, what, h->type, changed,
+		                    h->count);
+	}
 	*out = v;
 	return 0;
 }
@@ -470,40 +741,49 @@ static char *join(const char *dir, size_t dlen, const char *name)
 /* Parse the header text (mutable, NUL-terminated) and read its data from
  * attached, or from its data file found in dir (dlen bytes; NULL: none). */
 static int read_nrrd(char *text, size_t len, align__src *attached,
-                     const char *dir, size_t dlen, align_volume **out,
-                     align_error *err)
+                     const char *dir, size_t dlen, const align_nrrd_opts *o,
+                     align_volume **out, align_error *err)
 {
+	static const align_nrrd_opts none = {0, NULL, NULL};
 	hdr h;
-	int rc = parse_header(text, len, &h, err);
+	int rc = parse_header(text, len, (o = o ? o : &none)->flags, &h, err);
 	const char *name = h.val[F_DATAFILE];
 	char *path, b[128], what[96];
 	FILE *f;
 
+	if (!rc && h.enc == ENC_BZIP2 && !o->bzip2)
+		rc = align__fail(err, ALIGN_EUNSUPPORTED,
+		                 "line %d: encoding '%s': libalign links no bzip2; alignctl "
+		                 "reads it (a program gives align_nrrd_opts.bzip2)",
+		                 h.line[F_ENCODING], h.val[F_ENCODING]);
 	if (rc || !name)
-		return rc ? rc : read_data(&h, attached, out, err);
-	if (!dir)
-		return align__fail(err, ALIGN_EUNSUPPORTED,
-		                   "line %d: detached data file '%.40s' but no directory to find it in",
-		                   h.line[F_DATAFILE], name);
-	if (!(path = join(dir, dlen, name)))
-		return align__fail(err, ALIGN_ENOMEM, "out of memory");
-	if (!(f = fopen(path, "rb"))) {
-		rc = align__fail(err, ALIGN_EIO, "data file '%.120s': %s", path,
-		                 align__syserr(errno, b, sizeof b));
-	} else {
-		align__src s;
-		snprintf(what, sizeof what, "data file '%.80s'", name);
-		align__src_file(&s, f, what);
-		rc = read_data(&h, &s, out, err);
-		fclose(f);
+		rc = rc ? rc : read_data(&h, attached, o, out, err);
+	else if (!dir)
+		rc = align__fail(err, ALIGN_EUNSUPPORTED,
+		                 "line %d: detached data file '%.40s' but no directory to find it in",
+		                 h.line[F_DATAFILE], name);
+	else if (!(path = join(dir, dlen, name)))
+		rc = align__fail(err, ALIGN_ENOMEM, "out of memory");
+	else {
+		if (!(f = fopen(path, "rb"))) {
+			rc = align__fail(err, ALIGN_EIO, "data file '%.120s': %s", path,
+			                 align__syserr(errno, b, sizeof b));
+		} else {
+			align__src s;
+			snprintf(what, sizeof what, "data file '%.80s'", name);
+			align__src_file(&s, f, what);
+			rc = read_data(&h, &s, o, out, err);
+			fclose(f);
+		}
+		free(path);
 	}
-	free(path);
-	return rc;
+	return rc ? rc : align__done(err, h.note);
 }
 
-int align_nrrd_read_mem(const void *buf, size_t len,
-                        const char *dir_for_detached, align_volume **out,
-                        align_error *err)
+int align_nrrd_read_mem_opts(const void *buf, size_t len,
+                             const char *dir_for_detached,
+                             const align_nrrd_opts *opts, align_volume **out,
+                             align_error *err)
 {
 	size_t hlen, doff;
 	align__src s;
@@ -520,12 +800,25 @@ int align_nrrd_read_mem(const void *buf, size_t len,
 	text[hlen] = '\0';
 	align__src_mem(&s, (const char *)buf + doff, len - doff, "data");
 	rc = read_nrrd(text, hlen, &s, dir_for_detached,
-	               dir_for_detached ? strlen(dir_for_detached) : 0, out, err);
+	               dir_for_detached ? strlen(dir_for_detached) : 0, opts, out, err);
 	free(text);
 	return rc;
 }
 
+int align_nrrd_read_mem(const void *buf, size_t len,
+                        const char *dir_for_detached, align_volume **out,
+                        align_error *err)
+{
+	return align_nrrd_read_mem_opts(buf, len, dir_for_detached, NULL, out, err);
+}
+
 int align_nrrd_read(const char *path, align_volume **out, align_error *err)
+{
+	return align_nrrd_read_opts(path, NULL, out, err);
+}
+
+int align_nrrd_read_opts(const char *path, const align_nrrd_opts *opts,
+                         align_volume **out, align_error *err)
 {
 	size_t len = 0, hlen = 0, doff = 0, cap = 0;
 	const char *slash;
@@ -576,7 +869,7 @@ int align_nrrd_read(const char *path, align_volume **out, align_error *err)
 	slash = strrchr(path, '/');
 	rc = read_nrrd(text, hlen, &s, slash ? path : ".",
 	               slash ? (slash == path ? 1 : (size_t)(slash - path)) : 1,
-	               out, err);
+	               opts, out, err);
 out:
 	free(text);
 	fclose(f);

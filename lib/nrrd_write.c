@@ -87,25 +87,36 @@ int align_nrrd_write(const align_volume *v, const char *path, int encoding,
 		return align__fail(err, ALIGN_EINVAL,
 		                   "nrrd write: spacing %g %g %g is not positive and finite",
 		                   v->sx, v->sy, v->sz);
+	if (!isfinite(v->ox) || !isfinite(v->oy) || !isfinite(v->oz))
+		return align__fail(err, ALIGN_EINVAL,
+		                   "nrrd write: origin %g %g %g is not finite",
+		                   v->ox, v->oy, v->oz);
 	if (strchr(path, '\n'))
 		return align__fail(err, ALIGN_EINVAL, "nrrd write: path has a newline");
 	if (detached && !(dpath = data_path(path, encoding == ALIGN_NRRD_GZIP, &dname)))
 		return align__fail(err, ALIGN_ENOMEM, "nrrd write: out of memory");
 
-	hcap = 512 + (dname ? strlen(dname) : 0);
+	hcap = 1024 + (dname ? strlen(dname) : 0);
 	if (!(header = malloc(hcap))) {
 		free(dpath);
 		return align__fail(err, ALIGN_ENOMEM, "nrrd write: out of memory");
 	}
-	/* %.17g: every double prints as a decimal that reads back exactly. */
+	/* %.17g: every double prints as a decimal that reads back exactly.
+	 * Space directions rather than spacings, so that the origin can be
+	 * said (NRRD allows an origin only with a space); our world axes are
+	 * right-handed (DESIGN.md, "View"). */
 	n = snprintf(header, hcap,
 	             "NRRD0004\n"
 	             "# Complete NRRD file format specification at:\n"
 	             "# http://teem.sourceforge.net/nrrd/format.html\n"
-	             "type: %s\ndimension: 3\nsizes: %zu %zu %zu\n"
-	             "spacings: %.17g %.17g %.17g\nendian: little\nencoding: %s\n"
+	             "type: %s\ndimension: 3\nspace: 3D-right-handed\n"
+	             "sizes: %zu %zu %zu\n"
+	             "space directions: (%.17g,0,0) (0,%.17g,0) (0,0,%.17g)\n"
+	             "space origin: (%.17g,%.17g,%.17g)\n"
+	             "endian: little\nencoding: %s\n"
 	             "%s%s\n",
 	             nrrd_type(v->type), v->nx, v->ny, v->nz, v->sx, v->sy, v->sz,
+	             v->ox, v->oy, v->oz,
 	             encoding == ALIGN_NRRD_GZIP ? "gzip" : "raw",
 	             /* attached: a blank line; detached: the data file's line */
 	             dname ? "data file: " : "", dname ? dname : "");

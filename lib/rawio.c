@@ -131,6 +131,46 @@ int align__src_tail(align__src *s, size_t n, align_error *err)
 	return align__src_skip(s, s->left - n, err);
 }
 
+int align__src_all(align__src *s, const unsigned char **data, size_t *len,
+                   void **owned, align_error *err)
+{
+	unsigned char *buf = NULL;
+	size_t n = 0, cap = 0, got;
+	int rc;
+
+	*owned = NULL;
+	if (!s->f) { /* memory: no copy */
+		*data = s->mem + s->pos;
+		*len = s->len - s->pos;
+		s->pos = s->len;
+		s->left = 0;
+		return 0;
+	}
+	if (s->known && s->left > SIZE_MAX - 1)
+		return align__fail(err, ALIGN_EOVERFLOW, "%s: too large for memory", s->what);
+	do {
+		if (n == cap) {
+			size_t want = s->known && cap == 0 ? (size_t)s->left + 1 : cap ? 2 * cap : CHUNK;
+			unsigned char *t = want > cap ? realloc(buf, want) : NULL;
+			if (!t) {
+				free(buf);
+				return align__fail(err, ALIGN_ENOMEM, "%s: out of memory", s->what);
+			}
+			buf = t;
+			cap = want;
+		}
+		if ((rc = align__src_read(s, buf + n, cap - n, &got, err)) != 0) {
+			free(buf);
+			return rc;
+		}
+		n += got;
+	} while (got > 0);
+	*data = buf;
+	*len = n;
+	*owned = buf;
+	return 0;
+}
+
 static int zfail(align__src *s, z_stream *zs, int zrc, align_error *err)
 {
 	const char *m = zs->msg ? zs->msg : "invalid stream";

@@ -1,6 +1,8 @@
 /* Voxel types and in-memory volumes (align/volume.h, "Voxel types", "Volumes"). */
 #include <ctype.h>
+#include <float.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,6 +21,25 @@ size_t align_type_size(int type)
 	}
 }
 
+size_t align__sample_size(int type)
+{
+	switch (type) {
+	case ALIGN_I8: return 1;
+	case ALIGN_I32: case ALIGN_U32: return 4;
+	case ALIGN_F64: return 8;
+	default: return align_type_size(type);
+	}
+}
+
+int align__held_type(int type)
+{
+	switch (type) {
+	case ALIGN_I8: return ALIGN_I16;
+	case ALIGN_I32: case ALIGN_U32: case ALIGN_F64: return ALIGN_F32;
+	default: return align_type_size(type) ? type : 0;
+	}
+}
+
 const char *align_type_name(int type)
 {
 	switch (type) {
@@ -26,13 +47,17 @@ const char *align_type_name(int type)
 	case ALIGN_U16: return "u16";
 	case ALIGN_I16: return "i16";
 	case ALIGN_F32: return "f32";
+	case ALIGN_I8: return "i8";
+	case ALIGN_I32: return "i32";
+	case ALIGN_U32: return "u32";
+	case ALIGN_F64: return "f64";
 	default: return NULL;
 	}
 }
 
 static const struct {
 	const char *name;
-	int type; /* 0: a NRRD type the library does not hold */
+	int type; /* 0: a NRRD type nothing here reads */
 } type_names[] = {
 	{"u8", ALIGN_U8}, {"uchar", ALIGN_U8}, {"unsigned char", ALIGN_U8},
 	{"uint8", ALIGN_U8}, {"uint8_t", ALIGN_U8},
@@ -43,17 +68,30 @@ static const struct {
 	{"signed short", ALIGN_I16}, {"signed short int", ALIGN_I16},
 	{"int16", ALIGN_I16}, {"int16_t", ALIGN_I16},
 	{"f32", ALIGN_F32}, {"float", ALIGN_F32},
-	{"signed char", 0}, {"int8", 0}, {"int8_t", 0}, {"i8", 0},
-	{"int", 0}, {"signed int", 0}, {"int32", 0}, {"int32_t", 0}, {"i32", 0},
-	{"uint", 0}, {"unsigned int", 0}, {"uint32", 0}, {"uint32_t", 0},
-	{"u32", 0}, {"longlong", 0}, {"long long", 0}, {"long long int", 0},
+	{"signed char", ALIGN_I8}, {"int8", ALIGN_I8}, {"int8_t", ALIGN_I8},
+	{"i8", ALIGN_I8},
+	{"int", ALIGN_I32}, {"signed int", ALIGN_I32}, {"int32", ALIGN_I32},
+	{"int32_t", ALIGN_I32}, {"i32", ALIGN_I32},
+	{"uint", ALIGN_U32}, {"unsigned int", ALIGN_U32}, {"uint32", ALIGN_U32},
+	{"uint32_t", ALIGN_U32}, {"u32", ALIGN_U32},
+	{"longlong", 0}, {"long long", 0}, {"long long int", 0},
 	{"signed long long", 0}, {"signed long long int", 0}, {"int64", 0},
 	{"int64_t", 0}, {"i64", 0}, {"ulonglong", 0}, {"unsigned long long", 0},
 	{"unsigned long long int", 0}, {"uint64", 0}, {"uint64_t", 0},
-	{"u64", 0}, {"double", 0}, {"f64", 0}, {"block", 0},
+	{"u64", 0}, {"double", ALIGN_F64}, {"f64", ALIGN_F64}, {"block", 0},
 };
 
 int align_type_parse(const char *name, int *type)
+{
+	int t, rc = type ? align__type_parse_file(name, &t) : ALIGN_EINVAL;
+	if (rc == 0 && !align_type_size(t))
+		return ALIGN_EUNSUPPORTED;
+	if (rc == 0)
+		*type = t;
+	return rc;
+}
+
+int align__type_parse_file(const char *name, int *type)
 {
 	char norm[32];
 	size_t n = 0;
@@ -138,6 +176,7 @@ int align__volume_new(align_volume **out, size_t nx, size_t ny, size_t nz,
 	v->nz = nz;
 	v->type = type;
 	v->sx = v->sy = v->sz = 1.0;
+	v->ox = v->oy = v->oz = 0.0;
 	*out = v;
 	return 0;
 }
@@ -176,15 +215,24 @@ static size_t offset(const align_volume *v, size_t x, size_t y, size_t z)
 	return x + v->nx * (y + v->ny * z);
 }
 
-static double value_at(const align_volume *v, size_t i)
+double align__sample_get(int type, const void *p, size_t i)
 {
-	switch (v->type) {
-	case ALIGN_U8: return ((const uint8_t *)v->data)[i];
-	case ALIGN_U16: return ((const uint16_t *)v->data)[i];
-	case ALIGN_I16: return ((const int16_t *)v->data)[i];
-	case ALIGN_F32: return ((const float *)v->data)[i];
+	switch (type) {
+	case ALIGN_U8: return ((const uint8_t *)p)[i];
+	case ALIGN_U16: return ((const uint16_t *)p)[i];
+	case ALIGN_I16: return ((const int16_t *)p)[i];
+	case ALIGN_F32: return ((const float *)p)[i];
+	case ALIGN_I8: return ((const int8_t *)p)[i];
+	case ALIGN_I32: return ((const int32_t *)p)[i];
+	case ALIGN_U32: return ((const uint32_t *)p)[i];
+	case ALIGN_F64: return ((const double *)p)[i];
 	default: return NAN;
 	}
+}
+
+static double value_at(const align_volume *v, size_t i)
+{
+	return align__sample_get(v->type, v->data, i);
 }
 
 double align_volume_get(const align_volume *v, size_t x, size_t y, size_t z)
@@ -205,29 +253,128 @@ static double to_int(double value, double lo, double hi)
 	return round(value);
 }
 
-void align_volume_set(align_volume *v, size_t x, size_t y, size_t z,
-                      double value)
+/* The nearest float; beyond the float range infinity (a cast would be UB). */
+static float to_float(double value)
 {
-	size_t i = offset(v, x, y, z);
-	if (i == SIZE_MAX)
-		return;
-	switch (v->type) {
+	if (value > FLT_MAX)
+		return INFINITY;
+	if (value < -FLT_MAX)
+		return -INFINITY;
+	return (float)value;
+}
+
+/* Store value at index i of a volume of type (rounded, clamped). */
+static void put(int type, void *p, size_t i, double value)
+{
+	switch (type) {
 	case ALIGN_U8:
-		((uint8_t *)v->data)[i] = (uint8_t)to_int(value, 0, UINT8_MAX);
+		((uint8_t *)p)[i] = (uint8_t)to_int(value, 0, UINT8_MAX);
 		break;
 	case ALIGN_U16:
-		((uint16_t *)v->data)[i] = (uint16_t)to_int(value, 0, UINT16_MAX);
+		((uint16_t *)p)[i] = (uint16_t)to_int(value, 0, UINT16_MAX);
 		break;
 	case ALIGN_I16:
-		((int16_t *)v->data)[i] =
-			(int16_t)to_int(value, INT16_MIN, INT16_MAX);
+		((int16_t *)p)[i] = (int16_t)to_int(value, INT16_MIN, INT16_MAX);
 		break;
 	case ALIGN_F32:
-		((float *)v->data)[i] = (float)value;
+		((float *)p)[i] = to_float(value);
 		break;
 	default:
 		break;
 	}
+}
+
+void align_volume_set(align_volume *v, size_t x, size_t y, size_t z,
+                      double value)
+{
+	size_t i = offset(v, x, y, z);
+	if (i != SIZE_MAX)
+		put(v->type, v->data, i, value);
+}
+
+int align__store(align_volume *v, size_t i, double value)
+{
+	put(v->type, v->data, i, value);
+	double got = value_at(v, i);
+	return !(got == value || (isnan(got) && isnan(value)));
+}
+
+size_t align__convert(align_volume *v, int type, const void *src, double slope,
+                      double inter)
+{
+	size_t n = v->nx * v->ny * v->nz, changed = 0;
+	int scaled = slope != 1 || inter != 0;
+	for (size_t i = 0; i < n; i++) {
+		double x = align__sample_get(type, src, i);
+		changed += (size_t)align__store(v, i, scaled ? slope * x + inter : x);
+	}
+	return changed;
+}
+
+void align__convert_note(char *note, size_t len, const char *what, int to,
+                         size_t changed, size_t n)
+{
+	if (changed)
+		align__note(note, len, "%s -> %s: %zu of %zu values rounded", what,
+		            align_type_name(to), changed, n);
+	else
+		align__note(note, len, "%s -> %s: exact", what, align_type_name(to));
+}
+
+void align__note(char *note, size_t len, const char *fmt, ...)
+{
+	size_t n = strlen(note);
+	va_list ap;
+	if (n > 0 && n + 2 < len) {
+		memcpy(note + n, "; ", 3);
+		n += 2;
+	}
+	va_start(ap, fmt);
+	vsnprintf(note + n, len - n, fmt, ap);
+	va_end(ap);
+}
+
+int align__done(align_error *err, const char *note)
+{
+	if (err) {
+		err->code = 0;
+		snprintf(err->msg, sizeof err->msg, "%s", note);
+	}
+	return 0;
+}
+
+int align_volume_from_samples(align_volume **out, size_t nx, size_t ny,
+                              size_t nz, int type, const void *samples,
+                              double slope, double inter, align_error *err)
+{
+	int held = align__held_type(type), scaled = slope != 1 || inter != 0;
+	align_volume *v;
+	char note[sizeof err->msg] = "", what[64];
+	int rc;
+
+	if (!out || !samples || !held)
+		return align__fail(err, ALIGN_EINVAL, "samples: %s",
+		                   held ? "NULL argument" : "unknown sample type");
+	if (!isfinite(slope) || !isfinite(inter))
+		return align__fail(err, ALIGN_EINVAL,
+		                   "samples: slope %g and inter %g must be finite", slope,
+		                   inter);
+	if ((rc = align__volume_new(&v, nx, ny, nz, scaled ? ALIGN_F32 : held, err)))
+		return rc;
+	if (held == type && !scaled) {
+		memcpy(v->data, samples, align_volume_bytes(v));
+	} else {
+		size_t changed = align__convert(v, type, samples, slope, inter);
+		if (scaled)
+			snprintf(what, sizeof what, "%s * %g + %g", align_type_name(type),
+			         slope, inter);
+		else
+			snprintf(what, sizeof what, "%s", align_type_name(type));
+		align__convert_note(note, sizeof note, what, v->type, changed,
+		                    nx * ny * nz);
+	}
+	*out = v;
+	return align__done(err, note);
 }
 
 int align_volume_range(const align_volume *v, double *min, double *max)

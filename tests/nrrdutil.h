@@ -39,4 +39,50 @@ static inline unsigned char *zip(const void *in, size_t len, int wbits, size_t *
 	return out;
 }
 
+/* Read buf from memory; expect code rc with key in the message. */
+static inline void expect_mem_opts(const void *buf, size_t len, const char *dir,
+                                   const align_nrrd_opts *opts, int rc,
+                                   const char *key)
+{
+	align_volume *v = (align_volume *)&v, *const sentinel = v;
+	align_error e;
+	memset(&e, 0, sizeof e);
+	int got = align_nrrd_read_mem_opts(buf, len, dir, opts, &v, &e);
+	if (got != rc || !strstr(e.msg, key))
+		fail_msg("expected %s with '%s', got %s: '%s' for:\n%.300s",
+		         align_err_name(rc), key, align_err_name(got), e.msg,
+		         (const char *)buf);
+	assert_int_equal(e.code, rc);
+	assert_ptr_equal(v, sentinel);
+}
+
+static inline void expect_mem(const void *buf, size_t len, const char *dir, int rc,
+                              const char *key)
+{
+	expect_mem_opts(buf, len, dir, NULL, rc, key);
+}
+
+/* Random bits, NaN payloads and all: the round trip must keep them. */
+static inline void fill_random(align_volume *v, uint64_t seed)
+{
+	unsigned char *p = v->data;
+	for (size_t i = 0; i < align_volume_bytes(v); i++)
+		p[i] = (unsigned char)(tu_rand(&seed) >> 56);
+}
+
+static inline void assert_same(const align_volume *a, const align_volume *b)
+{
+	assert_int_equal(a->nx, b->nx);
+	assert_int_equal(a->ny, b->ny);
+	assert_int_equal(a->nz, b->nz);
+	assert_int_equal(a->type, b->type);
+	assert_memory_equal(&a->sx, &b->sx, sizeof a->sx);
+	assert_memory_equal(&a->sy, &b->sy, sizeof a->sy);
+	assert_memory_equal(&a->sz, &b->sz, sizeof a->sz);
+	assert_memory_equal(&a->ox, &b->ox, sizeof a->ox);
+	assert_memory_equal(&a->oy, &b->oy, sizeof a->oy);
+	assert_memory_equal(&a->oz, &b->oz, sizeof a->oz);
+	assert_memory_equal(a->data, b->data, align_volume_bytes(a));
+}
+
 #endif

@@ -56,22 +56,6 @@ static int file_exists(const char *path)
 }
 
 
-/* Read buf from memory; expect code rc with key in the message. */
-static void expect_mem(const void *buf, size_t len, const char *dir, int rc,
-                       const char *key)
-{
-	align_volume *v = (align_volume *)&v, *const sentinel = v;
-	align_error e;
-	memset(&e, 0, sizeof e);
-	int got = align_nrrd_read_mem(buf, len, dir, &v, &e);
-	if (got != rc || !strstr(e.msg, key))
-		fail_msg("expected %s with '%s', got %s: '%s' for:\n%.300s",
-		         align_err_name(rc), key, align_err_name(got), e.msg,
-		         (const char *)buf);
-	assert_int_equal(e.code, rc);
-	assert_ptr_equal(v, sentinel);
-}
-
 static void expect_text(const char *hdr, size_t data_len, int rc,
                         const char *key)
 {
@@ -81,26 +65,6 @@ static void expect_text(const char *hdr, size_t data_len, int rc,
 	expect_mem(b, n, NULL, rc, key);
 	free(b);
 	free(zeros);
-}
-
-/* Random bits, NaN payloads and all: the round trip must keep them. */
-static void fill_random(align_volume *v, uint64_t seed)
-{
-	unsigned char *p = v->data;
-	for (size_t i = 0; i < align_volume_bytes(v); i++)
-		p[i] = (unsigned char)(tu_rand(&seed) >> 56);
-}
-
-static void assert_same(const align_volume *a, const align_volume *b)
-{
-	assert_int_equal(a->nx, b->nx);
-	assert_int_equal(a->ny, b->ny);
-	assert_int_equal(a->nz, b->nz);
-	assert_int_equal(a->type, b->type);
-	assert_memory_equal(&a->sx, &b->sx, sizeof a->sx);
-	assert_memory_equal(&a->sy, &b->sy, sizeof a->sy);
-	assert_memory_equal(&a->sz, &b->sz, sizeof a->sz);
-	assert_memory_equal(a->data, b->data, align_volume_bytes(a));
 }
 
 static unsigned char *slurp(const char *path, size_t *len)
@@ -139,6 +103,9 @@ static void test_roundtrip(void **state)
 		v->sx = 0.1;
 		v->sy = 1.0 / 3.0;
 		v->sz = 2.5e-7;
+		v->ox = -0.1;
+		v->oy = 1e300;
+		v->oz = -0.0;
 		AOK(align_nrrd_write(v, tpath(name), enc, det, &e));
 		assert_int_equal(file_exists(tpath(data)), det);
 		if (align_nrrd_read(tpath(name), &w, &e) != 0)
@@ -232,12 +199,16 @@ static void test_bad_headers(void **state)
 		 ALIGN_EFORMAT, "spacings has 2 values"},
 		{H("dimension: 3\ntype: u9\nsizes: 2 2 2\nencoding: raw\n\n"), 8,
 		 ALIGN_EFORMAT, "line 3: unknown type 'u9'"},
-		{H("dimension: 3\ntype: double\nsizes: 2 2 2\nencoding: raw\n\n"), 64,
-		 ALIGN_EUNSUPPORTED, "type 'double' is not supported"},
+		{H("dimension: 3\ntype: long long\nsizes: 2 2 2\nencoding: raw\n\n"), 64,
+		 ALIGN_EUNSUPPORTED, "line 3: type 'long long' is not supported"},
+		{H("dimension: 3\ntype: block\nsizes: 2 2 2\nencoding: raw\n\n"), 64,
+		 ALIGN_EUNSUPPORTED, "type 'block' is not supported"},
 		{H(OK3 "sizes: 2 2 2\nencoding: bzip2\n\n"), 8, ALIGN_EUNSUPPORTED,
-		 "encoding 'bzip2' is not supported"},
-		{H(OK3 "sizes: 2 2 2\nencoding: ascii\n\n"), 8, ALIGN_EUNSUPPORTED,
-		 "encoding 'ascii'"},
+		 "line 5: encoding 'bzip2': libalign links no bzip2; alignctl reads it"},
+		{H(OK3 "sizes: 2 2 2\nencoding: hex\n\n"), 8, ALIGN_EUNSUPPORTED,
+		 "encoding 'hex' is not supported"},
+		{H(OK3 "sizes: 2 2 2\nencoding: ascii\n\n"), 8, ALIGN_EFORMAT,
+		 "is not a number"},
 		{H(OK3 "sizes: 2 2 2\nencoding: lzma9\n\n"), 8, ALIGN_EFORMAT,
 		 "unknown encoding"},
 		{H("type: float\ndimension: 3\nsizes: 1073741824 1073741824 1073741824\n"
@@ -273,8 +244,29 @@ static void test_bad_headers(void **state)
 		 ALIGN_EFORMAT, "bad spacing 'x'"},
 		{H(OK3 "sizes: 2 2 2\nspace directions: (1,0,0) (0,1 (0,0,1)\n"
 		   "encoding: raw\n\n"), 8, ALIGN_EFORMAT, "space directions"},
+		{H(OK3 "sizes: 2 2 2\nspace directions: (1,0,0) (0,0,0) (0,0,1)\n"
+		   "encoding: raw\n\n"), 8, ALIGN_EFORMAT, "a zero vector"},
+		{H(OK3 "sizes: 2 2 2\nspace directions: (1,0,0) (0,inf,0) (0,0,1)\n"
+		   "encoding: raw\n\n"), 8, ALIGN_EFORMAT, "an infinite vector"},
+		{H(OK3 "sizes: 2 2 2\nspace directions: (1,0,0) (0,1) (0,0,1)\n"
+		   "encoding: raw\n\n"), 8, ALIGN_EFORMAT, "of 3 and of 2 components"},
+		{H(OK3 "sizes: 2 2 2\nspace directions: (1,0,0) (0,1,0)\n"
+		   "encoding: raw\n\n"), 8, ALIGN_EFORMAT,
+		 "space directions has 2 values but dimension is 3"},
+		{H(OK3 "sizes: 2 2 2\nspacings: 1 1 1\nspace directions: (1,0,0) (0,1,0) "
+		   "(0,0,1)\nencoding: raw\n\n"), 8, ALIGN_EFORMAT,
+		 "line 5: spacings and space directions (line 6) both given"},
+		{H(OK3 "sizes: 2 2 2\nspace origin: (1,2)x\nencoding: raw\n\n"), 8,
+		 ALIGN_EFORMAT, "line 5: bad space origin"},
+		{H(OK3 "sizes: 2 2 2\nspace origin: (1,-inf,3)\nencoding: raw\n\n"), 8,
+		 ALIGN_EFORMAT, "line 5: space origin '(1,-inf,3)' is not finite"},
+		{H(OK3 "sizes: 2 2 2\nspace directions: (1,0,0) (0,1,0) (0,0,1)\n"
+		   "space origin: (1,2)\nencoding: raw\n\n"), 8, ALIGN_EFORMAT,
+		 "space origin of 2 components, space directions of 3"},
 		{H(OK3 "sizes: 2 2 2\nencoding: gzip\nbyte skip: -1\n\n"), 8,
 		 ALIGN_EFORMAT, "byte skip -1"},
+		{H(OK3 "sizes: 2 2 2\nencoding: ascii\nbyte skip: -1\n\n"), 8,
+		 ALIGN_EFORMAT, "byte skip -1 needs encoding raw"},
 		{H(OK3 "sizes: 2 2 2\nencoding: raw\nbyte skip: -2\n\n"), 8,
 		 ALIGN_EFORMAT, "bad byte skip"},
 		{H(OK3 "sizes: 2 2 2\nencoding: raw\nline skip: 3\n\n"), 8,
@@ -461,13 +453,16 @@ static void test_header_features(void **state)
 	align_volume_destroy(v);
 	free(b);
 
-	/* space directions as spacing (diagonal; a rotated axis gives its length). */
+	/* space directions give spacing and orientation; origin kept. */
 	b = cat("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\n"
-	        "space dimension: 3\nspace directions: (0.5,0,0) (0, -2,0) (0.6,0.8,0)\n"
+	        "space dimension: 3\nspace directions: (0.5,0,0) (0, 2,0) (0,0,1)\n"
 	        "space origin: (1,2,3)\nencoding: raw\n\n", d8, 8, &n);
 	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
-	assert_true(v->sx == 0.5 && v->sy == 2.0);
-	assert_true(fabs(v->sz - 1.0) < 1e-15);
+	assert_true(v->sx == 0.5 && v->sy == 2.0 && v->sz == 1.0);
+	assert_true(v->ox == 1.0 && v->oy == 2.0 && v->oz == 3.0);
+	assert_memory_equal(v->data, d8, 8);
+	assert_int_equal(e.code, 0);
+	assert_string_equal(e.msg, "");
 	align_volume_destroy(v);
 	free(b);
 
@@ -542,6 +537,10 @@ static void test_write_errors(void **state)
 	v->sy = -1;
 	assert_int_equal(align_nrrd_write(v, tpath("w.nrrd"), 0, 0, &e), ALIGN_EINVAL);
 	v->sy = 1;
+	v->oz = INFINITY;
+	assert_int_equal(align_nrrd_write(v, tpath("w.nrrd"), 0, 0, &e), ALIGN_EINVAL);
+	assert_non_null(strstr(e.msg, "origin"));
+	v->oz = 0;
 	v->type = 0;
 	assert_int_equal(align_nrrd_write(v, tpath("w.nrrd"), 0, 0, &e), ALIGN_EINVAL);
 	v->type = ALIGN_U8;

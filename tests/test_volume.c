@@ -20,6 +20,17 @@ static void test_types(void **state)
 	assert_int_equal(align_type_size(5), 0);
 	assert_null(align_type_name(0));
 	assert_null(align_type_name(99));
+	/* File sample types have names but are no volume's type. */
+	static const struct { int type; const char *name; } f[] = {
+		{ALIGN_I8, "i8"}, {ALIGN_I32, "i32"}, {ALIGN_U32, "u32"}, {ALIGN_F64, "f64"},
+	};
+	for (size_t i = 0; i < 4; i++) {
+		int ty = -1;
+		assert_string_equal(align_type_name(f[i].type), f[i].name);
+		assert_int_equal(align_type_size(f[i].type), 0);
+		assert_int_equal(align_type_parse(f[i].name, &ty), ALIGN_EUNSUPPORTED);
+		assert_int_equal(ty, -1);
+	}
 }
 
 static void test_type_parse_nrrd(void **state)
@@ -71,6 +82,7 @@ static void test_create(void **state)
 	assert_int_equal(v->nz, 5);
 	assert_int_equal(v->type, ALIGN_I16);
 	assert_true(v->sx == 1.0 && v->sy == 1.0 && v->sz == 1.0);
+	assert_true(v->ox == 0.0 && v->oy == 0.0 && v->oz == 0.0);
 	assert_int_equal(align_volume_bytes(v), 3 * 4 * 5 * 2);
 	const unsigned char *b = v->data;
 	for (size_t i = 0; i < align_volume_bytes(v); i++)
@@ -188,6 +200,106 @@ static void test_range(void **state)
 	align_volume_destroy(v);
 }
 
+
+static void test_from_samples(void **state)
+{
+	(void)state;
+	align_volume *v = (align_volume *)&v, *const sentinel = v;
+	align_error e;
+
+	static const uint16_t u16[4] = {0, 1, 65535, 7};
+	AOK(align_volume_from_samples(&v, 2, 2, 1, ALIGN_U16, u16, 1, 0, &e));
+	assert_int_equal(v->type, ALIGN_U16);
+	assert_memory_equal(v->data, u16, sizeof u16);
+	assert_int_equal(e.code, 0);
+	assert_string_equal(e.msg, "");
+	align_volume_destroy(v);
+
+	static const int8_t i8[2] = {-128, 127};
+	AOK(align_volume_from_samples(&v, 1, 2, 1, ALIGN_I8, i8, 1, 0, &e));
+	assert_int_equal(v->type, ALIGN_I16);
+	assert_true(align_volume_get(v, 0, 0, 0) == -128 && align_volume_get(v, 0, 1, 0) == 127);
+	assert_string_equal(e.msg, "i8 -> i16: exact");
+	align_volume_destroy(v);
+
+	static const int32_t i32[2] = {16777217, -16777216};
+	AOK(align_volume_from_samples(&v, 2, 1, 1, ALIGN_I32, i32, 1, 0, &e));
+	assert_int_equal(v->type, ALIGN_F32);
+	assert_true(align_volume_get(v, 0, 0, 0) == 16777216.0);
+	assert_string_equal(e.msg, "i32 -> f32: 1 of 2 values rounded");
+	align_volume_destroy(v);
+
+	/* A slope makes f32, computed in double and rounded once. */
+	static const int16_t i16[3] = {-2, 0, 1000};
+	AOK(align_volume_from_samples(&v, 3, 1, 1, ALIGN_I16, i16, 0.5, 10, &e));
+	assert_int_equal(v->type, ALIGN_F32);
+	assert_true(align_volume_get(v, 0, 0, 0) == 9 && align_volume_get(v, 2, 0, 0) == 510);
+	assert_string_equal(e.msg, "i16 * 0.5 + 10 -> f32: exact");
+	align_volume_destroy(v);
+
+	static const double f64[2] = {0.1, 3e38 * 10};
+	AOK(align_volume_from_samples(&v, 1, 1, 2, ALIGN_F64, f64, 1, 0, &e));
+	assert_true(align_volume_get(v, 0, 0, 0) == (double)0.1f);
+	assert_true(isinf(align_volume_get(v, 0, 0, 1)));
+	align_volume_destroy(v);
+
+	v = sentinel;
+	assert_int_equal(align_volume_from_samples(&v, 1, 1, 1, 99, f64, 1, 0, &e), ALIGN_EINVAL);
+	assert_int_equal(align_volume_from_samples(&v, 1, 1, 1, ALIGN_F64, NULL, 1, 0, &e),
+	                 ALIGN_EINVAL);
+	assert_int_equal(align_volume_from_samples(&v, 1, 1, 1, ALIGN_F64, f64, NAN, 0, &e),
+	                 ALIGN_EINVAL);
+	assert_non_null(strstr(e.msg, "finite"));
+	assert_int_equal(align_volume_from_samples(&v, 0, 1, 1, ALIGN_F64, f64, 1, 0, &e),
+	                 ALIGN_EDIMS);
+	assert_ptr_equal(v, sentinel);
+}
+
+static void test_orient(void **state)
+{
+	(void)state;
+	align_volume *v;
+	align_error e;
+	/* 2 x 3 x 1, index x along world -y (spacing 2), index y along +x
+	 * (spacing 0.5), z along +z. */
+	AOK(align_volume_create(&v, 2, 3, 1, ALIGN_U8));
+	for (size_t i = 0; i < 6; i++)
+		((uint8_t *)v->data)[i] = (uint8_t)(i + 1);
+	const double dir[9] = {0, -2, 0, 0.5, 0, 0, 0, 0, 3};
+	const double origin[3] = {10, 20, 30};
+	AOK(align_volume_orient(v, dir, origin, 0, &e));
+	assert_string_equal(e.msg, "");
+	assert_int_equal(v->nx, 3);
+	assert_int_equal(v->ny, 2);
+	assert_true(v->sx == 0.5 && v->sy == 2 && v->sz == 3);
+	assert_true(v->ox == 10 && v->oy == 18 && v->oz == 30);
+	/* New (x, y) is old (y, 1 - x). */
+	for (size_t x = 0; x < 3; x++)
+		for (size_t y = 0; y < 2; y++)
+			assert_true(align_volume_get(v, x, y, 0) == (double)(1 + (1 - y) + 2 * x));
+
+	/* Errors leave the volume as it was. */
+	align_volume before = *v;
+	const double zero[9] = {1, 0, 0, 0, 0, 0, 0, 0, 1};
+	const double tilt[9] = {1, 0, 0, 0, 1, 0, 0, 0.1, 1};
+	const double bad_origin[3] = {0, NAN, 0};
+	assert_int_equal(align_volume_orient(v, zero, NULL, 0, &e), ALIGN_EINVAL);
+	assert_non_null(strstr(e.msg, "axis 1: direction (0,0,0) is zero"));
+	assert_int_equal(align_volume_orient(v, tilt, NULL, 0, &e), ALIGN_EUNSUPPORTED);
+	assert_non_null(strstr(e.msg, "axis 2: direction (0,0.1,1) is oblique"));
+	assert_int_equal(align_volume_orient(v, dir, bad_origin, 0, &e), ALIGN_EINVAL);
+	assert_int_equal(align_volume_orient(NULL, dir, NULL, 0, &e), ALIGN_EINVAL);
+	assert_int_equal(align_volume_orient(v, NULL, NULL, 0, &e), ALIGN_EINVAL);
+	assert_memory_equal(v, &before, sizeof before);
+
+	/* Ignored: lengths, stored order, the origin as given, a note. */
+	AOK(align_volume_orient(v, tilt, NULL, ALIGN_IGNORE_ORIENTATION, &e));
+	assert_true(v->sx == 1 && v->sz == sqrt(1.01) && v->ox == 0);
+	assert_ptr_equal(v->data, before.data);
+	assert_non_null(strstr(e.msg, "lengths only"));
+	align_volume_destroy(v);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -197,6 +309,8 @@ int main(void)
 		cmocka_unit_test(test_create_errors),
 		cmocka_unit_test(test_get_set),
 		cmocka_unit_test(test_range),
+		cmocka_unit_test(test_from_samples),
+		cmocka_unit_test(test_orient),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
