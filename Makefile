@@ -38,6 +38,11 @@ UV_CFLAGS  := $(shell $(PKG) --cflags libuv)
 UV_LIBS    := $(shell $(PKG) --libs libuv)
 CMOCKA_CFLAGS := $(shell $(PKG) --cflags cmocka)
 CMOCKA_LIBS   := $(shell $(PKG) --libs cmocka)
+# NIfTI (niftilib; Debian's libnifti2-dev ships no pkg-config file) and
+# bzip2 are alignctl's alone, so that libalign links nothing for them.
+NIFTI_CFLAGS := -isystem /usr/include/nifti
+NIFTI_LIBS   := -lnifti2 -lznz
+BZ2_LIBS     := -lbz2
 # VolPack is optional: only `alignctl bench speed` compares against it.
 ifneq ($(wildcard /usr/include/volpack.h),)
 VOLPACK_CPPFLAGS := -DHAVE_VOLPACK
@@ -112,9 +117,11 @@ endif
 $(ALIGNCTL): $(CLI_OBJ) $(LIBA)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIBA) $(VOLPACK_LIBS) $(LIBDEPS)
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIBA) $(VOLPACK_LIBS) $(NIFTI_LIBS) $(BZ2_LIBS) \
+	  $(LIBDEPS)
 
 $(O)/client/bench_volpack.o: CPPFLAGS += $(VOLPACK_CPPFLAGS)
+$(O)/client/volfmt.o: CPPFLAGS += $(NIFTI_CFLAGS)
 $(O)/lib/%.o: CFLAGS += $(VECFLAGS)
 
 $(ALIGND): $(DMN_OBJ) $(LIBA)

@@ -25,15 +25,30 @@ static const struct {
 	{"probe", cmd_probe, "send a node a broken message (hardening tests)"},
 };
 
+/* "alignctl: " what message, a line on stderr. */
+static void say(const char *what, const char *fmt, va_list ap) CLI_PRINTF(2, 0);
+static void say(const char *what, const char *fmt, va_list ap)
+{
+	fprintf(stderr, "alignctl: %s", what);
+	vfprintf(stderr, fmt, ap);
+	fputc('\n', stderr);
+}
+
 int cli_error(const char *fmt, ...)
 {
 	va_list ap;
-	fputs("alignctl: ", stderr);
 	va_start(ap, fmt);
-	vfprintf(stderr, fmt, ap);
+	say("", fmt, ap);
 	va_end(ap);
-	fputc('\n', stderr);
 	return CLI_FAIL;
+}
+
+void cli_note(const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	say("note: ", fmt, ap);
+	va_end(ap);
 }
 
 int cli_align_error(int code, const char *what)

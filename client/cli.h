@@ -16,6 +16,9 @@ enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
 
 /* "alignctl: <message>\n" on stderr; returns CLI_FAIL. */
 int cli_error(const char *fmt, ...) CLI_PRINTF(1, 2);
+/* "alignctl: note: <message>\n" on stderr: something done that the user
+ * should know of, not a failure. */
+void cli_note(const char *fmt, ...) CLI_PRINTF(1, 2);
 /* The same with the library's text for code appended. */
 int cli_align_error(int code, const char *what);
 /* Usage error: message, then "try 'alignctl CMD --help'"; returns CLI_USAGE. */

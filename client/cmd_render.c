@@ -27,7 +27,10 @@ static void render_usage(FILE *f)
 	  "                       seconds to wait for a frame (default 30)\n"
 	  "  --key FILE           (ring) the cluster key, instead of the ring file's 'key' line\n"
 	  "  --scene FILE         settings from a scene file (conf/example.scene); options override\n"
-	  "  --volume FILE        NRRD (.nrrd/.nhdr), raw (.raw with --raw), or phantom:KIND:N\n"
+	  "  --volume FILE        NRRD (.nrrd/.nhdr), NIfTI (.nii/.nii.gz), raw (.raw with\n"
+	  "                       --raw), or phantom:KIND:N\n"
+	  "  --ignore-orientation take the file's directions as spacings only, voxels as\n"
+	  "                       stored (oblique ones need it)\n"
 	  "  --raw NX,NY,NZ,TYPE[,big]   dimensions and type of a raw volume\n"
 	  "  --spacing SX,SY,SZ   voxel spacing, overriding the file's\n"
 	  "  --angles FILE|-      the angle stream (default -: standard input, read as it arrives)\n"
@@ -211,6 +214,8 @@ int cmd_render(int argc, char **argv)
 			s.stats = 1;
 		} else if (strcmp(a, "--half") == 0) {
 			s.half = 1;
+		} else if (strcmp(a, "--ignore-orientation") == 0) {
+			s.read_flags |= ALIGN_IGNORE_ORIENTATION;
 		} else if (strcmp(a, "--scene") == 0) {
 			i++;
 		} else if (strncmp(a, "--", 2) == 0 && is_valued(a + 2)) {

@@ -24,6 +24,7 @@ typedef struct ropts {
 	double spacing[3];      /* 0: the volume's own */
 	const char *angles;
 	int checksums, local;
+	unsigned read_flags;    /* --ignore-orientation */
 	scene sc;               /* render options, for the pad they need */
 } ropts;
 
@@ -35,8 +36,8 @@ static void usage(FILE *f, const char *cmd)
 		           "                        --phantom KIND|ramp [--size N])\n"
 		           "                        [--partition slab|cyclic] [--pad 0..3]\n"
 		           "                        [--sampling S] [--mode M] [--light X,Y,Z]...\n"
-		           "                        [--spacing SX,SY,SZ] [--node I] [--timeout S]\n"
-		           "                        [--key FILE]\n"
+		           "                        [--spacing SX,SY,SZ] [--ignore-orientation]\n"
+		           "                        [--node I] [--timeout S] [--key FILE]\n"
 		           "The pad slices are the ones the render options need (see render --help)\n"
 		           "unless --pad says otherwise.\n");
 	else if (strcmp(cmd, "status") == 0)
@@ -62,7 +63,8 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 	scene_defaults(&o->sc);
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-		int r = volsrc_option(argc, argv, &i, &o->volume, &o->raw, &o->phantom, &o->size);
+		int r = volsrc_option(argc, argv, &i, &o->volume, &o->raw, &o->phantom, &o->size,
+		                      &o->read_flags);
 		if (r < 0)
 			return CLI_USAGE;
 		if (r)
@@ -238,7 +240,7 @@ int cmd_submit(int argc, char **argv)
 	if (rc)
 		return rc < 0 ? CLI_OK : rc;
 	volsrc v;
-	if (volsrc_open(&v, o.volume, o.raw, o.phantom, o.size))
+	if (volsrc_open(&v, o.volume, o.raw, o.phantom, o.size, o.read_flags))
 		return CLI_FAIL;
 	ringclient c;
 	if ((rc = open_ring(&o, &c)) == 0) {
@@ -402,7 +404,7 @@ static int align_local(const ropts *o, FILE *f, const char *name)
 	if (!o->nodes)
 		return cli_usage("align", "--local needs --nodes P");
 	volsrc v;
-	if (volsrc_open(&v, o->volume, o->raw, o->phantom, o->size))
+	if (volsrc_open(&v, o->volume, o->raw, o->phantom, o->size, o->read_flags))
 		return CLI_FAIL;
 	align_layout_desc desc = {v.nx, v.ny, v.nz, v.vb, (unsigned)o->nodes, o->partition,
 	                          (unsigned)o->pad};

@@ -300,7 +300,7 @@ align_volume *scene_load_volume(const scene *s)
 			cli_error("%s: %s", p, err.msg[0] ? err.msg : align_strerror(rc));
 			return NULL;
 		}
-	} else if (!(v = volsrc_read(p))) {
+	} else if (!(v = volsrc_read(p, s->read_flags))) {
 		return NULL;
 	}
 	if (s->spacing[0] > 0)

@@ -24,6 +24,7 @@ typedef struct scene {
 	int partition;
 	int half;
 	int stats;
+	unsigned read_flags;      /* ALIGN_IGNORE_ORIENTATION */
 } scene;
 
 void scene_defaults(scene *s);

@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include "cli.h"
+#include "volfmt.h"
 #include "volsrc.h"
 
 static const struct { const char *name; int vt; size_t vb; } types[] = {
@@ -23,9 +24,13 @@ const char *volsrc_type_name(int vtype)
 }
 
 int volsrc_option(int argc, char **argv, int *i, const char **volume, const char **raw,
-                  const char **phantom, size_t *size)
+                  const char **phantom, size_t *size, unsigned *flags)
 {
 	const char *o = argv[*i];
+	if (strcmp(o, "--ignore-orientation") == 0) {
+		*flags |= ALIGN_IGNORE_ORIENTATION;
+		return 1;
+	}
 	const char **dst = strcmp(o, "--volume") == 0 ? volume : strcmp(o, "--raw") == 0 ? raw
 	                 : strcmp(o, "--phantom") == 0 ? phantom : NULL;
 	if (!dst && strcmp(o, "--size") != 0)
@@ -46,8 +51,9 @@ int volsrc_option(int argc, char **argv, int *i, const char **volume, const char
 	return 1;
 }
 
-align_volume *volsrc_read(const char *spec)
+align_volume *volsrc_read(const char *spec, unsigned flags)
 {
+	const align_nrrd_opts opts = {flags, volfmt_bunzip, NULL};
 	align_volume *v = NULL;
 	align_error err = {0, ""};
 	int rc;
@@ -60,13 +66,17 @@ align_volume *volsrc_read(const char *spec)
 			return NULL;
 		}
 		rc = align_phantom(&v, kind, n, &err);
+	} else if (volfmt_is_nifti(spec)) {
+		rc = volfmt_read_nifti(spec, flags, &v, &err);
 	} else {
-		rc = align_nrrd_read(spec, &v, &err);
+		rc = align_nrrd_read_opts(spec, &opts, &v, &err);
 	}
 	if (rc) {
 		cli_error("%s: %s", spec, err.msg[0] ? err.msg : align_strerror(rc));
 		return NULL;
 	}
+	if (err.msg[0]) /* what the reader converted or dropped */
+		cli_note("%s: %s", spec, err.msg);
 	return v;
 }
 
@@ -85,7 +95,7 @@ void volsrc_borrow(volsrc *v, const align_volume *vol)
 }
 
 int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phantom,
-                size_t size)
+                size_t size, unsigned flags)
 {
 	memset(v, 0, sizeof *v);
 	v->spacing[0] = v->spacing[1] = v->spacing[2] = 1;
@@ -101,9 +111,9 @@ int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phan
 		if (phantom) {
 			char spec[128];
 			snprintf(spec, sizeof spec, "phantom:%s:%zu", phantom, size ? size : 64);
-			vol = volsrc_read(spec);
+			vol = volsrc_read(spec, flags);
 		} else {
-			vol = volsrc_read(volume);
+			vol = volsrc_read(volume, flags);
 		}
 		if (!vol)
 			return -1;

@@ -1,7 +1,8 @@
 /*
  * Volumes for alignctl's ring commands, one x-slice at a time: NRRD files
- * and the library's phantoms (align/volume.h), raw files (mapped, never
- * read whole), and the "ramp" used to check alignment bit for bit.
+ * (bzip2 too) and the library's phantoms (align/volume.h), NIfTI files
+ * (volfmt.h), raw files (mapped, never read whole), and the "ramp" used to
+ * check alignment bit for bit.
  */
 #ifndef ALIGNCTL_VOLSRC_H
 #define ALIGNCTL_VOLSRC_H
@@ -26,24 +27,27 @@ typedef struct volsrc {
 } volsrc;
 
 /* Parse the shared options at argv[*i] (--volume, --raw, --phantom,
- * --size); 1 if one was taken (and *i advanced), 0 if not ours, -1 on a
- * bad value (message printed). */
+ * --size, --ignore-orientation: ALIGN_IGNORE_ORIENTATION into *flags); 1
+ * if one was taken (and *i advanced), 0 if not ours, -1 on a bad value
+ * (message printed). */
 int volsrc_option(int argc, char **argv, int *i, const char **volume, const char **raw,
-                  const char **phantom, size_t *size);
+                  const char **phantom, size_t *size, unsigned *flags);
 /* Open what the options name: --phantom KIND (any of align_phantom_kinds(),
  * or ramp) of --size N (default 64); --volume FILE with --raw
- * NX,NY,NZ,TYPE; --volume FILE.nrrd or phantom:KIND:N.  0 or -1 (message
- * printed). */
+ * NX,NY,NZ,TYPE; --volume FILE.nrrd, FILE.nii[.gz] or phantom:KIND:N
+ * (read with flags, as volsrc_read()).  0 or -1 (message printed). */
 int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phantom,
-                size_t size);
+                size_t size, unsigned flags);
 /* A source over a volume the caller keeps alive. */
 void volsrc_borrow(volsrc *v, const align_volume *vol);
 void volsrc_close(volsrc *v);
 /* Slice x: ny*nz voxels, y fastest then z, into out (ny*nz*vb bytes). */
 void volsrc_slice(const volsrc *v, size_t x, unsigned char *out);
 const char *volsrc_type_name(int vtype);
-/* A NRRD file or "phantom:KIND:N" into memory; NULL after printing why.
- * The one loader of both for every command. */
-align_volume *volsrc_read(const char *spec);
+/* A NRRD file, a NIfTI file (.nii, .nii.gz) or "phantom:KIND:N" into
+ * memory, files read with flags (ALIGN_IGNORE_ORIENTATION); NULL after
+ * printing why.  What the reader converted or dropped is printed as a
+ * note.  The one loader of all of them for every command. */
+align_volume *volsrc_read(const char *spec, unsigned flags);
 
 #endif

@@ -1,0 +1,253 @@
+/*
+ * Volume formats beyond libalign's (volfmt.h): bzip2 NRRD data through
+ * libbz2, NIfTI-1/2 files through niftilib.
+ */
+#include <bzlib.h>
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <nifti2_io.h>
+#include "cli.h"
+#include "volfmt.h"
+
+/* Deflate's largest ratio: a .nii.gz cannot hold more (see lib/rawio.c). */
+#define GZ_MAX_RATIO 1032
+
+static int fail(align_error *err, int code, const char *fmt, ...) CLI_PRINTF(3, 4);
+static int fail(align_error *err, int code, const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+	va_end(ap);
+	err->code = code;
+	return code;
+}
+
+/* ---- bzip2 */
+
+/* As the library inflates gzip: fill skip + need bytes, then ask the
+ * member for one more (any is too many); members may follow each other. */
+int volfmt_bunzip(void *ctx, const void *in, size_t in_len, uint64_t skip, void *out,
+                  size_t out_len, align_error *err)
+{
+	unsigned char scratch[4096];
+	const char *next = in;
+	size_t left = in_len;
+	uint64_t total = skip + out_len, made = 0;
+	bz_stream bz;
+	int open = 0, rc = 0;
+
+	(void)ctx;
+	memset(&bz, 0, sizeof bz);
+	while (!rc) {
+		unsigned room;
+		if (!open) {
+			if (left == 0)
+				return fail(err, ALIGN_ETRUNCATED,
+				            "bzip2 stream ends after %llu of %zu bytes",
+				            (unsigned long long)(made > skip ? made - skip : 0),
+				            out_len);
+			int r = BZ2_bzDecompressInit(&bz, 0, 0);
+			if (r != BZ_OK)
+				return fail(err, r == BZ_MEM_ERROR ? ALIGN_ENOMEM : ALIGN_EFORMAT,
+				            "bzip2: cannot start a stream (libbz2 error %d)", r);
+			open = 1;
+		}
+		if (bz.avail_in == 0 && left > 0) {
+			bz.next_in = (char *)(uintptr_t)next;
+			bz.avail_in = left > UINT_MAX ? UINT_MAX : (unsigned)left;
+			next += bz.avail_in;
+			left -= bz.avail_in;
+		}
+		if (made < skip) {
+			bz.next_out = (char *)scratch;
+			room = (unsigned)(skip - made < sizeof scratch ? skip - made : sizeof scratch);
+		} else if (made < total) {
+			bz.next_out = (char *)out + (size_t)(made - skip);
+			room = total - made > UINT_MAX ? UINT_MAX : (unsigned)(total - made);
+		} else {
+			bz.next_out = (char *)scratch;
+			room = 1;
+		}
+		bz.avail_out = room;
+		unsigned had = bz.avail_in;
+		int r = BZ2_bzDecompress(&bz);
+		made += room - bz.avail_out;
+		if (made > total)
+			rc = fail(err, ALIGN_EFORMAT,
+			          "bzip2 stream holds more data than sizes say (%zu bytes)",
+			          out_len);
+		else if (r == BZ_STREAM_END) {
+			BZ2_bzDecompressEnd(&bz);
+			open = 0;
+			if (made == total)
+				return 0; /* what follows the member that completes is not read */
+			left += bz.avail_in; /* the next member starts here */
+			next -= bz.avail_in;
+			bz.avail_in = 0;
+		} else if (r == BZ_MEM_ERROR)
+			rc = fail(err, ALIGN_ENOMEM, "bzip2: out of memory");
+		else if (r != BZ_OK)
+			rc = fail(err, ALIGN_EFORMAT, "corrupt bzip2 stream (libbz2 error %d)", r);
+		else if (bz.avail_in == 0 && left == 0 && had == 0 && bz.avail_out == room)
+			rc = fail(err, ALIGN_ETRUNCATED,
+			          "bzip2 stream is truncated after %llu of %zu bytes",
+			          (unsigned long long)(made > skip ? made - skip : 0), out_len);
+	}
+	if (open)
+		BZ2_bzDecompressEnd(&bz);
+	return rc;
+}
+
+/* ---- NIfTI */
+
+int volfmt_is_nifti(const char *path)
+{
+	size_t n = strlen(path);
+	return (n > 4 && strcmp(path + n - 4, ".nii") == 0) ||
+	       (n > 7 && strcmp(path + n - 7, ".nii.gz") == 0);
+}
+
+/* The library's sample type of a NIfTI datatype; 0 when it has none. */
+static int sample_type(int dt)
+{
+	switch (dt) {
+	case DT_UINT8: return ALIGN_U8;
+	case DT_INT16: return ALIGN_I16;
+	case DT_UINT16: return ALIGN_U16;
+	case DT_FLOAT32: return ALIGN_F32;
+	case DT_INT8: return ALIGN_I8;
+	case DT_INT32: return ALIGN_I32;
+	case DT_UINT32: return ALIGN_U32;
+	case DT_FLOAT64: return ALIGN_F64;
+	default: return 0;
+	}
+}
+
+/* What the header says, checked before the voxels are read: a header
+ * must not make us allocate more than the file can hold. */
+static int check_header(const nifti_image *nim, align_error *err)
+{
+	struct stat st;
+	size_t bytes;
+
+	for (int k = 4; k <= nim->dim[0] && k < 8; k++)
+		if (nim->dim[k] != 1)
+			return fail(err, ALIGN_EUNSUPPORTED,
+			            "dim[%d] is %lld: only 3-D volumes are read (dimensions "
+			            "beyond the third of size 1)", k, (long long)nim->dim[k]);
+	if (nim->nx < 1 || nim->ny < 1 || nim->nz < 1 || nim->nx > (1 << 30) ||
+	    nim->ny > (1 << 30) || nim->nz > (1 << 30))
+		return fail(err, ALIGN_EDIMS, "dimensions %lld x %lld x %lld: each must be 1..2^30",
+		            (long long)nim->nx, (long long)nim->ny, (long long)nim->nz);
+	if (!sample_type(nim->datatype))
+		return fail(err, ALIGN_EUNSUPPORTED,
+		            "datatype %s (%d) is not supported (8- to 32-bit integers, "
+		            "float32, float64)", nifti_datatype_string(nim->datatype),
+		            nim->datatype);
+	if ((uint64_t)nim->nvox > SIZE_MAX / (size_t)nim->nbyper)
+		return fail(err, ALIGN_EOVERFLOW, "%lld voxels overflow size_t",
+		            (long long)nim->nvox);
+	bytes = (size_t)nim->nvox * (size_t)nim->nbyper;
+	if (stat(nim->iname, &st) != 0)
+		return fail(err, ALIGN_EIO, "'%.160s': %s", nim->iname, strerror(errno));
+	uint64_t room = (uint64_t)st.st_size > (uint64_t)nim->iname_offset
+	              ? (uint64_t)st.st_size - (uint64_t)nim->iname_offset : 0;
+	if (nifti_is_gzfile(nim->iname))
+		room = (uint64_t)st.st_size * GZ_MAX_RATIO;
+	if (bytes > room)
+		return fail(err, ALIGN_ETRUNCATED,
+		            "%zu bytes of voxels, but the file cannot hold more than %llu",
+		            bytes, (unsigned long long)room);
+	return 0;
+}
+
+/* The transform the file's world is given by: the sform, else the qform,
+ * as niftilib computed them; NULL (and *which "pixdim") for neither. */
+static const nifti_dmat44 *transform(const nifti_image *nim, const char **which)
+{
+	if (nim->sform_code > 0) {
+		*which = "sform";
+		return &nim->sto_xyz;
+	}
+	if (nim->qform_code > 0) {
+		*which = "qform";
+		return &nim->qto_xyz;
+	}
+	*which = "pixdim";
+	return NULL;
+}
+
+int volfmt_read_nifti(const char *path, unsigned flags, align_volume **out,
+                      align_error *err)
+{
+	char note[sizeof err->msg] = "";
+	const char *which;
+	align_volume *v = NULL;
+	align_error e = {0, ""};
+	FILE *f = fopen(path, "rb");
+	int rc;
+
+	/* niftilib says only "failed to open" (and prints it): ask first. */
+	if (!f)
+		return fail(err, ALIGN_EIO, "cannot open: %s", strerror(errno));
+	fclose(f);
+	nifti_image *nim = nifti_image_read(path, 0);
+	if (!nim)
+		return fail(err, ALIGN_EFORMAT, "not a NIfTI-1 or NIfTI-2 file niftilib reads");
+	if ((rc = check_header(nim, err)) != 0)
+		goto out;
+	if (nifti_image_load(nim) != 0 || !nim->data) {
+		rc = fail(err, ALIGN_ETRUNCATED, "cannot read its %lld voxels (niftilib)",
+		          (long long)nim->nvox);
+		goto out;
+	}
+	/* NIfTI: a slope of 0 (or not finite) means no scaling. */
+	double slope = nim->scl_slope, inter = nim->scl_inter;
+	if (slope == 0 || !isfinite(slope) || !isfinite(inter))
+		slope = 1, inter = 0;
+	rc = align_volume_from_samples(&v, (size_t)nim->nx, (size_t)nim->ny, (size_t)nim->nz,
+	                               sample_type(nim->datatype), nim->data, slope, inter,
+	                               &e);
+	if (rc) {
+		rc = fail(err, rc, "%s", e.msg);
+		goto out;
+	}
+	if (e.msg[0] && (slope != 1 || inter != 0))
+		snprintf(note, sizeof note, "datatype %s, scl_slope %g, scl_inter %g: %s",
+		         nifti_datatype_string(nim->datatype), slope, inter, e.msg);
+	else if (e.msg[0])
+		snprintf(note, sizeof note, "datatype %s: %s",
+		         nifti_datatype_string(nim->datatype), e.msg);
+	const nifti_dmat44 *m = transform(nim, &which);
+	double dir[9] = {0}, origin[3] = {0, 0, 0};
+	for (int a = 0; a < 3; a++) {
+		for (int w = 0; m && w < 3; w++)
+			dir[3 * a + w] = m->m[w][a];
+		if (!m) /* ANALYZE's way: spacings only; 0 means unknown */
+			dir[4 * a] = nim->pixdim[a + 1] != 0 && isfinite(nim->pixdim[a + 1])
+			             ? fabs(nim->pixdim[a + 1]) : 1;
+		origin[a] = m ? m->m[a][3] : 0;
+	}
+	if ((rc = align_volume_orient(v, dir, origin, flags, &e)) != 0) {
+		rc = fail(err, rc, "%s: %s", which, e.msg);
+		goto out;
+	}
+	if (e.msg[0]) {
+		size_t n = strlen(note);
+		snprintf(note + n, sizeof note - n, "%s%s: %s", n ? "; " : "", which, e.msg);
+	}
+	*out = v;
+	v = NULL;
+	snprintf(err->msg, sizeof err->msg, "%s", note);
+	err->code = 0;
+out:
+	align_volume_destroy(v);
+	nifti_image_free(nim);
+	return rc;
+}
