@@ -31,7 +31,7 @@ typedef struct ropts {
 static void usage(FILE *f, const char *cmd)
 {
 	if (strcmp(cmd, "submit") == 0)
-		fprintf(f, "usage: alignctl submit --ring FILE (--volume FILE.nrrd|phantom:KIND:N |\n"
+		fprintf(f, "usage: alignctl submit --ring FILE (--volume FILE.nrrd|.nii|phantom:KIND:N |\n"
 		           "                        --volume FILE --raw NX,NY,NZ,TYPE |\n"
 		           "                        --phantom KIND|ramp [--size N])\n"
 		           "                        [--partition slab|cyclic] [--pad 0..3]\n"

@@ -219,10 +219,10 @@ int volfmt_read_nifti(const char *path, unsigned flags, align_volume **out,
 		goto out;
 	}
 	if (e.msg[0] && (slope != 1 || inter != 0))
-		snprintf(note, sizeof note, "datatype %s, scl_slope %g, scl_inter %g: %s",
+		snprintf(note, sizeof note, "datatype %s, scl_slope %g, scl_inter %g: %.160s",
 		         nifti_datatype_string(nim->datatype), slope, inter, e.msg);
 	else if (e.msg[0])
-		snprintf(note, sizeof note, "datatype %s: %s",
+		snprintf(note, sizeof note, "datatype %s: %.200s",
 		         nifti_datatype_string(nim->datatype), e.msg);
 	const nifti_dmat44 *m = transform(nim, &which);
 	double dir[9] = {0}, origin[3] = {0, 0, 0};
@@ -235,12 +235,12 @@ int volfmt_read_nifti(const char *path, unsigned flags, align_volume **out,
 		origin[a] = m ? m->m[a][3] : 0;
 	}
 	if ((rc = align_volume_orient(v, dir, origin, flags, &e)) != 0) {
-		rc = fail(err, rc, "%s: %s", which, e.msg);
+		rc = fail(err, rc, "%s: %.240s", which, e.msg);
 		goto out;
 	}
 	if (e.msg[0]) {
 		size_t n = strlen(note);
-		snprintf(note + n, sizeof note - n, "%s%s: %s", n ? "; " : "", which, e.msg);
+		snprintf(note + n, sizeof note - n, "%s%s: %.200s", n ? "; " : "", which, e.msg);
 	}
 	*out = v;
 	v = NULL;

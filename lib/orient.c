@@ -62,22 +62,23 @@ int align__orient_plan(const double dir[9], unsigned flags, align__orient *o,
 	return 0;
 }
 
-/* n values of es bytes from src to dst, dst stepping step values. */
-static void copy_row(unsigned char *dst, ptrdiff_t step, const unsigned char *src,
-                     size_t n, size_t es)
+/* n values of es bytes from src to dst[at], dst[at + step], ... (indices
+ * in values, so that no pointer leaves the buffer). */
+static void copy_row(unsigned char *dst, ptrdiff_t at, ptrdiff_t step,
+                     const unsigned char *src, size_t n, size_t es)
 {
 	switch (es) {
 	case 1:
-		for (size_t i = 0; i < n; i++, dst += step)
-			*dst = src[i];
+		for (size_t i = 0; i < n; i++, at += step)
+			dst[at] = src[i];
 		break;
 	case 2:
-		for (size_t i = 0; i < n; i++, dst += 2 * step)
-			memcpy(dst, src + 2 * i, 2);
+		for (size_t i = 0; i < n; i++, at += step)
+			memcpy(dst + 2 * at, src + 2 * i, 2);
 		break;
 	default:
-		for (size_t i = 0; i < n; i++, dst += 4 * step)
-			memcpy(dst, src + 4 * i, 4);
+		for (size_t i = 0; i < n; i++, at += step)
+			memcpy(dst + 4 * at, src + 4 * i, 4);
 		break;
 	}
 }
@@ -120,8 +121,8 @@ int align__orient_apply(align_volume *v, const align__orient *o, const double di
 		}
 		for (size_t z = 0; z < n[2]; z++)
 			for (size_t y = 0; y < n[1]; y++, src += n[0] * es)
-				copy_row(dst + (base + (ptrdiff_t)y * d[1] + (ptrdiff_t)z * d[2]) *
-				               (ptrdiff_t)es, d[0], src, n[0], es);
+				copy_row(dst, base + (ptrdiff_t)y * d[1] + (ptrdiff_t)z * d[2], d[0],
+				         src, n[0], es);
 		free(v->data);
 		v->data = dst;
 	}
