@@ -45,6 +45,11 @@ PNG_LIBS   := $(shell $(PKG) --libs libpng)
 JSON_CFLAGS := $(shell $(PKG) --cflags jansson)
 JSON_LIBS   := $(shell $(PKG) --libs jansson)
 CLI_LIBS   := $(PNG_LIBS) $(JSON_LIBS)
+# NIfTI (niftilib; Debian's libnifti2-dev ships no pkg-config file) and
+# bzip2 are alignctl's alone, so that libalign links nothing for them.
+NIFTI_CFLAGS := -isystem /usr/include/nifti
+NIFTI_LIBS   := -lnifti2 -lznz
+BZ2_LIBS     := -lbz2
 # VolPack is optional: only `alignctl bench speed` compares against it.
 ifneq ($(wildcard /usr/include/volpack.h),)
 VOLPACK_CPPFLAGS := -DHAVE_VOLPACK
@@ -119,10 +124,12 @@ endif
 $(ALIGNCTL): $(CLI_OBJ) $(LIBA)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIBA) $(VOLPACK_LIBS) $(CLI_LIBS) $(LIBDEPS)
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIBA) $(VOLPACK_LIBS) $(CLI_LIBS) $(NIFTI_LIBS) \
+	  $(BZ2_LIBS) $(LIBDEPS)
 
 $(O)/client/%.o: CFLAGS += $(PNG_CFLAGS) $(JSON_CFLAGS)
 $(O)/client/bench_volpack.o: CPPFLAGS += $(VOLPACK_CPPFLAGS)
+$(O)/client/volfmt.o: CPPFLAGS += $(NIFTI_CFLAGS)
 $(O)/lib/%.o: CFLAGS += $(VECFLAGS)
 
 $(ALIGND): $(DMN_OBJ) $(LIBA)

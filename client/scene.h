@@ -25,6 +25,7 @@ typedef struct scene {
 	int half;
 	int exr_compression;      /* ALIGN_EXR_* (frameout.h) */
 	int stats;
+	unsigned read_flags;      /* ALIGN_IGNORE_ORIENTATION */
 } scene;
 
 void scene_defaults(scene *s);
