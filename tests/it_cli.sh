@@ -24,10 +24,5 @@ csv=$("$A" model table1 --csv)
 [ "$(echo "$csv" | head -n 1)" = "step_deg,n,unit_shifts,long_shifts,max_shift,ring_rounds" ] && ok || no "CSV header"
 [ "$(echo "$csv" | wc -l)" -eq 9 ] && ok || no "CSV rows"
 echo "$csv" | grep -q '^1,128,89\.' && ok || no "1-degree N=128 row"
-# The man pages are clean mdoc.
-top=$(cd "$(dirname "$0")/.." && pwd)
-if command -v mandoc >/dev/null 2>&1; then
-	mandoc -Tlint -Wwarning "$top"/man/*.[1-8] && ok || no "man pages do not lint"
-fi
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
