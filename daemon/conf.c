@@ -4,10 +4,15 @@
  * and in alignd.conf(5); keep the two in step.
  */
 #include <errno.h>
+#include <netdb.h>
+#include <netinet/in.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <zlib.h>
 #include "conf.h"
 #include "log.h"
@@ -103,13 +108,14 @@ static void defaults(conf *c)
 }
 
 static int directive(conf *c, char *key, char *val, char *err, size_t elen,
-                     const char *where)
+                     const char *where, unsigned no)
 {
 	if (!val)
 		return failf(err, elen, "%s: '%s' needs a value", where, key);
 	if (strcmp(key, "listen") == 0) {
 		if (conf_parse_addr(val, &c->listen, 1))
 			return failf(err, elen, "%s: bad address '%s' (want host:port)", where, val);
+		c->listen.line = no;
 	} else if (strcmp(key, "node") == 0) {
 		if (c->nodes == CONF_MAX_NODES)
 			return failf(err, elen, "%s: more than %d nodes", where, CONF_MAX_NODES);
@@ -120,7 +126,7 @@ static int directive(conf *c, char *key, char *val, char *err, size_t elen,
 		if (conf_parse_addr(val, &c->node[c->nodes], 0))
 			return failf(err, elen, "%s: bad address '%s' (want host:port, port > 0)",
 			             where, val);
-		c->nodes++;
+		c->node[c->nodes++].line = no;
 	} else if (strcmp(key, "index") == 0) {
 		unsigned v;
 		if (parse_uint(val, CONF_MAX_NODES - 1, &v))
@@ -156,6 +162,7 @@ static int directive(conf *c, char *key, char *val, char *err, size_t elen,
 		if (strlen(val) >= sizeof c->key_file)
 			return failf(err, elen, "%s: path too long", where);
 		strcpy(c->key_file, val);
+		c->key_line = no;
 	} else if (strcmp(key, "compress-threshold") == 0) {
 		if (parse_size(val, &c->compress_min))
 			return failf(err, elen, "%s: bad size '%s'", where, val);
@@ -172,10 +179,12 @@ static int directive(conf *c, char *key, char *val, char *err, size_t elen,
 		if (strlen(val) >= sizeof c->log_file)
 			return failf(err, elen, "%s: path too long", where);
 		strcpy(c->log_file, val);
+		c->log_file_line = no;
 	} else if (strcmp(key, "data-dir") == 0) {
 		if (strlen(val) >= sizeof c->data_dir)
 			return failf(err, elen, "%s: path too long", where);
-		strcpy(c->data_dir, val);
+		strcpy(c->data_dir, strcmp(val, "none") ? val : "");
+		c->data_dir_line = no;
 	} else {
 		return failf(err, elen, "%s: unknown directive '%s'", where, key);
 	}
@@ -215,7 +224,7 @@ int conf_parse(conf *c, const char *name, const char *text, size_t len,
 		if (val && strtok(NULL, " \t\r\n"))
 			rc = failf(err, elen, "%s: '%s' takes one value", where, key);
 		else
-			rc = directive(c, key, val, err, elen, where);
+			rc = directive(c, key, val, err, elen, where, no);
 	}
 	if (rc == 0 && c->nodes == 0)
 		rc = failf(err, elen, "%s: no 'node' lines: the ring needs at least one", name);
@@ -264,4 +273,176 @@ void conf_free(conf *c)
 	free(c->node);
 	c->node = NULL;
 	c->nodes = 0;
+}
+
+int conf_resolve(const conf_addr *a, struct sockaddr_storage *out)
+{
+	struct addrinfo hints, *res;
+	char port[8];
+	memset(&hints, 0, sizeof hints);
+	hints.ai_family = AF_UNSPEC;
+	hints.ai_socktype = SOCK_STREAM;
+	snprintf(port, sizeof port, "%u", a->port);
+	if (getaddrinfo(a->host, port, &hints, &res) != 0)
+		return -1;
+	memcpy(out, res->ai_addr, res->ai_addrlen);
+	freeaddrinfo(res);
+	return 0;
+}
+
+/* "file:12" for a directive, "file" for a default. */
+static const char *at(char *buf, size_t len, const char *file, unsigned line)
+{
+	if (line)
+		snprintf(buf, len, "%s:%u", file, line);
+	else
+		snprintf(buf, len, "%s", file);
+	return buf;
+}
+
+/* The address and port of s, IPv4 mapped into IPv6, so that 127.0.0.1,
+ * localhost and ::ffff:127.0.0.1 compare equal; any: the wildcard. */
+static void endpoint(const struct sockaddr_storage *s, unsigned char a[16], unsigned *port,
+                     int *any)
+{
+	static const unsigned char mapped[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0xff, 0xff};
+	if (s->ss_family == AF_INET) {
+		const struct sockaddr_in *v4 = (const struct sockaddr_in *)s;
+		memcpy(a, mapped, 12);
+		memcpy(a + 12, &v4->sin_addr, 4);
+		*port = ntohs(v4->sin_port);
+	} else {
+		const struct sockaddr_in6 *v6 = (const struct sockaddr_in6 *)s;
+		memcpy(a, &v6->sin6_addr, 16);
+		*port = ntohs(v6->sin6_port);
+	}
+	static const unsigned char zero[16];
+	*any = !memcmp(a, zero, 16) || (!memcmp(a, mapped, 12) && !memcmp(a + 12, zero, 4));
+}
+
+/* Would binding one take the other's port? */
+static int alias(const struct sockaddr_storage *x, const struct sockaddr_storage *y)
+{
+	unsigned char a[16], b[16];
+	unsigned pa, pb;
+	int wa, wb;
+	endpoint(x, a, &pa, &wa);
+	endpoint(y, b, &pb, &wb);
+	return pa == pb && pa != 0 && (wa || wb || !memcmp(a, b, 16));
+}
+
+static int check_addrs(const conf *c, const char *file, char *err, size_t elen)
+{
+	char w[1100];
+	struct sockaddr_storage *ss = calloc(c->nodes + 1, sizeof *ss);
+	if (!ss)
+		return failf(err, elen, "%s: out of memory", file);
+	int rc = 0;
+	for (unsigned i = 0; rc == 0 && i <= c->nodes; i++) {
+		const conf_addr *a = i < c->nodes ? &c->node[i] : &c->listen;
+		if (conf_resolve(a, &ss[i]) != 0)
+			rc = failf(err, elen, "%s: cannot resolve %s", at(w, sizeof w, file, a->line),
+			           a->text);
+		for (unsigned j = 0; rc == 0 && j < i; j++) {
+			if (!alias(&ss[i], &ss[j]))
+				continue;
+			if (i < c->nodes)
+				rc = failf(err, elen, "%s: node %s is node %u's endpoint %s again "
+				           "(line %u): every node needs its own", at(w, sizeof w, file, a->line),
+				           a->text, j, c->node[j].text, c->node[j].line);
+			else
+				rc = failf(err, elen, "%s: listen %s takes node %u's ring port (%s, line %u): "
+				           "clients need a port of their own", at(w, sizeof w, file, a->line),
+				           a->text, j, c->node[j].text, c->node[j].line);
+		}
+	}
+	free(ss);
+	return rc;
+}
+
+/* Can this process create files in dir (W_OK|X_OK, which counts read-only
+ * mounts such as systemd's ProtectSystem= too)? */
+static int check_dir(const char *dir, const char *what, const char *where, char *err,
+                     size_t elen)
+{
+	struct stat st;
+	if (stat(dir, &st) != 0)
+		return failf(err, elen, "%s: %s %s: %s", where, what, dir, strerror(errno));
+	if (!S_ISDIR(st.st_mode))
+		return failf(err, elen, "%s: %s %s is not a directory", where, what, dir);
+	if (access(dir, W_OK | X_OK) != 0)
+		return failf(err, elen, "%s: %s %s is not writable: %s", where, what, dir,
+		             strerror(errno));
+	return 0;
+}
+
+/* A relative path as one from where alignd started: it runs from / once in
+ * the background. */
+static int absolute(char *path, size_t size, const char *where, char *err, size_t elen)
+{
+	char cwd[1024], buf[2100];
+	if (!path[0] || path[0] == '/')
+		return 0;
+	if (!getcwd(cwd, sizeof cwd))
+		return failf(err, elen, "%s: %s: %s", where, path, strerror(errno));
+	snprintf(buf, sizeof buf, "%s/%s", cwd, path);
+	if (strlen(buf) >= size)
+		return failf(err, elen, "%s: %s: path too long", where, path);
+	strcpy(path, buf);
+	return 0;
+}
+
+int conf_check(conf *c, const char *file, char *err, size_t elen)
+{
+	char w[1100];
+	const char *sd = getenv("STATE_DIRECTORY");
+	if (!c->data_dir_line && sd && *sd) /* systemd's StateDirectory=, first of a list */
+		snprintf(c->data_dir, sizeof c->data_dir, "%.*s", (int)strcspn(sd, ":"), sd);
+	if (strncmp(c->key_file, "credential:", 11) == 0) {
+		const char *name = c->key_file + 11, *dir = getenv("CREDENTIALS_DIRECTORY");
+		if (!*name || strchr(name, '/') || !strcmp(name, ".") || !strcmp(name, ".."))
+			return failf(err, elen, "%s: key %s: not a credential name",
+			             at(w, sizeof w, file, c->key_line), c->key_file);
+		if (!dir || !*dir)
+			return failf(err, elen, "%s: key %s, but no $CREDENTIALS_DIRECTORY: systemd sets "
+			             "it for a unit with LoadCredential=%s, when it finds the credential "
+			             "(/etc/credstore/%s)", at(w, sizeof w, file, c->key_line), c->key_file,
+			             name, name);
+		snprintf(c->key_path, sizeof c->key_path, "%s/%s", dir, name);
+	} else {
+		snprintf(c->key_path, sizeof c->key_path, "%s", c->key_file);
+	}
+	if (check_addrs(c, file, err, elen) ||
+	    absolute(c->data_dir, sizeof c->data_dir, at(w, sizeof w, file, c->data_dir_line),
+	             err, elen) ||
+	    absolute(c->log_file, sizeof c->log_file, at(w, sizeof w, file, c->log_file_line),
+	             err, elen))
+		return -1;
+	if (c->data_dir[0] && check_dir(c->data_dir, "data-dir",
+	                                at(w, sizeof w, file, c->data_dir_line), err, elen)) {
+		if (!c->data_dir_line) /* say how to get rid of a default that fails */
+			snprintf(err + strlen(err), elen - strlen(err), " (the default; name one with "
+			         "'data-dir DIR', or 'data-dir none' to save nothing)");
+		return -1;
+	}
+	if (c->log_file[0]) {
+		at(w, sizeof w, file, c->log_file_line);
+		struct stat st;
+		if (stat(c->log_file, &st) == 0) {
+			if (S_ISDIR(st.st_mode) || access(c->log_file, W_OK) != 0)
+				return failf(err, elen, "%s: log-file %s: %s", w, c->log_file,
+				             S_ISDIR(st.st_mode) ? strerror(EISDIR) : strerror(errno));
+		} else {
+			char dir[1024];
+			const char *slash = strrchr(c->log_file, '/');
+			if (!slash)
+				snprintf(dir, sizeof dir, ".");
+			else
+				snprintf(dir, sizeof dir, "%.*s", slash == c->log_file ? 1 :
+				         (int)(slash - c->log_file), c->log_file);
+			if (check_dir(dir, "log-file's directory", w, err, elen))
+				return -1;
+		}
+	}
+	return 0;
 }

@@ -4,29 +4,42 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <syslog.h>
 #include <time.h>
+#include <unistd.h>
 #include "log.h"
 
 static struct {
-	int foreground, level, syslog_open;
+	int foreground, level, syslog_open, journal;
 	char *path;
 	FILE *file;
-} lg = {1, LOG_LEVEL_INFO, 0, NULL, NULL};
+} lg = {1, LOG_LEVEL_INFO, 0, -1, NULL, NULL};
 
-void log_init(int foreground, int level, const char *file)
+/* Is standard error the journal?  systemd says so in $JOURNAL_STREAM,
+ * "device:inode" of the stream it connected (systemd.exec(5)). */
+static int stderr_is_journal(void)
+{
+	const char *js = getenv("JOURNAL_STREAM");
+	unsigned long long dev, ino;
+	struct stat st;
+	return js && sscanf(js, "%llu:%llu", &dev, &ino) == 2 && fstat(STDERR_FILENO, &st) == 0 &&
+	       (unsigned long long)st.st_dev == dev && (unsigned long long)st.st_ino == ino;
+}
+
+int log_init(int foreground, int level, const char *file)
 {
 	lg.foreground = foreground;
 	lg.level = level;
 	free(lg.path);
 	lg.path = file && *file ? strdup(file) : NULL;
-	if (lg.path && !foreground) {
-		if (log_reopen() != 0)
-			fprintf(stderr, "alignd: %s: %s\n", lg.path, strerror(errno));
-	} else if (!foreground) {
+	if (lg.path && !foreground)
+		return log_reopen();
+	if (!foreground) {
 		openlog("alignd", LOG_PID | LOG_NDELAY, LOG_DAEMON);
 		lg.syslog_open = 1;
 	}
+	return 0;
 }
 
 int log_reopen(void)
@@ -56,8 +69,12 @@ static void vlog(int pri, const char *fmt, va_list ap, const char *err)
 		char stamp[32] = "";
 		time_t t = time(NULL);
 		struct tm tm;
+		if (lg.journal < 0)
+			lg.journal = stderr_is_journal();
 		if (lg.file && localtime_r(&t, &tm))
 			strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M:%S ", &tm);
+		else if (!lg.file && lg.journal) /* the journal stamps lines and reads "<N>" */
+			snprintf(stamp, sizeof stamp, "<%d>", pri);
 		fprintf(out, "%salignd: %s\n", stamp, line);
 		fflush(out);
 	} else {

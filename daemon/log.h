@@ -1,7 +1,8 @@
 /*
  * alignd's logging, after OpenBSD's log.c: warn (with errno), warnx, info,
- * debug, fatal.  To stderr in the foreground; otherwise to a log file when
- * one is configured, else to syslog (facility daemon).
+ * debug, fatal.  To stderr in the foreground -- with the "<N>" priority
+ * prefixes of sd-daemon(3) when stderr is the journal; otherwise to a log
+ * file when one is configured, else to syslog (facility daemon).
  */
 #ifndef ALIGND_LOG_H
 #define ALIGND_LOG_H
@@ -14,8 +15,9 @@
 
 enum { LOG_LEVEL_WARN = 0, LOG_LEVEL_INFO = 1, LOG_LEVEL_DEBUG = 2 };
 
-/* file may be NULL.  Until log_init() runs, messages go to stderr. */
-void log_init(int foreground, int level, const char *file);
+/* file may be NULL.  Until log_init() runs, messages go to stderr.  -1
+ * (errno set) if the log file cannot be opened. */
+int log_init(int foreground, int level, const char *file);
 /* Reopen the log file (SIGHUP), so that rotation works; 0 or -1. */
 int log_reopen(void);
 void log_warn(const char *fmt, ...) LOG_PRINTF(1, 2);

@@ -1,7 +1,9 @@
 /*
  * alignd: one node of a ring that aligns volumes for parallel rendering.
- * Start-up order after OpenBSD's daemons: options, configuration, -n checks
- * it and exits, then the background unless -d, then the event loop.
+ * Start-up order after OpenBSD's daemons: options, configuration and every
+ * check of it against this machine (so that -n accepts exactly what would
+ * start), -n exits there, then the background unless -d, then the event
+ * loop.
  */
 #include <fcntl.h>
 #include <signal.h>
@@ -14,15 +16,32 @@
 #include "conf.h"
 #include "log.h"
 #include "net.h"
+#include "notify.h"
 
 #ifndef ALIGND_CONF
 #define ALIGND_CONF "/etc/alignd.conf"
 #endif
 
+static void usage_to(FILE *f)
+{
+	fprintf(f, "usage: alignd [-dnv] [-f file] [-i index]\n"
+	           "       alignd --help | --version\n");
+}
+
 static _Noreturn void usage(void)
 {
-	fprintf(stderr, "usage: alignd [-dnv] [-f file] [-i index]\n");
+	usage_to(stderr);
 	exit(2);
+}
+
+static void help(void)
+{
+	usage_to(stdout);
+	printf("\n  -d        stay in the foreground, log to standard error\n"
+	       "  -f file   configuration (default %s; alignd.conf(5))\n"
+	       "  -i index  this node's position in the ring (overrides 'index')\n"
+	       "  -n        check the configuration against this machine and exit\n"
+	       "  -v        log at debug level\n\nSee alignd(8).\n", ALIGND_CONF);
 }
 
 /* Detach from the terminal: fork, new session, stdio to /dev/null. */
@@ -52,6 +71,15 @@ int main(int argc, char **argv)
 	const char *file = ALIGND_CONF;
 	int foreground = 0, check = 0, verbose = 0, ch;
 	long index = -1;
+	if (argc == 2 && strcmp(argv[1], "--help") == 0) {
+		help();
+		return 0;
+	}
+	if (argc == 2 && strcmp(argv[1], "--version") == 0) {
+		printf("alignd %s (libalign %s, wire protocol %d)\n", ALIGN_VERSION_STRING,
+		       align_version(), ALIGN_WIRE_VERSION);
+		return 0;
+	}
 	while ((ch = getopt(argc, argv, "df:i:nv")) != -1) {
 		switch (ch) {
 		case 'd': foreground = 1; break;
@@ -82,19 +110,24 @@ int main(int argc, char **argv)
 		fatalx("%s: index %d, but the ring has %u nodes", file, c.index, c.nodes);
 	if (verbose)
 		c.log_level = LOG_LEVEL_DEBUG;
+	if (conf_check(&c, file, err, sizeof err) != 0)
+		fatalx("%s", err);
 	static align_auth_key key;
 	align_error e = {0, ""};
-	if (c.key_file[0] && align_auth_key_load(&key, c.key_file, &e) != 0)
-		fatalx("%s: %s", file, e.msg);
+	if (c.key_path[0] && align_auth_key_load(&key, c.key_path, &e) != 0)
+		fatalx("%s:%u: %s", file, c.key_line, e.msg);
 	net_check_exposure(&c, c.key_file[0] ? &key : NULL, 0);
 	if (check) {
-		fprintf(stderr, "configuration OK: node %d of %u, ring %s, clients on %s\n",
-		        c.index, c.nodes, c.node[c.index].text, c.listen.text);
+		fprintf(stderr, "configuration OK: node %d of %u, ring %s, clients on %s, %s%s\n",
+		        c.index, c.nodes, c.node[c.index].text, c.listen.text,
+		        c.data_dir[0] ? "slabs saved in " : "data-dir none: nothing saved",
+		        c.data_dir);
 		conf_free(&c);
 		return 0;
 	}
 	signal(SIGPIPE, SIG_IGN);
-	log_init(foreground, c.log_level, c.log_file);
+	if (log_init(foreground, c.log_level, c.log_file) != 0)
+		fatal("%s:%u: log-file %s", file, c.log_file_line, c.log_file);
 	if (!foreground)
 		daemonize();
 	log_info("alignd %s starting", align_version());

@@ -20,6 +20,7 @@
 #include <malloc.h>
 #endif
 #include "net_priv.h"
+#include "notify.h"
 
 typedef struct wreq {
 	uv_write_t req;
@@ -376,6 +377,7 @@ static void on_signal(uv_signal_t *s, int signum)
 		return;
 	}
 	log_info("%s: shutting down", signum == SIGTERM ? "SIGTERM" : "SIGINT");
+	notify("STOPPING=1");
 	stop(n);
 }
 
@@ -389,7 +391,7 @@ static void on_tick(uv_timer_t *t)
 static unsigned bind_listen(net *n, uv_tcp_t *srv, const conf_addr *a, uv_connection_cb cb)
 {
 	struct sockaddr_storage ss;
-	if (net__resolve(a, &ss))
+	if (conf_resolve(a, &ss))
 		fatalx("cannot resolve %s", a->text);
 	uv_tcp_init(&n->loop, srv);
 	srv->data = n;
@@ -407,6 +409,8 @@ static unsigned bind_listen(net *n, uv_tcp_t *srv, const conf_addr *a, uv_connec
 static void write_ports(const conf *c, unsigned cport, unsigned rport)
 {
 	char path[1100], tmp[1110];
+	if (!c->data_dir[0])
+		return;
 	snprintf(path, sizeof path, "%s/alignd.ports", c->data_dir);
 	snprintf(tmp, sizeof tmp, "%s.tmp", path);
 	FILE *f = fopen(tmp, "w");
@@ -433,7 +437,7 @@ int net_run(const conf *c, const align_auth_key *key)
 	net_check_exposure(c, key, 1);
 	unsigned cport = bind_listen(n, &n->client_srv, &c->listen, on_client);
 	unsigned rport = bind_listen(n, &n->ring_srv, &c->node[q], on_ring);
-	if (c->nodes > 1 && net__resolve(&c->node[(q + 1) % c->nodes], &n->right_addr))
+	if (c->nodes > 1 && conf_resolve(&c->node[(q + 1) % c->nodes], &n->right_addr))
 		fatalx("cannot resolve %s", c->node[(q + 1) % c->nodes].text);
 	int sigs[3] = {SIGTERM, SIGINT, SIGHUP};
 	for (int i = 0; i < 3; i++) {
@@ -448,6 +452,11 @@ int net_run(const conf *c, const align_auth_key *key)
 	uv_timer_start(&n->tick, on_tick, NET_TICK_MS, NET_TICK_MS);
 	write_ports(c, cport, rport);
 	log_info("node %u of %u: clients on port %u, ring on port %u", q, c->nodes, cport, rport);
+	char ready[160];
+	snprintf(ready, sizeof ready, "READY=1\nSTATUS=node %u of %u: clients on port %u, ring on "
+	         "port %u", q, c->nodes, cport, rport);
+	if (notify(ready) != 0)
+		log_warn("cannot tell systemd we are ready ($NOTIFY_SOCKET)");
 	connect_right(n);
 	uv_run(&n->loop, UV_RUN_DEFAULT);
 	node_destroy(n->node);

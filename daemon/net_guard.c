@@ -254,21 +254,6 @@ void net__guard_tick(net *n)
 	}
 }
 
-int net__resolve(const conf_addr *a, struct sockaddr_storage *out)
-{
-	struct addrinfo hints, *res;
-	char port[8];
-	memset(&hints, 0, sizeof hints);
-	hints.ai_family = AF_UNSPEC;
-	hints.ai_socktype = SOCK_STREAM;
-	snprintf(port, sizeof port, "%u", a->port);
-	if (getaddrinfo(a->host, port, &hints, &res) != 0)
-		return -1;
-	memcpy(out, res->ai_addr, res->ai_addrlen);
-	freeaddrinfo(res);
-	return 0;
-}
-
 static int loopback(const struct sockaddr_storage *ss)
 {
 	if (ss->ss_family == AF_INET)
@@ -287,10 +272,10 @@ void net_check_exposure(const conf *c, const align_auth_key *key, int say)
 	}
 	struct sockaddr_storage ss;
 	const conf_addr *bad = NULL;
-	if (net__resolve(&c->listen, &ss) || !loopback(&ss))
+	if (conf_resolve(&c->listen, &ss) || !loopback(&ss))
 		bad = &c->listen;
 	for (unsigned i = 0; !bad && i < c->nodes; i++)
-		if (net__resolve(&c->node[i], &ss) || !loopback(&ss))
+		if (conf_resolve(&c->node[i], &ss) || !loopback(&ss))
 			bad = &c->node[i];
 	if (bad)
 		fatalx("%s is not a loopback address, and no 'key' is configured: without a "

@@ -83,6 +83,5 @@ int net__greeted(conn *c);
 void net__queued(conn *c, size_t len, int add);
 /* Every NET_TICK_MS: heartbeats and every timeout. */
 void net__guard_tick(net *n);
-int net__resolve(const conf_addr *a, struct sockaddr_storage *out);
 
 #endif

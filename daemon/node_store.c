@@ -78,6 +78,8 @@ static int slab_crcs(const char *sp, uint32_t crcs[2])
 void node__store_forget(node *n)
 {
 	char p[1100];
+	if (!n->c->data_dir[0]) /* data-dir none */
+		return;
 	path(n, "alignd.volume", p, sizeof p);
 	if (remove(p) != 0 && errno != ENOENT)
 		log_warn("cannot remove %s", p);
@@ -90,6 +92,11 @@ void node__store_save(node *n)
 {
 	char sp[1100], vp[1100], tmp[1110];
 	align_error e = {0, ""};
+	if (!n->c->data_dir[0]) {
+		log_info("volume %016llx held in memory only (data-dir none)",
+		         (unsigned long long)n->vol_id);
+		return;
+	}
 	path(n, "alignd.slab", sp, sizeof sp);
 	path(n, "alignd.volume", vp, sizeof vp);
 	int rc = align_slab_save(n->s, sp, &e);
@@ -197,6 +204,11 @@ void node__store_load(node *n)
 	align_slab *s = NULL;
 	align_error e = {0, ""};
 	node__drop_volume(n);
+	if (!n->c->data_dir[0]) { /* data-dir none: what was held is gone */
+		n->store_code = 0;
+		n->vol_id = 0;
+		return;
+	}
 	path(n, "alignd.slab", sp, sizeof sp);
 	path(n, "alignd.volume", vp, sizeof vp);
 	uint32_t want[2], have[2];

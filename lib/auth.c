@@ -10,6 +10,9 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#ifdef __linux__
+#include <sys/xattr.h>
+#endif
 #include "internal.h"
 #include "align/wire.h"
 
@@ -18,6 +21,68 @@ _Static_assert(crypto_auth_BYTES == ALIGN_AUTH_BYTES && crypto_auth_KEYBYTES == 
 
 #define KEY_MIN 16
 #define KEY_MAX 4096
+
+/*
+ * Who besides the file's owner may use a key file.  Without an ACL the
+ * group and other bits must be clear.  With a POSIX ACL the group bits are
+ * only its mask, so the entries decide: none may grant anything to a group
+ * or to others, and a named user may only read, and only if it is this
+ * process's own user -- which is how systemd hands a credential to a
+ * service's user (a root-owned 0400 file plus user:UID:r, or where the file
+ * system has no ACLs, a 0400 file chowned to that user).  0, or a message
+ * in why.
+ */
+enum { ACL_USER_OBJ = 1, ACL_USER = 2, ACL_GROUP_OBJ = 4, ACL_GROUP = 8, ACL_MASK = 16,
+       ACL_OTHER = 32 };
+
+static unsigned le(const unsigned char *p, int n)
+{
+	unsigned v = 0;
+	while (n--)
+		v = v << 8 | p[n];
+	return v;
+}
+
+static int key_private(int fd, const struct stat *st, char *why, size_t len)
+{
+	uid_t me = geteuid();
+	unsigned mode = (unsigned)(st->st_mode & 0777);
+	if (st->st_uid != me && st->st_uid != 0) {
+		snprintf(why, len, "is owned by uid %u: it must be yours or root's",
+		         (unsigned)st->st_uid);
+		return -1;
+	}
+	unsigned char acl[4 + 8 * 64];
+	ssize_t n = -1;
+#ifdef __linux__
+	n = fgetxattr(fd, "system.posix_acl_access", acl, sizeof acl);
+#endif
+	if (n < 4 || (n - 4) % 8 != 0 || le(acl, 4) != 2) {
+		if (!(mode & 077))
+			return 0;
+		snprintf(why, len, "is accessible by group or others (mode %03o): chmod 600 it", mode);
+		return -1;
+	}
+	unsigned mask = 7;
+	for (ssize_t i = 4; i < n; i += 8)
+		if (le(acl + i, 2) == ACL_MASK)
+			mask = le(acl + i + 2, 2);
+	for (ssize_t i = 4; i < n; i += 8) {
+		unsigned tag = le(acl + i, 2), perm = le(acl + i + 2, 2), id = le(acl + i + 4, 4);
+		if (tag != ACL_OTHER && tag != ACL_USER_OBJ)
+			perm &= mask;
+		int bad = tag == ACL_USER ? (perm & ~4u) || (perm && id != (unsigned)me)
+		                          : tag != ACL_USER_OBJ && tag != ACL_MASK && perm;
+		if (bad && tag == ACL_USER)
+			snprintf(why, len, "has an ACL that lets user %u use it: setfacl -b it", id);
+		else if (bad)
+			snprintf(why, len, "is accessible by group or others (mode %03o, ACL): "
+			         "chmod 600 and setfacl -b it", mode);
+		if (bad)
+			return -1;
+	}
+	return 0;
+}
 
 int align_auth_key_load(align_auth_key *key, const char *path, align_error *err)
 {
@@ -38,11 +103,11 @@ int align_auth_key_load(align_auth_key *key, const char *path, align_error *err)
 	int rc = 0;
 	unsigned char buf[KEY_MAX + 1];
 	ssize_t n = 0;
-	if (st.st_mode & (S_IRWXG | S_IRWXO)) {
-		rc = align__fail(err, ALIGN_EAUTH, "key file %s is accessible by group or others "
-		                 "(mode %03o): chmod 600 it", path, (unsigned)(st.st_mode & 0777));
-	} else if (!S_ISREG(st.st_mode)) {
+	char why[96];
+	if (!S_ISREG(st.st_mode)) {
 		rc = align__fail(err, ALIGN_EFORMAT, "key file %s is not a regular file", path);
+	} else if (key_private(fd, &st, why, sizeof why) != 0) {
+		rc = align__fail(err, ALIGN_EAUTH, "key file %s %s", path, why);
 	} else {
 		size_t got = 0;
 		while (got < sizeof buf && (n = read(fd, buf + got, sizeof buf - got)) > 0)

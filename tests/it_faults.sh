@@ -250,11 +250,11 @@ stop_ring k
 
 # --- refused at start-up: a readable key, an unkeyed public address
 cp "$T/key" "$T/open.key" && chmod 644 "$T/open.key"
-printf 'node 127.0.0.1:1\nindex 0\nlisten 127.0.0.1:0\nkey %s\n' "$T/open.key" > "$T/open.conf"
+printf 'node 127.0.0.1:1\nindex 0\nlisten 127.0.0.1:0\ndata-dir none\nkey %s\n' "$T/open.key" > "$T/open.conf"
 "$ALIGND" -n -f "$T/open.conf" 2> "$T/open.err" && fail "a readable key file was accepted" ||
 	{ grep -q 'accessible by group or others' "$T/open.err" &&
 		ok "readable key file refused: $(cat "$T/open.err")" || fail "open key: $(cat "$T/open.err")"; }
-printf 'node 127.0.0.1:1\nindex 0\nlisten 0.0.0.0:0\n' > "$T/public.conf"
+printf 'node 127.0.0.1:1\nindex 0\nlisten 0.0.0.0:0\ndata-dir none\n' > "$T/public.conf"
 "$ALIGND" -n -f "$T/public.conf" 2> "$T/public.err" && fail "unkeyed 0.0.0.0 accepted" ||
 	{ grep -q 'not a loopback address' "$T/public.err" &&
 		ok "unkeyed public address refused: $(cat "$T/public.err")" || fail "public: $(cat "$T/public.err")"; }

@@ -1,7 +1,11 @@
 /* Authentication: key files only their owner reads, responses that check
  * out under the same key only, and never for the other side's role. */
+#include <errno.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#ifdef __linux__
+#include <sys/xattr.h>
+#endif
 #include "testutil.h"
 #include "align/wire.h"
 
@@ -32,6 +36,69 @@ static void test_key_files(void **state)
 	assert_int_equal(align_auth_key_load(&k, p, &e), ALIGN_EFORMAT);
 	unlink(p);
 	assert_int_equal(align_auth_key_load(&k, p, &e), ALIGN_EIO);
+}
+
+#ifdef __linux__
+/* A POSIX ACL as the kernel stores it: version 2, then (tag, perm, id)
+ * little-endian; entries in the order the kernel wants them. */
+static int set_acl(const char *p, unsigned named_uid, unsigned named_perm, unsigned group)
+{
+	const unsigned e[5][3] = {{1, 4, ~0u}, {2, named_perm, named_uid}, {4, group, ~0u},
+	                          {16, named_perm | group, ~0u}, {32, 0, ~0u}};
+	unsigned char b[4 + 5 * 8] = {2, 0, 0, 0};
+	for (int i = 0; i < 5; i++) {
+		unsigned char *q = b + 4 + 8 * i;
+		q[0] = (unsigned char)e[i][0];
+		q[2] = (unsigned char)e[i][1];
+		for (int j = 0; j < 4; j++)
+			q[4 + j] = (unsigned char)(e[i][2] >> 8 * j);
+	}
+	return setxattr(p, "system.posix_acl_access", b, sizeof b, 0);
+}
+#endif
+
+/* What systemd makes of a LoadCredential= key: a 0400 file, root's with an
+ * ACL entry letting the service's user read it (mode shows 0440), or on a
+ * file system without ACLs chowned to that user.  Anyone else in the ACL,
+ * and another owner, are refused. */
+static void test_key_credentials(void **state)
+{
+	(void)state;
+#ifdef __linux__
+	char p[] = "/tmp/test_auth.XXXXXX";
+	int fd = mkstemp(p);
+	assert_true(fd >= 0);
+	close(fd);
+	align_auth_key k;
+	align_error e = {0, ""};
+	write_key(p, "0123456789abcdef-cluster", 0400);
+	if (set_acl(p, (unsigned)geteuid(), 4, 0) != 0) {
+		printf("# no ACLs on /tmp (%s): skipped\n", strerror(errno));
+		unlink(p);
+		return;
+	}
+	struct stat st;
+	assert_int_equal(stat(p, &st), 0);
+	assert_int_equal(st.st_mode & 0777, 0440); /* the group bits are the mask */
+	AOK(align_auth_key_load(&k, p, &e));
+	assert_int_equal(set_acl(p, (unsigned)geteuid() + 1, 4, 0), 0);
+	assert_int_equal(align_auth_key_load(&k, p, &e), ALIGN_EAUTH);
+	assert_non_null(strstr(e.msg, "lets user"));
+	assert_int_equal(set_acl(p, (unsigned)geteuid(), 6, 0), 0); /* we may not write */
+	assert_int_equal(align_auth_key_load(&k, p, &e), ALIGN_EAUTH);
+	assert_int_equal(set_acl(p, (unsigned)geteuid(), 4, 4), 0); /* nor the group read */
+	assert_int_equal(align_auth_key_load(&k, p, &e), ALIGN_EAUTH);
+	assert_non_null(strstr(e.msg, "group or others"));
+	write_key(p, "0123456789abcdef-cluster", 0400); /* chmod drops the named entry's mask */
+	assert_int_equal(removexattr(p, "system.posix_acl_access"), 0);
+	AOK(align_auth_key_load(&k, p, &e));
+	if (geteuid() == 0) {
+		assert_int_equal(chown(p, 4242, 0), 0);
+		assert_int_equal(align_auth_key_load(&k, p, &e), ALIGN_EAUTH);
+		assert_non_null(strstr(e.msg, "owned by uid 4242"));
+	}
+	unlink(p);
+#endif
 }
 
 static void test_responses(void **state)
@@ -86,6 +153,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_key_files),
+		cmocka_unit_test(test_key_credentials),
 		cmocka_unit_test(test_responses),
 		cmocka_unit_test(test_messages),
 	};

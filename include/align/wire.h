@@ -302,8 +302,12 @@ ALIGN_EXTERN int align_wire_tile_unpack(const align_msg *m, const uint32_t *want
  * responder's own, so a response cannot be reflected or replayed.
  *
  * align_auth_key_load reads a key file (16 to 4096 bytes of any content,
- * hashed into the MAC key) and refuses one that group or others may read:
- * ALIGN_EIO (cannot read), ALIGN_EAUTH (mode), ALIGN_EFORMAT (size).
+ * hashed into the MAC key) and refuses one owned by another user than the
+ * caller's or root, or that anyone else may read or write: group or other
+ * mode bits, or on Linux a POSIX ACL entry for a group, for others or for
+ * another user (an entry letting the caller's own user read is how systemd
+ * passes credentials): ALIGN_EIO (cannot read), ALIGN_EAUTH (owner, mode,
+ * ACL), ALIGN_EFORMAT (not a regular file, size).
  * align_auth_check is constant-time: 0 or ALIGN_EAUTH.
  */
 typedef struct align_auth_key { unsigned char k[32]; } align_auth_key;
