@@ -3,7 +3,8 @@
 #   make            lib/libalign.a lib/libalign.so client/alignctl daemon/alignd
 #   make test       build and run every test
 #   make check      the tests again under AddressSanitizer + UndefinedBehaviorSanitizer
-#   make install    PREFIX=/usr/local DESTDIR=
+#   make install    PREFIX=/usr/local DESTDIR= (LIBDIR, BINDIR, ... below)
+#   make uninstall  the same variables: removes what install wrote
 #   make demo       the main job (see README.md)
 #   make bench      benchmarks and plots (not part of test)
 #   make fuzz       libFuzzer targets (clang), FUZZ_SECONDS each (default 60)
@@ -209,28 +210,60 @@ endef
 fuzz: $(FUZZ_NAMES:%=$(FZ)/fuzz_%)
 	$(foreach n,$(FUZZ_NAMES),$(call fuzz_run,$(n)))
 
-install: all
-	install -d $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/align \
-	  $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/sbin \
-	  $(DESTDIR)$(PREFIX)/share/man/man1 $(DESTDIR)$(PREFIX)/share/man/man3 \
-	  $(DESTDIR)$(PREFIX)/share/man/man5 $(DESTDIR)$(PREFIX)/share/man/man8
-	install -m 644 lib/libalign.a $(DESTDIR)$(PREFIX)/lib/
-	install -m 755 lib/libalign.so.$(VERSION) $(DESTDIR)$(PREFIX)/lib/
-	ln -sf libalign.so.$(VERSION) $(DESTDIR)$(PREFIX)/lib/libalign.so.$(ABI)
-	ln -sf libalign.so.$(ABI) $(DESTDIR)$(PREFIX)/lib/libalign.so
-	install -m 644 include/align.h $(DESTDIR)$(PREFIX)/include/
-	install -m 644 include/align/*.h $(DESTDIR)$(PREFIX)/include/align/
-	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' \
-	  -e 's|@PRIVLIBS@|$(LIBDEPS)|' lib/libalign.pc.in \
-	  > $(DESTDIR)$(PREFIX)/lib/pkgconfig/libalign.pc
-	install -m 755 $(ALIGNCTL) $(DESTDIR)$(PREFIX)/bin/
-	if [ -f $(ALIGND) ]; then install -m 755 $(ALIGND) $(DESTDIR)$(PREFIX)/sbin/; fi
-	for m in man/*.[1-8]; do s=$${m##*.}; install -m 644 $$m $(DESTDIR)$(PREFIX)/share/man/man$$s/; done
+# Every file install writes is named here, so uninstall removes exactly
+# those.  Each recipe line fails make on any error.  LIBDIR takes Debian's
+# multiarch path (LIBDIR=/usr/lib/x86_64-linux-gnu); units go where systemd
+# looks for those of PREFIX (/usr/local/lib/systemd/system, /usr/lib/...).
+BINDIR     ?= $(PREFIX)/bin
+SBINDIR    ?= $(PREFIX)/sbin
+LIBDIR     ?= $(PREFIX)/lib
+INCLUDEDIR ?= $(PREFIX)/include
+MANDIR     ?= $(PREFIX)/share/man
+DOCDIR     ?= $(PREFIX)/share/doc/libalign
+UNITDIR    ?= $(PREFIX)/lib/systemd/system
+D          := $(DESTDIR)
 
+MAN_PAGES  := $(sort $(wildcard man/*.[1-8]))
+# A page of each function's name, linked to libalign(3), which names them all.
+MAN3_LINKS := $(shell sed -n '/^\.Sh NAME/,/^\.Nd/s/^\.Nm \(align_[a-z0-9_]*\).*/\1/p' man/libalign.3)
+EXAMPLES   := conf/alignd.conf conf/ring.conf conf/example.scene conf/example.angles \
+              $(sort $(wildcard conf/*.tf))
+UNITS      := conf/alignd@.service
+HEADERS    := $(sort $(wildcard include/align/*.h))
+
+INSTALLED  := $(LIBDIR)/libalign.a $(LIBDIR)/libalign.so.$(VERSION) \
+              $(LIBDIR)/libalign.so.$(ABI) $(LIBDIR)/libalign.so $(LIBDIR)/pkgconfig/libalign.pc \
+              $(INCLUDEDIR)/align.h $(HEADERS:include/%=$(INCLUDEDIR)/%) \
+              $(BINDIR)/alignctl $(SBINDIR)/alignd \
+              $(foreach m,$(MAN_PAGES),$(MANDIR)/man$(subst .,,$(suffix $(m)))/$(notdir $(m))) \
+              $(MAN3_LINKS:%=$(MANDIR)/man3/%.3) \
+              $(EXAMPLES:conf/%=$(DOCDIR)/examples/%) $(UNITS:conf/%=$(UNITDIR)/%)
+
+install: all
+	install -d $(D)$(LIBDIR)/pkgconfig $(D)$(INCLUDEDIR)/align $(D)$(BINDIR) $(D)$(SBINDIR) \
+	  $(D)$(DOCDIR)/examples $(D)$(UNITDIR) $(sort $(foreach m,$(MAN_PAGES),$(D)$(MANDIR)/man$(subst .,,$(suffix $(m)))))
+	install -m 644 lib/libalign.a $(D)$(LIBDIR)/
+	install -m 755 lib/libalign.so.$(VERSION) $(D)$(LIBDIR)/
+	ln -sf libalign.so.$(VERSION) $(D)$(LIBDIR)/libalign.so.$(ABI)
+	ln -sf libalign.so.$(ABI) $(D)$(LIBDIR)/libalign.so
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
+	  -e 's|@VERSION@|$(VERSION)|' -e 's|@PRIVLIBS@|$(LIBDEPS)|' lib/libalign.pc.in \
+	  > $(D)$(LIBDIR)/pkgconfig/libalign.pc
+	install -m 644 include/align.h $(D)$(INCLUDEDIR)/
+	install -m 644 $(HEADERS) $(D)$(INCLUDEDIR)/align/
+	install -m 755 $(ALIGNCTL) $(D)$(BINDIR)/
+	install -m 755 $(ALIGND) $(D)$(SBINDIR)/
+	set -e; for m in $(MAN_PAGES); do \
+	  install -m 644 $$m $(D)$(MANDIR)/man$${m##*.}/; done
+	set -e; for f in $(MAN3_LINKS); do ln -sf libalign.3 $(D)$(MANDIR)/man3/$$f.3; done
+	install -m 644 $(EXAMPLES) $(D)$(DOCDIR)/examples/
+	sed 's|/usr/local/sbin/alignd|$(SBINDIR)/alignd|' $(UNITS) > $(D)$(UNITDIR)/$(notdir $(UNITS))
+	chmod 644 $(D)$(UNITDIR)/$(notdir $(UNITS))
+
+# Only the directories that are ours alone go too.
 uninstall:
-	rm -f $(DESTDIR)$(PREFIX)/lib/libalign.* $(DESTDIR)$(PREFIX)/lib/pkgconfig/libalign.pc
-	rm -rf $(DESTDIR)$(PREFIX)/include/align $(DESTDIR)$(PREFIX)/include/align.h
-	rm -f $(DESTDIR)$(PREFIX)/bin/alignctl $(DESTDIR)$(PREFIX)/sbin/alignd
+	rm -f $(INSTALLED:%=$(D)%)
+	rmdir $(D)$(INCLUDEDIR)/align $(D)$(DOCDIR)/examples $(D)$(DOCDIR) 2>/dev/null || true
 
 clean:
 	rm -rf build lib/libalign.a lib/libalign.so* $(ALIGNCTL) daemon/alignd

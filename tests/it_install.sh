@@ -1,26 +1,81 @@
 #!/bin/sh
-# Install into a scratch DESTDIR and build the README's example program
-# against the installed library with pkg-config, as a user would.
+# make install into a scratch DESTDIR with Debian's multiarch LIBDIR: exactly
+# the files expected, a build of the README's example program against them
+# with pkg-config, as a user would; then make uninstall leaves nothing.  An
+# install that cannot write a file fails.
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cd "$top"
+pass=0
+ok() { pass=$((pass + 1)); }
+die() { echo "FAIL: $*"; exit 1; }
+multiarch=$(dpkg-architecture -qDEB_HOST_MULTIARCH 2>/dev/null || echo x86_64-linux-gnu)
+prefix=/usr
+libdir=$prefix/lib/$multiarch
 # A fresh make: the sanitizer pass must not leak its settings into install.
-env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make -s install DESTDIR="$tmp" PREFIX=/usr/local >/dev/null
-for f in lib/libalign.a lib/libalign.so lib/libalign.so.0 lib/pkgconfig/libalign.pc \
-         include/align.h bin/alignctl share/man/man1/alignctl.1 share/man/man3/libalign.3; do
-	[ -e "$tmp/usr/local/$f" ] || { echo "not installed: $f"; exit 1; }
+mk() { env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make -s "$@" PREFIX=$prefix LIBDIR=$libdir; }
+root=$tmp/root
+mk install DESTDIR="$root" >/dev/null
+
+# What must be there, and nothing else.
+{
+	for f in libalign.a libalign.so libalign.so.0 libalign.so.0.1.0 pkgconfig/libalign.pc; do
+		echo "$libdir/$f"
+	done
+	echo "$prefix/include/align.h"
+	for h in include/align/*.h; do echo "$prefix/include/align/${h##*/}"; done
+	echo "$prefix/bin/alignctl"
+	echo "$prefix/sbin/alignd"
+	for m in man/*.[1-8]; do echo "$prefix/share/man/man${m##*.}/${m##*/}"; done
+	# A page of every exported function's name.
+	nm -D --defined-only "$root$libdir/libalign.so.0.1.0" |
+		awk -v d="$prefix/share/man/man3" '$2 == "T" { print d "/" $3 ".3" }'
+	for f in alignd.conf ring.conf example.scene example.angles conf/*.tf; do
+		echo "$prefix/share/doc/libalign/examples/${f##*/}"
+	done
+	echo "$prefix/lib/systemd/system/alignd@.service"
+} | sort >"$tmp/want"
+(cd "$root" && find . ! -type d | sed 's|^\.||' | sort) >"$tmp/got"
+diff "$tmp/want" "$tmp/got" >"$tmp/diff" && ok ||
+	die "installed files differ (< missing, > unexpected):
+$(cat "$tmp/diff")"
+echo "ok: $(wc -l <"$tmp/got") files installed, as expected"
+
+# Links resolve, the unit runs the installed daemon, alignd-protocol(7) is a page.
+for l in "$root$prefix"/share/man/man3/align_*.3 "$root$libdir"/libalign.so "$root$libdir"/libalign.so.0; do
+	[ -e "$l" ] || die "dangling link $l"
 done
+ok
+grep -q "^ExecStart=$prefix/sbin/alignd " "$root$prefix/lib/systemd/system/alignd@.service" && ok ||
+	die "the unit does not run $prefix/sbin/alignd"
+cmp -s man/alignd-protocol.7 "$root$prefix/share/man/man7/alignd-protocol.7" && ok || die "alignd-protocol(7)"
+grep -qx "libdir=$libdir" "$root$libdir/pkgconfig/libalign.pc" && ok || die "libalign.pc: libdir"
+
 # The example is taken from README.md itself, so the README cannot drift.
 sed -n '/^<!-- example.c -->$/,/^<!-- \/example.c -->$/p' README.md | sed '1,2d;$d' | sed '$d' >"$tmp/example.c"
-grep -q 'int main' "$tmp/example.c" || { echo "no example in README.md"; exit 1; }
-export PKG_CONFIG_PATH="$tmp/usr/local/lib/pkgconfig" PKG_CONFIG_SYSROOT_DIR="$tmp"
+grep -q 'int main' "$tmp/example.c" || die "no example in README.md"
+export PKG_CONFIG_PATH="$root$libdir/pkgconfig" PKG_CONFIG_SYSROOT_DIR="$root"
 flags=$(pkg-config --cflags --libs libalign)
 (cd "$tmp" && cc -std=c11 -Wall -Wextra -Wpedantic -Werror example.c $flags -o example)
-out=$(LD_LIBRARY_PATH="$tmp/usr/local/lib" "$tmp/example")
+out=$(LD_LIBRARY_PATH="$root$libdir" "$tmp/example")
 echo "$out"
-echo "$out" | grep -q 'restored' || { echo "example did not restore the volume"; exit 1; }
+echo "$out" | grep -q 'restored' && ok || die "example did not restore the volume"
 # The shared library carries its soname.
-objdump -p "$tmp/usr/local/lib/libalign.so.0.1.0" | grep -q 'SONAME *libalign.so.0' || { echo "bad soname"; exit 1; }
-echo "1 passed, 0 failed"
+objdump -p "$root$libdir/libalign.so.0.1.0" | grep -q 'SONAME *libalign.so.0' && ok || die "bad soname"
+
+mk uninstall DESTDIR="$root" >/dev/null
+left=$(cd "$root" && find . ! -type d)
+[ -z "$left" ] && ok || die "uninstall left: $left"
+for d in include/align share/doc/libalign; do
+	[ ! -e "$root$prefix/$d" ] || die "uninstall left $prefix/$d"
+done
+ok
+
+# The failure of the first report: a man7 that is not a directory.
+mkdir -p "$tmp/bad$prefix/share/man"
+: >"$tmp/bad$prefix/share/man/man7"
+if mk install DESTDIR="$tmp/bad" >/dev/null 2>&1; then die "install succeeded without man7"; fi
+ok
+echo "$pass passed, 0 failed"
