@@ -7,6 +7,7 @@
 #   make uninstall  the same variables: removes what install wrote
 #   make demo       the main job (see README.md)
 #   make bench      benchmarks and plots (not part of test)
+#   make deb        Debian packages in DEBDIR (default build/deb)
 #   make fuzz       libFuzzer targets (clang), FUZZ_SECONDS each (default 60)
 #
 # WERROR=1 adds -Werror (CI).  SAN=1 builds into build/san with sanitizers.
@@ -88,7 +89,7 @@ HDRS     := $(wildcard include/*.h include/align/*.h lib/*.h client/*.h daemon/*
 
 PROGS    := $(ALIGNCTL) $(if $(DMN_SRC),$(ALIGND))
 
-.PHONY: all test check install uninstall clean demo bench unit integ fuzz
+.PHONY: all test check install uninstall clean demo bench unit integ fuzz deb deps
 all: $(LIBA) $(LIBSO) $(PROGS)
 
 $(O)/%.o: %.c $(HDRS)
@@ -259,6 +260,12 @@ install: all
 	install -m 644 $(EXAMPLES) $(D)$(DOCDIR)/examples/
 	sed 's|/usr/local/sbin/alignd|$(SBINDIR)/alignd|' $(UNITS) > $(D)$(UNITDIR)/$(notdir $(UNITS))
 	chmod 644 $(D)$(UNITDIR)/$(notdir $(UNITS))
+
+# Debian packages (libalign0, libalign-dev, alignd, alignctl) from a staged
+# install, with dpkg-deb: pkg/deb/build.sh.
+DEBDIR ?= build/deb
+deb: all
+	sh pkg/deb/build.sh $(DEBDIR) $(VERSION)
 
 # Only the directories that are ours alone go too.
 uninstall:

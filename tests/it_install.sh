@@ -54,8 +54,8 @@ cmp -s man/alignd-protocol.7 "$root$prefix/share/man/man7/alignd-protocol.7" && 
 grep -qx "libdir=$libdir" "$root$libdir/pkgconfig/libalign.pc" && ok || die "libalign.pc: libdir"
 
 # The example is taken from README.md itself, so the README cannot drift.
-sed -n '/^<!-- example.c -->$/,/^<!-- \/example.c -->$/p' README.md | sed '1,2d;$d' | sed '$d' >"$tmp/example.c"
-grep -q 'int main' "$tmp/example.c" || die "no example in README.md"
+. "$top/tests/readmelib.sh"
+readme_example "$tmp/example.c" || die "no example in README.md"
 export PKG_CONFIG_PATH="$root$libdir/pkgconfig" PKG_CONFIG_SYSROOT_DIR="$root"
 flags=$(pkg-config --cflags --libs libalign)
 (cd "$tmp" && cc -std=c11 -Wall -Wextra -Wpedantic -Werror example.c $flags -o example)
