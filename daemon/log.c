@@ -11,10 +11,10 @@
 #include "log.h"
 
 static struct {
-	int foreground, level, syslog_open, journal;
+	int foreground, level, syslog_open, journal, detached;
 	char *path;
 	FILE *file;
-} lg = {1, LOG_LEVEL_INFO, 0, -1, NULL, NULL};
+} lg = {1, LOG_LEVEL_INFO, 0, -1, 0, NULL, NULL};
 
 /* Is standard error the journal?  systemd says so in $JOURNAL_STREAM,
  * "device:inode" of the stream it connected (systemd.exec(5)). */
@@ -42,6 +42,11 @@ int log_init(int foreground, int level, const char *file)
 	return 0;
 }
 
+void log_detached(void)
+{
+	lg.detached = 1;
+}
+
 int log_reopen(void)
 {
 	if (!lg.path || lg.foreground)
@@ -64,6 +69,9 @@ static void vlog(int pri, const char *fmt, va_list ap, const char *err)
 		return;
 	if (err)
 		snprintf(line + strlen(line), sizeof line - strlen(line), ": %s", err);
+	/* Until a detaching daemon is ready, its warnings reach the terminal too. */
+	if (!lg.foreground && !lg.detached && pri <= LOG_WARNING)
+		fprintf(stderr, "alignd: %s\n", line);
 	if (lg.file || lg.foreground || !lg.syslog_open) {
 		FILE *out = lg.file ? lg.file : stderr;
 		char stamp[32] = "";

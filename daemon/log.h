@@ -18,6 +18,8 @@ enum { LOG_LEVEL_WARN = 0, LOG_LEVEL_INFO = 1, LOG_LEVEL_DEBUG = 2 };
 /* file may be NULL.  Until log_init() runs, messages go to stderr.  -1
  * (errno set) if the log file cannot be opened. */
 int log_init(int foreground, int level, const char *file);
+/* Standard error is gone: a detached daemon logs only where log_init said. */
+void log_detached(void);
 /* Reopen the log file (SIGHUP), so that rotation works; 0 or -1. */
 int log_reopen(void);
 void log_warn(const char *fmt, ...) LOG_PRINTF(1, 2);

@@ -44,14 +44,28 @@ static void help(void)
 	       "  -v        log at debug level\n\nSee alignd(8).\n", ALIGND_CONF);
 }
 
-/* Detach from the terminal: fork, new session, stdio to /dev/null. */
+/* The parent of a detaching alignd waits on this pipe until the child is
+ * listening, so "alignd && alignctl ..." works and a failure to bind is the
+ * parent's exit status; -1 in the foreground. */
+static int parent_fd = -1;
+
+/* Detach from the terminal: fork, new session, stdin and stdout to
+ * /dev/null; stderr stays until ready(), so start-up errors are seen. */
 static void daemonize(void)
 {
+	int p[2];
+	if (pipe(p) != 0)
+		fatal("pipe");
 	pid_t pid = fork();
 	if (pid < 0)
 		fatal("fork");
-	if (pid > 0)
-		_exit(0);
+	if (pid > 0) {
+		char b;
+		close(p[1]);
+		_exit(read(p[0], &b, 1) == 1 ? 0 : 1);
+	}
+	close(p[0]);
+	parent_fd = p[1];
 	if (setsid() < 0)
 		fatal("setsid");
 	if (chdir("/") != 0)
@@ -61,9 +75,29 @@ static void daemonize(void)
 		fatal("/dev/null");
 	dup2(fd, STDIN_FILENO);
 	dup2(fd, STDOUT_FILENO);
-	dup2(fd, STDERR_FILENO);
 	if (fd > STDERR_FILENO)
 		close(fd);
+}
+
+/* Listening: tell systemd (Type=notify) or the waiting parent. */
+static void ready(const char *status)
+{
+	char msg[200];
+	snprintf(msg, sizeof msg, "READY=1\nSTATUS=%s", status);
+	if (notify(msg) != 0)
+		log_warn("cannot tell systemd we are ready ($NOTIFY_SOCKET)");
+	if (parent_fd < 0)
+		return;
+	int fd = open("/dev/null", O_RDWR);
+	if (fd >= 0) {
+		dup2(fd, STDERR_FILENO);
+		close(fd);
+	}
+	log_detached();
+	if (write(parent_fd, "", 1) != 1)
+		log_warn("cannot tell the parent we are ready");
+	close(parent_fd);
+	parent_fd = -1;
 }
 
 int main(int argc, char **argv)
@@ -131,7 +165,7 @@ int main(int argc, char **argv)
 	if (!foreground)
 		daemonize();
 	log_info("alignd %s starting", align_version());
-	int rc = net_run(&c, c.key_file[0] ? &key : NULL);
+	int rc = net_run(&c, c.key_file[0] ? &key : NULL, ready);
 	conf_free(&c);
 	return rc;
 }

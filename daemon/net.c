@@ -419,7 +419,7 @@ static void write_ports(const conf *c, unsigned cport, unsigned rport)
 		log_warn("cannot write %s", path);
 }
 
-int net_run(const conf *c, const align_auth_key *key)
+int net_run(const conf *c, const align_auth_key *key, void (*ready)(const char *status))
 {
 	net *n = calloc(1, sizeof *n);
 	if (!n)
@@ -452,11 +452,10 @@ int net_run(const conf *c, const align_auth_key *key)
 	uv_timer_start(&n->tick, on_tick, NET_TICK_MS, NET_TICK_MS);
 	write_ports(c, cport, rport);
 	log_info("node %u of %u: clients on port %u, ring on port %u", q, c->nodes, cport, rport);
-	char ready[160];
-	snprintf(ready, sizeof ready, "READY=1\nSTATUS=node %u of %u: clients on port %u, ring on "
-	         "port %u", q, c->nodes, cport, rport);
-	if (notify(ready) != 0)
-		log_warn("cannot tell systemd we are ready ($NOTIFY_SOCKET)");
+	char status[120];
+	snprintf(status, sizeof status, "node %u of %u: clients on port %u, ring on port %u", q,
+	         c->nodes, cport, rport);
+	ready(status);
 	connect_right(n);
 	uv_run(&n->loop, UV_RUN_DEFAULT);
 	node_destroy(n->node);

@@ -6,11 +6,12 @@
 #include "align/wire.h"
 #include "conf.h"
 
-/* Serve until SIGTERM or SIGINT; key NULL: no authentication (loopback only).
- * Returns the exit status of the daemon. */
 /* With no key, every address must be on the loopback interface: fatal if
  * not.  With say, logs which of the two modes it is. */
 void net_check_exposure(const conf *c, const align_auth_key *key, int say);
-int net_run(const conf *c, const align_auth_key *key);
+/* Serve until SIGTERM or SIGINT; key NULL: no authentication (loopback only).
+ * ready(status) is called once both listeners are bound.  Returns the exit
+ * status of the daemon. */
+int net_run(const conf *c, const align_auth_key *key, void (*ready)(const char *status));
 
 #endif

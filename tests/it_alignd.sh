@@ -148,5 +148,18 @@ wait "$apid"
 grep -q '^alignd: alignd .* starting$' plain && ok "no priorities outside the journal" ||
 	fail "plain stderr: $(cat plain)"
 
+# Detaching: the parent returns once the child listens, and fails when it
+# cannot (the port is taken), saying why on the terminal.
+mkdir bg
+printf '%s\n' "$n0" "listen 127.0.0.1:0" "data-dir $T/bg" >bg.conf
+"$ALIGND" -f bg.conf -i 0 2>bg.err && [ -s bg/alignd.ports ] && ok "detached once listening" ||
+	fail "detach: $(cat bg.err)"
+bpid=$(awk '/^pid/ { print $2 }' bg/alignd.ports)
+PIDS="$PIDS $bpid"
+"$ALIGND" -f bg.conf -i 0 2>bg2.err && fail "a second node on the same port started" ||
+	{ grep -q "cannot listen on 127.0.0.1:$port" bg2.err && ok "bind failure: $(cat bg2.err)" ||
+		fail "second start: $(cat bg2.err)"; }
+kill "$bpid"
+
 echo "it_alignd: $FAILS failures"
 [ "$FAILS" -eq 0 ]

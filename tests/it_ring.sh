@@ -70,7 +70,7 @@ check_ring() {
 START=$(date +%s)
 
 # --- configuration check
-printf 'node 127.0.0.1:1\nindex 0\nlisten 127.0.0.1:0\n' > "$T/good.conf"
+printf 'node 127.0.0.1:1\nindex 0\nlisten 127.0.0.1:0\ndata-dir none\n' > "$T/good.conf"
 printf 'node 127.0.0.1:1\nlisen 127.0.0.1:0\n' > "$T/bad.conf"
 "$ALIGND" -n -f "$T/good.conf" 2> /dev/null && ok "alignd -n accepts a good file" ||
 	fail "alignd -n refused a good file"
