@@ -260,6 +260,8 @@ install: all
 	install -m 644 $(EXAMPLES) $(D)$(DOCDIR)/examples/
 	sed 's|/usr/local/sbin/alignd|$(SBINDIR)/alignd|' $(UNITS) > $(D)$(UNITDIR)/$(notdir $(UNITS))
 	chmod 644 $(D)$(UNITDIR)/$(notdir $(UNITS))
+	@# A system install is usable at once: the loader learns the new library.
+	if [ -z "$(DESTDIR)" ] && [ "$$(id -u)" -eq 0 ] && command -v ldconfig >/dev/null; then ldconfig; fi
 
 # Debian packages (libalign0, libalign-dev, alignd, alignctl) from a staged
 # install, with dpkg-deb: pkg/deb/build.sh.

@@ -6,3 +6,20 @@ readme_example() {
 		sed '1,2d;$d' | sed '$d' >"$1"
 	grep -q 'int main' "$1"
 }
+
+# readme_blocks DIR: every ```sh (or shell, bash) block into DIR/NN.sh, in
+# order, and DIR/NN.skip holding the reason of a
+# "<!-- not run by tests/it_readme.sh: REASON -->" line just before it.
+readme_blocks() {
+	awk -v d="$1" '
+		/^<!-- not run by tests\/it_readme\.sh: .* -->$/ {
+			mark = $0; sub(/^<!-- not run by tests\/it_readme\.sh: /, "", mark); sub(/ -->$/, "", mark)
+			next }
+		/^```(sh|shell|bash)( |$)/ && !inb { inb = 1; n++; f = sprintf("%s/%02d.sh", d, n)
+			printf "" > f
+			if (mark != "") { print mark > sprintf("%s/%02d.skip", d, n) }
+			mark = ""; next }
+		/^```/ && inb { inb = 0; close(f); next }
+		inb { print > f; next }
+		/[^ ]/ { mark = "" }' "$top/README.md"
+}
