@@ -18,16 +18,22 @@ static void write_key(const char *p, const char *text, mode_t mode)
 	assert_int_equal(chmod(p, mode), 0);
 }
 
+/* A key file of a fresh name (p: a mkstemp template) and this mode. */
+static void new_key(char *p, mode_t mode)
+{
+	int fd = mkstemp(p);
+	assert_true(fd >= 0);
+	close(fd);
+	write_key(p, "0123456789abcdef-cluster", mode);
+}
+
 static void test_key_files(void **state)
 {
 	(void)state;
 	char p[] = "/tmp/test_auth.XXXXXX";
-	int fd = mkstemp(p);
-	assert_true(fd >= 0);
-	close(fd);
+	new_key(p, 0600);
 	align_auth_key k;
 	align_error e = {0, ""};
-	write_key(p, "0123456789abcdef-cluster", 0600);
 	AOK(align_auth_key_load(&k, p, &e));
 	write_key(p, "0123456789abcdef-cluster", 0644);
 	assert_int_equal(align_auth_key_load(&k, p, &e), ALIGN_EAUTH);
@@ -66,12 +72,9 @@ static void test_key_credentials(void **state)
 	(void)state;
 #ifdef __linux__
 	char p[] = "/tmp/test_auth.XXXXXX";
-	int fd = mkstemp(p);
-	assert_true(fd >= 0);
-	close(fd);
+	new_key(p, 0400);
 	align_auth_key k;
 	align_error e = {0, ""};
-	write_key(p, "0123456789abcdef-cluster", 0400);
 	if (set_acl(p, (unsigned)geteuid(), 4, 0) != 0) {
 		printf("# no ACLs on /tmp (%s): skipped\n", strerror(errno));
 		unlink(p);
