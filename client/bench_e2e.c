@@ -56,7 +56,7 @@ static double stats_total(const char *path, unsigned *frames)
 
 /* Frames per second of one alignctl command over the angle file: from its
  * --stats when it prints them (steady state), else wall clock / frames. */
-static double run_fps(bench *b, char **argv, unsigned frames, double *wall, const char *tag)
+double bench_run_fps(bench *b, char **argv, unsigned frames, double *wall, const char *tag)
 {
 	char err[400];
 	snprintf(err, sizeof err, "%s/%s.err", b->tmp, tag);
@@ -198,7 +198,7 @@ int bench_e2e(bench *b)
 			snprintf(np, sizeof np, "%u", nodes[i]);
 			char *argv[] = {(char *)b->alignctl, "render", "--local", "--nodes", np, "--volume", vol,
 			                "--angles", angles[s], "--out", "-", "--stats", NULL};
-			double wall, fps = run_fps(b, argv, frames[s], &wall, "render-local");
+			double wall, fps = bench_run_fps(b, argv, frames[s], &wall, "render-local");
 			if (i == 0)
 				local1[s] = fps;
 			snprintf(m, sizeof m, "render --local --nodes %u, %zu^3", nodes[i], sizes[s]);
@@ -237,7 +237,7 @@ int bench_e2e(bench *b)
 			char *al[] = {(char *)b->alignctl, "align", "--ring", r.file, "--angles", angles[s], NULL};
 			char *rr[] = {(char *)b->alignctl, "render", "--ring", r.file, "--tf", tf, "--angles",
 			              angles[s], "--out", "-", "--stats", NULL};
-			double wall, fps = run_fps(b, ring_render ? rr : al, frames[s], &wall, "ring");
+			double wall, fps = bench_run_fps(b, ring_render ? rr : al, frames[s], &wall, "ring");
 			if (i == 0)
 				ring1[s] = fps;
 			snprintf(m, sizeof m, "%s --ring, %u nodes, %zu^3", ring_render ? "render" : "align",

@@ -43,7 +43,7 @@ static _Noreturn void sender(unsigned short port, size_t total, size_t chunk)
 
 /* MB/s of total bytes from a forked sender, timed from accept to EOF;
  * every wait bounded by 10 s. */
-static double raw_tcp(size_t total, size_t chunk)
+double bench_raw_tcp(size_t total, size_t chunk)
 {
 	int ls = socket(AF_INET, SOCK_STREAM, 0);
 	struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = 0};
@@ -93,7 +93,7 @@ static double raw_tcp(size_t total, size_t chunk)
 }
 
 /* Submit an n^3 sphere through alignctl itself, as a user would. */
-static int submit(bench *b, const localring *r, size_t n, const char *partition, int pad)
+int bench_submit(bench *b, const localring *r, size_t n, const char *partition, int pad)
 {
 	char size[24], pads[8], err[400];
 	snprintf(size, sizeof size, "%zu", n);
@@ -107,14 +107,8 @@ static int submit(bench *b, const localring *r, size_t n, const char *partition,
 	return 0;
 }
 
-typedef struct shift_tally {
-	double secs;
-	uint64_t bytes, link_max, rounds;
-	unsigned steps;
-} shift_tally;
-
 /* Align the ring to each yaw in turn, timing request to report. */
-static int shifts(const localring *r, const double *yaw, unsigned k, shift_tally *t)
+int bench_shifts(const localring *r, const double *yaw, unsigned k, shift_tally *t)
 {
 	ring_list *l = malloc(sizeof *l);
 	ringclient *c = malloc(sizeof *c);
@@ -158,7 +152,7 @@ int bench_net(bench *b)
 {
 	printf("2. ring shifts on 2 alignd over loopback against raw TCP\n");
 	size_t total = b->quick ? 128 * MIB : 1024 * MIB;
-	double tcp = raw_tcp(total, MIB);
+	double tcp = bench_raw_tcp(total, MIB);
 	if (isnan(tcp))
 		return CLI_FAIL;
 	char note[96];
@@ -173,7 +167,7 @@ int bench_net(bench *b)
 	/* Throughput: cyclic partition, so every unit shift moves all of a
 	 * plane's cells across a link; long shifts 0 -> 45 -> 0. */
 	static const double big[] = {45, 0, 45, 0};
-	if (submit(b, &r, n, "cyclic", 0) || shifts(&r, big, b->quick ? 2 : 4, &t))
+	if (bench_submit(b, &r, n, "cyclic", 0) || bench_shifts(&r, big, b->quick ? 2 : 4, &t))
 		goto out;
 	char m[72];
 	snprintf(m, sizeof m, "ring shifts %zu^3 cyclic, 0<->45, all links", n);
@@ -185,7 +179,7 @@ int bench_net(bench *b)
 	double deg[90];
 	for (int i = 0; i < 90; i++)
 		deg[i] = i + 1;
-	if (submit(b, &r, n, "slab", 1) || shifts(&r, deg, 90, &t))
+	if (bench_submit(b, &r, n, "slab", 1) || bench_shifts(&r, deg, 90, &t))
 		goto out;
 	snprintf(m, sizeof m, "ring shifts %zu^3 slab, 1-deg 0..90, all links", n);
 	snprintf(note, sizeof note, "%.1f MB in 90 steps, %llu rounds (%.0f us/round), %.3f s",

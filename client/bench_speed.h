@@ -7,6 +7,7 @@
 #define ALIGNCTL_BENCH_SPEED_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <sys/types.h>
 #include "localring.h"
 #include "proc.h"
@@ -45,5 +46,23 @@ int bench_e2e(bench *b);        /* 4, 5: frames per second, memory, speed-up */
 /* A local ring of alignd for a benchmark, in the scratch directory, with
  * compression off (the link's speed is measured, not zlib's). */
 int bench_ring_start(bench *b, localring *r, unsigned nodes);
+
+/* Pieces of the parts that other commands reuse (alignctl model scale).
+ * MB/s of raw TCP on 127.0.0.1, total bytes in chunk writes; NaN on error. */
+double bench_raw_tcp(size_t total, size_t chunk);
+/* Submit an n^3 sphere to ring r through alignctl; 0 or CLI_FAIL. */
+int bench_submit(bench *b, const localring *r, size_t n, const char *partition, int pad);
+typedef struct shift_tally {
+	double secs;
+	uint64_t bytes, link_max, rounds;
+	unsigned steps;
+} shift_tally;
+/* Align ring r to each of yaw[0..k-1] in turn, timing request to report;
+ * 0 or -1 after a message. */
+int bench_shifts(const localring *r, const double *yaw, unsigned k, shift_tally *t);
+/* Frames per second of an alignctl command over `frames` views, from its
+ * --stats totals when they are all there, else wall clock; NaN if it
+ * failed.  *wall: its wall time; tag names its stderr file in b->tmp. */
+double bench_run_fps(bench *b, char **argv, unsigned frames, double *wall, const char *tag);
 
 #endif

@@ -25,6 +25,8 @@ int cli_parse_size(const char *s, size_t *out);
 int cli_parse_double(const char *s, double *out);
 
 int cmd_model(int argc, char **argv);
+/* cmd_model_scale.c: alignctl model scale. */
+int cmd_model_scale(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_phantom(int argc, char **argv);
 int cmd_bench(int argc, char **argv);

@@ -18,6 +18,7 @@ static void model_usage(FILE *f)
 	        "usage: alignctl model table1 [--csv]\n"
 	        "       alignctl model figures [--n N] [--nodes P] [--step DEG] [--csv]\n"
 	        "       alignctl model rmse [--n N] [--nodes P] [--step DEG] [--steps K] [--csv]\n"
+	        "       alignctl model scale [--calibration FILE] [--check] [--csv] [...]\n"
 	        "\n"
 	        "table1   the paper's Table 1: rotating an N^3 volume from 0 to 45 degrees\n"
 	        "         in steps of 1, 2, 5, 10 degrees, N = 128 and 256, from our plans;\n"
@@ -47,7 +48,11 @@ static void model_usage(FILE *f)
 	        "         (default N).  After each step, the RMS difference from the\n"
 	        "         original transformed once by the total angle (the shear: rotated\n"
 	        "         directly; alignment: a fresh volume aligned directly, cell by cell).\n"
-	        "  --csv  step,angle_deg,shear_rmse,align_rmse\n");
+	        "  --csv  step,angle_deg,shear_rmse,align_rmse\n"
+	        "\n"
+	        "scale    predicted frames per second on rings of 1..64 machines, N = 256..2048,\n"
+	        "         1/10/100 Gbit/s links, beside the three-pass shear and sort-last\n"
+	        "         binary-swap and radix-k; 'alignctl model scale --help' says more.\n");
 }
 
 static int table1(int argc, char **argv)
@@ -301,5 +306,7 @@ int cmd_model(int argc, char **argv)
 		return figures(argc - 1, argv + 1);
 	if (strcmp(argv[1], "rmse") == 0)
 		return rmse(argc - 1, argv + 1);
+	if (strcmp(argv[1], "scale") == 0)
+		return cmd_model_scale(argc - 1, argv + 1);
 	return cli_usage("model", "model: unknown table '%s'", argv[1]);
 }
