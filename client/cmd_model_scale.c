@@ -29,7 +29,8 @@ static void usage(FILE *f)
 	"  --calibration FILE  this machine's costs from FILE (written by --calibrate);\n"
 	"                    without it they are measured first (about 10 s; alignd is\n"
 	"                    started for the ring's round time)\n"
-	"  --calibrate FILE  measure, write FILE, print it, stop\n"
+	"  --calibrate FILE  measure (or with --calibration, read), write FILE ('-':\n"
+	"                    nowhere), print it, stop\n"
 	"  --check           then start rings of 1..P alignd on 127.0.0.1 (--check-nodes,\n"
 	"                    default 4), render the same turn of a sphere phantom of each\n"
 	"                    --check-n size (default 128,256) with 'render --ring --stats',\n"
@@ -136,6 +137,15 @@ static int parse(int argc, char **argv, opts *o)
 			o->check = 1;
 			continue;
 		}
+		static const char *const valued[] = {"--n", "--nodes", "--links", "--check-n",
+		                                     "--check-nodes", "--runs", "--calibration",
+		                                     "--calibrate", "--alignd", "--step",
+		                                     "--voxel-bytes", "--pixel-bytes", "--frame-bytes"};
+		size_t w = 0;
+		while (w < sizeof valued / sizeof valued[0] && strcmp(a, valued[w]))
+			w++;
+		if (w == sizeof valued / sizeof valued[0])
+			return cli_usage("model", "model scale: unknown option '%s'", a);
 		if (!v)
 			return cli_usage("model", "model scale: %s needs a value", a);
 		i++;
@@ -163,8 +173,7 @@ static int parse(int argc, char **argv, opts *o)
 		else if ((dst = real_opt(a, &o->pp)) != NULL) {
 			bad = cli_parse_double(v, &d) || !(d > 0) || d > (dst == &o->pp.step ? 45 : 1e3);
 			*dst = d;
-		} else
-			return cli_usage("model", "model scale: unknown option '%s'", a);
+		}
 		if (bad || k < 0)
 			return cli_usage("model", "model scale: bad value '%s' for %s", v, a);
 	}
@@ -178,9 +187,6 @@ static int parse(int argc, char **argv, opts *o)
 		if (o->check_n[i] < 16 || o->check_n[i] > 512)
 			return cli_usage("model", "model scale: --check-n %g is not in 16..512",
 			                 o->check_n[i]);
-	if (o->calibration && o->calibrate)
-		return cli_usage("model", "model scale: --calibration and --calibrate exclude "
-		                          "each other");
 	return 0;
 }
 
