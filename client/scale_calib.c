@@ -108,21 +108,19 @@ double scale_clock(int cpu)
  * other work on the machine takes is not charged to the renderer. */
 static int calib_render(scale_calib *c, size_t n, unsigned runs)
 {
-	align_volume *v;
-	align_tf *tf;
-	align_error err;
-	if (align_phantom(&v, "sphere", n, &err))
-		return cli_error("phantom: %s", err.msg);
-	if (align_tf_parse(SCALE_TF, strlen(SCALE_TF), &tf, &err)) {
-		align_volume_destroy(v);
-		return cli_error("transfer function: %s", err.msg);
-	}
-	align_render_opts o;
-	align_render_opts_default(&o);
+	align_volume *v = NULL;
+	align_tf *tf = NULL;
+	align_error err = {0, ""};
 	align_renderer *r = NULL;
 	align_frame *f = NULL;
-	size_t w, h;
-	int rc = align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, &o);
+	align_render_opts o;
+	align_render_opts_default(&o);
+	size_t w = 0, h = 0;
+	int rc = align_phantom(&v, "sphere", n, &err);
+	if (rc == 0)
+		rc = align_tf_parse(SCALE_TF, strlen(SCALE_TF), &tf, &err);
+	if (rc == 0)
+		rc = align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, &o);
 	if (rc == 0 && (rc = align_renderer_threads(r, 1)) == 0 &&
 	    (rc = align_frame_default_size(v, &w, &h)) == 0)
 		rc = align_frame_create(&f, w, h);
@@ -150,7 +148,10 @@ static int calib_render(scale_calib *c, size_t n, unsigned runs)
 	align_renderer_destroy(r);
 	align_tf_destroy(tf);
 	align_volume_destroy(v);
-	return rc ? cli_align_error(rc, "calibration render") : CLI_OK;
+	if (rc)
+		return cli_error("model scale: calibration render: %s",
+		                 err.msg[0] ? err.msg : align_strerror(rc));
+	return CLI_OK;
 }
 
 /* Sort-last's inner loop: front over back, premultiplied RGBA. */

@@ -53,8 +53,8 @@ typedef struct run {
 	scale_cost cost;
 } run;
 
-/* `runs` renders of the turn on ring r, each after measuring the share of
- * the processors p nodes get, predicted with that share; the run with
+/* `runs` renders of the turn on ring r, each predicted with the share of
+ * the processors p nodes get (the mean of a probe before and after it); the run with
  * the most frames per second into *best.  0 or -1. */
 static int measure(bench *b, const localring *r, const char *tf, const char *angles,
                    const scale_calib *c, const scale_params *pp, const scale_frames *fr,
@@ -65,11 +65,11 @@ static int measure(bench *b, const localring *r, const char *tf, const char *ang
 	best->fps = -1;
 	for (unsigned i = 0; i < runs; i++) {
 		run x;
-		x.share = cpu_share(ct->nodes);
-		double wall;
+		double wall, before = cpu_share(ct->nodes);
 		x.fps = bench_run_fps(b, argv, (unsigned)fr->frames, &wall, "check");
 		if (isnan(x.fps))
 			return -1;
+		x.share = (before + cpu_share(ct->nodes)) / 2;
 		/* This machine: loopback links, the processors the share says. */
 		scale_link here = {0, x.share};
 		scale_cost cost[SCALE_NALGO];
@@ -100,8 +100,8 @@ int scale_check(const scale_calib *c, const scale_params *pp, const char *alignd
 	else
 		printf("\nCheck: render --ring --stats on P alignd on 127.0.0.1 (loopback links),"
 		       " the sphere phantom turned 0..45 by %g degrees; the best of %u runs, each\n"
-		       "predicted for the processors P busy threads got just before it (cpu: other"
-		       " work takes the rest of %g);\nerror = (predicted - measured) / measured\n\n"
+		       "predicted for the processors P busy threads got just before and after it"
+		       " (cpu: other work takes the rest of %g);\nerror = (predicted - measured) / measured\n\n"
 		       "    N  P   cpu  measured fps  predicted fps   error   predicted ms"
 		       " = render + local + comm + warp + display\n", pp->step, runs, c->cores);
 	int rc = CLI_OK;
