@@ -59,7 +59,7 @@ set xtics (1, 2, 4, 8, 16, 32, 64)
 set grid
 set xlabel "machines P"
 set ylabel "frames per second"
-set key top left
+set key bottom right
 set style line 1 lc rgb "#1b9e77" lw 2 pt 7 ps 0.6
 set style line 2 lc rgb "#d95f02" lw 2 pt 5 ps 0.6
 set style line 3 lc rgb "#7570b3" lw 2 pt 9 ps 0.6
