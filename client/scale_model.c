@@ -122,8 +122,8 @@ static void radix_round(const env *e, unsigned k, double bytes, double pix, doub
  * piece of bytes/pix, given comm + comp so far: into best (*nbest factors),
  * *bcomm, *bcomp. */
 static void radix_search(const env *e, unsigned p, double bytes, double pix,
-                           unsigned *cur, unsigned depth, unsigned *best, unsigned *nbest,
-                           double *bcomm, double *bcomp, double comm, double comp)
+                         unsigned *cur, unsigned depth, unsigned *best, unsigned *nbest,
+                         double *bcomm, double *bcomp, double comm, double comp)
 {
 	if (p == 1) {
 		if (comm + comp < *bcomm + *bcomp) {
