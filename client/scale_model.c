@@ -34,7 +34,7 @@ int scale_frames_of(size_t n, const scale_params *pp, scale_frames *fr)
 	fr->frames = (size_t)floor(45.0 / pp->step + 1e-9);
 	if (fr->frames == 0)
 		return ALIGN_EINVAL;
-	align_volume v = {n, n, n, ALIGN_U8, 1, 1, 1, NULL};
+	align_volume v = {.nx = n, .ny = n, .nz = n, .type = ALIGN_U8, .sx = 1, .sy = 1, .sz = 1};
 	size_t w, h;
 	int rc = align_frame_default_size(&v, &w, &h);
 	if (rc)
