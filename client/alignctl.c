@@ -43,6 +43,11 @@ int cli_error(const char *fmt, ...)
 	return CLI_FAIL;
 }
 
+void cli_report(const char *msg)
+{
+	cli_error("%s", msg);
+}
+
 void cli_note(const char *fmt, ...)
 {
 	va_list ap;

@@ -16,6 +16,8 @@ enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
 
 /* "alignctl: <message>\n" on stderr; returns CLI_FAIL. */
 int cli_error(const char *fmt, ...) CLI_PRINTF(1, 2);
+/* cli_error("%s", msg), for callbacks that report (frameout_start). */
+void cli_report(const char *msg);
 /* "alignctl: note: <message>\n" on stderr: something done that the user
  * should know of, not a failure. */
 void cli_note(const char *fmt, ...) CLI_PRINTF(1, 2);

@@ -8,6 +8,7 @@
 #include "cli.h"
 #include "frameout.h"
 #include "ringcmd.h"
+#include "stop.h"
 
 static void render_usage(FILE *f)
 {
@@ -56,8 +57,8 @@ static void render_usage(FILE *f)
 	  "  --nodes P            simulated processing units (default 1)\n"
 	  "  --partition slab|cyclic   (default slab)\n"
 	  "  --half               half-float EXR (default float; PNG and PPM ignore it)\n"
-	  "  --exr-compression C  none, rle (default: cheap, shrinks the empty space), zips,\n"
-	  "                       zip or piz (smaller files, slower to write)\n"
+	  "  --exr-compression C  none, rle (default: cheap, shrinks the empty space), zips or\n"
+	  "                       zip (smallest, slower to write), piz (for noisy images)\n"
 	  "  --stats              per frame on stderr: align, render, warp times; samples\n"
 	  "                       taken and skipped; bytes shifted (ring: and per node, the\n"
 	  "                       alignment bytes it sent right and left, tile bytes right)\n"
@@ -118,7 +119,7 @@ static int run(scene *s)
 	}
 	align_error oerr = {0, ""};
 	if (frameout_open(&fo, s->out, s->half, s->exr_compression, s->background, &oerr) ||
-	    frameout_start(&fo, &oerr)) {
+	    frameout_start(&fo, cli_report, &oerr)) {
 		cli_error("%s", oerr.msg);
 		goto out;
 	}
@@ -131,7 +132,12 @@ static int run(scene *s)
 	unsigned long frame = 0, lineno = 0;
 	ssize_t got;
 	rc = CLI_OK;
-	while ((got = getline(&line, &cap, in)) >= 0) {
+	for (;;) {
+		stop_wait_begin();
+		got = stop_signal() ? -1 : getline(&line, &cap, in);
+		stop_wait_end();
+		if (got < 0)
+			break;
 		lineno++;
 		align_view_angles va;
 		align_error err = {0, ""};
@@ -150,8 +156,7 @@ static int run(scene *s)
 			bad = 1;
 			continue;
 		}
-		if (frameout_write(&fo, f, frame, &err) != 0) {
-			cli_error("%s", err.msg);
+		if (frameout_write(&fo, f, frame, &err) != 0) { /* said by cli_report */
 			rc = CLI_FAIL;
 			break;
 		}
@@ -163,7 +168,7 @@ static int run(scene *s)
 	}
 	if (tty && frame)
 		fputc('\n', stderr);
-	if (ferror(in)) {
+	if (ferror(in) && !stop_signal()) {
 		cli_error("%s: read error", s->angles);
 		rc = CLI_FAIL;
 	}
@@ -172,10 +177,8 @@ static int run(scene *s)
 out:;
 	/* The frames still being written: a late failure fails the run. */
 	align_error cerr = {0, ""};
-	if (frameout_close(&fo, &cerr) != 0 && rc != CLI_USAGE) {
-		cli_error("%s", cerr.msg);
-		rc = CLI_FAIL;
-	}
+	if (frameout_close(&fo, &cerr) != 0 && rc != CLI_USAGE)
+		rc = CLI_FAIL; /* said by cli_report */
 	free(line);
 	if (in && in != stdin)
 		fclose(in);
@@ -254,7 +257,12 @@ int cmd_render(int argc, char **argv)
 		return cli_usage("render", "render: --out PATTERN or --out - is required");
 	if (rr.latest && !rr.ring)
 		return cli_usage("render", "render: --latest is for --ring");
-	return rr.ring ? render_ring(&s, &rr) : run(&s);
+	/* ^C, TERM or HUP: stop taking frames, finish writing those rendered
+	 * (no temporary file left), then end as the signal ends a program. */
+	stop_init();
+	int rc = rr.ring ? render_ring(&s, &rr) : run(&s);
+	stop_exit();
+	return rc;
 }
 
 static void phantom_usage(FILE *f)

@@ -18,6 +18,7 @@
 #include "cli.h"
 #include "frameout.h"
 #include "ringcmd.h"
+#include "stop.h"
 
 typedef struct view {
 	align_view_angles a;
@@ -147,7 +148,7 @@ static int put_frame(frameout *o, const align_msg *m, const view *v, align_frame
 	                      (*f)->rgba, w * h * 4);
 	align_error err = {0, ""};
 	if (frameout_write(o, *f, v->index, &err))
-		return cli_error("%s", err.msg);
+		return CLI_FAIL; /* said by cli_report */
 	return CLI_OK;
 }
 
@@ -230,7 +231,10 @@ static int stream(ringclient *c, const scene *s, const ring_render *rr, lines *l
 		int sock = rc_pending(c);
 		if (!sock) {
 			struct pollfd pf[2] = {{c->fd, POLLIN, 0}, {l->fd, POLLIN, 0}};
-			int w = poll(pf, l->eof ? 1 : 2, inflight ? c->timeout_ms : -1);
+			int w = stop_wait_begin() ? -1 : poll(pf, l->eof ? 1 : 2, inflight ? c->timeout_ms : -1);
+			stop_wait_end();
+			if (stop_signal())
+				break; /* the frames received are written (render_ring) */
 			if (w < 0 && errno == EINTR)
 				continue;
 			if (w == 0) {
@@ -299,7 +303,7 @@ int render_ring(scene *s, const ring_render *rr)
 	if ((s->volume[0] && !(v = scene_load_volume(s))) || !(tf = scene_load_tf(s, v)))
 		goto out;
 	if (frameout_open(&o, s->out, s->half, s->exr_compression, s->background, &err) ||
-	    frameout_start(&o, &err)) {
+	    frameout_start(&o, cli_report, &err)) {
 		cli_error("%s", err.msg);
 		goto out;
 	}
@@ -323,19 +327,15 @@ int render_ring(scene *s, const ring_render *rr)
 	double t = now();
 	rc = stream(&c, s, rr, l, &o);
 	/* The last frames are still being written: they count, and can fail. */
-	if (frameout_close(&o, &err) != 0) {
-		cli_error("%s", err.msg);
-		rc = CLI_FAIL;
-	}
+	if (frameout_close(&o, &err) != 0)
+		rc = CLI_FAIL; /* said by cli_report */
 	if (rr->tot)
 		rr->tot->seconds += now() - t, rr->tot->nodes = c.nodes;
 	if (rc == CLI_OK && l->bad)
 		rc = CLI_FAIL;
 out:
-	if (frameout_close(&o, &err) != 0) {
-		cli_error("%s", err.msg);
-		rc = CLI_FAIL;
-	}
+	if (frameout_close(&o, &err) != 0)
+		rc = CLI_FAIL; /* said by cli_report */
 	if (connected)
 		rc_close(&c);
 	if (l->fd > STDIN_FILENO)

@@ -290,6 +290,8 @@ static int write_now(frameout *o, const align_frame *f, unsigned long i, align_e
 		char why[sizeof err->msg];
 		snprintf(why, sizeof why, "%s", err->msg[0] ? err->msg : align_strerror(rc));
 		set_err(err, rc, "frame %lu: %s", i, why);
+		if (o->report)
+			o->report(err->msg);
 	}
 	return rc;
 }
@@ -307,7 +309,7 @@ struct frameout_q {
 	align_frame *slot[NSLOT];
 	unsigned long index[NSLOT];
 	size_t head, count; /* the next to write; how many wait */
-	int stop, rc;
+	int stop, rc, returned; /* returned: rc went to a frameout_write() */
 	align_error err;    /* the first failure */
 };
 
@@ -337,8 +339,9 @@ static void *writer(void *arg)
 	return NULL;
 }
 
-int frameout_start(frameout *o, align_error *err)
+int frameout_start(frameout *o, void (*report)(const char *msg), align_error *err)
 {
+	o->report = report;
 	frameout_q *q = calloc(1, sizeof *q);
 	if (!q)
 		return set_err(err, ALIGN_ENOMEM, "out of memory");
@@ -364,8 +367,10 @@ int frameout_write(frameout *o, const align_frame *f, unsigned long i, align_err
 	while (q->count == NSLOT && !q->rc)
 		pthread_cond_wait(&q->cv, &q->mu);
 	int rc = q->rc;
-	if (rc)
+	if (rc) {
 		*err = q->err;
+		q->returned = 1;
+	}
 	pthread_mutex_unlock(&q->mu);
 	if (rc)
 		return rc;
@@ -398,7 +403,7 @@ int frameout_close(frameout *o, align_error *err)
 	pthread_cond_broadcast(&q->cv);
 	pthread_mutex_unlock(&q->mu);
 	pthread_join(q->th, NULL);
-	int rc = q->rc;
+	int rc = q->returned ? 0 : q->rc;
 	if (rc)
 		*err = q->err;
 	for (int k = 0; k < NSLOT; k++)

@@ -27,7 +27,7 @@ int frameout_path(const char *pattern, unsigned long i, char *buf, size_t len);
 
 /* EXR compression names (ALIGN_EXR_* in order) and the default: RLE,
  * nearly as cheap to write as none and half the bytes of a float frame
- * (the empty space around a volume is runs); zip and piz on request. */
+ * (the empty space around a volume is runs); zip on request. */
 extern const char *const frameout_compressions[];
 #define FRAMEOUT_EXR_DEFAULT ALIGN_EXR_RLE
 /* ALIGN_EXR_* for a name, or -1. */
@@ -43,6 +43,7 @@ typedef struct frameout {
 	float background[3];  /* linear, behind the 8-bit outputs */
 	char dir[1100];       /* the directory the last frame went to, made */
 	frameout_q *q;        /* the writer thread's, or NULL: write at once */
+	void (*report)(const char *msg); /* says a failure at once, or NULL */
 } frameout;
 
 /*
@@ -57,10 +58,12 @@ int frameout_open(frameout *o, const char *out, int half, int compression,
 /*
  * From now on frames are written by a thread of their own, in order, while
  * the caller renders the next: frameout_write() copies the frame into one
- * of two buffers (waiting while both are full) and returns.  0, or
- * ALIGN_ENOMEM (then frames go on being written at once).
+ * of two buffers (waiting while both are full) and returns.  report (may
+ * be NULL) is called with the message of a frame that failed as soon as it
+ * failed, in whichever thread wrote it, once.  0, or ALIGN_ENOMEM (then
+ * frames go on being written at once).
  */
-int frameout_start(frameout *o, align_error *err);
+int frameout_start(frameout *o, void (*report)(const char *msg), align_error *err);
 
 /*
  * Frame f as number i: to the stream, or to its file (its directories made
@@ -75,8 +78,9 @@ int frameout_write(frameout *o, const align_frame *f, unsigned long i,
 
 /*
  * Wait until every frame handed over is written and stop the writer
- * thread, if any.  0, or the first failure as frameout_write() reports it.
- * o may be opened again afterwards.
+ * thread, if any.  0, or the first failure as frameout_write() reports it
+ * when frameout_write() has not returned it already.  o may be opened
+ * again afterwards.
  */
 int frameout_close(frameout *o, align_error *err);
 

@@ -298,9 +298,12 @@ align_tf *scene_load_tf(const scene *s, const align_volume *v)
 		if (rc == 0)
 			rc = align_tf_ramp(&tf, lo, hi);
 	}
-	if (rc) {
-		cli_error("%s: %s", s->tf[0] ? s->tf : "default transfer function",
-		          err.msg[0] ? err.msg : align_strerror(rc));
+	if (rc) { /* align_tf_read's messages name the file already */
+		if (s->tf[0] && err.msg[0])
+			cli_error("%s", err.msg);
+		else
+			cli_error("%s: %s", s->tf[0] ? s->tf : "default transfer function",
+			          err.msg[0] ? err.msg : align_strerror(rc));
 		return NULL;
 	}
 	return tf;

@@ -84,7 +84,7 @@ static int add_point(align_tf *tf, const double x[5], const char *where,
 	for (int k = 1; k < 5; k++)
 		if (x[k] < 0 || x[k] > 1)
 			return align__fail(err, ALIGN_ERANGE,
-			                   "%s: %s %g is outside [0, 1]%s", where,
+			                   "%s: %s %.10g is outside [0, 1]%s", where,
 			                   field[k], x[k],
 			                   k == 4 ? " (an opacity, not an extinction)" : "");
 	if (tf->n > 0 && x[0] < tf->v[tf->n - 1])

@@ -69,5 +69,27 @@ mkdir "$tmp/e"
 timeout 120 "$A" render --local --scene "$top/conf/example.scene" --out "$tmp/e/%d.exr" && ok || no "example scene"
 [ "$(ls "$tmp/e" | wc -l)" -eq 7 ] && ok || no "example scene frames"
 
+# ^C mid-stream: the frames rendered are written whole, no temporary file
+# is left, and the exit status is the signal's.
+mkdir "$tmp/int"
+( i=0; while [ $i -lt 400 ]; do echo $i; i=$((i + 1)); done ) |
+	"$A" render --local --volume phantom:marschner-lobb:48 --sampling trilinear \
+	--exr-compression piz --out "$tmp/int/%d.exr" 2>/dev/null &
+pid=$!
+i=0
+while [ -z "$(ls "$tmp/int")" ] && [ $i -lt 100 ]; do sleep 0.05; i=$((i + 1)); done
+kill -INT $pid
+wait $pid
+rc=$?
+left=$(ls "$tmp/int" | grep -c tmp)
+[ $rc -eq 130 ] && [ "$left" -eq 0 ] && ok || no "SIGINT: rc $rc, $left temporary files"
+for f in "$tmp/int"/*.exr; do exrheader "$f" >/dev/null 2>&1 || no "SIGINT left a broken $f"; done
+
+# A transfer-function error names the file once.
+printf '0 0 0 0 0\n1 1 1 1 1.0000001\n' > "$tmp/bad.tf"
+echo 0 | "$A" render --local --volume "$tmp/s.nrrd" --tf "$tmp/bad.tf" --out - 2>"$tmp/err" >/dev/null
+[ "$(grep -o 'bad.tf' "$tmp/err" | wc -l)" -eq 1 ] && grep -q 'a 1.0000001 is outside' "$tmp/err" &&
+	ok || no "tf error: $(cat "$tmp/err")"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

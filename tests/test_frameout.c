@@ -171,7 +171,7 @@ static void test_writer_thread(void **state)
 	for (int c = ALIGN_EXR_NONE; c <= ALIGN_EXR_PIZ; c++) {
 		snprintf(pat, sizeof pat, "%s/w%d/%%d.exr", dir, c);
 		AOK(frameout_open(&o, pat, 0, c, bg, &err));
-		AOK(frameout_start(&o, &err));
+		AOK(frameout_start(&o, NULL, &err));
 		align_frame *f = NULL;
 		for (unsigned long i = 0; i < 7; i++) {
 			align_frame_destroy(f);
@@ -197,7 +197,7 @@ static void test_writer_thread(void **state)
 	snprintf(pat, sizeof pat, "%s/e%%d/f.exr", dir);
 	spill(tpath("e2"), (const unsigned char *)"x", 1);
 	AOK(frameout_open(&o, pat, 0, ALIGN_EXR_RLE, bg, &err));
-	AOK(frameout_start(&o, &err));
+	AOK(frameout_start(&o, NULL, &err));
 	align_frame *f = known();
 	int failed = 0;
 	for (unsigned long i = 0; i < 6 && !failed; i++)
