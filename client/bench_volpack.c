@@ -33,10 +33,24 @@
 #define HALF_WINDOW 0.75
 #define ZOOM ((double)IMG / (2 * HALF_WINDOW * VX))
 
-/* A band around the 0.5 iso-value, constant colour so that VolPack's one
- * material carries it exactly. */
-static const char tf_text[] = "0 1 0.8 0.5 0\n115 1 0.8 0.5 0\n140 1 0.8 0.5 0.78\n"
-                              "255 1 0.8 0.5 0.78\n";
+/* Two scenes.  Iso-like: a band around the 0.5 iso-value, opaque from
+ * 140, so most rays end early; constant colour so that VolPack's one
+ * material carries it exactly.  Semi-transparent, the usual case for MRI
+ * and CT: opacity rising slowly from 30, most rays cross the whole volume.
+ * Its colours vary with the value, which VolPack's one material cannot
+ * carry: VolPack shades it white (more materials would only cost it more),
+ * with the same opacities -- the work is the same, the colours are not. */
+typedef struct scene {
+	const char *name, *tf;
+	float rgb[3]; /* VolPack's material */
+} scene;
+static const scene scenes[] = {
+	{"iso-like", "0 1 0.8 0.5 0\n115 1 0.8 0.5 0\n140 1 0.8 0.5 0.78\n255 1 0.8 0.5 0.78\n",
+	 {1, 0.8f, 0.5f}},
+	{"semi-transparent", "0 0 0 0 0\n30 0.2 0.3 0.9 0\n60 0.9 0.6 0.3 0.08\n120 1 1 1 0.25\n"
+	                     "255 1 1 1 0.6\n",
+	 {1, 1, 1}},
+};
 static const double light[3] = {0.3, 0.3, 1};
 static const align_view_angles views[] = {{10, 15, 0}, {35, 15, 0}, {60, 15, 0}, {80, 15, 0}};
 #define NVIEWS (sizeof views / sizeof views[0])
@@ -74,8 +88,6 @@ static void save_ppm(const char *name, const unsigned char *rgb)
 }
 
 #ifdef HAVE_VOLPACK
-static const float tf_rgb[3] = {1, 0.8f, 0.5f}; /* the colour of tf_text */
-
 typedef struct vp_voxel {
 	unsigned short normal;
 	unsigned char scalar, grad;
@@ -89,7 +101,8 @@ static int vp_fail(vpContext *vpc, const char *what)
 }
 
 /* ms per frame of VolPack's classified path over the views, passes times. */
-static double volpack_ms(const align_volume *v, const align_tf *tf, unsigned passes)
+static double volpack_ms(const align_volume *v, const align_tf *tf, const float tf_rgb[3],
+                         unsigned passes, int save)
 {
 	static float shade[(VP_NORM_MAX + 1) * 3];
 	static float opac[VP_SCALAR_MAX + 1];
@@ -162,7 +175,7 @@ static double volpack_ms(const align_volume *v, const align_tf *tf, unsigned pas
 				t += proc_now() - t0;
 				frames++;
 			}
-			if (p == 0 && i == 0)
+			if (p == 0 && i == 0 && save)
 				save_ppm("volpack.ppm", img);
 		}
 	ms = t / frames * 1e3;
@@ -176,7 +189,7 @@ out:
 
 /* ms per frame of align_renderer over the views (1 node). */
 static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, int classify,
-                      unsigned threads, unsigned passes, double split[3],
+                      unsigned threads, unsigned passes, int save, double split[3],
                       align_render_stats *rs)
 {
 	align_render_opts o;
@@ -211,8 +224,7 @@ static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, i
 				rs->rays += st.render.rays, rs->samples += st.render.samples;
 				rs->skipped += st.render.skipped, rs->terminated += st.render.terminated;
 			}
-			if (p == 0 && i == 0 && sampling == ALIGN_SAMPLE_BILINEAR && threads == 0 &&
-			    classify == ALIGN_CLASSIFY_POST && getenv("BENCH_IMAGES")) {
+			if (p == 0 && i == 0 && save && getenv("BENCH_IMAGES")) {
 				unsigned char *rgb = malloc((size_t)IMG * IMG * 3);
 				for (size_t k = 0; rgb && k < (size_t)IMG * IMG * 3; k++) {
 					float c = f->rgba[k / 3 * 4 + k % 3] * 255;
@@ -234,49 +246,51 @@ static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, i
 	return rc ? NAN : t / frames * 1e3;
 }
 
-int bench_volpack(bench *b)
+/* One scene: VolPack's time, then ours, each a row. */
+static int bench_scene(bench *b, const align_volume *v, const scene *sc, int save)
 {
-	printf("3. render time per frame against VolPack, %dx%dx%d u8 to %dx%d\n", VX, VY, VZ, IMG, IMG);
-	align_volume *v = phantom();
-	align_tf *tf;
-	align_error err;
-	if (!v)
-		return cli_error("bench volpack: out of memory");
-	if (align_tf_parse(tf_text, strlen(tf_text), &tf, &err)) {
-		align_volume_destroy(v);
-		return cli_error("bench tf: %s", err.msg);
-	}
-	unsigned passes = b->quick ? 1 : 3;
-	double vp = NAN;
-	const char *why = "VolPack not installed (apt-get install libvolpack1-dev)";
-#ifdef HAVE_VOLPACK
-	vp = volpack_ms(v, tf, passes);
-	why = "classified, lookup shader, 1 light, min opacity 0.05, ert 0.99, 1 thread";
-#endif
-	if (isnan(vp))
-		printf("  %s\n", why);
-	bench_add(b, "VolPack vpRenderClassifiedVolume (reference)", "ms", vp, NAN, NAN, GOAL_NONE, 0,
-	          why);
 	static const struct {
-		const char *name;
+		const char *what;
+		int scene; /* -1: every scene */
 		int sampling, classify;
 		unsigned threads;
 		double goal;
 	} runs[] = {
-		{"ours bilinear+shading, all threads", ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 0, 1},
-		{"ours bilinear+shading, 1 thread", ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 1, 1},
-		{"ours bilinear+shading, pre-class, all threads", ALIGN_SAMPLE_BILINEAR,
+		{"bilinear+shading, all threads", 0, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 0, 1},
+		{"bilinear+shading, 1 thread", -1, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 1, 1},
+		{"bilinear+shading, pre-class, all threads", 0, ALIGN_SAMPLE_BILINEAR,
 		 ALIGN_CLASSIFY_PRE, 0, 1},
-		{"ours trilinear+shading, all threads", ALIGN_SAMPLE_TRILINEAR, ALIGN_CLASSIFY_POST, 0, 2},
+		{"trilinear+shading, all threads", 0, ALIGN_SAMPLE_TRILINEAR, ALIGN_CLASSIFY_POST, 0, 2},
 	};
-	int rc = CLI_OK;
+	align_tf *tf;
+	align_error err;
+	if (align_tf_parse(sc->tf, strlen(sc->tf), &tf, &err))
+		return cli_error("bench tf: %s", err.msg);
+	unsigned passes = b->quick ? 1 : 3;
+	int first = sc == &scenes[0];
+	double vp = NAN;
+	const char *why = "VolPack not installed (apt-get install libvolpack1-dev)";
+#ifdef HAVE_VOLPACK
+	vp = volpack_ms(v, tf, sc->rgb, passes, save);
+	why = first ? "classified, lookup shader, 1 light, min opacity 0.05, ert 0.99, 1 thread"
+	            : "as above, the same opacities, one white material";
+#endif
+	if (isnan(vp) && first)
+		printf("  %s\n", why);
+	char name[72];
+	snprintf(name, sizeof name, "VolPack, %s (reference)", sc->name);
+	bench_add(b, name, "ms", vp, NAN, NAN, GOAL_NONE, 0, why);
+	int rc = CLI_OK, shown = 0;
 	for (size_t i = 0; i < sizeof runs / sizeof runs[0]; i++) {
+		if (runs[i].scene >= 0 && &scenes[runs[i].scene] != sc)
+			continue;
 		double split[3];
 		align_render_stats rs = {0, 0, 0, 0};
-		double ms = ours_ms(v, tf, runs[i].sampling, runs[i].classify, runs[i].threads,
-		                    passes, split, &rs);
+		double ms = ours_ms(v, tf, runs[i].sampling, runs[i].classify, runs[i].threads, passes,
+		                    save && !shown++, split, &rs);
+		snprintf(name, sizeof name, "ours %s, %s", sc->name, runs[i].what);
 		if (isnan(ms))
-			rc = cli_error("bench: %s failed", runs[i].name);
+			rc = cli_error("bench: %s failed", name);
 		char note[200];
 		snprintf(note, sizeof note,
 		         "per frame: align %.2f + render %.2f + warp %.2f ms; ert 0.99; "
@@ -284,9 +298,27 @@ int bench_volpack(bench *b)
 		         split[0], split[1], split[2], (unsigned long long)rs.rays,
 		         (unsigned long long)rs.samples, (unsigned long long)rs.skipped,
 		         (unsigned long long)rs.terminated);
-		bench_add(b, runs[i].name, "ms", ms, vp, NAN, GOAL_LE, runs[i].goal, note);
+		bench_add(b, name, "ms", ms, vp, NAN, GOAL_LE, runs[i].goal, note);
 	}
 	align_tf_destroy(tf);
+	return rc;
+}
+
+int bench_volpack(bench *b)
+{
+	printf("3. render time per frame against VolPack, %dx%dx%d u8 to %dx%d\n", VX, VY, VZ, IMG, IMG);
+	align_volume *v = phantom();
+	if (!v)
+		return cli_error("bench volpack: out of memory");
+	/* BENCH_IMAGES=DIR keeps the first view of the scene named by
+	 * BENCH_SCENE (default the first). */
+	const char *want = getenv("BENCH_SCENE");
+	int rc = CLI_OK;
+	for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++) {
+		int save = want ? !strcmp(want, scenes[i].name) : i == 0;
+		int r = bench_scene(b, v, &scenes[i], save);
+		rc = rc == CLI_OK ? r : rc;
+	}
 	align_volume_destroy(v);
 	return rc;
 }
