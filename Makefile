@@ -116,6 +116,9 @@ $(ALIGNCTL): $(CLI_OBJ) $(LIBA)
 
 $(O)/client/bench_volpack.o: CPPFLAGS += $(VOLPACK_CPPFLAGS)
 $(O)/lib/%.o: CFLAGS += $(VECFLAGS)
+# The column march's row loops vectorize only when sqrtf need not set errno
+# and a value may be computed before it is chosen; neither changes a result.
+$(O)/lib/render_batch.o: CFLAGS += -fno-math-errno -fno-trapping-math
 
 $(ALIGND): $(DMN_OBJ) $(LIBA)
 	@mkdir -p $(dir $@)

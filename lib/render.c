@@ -373,28 +373,26 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 	sumcache sc;
 	e.nb = ((size_t)e.ey + SKIP_ROWS - 1) / SKIP_ROWS;
 	e.vs = vs;
-	/* One block of scratch: the march's doubles (per ray C, T; the rows;
-	 * the rays still marching), the summaries, the skip table. */
-	size_t cells = (size_t)e.em * e.nb, nv = g->nv, ey = (size_t)e.ey;
-	size_t nd = align__batch_ok(&e) ? 4 * nv + 8 * ey : 0, ni = nd ? nv + 1 : 0;
+	/* One block of scratch: the column march's (per ray C, T, the rows,
+	 * the rays still marching), the skip table's bit words, the
+	 * summaries, the skip table. */
+	size_t cells = (size_t)e.em * e.nb, nv = g->nv;
+	size_t nd = align__batch_ok(&e) ? (align__batch_bytes(&e, nv) + 7) / 8 : 0;
 	size_t ns = skip ? align__sumcache_bytes(&e, ncols) : 0, nl = skip ? cells : 0;
 	e.nw = (e.nb + 63) / 64;
 	size_t nbits = skip ? (size_t)e.em * e.nw : 0;
-	/* Doubles and bit words, the summaries' pointers and ranges, int32s, bytes. */
-	double *scratch = malloc((nd + nbits) * sizeof(double) + ns + 2 * ni * sizeof(int32_t) + nl + 1);
+	/* Doubles and bit words, the summaries' pointers and ranges, bytes. */
+	double *scratch = malloc((nd + nbits) * sizeof(double) + ns + nl + 1);
 	if (!scratch)
 		return ALIGN_ENOMEM;
 	uint64_t *bits = (uint64_t *)(void *)(scratch + nd);
 	unsigned char *sums = (unsigned char *)(bits + nbits);
-	int32_t *next = (int32_t *)(void *)(sums + ns);
-	unsigned char *live = (unsigned char *)(next + 2 * ni);
+	unsigned char *live = sums + ns;
 	if (skip)
 		align__sumcache_init(&sc, &e, ncols, sums);
 	batch bt;
 	if (nd) {
-		bt.C = scratch, bt.T = bt.C + 3 * nv, bt.A = bt.T + nv;
-		bt.A4 = bt.A + ey, bt.Gu = bt.A4 + 4 * ey, bt.Gy = bt.Gu + ey, bt.Gm = bt.Gy + ey;
-		bt.next = next, bt.fen = next + ni;
+		align__batch_init(&bt, &e, nv, scratch);
 		e.bt = &bt;
 	}
 	size_t owned = align_layout_owned(l, align_slab_node(sl));

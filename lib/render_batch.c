@@ -7,14 +7,19 @@
  * along u and m are the same for all of them.  So that part of the filter
  * is done once per row of voxels, into rows A (value) and Gu, Gy, Gm (the
  * gradient), and each ray then blends two neighbouring
- * rows -- shear-warp's slice compositing.  A row block that the skip table
- * marks empty is passed over for all its rays with one test, and rays that
- * are done are stepped over.
+ * rows -- shear-warp's slice compositing.  The rows of consecutive rays
+ * still marching are filled, blended and shaded together, in loops over
+ * rows of floats that the compiler vectorizes; then each ray classifies
+ * and composites its own sample.  Row blocks that the skip table marks
+ * empty are passed over with one test, and rays that are done are dropped
+ * from the list of rays still marching.
  *
  * Every ray is still computed on its own, from its own samples in its own
- * order: the result does not depend on which rays share a call, so frames
- * do not depend on the number of nodes or threads.
+ * order: a row's values depend on the row alone, not on which rows were
+ * filled with it, so the result does not depend on which rays share a
+ * call, and frames do not depend on the number of nodes or threads.
  */
+#include <float.h>
 #include <math.h>
 #include <string.h>
 #include "render_int.h"
@@ -22,6 +27,39 @@
 int align__batch_ok(const env *e)
 {
 	return !e->g->ymajor && e->o->mode == ALIGN_MODE_COMPOSITE;
+}
+
+/* Float rows: A, A4 (4), Gu, Gy, Gm, S, W, D, R and NH per light. */
+static size_t batch_rows(const env *e)
+{
+	return 12 + (size_t)e->nlights;
+}
+
+size_t align__batch_bytes(const env *e, size_t nv)
+{
+	size_t ey = (size_t)e->ey + 1;
+	return 4 * nv * sizeof(double) + batch_rows(e) * ey * sizeof(float) + nv * sizeof(int32_t);
+}
+
+void align__batch_init(batch *bt, const env *e, size_t nv, void *mem)
+{
+	size_t ey = (size_t)e->ey + 1;
+	memset(bt, 0, sizeof *bt);
+	bt->C = mem;
+	bt->T = bt->C + 3 * nv;
+	float *f = (float *)(void *)(bt->T + nv);
+	bt->A = f, f += ey;
+	bt->A4 = f, f += 4 * ey;
+	bt->Gu = f, f += ey;
+	bt->Gy = f, f += ey;
+	bt->Gm = f, f += ey;
+	bt->S = f, f += ey;
+	bt->W = f, f += ey;
+	bt->D = f, f += ey;
+	bt->R = f, f += ey;
+	for (unsigned l = 0; l < e->nlights; l++)
+		bt->NH[l] = f, f += ey;
+	bt->alive = (int32_t *)(void *)f;
 }
 
 HOT size_t type_bytes(int type)
@@ -35,149 +73,268 @@ HOT const unsigned char *colk(const env *e, const ray *r, int32_t U, int32_t k)
 	return r->col[U - e->P[k] - r->U0 + MAXPAD] + (size_t)k * e->rowstride;
 }
 
-/* d[y] += f * (b[y] - a[y]) for y in [y0, y1]. */
-HOT void add_diff(double *d, const unsigned char *a, const unsigned char *b, double f,
-                  int32_t y0, int32_t y1, int type)
-{
-	size_t vb = type_bytes(type);
-	for (int32_t y = y0; y <= y1; y++)
-		d[y] += f * ((double)load(b + (size_t)y * vb, type) - load(a + (size_t)y * vb, type));
-}
+/* What one sample position of the column reads: up to four (plane,
+ * column) terms with their weights, and the central differences along u
+ * and m at each, as pairs of columns (b - a) with a factor. */
+typedef struct terms {
+	int n, nu, nm;
+	const unsigned char *p[4];
+	float w[4];
+	const unsigned char *ua[4], *ub[4], *ma[4], *mb[4];
+	float fu[4], fm[4];
+} terms;
 
-/* Column U of plane k with weight w: its values into A on [a0, a1] (for
- * post-classification, or the y differences), its classified values into
- * A4 on [g0, g1] for pre-classification, and its central differences along
- * u and m (one-sided at faces) into Gu, Gm on [g0, g1] when lit. */
-HOT void add_column(const env *e, const ray *r, int32_t U, int32_t k, double w, int32_t a0,
-                    int32_t a1, int32_t g0, int32_t g1, int type)
+/* The terms of planes k (weight 1 - am) and k + 1 (am), columns U (1 - au)
+ * and U + 1 (au); a weightless plane or column is never read, as it may
+ * lie past a face. */
+static void make_terms(const env *e, const ray *r, int32_t U, double au, int32_t k, double am,
+                       terms *t)
 {
-	const batch *bt = e->bt;
-	const unsigned char *p = colk(e, r, U, k);
-	size_t vb = type_bytes(type);
-	if (e->post || e->lit)
-		for (int32_t y = a0; y <= a1; y++)
-			bt->A[y] += w * load(p + (size_t)y * vb, type);
-	if (!e->post)
-		for (int32_t y = g0; y <= g1; y++) {
-			double c[4];
-			classify(e, load(p + (size_t)y * vb, type), c);
-			for (int i = 0; i < 4; i++)
-				bt->A4[4 * y + i] += w * c[i];
+	t->n = t->nu = t->nm = 0;
+	for (int pk = 0; pk < 2; pk++) {
+		double wk = pk ? am : 1 - am;
+		if (wk == 0)
+			continue;
+		for (int pu = 0; pu < 2; pu++) {
+			double w = wk * (pu ? au : 1 - au);
+			if (pu && !(au > 0))
+				continue;
+			int32_t Uc = U + pu, kc = k + pk;
+			t->p[t->n] = colk(e, r, Uc, kc);
+			t->w[t->n++] = (float)w;
+			if (!e->lit)
+				continue;
+			int32_t a = clampi(Uc - 1, 0, e->eu - 1), b = clampi(Uc + 1, 0, e->eu - 1);
+			if (b > a) {
+				t->ua[t->nu] = colk(e, r, a, kc), t->ub[t->nu] = colk(e, r, b, kc);
+				t->fu[t->nu++] = (float)(w / ((b - a) * e->spc[0]));
+			}
+			a = clampi(kc - 1, 0, e->em - 1), b = clampi(kc + 1, 0, e->em - 1);
+			if (b > a) {
+				t->ma[t->nm] = colk(e, r, Uc, a), t->mb[t->nm] = colk(e, r, Uc, b);
+				t->fm[t->nm++] = (float)(w / ((b - a) * e->spc[2]));
+			}
 		}
-	if (!e->lit)
-		return;
-	int32_t a = clampi(U - 1, 0, e->eu - 1), b = clampi(U + 1, 0, e->eu - 1);
-	if (b > a)
-		add_diff(bt->Gu, colk(e, r, a, k), colk(e, r, b, k), w / ((b - a) * e->spc[0]), g0, g1,
-		         type);
-	a = clampi(k - 1, 0, e->em - 1), b = clampi(k + 1, 0, e->em - 1);
-	if (b > a)
-		add_diff(bt->Gm, colk(e, r, U, a), colk(e, r, U, b), w / ((b - a) * e->spc[2]), g0, g1,
-		         type);
+	}
 }
 
-/* The rows rays with Y in [y0, y1] read at a sample on planes k (weight
- * 1 - am) and k + 1 (am), between columns U and U + 1 (au); a weightless
- * plane, column or row is never read, as it may lie past a face. */
-HOT void fill_rows(const env *e, const ray *r, int32_t U, double au, int32_t k, double am,
-                   int ay_pos, int32_t y0, int32_t y1, int type)
+/* d[y] = sum of w[i] * p[i][y], or with b, of w[i] * (b[i][y] - p[i][y]),
+ * over n terms, for y in [y0, y1]: n and type constants, so that the loop
+ * over rows vectorizes. */
+HOT void rows_n(float *restrict d, const unsigned char *const *p, const unsigned char *const *b,
+                const float *w, int n, int32_t y0, int32_t y1, int type)
+{
+	size_t vb = type_bytes(type);
+	const unsigned char *p0 = p[0], *p1 = p[n > 1], *p2 = p[2 * (n > 2)], *p3 = p[3 * (n > 3)];
+	const unsigned char *b0 = b ? b[0] : p0, *b1 = b ? b[n > 1] : p1;
+	const unsigned char *b2 = b ? b[2 * (n > 2)] : p2, *b3 = b ? b[3 * (n > 3)] : p3;
+	float w0 = w[0], w1 = w[n > 1], w2 = w[2 * (n > 2)], w3 = w[3 * (n > 3)];
+	for (int32_t y = y0; y <= y1; y++) {
+		size_t o = (size_t)y * vb;
+#define TERM(pp, bb) (b ? load(bb + o, type) - load(pp + o, type) : load(pp + o, type))
+		float s = w0 * TERM(p0, b0);
+		if (n > 1)
+			s += w1 * TERM(p1, b1);
+		if (n > 2)
+			s += w2 * TERM(p2, b2);
+		if (n > 3)
+			s += w3 * TERM(p3, b3);
+#undef TERM
+		d[y] = s;
+	}
+}
+
+HOT void rows(float *d, const unsigned char *const *p, const unsigned char *const *b,
+              const float *w, int n, int32_t y0, int32_t y1, int type)
+{
+	switch (n) {
+	case 0: memset(d + y0, 0, (size_t)(y1 - y0 + 1) * sizeof *d); break;
+	case 1: rows_n(d, p, b, w, 1, y0, y1, type); break;
+	case 2: rows_n(d, p, b, w, 2, y0, y1, type); break;
+	case 3: rows_n(d, p, b, w, 3, y0, y1, type); break;
+	default: rows_n(d, p, b, w, 4, y0, y1, type); break;
+	}
+}
+
+/* The pre-classified rows: A4 = sum of w[i] * classify(p[i][y]). */
+HOT void rows_classified(const env *e, const terms *t, int32_t y0, int32_t y1, int type)
+{
+	float *A4 = e->bt->A4;
+	size_t vb = type_bytes(type);
+	for (int32_t y = y0; y <= y1; y++) {
+		float s[4] = {0, 0, 0, 0};
+		for (int i = 0; i < t->n; i++) {
+			float c[4];
+			lut_at(e->lut, load(t->p[i] + (size_t)y * vb, type), c);
+			for (int k = 0; k < 4; k++)
+				s[k] += t->w[i] * c[k];
+		}
+		memcpy(A4 + 4 * (size_t)y, s, sizeof s);
+	}
+}
+
+/* d[y] = (1 - ay) d[y] + ay d[y + 1] on [y0, y1], in place (ascending). */
+HOT void lerp_rows(float *restrict d, int32_t y0, int32_t y1, float ay)
+{
+	float by = 1 - ay;
+	for (int32_t y = y0; y <= y1; y++)
+		d[y] = by * d[y] + ay * d[y + 1];
+}
+
+#if defined(__GNUC__)
+#define NOINLINE __attribute__((noinline))
+#else
+#define NOINLINE
+#endif
+
+/* Two-sided Blinn-Phong of rows [y0, y1] from the gradient rows, as
+ * shade() in render_int.h: S the scale of the colour, W the weight of the
+ * specular term (its fade times ks), NH[l] each light's |N.H| for the
+ * specular table.  No surface (g zero or not finite) leaves a row unlit.
+ * Not inlined: restrict holds for parameters, which is what lets the
+ * loops vectorize; each value is computed, then chosen, branch-free. */
+static NOINLINE void shade_rows_of(const float *restrict gu, const float *restrict gy,
+                                   const float *restrict gm, float *restrict S,
+                                   float *restrict W, float *restrict D, float *restrict R,
+                                   const env *e, int32_t y0, int32_t y1)
+{
+	float gfull = (float)e->gfull, ka = (float)e->ka, kd = (float)e->kd, ks = (float)e->ks;
+	for (int32_t y = y0; y <= y1; y++) {
+		float n2 = gu[y] * gu[y] + gy[y] * gy[y] + gm[y] * gm[y];
+		float len = sqrtf(n2), r = 1 / len, f = len / gfull, w = f < 1 ? f : 1;
+		int ok = (n2 > 0) & (n2 <= FLT_MAX);
+		R[y] = ok ? r : 0;
+		W[y] = ok ? w : 0;
+		D[y] = 0;
+	}
+	for (unsigned l = 0; l < e->nlights; l++) {
+		float Lu = (float)e->L[l][0], Ly = (float)e->L[l][1], Lm = (float)e->L[l][2];
+		float Hu = (float)e->H[l][0], Hy = (float)e->H[l][1], Hm = (float)e->H[l][2];
+		float *restrict NH = e->bt->NH[l];
+		for (int32_t y = y0; y <= y1; y++) {
+			float nl = fabsf(gu[y] * Lu + gy[y] * Ly + gm[y] * Lm) * R[y];
+			float nh = fabsf(gu[y] * Hu + gy[y] * Hy + gm[y] * Hm) * R[y];
+			float h = nh < 1 ? nh : 1;
+			D[y] += nl;
+			NH[y] = W[y] > 0 ? h : 0;
+		}
+	}
+	for (int32_t y = y0; y <= y1; y++) {
+		float w = W[y], v = 1 + w * (ka + kd * D[y] - 1);
+		S[y] = w > 0 ? v : 1;
+		W[y] = w * ks;
+	}
+}
+
+HOT void shade_rows(const env *e, int32_t y0, int32_t y1)
 {
 	const batch *bt = e->bt;
-	int32_t ye = y1 + ay_pos, a0 = y0, a1 = ye;
+	shade_rows_of(bt->Gu, bt->Gy, bt->Gm, bt->S, bt->W, bt->D, bt->R, e, y0, y1);
+}
+
+/* Fill, blend and shade the rows of rays with Y in [y0, y1] at one sample
+ * position: after it, A[Y] (or A4) is ray Y's sample and S, W, NH its
+ * shading. */
+HOT void fill_rows(const env *e, const terms *t, double ay, int32_t y0, int32_t y1, int type)
+{
+	const batch *bt = e->bt;
+	int32_t ye = y1 + (ay > 0), a0 = y0, a1 = ye;
 	if (e->lit) { /* the y differences read a row more each side */
 		a0 = y0 > 0 ? y0 - 1 : 0;
 		a1 = ye < e->ey - 1 ? ye + 1 : ye;
 	}
 	if (e->post || e->lit)
-		memset(bt->A + a0, 0, (size_t)(a1 - a0 + 1) * sizeof *bt->A);
+		rows(bt->A, t->p, NULL, t->w, t->n, a0, a1, type);
 	if (!e->post)
-		memset(bt->A4 + 4 * y0, 0, 4 * (size_t)(ye - y0 + 1) * sizeof *bt->A4);
+		rows_classified(e, t, y0, ye, type);
 	if (e->lit) {
-		memset(bt->Gu + y0, 0, (size_t)(ye - y0 + 1) * sizeof *bt->Gu);
-		memset(bt->Gm + y0, 0, (size_t)(ye - y0 + 1) * sizeof *bt->Gm);
-	}
-	for (int pk = 0; pk < 2; pk++) {
-		double wk = pk ? am : 1 - am;
-		if (wk == 0)
-			continue;
-		add_column(e, r, U, k + pk, wk * (1 - au), a0, a1, y0, ye, type);
-		if (au > 0)
-			add_column(e, r, U + 1, k + pk, wk * au, a0, a1, y0, ye, type);
-	}
-	if (!e->lit)
-		return;
-	/* The y part from the filtered values, one-sided at the faces. */
-	const double *A = bt->A;
-	double h1 = 1 / e->spc[1], h2 = 1 / (2 * e->spc[1]);
-	int32_t i0 = y0 > 0 ? y0 : 1, i1 = ye < e->ey - 1 ? ye : e->ey - 2;
-	for (int32_t y = i0; y <= i1; y++)
-		bt->Gy[y] = (A[y + 1] - A[y - 1]) * h2;
-	if (y0 == 0)
-		bt->Gy[0] = e->ey > 1 ? (A[1] - A[0]) * h1 : 0;
-	if (ye == e->ey - 1 && e->ey > 1)
-		bt->Gy[ye] = (A[ye] - A[ye - 1]) * h1;
-}
-
-/* The ray's sample from rows Y and Y + 1 (weight ay). */
-HOT void blend(const env *e, int32_t Y, double ay, sample *s)
-{
-	const batch *bt = e->bt;
-	if (!e->post) {
-		const double *a = bt->A4 + 4 * Y;
-		for (int i = 0; i < 4; i++)
-			s->c[i] = ay > 0 ? (1 - ay) * a[i] + ay * a[i + 4] : a[i];
+		rows(bt->Gu, t->ua, t->ub, t->fu, t->nu, y0, ye, type);
+		rows(bt->Gm, t->ma, t->mb, t->fm, t->nm, y0, ye, type);
+		/* The y part from the filtered values, one-sided at the faces. */
+		float *restrict Gy = bt->Gy;
+		const float *restrict A = bt->A;
+		float h1 = (float)(1 / e->spc[1]), h2 = (float)(1 / (2 * e->spc[1]));
+		int32_t i0 = y0 > 0 ? y0 : 1, i1 = ye < e->ey - 1 ? ye : e->ey - 2;
+		for (int32_t y = i0; y <= i1; y++)
+			Gy[y] = (A[y + 1] - A[y - 1]) * h2;
+		if (y0 == 0)
+			Gy[0] = e->ey > 1 ? (A[1] - A[0]) * h1 : 0;
+		if (ye == e->ey - 1 && e->ey > 1)
+			Gy[ye] = (A[ye] - A[ye - 1]) * h1;
 	}
 	if (ay > 0) {
-		double by = 1 - ay;
-		s->v = e->post ? by * bt->A[Y] + ay * bt->A[Y + 1] : 0;
-		if (e->lit) {
-			s->g[0] = by * bt->Gu[Y] + ay * bt->Gu[Y + 1];
-			s->g[1] = by * bt->Gy[Y] + ay * bt->Gy[Y + 1];
-			s->g[2] = by * bt->Gm[Y] + ay * bt->Gm[Y + 1];
+		float fy = (float)ay;
+		if (e->post)
+			lerp_rows(bt->A, y0, y1, fy);
+		if (!e->post) {
+			float *restrict A4 = bt->A4, by = 1 - fy;
+			for (int32_t y = 4 * y0; y < 4 * (y1 + 1); y++)
+				A4[y] = by * A4[y] + fy * A4[y + 4];
 		}
+		if (e->lit) {
+			lerp_rows(bt->Gu, y0, y1, fy);
+			lerp_rows(bt->Gy, y0, y1, fy);
+			lerp_rows(bt->Gm, y0, y1, fy);
+		}
+	}
+	if (e->lit)
+		shade_rows(e, y0, y1);
+}
+
+/* Row Y's sample into its ray, front to back: C and T take what it adds
+ * (as accumulate() in render_int.h).  1 when the ray is now opaque enough
+ * to stop. */
+HOT int composite(const env *e, int32_t Y, double C[3], double *T, align_render_stats *st,
+              int post, int lit)
+{
+	const batch *bt = e->bt;
+	float c[4], alpha;
+	if (post) {
+		lut_at(e->lut, bt->A[Y], c);
+		alpha = c[3];
 	} else {
-		s->v = e->post ? bt->A[Y] : 0;
-		if (e->lit)
-			s->g[0] = bt->Gu[Y], s->g[1] = bt->Gy[Y], s->g[2] = bt->Gm[Y];
+		/* Extinctions interpolated: opacity over this step's world length. */
+		const float *a = bt->A4 + 4 * (size_t)Y;
+		double sigma = a[3], al = sigma > 0 ? -expm1(-sigma * e->dt) : 0;
+		for (int i = 0; i < 3; i++)
+			c[i] = (float)(sigma > 0 ? a[i] / sigma * al : 0);
+		alpha = (float)al;
 	}
-}
-
-/* The first ray at or after q still marching: next[q] == q for those, and
- * a path to one for the others, halved as it is walked. */
-static inline int64_t alive(int32_t *next, int64_t q)
-{
-	while (next[q] != q) {
-		next[q] = next[next[q]];
-		q = next[q];
+	if (!(alpha > 0))
+		return 0;
+	if (lit) { /* c is the colour times alpha, and the light adds alpha * add */
+		float spec = 0;
+		for (unsigned l = 0; l < e->nlights; l++)
+			spec += spec_powf(e->lut, bt->NH[l][Y]);
+		float scale = bt->S[Y], add = bt->W[Y] * spec;
+		for (int i = 0; i < 3; i++) {
+			c[i] = c[i] * scale + alpha * add;
+			if (!post) /* the table's colours are finite; densities may not be */
+				c[i] = isfinite(c[i]) ? c[i] : 0;
+		}
 	}
-	return q;
-}
-
-/* A Fenwick tree over the rays, fen[1..nv]: how many still march. */
-static void fen_build(int32_t *fen, const int32_t *next, int64_t nv)
-{
-	for (int64_t i = 1; i <= nv; i++)
-		fen[i] = next[i - 1] == i - 1;
-	for (int64_t i = 1; i <= nv; i++) {
-		int64_t j = i + (i & -i);
-		if (j <= nv)
-			fen[j] += fen[i];
+	double t = *T;
+	for (int i = 0; i < 3; i++)
+		C[i] += t * c[i];
+	*T = t * (1 - (double)alpha);
+	if (e->o->ert > 0 && 1 - *T >= e->o->ert) {
+		st->terminated++;
+		return 1;
 	}
+	return 0;
 }
 
-static void fen_add(int32_t *fen, int64_t nv, int64_t q, int32_t d)
+/* The first of n ascending a[] at or after v. */
+static inline int64_t lower_bound(const int32_t *a, int64_t lo, int64_t n, int64_t v)
 {
-	for (int64_t i = q + 1; i <= nv; i += i & -i)
-		fen[i] += d;
-}
-
-/* Rays below q still marching. */
-static int64_t fen_sum(const int32_t *fen, int64_t q)
-{
-	int64_t n = 0;
-	for (int64_t i = q; i > 0; i -= i & -i)
-		n += fen[i];
-	return n;
+	while (lo < n) {
+		int64_t mid = lo + (n - lo) / 2;
+		if (a[mid] < v)
+			lo = mid + 1;
+		else
+			n = mid;
+	}
+	return lo;
 }
 
 static inline int ctz64(uint64_t m)
@@ -190,6 +347,58 @@ static inline int ctz64(uint64_t m)
 		n++;
 	return n;
 #endif
+}
+
+/* Rays more than this many rows apart are filled apart: a gap of done
+ * rays costs its rows, a separate fill its set-up. */
+#define GAP 4
+
+/* One sample position for the marching rays alive[i0 .. i1), row Y = q +
+ * off: rows filled in runs of near rays, each ray composited; a ray done
+ * is marked -1.  The number that stopped. */
+HOT int64_t sample_rays(const env *e, const terms *t, double ay, int32_t off, int64_t i0,
+                        int64_t i1, align_render_stats *st, int type)
+{
+	const batch *bt = e->bt;
+	int32_t *alive = bt->alive;
+	int64_t ended = 0;
+	while (i0 < i1) {
+		int64_t j = i0 + 1;
+		while (j < i1 && alive[j] - alive[j - 1] <= GAP)
+			j++;
+		fill_rows(e, t, ay, alive[i0] + off, alive[j - 1] + off, type);
+		/* The pass's kind as constants: four loops, each lean. */
+#define COMPOSITE(post, lit)                                                            \
+	for (int64_t x = i0; x < j; x++) {                                             \
+		int32_t q = alive[x];                                                  \
+		if (composite(e, q + off, bt->C + 3 * (size_t)q, bt->T + q, st, post, lit)) \
+			alive[x] = -1, ended++;                                        \
+	}
+		if (e->post && e->lit)
+			COMPOSITE(1, 1)
+		else if (e->post)
+			COMPOSITE(1, 0)
+		else if (e->lit)
+			COMPOSITE(0, 1)
+		else
+			COMPOSITE(0, 0)
+#undef COMPOSITE
+		i0 = j;
+	}
+	return ended;
+}
+
+/* The marching rays of row blocks [rs, re] from alive[*at] on, *at
+ * advanced past them and *taken counting them. */
+HOT int64_t sample_run(const env *e, const terms *t, double ay, int32_t off, int64_t rs,
+                       int64_t re, int64_t *at, int64_t i1, int64_t *taken,
+                       align_render_stats *st, int type)
+{
+	const int32_t *alive = e->bt->alive;
+	int64_t a = lower_bound(alive, *at, i1, rs * SKIP_ROWS - off);
+	int64_t b = lower_bound(alive, a, i1, (re + 1) * SKIP_ROWS - off);
+	*taken += b - a, *at = b;
+	return a < b ? sample_rays(e, t, ay, off, a, b, st, type) : 0;
 }
 
 HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, int type)
@@ -208,20 +417,17 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 	/* A ray is in play if its y meets [-0.5, ey - 0.5] for some t. */
 	double ya = (t0 - e->cm) * ty, yb = (t1 - e->cm) * ty;
 	double ylo = (ya < yb ? ya : yb) + g->v0, yhi = (ya < yb ? yb : ya) + g->v0;
+	int32_t *alive = bt->alive;
 	int64_t left = 0;
 	for (int64_t q = 0; q < nv; q++) {
-		int in = t0 <= t1 && q + yhi >= -0.5 && q + ylo <= e->ey - 0.5;
-		bt->next[q] = in ? (int32_t)q : (int32_t)q + 1;
-		left += in;
+		if (t0 <= t1 && q + yhi >= -0.5 && q + ylo <= e->ey - 0.5)
+			alive[left++] = (int32_t)q;
 		bt->C[3 * q] = bt->C[3 * q + 1] = bt->C[3 * q + 2] = 0;
 		bt->T[q] = 1;
 	}
-	bt->next[nv] = (int32_t)nv;
-	fen_build(bt->fen, bt->next, nv);
 	st->rays += (uint64_t)left;
 	int64_t j0 = (int64_t)ceil(t0 * K), j1 = (int64_t)floor(t1 * K);
 	int64_t j = g->front > 0 ? j0 : j1, dj = g->front > 0 ? 1 : -1;
-	sample smp = {0, {0, 0, 0, 0}, {0, 0, 0}}; /* blend sets what the pass reads */
 	for (int64_t cnt = j1 - j0 + 1; cnt > 0 && left > 0; cnt--, j += dj) {
 		double t = (double)j * invk, m = t, u = um + s * m, am = 0, au = 0;
 		int32_t k, U;
@@ -255,45 +461,50 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 		int32_t kl = clampi((int32_t)ffloor(m), 0, e->em - 1);
 		if (q0 > qn)
 			continue;
-		/* The live row blocks of the rays' rows, by the skip table's bits:
-		 * an empty block costs nothing, and what its rays skip is the
-		 * count of rays marching less those that took a sample. */
-		int64_t before = e->live ? fen_sum(bt->fen, qn + 1) - fen_sum(bt->fen, q0) : 0, taken = 0;
-		size_t b0 = (size_t)(q0 + off) / SKIP_ROWS, b1 = (size_t)(qn + off) / SKIP_ROWS;
-		for (size_t wi = b0 / 64; wi <= b1 / 64; wi++) {
-			uint64_t bm = e->live ? e->bits[(size_t)kl * e->nw + wi] : ~(uint64_t)0;
-			if (wi == b0 / 64)
-				bm &= ~(uint64_t)0 << (b0 % 64);
-			if (wi == b1 / 64 && b1 % 64 != 63)
-				bm &= ((uint64_t)1 << (b1 % 64 + 1)) - 1;
-			for (; bm; bm &= bm - 1) {
-				int64_t blk = (int64_t)(wi * 64) + ctz64(bm);
-				int64_t lo = blk * SKIP_ROWS - off, hi = lo + SKIP_ROWS - 1;
-				hi = hi > qn ? qn : hi;
-				/* The block's rays still marching: rows only as far as they reach. */
-				int64_t qs[SKIP_ROWS];
-				int nq = 0;
-				for (int64_t q = alive(bt->next, lo < q0 ? q0 : lo); q <= hi;
-				     q = alive(bt->next, q + 1))
-					qs[nq++] = q;
-				if (!nq)
-					continue;
-				fill_rows(e, r, U, au, k, am, ay > 0, (int32_t)(qs[0] + off),
-				          (int32_t)(qs[nq - 1] + off), type);
-				for (int i = 0; i < nq; i++) {
-					int64_t q = qs[i];
-					blend(e, (int32_t)(q + off), ay, &smp);
-					taken++;
-					if (accumulate(e, &smp, bt->C + 3 * q, bt->T + q, st)) {
-						bt->next[q] = (int32_t)q + 1, left--;
-						fen_add(bt->fen, nv, q, -1);
+		int64_t i0 = lower_bound(alive, 0, left, q0), i1 = lower_bound(alive, i0, left, qn + 1);
+		if (i0 == i1)
+			continue;
+		terms tm;
+		make_terms(e, r, U, au, k, am, &tm);
+		int64_t ended = 0, taken = 0;
+		if (!e->live) {
+			ended = sample_rays(e, &tm, ay, off, i0, i1, st, type);
+			taken = i1 - i0;
+		} else {
+			/* Runs of live row blocks, by the skip table's bits: an empty
+			 * block costs nothing, and what its rays skip is the count of
+			 * rays marching less those that took a sample. */
+			size_t b0 = (size_t)(q0 + off) / SKIP_ROWS, b1 = (size_t)(qn + off) / SKIP_ROWS;
+			int64_t at = i0, rs = -1, re = -1; /* the run of blocks [rs, re] */
+			for (size_t wi = b0 / 64; wi <= b1 / 64; wi++) {
+				uint64_t bm = e->bits[(size_t)kl * e->nw + wi];
+				if (wi == b0 / 64)
+					bm &= ~(uint64_t)0 << (b0 % 64);
+				if (wi == b1 / 64 && b1 % 64 != 63)
+					bm &= ((uint64_t)1 << (b1 % 64 + 1)) - 1;
+				for (; bm; bm &= bm - 1) {
+					int64_t blk = (int64_t)(wi * 64) + ctz64(bm);
+					if (rs >= 0 && blk == re + 1) {
+						re = blk;
+						continue;
 					}
+					if (rs >= 0)
+						ended += sample_run(e, &tm, ay, off, rs, re, &at, i1, &taken, st, type);
+					rs = re = blk;
 				}
 			}
+			if (rs >= 0)
+				ended += sample_run(e, &tm, ay, off, rs, re, &at, i1, &taken, st, type);
+			st->skipped += (uint64_t)(i1 - i0 - taken);
 		}
 		st->samples += (uint64_t)taken;
-		if (e->live)
-			st->skipped += (uint64_t)(before - taken);
+		if (ended) { /* drop the rays done */
+			int64_t n = i0;
+			for (int64_t x = i0; x < left; x++)
+				if (alive[x] >= 0)
+					alive[n++] = alive[x];
+			left = n;
+		}
 	}
 	for (int64_t q = 0; q < nv; q++) {
 		for (int i = 0; i < 3; i++)

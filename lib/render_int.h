@@ -73,26 +73,31 @@ static inline uint16_t align__lut_hi_index(const align__tflut *L, double b)
 }
 
 
-static inline double spec_pow(const align__tflut *L, double x)
+static inline float spec_powf(const align__tflut *L, float x)
 {
-	double f = x * LUT_BINS; /* x in [0, 1]: int conversions are the cheap ones */
+	float f = x * LUT_BINS; /* x in [0, 1]: int conversions are the cheap ones */
 	int32_t i = f < LUT_BINS ? (int32_t)f : LUT_BINS - 1;
-	double t = f - (double)i;
-	return L->spec[i] + t * ((double)L->spec[i + 1] - L->spec[i]);
+	float t = f - (float)i;
+	return L->spec[i] + t * (L->spec[i + 1] - L->spec[i]);
 }
 
-static inline void lut_eval(const align__tflut *L, double v, double c[4])
+static inline double spec_pow(const align__tflut *L, double x)
+{
+	return spec_powf(L, (float)x);
+}
+
+/* The table at v into t: interpolated inside it, its end colours below
+ * and above, transparent for NaN. */
+static inline void lut_at(const align__tflut *L, double v, float t[4])
 {
 	const double *a;
 	if (v >= L->lo && v <= L->hi && L->scale > 0) {
 		double x = (v * 0.5 - L->lo * 0.5) * L->scale * 2;
 		int32_t i = x < LUT_BINS ? (int32_t)x : LUT_BINS - 1;
-		float f = (float)(x - (double)i), t[4];
+		float f = (float)(x - (double)i);
 		const float *p = L->c[i], *q = L->c[i + 1];
 		for (int k = 0; k < 4; k++) /* four floats: one vector */
 			t[k] = p[k] + f * (q[k] - p[k]);
-		for (int k = 0; k < 4; k++)
-			c[k] = t[k];
 		return;
 	}
 	if (v < L->lo)
@@ -101,23 +106,33 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
 		a = L->above;
 	else if (v == L->lo) {
 		for (int k = 0; k < 4; k++) /* a single value: the later point of a step */
-			c[k] = L->c[0][k];
+			t[k] = L->c[0][k];
 		return;
 	} else {
-		c[0] = c[1] = c[2] = c[3] = 0; /* NaN */
+		t[0] = t[1] = t[2] = t[3] = 0; /* NaN */
 		return;
 	}
 	for (int k = 0; k < 4; k++)
-		c[k] = a[k];
+		t[k] = (float)a[k];
+}
+
+static inline void lut_eval(const align__tflut *L, double v, double c[4])
+{
+	float t[4];
+	lut_at(L, v, t);
+	for (int k = 0; k < 4; k++)
+		c[k] = t[k];
 }
 
 /* Scratch of the column march (render_batch.c), per call of a renderer:
- * per ray its colour, transmittance and the next ray still marching; per row of
- * voxels the filtered value and gradient parts. */
+ * per ray its colour and transmittance, and the rays still marching; per
+ * row of voxels the filtered value and gradient parts and the shading. */
 typedef struct batch {
-	double *C, *T, *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
-	int32_t *next; /* nv + 1: rays still marching (render_batch.c) */
-	int32_t *fen;  /* nv + 1: a Fenwick tree counting them */
+	double *C, *T;
+	float *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
+	float *S, *W, *D, *R;         /* shading: scale, weight, diffuse, 1 / |g| */
+	float *NH[ALIGN_MAX_LIGHTS];  /* |N.H| per light */
+	int32_t *alive;               /* rays still marching, ascending */
 } batch;
 
 typedef struct env {
@@ -292,9 +307,12 @@ const colsum *align__summary(const env *e, sumcache *sc, size_t slot, const unsi
 void align__build_live(const env *e, const colsum *const *cs, int ncols, unsigned char *live,
                        uint64_t *bits);
 
-/* render_batch.c: whether the column march serves e's pass, and the march
- * of all nv rays of ray slot r's base column into col. */
+/* render_batch.c: whether the column march serves e's pass, its scratch
+ * for nv rays (aligned for doubles), and the march of all nv rays of ray
+ * slot r's base column into col. */
 int align__batch_ok(const env *e);
+size_t align__batch_bytes(const env *e, size_t nv);
+void align__batch_init(batch *bt, const env *e, size_t nv, void *mem);
 void align__march_column(const env *e, const ray *r, float *col, align_render_stats *st);
 
 #endif
