@@ -29,10 +29,10 @@ int align__batch_ok(const env *e)
 	return !e->g->ymajor && e->o->mode == ALIGN_MODE_COMPOSITE;
 }
 
-/* Float rows: A, A4 (4), Gu, Gy, Gm, S, W, D, R and NH per light. */
+/* Rows of 4 bytes: A, A4 (4), Gu, Gy, Gm, I, F, S, W, D, R and NH per light. */
 static size_t batch_rows(const env *e)
 {
-	return 12 + (size_t)e->nlights;
+	return 14 + (size_t)e->nlights;
 }
 
 size_t align__batch_bytes(const env *e, size_t nv)
@@ -45,14 +45,15 @@ void align__batch_init(batch *bt, const env *e, size_t nv, void *mem)
 {
 	size_t ey = (size_t)e->ey + 1;
 	memset(bt, 0, sizeof *bt);
-	bt->C = mem;
-	bt->T = bt->C + 3 * nv;
-	float *f = (float *)(void *)(bt->T + nv);
+	bt->CT = mem;
+	float *f = (float *)(void *)(bt->CT + 4 * nv);
 	bt->A = f, f += ey;
 	bt->A4 = f, f += 4 * ey;
 	bt->Gu = f, f += ey;
 	bt->Gy = f, f += ey;
 	bt->Gm = f, f += ey;
+	bt->I = (int32_t *)(void *)f, f += ey;
+	bt->F = f, f += ey;
 	bt->S = f, f += ey;
 	bt->W = f, f += ey;
 	bt->D = f, f += ey;
@@ -232,6 +233,26 @@ HOT void shade_rows(const env *e, int32_t y0, int32_t y1)
 	shade_rows_of(bt->Gu, bt->Gy, bt->Gm, bt->S, bt->W, bt->D, bt->R, e, y0, y1);
 }
 
+/* The table's row I and fraction F of each value of rows [y0, y1] (see
+ * align__tflut), branch-free in floats. */
+static NOINLINE void lut_rows_of(const float *restrict V, int32_t *restrict I, float *restrict F,
+                                 const align__tflut *L, int32_t y0, int32_t y1)
+{
+	float lo = L->flo, hi = L->fhi, l0 = L->flo0, sc = L->fscale;
+	for (int32_t y = y0; y <= y1; y++) {
+		float v = V[y], x = (v - l0) * sc;
+		x = x > 0 ? x : 0; /* NaN too */
+		x = x < LUT_BINS ? x : LUT_BINS;
+		int32_t i = (int32_t)x;
+		i = i < LUT_BINS - 1 ? i : LUT_BINS - 1;
+		float f = x - (float)i;
+		int in = (v >= lo) & (v <= hi);
+		int32_t out = v < lo ? LUT_BELOW : v > hi ? LUT_ABOVE : LUT_ZERO;
+		I[y] = in ? i : out;
+		F[y] = in ? f : 0;
+	}
+}
+
 /* Fill, blend and shade the rows of rays with Y in [y0, y1] at one sample
  * position: after it, A[Y] (or A4) is ray Y's sample and S, W, NH its
  * shading. */
@@ -279,18 +300,27 @@ HOT void fill_rows(const env *e, const terms *t, double ay, int32_t y0, int32_t 
 	}
 	if (e->lit)
 		shade_rows(e, y0, y1);
+	if (e->post && e->lut->fast)
+		lut_rows_of(bt->A, bt->I, bt->F, e->lut, y0, y1);
 }
 
-/* Row Y's sample into its ray, front to back: C and T take what it adds
- * (as accumulate() in render_int.h).  1 when the ray is now opaque enough
- * to stop. */
-HOT int composite(const env *e, int32_t Y, double C[3], double *T, align_render_stats *st,
-              int post, int lit)
+/* Row Y's sample into its ray, front to back: ct (colour, transmittance)
+ * takes what it adds (as accumulate() in render_int.h).  1 when the ray
+ * is now opaque enough to stop. */
+HOT int composite(const env *e, int32_t Y, double ct[4], double ert, align_render_stats *st,
+                  int post, int lit)
 {
 	const batch *bt = e->bt;
+	const align__tflut *L = e->lut;
 	float c[4], alpha;
 	if (post) {
-		lut_at(e->lut, bt->A[Y], c);
+		if (L->fast) {
+			const float *p = L->c[bt->I[Y]], f = bt->F[Y];
+			for (int k = 0; k < 4; k++) /* four floats: one vector */
+				c[k] = p[k] + f * (p[4 + k] - p[k]);
+		} else {
+			lut_at(L, bt->A[Y], c);
+		}
 		alpha = c[3];
 	} else {
 		/* Extinctions interpolated: opacity over this step's world length. */
@@ -303,9 +333,9 @@ HOT int composite(const env *e, int32_t Y, double C[3], double *T, align_render_
 	if (!(alpha > 0))
 		return 0;
 	if (lit) { /* c is the colour times alpha, and the light adds alpha * add */
-		float spec = 0;
-		for (unsigned l = 0; l < e->nlights; l++)
-			spec += spec_powf(e->lut, bt->NH[l][Y]);
+		float spec = spec_powf(L, bt->NH[0][Y]);
+		for (unsigned l = 1; l < e->nlights; l++)
+			spec += spec_powf(L, bt->NH[l][Y]);
 		float scale = bt->S[Y], add = bt->W[Y] * spec;
 		for (int i = 0; i < 3; i++) {
 			c[i] = c[i] * scale + alpha * add;
@@ -313,11 +343,11 @@ HOT int composite(const env *e, int32_t Y, double C[3], double *T, align_render_
 				c[i] = isfinite(c[i]) ? c[i] : 0;
 		}
 	}
-	double t = *T;
+	double t = ct[3];
 	for (int i = 0; i < 3; i++)
-		C[i] += t * c[i];
-	*T = t * (1 - (double)alpha);
-	if (e->o->ert > 0 && 1 - *T >= e->o->ert) {
+		ct[i] += t * c[i];
+	ct[3] = t * (1 - (double)alpha);
+	if (ert > 0 && 1 - ct[3] >= ert) {
 		st->terminated++;
 		return 1;
 	}
@@ -362,16 +392,18 @@ HOT int64_t sample_rays(const env *e, const terms *t, double ay, int32_t off, in
 	const batch *bt = e->bt;
 	int32_t *alive = bt->alive;
 	int64_t ended = 0;
+	double ert = e->o->ert;
 	while (i0 < i1) {
-		int64_t j = i0 + 1;
-		while (j < i1 && alive[j] - alive[j - 1] <= GAP)
-			j++;
+		int64_t j = i1; /* rays without a gap: one run */
+		if (alive[i1 - 1] - alive[i0] != i1 - 1 - i0)
+			for (j = i0 + 1; j < i1 && alive[j] - alive[j - 1] <= GAP; j++)
+				;
 		fill_rows(e, t, ay, alive[i0] + off, alive[j - 1] + off, type);
 		/* The pass's kind as constants: four loops, each lean. */
 #define COMPOSITE(post, lit)                                                            \
 	for (int64_t x = i0; x < j; x++) {                                             \
 		int32_t q = alive[x];                                                  \
-		if (composite(e, q + off, bt->C + 3 * (size_t)q, bt->T + q, st, post, lit)) \
+		if (composite(e, q + off, bt->CT + 4 * (size_t)q, ert, st, post, lit))      \
 			alive[x] = -1, ended++;                                        \
 	}
 		if (e->post && e->lit)
@@ -422,8 +454,8 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 	for (int64_t q = 0; q < nv; q++) {
 		if (t0 <= t1 && q + yhi >= -0.5 && q + ylo <= e->ey - 0.5)
 			alive[left++] = (int32_t)q;
-		bt->C[3 * q] = bt->C[3 * q + 1] = bt->C[3 * q + 2] = 0;
-		bt->T[q] = 1;
+		double *ct = bt->CT + 4 * q;
+		ct[0] = ct[1] = ct[2] = 0, ct[3] = 1;
 	}
 	st->rays += (uint64_t)left;
 	int64_t j0 = (int64_t)ceil(t0 * K), j1 = (int64_t)floor(t1 * K);
@@ -507,9 +539,10 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 		}
 	}
 	for (int64_t q = 0; q < nv; q++) {
+		const double *ct = bt->CT + 4 * q;
 		for (int i = 0; i < 3; i++)
-			out[4 * q + i] = (float)bt->C[3 * q + i];
-		out[4 * q + 3] = (float)(1 - bt->T[q]);
+			out[4 * q + i] = (float)ct[i];
+		out[4 * q + 3] = (float)(1 - ct[3]);
 	}
 }
 

@@ -26,10 +26,21 @@
  */
 #define LUT_BINS 1024 /* 16 KiB of floats: the table stays in L1 */
 
+/* The column march looks the table up by a row index into c and a
+ * fraction, computed in floats for a run of rows at once: values inside
+ * [flo, fhi] (the floats inside [lo, hi]) at x = (v - flo0) fscale, the
+ * others at the rows after the table, each twice, so that an index and
+ * its next are always rows. */
+#define LUT_BELOW (LUT_BINS + 1)
+#define LUT_ABOVE (LUT_BINS + 3)
+#define LUT_ZERO (LUT_BINS + 5)
+
 struct align__tflut {
 	double lo, hi, scale, dt;
 	double below[4], above[4];
-	float c[LUT_BINS + 1][4];
+	float c[LUT_BINS + 7][4];
+	float flo, fhi, flo0, fscale;
+	int fast;  /* whether the float index serves (not a range past floats) */
 	/* Emptiness: live[j] counts the bins below j where the function is
 	 * not transparent (bin j spans values j and j+1 of the table). */
 	uint16_t live[LUT_BINS + 1];
@@ -128,8 +139,10 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
  * per ray its colour and transmittance, and the rays still marching; per
  * row of voxels the filtered value and gradient parts and the shading. */
 typedef struct batch {
-	double *C, *T;
+	double *CT;                   /* per ray: colour, then transmittance */
 	float *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
+	int32_t *I;                   /* the table's row for A, and */
+	float *F;                     /* its fraction */
 	float *S, *W, *D, *R;         /* shading: scale, weight, diffuse, 1 / |g| */
 	float *NH[ALIGN_MAX_LIGHTS];  /* |N.H| per light */
 	int32_t *alive;               /* rays still marching, ascending */

@@ -38,6 +38,21 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
 		for (int k = 0; k < 4; k++)
 			L->c[j][k] = (float)c[k];
 	}
+	for (int k = 0; k < 4; k++) {
+		L->c[LUT_BELOW][k] = L->c[LUT_BELOW + 1][k] = (float)L->below[k];
+		L->c[LUT_ABOVE][k] = L->c[LUT_ABOVE + 1][k] = (float)L->above[k];
+		L->c[LUT_ZERO][k] = L->c[LUT_ZERO + 1][k] = 0;
+	}
+	/* The float index: the least float >= lo, the greatest <= hi. */
+	L->fast = fabs(L->lo) <= 1e30 && fabs(L->hi) <= 1e30 &&
+	          (L->scale == 0 || (L->scale >= 1e-30 && L->scale <= 1e30));
+	if (L->fast) {
+		float a = (float)L->lo, b = (float)L->hi;
+		L->flo = a < L->lo ? nextafterf(a, INFINITY) : a;
+		L->fhi = b > L->hi ? nextafterf(b, -INFINITY) : b;
+		L->flo0 = a;
+		L->fscale = (float)L->scale;
+	}
 	L->below_live = L->below[3] > 0;
 	L->above_live = L->above[3] > 0;
 	L->live[0] = 0;
