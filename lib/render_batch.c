@@ -187,6 +187,17 @@ HOT void lerp_rows(float *restrict d, int32_t y0, int32_t y1, float ay)
 #else
 #define NOINLINE
 #endif
+/* The march and its row loops twice on x86-64, for AVX2 and baseline,
+ * chosen at load time: the same operations in the same order, without
+ * fused multiply-adds (ISO C contracts none), so the same bits either way. */
+#if defined(__has_attribute)
+#if __has_attribute(target_clones) && defined(__x86_64__) && defined(__linux__)
+#define CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+#endif
+#ifndef CLONES
+#define CLONES
+#endif
 
 /* Two-sided Blinn-Phong of rows [y0, y1] from the gradient rows, as
  * shade() in render_int.h: S the scale of the colour, W the weight of the
@@ -194,7 +205,7 @@ HOT void lerp_rows(float *restrict d, int32_t y0, int32_t y1, float ay)
  * specular table.  No surface (g zero or not finite) leaves a row unlit.
  * Not inlined: restrict holds for parameters, which is what lets the
  * loops vectorize; each value is computed, then chosen, branch-free. */
-static NOINLINE void shade_rows_of(const float *restrict gu, const float *restrict gy,
+static CLONES NOINLINE void shade_rows_of(const float *restrict gu, const float *restrict gy,
                                    const float *restrict gm, float *restrict S,
                                    float *restrict W, float *restrict D, float *restrict R,
                                    const env *e, int32_t y0, int32_t y1)
@@ -235,7 +246,7 @@ HOT void shade_rows(const env *e, int32_t y0, int32_t y1)
 
 /* The table's row I and fraction F of each value of rows [y0, y1] (see
  * align__tflut), branch-free in floats. */
-static NOINLINE void lut_rows_of(const float *restrict V, int32_t *restrict I, float *restrict F,
+static CLONES NOINLINE void lut_rows_of(const float *restrict V, int32_t *restrict I, float *restrict F,
                                  const align__tflut *L, int32_t y0, int32_t y1)
 {
 	float lo = L->flo, hi = L->fhi, l0 = L->flo0, sc = L->fscale;
@@ -547,7 +558,7 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 }
 
 #define MARCH_TYPED(name, T)                                                              \
-	static void name(const env *e, const ray *r, float *col, align_render_stats *st) \
+	static CLONES void name(const env *e, const ray *r, float *col, align_render_stats *st) \
 	{                                                                                 \
 		march(e, r, col, st, T);                                                  \
 	}
