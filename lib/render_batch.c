@@ -45,8 +45,9 @@ void align__batch_init(batch *bt, const env *e, size_t nv, void *mem)
 {
 	size_t ey = (size_t)e->ey + 1;
 	memset(bt, 0, sizeof *bt);
-	bt->CT = mem;
-	float *f = (float *)(void *)(bt->CT + 4 * nv);
+	bt->C[0] = mem;
+	bt->C[1] = bt->C[0] + nv, bt->C[2] = bt->C[1] + nv, bt->T = bt->C[2] + nv;
+	float *f = (float *)(void *)(bt->T + nv);
 	bt->A = f, f += ey;
 	bt->A4 = f, f += 4 * ey;
 	bt->Gu = f, f += ey;
@@ -189,8 +190,9 @@ HOT void lerp_rows(float *restrict d, int32_t y0, int32_t y1, float ay)
 #endif
 /* The march and its row loops twice on x86-64, for AVX2 and baseline,
  * chosen at load time: the same operations in the same order, without
- * fused multiply-adds (ISO C contracts none), so the same bits either way. */
-#if defined(__has_attribute)
+ * fused multiply-adds (ISO C contracts none), so the same bits either way
+ * (-DALIGN_NO_CLONES builds baseline alone, to check). */
+#if defined(__has_attribute) && !defined(ALIGN_NO_CLONES)
 #if __has_attribute(target_clones) && defined(__x86_64__) && defined(__linux__)
 #define CLONES __attribute__((target_clones("avx2", "default")))
 #endif
@@ -264,6 +266,41 @@ static CLONES NOINLINE void lut_rows_of(const float *restrict V, int32_t *restri
 	}
 }
 
+/* The specular term of rows [y0, y1] for one light, pow(|N.H|,
+ * shininess) from its table, as spec_powf(): summed over the lights in D
+ * (first: starts it), and at the last light W times the sum into W. */
+HOT void spec_rows(float *restrict W, float *restrict D, const float *restrict nh,
+                   const float *restrict spec, int first, int last, int32_t y0, int32_t y1)
+{
+	for (int32_t y = y0; y <= y1; y++) {
+		float fx = nh[y] * LUT_BINS;
+		int32_t i = (int32_t)fx;
+		i = i < LUT_BINS - 1 ? i : LUT_BINS - 1;
+		float t = fx - (float)i, v = spec[i] + t * (spec[i + 1] - spec[i]);
+		float sum = first ? v : D[y] + v;
+		if (last)
+			W[y] = W[y] * sum;
+		else
+			D[y] = sum;
+	}
+}
+
+static CLONES NOINLINE void spec_rows_of(const env *e, int32_t y0, int32_t y1)
+{
+	const batch *bt = e->bt;
+	unsigned n = e->nlights;
+	for (unsigned l = 0; l < n; l++) {
+		if (n == 1)
+			spec_rows(bt->W, bt->D, bt->NH[l], e->lut->spec, 1, 1, y0, y1);
+		else if (l == 0)
+			spec_rows(bt->W, bt->D, bt->NH[l], e->lut->spec, 1, 0, y0, y1);
+		else if (l + 1 < n)
+			spec_rows(bt->W, bt->D, bt->NH[l], e->lut->spec, 0, 0, y0, y1);
+		else
+			spec_rows(bt->W, bt->D, bt->NH[l], e->lut->spec, 0, 1, y0, y1);
+	}
+}
+
 /* Fill, blend and shade the rows of rays with Y in [y0, y1] at one sample
  * position: after it, A[Y] (or A4) is ray Y's sample and S, W, NH its
  * shading. */
@@ -311,14 +348,17 @@ HOT void fill_rows(const env *e, const terms *t, double ay, int32_t y0, int32_t 
 	}
 	if (e->lit)
 		shade_rows(e, y0, y1);
-	if (e->post && e->lut->fast)
+	if (e->post && e->lut->fast) {
 		lut_rows_of(bt->A, bt->I, bt->F, e->lut, y0, y1);
+		if (e->lit)
+			spec_rows_of(e, y0, y1);
+	}
 }
 
 /* Row Y's sample into its ray, front to back: ct (colour, transmittance)
  * takes what it adds (as accumulate() in render_int.h).  1 when the ray
  * is now opaque enough to stop. */
-HOT int composite(const env *e, int32_t Y, double ct[4], double ert, align_render_stats *st,
+HOT int composite(const env *e, int32_t q, int32_t Y, double ert, align_render_stats *st,
                   int post, int lit)
 {
 	const batch *bt = e->bt;
@@ -354,15 +394,63 @@ HOT int composite(const env *e, int32_t Y, double ct[4], double ert, align_rende
 				c[i] = isfinite(c[i]) ? c[i] : 0;
 		}
 	}
-	double t = ct[3];
+	double t = bt->T[q];
 	for (int i = 0; i < 3; i++)
-		ct[i] += t * c[i];
-	ct[3] = t * (1 - (double)alpha);
-	if (ert > 0 && 1 - ct[3] >= ert) {
+		bt->C[i][q] += t * c[i];
+	bt->T[q] = t * (1 - (double)alpha);
+	if (ert > 0 && 1 - bt->T[q] >= ert) {
 		st->terminated++;
 		return 1;
 	}
 	return 0;
+}
+
+/* composite() for the rays q in [qa, qb] at once, post-classified with
+ * the float index, in doubles (mixed widths do not vectorize): the same
+ * operations lane by lane, and a ray done or past its end (1 - T >= ert),
+ * or a transparent sample, adds nothing.  For lights, W holds what the
+ * specular term adds.  The number of rays that stopped. */
+HOT int64_t composite_rows(double *restrict Cr, double *restrict Cg, double *restrict Cb,
+                           double *restrict T, const int32_t *restrict I,
+                           const float *restrict F, const float *restrict S,
+                           const float *restrict W, const float *restrict tab, int lit,
+                           double ert, int32_t off, int32_t qa, int32_t qb)
+{
+	int64_t stopped = 0;
+	double stop = ert > 0 ? ert : INFINITY;
+	for (int32_t q = qa; q <= qb; q++) {
+		int32_t y = q + off, i = 4 * I[y];
+		double f = F[y];
+#define LERP(k) (tab[i + k] + f * ((double)tab[i + 4 + k] - tab[i + k]))
+		double r = LERP(0), g = LERP(1), b = LERP(2), a = LERP(3);
+#undef LERP
+		if (lit) {
+			double sc = S[y], ad = a * W[y];
+			r = r * sc + ad, g = g * sc + ad, b = b * sc + ad;
+		}
+		/* m: 1 if the sample adds, else 0, and 0 times a finite
+		 * colour adds exactly nothing. */
+		double t = T[q], t2 = t * (1 - a), m = (a > 0) & (1 - t < stop) ? 1.0 : 0.0;
+		Cr[q] = Cr[q] + m * (t * r);
+		Cg[q] = Cg[q] + m * (t * g);
+		Cb[q] = Cb[q] + m * (t * b);
+		T[q] = m > 0 ? t2 : t;
+		stopped += (m > 0) & (1 - t2 >= stop);
+	}
+	return stopped;
+}
+
+static CLONES NOINLINE int64_t composite_rows_of(const env *e, int32_t off, int32_t qa,
+                                                 int32_t qb)
+{
+	const batch *bt = e->bt;
+	const float *tab = &e->lut->c[0][0];
+	double ert = e->o->ert;
+	if (e->lit)
+		return composite_rows(bt->C[0], bt->C[1], bt->C[2], bt->T, bt->I, bt->F, bt->S, bt->W,
+		                      tab, 1, ert, off, qa, qb);
+	return composite_rows(bt->C[0], bt->C[1], bt->C[2], bt->T, bt->I, bt->F, bt->S, bt->W, tab,
+	                      0, ert, off, qa, qb);
 }
 
 /* The first of n ascending a[] at or after v. */
@@ -414,10 +502,16 @@ HOT int64_t sample_rays(const env *e, const terms *t, double ay, int32_t off, in
 #define COMPOSITE(post, lit)                                                            \
 	for (int64_t x = i0; x < j; x++) {                                             \
 		int32_t q = alive[x];                                                  \
-		if (composite(e, q + off, bt->CT + 4 * (size_t)q, ert, st, post, lit))      \
+		if (composite(e, q, q + off, ert, st, post, lit))                     \
 			alive[x] = -1, ended++;                                        \
 	}
-		if (e->post && e->lit)
+		if (e->post && e->lut->fast) {
+			int64_t n = composite_rows_of(e, off, alive[i0], alive[j - 1]);
+			st->terminated += (uint64_t)n;
+			for (int64_t x = i0; n > 0 && x < j; x++)
+				if (1 - bt->T[alive[x]] >= ert)
+					alive[x] = -1, ended++, n--;
+		} else if (e->post && e->lit)
 			COMPOSITE(1, 1)
 		else if (e->post)
 			COMPOSITE(1, 0)
@@ -465,8 +559,7 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 	for (int64_t q = 0; q < nv; q++) {
 		if (t0 <= t1 && q + yhi >= -0.5 && q + ylo <= e->ey - 0.5)
 			alive[left++] = (int32_t)q;
-		double *ct = bt->CT + 4 * q;
-		ct[0] = ct[1] = ct[2] = 0, ct[3] = 1;
+		bt->C[0][q] = bt->C[1][q] = bt->C[2][q] = 0, bt->T[q] = 1;
 	}
 	st->rays += (uint64_t)left;
 	int64_t j0 = (int64_t)ceil(t0 * K), j1 = (int64_t)floor(t1 * K);
@@ -550,10 +643,9 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 		}
 	}
 	for (int64_t q = 0; q < nv; q++) {
-		const double *ct = bt->CT + 4 * q;
 		for (int i = 0; i < 3; i++)
-			out[4 * q + i] = (float)ct[i];
-		out[4 * q + 3] = (float)(1 - ct[3]);
+			out[4 * q + i] = (float)bt->C[i][q];
+		out[4 * q + 3] = (float)(1 - bt->T[q]);
 	}
 }
 

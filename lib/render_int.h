@@ -139,7 +139,7 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
  * per ray its colour and transmittance, and the rays still marching; per
  * row of voxels the filtered value and gradient parts and the shading. */
 typedef struct batch {
-	double *CT;                   /* per ray: colour, then transmittance */
+	double *C[3], *T;             /* per ray: colour, transmittance */
 	float *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
 	int32_t *I;                   /* the table's row for A, and */
 	float *F;                     /* its fraction */
