@@ -133,6 +133,9 @@ $(O)/client/%.o: CFLAGS += $(PNG_CFLAGS) $(JSON_CFLAGS)
 $(O)/client/bench_volpack.o: CPPFLAGS += $(VOLPACK_CPPFLAGS)
 $(O)/client/volfmt.o: CPPFLAGS += $(NIFTI_CFLAGS)
 $(O)/lib/%.o: CFLAGS += $(VECFLAGS)
+# The column march's row loops vectorize only when sqrtf need not set errno
+# and a value may be computed before it is chosen; neither changes a result.
+$(O)/lib/render_batch.o: CFLAGS += -fno-math-errno -fno-trapping-math
 
 $(ALIGND): $(DMN_OBJ) $(LIBA)
 	@mkdir -p $(dir $@)
