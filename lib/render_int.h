@@ -37,6 +37,7 @@
 
 struct align__tflut {
 	double lo, hi, scale, dt;
+	double w;  /* bin width when the points lie on its grid, else 0 */
 	double below[4], above[4];
 	float c[LUT_BINS + 7][4];
 	float flo, fhi, flo0, fscale;

@@ -17,6 +17,43 @@ static void entry(const align_tf *tf, double v, double dt, double c[4])
 	c[3] = w;
 }
 
+/*
+ * The table's bin width: where every point of the transfer function lies on
+ * a grid of a power of two that fits the span in LUT_BINS bins (any whole
+ * numbers over a span up to 1024, as u8, u16 and i16 transfer functions
+ * mostly are), that width, so that the points are the table's own entries
+ * and a value the function makes transparent is transparent, an opacity of
+ * 1 is 1, between bins as at them.  0 otherwise: the span in LUT_BINS
+ * bins, within a bin's width of the function at its bends.
+ */
+static double grid_width(const align_tf *tf, double lo, double hi)
+{
+	double span = hi - lo;
+	if (!(span > 0) || !isfinite(span))
+		return 0;
+	int e; /* span / LUT_BINS = m 2^e, m in [0.5, 1): 2^e fits, 2^(e-1) if m = 0.5 */
+	double m = frexp(span / LUT_BINS, &e), w = ldexp(1, m == 0.5 ? e - 1 : e);
+	while (span / w > LUT_BINS)
+		w *= 2;
+	size_t n = align_tf_points(tf);
+	for (size_t i = 0; i < n; i++) {
+		double p, q;
+		align_tf_point(tf, i, &p, NULL);
+		q = (p - lo) / w;
+		if (q != floor(q) || lo + q * w != p)
+			return 0;
+	}
+	return w;
+}
+
+/* Entry j's value. */
+static double bin_value(const align__tflut *L, double half, size_t j)
+{
+	if (L->w > 0)
+		return L->lo + (double)j * L->w;
+	return L->scale > 0 ? L->lo + 2 * (half * ((double)j / LUT_BINS)) : L->lo;
+}
+
 int align__tflut_create(align__tflut **out, const align_tf *tf, const align_render_opts *o,
                         const align_base_geom *g)
 {
@@ -31,10 +68,11 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
 	entry(tf, INFINITY, dt, L->above);
 	/* Halving keeps hi - lo finite across the whole double range. */
 	double half = L->hi * 0.5 - L->lo * 0.5;
-	L->scale = half > 0 ? LUT_BINS / 2 / half : 0;
+	L->w = grid_width(tf, L->lo, L->hi);
+	L->scale = L->w > 0 ? 1 / L->w : half > 0 ? LUT_BINS / 2 / half : 0;
 	for (size_t j = 0; j <= LUT_BINS; j++) {
 		double c[4];
-		entry(tf, L->scale > 0 ? L->lo + 2 * (half * ((double)j / LUT_BINS)) : L->lo, dt, c);
+		entry(tf, bin_value(L, half, j), dt, c);
 		for (int k = 0; k < 4; k++)
 			L->c[j][k] = (float)c[k];
 	}
@@ -57,8 +95,8 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
 	L->above_live = L->above[3] > 0;
 	L->live[0] = 0;
 	for (size_t j = 0; j < LUT_BINS; j++) {
-		double a = L->lo + 2 * (half * ((double)j / LUT_BINS));
-		double b = j + 1 == LUT_BINS ? L->hi : L->lo + 2 * (half * ((double)(j + 1) / LUT_BINS));
+		double a = bin_value(L, half, j);
+		double b = j + 1 == LUT_BINS && !(L->w > 0) ? L->hi : bin_value(L, half, j + 1);
 		L->live[j + 1] = (uint16_t)(L->live[j] + (L->scale > 0 && !align_tf_empty(tf, a, b)));
 	}
 	L->skip = L->scale > 0;

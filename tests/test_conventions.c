@@ -176,6 +176,51 @@ static void test_uniform_opacity(void **state)
 	align_volume_destroy(v);
 }
 
+/*
+ * Values the transfer function makes transparent stay transparent, and an
+ * opacity of 1 is 1, wherever the function's points fall among the
+ * renderer's table bins (whole numbers over a u8 range here): a volume of
+ * 10s under "10 -> 0, 11 -> 1" shows nothing, one of 200s under a step
+ * from 0 at 199 to 1 at 200 is opaque at its first sample.  Exactly so
+ * for nearest sampling; interpolated samples of a constant are that
+ * constant within float rounding (the filter's weights are floats), and
+ * the function is continuous there, so within 1e-5.
+ */
+static void test_tf_points_exact(void **state)
+{
+	(void)state;
+	static const char clear[] = "0 0 0 0 0\n10 1 1 1 0\n11 1 1 1 1\n255 1 1 1 1\n";
+	static const char step[] = "0 0 0 0 0\n199 1 1 1 0\n200 1 0.5 1 1\n255 1 1 1 1\n";
+	const size_t n = 16;
+	for (int t = 0; t < 2; t++) {
+		align_volume *v;
+		AOK(align_volume_create(&v, n, n, n, ALIGN_U8));
+		memset(v->data, t ? 200 : 10, n * n * n);
+		align_tf *tf;
+		const char *text = t ? step : clear;
+		AOK(align_tf_parse(text, strlen(text), &tf, NULL));
+		for (int sm = 0; sm < 3; sm++)
+			for (int pre = 0; pre < 2; pre++) {
+				align_render_opts o;
+				align_render_opts_default(&o);
+				o.sampling = sm;
+				o.classify = pre;
+				o.ert = 0;
+				align_frame *f = render(v, tf, &o, 2, ALIGN_PART_SLAB, 30, 20, 1, 1);
+				double tol = sm == ALIGN_SAMPLE_NEAREST ? 0 : 1e-5;
+				if (t == 0 && !(f->rgba[0] <= tol && f->rgba[3] <= tol))
+					fail_msg("sampling %d pre %d: a transparent value shows (alpha %g)", sm,
+					         pre, (double)f->rgba[3]);
+				if (t == 1 && !(f->rgba[3] >= 1 - tol && fabsf(f->rgba[1] - 0.5f) <= tol))
+					fail_msg("sampling %d pre %d: opacity 1 gives alpha %.9g, green %.9g", sm,
+					         pre, (double)f->rgba[3], (double)f->rgba[1]);
+				align_frame_destroy(f);
+			}
+		align_tf_destroy(tf);
+		align_volume_destroy(v);
+	}
+}
+
 static int cmp_float(const void *a, const void *b)
 {
 	float x = *(const float *)a, y = *(const float *)b;
@@ -240,6 +285,7 @@ int main(void)
 		cmocka_unit_test(test_chiral_views),
 		cmocka_unit_test(test_uniform_opacity),
 		cmocka_unit_test(test_flat_regions_unlit),
+		cmocka_unit_test(test_tf_points_exact),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
