@@ -65,14 +65,20 @@ static void fill_seam(align_volume *v, size_t n)
 	}
 }
 
-static void fill_checker(align_volume *v, size_t n)
+/* u8 phantoms drawn in cells of b = max(1, n/8) voxels: at(x, y, z, b). */
+static void fill_cells(align_volume *v, size_t n, int (*at)(size_t, size_t, size_t, size_t))
 {
 	uint8_t *p = v->data;
 	size_t b = n / 8 > 0 ? n / 8 : 1;
 	for (size_t z = 0; z < n; z++)
 		for (size_t y = 0; y < n; y++)
 			for (size_t x = 0; x < n; x++)
-				*p++ = (x / b + y / b + z / b) % 2 ? 255 : 0;
+				*p++ = (uint8_t)at(x, y, z, b);
+}
+
+static int checker_at(size_t x, size_t y, size_t z, size_t b)
+{
+	return (x / b + y / b + z / b) % 2 ? 255 : 0;
 }
 
 /* In cells of b = n/8 voxels (cell k spans [k b, (k+1) b)): an F facing +z
@@ -88,16 +94,6 @@ static int chiral_at(size_t x, size_t y, size_t z, size_t b)
 	if (Z == 1 && X >= 4 && X <= 6 && Y >= 1 && Y <= 6)
 		return 128;
 	return 0;
-}
-
-static void fill_chiral(align_volume *v, size_t n)
-{
-	uint8_t *p = v->data;
-	size_t b = n / 8 > 0 ? n / 8 : 1;
-	for (size_t z = 0; z < n; z++)
-		for (size_t y = 0; y < n; y++)
-			for (size_t x = 0; x < n; x++)
-				*p++ = (uint8_t)chiral_at(x, y, z, b);
 }
 
 int align_phantom(align_volume **out, const char *kind, size_t n,
@@ -123,8 +119,8 @@ int align_phantom(align_volume **out, const char *kind, size_t n,
 	case 0: fill_ml(v, n); break;
 	case 1: fill_sphere(v, n); break;
 	case 2: fill_seam(v, n); break;
-	case 3: fill_checker(v, n); break;
-	case 5: fill_chiral(v, n); break;
+	case 3: fill_cells(v, n, checker_at); break;
+	case 5: fill_cells(v, n, chiral_at); break;
 	default:
 		((uint8_t *)v->data)[n / 2 + n * (n / 2 + n * (n / 2))] = 255;
 		break;
