@@ -219,7 +219,9 @@ ALIGN_EXTERN void align_plan_destroy(align_plan *p);
 
 ALIGN_EXTERN size_t align_plan_side(const align_plan *p);
 ALIGN_EXTERN size_t align_plan_steps(const align_plan *p);
-/* Kind of step s (ALIGN_STEP_*), or ALIGN_EINVAL if s is out of range. */
+/* Kind of step s (ALIGN_STEP_*), or ALIGN_EINVAL if s is out of range
+ * (any s >= align_plan_steps(p), SIZE_MAX included); every function taking
+ * a step index refuses those the same way. */
 ALIGN_EXTERN int align_plan_step_kind(const align_plan *p, size_t s);
 /* The n displacements of SHIFT step s; NULL for a SWITCH step or bad s. */
 ALIGN_EXTERN const int32_t *align_plan_shifts(const align_plan *p, size_t s);
@@ -377,15 +379,17 @@ ALIGN_EXTERN const align_slab *align_dvol_slab_c(const align_dvol *d,
                                                  unsigned q);
 /*
  * Execute plan p (ALIGN_ESTATE if the volume is not in its start state);
- * st, if not NULL, receives the measured cost.  All-or-nothing only up to
- * argument checks: a failure later (ENOMEM) leaves a consistent state.
+ * st, if not NULL, receives the measured cost.  Afterwards the dvol is at
+ * the yaw p ends at (align_dvol_yaw()), so align_dvol_align() goes on from
+ * there.  All-or-nothing only up to argument checks: a failure later
+ * (ENOMEM) leaves a consistent state.
  */
 ALIGN_EXTERN int align_dvol_execute(align_dvol *d, const align_plan *p,
                                     align_stats *st);
 /* Align incrementally from the current state to yaw (flags: ALIGN_TO_ALT). */
 ALIGN_EXTERN int align_dvol_align(align_dvol *d, double yaw, unsigned flags,
                                   align_stats *st);
-/* Current yaw of the volume (the last angle aligned to, reduced mod 360). */
+/* Current yaw of the volume (where the last plan executed ends, mod 360). */
 ALIGN_EXTERN double align_dvol_yaw(const align_dvol *d);
 
 /* ------------------------------------------------------------------------

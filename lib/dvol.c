@@ -215,6 +215,11 @@ int align_dvol_execute(align_dvol *d, const align_plan *p, align_stats *st)
 			acc.link_bytes = d->link[i];
 	if (st)
 		*st = acc;
+	/* The volume is now where the plan ends: the next plan starts there. */
+	if (rc == 0) {
+		align__plan_end(p, &d->yaw, &d->alt);
+		d->yaw = remainder(d->yaw, 360.0);
+	}
 	return rc;
 }
 
@@ -231,9 +236,5 @@ int align_dvol_align(align_dvol *d, double yaw, unsigned flags, align_stats *st)
 		return rc;
 	rc = align_dvol_execute(d, p, st);
 	align_plan_destroy(p);
-	if (rc == 0) {
-		d->yaw = remainder(yaw, 360.0);
-		d->alt = (flags & ALIGN_TO_ALT) != 0;
-	}
 	return rc;
 }

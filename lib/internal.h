@@ -34,6 +34,8 @@ int align__sigma(int sector);
 /* plan.c: state j of a plan (sector returned, pattern out), volume extents. */
 int align__plan_state(const align_plan *p, size_t j, const int32_t **pattern);
 void align__plan_dims(const align_plan *p, size_t *nx, size_t *nz);
+/* The yaw a plan ends at, and whether in the x-major frame (ALIGN_TO_ALT). */
+void align__plan_end(const align_plan *p, double *yaw, int *alt);
 
 /* layout.c: the groups of consecutive slots PU q holds, and where each starts
  * (mod n).  Group g's column c holds slot start + c. */

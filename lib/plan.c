@@ -19,7 +19,15 @@ struct align_plan {
 	int32_t *pattern[MAX_STATES]; /* n entries each */
 	int32_t *shift[MAX_STATES];   /* step j's displacements, or NULL */
 	unsigned rounds[MAX_STATES];
+	double from, to;              /* its yaws, and in which frame at a boundary */
+	int from_alt, to_alt;
 };
+
+/* Is s a step of p?  Written so that s = SIZE_MAX cannot wrap. */
+static int is_step(const align_plan *p, size_t s)
+{
+	return p && p->nstates > 1 && s < p->nstates - 1;
+}
 
 void align_plan_destroy(align_plan *p)
 {
@@ -141,6 +149,10 @@ int align_plan_create(align_plan **out, size_t n, size_t nx, size_t nz,
 	p->n = n;
 	p->nx = nx;
 	p->nz = nz;
+	p->from = from;
+	p->from_alt = (flags & ALIGN_FROM_ALT) != 0;
+	p->to = to;
+	p->to_alt = (flags & ALIGN_TO_ALT) != 0;
 	int rc = push_state(p, sa, ta);
 
 	/* Boundaries to cross: the shorter way round; for opposite sectors the
@@ -189,6 +201,10 @@ int align_plan_inverse(align_plan **out, const align_plan *src)
 	p->n = src->n;
 	p->nx = src->nx;
 	p->nz = src->nz;
+	p->from = src->to;
+	p->from_alt = src->to_alt;
+	p->to = src->from;
+	p->to_alt = src->from_alt;
 	int rc = 0;
 	for (size_t j = 0; j < src->nstates && rc == 0; j++) {
 		size_t from = src->nstates - 1 - j;
@@ -215,19 +231,19 @@ size_t align_plan_steps(const align_plan *p)
 
 int align_plan_step_kind(const align_plan *p, size_t s)
 {
-	if (!p || s + 1 >= p->nstates)
+	if (!is_step(p, s))
 		return ALIGN_EINVAL;
 	return p->sector[s] == p->sector[s + 1] ? ALIGN_STEP_SHIFT : ALIGN_STEP_SWITCH;
 }
 
 const int32_t *align_plan_shifts(const align_plan *p, size_t s)
 {
-	return p && s + 1 < p->nstates ? p->shift[s] : NULL;
+	return is_step(p, s) ? p->shift[s] : NULL;
 }
 
 unsigned align_plan_step_rounds(const align_plan *p, size_t s)
 {
-	return p && s + 1 < p->nstates ? p->rounds[s] : 0;
+	return is_step(p, s) ? p->rounds[s] : 0;
 }
 
 int align_plan_start_sector(const align_plan *p)
@@ -237,7 +253,7 @@ int align_plan_start_sector(const align_plan *p)
 
 int align_plan_end_sector(const align_plan *p)
 {
-	return p ? p->sector[p->nstates - 1] : ALIGN_EINVAL;
+	return p && p->nstates ? p->sector[p->nstates - 1] : ALIGN_EINVAL;
 }
 
 const int32_t *align_plan_start_pattern(const align_plan *p)
@@ -247,7 +263,13 @@ const int32_t *align_plan_start_pattern(const align_plan *p)
 
 const int32_t *align_plan_end_pattern(const align_plan *p)
 {
-	return p ? p->pattern[p->nstates - 1] : NULL;
+	return p && p->nstates ? p->pattern[p->nstates - 1] : NULL;
+}
+
+void align__plan_end(const align_plan *p, double *yaw, int *alt)
+{
+	*yaw = p->to;
+	*alt = p->to_alt;
 }
 
 /* State j (before step j) for the executors. */
