@@ -219,6 +219,10 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 	bt->next[nv] = (int32_t)nv;
 	fen_build(bt->fen, bt->next, nv);
 	st->rays += (uint64_t)left;
+	/* An empty interval can lie near 1e20 at a slope near 0: no sample,
+	 * and bounds the casts below can hold. */
+	if (!(t0 <= t1))
+		t0 = 1, t1 = 0;
 	int64_t j0 = (int64_t)ceil(t0 * K), j1 = (int64_t)floor(t1 * K);
 	int64_t j = g->front > 0 ? j0 : j1, dj = g->front > 0 ? 1 : -1;
 	sample smp = {0, {0, 0, 0, 0}, {0, 0, 0}}; /* blend sets what the pass reads */

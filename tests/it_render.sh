@@ -53,6 +53,18 @@ echo 0 | "$A" render --local --volume "$tmp/broken.nrrd" --out "$tmp/x%d.exr" 2>
 [ $? -eq 2 ] && grep -q "cubic" "$tmp/err" && ok || no "unknown sampling not named"
 "$A" render --local --volume "$tmp/s.nrrd" --nodes 99 --out - </dev/null 2>"$tmp/err"
 [ $? -eq 1 ] && grep -q "node" "$tmp/err" && ok || no "99 nodes on 24 slices: $(cat "$tmp/err")"
+# Yaws next to 0 (tiny, denormal, -0), with pitch and every sampling and
+# mode: frames, and no undefined behaviour (make check aborts on any).
+printf '1e-30\n-1e-30 30\n1e-300 89.9\n4.9e-324\n-4.9e-324 -60\n2.2e-308\n-0\n-0 -0 -0\n' >"$tmp/tiny"
+for s in nearest bilinear trilinear; do
+	for m in composite mip; do
+		mkdir -p "$tmp/t$s$m"
+		"$A" render --local --volume phantom:marschner-lobb:16 --nodes 3 --sampling $s --mode $m \
+			--angles "$tmp/tiny" --out "$tmp/t$s$m/%d.exr" 2>"$tmp/err" &&
+			[ "$(ls "$tmp/t$s$m" | wc -l)" -eq 8 ] && ok || no "tiny yaws, $s $m: $(cat "$tmp/err")"
+	done
+done
+
 printf 'volume phantom:dot:8\nsamplng trilinear\n' >"$tmp/s.scene"
 "$A" render --local --scene "$tmp/s.scene" --out - </dev/null 2>"$tmp/err"
 [ $? -eq 1 ] && grep -q "s.scene:2: unknown setting 'samplng'" "$tmp/err" && ok || no "scene error: $(cat "$tmp/err")"
