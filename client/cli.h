@@ -24,6 +24,23 @@ int cli_usage(const char *cmd, const char *fmt, ...) CLI_PRINTF(2, 3);
 int cli_parse_size(const char *s, size_t *out);
 int cli_parse_double(const char *s, double *out);
 
+/* input.c: reading what users give without trusting it. */
+/* Bytes, with an optional K, M or G (powers of 1024); 0 or -1. */
+int cli_parse_bytes(const char *s, size_t *out);
+/* "NX,NY,NZ,TYPE[,big]" (commas or blanks between): each dimension a whole
+ * number 1..2^30, TYPE under 16 characters, nothing after; 0, or -1 with
+ * why the text is wrong. */
+int cli_parse_raw(const char *s, size_t dims[3], char type[16], int *big, char *why,
+                  size_t len);
+/* NULL for a regular file (or none at all), else what path is ("a FIFO"):
+ * input files must not be FIFOs or devices, which block or never end. */
+const char *cli_not_regular(const char *path);
+/* One line of f into buf, its LF included, then a NUL (NULs inside are
+ * kept, and *len counts them): 1, 0 at the end, or -1 when the line did
+ * not fit in cap bytes, in which case the rest of it was read and dropped
+ * so that memory stays bounded. */
+int cli_read_line(FILE *f, char *buf, size_t cap, size_t *len);
+
 int cmd_model(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_phantom(int argc, char **argv);

@@ -30,6 +30,7 @@ static void render_usage(FILE *f)
 	  "  --volume FILE        NRRD (.nrrd/.nhdr), raw (.raw with --raw), or phantom:KIND:N\n"
 	  "  --raw NX,NY,NZ,TYPE[,big]   dimensions and type of a raw volume\n"
 	  "  --spacing SX,SY,SZ   voxel spacing, overriding the file's\n"
+	  "  --max-volume BYTES   most memory the volume may take (K, M, G; default 1G)\n"
 	  "  --angles FILE|-      the angle stream (default -: standard input, read as it arrives)\n"
 	  "  --tf FILE            transfer function ('value r g b a' lines; default: a ramp)\n"
 	  "  --sampling nearest|bilinear|trilinear   (default nearest)\n"
@@ -57,7 +58,7 @@ static void render_usage(FILE *f)
 static const char *const valued[] = {
 	"volume", "raw", "spacing", "angles", "tf", "sampling", "samples", "classify", "mode",
 	"light", "shading", "ert", "opacity-unit", "skip", "size", "zoom", "background", "nodes", "partition",
-	"out", NULL,
+	"out", "max-volume", NULL,
 };
 
 static int is_valued(const char *k)
@@ -83,8 +84,7 @@ static int run(scene *s)
 	align_renderer *r = NULL;
 	align_frame *f = NULL;
 	FILE *in = NULL;
-	char *line = NULL;
-	size_t cap = 0;
+	char line[ALIGN_ANGLE_LINE_MAX + 2];
 	if (!tf)
 		goto out;
 	int e = align_renderer_create(&r, v, s->nodes, s->partition, tf, &s->opts);
@@ -108,13 +108,16 @@ static int run(scene *s)
 	}
 	int to_stdout = strcmp(s->out, "-") == 0, tty = isatty(2) && !s->stats, bad = 0;
 	unsigned long frame = 0, lineno = 0;
-	ssize_t got;
+	size_t got;
+	int more;
 	rc = CLI_OK;
-	while ((got = getline(&line, &cap, in)) >= 0) {
+	while ((more = cli_read_line(in, line, sizeof line, &got)) != 0) {
 		lineno++;
 		align_view_angles va;
 		align_error err = {0, ""};
-		int k = align_angles_parse_line(line, &va, &err);
+		int k = more < 0 ? ALIGN_ELIMIT : align_angles_parse_buf(line, got, &va, &err);
+		if (k == ALIGN_ELIMIT)
+			snprintf(err.msg, sizeof err.msg, "line longer than %d bytes", ALIGN_ANGLE_LINE_MAX);
 		if (k < 0) {
 			cli_error("%s:%lu: %s", s->angles, lineno, err.msg);
 			bad = 1;
@@ -157,7 +160,6 @@ static int run(scene *s)
 	if (bad && rc == CLI_OK)
 		rc = CLI_FAIL;
 out:
-	free(line);
 	if (in && in != stdin)
 		fclose(in);
 	align_frame_destroy(f);

@@ -36,7 +36,7 @@ static void usage(FILE *f, const char *cmd)
 		           "                        [--partition slab|cyclic] [--pad 0..3]\n"
 		           "                        [--sampling S] [--mode M] [--light X,Y,Z]...\n"
 		           "                        [--spacing SX,SY,SZ] [--node I] [--timeout S]\n"
-		           "                        [--key FILE]\n"
+		           "                        [--key FILE] [--max-volume BYTES]\n"
 		           "The pad slices are the ones the render options need (see render --help)\n"
 		           "unless --pad says otherwise.\n");
 	else if (strcmp(cmd, "status") == 0)
@@ -306,21 +306,20 @@ int cmd_status(int argc, char **argv)
 /* Angle lines: yaw [pitch [roll]], '#' comments. */
 static int next_angle(FILE *f, const char *name, unsigned *line, double *yaw)
 {
-	char buf[512];
-	while (fgets(buf, sizeof buf, f)) {
+	char buf[ALIGN_ANGLE_LINE_MAX + 2];
+	size_t len;
+	int more;
+	while ((more = cli_read_line(f, buf, sizeof buf, &len)) != 0) {
 		++*line;
-		char *h = strchr(buf, '#');
-		if (h)
-			*h = '\0';
-		double a[3];
-		char extra;
-		int n = sscanf(buf, "%lf %lf %lf %c", &a[0], &a[1], &a[2], &extra);
-		if (n == EOF || (n <= 0 && strspn(buf, " \t\r\n") == strlen(buf)))
+		align_view_angles a;
+		align_error e = {0, ""};
+		int k = more < 0 ? ALIGN_ELIMIT : align_angles_parse_buf(buf, len, &a, &e);
+		if (k < 0)
+			return cli_error("%s:%u: %s", name, *line, k == ALIGN_ELIMIT ?
+			                 "line too long" : e.msg), -1;
+		if (k == 0)
 			continue;
-		if (n < 1 || n > 3 || !isfinite(a[0]) || (n > 1 && !isfinite(a[1])) ||
-		    (n > 2 && !isfinite(a[2])))
-			return cli_error("%s:%u: want 'yaw [pitch [roll]]' in degrees", name, *line), -1;
-		*yaw = a[0]; /* pitch and roll matter once frames are rendered */
+		*yaw = a.yaw; /* pitch and roll matter once frames are rendered */
 		return 1;
 	}
 	return 0;

@@ -41,12 +41,12 @@ static double now(void)
 	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
-static int push_line(lines *l, char *text)
+static int push_line(lines *l, const char *text, size_t len)
 {
 	l->lineno++;
 	align_view_angles a;
 	align_error err = {0, ""};
-	int k = align_angles_parse_line(text, &a, &err);
+	int k = align_angles_parse_buf(text, len, &a, &err);
 	if (k < 0) {
 		cli_error("%s:%lu: %s", l->name, l->lineno, err.msg);
 		l->bad = 1;
@@ -77,19 +77,18 @@ static int lines_read(lines *l)
 	if (got == 0) {
 		l->eof = 1;
 		if (l->len && !l->skip) { /* a last line without its newline */
-			l->buf[l->len] = '\0';
+			size_t n = l->len;
 			l->len = 0;
-			return push_line(l, l->buf);
+			return push_line(l, l->buf, n);
 		}
 		return 0;
 	}
 	l->len += (size_t)got;
 	char *start = l->buf, *nl;
 	while ((nl = memchr(start, '\n', l->len - (size_t)(start - l->buf))) != NULL) {
-		*nl = '\0';
 		if (l->skip)
 			l->skip = 0, l->lineno++;
-		else if (push_line(l, start))
+		else if (push_line(l, start, (size_t)(nl - start)))
 			return -1;
 		start = nl + 1;
 	}

@@ -13,10 +13,16 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <unistd.h>
+#include "cli.h"
 #include "ringclient.h"
 
 int ring_load(const char *path, ring_list *r, char *err, size_t len)
 {
+	const char *kind = cli_not_regular(path);
+	if (kind) {
+		snprintf(err, len, "%s is %s, not a regular file", path, kind);
+		return -1;
+	}
 	FILE *f = fopen(path, "r");
 	if (!f) {
 		snprintf(err, len, "%s: %s", path, strerror(errno));

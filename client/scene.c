@@ -16,6 +16,7 @@ void scene_defaults(scene *s)
 	s->zoom = 1;
 	s->nodes = 1;
 	s->partition = ALIGN_PART_SLAB;
+	s->max_volume = VOLSRC_MAX_VOLUME;
 	strcpy(s->angles, "-");
 }
 
@@ -84,13 +85,14 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 		    (strcmp(s->out, "-") && scene_out_path(s->out, 0, probe, sizeof probe)))
 			BAD("out '%s': want '-' or a path with one %%d (e.g. frames/%%04d.exr)", v);
 	} else if (strcmp(key, "raw") == 0) {
-		char t[16] = "", e[8] = "";
-		unsigned long long a, b, cc;
-		int k = sscanf(v, "%llu%*[ ,]%llu%*[ ,]%llu%*[ ,]%15[a-z0-9]%*[ ,]%7s", &a, &b, &cc, t, e);
-		if (k < 4 || align_type_parse(t, &s->raw_type) || !a || !b || !cc)
-			BAD("raw '%s': want NX,NY,NZ,TYPE[,big] with TYPE u8, u16, i16 or f32", v);
-		s->raw_dims[0] = a, s->raw_dims[1] = b, s->raw_dims[2] = cc;
-		s->raw_big = k == 5 && strcmp(e, "big") == 0;
+		char t[16], why[160];
+		if (cli_parse_raw(v, s->raw_dims, t, &s->raw_big, why, sizeof why))
+			BAD("raw '%s': %s", v, why);
+		if (align_type_parse(t, &s->raw_type))
+			BAD("raw '%s': type '%s' is not u8, u16, i16 or f32", v, t);
+	} else if (strcmp(key, "max-volume") == 0) {
+		if (cli_parse_bytes(v, &s->max_volume) || !s->max_volume)
+			BAD("max-volume '%s': want bytes, with a K, M or G suffix or none", v);
 	} else if (strcmp(key, "spacing") == 0) {
 		if (numbers(v, d, 3) != 3 || !(d[0] > 0 && d[1] > 0 && d[2] > 0))
 			BAD("spacing '%s': want three positive numbers", v);
@@ -190,6 +192,11 @@ void scene_print_stats(FILE *f, unsigned long i, const align_view_angles *v,
 
 int scene_read(scene *s, const char *path)
 {
+	const char *kind = cli_not_regular(path);
+	if (kind) {
+		cli_error("%s is %s, not a regular file", path, kind);
+		return -1;
+	}
 	FILE *f = fopen(path, "r");
 	if (!f) {
 		cli_error("%s: %s", path, strerror(errno));
@@ -288,11 +295,15 @@ align_volume *scene_load_volume(const scene *s)
 		cli_error("no volume: give --volume FILE or a scene with 'volume'");
 		return NULL;
 	}
+	volsrc_set_limit(s->max_volume);
 	if (plen > 4 && strcmp(p + plen - 4, ".raw") == 0) {
 		if (!s->raw_type) {
 			cli_error("%s: a raw volume needs --raw NX,NY,NZ,TYPE", p);
 			return NULL;
 		}
+		if (volsrc_check_size(p, s->raw_dims[0], s->raw_dims[1], s->raw_dims[2],
+		                      align_type_size(s->raw_type)))
+			return NULL;
 		align_error err = {0, ""};
 		int rc = align_raw_read(p, s->raw_dims[0], s->raw_dims[1], s->raw_dims[2],
 		                        s->raw_type, s->raw_big, &v, &err);

@@ -11,6 +11,7 @@ typedef struct scene {
 	char volume[1024];        /* FILE.nrrd, FILE.raw (with raw_*), or phantom:KIND:N */
 	size_t raw_dims[3];
 	int raw_type, raw_big;
+	size_t max_volume;        /* bytes a volume read may take (--max-volume) */
 	double spacing[3];        /* 0: from the volume */
 	char tf[1024];            /* "" : a ramp over the volume's range */
 	char angles[1024];        /* FILE or "-" */

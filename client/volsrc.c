@@ -14,6 +14,24 @@ static const struct { const char *name; int vt; size_t vb; } types[] = {
 	{"u32", VT_U32, 4},
 };
 
+static size_t max_volume = VOLSRC_MAX_VOLUME;
+
+void volsrc_set_limit(size_t max_bytes)
+{
+	max_volume = max_bytes;
+}
+
+int volsrc_check_size(const char *what, size_t nx, size_t ny, size_t nz, size_t vb)
+{
+	/* Each factor below 2^31: no step can wrap. */
+	uint64_t voxels = (uint64_t)nx * ny;
+	if (nx >> 31 || ny >> 31 || nz >> 31 || vb > 8 || voxels > max_volume ||
+	    voxels * nz > max_volume || voxels * nz * vb > max_volume)
+		return cli_error("%s: %zux%zux%zu voxels of %zu bytes exceed the limit of %zu bytes "
+		                 "(--max-volume)", what, nx, ny, nz, vb, max_volume), -1;
+	return 0;
+}
+
 const char *volsrc_type_name(int vtype)
 {
 	for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
@@ -28,7 +46,7 @@ int volsrc_option(int argc, char **argv, int *i, const char **volume, const char
 	const char *o = argv[*i];
 	const char **dst = strcmp(o, "--volume") == 0 ? volume : strcmp(o, "--raw") == 0 ? raw
 	                 : strcmp(o, "--phantom") == 0 ? phantom : NULL;
-	if (!dst && strcmp(o, "--size") != 0)
+	if (!dst && strcmp(o, "--size") != 0 && strcmp(o, "--max-volume") != 0)
 		return 0;
 	if (*i + 1 >= argc) {
 		cli_error("%s needs a value", o);
@@ -37,6 +55,15 @@ int volsrc_option(int argc, char **argv, int *i, const char **volume, const char
 	const char *v = argv[++*i];
 	if (dst) {
 		*dst = v;
+		return 1;
+	}
+	if (o[2] == 'm') {
+		size_t m;
+		if (cli_parse_bytes(v, &m) || m == 0) {
+			cli_error("--max-volume: want bytes (K, M or G suffix), not '%s'", v);
+			return -1;
+		}
+		volsrc_set_limit(m);
 		return 1;
 	}
 	if (cli_parse_size(v, size) || *size == 0 || *size > 4096) {
@@ -59,12 +86,15 @@ align_volume *volsrc_read(const char *spec)
 			cli_error("volume '%s': want phantom:KIND:N", spec);
 			return NULL;
 		}
+		if (volsrc_check_size(spec, n, n, n, 1))
+			return NULL;
 		rc = align_phantom(&v, kind, n, &err);
 	} else {
-		rc = align_nrrd_read(spec, &v, &err);
+		rc = align_nrrd_read_max(spec, max_volume, &v, &err);
 	}
 	if (rc) {
-		cli_error("%s: %s", spec, err.msg[0] ? err.msg : align_strerror(rc));
+		cli_error("%s: %s%s", spec, err.msg[0] ? err.msg : align_strerror(rc),
+		          rc == ALIGN_ELIMIT ? " (--max-volume)" : "");
 		return NULL;
 	}
 	return v;
@@ -113,11 +143,14 @@ int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phan
 	}
 	if (!volume)
 		return cli_error("give --volume FILE (NRRD, or raw with --raw) or --phantom KIND"), -1;
-	char t[16];
-	unsigned long long a, b, c;
-	if (sscanf(raw, "%llu,%llu,%llu,%15s", &a, &b, &c, t) != 4 || !a || !b || !c ||
-	    a > (1u << 20) || b > (1u << 20) || c > (1u << 20))
-		return cli_error("--raw: want NX,NY,NZ,TYPE, not '%s'", raw), -1;
+	char t[16], why[160];
+	size_t dims[3];
+	int big;
+	if (cli_parse_raw(raw, dims, t, &big, why, sizeof why))
+		return cli_error("--raw '%s': %s", raw, why), -1;
+	if (big)
+		return cli_error("--raw '%s': big-endian raw volumes are read by render, not sent", raw), -1;
+	size_t a = dims[0], b = dims[1], c = dims[2];
 	for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
 		if (strcmp(t, types[i].name) == 0) {
 			v->vtype = types[i].vt;
@@ -128,8 +161,13 @@ int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phan
 	v->nx = a;
 	v->ny = b;
 	v->nz = c;
-	uint64_t want = (uint64_t)a * b * c * v->vb;
-	int fd = open(volume, O_RDONLY);
+	/* Each below 2^31: a*b cannot wrap, and the rest is checked. */
+	uint64_t ab = (uint64_t)a * b;
+	uint64_t want = ab > UINT64_MAX / c / v->vb ? UINT64_MAX : ab * c * v->vb;
+	const char *kind = cli_not_regular(volume);
+	if (kind)
+		return cli_error("%s is %s, not a regular file", volume, kind), -1;
+	int fd = open(volume, O_RDONLY | O_NONBLOCK);
 	struct stat st;
 	if (fd < 0 || fstat(fd, &st) != 0) {
 		if (fd >= 0)
@@ -138,7 +176,7 @@ int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phan
 	}
 	if ((uint64_t)st.st_size != want) {
 		close(fd);
-		return cli_error("%s: %lld bytes, but %llux%llux%llu %s needs %llu", volume,
+		return cli_error("%s: %lld bytes, but %zux%zux%zu %s needs %llu", volume,
 		                 (long long)st.st_size, a, b, c, t, (unsigned long long)want), -1;
 	}
 	void *m = mmap(NULL, (size_t)want, PROT_READ, MAP_PRIVATE, fd, 0);

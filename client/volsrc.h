@@ -26,8 +26,8 @@ typedef struct volsrc {
 } volsrc;
 
 /* Parse the shared options at argv[*i] (--volume, --raw, --phantom,
- * --size); 1 if one was taken (and *i advanced), 0 if not ours, -1 on a
- * bad value (message printed). */
+ * --size, --max-volume); 1 if one was taken (and *i advanced), 0 if not
+ * ours, -1 on a bad value (message printed). */
 int volsrc_option(int argc, char **argv, int *i, const char **volume, const char **raw,
                   const char **phantom, size_t *size);
 /* Open what the options name: --phantom KIND (any of align_phantom_kinds(),
@@ -36,6 +36,13 @@ int volsrc_option(int argc, char **argv, int *i, const char **volume, const char
  * printed). */
 int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phantom,
                 size_t size);
+/* The most bytes a volume read into memory may take (--max-volume,
+ * default VOLSRC_MAX_VOLUME): refused before anything is allocated. */
+#define VOLSRC_MAX_VOLUME ((size_t)1 << 30)
+void volsrc_set_limit(size_t max_bytes);
+/* 0 if nx*ny*nz voxels of vb bytes fit the limit; else -1 after printing
+ * why, naming what. */
+int volsrc_check_size(const char *what, size_t nx, size_t ny, size_t nz, size_t vb);
 /* A source over a volume the caller keeps alive. */
 void volsrc_borrow(volsrc *v, const align_volume *vol);
 void volsrc_close(volsrc *v);

@@ -1,5 +1,6 @@
 /* Angle streams: one "yaw [pitch [roll]]" line per frame (align/frame.h). */
 #include <math.h>
+#include <string.h>
 #include "internal.h"
 
 static const char *const names[3] = {"yaw", "pitch", "roll"};
@@ -64,4 +65,23 @@ int align_angles_parse_line(const char *line, align_view_angles *out,
 	out->pitch = v[1];
 	out->roll = v[2];
 	return 1;
+}
+
+int align_angles_parse_buf(const char *line, size_t len, align_view_angles *out,
+                           align_error *err)
+{
+	if (!line || !out)
+		return align__fail(err, ALIGN_EINVAL, "NULL line or output");
+	size_t n = len && line[len - 1] == '\n' ? len - 1 : len;
+	if (n > ALIGN_ANGLE_LINE_MAX)
+		return align__fail(err, ALIGN_ELIMIT, "line longer than %d bytes",
+		                   ALIGN_ANGLE_LINE_MAX);
+	const char *nul = memchr(line, '\0', n);
+	if (nul)
+		return align__fail(err, ALIGN_EFORMAT, "column %ld: a NUL byte",
+		                   (long)(nul - line) + 1);
+	char buf[ALIGN_ANGLE_LINE_MAX + 1];
+	memcpy(buf, line, n);
+	buf[n] = '\0';
+	return align_angles_parse_line(buf, out, err);
 }

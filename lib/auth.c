@@ -26,7 +26,8 @@ int align_auth_key_load(align_auth_key *key, const char *path, align_error *err)
 	char eb[128];
 	if (sodium_init() < 0)
 		return align__fail(err, ALIGN_EIO, "%s: libsodium cannot start", path);
-	int fd = open(path, O_RDONLY);
+	/* O_NONBLOCK: a FIFO is refused below, not waited on. */
+	int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
 	struct stat st;
 	if (fd < 0 || fstat(fd, &st) != 0) {
 		int e = errno;

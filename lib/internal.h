@@ -72,6 +72,16 @@ int align__volume_size(size_t nx, size_t ny, size_t nz, int type,
 
 /* ---- byte sources, gzip, raw data (rawio.c) ---- */
 
+/*
+ * fopen(path, "rb") of a regular file only: a FIFO, a device or a
+ * directory is refused (ALIGN_EUNSUPPORTED, naming what it is) without
+ * blocking or reading from it, so that /dev/zero cannot fill memory and a
+ * FIFO without a writer cannot hang the caller.  NULL with *rc and *err
+ * set on failure; what names the file in messages.
+ */
+FILE *align__fopen_regular(const char *path, const char *what, int *rc,
+                           align_error *err);
+
 /* Where voxel data come from: a memory buffer or an open file. */
 typedef struct align__src {
 	FILE *f;                  /* file source, or NULL for memory */

@@ -405,7 +405,7 @@ static int parse_header(char *text, size_t len, hdr *h, align_error *err)
 }
 
 /* The voxels after the header, from s (attached data or the data file). */
-static int read_data(const hdr *h, align__src *s, align_volume **out,
+static int read_data(const hdr *h, align__src *s, size_t max, align_volume **out,
                      align_error *err)
 {
 	size_t es = align_type_size(h->type), got;
@@ -413,6 +413,10 @@ static int read_data(const hdr *h, align__src *s, align_volume **out,
 	align_volume *v = NULL;
 	int rc;
 
+	if (h->bytes > max)
+		return align__fail(err, ALIGN_ELIMIT, "sizes %zux%zux%zu of %s need %zu bytes, "
+		                   "more than the %zu allowed", d[0], d[1], d[2],
+		                   align_type_name(h->type), h->bytes, max);
 	if ((rc = align__src_skip_lines(s, h->line_skip, err)) != 0)
 		return rc;
 	/* Check before allocating: a bad header must not cost gigabytes. */
@@ -437,6 +441,11 @@ static int read_data(const hdr *h, align__src *s, align_volume **out,
 	           got < h->bytes) {
 		rc = align__fail(err, ALIGN_ETRUNCATED, "%s: expected %zu bytes, got %zu",
 		                 s->what, h->bytes, got);
+	} else if (!h->gzip && !h->tail && s->known && s->left) {
+		/* As for raw files: more data than the sizes say is a wrong header. */
+		rc = align__fail(err, ALIGN_EFORMAT, "%s: %llu bytes past the %zu that sizes "
+		                 "%zux%zux%zu of %s need", s->what, (unsigned long long)s->left,
+		                 h->bytes, d[0], d[1], d[2], align_type_name(h->type));
 	}
 	if (rc) {
 		align_volume_destroy(v);
@@ -470,31 +479,28 @@ static char *join(const char *dir, size_t dlen, const char *name)
 /* Parse the header text (mutable, NUL-terminated) and read its data from
  * attached, or from its data file found in dir (dlen bytes; NULL: none). */
 static int read_nrrd(char *text, size_t len, align__src *attached,
-                     const char *dir, size_t dlen, align_volume **out,
+                     const char *dir, size_t dlen, size_t max, align_volume **out,
                      align_error *err)
 {
 	hdr h;
 	int rc = parse_header(text, len, &h, err);
 	const char *name = h.val[F_DATAFILE];
-	char *path, b[128], what[96];
+	char *path, what[96];
 	FILE *f;
 
 	if (rc || !name)
-		return rc ? rc : read_data(&h, attached, out, err);
+		return rc ? rc : read_data(&h, attached, max, out, err);
 	if (!dir)
 		return align__fail(err, ALIGN_EUNSUPPORTED,
 		                   "line %d: detached data file '%.40s' but no directory to find it in",
 		                   h.line[F_DATAFILE], name);
 	if (!(path = join(dir, dlen, name)))
 		return align__fail(err, ALIGN_ENOMEM, "out of memory");
-	if (!(f = fopen(path, "rb"))) {
-		rc = align__fail(err, ALIGN_EIO, "data file '%.120s': %s", path,
-		                 align__syserr(errno, b, sizeof b));
-	} else {
+	if ((f = align__fopen_regular(path, "data file", &rc, err)) != NULL) {
 		align__src s;
 		snprintf(what, sizeof what, "data file '%.80s'", name);
 		align__src_file(&s, f, what);
-		rc = read_data(&h, &s, out, err);
+		rc = read_data(&h, &s, max, out, err);
 		fclose(f);
 	}
 	free(path);
@@ -520,12 +526,18 @@ int align_nrrd_read_mem(const void *buf, size_t len,
 	text[hlen] = '\0';
 	align__src_mem(&s, (const char *)buf + doff, len - doff, "data");
 	rc = read_nrrd(text, hlen, &s, dir_for_detached,
-	               dir_for_detached ? strlen(dir_for_detached) : 0, out, err);
+	               dir_for_detached ? strlen(dir_for_detached) : 0, SIZE_MAX, out, err);
 	free(text);
 	return rc;
 }
 
 int align_nrrd_read(const char *path, align_volume **out, align_error *err)
+{
+	return align_nrrd_read_max(path, SIZE_MAX, out, err);
+}
+
+int align_nrrd_read_max(const char *path, size_t max_bytes, align_volume **out,
+                        align_error *err)
 {
 	size_t len = 0, hlen = 0, doff = 0, cap = 0;
 	const char *slash;
@@ -536,9 +548,8 @@ int align_nrrd_read(const char *path, align_volume **out, align_error *err)
 	if (!path || !out)
 		return align__fail(err, ALIGN_EINVAL, "nrrd: NULL %s",
 		                   path ? "output" : "path");
-	if (!(f = fopen(path, "rb")))
-		return align__fail(err, ALIGN_EIO, "cannot open '%.160s': %s", path,
-		                   align__syserr(errno, b, sizeof b));
+	if (!(f = align__fopen_regular(path, "NRRD file", &rc, err)))
+		return rc;
 	/* Read until the blank line that ends the header, then go back to it. */
 	for (;;) {
 		if (len == cap) {
@@ -576,7 +587,7 @@ int align_nrrd_read(const char *path, align_volume **out, align_error *err)
 	slash = strrchr(path, '/');
 	rc = read_nrrd(text, hlen, &s, slash ? path : ".",
 	               slash ? (slash == path ? 1 : (size_t)(slash - path)) : 1,
-	               out, err);
+	               max_bytes, out, err);
 out:
 	free(text);
 	fclose(f);

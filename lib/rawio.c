@@ -3,11 +3,13 @@
  * (align/volume.h, "Raw files"; the NRRD reader and writer build on this).
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <unistd.h>
 #include <zlib.h>
 #include "internal.h"
 
@@ -15,6 +17,36 @@
 /* Deflate emits at most 258 bytes per 2 bits of input: a hard bound that
  * rejects absurd sizes before allocating for them. */
 #define DEFLATE_MAX_RATIO 1032u
+
+static const char *file_kind(mode_t m)
+{
+	return S_ISFIFO(m) ? "a FIFO" : S_ISCHR(m) ? "a character device" : S_ISBLK(m) ? "a block device"
+	     : S_ISDIR(m) ? "a directory" : S_ISSOCK(m) ? "a socket" : "not a regular file";
+}
+
+FILE *align__fopen_regular(const char *path, const char *what, int *rc,
+                           align_error *err)
+{
+	char b[128];
+	struct stat st;
+	/* O_NONBLOCK: opening a FIFO without a writer must not wait. */
+	int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+	FILE *f = NULL;
+	if (fd < 0 || fstat(fd, &st) != 0) {
+		*rc = align__fail(err, ALIGN_EIO, "cannot open %s '%.160s': %s", what, path,
+		                  align__syserr(errno, b, sizeof b));
+	} else if (!S_ISREG(st.st_mode)) {
+		*rc = align__fail(err, ALIGN_EUNSUPPORTED, "%s '%.160s' is %s, not a regular file",
+		                  what, path, file_kind(st.st_mode));
+	} else if (fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK) != 0 ||
+	           !(f = fdopen(fd, "rb"))) {
+		*rc = align__fail(err, ALIGN_EIO, "cannot open %s '%.160s': %s", what, path,
+		                  align__syserr(errno, b, sizeof b));
+	}
+	if (!f && fd >= 0)
+		close(fd);
+	return f;
+}
 
 void align__src_mem(align__src *s, const void *buf, size_t len,
                     const char *what)
@@ -339,7 +371,6 @@ int align_raw_read(const char *path, size_t nx, size_t ny, size_t nz,
                    int type, int big_endian, align_volume **out,
                    align_error *err)
 {
-	char b[128];
 	size_t need, got;
 	align_volume *v = NULL;
 	align__src s;
@@ -351,9 +382,8 @@ int align_raw_read(const char *path, size_t nx, size_t ny, size_t nz,
 		                   path ? "output" : "path");
 	if ((rc = align__volume_size(nx, ny, nz, type, &need, err)) != 0)
 		return rc;
-	if (!(f = fopen(path, "rb")))
-		return align__fail(err, ALIGN_EIO, "cannot open '%s': %s", path,
-		                   align__syserr(errno, b, sizeof b));
+	if (!(f = align__fopen_regular(path, "raw volume", &rc, err)))
+		return rc;
 	align__src_file(&s, f, path);
 	if (s.known && s.left != need) {
 		rc = align__fail(err, s.left < need ? ALIGN_ETRUNCATED : ALIGN_EFORMAT,

@@ -227,16 +227,13 @@ int align_tf_read(const char *path, align_tf **out, align_error *err)
 {
 	if (!path || !out)
 		return align__fail(err, ALIGN_EINVAL, "NULL path or output");
-	FILE *fp = fopen(path, "rb");
-	if (!fp) {
-		char eb[128];
-		return align__fail(err, ALIGN_EIO, "%s: %s", path,
-		                   align__syserr(errno, eb, sizeof eb));
-	}
+	int rc;
+	FILE *fp = align__fopen_regular(path, "transfer function", &rc, err);
+	if (!fp)
+		return rc;
 
 	char *text = NULL;
 	size_t len = 0, cap = 0;
-	int rc = 0;
 	for (;;) {
 		if (len == cap) {
 			if (cap > ALIGN_TF_MAX_FILE) {

@@ -69,6 +69,60 @@ printf 'volume phantom:dot:8\nsamplng trilinear\n' >"$tmp/s.scene"
 "$A" render --local --scene "$tmp/s.scene" --out - </dev/null 2>"$tmp/err"
 [ $? -eq 1 ] && grep -q "s.scene:2: unknown setting 'samplng'" "$tmp/err" && ok || no "scene error: $(cat "$tmp/err")"
 
+# Hostile inputs: each refused at once (timeout 10 catches a wait) with an
+# error naming the problem; nothing a header claims is allocated.
+# bad CODE PATTERN CMD...: exit CODE within 10 s, PATTERN on stderr.
+bad() {
+	want=$1 pat=$2
+	shift 2
+	timeout 10 "$@" </dev/null >/dev/null 2>"$tmp/err"
+	got=$?
+	[ $got -eq "$want" ] && grep -q -- "$pat" "$tmp/err" && ok ||
+		no "$* exited $got, wanted $want and '$pat': $(cat "$tmp/err")"
+}
+mkfifo "$tmp/fifo"
+printf 'NRRD0004\ntype: uint8\ndimension: 3\nsizes: 16 16 16\nencoding: raw\ndata file: /dev/zero\n' >"$tmp/zero.nhdr"
+printf 'NRRD0004\ntype: uint8\ndimension: 3\nsizes: 16 16 16\nencoding: raw\ndata file: fifo\n' >"$tmp/fifo.nhdr"
+{ printf 'NRRD0004\ntype: uint8\ndimension: 3\nsizes: 1024 1024 1536\nencoding: gzip\n\n'
+  head -c 100000 /dev/zero | gzip; } >"$tmp/bomb.nrrd"
+R="$A render --local --out $tmp/x%d.exr"
+bad 1 "data file '/dev/zero' is a character device" $R --volume "$tmp/zero.nhdr"
+bad 1 "data file '.*fifo' is a FIFO" $R --volume "$tmp/fifo.nhdr"
+bad 1 "is a FIFO, not a regular file" $R --volume "$tmp/fifo"
+bad 1 "transfer function '.*fifo' is a FIFO" $R --volume "$tmp/s.nrrd" --tf "$tmp/fifo"
+bad 1 "fifo is a FIFO, not a regular file" $R --scene "$tmp/fifo"
+bad 1 "need 1610612736 bytes, more than the 1073741824 allowed (--max-volume)" $R --volume "$tmp/bomb.nrrd"
+bad 1 "need 13824 bytes, more than the 4096 allowed (--max-volume)" $R --volume "$tmp/s.nrrd" --max-volume 4K
+bad 1 "exceed the limit of 1073741824 bytes" $R --volume phantom:sphere:4000
+bad 1 "exceed the limit" $R --volume "$tmp/x.raw" --raw 2000,2000,2000,u8
+bad 2 "NX '-1' is not a whole number from 1 to 1073741824" $R --volume "$tmp/x.raw" --raw -1,16,16,u8
+bad 2 "'junk' after the type: only 'big' may follow it" $R --volume "$tmp/x.raw" --raw 16,16,16,u8,junk
+bad 2 "want NX,NY,NZ,TYPE\[,big\], not over 5 fields" $R --volume "$tmp/x.raw" --raw 16,16,16,u8,big,1
+bad 1 "is a FIFO, not a regular file" "$A" submit --ring "$tmp/fifo" --phantom sphere
+bad 1 "is a FIFO, not a regular file" "$A" align --local --nodes 2 --volume "$tmp/fifo" --raw 8,8,8,u8 --angles -
+bad 1 "NZ .16x. is not a whole number" "$A" submit --ring "$tmp/fifo" --volume "$tmp/x.raw" --raw 16,16,16x,u8
+# Angle lines: a NUL is named, a line of 300 MB is cut off after 4096
+# bytes (memory stays small) and the lines after it are still read.
+printf '10\0junk\n20\n' | "$A" render --local --volume "$tmp/s.nrrd" --out "$tmp/x%d.exr" 2>"$tmp/err"
+[ $? -eq 1 ] && grep -q -- '-:1: column 3: a NUL byte' "$tmp/err" && [ -f "$tmp/x0.exr" ] && ok ||
+	no "NUL in an angle line: $(cat "$tmp/err")"
+printf '10\0\n' | "$A" align --local --nodes 2 --phantom ramp --size 8 --angles - >/dev/null 2>"$tmp/err"
+[ $? -eq 1 ] && grep -q -- '-:1: column 3: a NUL byte' "$tmp/err" && ok || no "align: NUL: $(cat "$tmp/err")"
+rm -f "$tmp"/x*.exr
+{ head -c 300000000 /dev/zero | tr '\0' ' '; printf '\n30\n'; } >"$tmp/long"
+if [ -x /usr/bin/time ]; then
+	/usr/bin/time -f '%M' -o "$tmp/rss" "$A" render --local --volume "$tmp/s.nrrd" --angles "$tmp/long" \
+		--out "$tmp/x%d.exr" 2>"$tmp/err"
+	rc=$?
+	kb=$(tail -1 "$tmp/rss")
+else
+	"$A" render --local --volume "$tmp/s.nrrd" --angles "$tmp/long" --out "$tmp/x%d.exr" 2>"$tmp/err"
+	rc=$? kb=0
+fi
+[ $rc -eq 1 ] && grep -q 'long:1: line longer than 4096 bytes' "$tmp/err" && [ -f "$tmp/x0.exr" ] &&
+	[ "$kb" -lt 200000 ] && ok || no "a 300 MB angle line: rc $rc, $kb kB: $(cat "$tmp/err")"
+rm -f "$tmp/long"
+
 # The example scene renders as shipped.
 mkdir "$tmp/e"
 timeout 120 "$A" render --local --scene "$top/conf/example.scene" --out "$tmp/e/%d.exr" && ok || no "example scene"

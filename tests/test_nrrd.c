@@ -471,13 +471,22 @@ static void test_header_features(void **state)
 	align_volume_destroy(v);
 	free(b);
 
-	/* No spacing at all: 1; trailing data past the sizes is ignored (raw). */
-	b = cat("NRRD0001\ntype: uint8\ndimension: 3\nsizes: 1 1 4\nencoding: raw\n\n",
+	/* No spacing at all: 1. */
+	b = cat("NRRD0001\ntype: uint8\ndimension: 3\nsizes: 1 1 8\nencoding: raw\n\n",
 	        d8, 8, &n);
 	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
 	assert_true(v->sx == 1.0 && v->sy == 1.0 && v->sz == 1.0);
 	assert_true(align_volume_get(v, 0, 0, 3) == 4.0);
 	align_volume_destroy(v);
+	free(b);
+
+	/* Raw data past the sizes: refused, naming both lengths. */
+	b = cat("NRRD0001\ntype: uint8\ndimension: 3\nsizes: 1 1 4\nencoding: raw\n\n",
+	        d8, 8, &n);
+	v = NULL;
+	assert_int_equal(align_nrrd_read_mem(b, n, NULL, &v, &e), ALIGN_EFORMAT);
+	assert_null(v);
+	assert_non_null(strstr(e.msg, "4 bytes past the 4"));
 	free(b);
 
 	/* Attached byte skip -1: the last bytes. */

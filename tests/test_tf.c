@@ -273,7 +273,7 @@ static void test_tf_read(void **state)
 
 	assert_int_equal(align_tf_read(path, &tf, &err), ALIGN_EIO);
 	assert_non_null(strstr(err.msg, path));
-	assert_int_equal(align_tf_read("/", &tf, &err), ALIGN_EIO);
+	assert_int_equal(align_tf_read("/", &tf, &err), ALIGN_EUNSUPPORTED); /* a directory */
 	assert_int_equal(align_tf_read(NULL, &tf, &err), ALIGN_EINVAL);
 }
 

@@ -149,7 +149,9 @@ ALIGN_EXTERN int align_tf_parse(const char *text, size_t len, align_tf **out,
 /*
  * align_tf_parse() on the contents of the file at path.  More errors:
  * ALIGN_EIO (cannot open or read it; err names the file),
- * ALIGN_ELIMIT (larger than ALIGN_TF_MAX_FILE).  Parse errors are prefixed
+ * ALIGN_EUNSUPPORTED (not a regular file: a FIFO or a device is refused
+ * without waiting on it), ALIGN_ELIMIT (larger than ALIGN_TF_MAX_FILE).
+ * Parse errors are prefixed
  * with the path ("tf.txt: line 3: ...").
  */
 ALIGN_EXTERN int align_tf_read(const char *path, align_tf **out,
@@ -244,5 +246,16 @@ typedef struct align_view_angles {
 ALIGN_EXTERN int align_angles_parse_line(const char *line,
                                          align_view_angles *out,
                                          align_error *err);
+/* The longest angle line a reader need keep, its LF excluded. */
+#define ALIGN_ANGLE_LINE_MAX 4096
+/*
+ * The same for the len bytes at line, as a reader got them (a trailing LF
+ * included or not; no NUL needed after them): a NUL byte among them
+ * (ALIGN_EFORMAT, naming its column) or more than ALIGN_ANGLE_LINE_MAX of
+ * them before the LF (ALIGN_ELIMIT) is an error, never a shorter line.
+ */
+ALIGN_EXTERN int align_angles_parse_buf(const char *line, size_t len,
+                                        align_view_angles *out,
+                                        align_error *err);
 
 #endif

@@ -83,20 +83,23 @@ ALIGN_EXTERN int align_volume_range(const align_volume *v, double *min,
  * data are the file's last bytes, raw only; with gzip the skip counts
  * decompressed bytes).  Comments, key:=value pairs and the descriptive
  * fields (content, space, space origin, kinds, centers, labels, units,
- * ...) are ignored.  Data past what sizes need is ignored in raw files; a
- * gzip stream that holds more is rejected, after inflating at most one byte
- * past the need.
+ * ...) are ignored.  Raw data past what sizes need are rejected (use byte
+ * skip -1 for data at the end of a longer file), as is a gzip stream that
+ * holds more, after inflating at most one byte past the need.  The header
+ * file and a data file must be regular files: a FIFO or a device is
+ * refused without being opened for reading.
  *
  * Errors, each with a message naming the problem (and its header line):
  *   ALIGN_EINVAL       NULL path, buf or out
  *   ALIGN_EFORMAT      bad magic, malformed or duplicate field, unknown
  *                      field or type, missing dimension/type/sizes/encoding,
  *                      per-axis count not matching dimension, corrupt gzip,
- *                      gzip holding more data than sizes say
+ *                      raw or gzip data holding more than sizes say
  *   ALIGN_EUNSUPPORTED other dimensions, a NRRD type or encoding (ascii,
  *                      hex, bzip2, ...) the library does not handle,
  *                      multi-file data ("LIST" or a %d pattern), a detached
- *                      header read from memory without a directory
+ *                      header read from memory without a directory, a
+ *                      file that is not a regular file
  *   ALIGN_EDIMS        a size is 0 or above 2^30
  *   ALIGN_EOVERFLOW    the sizes overflow size_t
  *   ALIGN_ETRUNCATED   data (or the gzip stream) ends early
@@ -108,6 +111,11 @@ ALIGN_EXTERN int align_volume_range(const align_volume *v, double *min,
  */
 ALIGN_EXTERN int align_nrrd_read(const char *path, align_volume **out,
                                  align_error *err);
+/* The same, refusing with ALIGN_ELIMIT, before allocating or reading any
+ * data, a volume whose voxels would take more than max_bytes: what a
+ * header claims must not decide how much memory a reader takes. */
+ALIGN_EXTERN int align_nrrd_read_max(const char *path, size_t max_bytes,
+                                     align_volume **out, align_error *err);
 /*
  * The same from a buffer of len bytes holding a header (and attached
  * data).  dir_for_detached is the directory a "data file:" is relative to;
@@ -144,7 +152,8 @@ ALIGN_EXTERN int align_nrrd_write(const align_volume *v, const char *path,
  * sx, sy, sz afterwards.  Errors: ALIGN_EINVAL (NULL, unknown type),
  * ALIGN_EDIMS, ALIGN_EOVERFLOW (as align_volume_create), ALIGN_ETRUNCATED
  * (file shorter than the dimensions need), ALIGN_EFORMAT (file longer),
- * ALIGN_EIO, ALIGN_ENOMEM.  *out is written only on success.
+ * ALIGN_EUNSUPPORTED (not a regular file: a FIFO, a device), ALIGN_EIO,
+ * ALIGN_ENOMEM.  *out is written only on success.
  */
 ALIGN_EXTERN int align_raw_read(const char *path, size_t nx, size_t ny,
                                 size_t nz, int type, int big_endian,

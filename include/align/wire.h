@@ -303,7 +303,8 @@ ALIGN_EXTERN int align_wire_tile_unpack(const align_msg *m, const uint32_t *want
  *
  * align_auth_key_load reads a key file (16 to 4096 bytes of any content,
  * hashed into the MAC key) and refuses one that group or others may read:
- * ALIGN_EIO (cannot read), ALIGN_EAUTH (mode), ALIGN_EFORMAT (size).
+ * ALIGN_EIO (cannot read), ALIGN_EAUTH (mode), ALIGN_EFORMAT (size, or
+ * not a regular file: a FIFO is refused, not waited on).
  * align_auth_check is constant-time: 0 or ALIGN_EAUTH.
  */
 typedef struct align_auth_key { unsigned char k[32]; } align_auth_key;

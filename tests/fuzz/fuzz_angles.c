@@ -1,21 +1,23 @@
 /*
  * The angle-stream line parser on arbitrary bytes, cut into lines as a
- * reader of the stream would (each keeps its LF; a NUL ends the line the C
- * string sees).  Checked beyond "no crash": a frame line gives finite
- * angles and |pitch| <= 90; a blank, comment or bad line leaves *out
- * untouched; an error explains itself.
+ * reader of the stream would (each keeps its LF), through
+ * align_angles_parse_buf (a NUL is an error) and align_angles_parse_line
+ * (a NUL ends the line the C string sees).  Checked beyond "no crash": a
+ * frame line gives finite angles and |pitch| <= 90; a blank, comment or
+ * bad line leaves *out untouched; an error explains itself.
  */
 #include <math.h>
 #include <string.h>
 #include "align.h"
 #include "fuzz.h"
 
-static void line(const char *s)
+static void line(const char *s, size_t n)
 {
 	static const align_view_angles mark = {-1234.5, 1234.5, -0.0};
 	align_view_angles a = mark;
 	align_error err = {0, ""};
-	int rc = align_angles_parse_line(s, &a, &err);
+	int rc = n == (size_t)-1 ? align_angles_parse_line(s, &a, &err)
+	                         : align_angles_parse_buf(s, n, &a, &err);
 	if (rc == 1) {
 		FUZZ_CHECK(isfinite(a.yaw) && isfinite(a.pitch) && isfinite(a.roll));
 		FUZZ_CHECK(fabs(a.pitch) <= 90);
@@ -24,7 +26,8 @@ static void line(const char *s)
 	FUZZ_CHECK(memcmp(&a, &mark, sizeof a) == 0);
 	if (rc == 0)
 		return;
-	FUZZ_CHECK(rc == ALIGN_EFORMAT || rc == ALIGN_EANGLE || rc == ALIGN_ERANGE);
+	FUZZ_CHECK(rc == ALIGN_EFORMAT || rc == ALIGN_EANGLE || rc == ALIGN_ERANGE ||
+	           (rc == ALIGN_ELIMIT && n > ALIGN_ANGLE_LINE_MAX));
 	FUZZ_CHECK(err.code == rc && err.msg[0] != '\0');
 	FUZZ_CHECK(memchr(err.msg, '\0', sizeof err.msg) != NULL);
 }
@@ -39,12 +42,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		size_t n = nl ? (size_t)(nl - data) + 1 - pos : size - pos;
 		memcpy(buf, data + pos, n);
 		buf[n] = '\0';
-		line(buf);
+		line(buf, (size_t)-1);
+		line(buf, n);
 		pos += n;
 	}
 	if (size == 0) {
 		buf[0] = '\0';
-		line(buf);
+		line(buf, (size_t)-1);
+		line(buf, 0);
 	}
 	free(buf);
 	return 0;

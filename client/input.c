@@ -1,0 +1,98 @@
+/*
+ * What users hand alignctl, read without trusting it (cli.h): sizes that
+ * cannot wrap, raw geometry with nothing after it, files that are what
+ * they claim to be, and angle lines of bounded length.
+ */
+#include <string.h>
+#include <sys/stat.h>
+#include "cli.h"
+
+int cli_parse_bytes(const char *s, size_t *out)
+{
+	char digits[32];
+	size_t n = s ? strspn(s, "0123456789") : 0, v;
+	unsigned shift = 0;
+	if (n == 0 || n >= sizeof digits)
+		return -1;
+	switch (s[n]) {
+	case '\0': break;
+	case 'k': case 'K': shift = 10; break;
+	case 'm': case 'M': shift = 20; break;
+	case 'g': case 'G': shift = 30; break;
+	default: return -1;
+	}
+	if (shift && s[n + 1])
+		return -1;
+	memcpy(digits, s, n);
+	digits[n] = '\0';
+	if (cli_parse_size(digits, &v) || v > (SIZE_MAX >> shift))
+		return -1;
+	*out = v << shift;
+	return 0;
+}
+
+int cli_parse_raw(const char *s, size_t dims[3], char type[16], int *big, char *why,
+                  size_t len)
+{
+	static const char *const axis[3] = {"NX", "NY", "NZ"};
+	char buf[128], *tok[6], *save = NULL;
+	int n = 0;
+	if (strlen(s) >= sizeof buf) {
+		snprintf(why, len, "too long");
+		return -1;
+	}
+	strcpy(buf, s);
+	for (char *t = strtok_r(buf, ", \t", &save); t && n < 6; t = strtok_r(NULL, ", \t", &save))
+		tok[n++] = t;
+	if (n < 4 || n > 5) {
+		snprintf(why, len, "want NX,NY,NZ,TYPE[,big], not %s%d fields", n > 5 ? "over " : "",
+		         n > 5 ? 5 : n);
+		return -1;
+	}
+	for (int i = 0; i < 3; i++)
+		if (cli_parse_size(tok[i], &dims[i]) || dims[i] == 0 || dims[i] > ((size_t)1 << 30)) {
+			snprintf(why, len, "%s '%.20s' is not a whole number from 1 to %zu", axis[i],
+			         tok[i], (size_t)1 << 30);
+			return -1;
+		}
+	if (strlen(tok[3]) >= 16) {
+		snprintf(why, len, "type '%.20s' is unknown", tok[3]);
+		return -1;
+	}
+	strcpy(type, tok[3]);
+	*big = n == 5;
+	if (n == 5 && strcmp(tok[4], "big") != 0) {
+		snprintf(why, len, "'%.20s' after the type: only 'big' may follow it", tok[4]);
+		return -1;
+	}
+	return 0;
+}
+
+const char *cli_not_regular(const char *path)
+{
+	struct stat st;
+	if (stat(path, &st) != 0 || S_ISREG(st.st_mode))
+		return NULL; /* missing files are for open() to name */
+	return S_ISFIFO(st.st_mode) ? "a FIFO" : S_ISCHR(st.st_mode) ? "a character device"
+	     : S_ISBLK(st.st_mode) ? "a block device" : S_ISDIR(st.st_mode) ? "a directory"
+	     : "not a regular file";
+}
+
+int cli_read_line(FILE *f, char *buf, size_t cap, size_t *len)
+{
+	size_t n = 0;
+	int c, over = 0;
+	while ((c = getc(f)) != EOF) {
+		if (n + 1 < cap)
+			buf[n++] = (char)c;
+		else
+			over = 1; /* the rest of the line is read and dropped */
+		if (c == '\n')
+			break;
+	}
+	buf[n] = '\0';
+	*len = n;
+	if (over)
+		return -1;
+	return n || c != EOF ? 1 : 0;
+}
