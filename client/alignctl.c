@@ -20,6 +20,7 @@ static const struct {
 	{"model", cmd_model, "communication model: the paper's Table 1 and figures"},
 	{"submit", cmd_submit, "send a volume to an alignd ring"},
 	{"status", cmd_status, "state of every node of a ring"},
+	{"client-key", cmd_client_key, "derive the key clients prove from a cluster key"},
 	{"align", cmd_align, "align a ring's volume to a stream of angles"},
 	{"demo", cmd_demo, "start a local ring, render a full turn over it, stop it"},
 	{"probe", cmd_probe, "send a node a broken message (hardening tests)"},

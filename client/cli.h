@@ -53,6 +53,8 @@ int cmd_status(int argc, char **argv);
 int cmd_align(int argc, char **argv);
 /* cmd_demo.c: a local ring, a phantom, a turn. */
 int cmd_demo(int argc, char **argv);
+/* cmd_key.c: alignctl client-key. */
+int cmd_client_key(int argc, char **argv);
 /* cmd_probe.c: malformed conversations, for tests. */
 int cmd_probe(int argc, char **argv);
 

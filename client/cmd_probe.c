@@ -12,15 +12,17 @@
 #include <time.h>
 #include <unistd.h>
 #include "cli.h"
-#include "ringclient.h"
+#include "ringcmd.h"
 
 static const char *const cases[] = {"magic", "version", "length", "checksum", "truncated",
                                     "garbage", "type", "nohello", "midstream", "half",
-                                    "noread", "flood", "many", NULL};
+                                    "noread", "flood", "many", "idle", "slow", "ringhello",
+                                    "bigsubmit", "slowsubmit", NULL};
 
 static void usage(FILE *f)
 {
-	fprintf(f, "usage: alignctl probe --to HOST:PORT --case CASE [--wait S]\n"
+	fprintf(f, "usage: alignctl probe --to HOST:PORT --case CASE [--wait S] [--count N]\n"
+	           "                     [--from ADDR] [--ring FILE] [--node I]\n"
 	           "cases: magic version length checksum truncated garbage type nohello\n"
 	           "       midstream (HELLO, a submit, two slices, then hang up)\n"
 	           "       half (HELLO, then 10 bytes of a message, then nothing)\n"
@@ -30,30 +32,63 @@ static void usage(FILE *f)
 	           "              for S seconds)\n"
 	           "       many (--count N clients at once, each HELLO then STATUS; counts\n"
 	           "             those served and those refused)\n"
+	           "       idle, slow (--count N connections that never finish their\n"
+	           "             handshake: silent, or a byte of HELLO every 0.3 s; each one\n"
+	           "             dropped is dialled again, for S seconds; --from ADDR binds\n"
+	           "             them to a source address)\n"
+	           "       ringhello (--ring FILE --node I: learn the ring from node I's\n"
+	           "             client port, then on its ring port --to prove the ring\n"
+	           "             file's key as a node if it can, else as a client, and say\n"
+	           "             HELLO as node I's left neighbour)\n"
+	           "       bigsubmit (--ring FILE [--node I]: a SUBMIT_BEGIN for 1024^3 u8\n"
+	           "             voxels, its answer, then hang up)\n"
+	           "       slowsubmit (--ring FILE [--node I]: a ball of --count N cubed u8\n"
+	           "             voxels, its slices spread over S seconds; exit 1 if refused)\n"
 	           "Prints the node's ERROR as 'refused CODE: text', or 'closed' or\n"
 	           "'silent' (after S seconds, default 3); exit 0 unless the connection\n"
 	           "could not be made.\n");
 }
 
-static int dial(const char *addr)
+/* addr's socket address (host:port; from: host alone) into a; 0 or -1. */
+static int resolve(const char *addr, int with_port, struct sockaddr_storage *a, socklen_t *len)
 {
-	char host[272], *port;
+	char host[272], *port = NULL;
 	snprintf(host, sizeof host, "%s", addr);
-	if (!(port = strrchr(host, ':')))
+	if (with_port && !(port = strrchr(host, ':')))
 		return -1;
-	*port++ = '\0';
+	if (port)
+		*port++ = '\0';
 	struct addrinfo hints, *res;
 	memset(&hints, 0, sizeof hints);
 	hints.ai_socktype = SOCK_STREAM;
-	if (getaddrinfo(host, port, &hints, &res))
+	if (getaddrinfo(host, port ? port : "0", &hints, &res))
 		return -1;
-	int fd = socket(res->ai_family, SOCK_STREAM, 0);
-	if (fd >= 0 && connect(fd, res->ai_addr, res->ai_addrlen)) {
+	memcpy(a, res->ai_addr, res->ai_addrlen);
+	*len = res->ai_addrlen;
+	freeaddrinfo(res);
+	return 0;
+}
+
+/* A connection to addr, from source address from (NULL: any); blocking
+ * unless nonblock, then the connect may still be in progress. */
+static int dial_from(const char *addr, const char *from, int nonblock)
+{
+	struct sockaddr_storage to, src;
+	socklen_t tl, sl;
+	if (resolve(addr, 1, &to, &tl) || (from && resolve(from, 0, &src, &sl)))
+		return -1;
+	int fd = socket(to.ss_family, SOCK_STREAM | (nonblock ? SOCK_NONBLOCK : 0), 0);
+	if (fd >= 0 && ((from && bind(fd, (struct sockaddr *)&src, sl)) ||
+	                (connect(fd, (struct sockaddr *)&to, tl) && errno != EINPROGRESS))) {
 		close(fd);
 		fd = -1;
 	}
-	freeaddrinfo(res);
 	return fd;
+}
+
+static int dial(const char *addr)
+{
+	return dial_from(addr, NULL, 0);
 }
 
 static void put(int fd, const align_msg *m)
@@ -267,11 +302,165 @@ static void flood(const char *to, double secs)
 	printf("flooded %lu connections with %llu bytes\n", conns, bytes);
 }
 
+/* n connections that stay in their handshake: silent, or (slow) a byte of
+ * a HELLO every 0.3 s; each one the node drops is dialled again. */
+static void hold(const char *to, const char *from, int n, int slow, double secs)
+{
+	int fd[256];
+	size_t sent[256];
+	double again[256]; /* when a dropped one is dialled again */
+	unsigned char *hello;
+	size_t hlen;
+	unsigned long redials = 0;
+	align_msg h = {.type = ALIGN_MSG_HELLO, .id = 1};
+	if (align_msg_encode(&h, 0, &hello, &hlen))
+		return;
+	for (int i = 0; i < n; i++) {
+		fd[i] = dial_from(to, from, 1);
+		sent[i] = 0;
+		again[i] = 0;
+	}
+	double end = now_s() + secs, next = now_s();
+	while (now_s() < end) {
+		struct pollfd p[256];
+		for (int i = 0; i < n; i++)
+			p[i] = (struct pollfd){fd[i], POLLIN, 0};
+		poll(p, (nfds_t)n, 100);
+		int drip = slow && now_s() >= next;
+		if (drip)
+			next = now_s() + 0.3;
+		for (int i = 0; i < n; i++) {
+			char junk[512];
+			if (fd[i] >= 0 && (p[i].revents & (POLLIN | POLLHUP | POLLERR)) &&
+			    recv(fd[i], junk, sizeof junk, MSG_DONTWAIT) > 0)
+				continue; /* the node's challenge: read and ignored */
+			if (fd[i] >= 0 && (p[i].revents & (POLLIN | POLLHUP | POLLERR))) {
+				close(fd[i]);
+				fd[i] = -1;
+				again[i] = now_s() + 0.02; /* not a busy loop on a closed port */
+			} else if (fd[i] < 0 && now_s() >= again[i]) {
+				fd[i] = dial_from(to, from, 1);
+				sent[i] = 0;
+				redials++;
+			} else if (drip && sent[i] + 1 < hlen &&
+			           send(fd[i], hello + sent[i], 1, MSG_NOSIGNAL | MSG_DONTWAIT) == 1) {
+				sent[i]++;
+			}
+		}
+	}
+	for (int i = 0; i < n; i++)
+		if (fd[i] >= 0)
+			close(fd[i]);
+	free(hello);
+	printf("%d %s connections held for %g s, %lu dialled again after the node dropped them\n",
+	       n, slow ? "slow" : "idle", secs, redials);
+}
+
+/* Learn the ring from node q's client port, then on its ring port (to)
+ * prove the ring file's key as strongly as it allows and claim to be
+ * node q's left neighbour. */
+static int ringhello(const char *to, const char *ring, int q)
+{
+	ring_list *r = malloc(sizeof *r);
+	char err[600];
+	ringclient c, l;
+	if (!r || ring_load(ring, r, err, sizeof err)) {
+		free(r);
+		return cli_error("probe: %s", r ? err : "out of memory");
+	}
+	if (rc_open(&c, r, q, 5000)) {
+		free(r);
+		return cli_error("probe: %s", c.err);
+	}
+	unsigned p = c.nodes;
+	uint32_t id = c.ring;
+	rc_close(&c);
+	align_auth_key file, key;
+	align_error e = {0, ""};
+	int keyed = r->key[0] != 0;
+	if (keyed && (align_auth_key_load(&file, r->key, &e) ||
+	              (align_auth_key_for(&key, &file, ALIGN_KEY_NODE, &e) &&
+	               align_auth_key_for(&key, &file, ALIGN_KEY_CLIENT, &e)))) {
+		free(r);
+		return cli_error("probe: %s", e.msg);
+	}
+	free(r);
+	int rc = rc_connect(&l, to, keyed ? &key : NULL, (unsigned)q, 5000);
+	memset(&key, 0, sizeof key);
+	align_msg h = {.type = ALIGN_MSG_HELLO}, m;
+	h.u.hello.role = ALIGN_ROLE_NODE;
+	h.u.hello.index = ((unsigned)q + p - 1) % p;
+	h.u.hello.nodes = p;
+	h.u.hello.ring = id;
+	if (rc == 0)
+		rc = rc_send(&l, &h) || rc_recv(&l, &m, -1) ? -1 : 0;
+	if (rc)
+		printf("refused: %s\n", l.err);
+	else if (m.type == ALIGN_MSG_ERROR)
+		printf("refused %s: %s\n", align_err_name(m.u.error.code), m.u.error.text);
+	else
+		printf("accepted: the node answered %s\n", align_msg_name(m.type));
+	rc_close(&l);
+	return CLI_OK;
+}
+
+/* A submit of an n^3 u8 volume (a ball of 255 in zeros) from node q:
+ * with slices, spread over secs and the answer awaited; without, only
+ * the SUBMIT_BEGIN and its answer (the ring locked for it), then a
+ * hang-up. */
+static int submit(const char *ring, int q, uint32_t n, int slices, double secs)
+{
+	ringclient c;
+	if (ring_connect(ring, NULL, q, 10, &c))
+		return CLI_FAIL;
+	align_msg m = {.type = ALIGN_MSG_SUBMIT_BEGIN}, r;
+	m.u.submit.nx = m.u.submit.ny = m.u.submit.nz = n;
+	m.u.submit.voxel_bytes = 1;
+	m.u.submit.vtype = ALIGN_U8;
+	m.u.submit.pad = 1;
+	m.u.submit.spacing[0] = m.u.submit.spacing[1] = m.u.submit.spacing[2] = 1;
+	unsigned char *cells = slices ? malloc((size_t)n * n) : NULL;
+	int rc = rc_send(&c, &m) || rc_expect_report(&c, m.id, ALIGN_OP_SUBMIT, &r, -1);
+	for (uint32_t x = 0; rc == 0 && cells && x < n; x++) {
+		for (uint32_t k = 0; k < n * n; k++) {
+			double dy = k % n - (n - 1) / 2.0, dz = k / n - (n - 1) / 2.0,
+			       dx = x - (n - 1) / 2.0;
+			cells[k] = dx * dx + dy * dy + dz * dz < n * n / 9.0 ? 255 : 0;
+		}
+		align_msg sl = {.type = ALIGN_MSG_SLICE};
+		sl.u.slice.x = x;
+		sl.u.slice.data = cells;
+		sl.u.slice.len = (size_t)n * n;
+		rc = rc_send(&c, &sl) || (rc_pending(&c) && rc_recv(&c, &r, -1) == 0) ? -1 : 0;
+		if (rc && r.type == ALIGN_MSG_ERROR)
+			snprintf(c.err, sizeof c.err, "%s", r.u.error.text);
+		usleep((useconds_t)(secs / n * 1e6));
+	}
+	if (rc == 0 && cells) {
+		align_msg e = {.type = ALIGN_MSG_SUBMIT_END};
+		e.u.end.slices = n;
+		rc = rc_send(&c, &e) || rc_expect_report(&c, e.id, ALIGN_OP_SUBMIT, &r, -1);
+	}
+	free(cells);
+	if (rc)
+		printf("refused: %s\n", c.err);
+	else if (slices)
+		printf("submitted %ux%ux%u\n", n, n, n);
+	else
+		printf("hung up after a SUBMIT_BEGIN for %ux%ux%u was accepted\n", n, n, n);
+	if (!slices) {
+		close(c.fd);
+		c.fd = -1; /* no BYE: gone */
+	}
+	rc_close(&c);
+	return rc ? CLI_FAIL : CLI_OK;
+}
+
 int cmd_probe(int argc, char **argv)
 {
-	const char *to = NULL, *what = NULL;
+	const char *to = NULL, *what = NULL, *from = NULL, *ring = NULL;
 	double wait = 3;
-	size_t count = 50;
+	size_t count = 50, node = 0;
 	for (int i = 1; i < argc; i++) {
 		if (strcmp(argv[i], "--help") == 0) {
 			usage(stdout);
@@ -280,6 +469,13 @@ int cmd_probe(int argc, char **argv)
 			to = argv[++i];
 		else if (strcmp(argv[i], "--case") == 0 && i + 1 < argc)
 			what = argv[++i];
+		else if (strcmp(argv[i], "--from") == 0 && i + 1 < argc)
+			from = argv[++i];
+		else if (strcmp(argv[i], "--ring") == 0 && i + 1 < argc)
+			ring = argv[++i];
+		else if (strcmp(argv[i], "--node") == 0 && i + 1 < argc &&
+		         cli_parse_size(argv[i + 1], &node) == 0 && node < RING_MAX_NODES)
+			i++;
 		else if (strcmp(argv[i], "--count") == 0 && i + 1 < argc &&
 		         cli_parse_size(argv[i + 1], &count) == 0 && count && count <= 256)
 			i++;
@@ -292,8 +488,18 @@ int cmd_probe(int argc, char **argv)
 	int known = 0;
 	for (int i = 0; what && cases[i]; i++)
 		known |= strcmp(what, cases[i]) == 0;
+	if (strcmp(what, "bigsubmit") == 0 && ring)
+		return submit(ring, (int)node, 1024, 0, 0);
+	if (strcmp(what, "slowsubmit") == 0 && ring)
+		return submit(ring, (int)node, (uint32_t)(count < 8 ? 8 : count), 1, wait);
 	if (!to || !known)
 		return cli_usage("probe", "probe: give --to HOST:PORT and a known --case");
+	if (strcmp(what, "idle") == 0 || strcmp(what, "slow") == 0) {
+		hold(to, from, (int)count, what[0] == 's', wait);
+		return CLI_OK;
+	}
+	if (strcmp(what, "ringhello") == 0)
+		return ring ? ringhello(to, ring, (int)node) : cli_usage("probe", "ringhello needs --ring");
 	if (strcmp(what, "flood") == 0) {
 		flood(to, wait);
 		return CLI_OK;

@@ -240,61 +240,63 @@ static int authenticate(ringclient *c, const align_auth_key *key)
 	return 0;
 }
 
-static int open_hello(ringclient *c, const ring_list *r, int which, int timeout_ms);
-
-int rc_open(ringclient *c, const ring_list *r, int which, int timeout_ms)
+int rc_connect(ringclient *c, const char *addr, const align_auth_key *key, unsigned node,
+               int timeout_ms)
 {
-	int rc = open_hello(c, r, which, timeout_ms);
-	if (rc) { /* c->err says why; nothing stays open */
-		if (c->fd >= 0)
-			close(c->fd);
-		c->fd = -1;
-		align_wire_decoder_destroy(c->dec);
-		c->dec = NULL;
+	memset(c, 0, sizeof *c);
+	c->fd = -1;
+	c->timeout_ms = timeout_ms;
+	c->node = node;
+	snprintf(c->addr, sizeof c->addr, "%s", addr);
+	if (align_wire_decoder_create(&c->dec, ALIGN_WIRE_MAX) != 0) {
+		snprintf(c->err, sizeof c->err, "out of memory");
+		return -1;
 	}
-	return rc;
+	if ((c->fd = dial(addr, timeout_ms, c->err, sizeof c->err)) < 0)
+		return -1;
+	return key ? authenticate(c, key) : 0;
+}
+
+/* What a client proves: the client key of the ring file's key (a cluster
+ * key or a client key file); 0, 1 without a key, or -1 with err set. */
+static int client_key(const ring_list *r, align_auth_key *key, char *err, size_t len)
+{
+	if (!r->key[0])
+		return 1;
+	align_auth_key file;
+	align_error e = {0, ""};
+	int rc = align_auth_key_load(&file, r->key, &e);
+	if (rc == 0)
+		rc = align_auth_key_for(key, &file, ALIGN_KEY_CLIENT, &e);
+	memset(&file, 0, sizeof file);
+	if (rc)
+		snprintf(err, len, "%s", e.msg);
+	return rc ? -1 : 0;
 }
 
 static int open_hello(ringclient *c, const ring_list *r, int which, int timeout_ms)
 {
 	memset(c, 0, sizeof *c);
 	c->fd = -1;
-	c->timeout_ms = timeout_ms;
 	if (which >= (int)r->n) {
 		snprintf(c->err, sizeof c->err, "node %d: the ring file lists %u nodes", which, r->n);
 		return -1;
 	}
-	if (align_wire_decoder_create(&c->dec, ALIGN_WIRE_MAX) != 0) {
-		snprintf(c->err, sizeof c->err, "out of memory");
+	align_auth_key key;
+	int keyed = client_key(r, &key, c->err, sizeof c->err);
+	if (keyed < 0)
 		return -1;
-	}
-	char why[512] = "";
+	int rc = -1;
+	/* The first node that answers, unless told which. */
 	for (unsigned i = which < 0 ? 0 : (unsigned)which; i < r->n; i++) {
-		c->fd = dial(r->addr[i], timeout_ms, why, sizeof why);
-		if (c->fd >= 0) {
-			c->node = i;
-			snprintf(c->addr, sizeof c->addr, "%s", r->addr[i]);
+		rc = rc_connect(c, r->addr[i], keyed == 0 ? &key : NULL, i, timeout_ms);
+		if (rc == 0 || c->fd >= 0 || which >= 0 || i + 1 == r->n)
 			break;
-		}
-		if (which >= 0)
-			break;
+		align_wire_decoder_destroy(c->dec);
 	}
-	if (c->fd < 0) {
-		snprintf(c->err, sizeof c->err, "%s", why);
+	memset(&key, 0, sizeof key);
+	if (rc)
 		return -1;
-	}
-	if (r->key[0]) {
-		align_auth_key key;
-		align_error e = {0, ""};
-		int rc = align_auth_key_load(&key, r->key, &e);
-		if (rc == 0)
-			rc = authenticate(c, &key);
-		else
-			snprintf(c->err, sizeof c->err, "%s", e.msg);
-		memset(&key, 0, sizeof key);
-		if (rc)
-			return -1;
-	}
 	align_msg h = {.type = ALIGN_MSG_HELLO};
 	h.u.hello.role = ALIGN_ROLE_CLIENT;
 	snprintf(h.u.hello.name, sizeof h.u.hello.name, "alignctl %s", align_version());
@@ -317,7 +319,21 @@ static int open_hello(ringclient *c, const ring_list *r, int which, int timeout_
 		return fail(c, t);
 	}
 	c->nodes = m.u.hello.nodes;
+	c->ring = m.u.hello.ring;
 	return 0;
+}
+
+int rc_open(ringclient *c, const ring_list *r, int which, int timeout_ms)
+{
+	int rc = open_hello(c, r, which, timeout_ms);
+	if (rc) { /* c->err says why; nothing stays open */
+		if (c->fd >= 0)
+			close(c->fd);
+		c->fd = -1;
+		align_wire_decoder_destroy(c->dec);
+		c->dec = NULL;
+	}
+	return rc;
 }
 
 void rc_close(ringclient *c)

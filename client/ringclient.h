@@ -25,6 +25,7 @@ typedef struct ringclient {
 	align_wire_decoder *dec;
 	uint32_t next_id;
 	unsigned node, nodes;   /* the entry's index and the ring's size */
+	uint32_t ring;          /* the ring's id, from the entry's HELLO */
 	int timeout_ms;
 	char addr[272];
 	char err[640];          /* what went wrong, naming the node */
@@ -38,6 +39,10 @@ int ring_load(const char *path, ring_list *r, char *err, size_t len);
  * the ring file names one, and say HELLO. */
 int rc_open(ringclient *c, const ring_list *r, int which, int timeout_ms);
 void rc_close(ringclient *c);
+/* Connect to addr (node's, for messages) and prove key (NULL: none), with
+ * no HELLO: 0, or -1 with err set (rc_close() frees what is left). */
+int rc_connect(ringclient *c, const char *addr, const align_auth_key *key, unsigned node,
+               int timeout_ms);
 /* Send m with a fresh request id (returned in m->id). */
 int rc_send(ringclient *c, align_msg *m);
 /* Next message (valid until the next call); timeout_ms < 0 uses the

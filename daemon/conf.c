@@ -95,6 +95,8 @@ static void defaults(conf *c)
 	c->timeout = 30;
 	c->client_timeout = 30;
 	c->peer_timeout = 10;
+	c->handshake_timeout = 2;
+	c->max_frame_pixels = (size_t)4 << 20;
 	c->client_queue = (size_t)64 << 20;
 	c->max_inflight = 8;
 	c->compress_min = 0; /* deflate is slower than the links rings run on */
@@ -145,6 +147,12 @@ static int directive(conf *c, char *key, char *val, char *err, size_t elen,
 	} else if (strcmp(key, "peer-timeout") == 0) {
 		if (parse_uint(val, 86400, &c->peer_timeout) || c->peer_timeout < 2)
 			return failf(err, elen, "%s: peer-timeout must be 2..86400 seconds", where);
+	} else if (strcmp(key, "handshake-timeout") == 0) {
+		if (parse_uint(val, 600, &c->handshake_timeout) || !c->handshake_timeout)
+			return failf(err, elen, "%s: handshake-timeout must be 1..600 seconds", where);
+	} else if (strcmp(key, "max-frame-pixels") == 0) {
+		if (parse_size(val, &c->max_frame_pixels) || !c->max_frame_pixels)
+			return failf(err, elen, "%s: bad max-frame-pixels '%s'", where, val);
 	} else if (strcmp(key, "client-queue") == 0) {
 		if (parse_size(val, &c->client_queue) || c->client_queue < 4096 ||
 		    c->client_queue > ((size_t)4 << 30))

@@ -27,6 +27,8 @@ typedef struct conf {
 	unsigned client_timeout; /* seconds a client may stall a handshake, a
 	                            message it started, or its output */
 	unsigned peer_timeout;   /* seconds of silence before a link is dead */
+	unsigned handshake_timeout; /* seconds to prove the key and say HELLO */
+	size_t max_frame_pixels; /* largest frame a client may ask for */
 	size_t client_queue;     /* output bytes queued per client before it is paused */
 	unsigned max_inflight;   /* answers queued per client before it is paused */
 	char key_file[1024];     /* cluster key; "" for none (loopback only) */

@@ -86,6 +86,9 @@ int main(int argc, char **argv)
 	align_error e = {0, ""};
 	if (c.key_file[0] && align_auth_key_load(&key, c.key_file, &e) != 0)
 		fatalx("%s: %s", file, e.msg);
+	if (c.key_file[0] && key.role != ALIGN_KEY_CLUSTER)
+		fatalx("%s: %s is a client key: a node needs the cluster key it was made from",
+		       file, c.key_file);
 	net_check_exposure(&c, c.key_file[0] ? &key : NULL, 0);
 	if (check) {
 		fprintf(stderr, "configuration OK: node %d of %u, ring %s, clients on %s\n",

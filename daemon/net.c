@@ -63,11 +63,9 @@ static void close_cb(uv_handle_t *h)
 			break;
 		}
 	if (c->kind == K_CLIENT) {
-		n->clients--;
+		n->clients -= c->counted;
 		if (!n->stopping)
 			node_client_gone(n->node, c->id);
-	} else if (c->kind == K_PENDING) {
-		n->pending--;
 	} else if (c->linked && !n->stopping) {
 		node_link(n->node, c->kind == K_RIGHT ? +1 : -1, 0);
 	}
@@ -149,12 +147,17 @@ void net__send(conn *c, const align_msg *m)
 
 void net__refuse(conn *c, int code, const char *text)
 {
+	log_info("%s %s: %s", kind_name(c), c->peer, text);
+	net__refuse_quiet(c, code, text);
+}
+
+void net__refuse_quiet(conn *c, int code, const char *text)
+{
 	align_msg e = {.type = ALIGN_MSG_ERROR};
 	e.u.error.code = code < 0 ? code : ALIGN_EPROTO;
 	e.u.error.node = (uint32_t)c->net->c->index;
 	e.u.error.origin = ALIGN_WIRE_NONE;
 	snprintf(e.u.error.text, sizeof e.u.error.text, "%s", text);
-	log_info("%s %s: %s", kind_name(c), c->peer, text);
 	c->close_after = 1;
 	net__reading(c);
 	net__send(c, &e);
@@ -200,13 +203,13 @@ static void start_reading(conn *c)
 	uv_tcp_keepalive(&c->tcp, 1, 10);
 	struct sockaddr_storage ss;
 	int len = sizeof ss;
-	char host[48] = "?";
+	snprintf(c->host, sizeof c->host, "?");
 	if (uv_tcp_getpeername(&c->tcp, (struct sockaddr *)&ss, &len) == 0) {
 		if (ss.ss_family == AF_INET6)
-			uv_ip6_name((struct sockaddr_in6 *)&ss, host, sizeof host);
+			uv_ip6_name((struct sockaddr_in6 *)&ss, c->host, sizeof c->host);
 		else
-			uv_ip4_name((struct sockaddr_in *)&ss, host, sizeof host);
-		snprintf(c->peer, sizeof c->peer, "%s:%u", host,
+			uv_ip4_name((struct sockaddr_in *)&ss, c->host, sizeof c->host);
+		snprintf(c->peer, sizeof c->peer, "%s:%u", c->host,
 		         ntohs(((struct sockaddr_in *)&ss)->sin_port));
 	}
 	c->started = 1;
@@ -228,17 +231,12 @@ static void on_connection(uv_stream_t *srv, int status, int kind)
 	}
 	if (kind == K_CLIENT) {
 		c->id = ++n->next_id;
-		n->clients++;
-		start_reading(c);
 		node_client_open(n->node, c->id);
-		if (n->clients > n->c->max_clients)
-			net__refuse(c, ALIGN_ELIMIT, "too many clients (max-clients)");
-		return;
 	}
-	n->pending++;
+	/* It counts against max-clients only once it proved the key and said
+	 * HELLO; until then it is one of the port's few handshakes. */
 	start_reading(c);
-	if (n->pending > MAX_PENDING)
-		net__refuse(c, ALIGN_ELIMIT, "too many unidentified ring connections");
+	net__admit(c);
 }
 
 static void on_client(uv_stream_t *srv, int status)
@@ -421,7 +419,11 @@ int net_run(const conf *c, const align_auth_key *key)
 	if (!n)
 		fatalx("out of memory");
 	n->c = c;
-	n->key = key;
+	align_error e = {0, ""};
+	if (key && (align_auth_key_for(&n->knode, key, ALIGN_KEY_NODE, &e) ||
+	            align_auth_key_for(&n->kclient, key, ALIGN_KEY_CLIENT, &e)))
+		fatalx("%s: %s", c->key_file, e.msg);
+	n->keyed = key != NULL;
 	n->backoff = 100;
 	if (uv_loop_init(&n->loop))
 		fatalx("cannot create the event loop");

@@ -76,11 +76,76 @@ static void send_auth(conn *c, unsigned op, const unsigned char *data)
 
 void net__guard_open(conn *c)
 {
-	c->authed = c->net->key == NULL;
-	if (c->net->key) {
+	c->authed = !c->net->keyed;
+	if (c->net->keyed) {
 		align_auth_nonce(c->nonce);
 		send_auth(c, ALIGN_AUTH_CHALLENGE, c->nonce);
 	}
+}
+
+/* Clients prove the client key, ring peers the node key: a client's key
+ * opens no ring link. */
+static const align_auth_key *key_of(const conn *c)
+{
+	return c->kind == K_CLIENT ? &c->net->kclient : &c->net->knode;
+}
+
+static int in_handshake(const conn *c, int kind)
+{
+	return c->kind == kind && !c->greeted && !c->closing && !c->close_after;
+}
+
+/* How many of c's port are in their handshake from host (all: NULL), and
+ * the oldest of them; c itself not counted. */
+static unsigned shaking(const conn *c, const char *host, conn **oldest)
+{
+	unsigned k = 0;
+	*oldest = NULL;
+	for (conn *o = c->net->conns; o; o = o->next)
+		if (o != c && in_handshake(o, c->kind) && (!host || strcmp(o->host, host) == 0)) {
+			k++;
+			if (!*oldest || o->born < (*oldest)->born)
+				*oldest = o;
+		}
+	return k;
+}
+
+void net__admit(conn *c)
+{
+	conn *victim = NULL, *o;
+	if (shaking(c, c->host, &victim) < NET_HANDSHAKES_HOST) {
+		victim = NULL;
+		if (shaking(c, NULL, &o) >= NET_HANDSHAKES_PORT) {
+			/* The port is full: the address holding the most gives way. */
+			unsigned most = 0;
+			for (conn *h = c->net->conns; h; h = h->next) {
+				conn *first;
+				unsigned k = h != c && in_handshake(h, c->kind) ? shaking(c, h->host, &first) : 0;
+				if (k > most) {
+					most = k;
+					victim = first;
+				}
+			}
+		}
+	}
+	if (!victim)
+		return;
+	char t[160];
+	snprintf(t, sizeof t, "too many connections in their handshake from %s: the oldest "
+	         "is dropped", victim->host);
+	log_debug("%s %s: %s", c->kind == K_CLIENT ? "client" : "ring peer", victim->peer, t);
+	c->net->evicted++;
+	net__refuse_quiet(victim, ALIGN_ELIMIT, t);
+}
+
+int net__link_healthy(const conn *c)
+{
+	/* Heartbeats come every peer-timeout/4 (a tick later at worst): a link
+	 * silent for twice that is failing. */
+	uint64_t pt = 1000ull * c->net->c->peer_timeout, quiet = pt / 2;
+	if (quiet < pt / 4 + 2 * NET_TICK_MS)
+		quiet = pt / 4 + 2 * NET_TICK_MS;
+	return !c->closing && uv_now(&c->net->loop) - c->last_rx <= quiet;
 }
 
 static void auth_failed(conn *c, const char *why)
@@ -99,7 +164,7 @@ int net__guard_frame(conn *c, const align_msg *m)
 	int dialer = c->kind == K_RIGHT;
 	if (c->authed) {
 		if (m->type == ALIGN_MSG_AUTH) {
-			if (n->key)
+			if (n->keyed)
 				net__refuse(c, ALIGN_EPROTO, "AUTH twice");
 			else
 				auth_failed(c, "this node has no key configured");
@@ -130,7 +195,7 @@ int net__guard_frame(conn *c, const align_msg *m)
 		memcpy(c->peer_nonce, m->u.auth.data, ALIGN_AUTH_BYTES);
 		if (dialer) { /* the dialer answers first */
 			unsigned char mac[ALIGN_AUTH_BYTES];
-			align_auth_response(n->key, 0, c->peer_nonce, c->nonce, mac);
+			align_auth_response(key_of(c), 0, c->peer_nonce, c->nonce, mac);
 			send_auth(c, ALIGN_AUTH_RESPONSE, mac);
 		}
 		return 1;
@@ -140,8 +205,10 @@ int net__guard_frame(conn *c, const align_msg *m)
 		return 1;
 	}
 	/* The peer answered our nonce: it accepted if we dialled. */
-	if (align_auth_check(n->key, dialer, c->nonce, c->peer_nonce, m->u.auth.data)) {
-		auth_failed(c, dialer ? "the neighbour's key differs from ours" : "wrong key");
+	if (align_auth_check(key_of(c), dialer, c->nonce, c->peer_nonce, m->u.auth.data)) {
+		auth_failed(c, dialer ? "the neighbour's key differs from ours" :
+		            c->kind == K_CLIENT ? "wrong key" :
+		            "wrong key (the ring port takes the nodes' key, not a client's)");
 		return 1;
 	}
 	c->authed = 1;
@@ -149,7 +216,7 @@ int net__guard_frame(conn *c, const align_msg *m)
 		net__send_hello(c);
 	} else {
 		unsigned char mac[ALIGN_AUTH_BYTES];
-		align_auth_response(n->key, 1, c->peer_nonce, c->nonce, mac);
+		align_auth_response(key_of(c), 1, c->peer_nonce, c->nonce, mac);
 		send_auth(c, ALIGN_AUTH_RESPONSE, mac);
 	}
 	return 1;
@@ -200,13 +267,17 @@ void net__queued(conn *c, size_t len, int add)
 	net__reading(c);
 }
 
-static void timed_out(conn *c, const char *what, unsigned s)
+static void timed_out(conn *c, const char *what, unsigned s, const char *setting)
 {
 	char t[200];
-	snprintf(t, sizeof t, "%s for %u s (%s)", what, s,
-	         c->kind == K_CLIENT || c->kind == K_PENDING ? "client-timeout" : "peer-timeout");
+	snprintf(t, sizeof t, "%s for %u s (%s)", what, s, setting);
 	if (c->kind == K_CLIENT || c->kind == K_PENDING) {
-		net__refuse(c, ALIGN_ETIMEDOUT, t);
+		if (c->greeted) {
+			net__refuse(c, ALIGN_ETIMEDOUT, t);
+		} else { /* strangers may be many: counted, not logged one by one */
+			c->net->expired++;
+			net__refuse_quiet(c, ALIGN_ETIMEDOUT, t);
+		}
 	} else {
 		log_warnx("%s %s: %s", c->kind == K_LEFT ? "left link" : "right link", c->peer, t);
 		net__close(c, NULL);
@@ -217,7 +288,14 @@ void net__guard_tick(net *n)
 {
 	const conf *cf = n->c;
 	uint64_t now = uv_now(&n->loop), ct = 1000ull * cf->client_timeout,
-	         pt = 1000ull * cf->peer_timeout;
+	         pt = 1000ull * cf->peer_timeout, ht = 1000ull * cf->handshake_timeout;
+	if (n->evicted || n->expired) {
+		log_info("dropped %u connections still in their handshake (at most %d per port, "
+		         "%d per address) and %u that took over %u s (handshake-timeout)",
+		         n->evicted, NET_HANDSHAKES_PORT, NET_HANDSHAKES_HOST, n->expired,
+		         cf->handshake_timeout);
+		n->evicted = n->expired = 0;
+	}
 	conn *next;
 	for (conn *c = n->conns; c; c = next) {
 		next = c->next;
@@ -232,21 +310,22 @@ void net__guard_tick(net *n)
 			continue;
 		}
 		if (c->kind == K_CLIENT || c->kind == K_PENDING) {
-			if (!c->greeted && now - c->born > ct)
-				timed_out(c, "no handshake", cf->client_timeout);
+			if (!c->greeted && now - c->born > ht)
+				timed_out(c, "no handshake", cf->handshake_timeout, "handshake-timeout");
 			else if (c->partial && now - c->last_rx > ct)
-				timed_out(c, "half a message, then nothing", cf->client_timeout);
+				timed_out(c, "half a message, then nothing", cf->client_timeout,
+				          "client-timeout");
 			else if (c->queued && now - c->last_drain > ct)
-				timed_out(c, "answers not read", cf->client_timeout);
+				timed_out(c, "answers not read", cf->client_timeout, "client-timeout");
 			continue;
 		}
 		if (!c->linked) {
 			if (now - c->born > pt)
-				timed_out(c, "no handshake", cf->peer_timeout);
+				timed_out(c, "no handshake", cf->peer_timeout, "peer-timeout");
 			continue;
 		}
 		if (now - c->last_rx > pt) {
-			timed_out(c, "neighbour silent", cf->peer_timeout);
+			timed_out(c, "neighbour silent", cf->peer_timeout, "peer-timeout");
 		} else if (now - c->last_tx >= pt / 4) {
 			align_msg ping = {.type = ALIGN_MSG_PING};
 			net__send(c, &ping);

@@ -8,7 +8,13 @@
 #include "node.h"
 
 enum { K_CLIENT, K_PENDING, K_LEFT, K_RIGHT };
-#define MAX_PENDING 8
+/* Connections still in their handshake (the key, then HELLO): at most this
+ * many per listening port, and per source address on it.  A newcomer past
+ * either limit evicts the oldest of its own address, or of the address
+ * holding the most, so strangers cannot lock out a peer or client that
+ * proves the key within handshake-timeout. */
+#define NET_HANDSHAKES_PORT 32
+#define NET_HANDSHAKES_HOST 8
 /* The largest payload taken from a peer before its HELLO was accepted: an
  * AUTH or a HELLO fits, a stranger's garbage cannot make us buffer more. */
 #define NET_HANDSHAKE_MAX 256
@@ -24,6 +30,7 @@ typedef struct conn {
 	int node_hold;      /* the node paused reading (its backpressure) */
 	int out_full;       /* paused: too much output queued for it */
 	int greeted;        /* its HELLO was accepted: full-size messages */
+	int counted;        /* a client counted against max-clients */
 	int authed;         /* passed the key check (or no key is configured) */
 	int got_challenge;  /* the peer's nonce is in */
 	int partial;        /* the decoder is inside a message */
@@ -35,12 +42,14 @@ typedef struct conn {
 	uint64_t born, last_rx, last_tx, last_drain, close_at;
 	unsigned char nonce[ALIGN_AUTH_BYTES], peer_nonce[ALIGN_AUTH_BYTES];
 	char peer[64];
+	char host[48];      /* the peer's address, without the port */
 } conn;
 
 typedef struct net {
 	uv_loop_t loop;
 	const conf *c;
-	const align_auth_key *key; /* NULL: no authentication */
+	int keyed;                 /* 0: no authentication (loopback only) */
+	align_auth_key knode, kclient; /* what ring links and clients prove */
 	node *node;
 	uv_tcp_t client_srv, ring_srv;
 	uv_signal_t sig[3];
@@ -49,7 +58,8 @@ typedef struct net {
 	struct sockaddr_storage right_addr;
 	conn *conns, *left, *right;
 	conn *delivering;          /* whose message the node is handling */
-	unsigned backoff, clients, pending;
+	unsigned backoff, clients;  /* clients: greeted, against max-clients */
+	unsigned evicted, expired;  /* handshakes dropped since the last tick */
 	node_client next_id;
 	int stopping;
 	char rbuf[64 * 1024];
@@ -59,8 +69,10 @@ typedef struct net {
 int net__write(conn *c, unsigned char *buf, size_t len);
 void net__send(conn *c, const align_msg *m);
 void net__close(conn *c, const char *why);
-/* Tell the peer what was wrong, then hang up once that is written. */
+/* Tell the peer what was wrong, then hang up once that is written; quiet:
+ * without a line in the log (for strangers, who may be many). */
 void net__refuse(conn *c, int code, const char *text);
+void net__refuse_quiet(conn *c, int code, const char *text);
 void net__send_hello(conn *c);
 
 /* net_read.c */
@@ -74,6 +86,11 @@ size_t net__feed(conn *c, const unsigned char *p, size_t len);
 void net__reading(conn *c);
 /* A new connection: handshake-sized decoder, and our challenge if keyed. */
 void net__guard_open(conn *c);
+/* An accepted connection joins those in their handshake on its port:
+ * make room by the limits above. */
+void net__admit(conn *c);
+/* Is link c alive by its heartbeats, so that no newcomer may replace it? */
+int net__link_healthy(const conn *c);
 /* An AUTH, or anything before authentication: 1 when the message was the
  * handshake's business (handled), 0 to go on with it. */
 int net__guard_frame(conn *c, const align_msg *m);

@@ -43,13 +43,23 @@ static void on_frame(conn *c, const align_wire_frame *f)
 	char why[160];
 	switch (c->kind) {
 	case K_CLIENT:
+		/* Only clients that proved the key and said HELLO count. */
+		if (m.type == ALIGN_MSG_HELLO && !c->greeted && n->clients >= n->c->max_clients) {
+			net__refuse(c, ALIGN_ELIMIT, "too many clients (max-clients)");
+			return;
+		}
 		if (node_client_msg(n->node, c->id, &m) < 0) {
 			c->close_after = 1;
 			net__reading(c);
 			if (c->queued == 0)
 				net__close(c, NULL);
-		} else if (m.type == ALIGN_MSG_HELLO && net__greeted(c)) {
-			net__close(c, "out of memory");
+		} else if (m.type == ALIGN_MSG_HELLO && !c->greeted) {
+			if (net__greeted(c)) {
+				net__close(c, "out of memory");
+			} else {
+				c->counted = 1;
+				n->clients++;
+			}
 		}
 		return;
 	case K_PENDING:
@@ -57,13 +67,21 @@ static void on_frame(conn *c, const align_wire_frame *f)
 			net__refuse(c, ALIGN_EAUTH, why);
 			return;
 		}
+		if (n->left && net__link_healthy(n->left)) {
+			/* Whoever holds the node key cannot take over a live link:
+			 * it goes only once it fails (EOF, or silence). */
+			snprintf(why, sizeof why, "node %u already has a live link from node %u "
+			         "(%s): a new one is taken once it fails", q, (q + p - 1) % p,
+			         n->left->peer);
+			net__refuse(c, ALIGN_ESTATE, why);
+			return;
+		}
 		if (n->left) {
 			/* The left neighbour came back: whatever it held is gone. */
 			n->left->linked = 0;
-			net__close(n->left, "replaced by a new connection");
+			net__close(n->left, "silent, replaced by a new connection");
 			node_link(n->node, -1, 0);
 		}
-		n->pending--;
 		c->kind = K_LEFT;
 		c->linked = 1;
 		n->left = c;

@@ -18,11 +18,31 @@ _Static_assert(crypto_auth_BYTES == ALIGN_AUTH_BYTES && crypto_auth_KEYBYTES == 
 
 #define KEY_MIN 16
 #define KEY_MAX 4096
+/* A client key file: this line, then the key in hex (and a newline). */
+#define CLIENT_MAGIC "alignd client key 1\n"
+#define CLIENT_LEN (sizeof CLIENT_MAGIC - 1 + 2 * 32)
+
+_Static_assert(crypto_kdf_KEYBYTES == 32 && crypto_kdf_CONTEXTBYTES == 8, "crypto_kdf sizes");
+
+/* A client key file's contents into key; 0, or -1 if it is not one. */
+static int client_key(const unsigned char *buf, size_t len, align_auth_key *key)
+{
+	if (len < CLIENT_LEN || memcmp(buf, CLIENT_MAGIC, sizeof CLIENT_MAGIC - 1) ||
+	    len > CLIENT_LEN + 1 || (len == CLIENT_LEN + 1 && buf[CLIENT_LEN] != '\n'))
+		return -1;
+	size_t got = 0;
+	const char *hex = (const char *)buf + sizeof CLIENT_MAGIC - 1;
+	if (sodium_hex2bin(key->k, sizeof key->k, hex, 64, NULL, &got, NULL) != 0 || got != 32)
+		return -1;
+	key->role = ALIGN_KEY_CLIENT;
+	return 0;
+}
 
 int align_auth_key_load(align_auth_key *key, const char *path, align_error *err)
 {
 	if (!key || !path)
 		return align__fail(err, ALIGN_EINVAL, "key: no key or path");
+	key->role = ALIGN_KEY_CLUSTER;
 	char eb[128];
 	if (sodium_init() < 0)
 		return align__fail(err, ALIGN_EIO, "%s: libsodium cannot start", path);
@@ -51,15 +71,77 @@ int align_auth_key_load(align_auth_key *key, const char *path, align_error *err)
 		if (n < 0)
 			rc = align__fail(err, ALIGN_EIO, "key file %s: %s", path,
 			                 align__syserr(errno, eb, sizeof eb));
+		else if (got >= sizeof CLIENT_MAGIC - 1 &&
+		         memcmp(buf, CLIENT_MAGIC, sizeof CLIENT_MAGIC - 1) == 0)
+			rc = client_key(buf, got, key) == 0 ? 0 :
+			     align__fail(err, ALIGN_EFORMAT, "key file %s: a damaged client key "
+			                 "(want its first line, then 64 hex digits)", path);
 		else if (got < KEY_MIN || got > KEY_MAX)
 			rc = align__fail(err, ALIGN_EFORMAT, "key file %s: %zu bytes, want %d to %d "
 			                 "(e.g. head -c 32 /dev/urandom)", path, got, KEY_MIN, KEY_MAX);
 		else
 			crypto_generichash(key->k, sizeof key->k, buf, got, NULL, 0);
+		if (rc == 0 && key->role != ALIGN_KEY_CLIENT)
+			key->role = ALIGN_KEY_CLUSTER;
 	}
 	sodium_memzero(buf, sizeof buf);
 	close(fd);
 	return rc;
+}
+
+int align_auth_key_for(align_auth_key *out, const align_auth_key *key, unsigned role,
+                       align_error *err)
+{
+	if (!out || !key || (role != ALIGN_KEY_NODE && role != ALIGN_KEY_CLIENT))
+		return align__fail(err, ALIGN_EINVAL, "key: no key, or not a role");
+	if (key->role == role) {
+		*out = *key;
+		return 0;
+	}
+	if (key->role != ALIGN_KEY_CLUSTER)
+		return align__fail(err, ALIGN_EAUTH, "a client key cannot act as a node's: "
+		                   "nodes need the cluster key");
+	if (sodium_init() < 0)
+		return align__fail(err, ALIGN_EIO, "key: libsodium cannot start");
+	/* One-way: a client key tells nothing of the node key or the cluster's. */
+	align_auth_key k = {{0}, role};
+	crypto_kdf_derive_from_key(k.k, sizeof k.k, role, "alignkey", key->k);
+	*out = k;
+	sodium_memzero(&k, sizeof k);
+	return 0;
+}
+
+int align_auth_key_save_client(const align_auth_key *cluster, const char *path,
+                               align_error *err)
+{
+	align_auth_key c;
+	if (!path)
+		return align__fail(err, ALIGN_EINVAL, "key: no path");
+	int rc = align_auth_key_for(&c, cluster, ALIGN_KEY_CLIENT, err);
+	if (rc)
+		return rc;
+	char text[CLIENT_LEN + 2], eb[128];
+	memcpy(text, CLIENT_MAGIC, sizeof CLIENT_MAGIC - 1);
+	sodium_bin2hex(text + sizeof CLIENT_MAGIC - 1, 65, c.k, sizeof c.k);
+	text[CLIENT_LEN] = '\n';
+	sodium_memzero(&c, sizeof c);
+	/* A new file only (never over the cluster key by a slip), readable by
+	 * its owner alone from the start, as loading demands. */
+	int fd = open(path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+	int ok = fd >= 0 && write(fd, text, CLIENT_LEN + 1) == (ssize_t)(CLIENT_LEN + 1);
+	int e = errno;
+	if (fd >= 0 && close(fd) != 0 && ok) {
+		ok = 0;
+		e = errno;
+	}
+	sodium_memzero(text, sizeof text);
+	if (!ok) {
+		if (fd >= 0)
+			unlink(path);
+		return align__fail(err, ALIGN_EIO, "key file %s: %s", path,
+		                   align__syserr(e, eb, sizeof eb));
+	}
+	return 0;
 }
 
 void align_auth_nonce(unsigned char nonce[ALIGN_AUTH_BYTES])

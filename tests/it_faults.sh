@@ -6,8 +6,11 @@
 # sending half a message, one that never reads its frames, fifty at once,
 # and one sending garbage at full speed -- the daemon's memory bounded
 # throughout; and a keyed ring: the right key works, a wrong or missing key
-# is refused, a readable key file or an unkeyed public address is refused
-# at start-up.  Every wait is bounded and every daemon is killed on exit.
+# is refused; 400 sockets of strangers that never finish their handshake
+# lock out neither clients nor a restarted node; a client's key opens no
+# ring link and a node's cannot replace a live one; a readable key file, a
+# client key on a node or an unkeyed public address is refused at start-up.
+# Every wait is bounded and every daemon is killed on exit.
 #
 # env: ALIGNCTL, ALIGND (absolute paths to the binaries)
 set -u
@@ -61,7 +64,7 @@ ctl render --local --nodes 3 --volume "$T/ml.nrrd" $OPTS --angles "$T/angles" \
 
 RING_EXTRA="peer-timeout 2
 client-timeout 2
-max-clients 8
+max-clients 4
 client-queue 1M
 max-inflight 4"
 start_ring f 3 || exit 1
@@ -154,8 +157,8 @@ grep -q 'answers not read' "$d/n0.log" && grep -q '^dropped by the node' "$d/nor
 
 # --- fifty clients at once: max-clients served, the rest refused cleanly
 out=$(ctl probe --to "$cport" --case many --count 50)
-[ "$out" = "50 clients: 8 served, 42 refused, 0 neither" ] &&
-	grep -q 'too many clients' "$d/n0.log" && ok "fifty at once: $out (max-clients 8)" ||
+[ "$out" = "50 clients: 4 served, 46 refused, 0 neither" ] &&
+	grep -q 'too many clients' "$d/n0.log" && ok "fifty at once: $out (max-clients 4)" ||
 	fail "fifty at once: $out"
 
 # --- garbage at full speed for 3 s: responsive, memory bounded
@@ -233,6 +236,62 @@ t=$(( $(date +%s) - t0 ))
 out=$(ctl probe --to "$(sed -n 2p "$d/ring.conf")" --case garbage)
 case "$out" in "refused ALIGN_EPROTO"*) ok "keyed: garbage before AUTH refused" ;;
 *) fail "keyed garbage: $out" ;; esac
+
+# --- strangers without the key: 100 idle and 100 slow-handshake sockets on
+# each port of node 1, from another address and dialled again whenever
+# dropped, while a status, renders and node 1's restart all succeed
+cport1=$(sed -n 3p "$d/ring.conf")
+rport1=127.0.0.1:$(awk '/^ring/ {print $2}' "$d/n1/alignd.ports")
+apids=""
+for c in idle slow; do
+	for to in "$cport1" "$rport1"; do
+		"$ALIGNCTL" probe --to "$to" --case $c --count 100 --wait 12 --from 127.0.0.2 \
+			> "$d/$c.${to##*:}.out" 2>&1 &
+		apids="$apids $!"
+	done
+done
+sleep 1.5
+t0=$(date +%s)
+ctl status --ring "$d/ring.conf" --node 1 --timeout 5 > /dev/null 2> "$d/locked.err" &&
+	render_again k locked --node 1 && same k locked &&
+	ok "under 400 strangers' sockets: status and render through node 1 as ever" ||
+	fail "locked out: $(cat "$d/locked.err" "$d/locked.err" 2> /dev/null)"
+kill -9 "$(pid_of k 1)"
+sleep 0.2
+restart_node k 1
+wait_ring k && render_again k relocked --node 1 && same k relocked &&
+	ok "node 1 restarted under the same attack rejoins; frames bit-identical, in $(( $(date +%s) - t0 )) s" ||
+	fail "restart under attack: $(cat "$d/status" "$d/relocked.err")"
+for p in $apids; do wait "$p"; done
+grep -q 'dropped [0-9]* connections still in their handshake' "$d/n1.log" &&
+	ok "strangers dropped: $(cat "$d"/idle.*.out "$d"/slow.*.out | cut -c1-70 | tr '\n' ';')" ||
+	fail "no handshake was dropped: $(cat "$d"/*.out)"
+
+# --- a client's key opens the client port only; a node's cannot replace
+# a live link
+ctl client-key --key "$T/key" --out "$T/client.key" &&
+	! ctl client-key --key "$T/key" --out "$T/client.key" 2> /dev/null ||
+	fail "client-key: made no new key, or wrote over one"
+sed "s|^key .*|key $T/client.key|" "$d/ring.conf" > "$d/client.conf"
+ctl status --ring "$d/client.conf" > /dev/null 2> "$d/client.err" &&
+	ok "the client key (alignctl client-key) works on the client port" ||
+	fail "client key: $(cat "$d/client.err")"
+out=$(ctl probe --case ringhello --ring "$d/client.conf" --node 1 --to "$rport1")
+case "$out" in "refused: "*"authentication failed: wrong key (the ring port takes the nodes' key"*)
+	ok "a client's key on the ring port: $out" ;;
+*) fail "ringhello with the client key: $out" ;; esac
+out=$(ctl probe --case ringhello --ring "$d/ring.conf" --node 1 --to "$rport1")
+case "$out" in "refused ALIGN_ESTATE: node 1 already has a live link from node 0"*)
+	ok "a node's HELLO does not replace a live link: $out" ;;
+*) fail "ringhello with the cluster key: $out" ;; esac
+render_again k kept && same k kept && ! grep -q 'replaced' "$d/n1.log" &&
+	ok "the ring kept its links and volume: frames bit-identical" ||
+	fail "after the HELLOs: $(cat "$d/kept.err")"
+sed "s|^key .*|key $T/client.key|" "$d/n0.conf" > "$d/clientkey.conf"
+"$ALIGND" -n -f "$d/clientkey.conf" -i 0 2> "$d/clientkey.err" && fail "a node took a client key" ||
+	{ grep -q 'is a client key' "$d/clientkey.err" &&
+		ok "a node refuses a client key: $(cat "$d/clientkey.err")" ||
+		fail "client key as a node's: $(cat "$d/clientkey.err")"; }
 kill "$(pid_of k 0)"
 i=0
 while kill -0 "$(pid_of k 0)" 2>/dev/null && [ $i -lt 30 ]; do sleep 0.1; i=$((i + 1)); done

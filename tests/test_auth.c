@@ -53,6 +53,53 @@ static void test_responses(void **state)
 	assert_int_equal(align_auth_check(&a, 0, n1, n2, mac), ALIGN_EAUTH);
 }
 
+/* Roles: node and client keys derived one way from the cluster key; a
+ * client key file holds the client key only and cannot become a node's. */
+static void test_roles(void **state)
+{
+	(void)state;
+	char p[] = "/tmp/test_auth.XXXXXX", c[sizeof p + 8];
+	int fd = mkstemp(p);
+	assert_true(fd >= 0);
+	close(fd);
+	snprintf(c, sizeof c, "%s.client", p);
+	align_auth_key k, node, client, ck, again;
+	align_error e = {0, ""};
+	write_key(p, "0123456789abcdef-cluster", 0600);
+	AOK(align_auth_key_load(&k, p, &e));
+	assert_int_equal(k.role, ALIGN_KEY_CLUSTER);
+	AOK(align_auth_key_for(&node, &k, ALIGN_KEY_NODE, &e));
+	AOK(align_auth_key_for(&client, &k, ALIGN_KEY_CLIENT, &e));
+	assert_memory_not_equal(node.k, client.k, 32);
+	assert_memory_not_equal(node.k, k.k, 32);
+	AOK(align_auth_key_save_client(&k, c, &e));
+	struct stat st;
+	assert_int_equal(stat(c, &st), 0);
+	assert_int_equal(st.st_mode & 0777, 0600);
+	/* Never over an existing file (the cluster key, by a slip). */
+	assert_int_equal(align_auth_key_save_client(&k, p, &e), ALIGN_EIO);
+	AOK(align_auth_key_load(&again, p, &e));
+	assert_memory_equal(again.k, k.k, 32);
+	AOK(align_auth_key_load(&ck, c, &e));
+	assert_int_equal(ck.role, ALIGN_KEY_CLIENT);
+	AOK(align_auth_key_for(&again, &ck, ALIGN_KEY_CLIENT, &e));
+	assert_memory_equal(again.k, client.k, 32);
+	assert_int_equal(align_auth_key_for(&again, &ck, ALIGN_KEY_NODE, &e), ALIGN_EAUTH);
+	/* What a client proves does not pass as a node's. */
+	unsigned char n1[ALIGN_AUTH_BYTES], n2[ALIGN_AUTH_BYTES], mac[ALIGN_AUTH_BYTES];
+	align_auth_nonce(n1);
+	align_auth_nonce(n2);
+	align_auth_response(&again, 0, n1, n2, mac);
+	AOK(align_auth_check(&client, 0, n1, n2, mac));
+	assert_int_equal(align_auth_check(&node, 0, n1, n2, mac), ALIGN_EAUTH);
+	/* A damaged client key file is named as one. */
+	write_key(c, "alignd client key 1\n00ff", 0600);
+	assert_int_equal(align_auth_key_load(&ck, c, &e), ALIGN_EFORMAT);
+	assert_non_null(strstr(e.msg, "damaged client key"));
+	unlink(c);
+	unlink(p);
+}
+
 /* AUTH and PING survive the wire; the volume ids travel with their ops. */
 static void test_messages(void **state)
 {
@@ -87,6 +134,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_key_files),
 		cmocka_unit_test(test_responses),
+		cmocka_unit_test(test_roles),
 		cmocka_unit_test(test_messages),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

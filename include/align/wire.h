@@ -83,8 +83,10 @@ ALIGN_EXTERN const char *align_msg_name(unsigned type);
 enum { ALIGN_ROLE_CLIENT = 0, ALIGN_ROLE_NODE = 1 };
 /* ALIGN flags (ALIGN_TO_ALT from align.h may also be set). */
 #define ALIGN_WIRE_WANT_CRC 0x100u /* records carry a CRC of owned cells */
-/* SUBMIT_END flags. */
+/* SUBMIT_END flags: between nodes, drop the volume being received, or
+ * switch to it (every node has it complete and saved); one at most. */
 #define ALIGN_WIRE_ABORT 1u
+#define ALIGN_WIRE_COMMIT 2u
 /* LOCK operations. */
 enum { ALIGN_LOCK_ACQUIRE = 1, ALIGN_LOCK_GRANT = 2, ALIGN_LOCK_RELEASE = 3 };
 /* REPORT operations: what the report answers. */
@@ -301,15 +303,32 @@ ALIGN_EXTERN int align_wire_tile_unpack(const align_msg *m, const uint32_t *want
  * of a label naming the responder's side, the challenger's nonce and the
  * responder's own, so a response cannot be reflected or replayed.
  *
- * align_auth_key_load reads a key file (16 to 4096 bytes of any content,
- * hashed into the MAC key) and refuses one that group or others may read:
- * ALIGN_EIO (cannot read), ALIGN_EAUTH (mode), ALIGN_EFORMAT (size, or
- * not a regular file: a FIFO is refused, not waited on).
+ * Keys have roles.  The cluster key, which only nodes hold, is a file of 16
+ * to 4096 bytes of any content, hashed into 32 bytes.  From it each role's
+ * key is derived (libsodium's crypto_kdf, one way): ring links prove the
+ * node key, the client port the client key, so a client that holds its key
+ * cannot speak the ring protocol.  A client key file holds only the client
+ * key ("alignd client key 1", then 64 hex digits).
+ *
+ * align_auth_key_load reads either kind (role ALIGN_KEY_CLUSTER or
+ * ALIGN_KEY_CLIENT) and refuses a file that group or others may read:
+ * ALIGN_EIO (cannot read), ALIGN_EAUTH (mode), ALIGN_EFORMAT (size, a
+ * damaged client key, or not a regular file: a FIFO is refused, not waited
+ * on).  align_auth_key_for gives the key of role (NODE or CLIENT) that
+ * responses are made and checked with: derived from a cluster key, or the
+ * client key itself; ALIGN_EAUTH asking a client key for the node's.
+ * align_auth_key_save_client writes the client key of a cluster key to a
+ * new file of mode 600 (ALIGN_EIO with the reason, e.g. it exists).
  * align_auth_check is constant-time: 0 or ALIGN_EAUTH.
  */
-typedef struct align_auth_key { unsigned char k[32]; } align_auth_key;
+enum { ALIGN_KEY_CLUSTER = 0, ALIGN_KEY_NODE = 1, ALIGN_KEY_CLIENT = 2 };
+typedef struct align_auth_key { unsigned char k[32]; unsigned role; } align_auth_key;
 ALIGN_EXTERN int align_auth_key_load(align_auth_key *key, const char *path,
                                      align_error *err);
+ALIGN_EXTERN int align_auth_key_for(align_auth_key *out, const align_auth_key *key,
+                                    unsigned role, align_error *err);
+ALIGN_EXTERN int align_auth_key_save_client(const align_auth_key *cluster,
+                                            const char *path, align_error *err);
 ALIGN_EXTERN void align_auth_nonce(unsigned char nonce[ALIGN_AUTH_BYTES]);
 /* acceptor: 1 when the responder accepted the connection, 0 if it dialled. */
 ALIGN_EXTERN void align_auth_response(const align_auth_key *key, int acceptor,
