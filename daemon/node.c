@@ -77,6 +77,18 @@ void node__drop_volume(node *n)
 	node__trim(n);
 }
 
+void node__no_volume(const node *n, char *buf, size_t len)
+{
+	if (n->store_code)
+		snprintf(buf, len, "%.200s: submit the volume again", n->fault);
+	else if (n->fault[0])
+		snprintf(buf, len, "node %u holds no volume (%.150s) and none is saved: submit one",
+		         n->q, n->fault);
+	else
+		snprintf(buf, len, "node %u holds no volume and none is saved in %.100s "
+		         "(no alignd.volume): submit one (alignctl submit)", n->q, n->c->data_dir);
+}
+
 void node__trim(node *n)
 {
 	if (n->io.trim)
@@ -149,42 +161,46 @@ void node__client_error(node *n, node_client c, uint32_t req, int code, const ch
 	node__send_client(n, c, &e);
 }
 
-/* CRC-32 of the owned cells, in held order, plane by plane: the same walk
- * `alignctl align --local --checksums` makes over an align_dvol. */
-static uint32_t owned_crc(const node *n)
+/* CRC-32 of the owned cells of slab s, in held order, plane by plane: the
+ * same walk `alignctl align --local --checksums` makes over an align_dvol. */
+static uint32_t owned_crc(const node *n, const align_layout *l, const align_slab *s)
 {
 	uLong crc = crc32(0L, Z_NULL, 0);
-	size_t owned = align_layout_owned(n->l, n->q), side = align_layout_side(n->l);
-	uInt cb = (uInt)align_layout_cell_bytes(n->l);
+	size_t owned = align_layout_owned(l, n->q), side = align_layout_side(l);
+	uInt cb = (uInt)align_layout_cell_bytes(l);
 	for (size_t h = 0; h < owned; h++) {
-		size_t slot = align_slab_held_slot(n->s, h);
+		size_t slot = align_slab_held_slot(s, h);
 		for (size_t k = 0; k < side; k++)
-			crc = crc32(crc, align_slab_cell(n->s, slot, k), cb);
+			crc = crc32(crc, align_slab_cell(s, slot, k), cb);
 	}
 	return (uint32_t)crc;
 }
 
 void node__record(node *n, align_node_report *r, unsigned op, unsigned flags, int code)
 {
+	/* A submit's records tell of the volume it prepared, not the one held. */
+	int sub = op == OP_SUBMIT && n->sub.active;
+	const align_layout *l = sub ? n->sub.l : n->l;
+	const align_slab *s = sub ? n->sub.s : n->s;
 	memset(r, 0, sizeof *r);
 	r->index = n->q;
 	r->nodes = n->p;
-	r->flags = (n->have ? ALIGN_NODE_VOLUME : 0) |
+	r->flags = (n->have || sub ? ALIGN_NODE_VOLUME : 0) |
 	           (n->ex.active && !n->ex.done ? ALIGN_NODE_BUSY : 0);
 	r->code = code;
-	r->sector = n->have ? align_slab_sector(n->s) : -1;
-	r->yaw = n->yaw;
+	r->sector = n->have || sub ? align_slab_sector(s) : -1;
+	r->yaw = sub ? 0 : n->yaw;
 	r->uptime_ms = n->io.now_ms(n->io.ctx) - n->start_ms;
-	if (n->have) {
-		const align_layout_desc *d = align_layout_desc_of(n->l);
+	if (n->have || sub) {
+		const align_layout_desc *d = align_layout_desc_of(l);
 		r->nx = (uint32_t)d->nx;
 		r->ny = (uint32_t)d->ny;
 		r->nz = (uint32_t)d->nz;
-		r->owned_first = (uint32_t)align_slab_held_slot(n->s, 0);
-		r->owned = (uint32_t)align_layout_owned(n->l, n->q);
-		r->held = (uint32_t)align_slab_held(n->s);
+		r->owned_first = (uint32_t)align_slab_held_slot(s, 0);
+		r->owned = (uint32_t)align_layout_owned(l, n->q);
+		r->held = (uint32_t)align_slab_held(s);
 		if (flags & ALIGN_WIRE_WANT_CRC)
-			r->crc = owned_crc(n);
+			r->crc = owned_crc(n, l, s);
 	}
 	for (int i = 0; i < 2; i++) {
 		r->sent[i] = n->sent[i];
@@ -193,9 +209,8 @@ void node__record(node *n, align_node_report *r, unsigned op, unsigned flags, in
 	}
 	r->op_rounds = n->op_rounds;
 	r->op_messages = n->op_messages;
-	r->volume = n->vol_id;
+	r->volume = sub ? n->sub.volume : n->vol_id;
 	r->store = n->store_code;
-	(void)op;
 }
 
 void node__report_pass(node *n, const align_msg *m, unsigned op, int code)
@@ -397,9 +412,16 @@ static void on_report(node *n, const align_msg *m)
 		return;
 	}
 	switch (m->u.report.op) {
-	case OP_SUBMIT:
-		node__report_pass(n, m, OP_SUBMIT, m->u.report.code ? 0 : node__submit_commit(n));
+	case OP_SUBMIT: {
+		/* Prepare: complete and on disk here, or the ring hears why. */
+		char why[ALIGN_WIRE_TEXT_MAX + 1];
+		int rc = m->u.report.code ? 0 : node__submit_prepare(n, why, sizeof why);
+		if (rc)
+			node__fail(n, rc, 1, "%s", why);
+		else
+			node__report_pass(n, m, OP_SUBMIT, 0);
 		break;
+	}
 	case OP_ALIGN:
 		/* Pass it on only once this node's own rounds are over. */
 		if (n->ex.active && !n->ex.done && n->ex.seq == m->id)
@@ -451,11 +473,26 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 		break;
 	case ALIGN_MSG_SUBMIT_END:
 		if (m->u.end.origin == n->q) {
-			node__origin_abort_done(n);
+			if (m->u.end.flags & ALIGN_WIRE_COMMIT)
+				node__origin_commit_done(n);
+			else
+				node__origin_abort_done(n);
 			return;
 		}
-		node__submit_abort(n);
-		node__drop_volume(n);
+		if (m->u.end.flags & ALIGN_WIRE_COMMIT) {
+			char why[ALIGN_WIRE_TEXT_MAX + 1] = "";
+			rc = n->sub.active && m->id != n->sub.seq ? ALIGN_ESTATE :
+			     node__submit_commit(n, why, sizeof why);
+			if (rc && !why[0])
+				snprintf(why, sizeof why, "node %u: a commit of another submit than the "
+				         "one it holds", n->q);
+			if (rc) {
+				node__fail(n, rc, 1, "%s", why);
+				return;
+			}
+		} else {
+			node__submit_abort(n); /* the volume held stays */
+		}
 		node__send_ring(n, +1, m);
 		return;
 	case ALIGN_MSG_ALIGN:
@@ -507,10 +544,14 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 	default:
 		return;
 	}
-	if (rc)
-		node__fail(n, rc, 1, "node %u: %s: %s%s%.150s", n->q, align_msg_name(m->type),
-		           align_strerror(rc), n->fault[0] && !n->have ? "; " : "",
-		           n->fault[0] && !n->have ? n->fault : "");
+	if (rc && !n->have) {
+		char why[ALIGN_WIRE_TEXT_MAX + 1];
+		node__no_volume(n, why, sizeof why);
+		node__fail(n, rc, 1, "node %u: %s: %s", n->q, align_msg_name(m->type), why);
+	} else if (rc) {
+		node__fail(n, rc, 1, "node %u: %s: %s", n->q, align_msg_name(m->type),
+		           align_strerror(rc));
+	}
 }
 
 int node__same_volume(node *n, uint64_t id)

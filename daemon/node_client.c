@@ -53,6 +53,7 @@ void node__origin_free(node *n)
 		hold(n, cl, 0);
 	}
 	node__render_op_free(n);
+	free(n->org.records);
 	memset(&n->org, 0, sizeof n->org);
 }
 
@@ -70,8 +71,7 @@ static void start_abort(node *n, int code, const char *text)
 	n->org.aborting = 1;
 	n->org.code = code;
 	snprintf(n->org.text, sizeof n->org.text, "%s", text);
-	node__submit_abort(n);
-	node__drop_volume(n);
+	node__submit_abort(n); /* the volume held stays */
 	if (n->p == 1) {
 		node__origin_abort_done(n);
 		return;
@@ -82,6 +82,44 @@ static void start_abort(node *n, int code, const char *text)
 	if (node__send_ring(n, +1, &e))
 		node__fail(n, ALIGN_ECONN, 1, "node %u: link to node %u is down", n->q,
 		           node__next(n, +1));
+}
+
+/* Every node has the volume complete and saved: switch here, then send
+ * the COMMIT round the ring; the client hears once it is back. */
+static void start_commit(node *n)
+{
+	char why[ALIGN_WIRE_TEXT_MAX + 1];
+	int rc = node__submit_commit(n, why, sizeof why);
+	if (rc) {
+		node__fail(n, rc, 1, "%s", why);
+		return;
+	}
+	if (n->p == 1) {
+		node__origin_commit_done(n);
+		return;
+	}
+	align_msg e = {.type = ALIGN_MSG_SUBMIT_END, .id = n->org.seq};
+	e.u.end.flags = ALIGN_WIRE_COMMIT;
+	e.u.end.origin = n->q;
+	if (node__send_ring(n, +1, &e))
+		node__fail(n, ALIGN_ECONN, 1, "node %u: cannot commit the new volume: link to "
+		           "node %u is down", n->q, node__next(n, +1));
+}
+
+void node__origin_commit_done(node *n)
+{
+	if (n->org.kind != OP_SUBMIT || n->org.aborting || !n->org.records)
+		return;
+	align_msg out = {.type = ALIGN_MSG_REPORT, .id = n->org.req};
+	out.u.report.op = OP_SUBMIT;
+	out.u.report.origin = n->q;
+	out.u.report.count = n->p;
+	out.u.report.records = n->org.records;
+	if (n->org.client)
+		node__send_client(n, n->org.client, &out);
+	node__lock_release(n);
+	node__origin_free(n);
+	node__start_next(n);
 }
 
 void node__origin_abort_done(node *n)
@@ -152,8 +190,7 @@ void node__start_next(node *n)
 		case OP_RENDER:
 			if (!n->have) {
 				char t[ALIGN_WIRE_TEXT_MAX + 1];
-				snprintf(t, sizeof t, "no volume loaded%s%.200s", n->fault[0] ? ": " : "",
-				         n->fault);
+				node__no_volume(n, t, sizeof t);
 				node__origin_fail(n, ALIGN_ESTATE, t);
 				continue;
 			}
@@ -226,26 +263,29 @@ void node__origin_granted(node *n)
 
 void node__origin_report(node *n, const align_msg *r)
 {
-	if (!n->org.kind || r->id != n->org.seq || r->u.report.op != (uint32_t)n->org.kind)
-		return; /* a report of an operation that failed meanwhile */
+	if (!n->org.kind || r->id != n->org.seq || r->u.report.op != (uint32_t)n->org.kind ||
+	    n->org.aborting)
+		return; /* a report of an operation that failed or is undone meanwhile */
 	if (r->u.report.count != n->p) {
 		node__fail(n, ALIGN_EPROTO, 1, "node %u: report came back with %u of %u records",
 		           n->q, r->u.report.count, n->p);
 		return;
 	}
 	if (r->u.report.code < 0) {
-		unsigned bad = n->q;
+		align_node_report rec = {.index = n->q, .flags = ALIGN_NODE_VOLUME};
 		for (uint32_t j = 0; j < r->u.report.count; j++) {
-			align_node_report rec;
 			align_wire_record_get(r->u.report.records + j * ALIGN_WIRE_RECORD, &rec);
-			if (rec.code < 0) {
-				bad = rec.index;
+			if (rec.code < 0)
 				break;
-			}
 		}
 		char t[ALIGN_WIRE_TEXT_MAX + 1];
-		snprintf(t, sizeof t, "node %u (%s): %s", bad, node__addr(n, bad),
-		         align_strerror(r->u.report.code));
+		if (!(rec.flags & ALIGN_NODE_VOLUME))
+			snprintf(t, sizeof t, "node %u (%s) holds no volume%s: submit %s", rec.index,
+			         node__addr(n, rec.index), rec.store ? ", its saved one is unusable" : "",
+			         rec.store ? "the volume again" : "one");
+		else
+			snprintf(t, sizeof t, "node %u (%s): %s", rec.index, node__addr(n, rec.index),
+			         align_strerror(r->u.report.code));
 		if (n->org.kind == OP_SUBMIT) {
 			start_abort(n, r->u.report.code, t);
 			return;
@@ -263,6 +303,11 @@ void node__origin_report(node *n, const align_msg *r)
 	for (unsigned j = 0; j < n->p; j++)
 		memcpy(rec + (size_t)((n->q + j) % n->p) * ALIGN_WIRE_RECORD,
 		       r->u.report.records + (size_t)j * ALIGN_WIRE_RECORD, ALIGN_WIRE_RECORD);
+	if (n->org.kind == OP_SUBMIT) { /* prepared everywhere: now the switch */
+		n->org.records = rec;
+		start_commit(n);
+		return;
+	}
 	align_msg out = *r;
 	out.id = n->org.req;
 	out.u.report.records = rec;
@@ -357,11 +402,13 @@ int node_client_msg(node *n, node_client c, const align_msg *m)
 			start_abort(n, ALIGN_ETRUNCATED, "submit abandoned by the client");
 			return 0;
 		}
-		if ((rc = node__submit_commit(n)) != 0) {
-			char t[ALIGN_WIRE_TEXT_MAX + 1];
-			snprintf(t, sizeof t, "node %u: %s (%zu of %zu slices arrived)", n->q,
-			         align_strerror(rc), n->sub.got_count, n->sub.nx);
-			start_abort(n, rc, t);
+		if (m->u.end.flags & ALIGN_WIRE_COMMIT) {
+			start_abort(n, ALIGN_EPROTO, "a COMMIT is for nodes: end a submit without flags");
+			return 0;
+		}
+		char why[ALIGN_WIRE_TEXT_MAX + 1];
+		if ((rc = node__submit_prepare(n, why, sizeof why)) != 0) {
+			start_abort(n, rc, why);
 			return 0;
 		}
 		node__report_pass(n, NULL, OP_SUBMIT, 0);

@@ -17,6 +17,7 @@ typedef struct rsession {
 	uint32_t npoints, w, h; /* w = h = 0: the volume's default size */
 	double zoom;
 	align_stages st;
+	uint64_t vol_id;        /* the volume the stream began on: bound to it */
 	uint64_t vol_gen;       /* the volume the base image shows */
 	align_base *base;
 	align_frame *frame;
@@ -107,6 +108,8 @@ typedef struct origin_op {
 	char text[ALIGN_WIRE_TEXT_MAX + 1];
 	uint64_t deadline;
 	align_msg req_msg;
+	unsigned char *records;  /* a submit's REPORT for the client, in node
+	                            order, kept until its COMMIT is round */
 } origin_op;
 
 struct node {
@@ -171,6 +174,8 @@ void node__record(node *n, align_node_report *r, unsigned op, unsigned flags, in
  * node's record appended; at the end of the ring, hand it to the origin. */
 void node__report_pass(node *n, const align_msg *m, unsigned op, int code);
 void node__drop_volume(node *n);
+/* Why this node holds no volume, and what to do about it, into buf. */
+void node__no_volume(const node *n, char *buf, size_t len);
 /* Give freed memory back (io trim): after operations, not per frame. */
 void node__trim(node *n);
 const char *node__addr(const node *n, unsigned q);
@@ -183,6 +188,7 @@ void node__start_next(node *n);
 void node__origin_granted(node *n);
 void node__origin_report(node *n, const align_msg *report);
 void node__origin_abort_done(node *n);
+void node__origin_commit_done(node *n);
 void node__origin_fail(node *n, int code, const char *text);
 void node__origin_free(node *n);
 client *node__client(node *n, node_client c);
@@ -207,17 +213,31 @@ void node__render_op_free(node *n);
 void node__session_free(rsession *rs);
 
 /* node_store.c: the volume on disk, in the data directory. */
-void node__store_forget(node *n);
-void node__store_save(node *n);
+/* Save a volume being submitted beside the saved one, synced: 0, or a
+ * code with the reason in why. */
+int node__store_prepare(node *n, const align_layout *l, const align_slab *s,
+                        const align_volume *info, uint64_t id, char *why, size_t len);
+/* The prepared volume becomes the saved one (renames, synced). */
+int node__store_commit(node *n, char *why, size_t len);
+/* Drop what a submit prepared. */
+void node__store_discard(node *n);
 /* Drop the volume in memory and take the saved one back, at yaw 0. */
 void node__store_load(node *n);
 /* Is id the volume this node holds?  If not, fail the ring, saying so. */
 int node__same_volume(node *n, uint64_t id);
 
-/* node_submit.c */
+/* node_submit.c: a submit is atomic.  The volume held stays held and saved
+ * while the new one arrives; once every node has it complete and on disk
+ * (prepare, as the REPORT goes round), the COMMIT pass switches each node
+ * to it.  Any failure before the commit leaves the old volume. */
 int node__submit_begin(node *n, const align_msg *m, uint32_t seq);
 int node__submit_slice(node *n, int from_client, uint32_t x, const void *data, size_t len);
-int node__submit_commit(node *n);
+/* Every slice this node needs is in, and saved beside the volume held: 0,
+ * or a code with the reason (naming the node) in why. */
+int node__submit_prepare(node *n, char *why, size_t len);
+/* Switch to the volume prepared: 0, or a code with the reason in why. */
+int node__submit_commit(node *n, char *why, size_t len);
+/* Drop the volume being received (not the one held) and its files. */
 void node__submit_abort(node *n);
 int node__submit_check(const node *n, const align_msg *m, char *why, size_t len);
 

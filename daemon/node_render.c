@@ -56,7 +56,7 @@ void node__render_op_free(node *n)
 static int check(const node *n, const align_render_opts *o, char *why, size_t len)
 {
 	if (!n->have) {
-		snprintf(why, len, "no volume loaded%s%.200s", n->fault[0] ? ": " : "", n->fault);
+		node__no_volume(n, why, len);
 		return ALIGN_ESTATE;
 	}
 	if (!align_type_size(n->info.type)) {
@@ -79,14 +79,41 @@ static int check(const node *n, const align_render_opts *o, char *why, size_t le
 	return 0;
 }
 
-static int frame_size(const node *n, const rsession *rs, size_t *w, size_t *h)
+/* Frames above max-frame-pixels are refused: each costs the entry 16
+ * bytes a pixel, kept, and as much again on its way out. */
+static int pixels_ok(const node *n, size_t w, size_t h, char *why, size_t len)
 {
+	if (w <= n->c->max_frame_pixels / h)
+		return 0;
+	snprintf(why, len, "a %zux%zu frame is %llu pixels, more than max-frame-pixels (%zu) "
+	         "allows", w, h, (unsigned long long)w * h, n->c->max_frame_pixels);
+	return ALIGN_ELIMIT;
+}
+
+static int frame_size(const node *n, const rsession *rs, size_t *w, size_t *h, char *why,
+                      size_t len)
+{
+	int rc = 0;
 	if (rs->w) {
 		*w = rs->w;
 		*h = rs->h;
-		return 0;
+	} else if ((rc = align_frame_default_size(&n->info, w, h)) != 0) {
+		snprintf(why, len, "frame size: %s", align_strerror(rc));
+		return rc;
 	}
-	return align_frame_default_size(&n->info, w, h);
+	return pixels_ok(n, *w, *h, why, len);
+}
+
+/* A stream is bound to the volume it began on: another client's submit
+ * ends it rather than turning its frames into another volume's. */
+static int same_volume(const node *n, const rsession *rs, char *why, size_t len)
+{
+	if (!n->have || rs->vol_id == n->vol_id)
+		return 0;
+	snprintf(why, len, "the ring's volume changed during this stream (another submit): it "
+	         "began on volume %016llx, the ring now holds %016llx; start a new stream",
+	         (unsigned long long)rs->vol_id, (unsigned long long)n->vol_id);
+	return ALIGN_EMISMATCH;
 }
 
 /* Warp the session's base image for view into its frame. */
@@ -103,10 +130,10 @@ static int warp(rsession *rs, const align_view_angles *view, size_t w, size_t h)
 	return align_warp(rs->base, view, rs->zoom, rs->frame);
 }
 
-static int send_frame(node *n, node_client c, uint32_t id, const rsession *rs, unsigned stages,
+static int send_frame(node *n, node_client c, uint32_t id, rsession *rs, unsigned stages,
                       const align_render_report *rec, unsigned count, uint64_t warp_us)
 {
-	const align_frame *f = rs->frame;
+	align_frame *f = rs->frame;
 	size_t px = f->w * f->h * 4, len = (size_t)count * ALIGN_WIRE_RREC + px * 4;
 	unsigned char *bulk = malloc(len);
 	if (!bulk)
@@ -117,6 +144,11 @@ static int send_frame(node *n, node_client c, uint32_t id, const rsession *rs, u
 	align_msg m = {.type = ALIGN_MSG_FRAME, .id = id};
 	m.u.frame.w = (uint32_t)f->w;
 	m.u.frame.h = (uint32_t)f->h;
+	/* A session keeps its base image, never its frames: an idle client
+	 * holds no frame memory, and the next view warps again. */
+	align_frame_destroy(f);
+	rs->frame = NULL;
+	rs->st.have_frame = 0;
 	m.u.frame.stages = stages;
 	m.u.frame.count = count;
 	m.u.frame.warp_us = warp_us;
@@ -137,6 +169,8 @@ int node__render_client(node *n, client *cl, const align_msg *m)
 		align_tf *tf = NULL;
 		align_error e = {0, ""};
 		rc = check(n, &m->u.render.opts, why, sizeof why);
+		if (rc == 0 && m->u.render.w)
+			rc = pixels_ok(n, m->u.render.w, m->u.render.h, why, sizeof why);
 		if (rc == 0 && (rc = align_wire_tf_get(m, &tf, &e)) != 0)
 			snprintf(why, sizeof why, "transfer function: %.200s", e.msg);
 		rsession *rs = rc ? NULL : calloc(1, sizeof *rs);
@@ -158,6 +192,7 @@ int node__render_client(node *n, client *cl, const align_msg *m)
 		rs->w = m->u.render.w;
 		rs->h = m->u.render.h;
 		rs->zoom = m->u.render.zoom;
+		rs->vol_id = n->vol_id;
 		align_stages_reset(&rs->st);
 		node__session_free(cl->rs);
 		cl->rs = rs;
@@ -181,11 +216,17 @@ int node__render_client(node *n, client *cl, const align_msg *m)
 	size_t w, h;
 	const align_view_angles *v = &m->u.render.view;
 	rc = check(n, &rs->o, why, sizeof why);
+	if (rc == 0)
+		rc = same_volume(n, rs, why, sizeof why);
 	if (rc == 0 && (rc = align_base_geometry(&n->info, v, &g)) != 0)
 		snprintf(why, sizeof why, "view %g %g %g: %s", v->yaw, v->pitch, v->roll,
 		         align_strerror(rc));
-	if (rc == 0 && (rc = frame_size(n, rs, &w, &h)) != 0)
-		snprintf(why, sizeof why, "frame size: %s", align_strerror(rc));
+	if (rc == 0)
+		rc = frame_size(n, rs, &w, &h, why, sizeof why);
+	if (rc == ALIGN_EMISMATCH) { /* the stream is over */
+		node__session_free(rs);
+		cl->rs = NULL;
+	}
 	if (rc) {
 		node__client_error(n, cl->id, m->id, rc, "%s", why);
 		return 0;
@@ -225,9 +266,16 @@ void node__render_granted(node *n)
 	rop *ro = &n->ro;
 	char why[ALIGN_WIRE_TEXT_MAX + 1] = "the client's render settings are gone";
 	int rc = rs ? check(n, &rs->o, why, sizeof why) : ALIGN_ESTATE;
-	if (rc == 0 && ((rc = align_base_geometry(&n->info, v, &ro->g)) != 0 ||
-	                (rc = frame_size(n, rs, &ro->w, &ro->h)) != 0))
+	if (rc == 0)
+		rc = same_volume(n, rs, why, sizeof why);
+	if (rc == 0 && (rc = align_base_geometry(&n->info, v, &ro->g)) != 0)
 		snprintf(why, sizeof why, "%s", align_strerror(rc));
+	if (rc == 0)
+		rc = frame_size(n, rs, &ro->w, &ro->h, why, sizeof why);
+	if (rc == ALIGN_EMISMATCH) {
+		node__session_free(rs);
+		cl->rs = NULL;
+	}
 	if (rc) {
 		refuse(n, rc, why);
 		return;

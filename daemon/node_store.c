@@ -9,6 +9,13 @@
  * missing, damaged or of another volume or ring is named in the node's
  * status and never rendered from.
  *
+ * A submit writes alignd.slab.new and alignd.volume.new beside them, each
+ * synced before it takes its name, and its commit renames the slab, then
+ * the state file, over the old ones: at every moment the saved volume is
+ * the old one or the new one.  A restart between the two renames finds the
+ * new state file alone with its slab in place and finishes the commit;
+ * prepared files of a submit that never committed are dropped.
+ *
  * State file, 96 bytes, big-endian: magic "ALNVOL1\n", u32 node, nodes,
  * ring id, the slab file's data CRC; u64 volume id; u32 nx, ny, nz, voxel
  * bytes, type, partition, pad, reserved; f64 spacing x, y, z; u32 the slab
@@ -17,9 +24,11 @@
  * refused.
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <zlib.h>
 #include "node_priv.h"
 
@@ -75,69 +84,122 @@ static int slab_crcs(const char *sp, uint32_t crcs[2])
 	return 0;
 }
 
-void node__store_forget(node *n)
+/* The slab and state files: the saved volume's, or (prepared) those of a
+ * volume being submitted, which become the saved ones at its commit. */
+static void paths(const node *n, int prepared, char sp[1100], char vp[1100])
 {
-	char p[1100];
-	path(n, "alignd.volume", p, sizeof p);
-	if (remove(p) != 0 && errno != ENOENT)
-		log_warn("cannot remove %s", p);
-	path(n, "alignd.slab", p, sizeof p);
-	remove(p);
-	n->store_code = 0;
+	path(n, prepared ? "alignd.slab.new" : "alignd.slab", sp, 1100);
+	path(n, prepared ? "alignd.volume.new" : "alignd.volume", vp, 1100);
 }
 
-void node__store_save(node *n)
+/* Renames in the data directory are on the disk once this returns. */
+static int sync_dir(const node *n)
 {
-	char sp[1100], vp[1100], tmp[1110];
-	align_error e = {0, ""};
-	path(n, "alignd.slab", sp, sizeof sp);
-	path(n, "alignd.volume", vp, sizeof vp);
-	int rc = align_slab_save(n->s, sp, &e);
-	if (rc) {
-		log_warnx("the volume is not saved: %s", e.msg);
-		n->store_code = rc;
-		return;
-	}
-	const align_layout_desc *d = align_layout_desc_of(n->l);
+	int fd = open(n->c->data_dir, O_RDONLY | O_DIRECTORY);
+	int rc = fd >= 0 && fsync(fd) == 0 ? 0 : -1;
+	if (fd >= 0)
+		close(fd);
+	return rc;
+}
+
+/* The state file of a volume (see above) at vp, via vp.tmp, synced. */
+static int write_state(const node *n, const char *vp, const align_layout *l,
+                       const align_volume *info, uint64_t id, const uint32_t sc[2],
+                       char *why, size_t len)
+{
+	const align_layout_desc *d = align_layout_desc_of(l);
 	unsigned char h[STATE] = {0};
-	uint32_t sc[2] = {0, 0};
-	if (slab_crcs(sp, sc)) {
-		log_warn("the volume is not saved: %s", sp);
-		n->store_code = ALIGN_EIO;
-		return;
-	}
-	put32(h + 20, sc[0]);
-	put32(h + 88, sc[1]);
+	char tmp[1110];
 	memcpy(h, magic, 8);
 	put32(h + 8, n->q);
 	put32(h + 12, n->p);
 	put32(h + 16, n->c->ring_id);
-	put64(h + 24, n->vol_id);
+	put32(h + 20, sc[0]);
+	put64(h + 24, id);
 	const uint32_t u[7] = {(uint32_t)d->nx, (uint32_t)d->ny, (uint32_t)d->nz,
-	                       (uint32_t)d->voxel_bytes, (uint32_t)n->info.type,
+	                       (uint32_t)d->voxel_bytes, (uint32_t)info->type,
 	                       (uint32_t)d->partition, d->pad};
 	for (int i = 0; i < 7; i++)
 		put32(h + 32 + 4 * i, u[i]);
-	const double sp3[3] = {n->info.sx, n->info.sy, n->info.sz};
+	const double sp3[3] = {info->sx, info->sy, info->sz};
 	for (int i = 0; i < 3; i++) {
 		uint64_t v;
 		memcpy(&v, &sp3[i], sizeof v);
 		put64(h + 64 + 8 * i, v);
 	}
+	put32(h + 88, sc[1]);
 	put32(h + 92, crc(h, 92));
 	snprintf(tmp, sizeof tmp, "%s.tmp", vp);
 	FILE *f = fopen(tmp, "wb");
-	int ok = f && fwrite(h, 1, STATE, f) == STATE;
-	if (f)
-		ok = fclose(f) == 0 && ok;
-	if (!ok || rename(tmp, vp) != 0) {
-		log_warn("the volume is not saved: %s", vp);
+	int ok = f && fwrite(h, 1, STATE, f) == STATE && fflush(f) == 0 && fsync(fileno(f)) == 0;
+	int e = errno;
+	if (f && fclose(f) != 0 && ok) {
+		ok = 0;
+		e = errno;
+	}
+	if (ok && rename(tmp, vp) != 0) {
+		ok = 0;
+		e = errno;
+	}
+	if (!ok) {
 		remove(tmp);
-		n->store_code = ALIGN_EIO;
-		return;
+		snprintf(why, len, "%.150s: %s", ok ? vp : tmp, strerror(e));
+		return ALIGN_EIO;
+	}
+	return 0;
+}
+
+int node__store_prepare(node *n, const align_layout *l, const align_slab *s,
+                        const align_volume *info, uint64_t id, char *why, size_t len)
+{
+	char sp[1100], vp[1100];
+	align_error e = {0, ""};
+	uint32_t sc[2];
+	paths(n, 1, sp, vp);
+	int rc = align_slab_save(s, sp, &e);
+	if (rc) {
+		snprintf(why, len, "%s", e.msg);
+		return rc;
+	}
+	if (slab_crcs(sp, sc)) {
+		snprintf(why, len, "%.150s: cannot read it back", sp);
+		return ALIGN_EIO;
+	}
+	if ((rc = write_state(n, vp, l, info, id, sc, why, len)) != 0)
+		return rc;
+	if (sync_dir(n)) {
+		snprintf(why, len, "%.150s: cannot sync the directory: %s", n->c->data_dir,
+		         strerror(errno));
+		return ALIGN_EIO;
+	}
+	return 0;
+}
+
+int node__store_commit(node *n, char *why, size_t len)
+{
+	char sp[1100], vp[1100], snew[1100], vnew[1100];
+	paths(n, 0, sp, vp);
+	paths(n, 1, snew, vnew);
+	/* The slab first: until the state file follows, a restart sees the
+	 * prepared state file alone and finishes the commit (node__store_load). */
+	if (rename(snew, sp) != 0 || rename(vnew, vp) != 0 || sync_dir(n)) {
+		snprintf(why, len, "%.150s: %s", n->c->data_dir, strerror(errno));
+		return ALIGN_EIO;
 	}
 	n->store_code = 0;
-	log_info("volume %016llx saved in %s", (unsigned long long)n->vol_id, n->c->data_dir);
+	return 0;
+}
+
+void node__store_discard(node *n)
+{
+	static const char *const names[] = {"alignd.slab.new", "alignd.volume.new",
+	                                    "alignd.slab.new.tmp", "alignd.volume.new.tmp"};
+	char p[1100];
+	for (int i = 0; i < 4; i++) {
+		path(n, names[i], p, sizeof p);
+		if (remove(p) != 0 && errno != ENOENT)
+			log_warn("cannot remove %s", p);
+	}
 }
 
 /* The state file into d and info; 0, or a code with the reason in why. */
@@ -189,6 +251,25 @@ static int read_state(node *n, const char *vp, align_layout_desc *d, uint32_t sl
 	return 0;
 }
 
+/* A commit cut short between its renames (the slab is the new one, the
+ * state file still the old) is finished; prepared files of a submit that
+ * never committed are dropped. */
+static void recover(node *n)
+{
+	char sp[1100], vp[1100], snew[1100], vnew[1100], why[ALIGN_WIRE_TEXT_MAX + 1];
+	align_layout_desc d;
+	uint32_t want[2], have[2];
+	paths(n, 0, sp, vp);
+	paths(n, 1, snew, vnew);
+	if (access(snew, F_OK) != 0 && read_state(n, vnew, &d, want, why, sizeof why) == 0 &&
+	    slab_crcs(sp, have) == 0 && have[0] == want[0] && have[1] == want[1] &&
+	    rename(vnew, vp) == 0) {
+		sync_dir(n);
+		log_info("finished the commit of volume %016llx", (unsigned long long)n->vol_id);
+	}
+	node__store_discard(n);
+}
+
 void node__store_load(node *n)
 {
 	char sp[1100], vp[1100], why[ALIGN_WIRE_TEXT_MAX + 1];
@@ -197,9 +278,9 @@ void node__store_load(node *n)
 	align_slab *s = NULL;
 	align_error e = {0, ""};
 	node__drop_volume(n);
-	path(n, "alignd.slab", sp, sizeof sp);
-	path(n, "alignd.volume", vp, sizeof vp);
+	paths(n, 0, sp, vp);
 	uint32_t want[2], have[2];
+	recover(n);
 	int rc = read_state(n, vp, &d, want, why, sizeof why);
 	if (rc == 1) { /* never saved, or forgotten for a new submit */
 		n->store_code = 0;

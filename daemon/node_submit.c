@@ -51,10 +51,14 @@ int node__submit_check(const node *n, const align_msg *m, char *why, size_t len)
 
 void node__submit_abort(node *n)
 {
+	int had = n->sub.l != NULL;
 	align_slab_destroy(n->sub.s);
 	align_layout_destroy(n->sub.l);
 	free(n->sub.got);
 	memset(&n->sub, 0, sizeof n->sub);
+	node__store_discard(n);
+	if (had)
+		node__trim(n);
 }
 
 int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
@@ -62,8 +66,7 @@ int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
 	char why[ALIGN_WIRE_TEXT_MAX + 1];
 	node__submit_abort(n);
 	node__exec_abort(n);
-	node__drop_volume(n); /* replaced: never hold two volumes */
-	node__store_forget(n);
+	/* The volume held stays, served and saved, until the commit. */
 	submit *s = &n->sub;
 	int rc = geometry(n, m, &s->l, why, sizeof why);
 	if (rc) {
@@ -71,8 +74,9 @@ int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
 		return rc;
 	}
 	s->nx = m->u.submit.nx;
-	if ((rc = align_slab_create(&s->s, s->l, n->q)) != 0 ||
-	    (rc = align_slab_reset(s->s)) != 0 || !(s->got = calloc(s->nx, 1))) {
+	/* A new slab is zero and at yaw 0 already: its pages are only taken
+	 * as slices fill them, so a SUBMIT_BEGIN alone costs no memory. */
+	if ((rc = align_slab_create(&s->s, s->l, n->q)) != 0 || !(s->got = calloc(s->nx, 1))) {
 		node__submit_abort(n);
 		return rc ? rc : ALIGN_ENOMEM;
 	}
@@ -149,18 +153,42 @@ int node__submit_slice(node *n, int from_client, uint32_t x, const void *data, s
 	return 0;
 }
 
-int node__submit_commit(node *n)
+int node__submit_prepare(node *n, char *why, size_t len)
 {
 	submit *s = &n->sub;
-	if (!s->active)
+	if (!s->active) {
+		snprintf(why, len, "node %u: no volume is being received", n->q);
 		return ALIGN_ESTATE;
-	if (s->origin == n->q) {
-		if (s->got_count != s->nx)
-			return ALIGN_ETRUNCATED;
-	} else {
-		for (size_t x = 0; x < s->nx; x++)
-			if (!s->got[x] && holds(s->l, x, n->q))
-				return ALIGN_ETRUNCATED;
+	}
+	size_t missing = 0;
+	for (size_t x = 0; x < s->nx; x++)
+		missing += !s->got[x] && (s->origin == n->q || holds(s->l, x, n->q));
+	if (missing) {
+		snprintf(why, len, "node %u: %zu of the slices it needs did not arrive", n->q,
+		         missing);
+		return ALIGN_ETRUNCATED;
+	}
+	char e[ALIGN_WIRE_TEXT_MAX + 1];
+	int rc = node__store_prepare(n, s->l, s->s, &s->info, s->volume, e, sizeof e);
+	if (rc) {
+		snprintf(why, len, "node %u: cannot save the new volume: %.200s", n->q, e);
+		return rc;
+	}
+	return 0;
+}
+
+int node__submit_commit(node *n, char *why, size_t len)
+{
+	submit *s = &n->sub;
+	if (!s->active) {
+		snprintf(why, len, "node %u: a commit, but no volume prepared", n->q);
+		return ALIGN_ESTATE;
+	}
+	char e[ALIGN_WIRE_TEXT_MAX + 1];
+	int rc = node__store_commit(n, e, sizeof e);
+	if (rc) {
+		snprintf(why, len, "node %u: cannot commit the new volume: %.200s", n->q, e);
+		return rc;
 	}
 	node__drop_volume(n);
 	n->l = s->l;
@@ -172,8 +200,8 @@ int node__submit_commit(node *n)
 	n->fault[0] = '\0';
 	free(s->got);
 	memset(s, 0, sizeof *s);
-	log_info("volume loaded: %zu slots owned, %zu held", align_layout_owned(n->l, n->q),
+	log_info("volume %016llx loaded and saved: %zu slots owned, %zu held",
+	         (unsigned long long)n->vol_id, align_layout_owned(n->l, n->q),
 	         align_slab_held(n->s));
-	node__store_save(n);
 	return 0;
 }

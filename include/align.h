@@ -347,7 +347,8 @@ ALIGN_EXTERN int align_slab_step_end(align_slab *s, const align_plan *p,
 /*
  * Slab files, so a restarted node takes its slab back from disk.  Save
  * writes the slab, which must be in the initial state (ALIGN_ESTATE), to
- * path (via path.tmp and a rename) with a header naming the layout and the
+ * path (via path.tmp, synced to disk, and a rename: a crash leaves the old
+ * file or the new one) with a header naming the layout and the
  * node and CRC-32s of header and cells; ALIGN_EIO with the system's reason.
  * Restore reads such a file into a slab made for the same layout and node
  * and resets it to the initial state; on any error the slab is unchanged:

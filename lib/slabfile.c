@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <zlib.h>
 #include "internal.h"
 
@@ -100,7 +101,8 @@ int align_slab_save(const align_slab *s, const char *path, align_error *err)
 	if (!f)
 		return align__fail(err, ALIGN_EIO, "%s: %s", tmp, align__syserr(errno, eb, sizeof eb));
 	int ok = fwrite(h, 1, HDR, f) == HDR && fwrite(data, 1, len, f) == len;
-	ok = fflush(f) == 0 && ok;
+	/* On the disk before it takes the name: a crash leaves old or new. */
+	ok = fflush(f) == 0 && fsync(fileno(f)) == 0 && ok;
 	int e = errno;
 	ok = fclose(f) == 0 && ok;
 	if (!ok || rename(tmp, path) != 0) {

@@ -289,7 +289,8 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		m->u.end.slices = get32(p);
 		m->u.end.flags = get32(p + 4);
 		m->u.end.origin = get32(p + 8);
-		return m->u.end.flags & ~ALIGN_WIRE_ABORT ? bad(err, f, "unknown flags") : 0;
+		return m->u.end.flags != 0 && m->u.end.flags != ALIGN_WIRE_ABORT &&
+		       m->u.end.flags != ALIGN_WIRE_COMMIT ? bad(err, f, "unknown flags") : 0;
 	case ALIGN_MSG_ALIGN:
 		if ((rc = want_len(f, 24, err)) != 0)
 			return rc;

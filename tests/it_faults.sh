@@ -18,21 +18,6 @@ set -u
 
 . "$(dirname "$0")/ringlib.sh"
 ring_harness it_faults 30
-# Under AddressSanitizer (make check) freed memory is held in quarantine;
-# keep it small so that VmRSS shows what the daemon really holds.
-ASAN_OPTIONS=quarantine_size_mb=4${ASAN_OPTIONS:+:$ASAN_OPTIONS}
-export ASAN_OPTIONS
-rss() { awk '/^VmRSS/ {print $2}' "/proc/$1/status" 2>/dev/null || echo 0; }
-pid_of() { cat "$T/$1/n$2.pid"; }
-
-# wait_ring NAME: until status answers (up to 10 s).
-wait_ring() {
-	i=0
-	until ctl status --ring "$T/$1/ring.conf" --timeout 2 > "$T/$1/status" 2>&1 || [ $i -ge 50 ]; do
-		sleep 0.2; i=$((i + 1))
-	done
-	[ $i -lt 50 ]
-}
 
 # same NAME DIR: every frame of DIR as the local frames.
 same() {

@@ -114,8 +114,9 @@ fi
 # --- a client that hangs up in the middle of a submit
 ctl probe --to "$cport" --case midstream > /dev/null
 sleep 0.3
-if ctl status --ring "$d/ring.conf" > "$d/mid" 2>&1 && ! grep -q busy "$d/mid"; then
-	ok "client gone mid-submit: the ring serves ($(grep -c 'no volume' "$d/mid") nodes dropped the half volume)"
+if ctl status --ring "$d/ring.conf" > "$d/mid" 2>&1 && ! grep -q busy "$d/mid" &&
+	[ "$(grep -c 'volume 13x13x13' "$d/mid")" -eq 3 ]; then
+	ok "client gone mid-submit: the ring serves, every node kept the volume it held"
 else
 	fail "after a client left mid-submit: $(cat "$d/mid")"
 fi

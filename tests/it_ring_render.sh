@@ -104,6 +104,21 @@ start_ring r5 5 && check r5 5 3 && stop_ring r5
 start_ring r4 4 && check r4 4 0
 
 d=$T/r4
+# --- yaws next to 0 (tiny, denormal, -0): the frames of --local, and no
+# undefined behaviour in any node (make check's daemons abort on one)
+printf '1e-30\n-1e-30 30\n1e-300\n4.9e-324 10\n-4.9e-324\n2.2e-308 -45\n-0\n-0 -0 -0\n' > "$T/tiny"
+mkdir -p "$d/tiny" "$d/tinyl"
+ctl render --ring "$d/ring.conf" $OPTS --angles "$T/tiny" --out "$d/tiny/%d.exr" 2> "$d/tiny.err" ||
+	fail "tiny yaws on the ring: $(cat "$d/tiny.err")"
+ctl render --local --nodes 4 --volume "$T/ml.nrrd" $OPTS --angles "$T/tiny" \
+	--out "$d/tinyl/%d.exr" 2> /dev/null || fail "tiny yaws, --local"
+same=0
+for i in 0 1 2 3 4 5 6 7; do cmp -s "$d/tiny/$i.exr" "$d/tinyl/$i.exr" && same=$((same + 1)); done
+alive=0
+for f in "$d"/n*.pid; do kill -0 "$(cat "$f")" 2> /dev/null && alive=$((alive + 1)); done
+[ $same -eq 8 ] && [ $alive -eq 4 ] && ok "yaws 1e-30, 1e-300, denormals, -0: 8 frames as --local, 4 nodes alive" ||
+	fail "tiny yaws: $same of 8 frames as --local, $alive nodes alive"
+
 # --- angles from a pipe, with pauses: every line a frame, in order
 mkdir -p "$d/pipe"
 ( for a in "0 10" "40 10" "80 -10" "120 30"; do echo "$a"; sleep 0.3; done ) |

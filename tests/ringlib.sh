@@ -2,8 +2,9 @@
 # (sourced).  The caller defines ALIGND and ALIGNCTL, and either calls
 # ring_harness or defines T (a scratch directory), PIDS (every daemon
 # started, for its exit trap) and fail itself.  Optional:
-# RING_KEY (a key file: the ring is keyed, and so is its ring file) and
-# RING_EXTRA (more alignd.conf lines for every node).
+# RING_KEY (a key file: the ring is keyed, and so is its ring file),
+# RING_EXTRA (more alignd.conf lines for every node) and RING_TMPFS (a size:
+# each node's data-dir is a tmpfs of that size, unmounted on exit; root only).
 
 # ring_harness NAME [SECONDS]: the scratch directory $T, PIDS and FAILS; an
 # exit trap that stops every daemon (SIGCONT first, in case one is stopped)
@@ -21,10 +22,28 @@ ring_harness() {
 	ctl() { timeout "$CTL_SECONDS" "$ALIGNCTL" "$@"; }
 }
 
+# Under AddressSanitizer (make check) freed memory is held in quarantine;
+# keep it small so that VmRSS shows what a daemon really holds.
+ASAN_OPTIONS=quarantine_size_mb=4${ASAN_OPTIONS:+:$ASAN_OPTIONS}
+export ASAN_OPTIONS
+# rss PID: its VmRSS in kB; pid_of NAME I: node I of ring NAME.
+rss() { awk '/^VmRSS/ {print $2}' "/proc/$1/status" 2>/dev/null || echo 0; }
+pid_of() { cat "$T/$1/n$2.pid"; }
+
+# wait_ring NAME: until status answers, into $T/NAME/status (up to 10 s).
+wait_ring() {
+	i=0
+	until ctl status --ring "$T/$1/ring.conf" --timeout 2 > "$T/$1/status" 2>&1 || [ $i -ge 50 ]; do
+		sleep 0.2; i=$((i + 1))
+	done
+	[ $i -lt 50 ]
+}
+
 ring_cleanup() {
 	for p in $PIDS; do kill "$p" 2>/dev/null; kill -CONT "$p" 2>/dev/null; done
 	sleep 0.2
 	for p in $PIDS; do kill -9 "$p" 2>/dev/null; done
+	for m in ${MOUNTS:-}; do umount "$m" 2>/dev/null; done
 	if [ "$FAILS" -eq 0 ]; then rm -rf "$T"; else echo "logs kept in $T"; fi
 }
 
@@ -37,12 +56,17 @@ start_ring() {
 	while [ $attempt -lt 6 ]; do
 		attempt=$((attempt + 1))
 		d=$T/$name
+		[ -n "${RING_TMPFS:-}" ] && for m in "$d"/n*/; do umount "$m" 2>/dev/null; done
 		rm -rf "$d"
 		mkdir -p "$d"
 		base=$(( ( $(od -An -N2 -tu2 /dev/urandom) % 30000 ) + 20000 ))
 		i=0
 		while [ $i -lt "$p" ]; do
 			mkdir -p "$d/n$i"
+			if [ -n "${RING_TMPFS:-}" ]; then
+				mount -t tmpfs -o size="$RING_TMPFS",mode=700 tmpfs "$d/n$i" || return 1
+				MOUNTS="${MOUNTS:-} $d/n$i"
+			fi
 			{
 				echo "listen 127.0.0.1:0"
 				echo "data-dir $d/n$i"
@@ -95,6 +119,15 @@ start_ring() {
 	done
 	fail "ring $name of $p did not come up"
 	return 1
+}
+
+# unmount_ring NAME: its tmpfs data-dirs (after stop_ring).
+unmount_ring() {
+	for f in "$T/$1"/n*.pid; do
+		k=0
+		while kill -0 "$(cat "$f")" 2>/dev/null && [ $k -lt 50 ]; do sleep 0.1; k=$((k + 1)); done
+	done
+	for m in "$T/$1"/n*/; do umount "$m" 2>/dev/null; done
 }
 
 stop_ring() {
