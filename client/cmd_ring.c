@@ -286,6 +286,8 @@ int cmd_status(int argc, char **argv)
 			printf("volume %ux%ux%u, slots %u..%u (%u owned, %u held), yaw %g (sector %d)",
 			       n.nx, n.ny, n.nz, n.owned_first, n.owned_first + n.owned - 1, n.owned,
 			       n.held, n.yaw, n.sector);
+		else if (!n.store && !n.volume)
+			printf("no volume, none saved (submit one)");
 		else
 			printf("no volume");
 		if (n.volume)

@@ -7,7 +7,8 @@
 # the old volume, after a restart too; a complete submit then switches
 # every node.  A stream is bound to the volume it began on: another
 # client's submit ends it with an error.  Frames past max-frame-pixels are
-# refused, and a big frame's memory goes when its client does.  Every wait
+# refused, and a big frame's memory goes with it.  A node whose state file
+# was deleted is named, with what to do.  Every wait
 # is bounded and every daemon is killed (and tmpfs unmounted) on exit.
 #
 # env: ALIGNCTL, ALIGND (absolute paths to the binaries)
@@ -165,6 +166,20 @@ after=$(rss "$p0")
 	holds "$A" a afterbig &&
 	ok "1024x1024 frames (16 MB each): the entry's VmRSS $before -> $idle kB with the client idle, $after kB once it left" ||
 	fail "big frames: VmRSS $before -> $idle -> $after kB; $(cat "$d/frames.err" "$d/h_afterbig.err")"
+
+# --- a node whose state file was deleted: named, with what to do
+rm "$d/n1/alignd.volume"
+kill -9 "$(pid_of s 1)"
+sleep 0.2
+restart_node s 1
+wait_ring s
+echo 10 | ctl render --ring "$d/ring.conf" $OPTS --out "$d/y%d.exr" 2> "$d/nostate.err"
+printf '10\n' | ctl align --ring "$d/ring.conf" --angles - > /dev/null 2> "$d/nostate2.err"
+grep -q '^node 1: no volume, none saved (submit one)' "$d/status" &&
+	grep -q 'node 1 holds no volume and none is saved in .*n1 (no alignd.volume): submit one' "$d/nostate.err" &&
+	grep -q 'node 1 holds no volume and none is saved' "$d/nostate2.err" &&
+	ok "a deleted state file: $(cut -c1-160 "$d/nostate.err")" ||
+	fail "deleted state file: $(cat "$d/status" "$d/nostate.err" "$d/nostate2.err")"
 
 stop_ring s
 [ -n "$RING_TMPFS" ] && unmount_ring s
