@@ -308,8 +308,8 @@ static int open_hello(ringclient *c, const ring_list *r, int which, int timeout_
 		return -1;
 	}
 	if (m.type == ALIGN_MSG_AUTH)
-		return fail(c, "authentication failed: the ring requires the cluster key "
-		               "(--key FILE, or a 'key FILE' line in the ring file)");
+		return fail(c, "authentication failed: the ring requires a key (its client "
+		               "key: --key FILE, or a 'key FILE' line in the ring file)");
 	if (m.type != ALIGN_MSG_HELLO || m.u.hello.role != ALIGN_ROLE_NODE)
 		return fail(c, "did not answer HELLO");
 	if (m.u.hello.nodes != r->n || m.u.hello.index != c->node) {

@@ -2,7 +2,7 @@
  * The libuv transport under the node (net.h): a client listener, a ring
  * listener for the left neighbour, a connection to the right neighbour that
  * is retried with backoff until it stays up, and the node_io the node sends
- * through.  Peers prove the cluster key (net_guard.c) and ring peers who
+ * through.  Peers prove their role's key (net_guard.c) and ring peers who
  * they are with HELLO (index and ring id) before the node hears anything
  * from them.
  *

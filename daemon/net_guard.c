@@ -181,7 +181,7 @@ int net__guard_frame(conn *c, const align_msg *m)
 	}
 	if (m->type != ALIGN_MSG_AUTH) {
 		char t[120];
-		snprintf(t, sizeof t, "this ring requires the cluster key (got %s, not AUTH)",
+		snprintf(t, sizeof t, "this ring requires a key (got %s, not AUTH)",
 		         align_msg_name(m->type));
 		auth_failed(c, t);
 		return 1;
@@ -361,7 +361,8 @@ void net_check_exposure(const conf *c, const align_auth_key *key, int say)
 {
 	if (key) {
 		if (say)
-			log_info("peers and clients must prove the cluster key (%s)", c->key_file);
+			log_info("ring peers must prove the node key and clients the client key, "
+			         "both from %s", c->key_file);
 		return;
 	}
 	struct sockaddr_storage ss;

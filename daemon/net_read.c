@@ -96,6 +96,8 @@ static void on_frame(conn *c, const align_wire_frame *f)
 		if (!c->linked) {
 			if (m.type == ALIGN_MSG_ERROR) {
 				log_warnx("right neighbour %s refused us: %s", c->peer, m.u.error.text);
+				if (n->backoff < 2000)
+					n->backoff *= 2; /* e.g. it still has a live link: wait for it */
 				net__close(c, NULL);
 			} else if (!hello_ok(c, &m, (q + 1) % p, why, sizeof why)) {
 				net__refuse(c, ALIGN_EAUTH, why);

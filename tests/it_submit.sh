@@ -109,6 +109,16 @@ if [ -n "$RING_TMPFS" ]; then
 	[ $rc -ne 0 ] && grep -q 'node 0: cannot save the new volume.*No space left on device' "$d/full.err" &&
 		holds "$A" a full && ok "data-dir full: refused ($(cut -c1-120 "$d/full.err")); A served" ||
 		fail "full data-dir: rc $rc: $(cat "$d/full.err" "$d/status")"
+	# Room on every node but node 2: it fails as the ring prepares, and
+	# every node keeps A.
+	ctl phantom --kind sphere --size 96 --out "$T/d.nrrd" > /dev/null || fail "phantom d"
+	head -c 700000 /dev/zero > "$d/n2/junk"
+	ctl submit --ring "$d/ring.conf" --volume "$T/d.nrrd" $SOPTS > /dev/null 2> "$d/full2.err"
+	rc=$?
+	rm -f "$d/n2/junk"
+	[ $rc -ne 0 ] && grep -q 'node 2: cannot save the new volume.*No space left on device' "$d/full2.err" &&
+		holds "$A" a full2 && ok "node 2's data-dir full: refused ($(cut -c1-110 "$d/full2.err")); A served" ||
+		fail "node 2 full: rc $rc: $(cat "$d/full2.err" "$d/status")"
 	kill -TERM "$(pid_of s 1)"
 	i=0
 	while kill -0 "$(pid_of s 1)" 2> /dev/null && [ $i -lt 30 ]; do sleep 0.1; i=$((i + 1)); done
