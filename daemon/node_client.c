@@ -272,11 +272,13 @@ void node__origin_report(node *n, const align_msg *r)
 		return;
 	}
 	if (r->u.report.code < 0) {
-		align_node_report rec = {.index = n->q, .flags = ALIGN_NODE_VOLUME};
+		align_node_report rec = {.index = n->q, .flags = ALIGN_NODE_VOLUME}, one;
 		for (uint32_t j = 0; j < r->u.report.count; j++) {
-			align_wire_record_get(r->u.report.records + j * ALIGN_WIRE_RECORD, &rec);
-			if (rec.code < 0)
+			align_wire_record_get(r->u.report.records + j * ALIGN_WIRE_RECORD, &one);
+			if (one.code < 0) {
+				rec = one;
 				break;
+			}
 		}
 		char t[ALIGN_WIRE_TEXT_MAX + 1];
 		if (!(rec.flags & ALIGN_NODE_VOLUME))

@@ -57,7 +57,8 @@ ms() { date +%s%3N; }
 # client key only.
 head -c 32 /dev/urandom > "$T/key" && chmod 600 "$T/key"
 "$ALIGNCTL" client-key --key "$T/key" --out "$T/client.key" || fail "client-key"
-echo "key $T/client.key" > "$T/ring.conf"
+mkdir -p "$T/h"
+echo "key $T/client.key" > "$T/h/ring.conf"
 for i in 0 1 2 3; do
 	mkdir -p "$T/n$i"
 	{
@@ -69,7 +70,7 @@ for i in 0 1 2 3; do
 		echo "log-level debug"
 		for j in 0 1 2 3; do echo "node $(addr_of n$j):7170"; done
 	} > "$T/n$i.conf"
-	echo "$(addr_of n$i):7070" >> "$T/ring.conf"
+	echo "$(addr_of n$i):7070" >> "$T/h/ring.conf"
 done
 # start I: node I's daemon on its host.
 start() {
@@ -78,15 +79,10 @@ start() {
 	echo $! > "$T/n$1.pid"
 }
 # up: until the whole ring answers status (up to 20 s).
-up() {
-	k=0
-	until cctl status --ring "$T/ring.conf" --timeout 2 > "$T/status" 2>&1 || [ $k -ge 40 ]; do
-		sleep 0.5; k=$((k + 1))
-	done
-	[ $k -lt 40 ]
-}
+RING_CTL=cctl
+up() { wait_ring h 100; }
 for i in 0 1 2 3; do start $i; done
-up || { fail "the ring of $P hosts did not come up: $(cat "$T/status")"; exit 1; }
+up || { fail "the ring of $P hosts did not come up: $(cat "$T/h/status")"; exit 1; }
 ok "a ring of $P hosts, $(addr_of n0) to $(addr_of n3), 1 Gbit/s links, keyed"
 
 "$ALIGNCTL" phantom --kind marschner-lobb --size 40 --out "$T/ml.nrrd" > /dev/null || fail "phantom"
@@ -103,7 +99,7 @@ again() {
 	an=$1
 	shift
 	mkdir -p "$T/$an"
-	cctl render --ring "$T/ring.conf" $OPTS --angles "$T/angles" --out "$T/$an/%d.exr" "$@" \
+	cctl render --ring "$T/h/ring.conf" $OPTS --angles "$T/angles" --out "$T/$an/%d.exr" "$@" \
 		2> "$T/$an.err" || return 1
 	for f in "$T/local"/*.exr; do cmp -s "$f" "$T/$an/$(basename "$f")" || return 1; done
 }
@@ -111,8 +107,8 @@ again() {
 again first --volume "$T/ml.nrrd" &&
 	ok "submitted from the client's host: frames bit-identical to render --local" ||
 	fail "first render: $(cat "$T/first.err")"
-grep -v '^key' "$T/ring.conf" > "$T/nokey.conf"
-cctl status --ring "$T/nokey.conf" --timeout 5 > /dev/null 2> "$T/nokey.err" && fail "no key, served" ||
+grep -v '^key' "$T/h/ring.conf" > "$T/h/nokey.conf"
+cctl status --ring "$T/h/nokey.conf" --timeout 5 > /dev/null 2> "$T/nokey.err" && fail "no key, served" ||
 	{ grep -q 'authentication failed' "$T/nokey.err" && ok "off loopback the key is required" ||
 		fail "without a key: $(cat "$T/nokey.err")"; }
 
@@ -124,7 +120,7 @@ sever() {
 	shift
 	mkdir -p "$T/$cn"
 	( k=0; while [ $k -lt 30 ]; do echo "$((k * 7)) 10"; sleep 0.3; k=$((k + 1)); done ) |
-		ip netns exec "${NS}c" timeout 30 "$ALIGNCTL" render --ring "$T/ring.conf" $OPTS \
+		ip netns exec "${NS}c" timeout 30 "$ALIGNCTL" render --ring "$T/h/ring.conf" $OPTS \
 		--angles - --out "$T/$cn/%d.exr" 2> "$T/$cn.err" &
 	cpid=$!
 	sleep 1.5
@@ -142,7 +138,7 @@ sever() {
 	t0=$(ms)
 	up && again "$cn.back" &&
 		ok "links of $* up: the ring renders again in $(( $(ms) - t0 )) ms, frames identical, no upload" ||
-		fail "after the links of $* came back: $(cat "$T/status" "$T/$cn.back.err")"
+		fail "after the links of $* came back: $(cat "$T/h/status" "$T/$cn.back.err")"
 }
 sever down n2
 sever isolated n1 n3
@@ -153,7 +149,7 @@ k=0
 while kill -0 "$(cat "$T/n3.pid")" 2> /dev/null && [ $k -lt 50 ]; do sleep 0.1; k=$((k + 1)); done
 start 3
 up && again restarted && ok "node 3's daemon restarted: frames identical, no upload" ||
-	fail "after the restart: $(cat "$T/status" "$T/restarted.err")"
+	fail "after the restart: $(cat "$T/h/status" "$T/restarted.err")"
 
 # --- a stranger on its own host: 100 idle and 100 slow handshakes on each
 # of node 1's ports, dialled again whenever dropped, while node 1 serves a
@@ -175,14 +171,14 @@ sleep 0.3
 start 1
 up && again reattacked --node 1 &&
 	ok "node 1 killed and restarted under the attack: it rejoins, frames identical" ||
-	fail "restart under attack: $(cat "$T/status" "$T/reattacked.err")"
+	fail "restart under attack: $(cat "$T/h/status" "$T/reattacked.err")"
 for p in $apids; do wait "$p"; done
 grep -q 'dropped [0-9]* connections still in their handshake' "$T/n1.log" &&
 	ok "the stranger's handshakes were dropped: $(cut -c1-60 "$T/idle.7070.out")" ||
 	fail "no handshake dropped: $(cat "$T"/*.out)"
 
 # --- the client's key opens no ring link
-out=$(ip netns exec "${NS}c" timeout 10 "$ALIGNCTL" probe --case ringhello --ring "$T/ring.conf" \
+out=$(ip netns exec "${NS}c" timeout 10 "$ALIGNCTL" probe --case ringhello --ring "$T/h/ring.conf" \
 	--node 2 --to "$(addr_of n2):7170")
 case "$out" in "refused: "*"wrong key (the ring port takes the nodes' key"*)
 	ok "the client's key on a ring port: $out" ;;

@@ -30,13 +30,15 @@ export ASAN_OPTIONS
 rss() { awk '/^VmRSS/ {print $2}' "/proc/$1/status" 2>/dev/null || echo 0; }
 pid_of() { cat "$T/$1/n$2.pid"; }
 
-# wait_ring NAME: until status answers, into $T/NAME/status (up to 10 s).
+# wait_ring NAME [TRIES]: until status answers, into $T/NAME/status (TRIES
+# times 0.2 s, default 50: 10 s), through $RING_CTL (default ctl).
 wait_ring() {
 	i=0
-	until ctl status --ring "$T/$1/ring.conf" --timeout 2 > "$T/$1/status" 2>&1 || [ $i -ge 50 ]; do
+	until ${RING_CTL:-ctl} status --ring "$T/$1/ring.conf" --timeout 2 > "$T/$1/status" 2>&1 ||
+		[ $i -ge "${2:-50}" ]; do
 		sleep 0.2; i=$((i + 1))
 	done
-	[ $i -lt 50 ]
+	[ $i -lt "${2:-50}" ]
 }
 
 ring_cleanup() {
