@@ -35,6 +35,7 @@ static void render_usage(FILE *f)
 	  "                       stored (oblique ones need it)\n"
 	  "  --raw NX,NY,NZ,TYPE[,big]   dimensions and type of a raw volume\n"
 	  "  --spacing SX,SY,SZ   voxel spacing, overriding the file's\n"
+	  "  --max-volume BYTES   most memory the volume may take (K, M, G; default 1G)\n"
 	  "  --angles FILE|-      the angle stream (default -: standard input, read as it arrives)\n"
 	  "  --tf FILE            transfer function: 'value r g b a' lines, or a ParaView preset\n"
 	  "                       (JSON with RGBPoints and Points; see alignctl(1)); default:\n"
@@ -72,7 +73,7 @@ static void render_usage(FILE *f)
 static const char *const valued[] = {
 	"volume", "raw", "spacing", "angles", "tf", "sampling", "samples", "classify", "mode",
 	"light", "shading", "ert", "opacity-unit", "skip", "size", "zoom", "background", "nodes", "partition",
-	"exr-compression", "out", NULL,
+	"exr-compression", "out", "max-volume", NULL,
 };
 
 static int is_valued(const char *k)
@@ -99,8 +100,7 @@ static int run(scene *s)
 	align_frame *f = NULL;
 	frameout fo = {.q = NULL};
 	FILE *in = NULL;
-	char *line = NULL;
-	size_t cap = 0;
+	char line[ALIGN_ANGLE_LINE_MAX + 2];
 	if (!tf)
 		goto out;
 	int e = align_renderer_create(&r, v, s->nodes, s->partition, tf, &s->opts);
@@ -130,18 +130,22 @@ static int run(scene *s)
 	}
 	int tty = isatty(2) && !s->stats, bad = 0;
 	unsigned long frame = 0, lineno = 0;
-	ssize_t got;
+	size_t got;
+	int more;
 	rc = CLI_OK;
 	for (;;) {
+		/* Signals come in only while waiting for a line (stop.h). */
 		stop_wait_begin();
-		got = stop_signal() ? -1 : getline(&line, &cap, in);
+		more = stop_signal() ? 0 : cli_read_line(in, line, sizeof line, &got);
 		stop_wait_end();
-		if (got < 0)
+		if (!more)
 			break;
 		lineno++;
 		align_view_angles va;
 		align_error err = {0, ""};
-		int k = align_angles_parse_line(line, &va, &err);
+		int k = more < 0 ? ALIGN_ELIMIT : align_angles_parse_buf(line, got, &va, &err);
+		if (k == ALIGN_ELIMIT)
+			snprintf(err.msg, sizeof err.msg, "line longer than %d bytes", ALIGN_ANGLE_LINE_MAX);
 		if (k < 0) {
 			cli_error("%s:%lu: %s", s->angles, lineno, err.msg);
 			bad = 1;
@@ -179,7 +183,6 @@ out:;
 	align_error cerr = {0, ""};
 	if (frameout_close(&fo, &cerr) != 0 && rc != CLI_USAGE)
 		rc = CLI_FAIL; /* said by cli_report */
-	free(line);
 	if (in && in != stdin)
 		fclose(in);
 	align_frame_destroy(f);

@@ -13,10 +13,16 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <unistd.h>
+#include "cli.h"
 #include "ringclient.h"
 
 int ring_load(const char *path, ring_list *r, char *err, size_t len)
 {
+	const char *kind = cli_not_regular(path);
+	if (kind) {
+		snprintf(err, len, "%s is %s, not a regular file", path, kind);
+		return -1;
+	}
 	FILE *f = fopen(path, "r");
 	if (!f) {
 		snprintf(err, len, "%s: %s", path, strerror(errno));
@@ -234,7 +240,88 @@ static int authenticate(ringclient *c, const align_auth_key *key)
 	return 0;
 }
 
-static int open_hello(ringclient *c, const ring_list *r, int which, int timeout_ms);
+int rc_connect(ringclient *c, const char *addr, const align_auth_key *key, unsigned node,
+               int timeout_ms)
+{
+	memset(c, 0, sizeof *c);
+	c->fd = -1;
+	c->timeout_ms = timeout_ms;
+	c->node = node;
+	snprintf(c->addr, sizeof c->addr, "%s", addr);
+	if (align_wire_decoder_create(&c->dec, ALIGN_WIRE_MAX) != 0) {
+		snprintf(c->err, sizeof c->err, "out of memory");
+		return -1;
+	}
+	if ((c->fd = dial(addr, timeout_ms, c->err, sizeof c->err)) < 0)
+		return -1;
+	return key ? authenticate(c, key) : 0;
+}
+
+/* What a client proves: the client key of the ring file's key (a cluster
+ * key or a client key file); 0, 1 without a key, or -1 with err set. */
+static int client_key(const ring_list *r, align_auth_key *key, char *err, size_t len)
+{
+	if (!r->key[0])
+		return 1;
+	align_auth_key file;
+	align_error e = {0, ""};
+	int rc = align_auth_key_load(&file, r->key, &e);
+	if (rc == 0)
+		rc = align_auth_key_for(key, &file, ALIGN_KEY_CLIENT, &e);
+	memset(&file, 0, sizeof file);
+	if (rc)
+		snprintf(err, len, "%s", e.msg);
+	return rc ? -1 : 0;
+}
+
+static int open_hello(ringclient *c, const ring_list *r, int which, int timeout_ms)
+{
+	memset(c, 0, sizeof *c);
+	c->fd = -1;
+	if (which >= (int)r->n) {
+		snprintf(c->err, sizeof c->err, "node %d: the ring file lists %u nodes", which, r->n);
+		return -1;
+	}
+	align_auth_key key;
+	int keyed = client_key(r, &key, c->err, sizeof c->err);
+	if (keyed < 0)
+		return -1;
+	int rc = -1;
+	/* The first node that answers, unless told which. */
+	for (unsigned i = which < 0 ? 0 : (unsigned)which; i < r->n; i++) {
+		rc = rc_connect(c, r->addr[i], keyed == 0 ? &key : NULL, i, timeout_ms);
+		if (rc == 0 || c->fd >= 0 || which >= 0 || i + 1 == r->n)
+			break;
+		align_wire_decoder_destroy(c->dec);
+	}
+	memset(&key, 0, sizeof key);
+	if (rc)
+		return -1;
+	align_msg h = {.type = ALIGN_MSG_HELLO};
+	h.u.hello.role = ALIGN_ROLE_CLIENT;
+	snprintf(h.u.hello.name, sizeof h.u.hello.name, "alignctl %s", align_version());
+	align_msg m;
+	if (rc_send(c, &h) || rc_recv(c, &m, -1))
+		return -1;
+	if (m.type == ALIGN_MSG_ERROR) {
+		snprintf(c->err, sizeof c->err, "node %u (%s): %s", c->node, c->addr, m.u.error.text);
+		return -1;
+	}
+	if (m.type == ALIGN_MSG_AUTH)
+		return fail(c, "authentication failed: the ring requires a key (its client "
+		               "key: --key FILE, or a 'key FILE' line in the ring file)");
+	if (m.type != ALIGN_MSG_HELLO || m.u.hello.role != ALIGN_ROLE_NODE)
+		return fail(c, "did not answer HELLO");
+	if (m.u.hello.nodes != r->n || m.u.hello.index != c->node) {
+		char t[160];
+		snprintf(t, sizeof t, "says it is node %u of %u, the ring file says %u of %u",
+		         m.u.hello.index, m.u.hello.nodes, c->node, r->n);
+		return fail(c, t);
+	}
+	c->nodes = m.u.hello.nodes;
+	c->ring = m.u.hello.ring;
+	return 0;
+}
 
 int rc_open(ringclient *c, const ring_list *r, int which, int timeout_ms)
 {
@@ -247,71 +334,6 @@ int rc_open(ringclient *c, const ring_list *r, int which, int timeout_ms)
 		c->dec = NULL;
 	}
 	return rc;
-}
-
-static int open_hello(ringclient *c, const ring_list *r, int which, int timeout_ms)
-{
-	memset(c, 0, sizeof *c);
-	c->fd = -1;
-	c->timeout_ms = timeout_ms;
-	if (which >= (int)r->n) {
-		snprintf(c->err, sizeof c->err, "node %d: the ring file lists %u nodes", which, r->n);
-		return -1;
-	}
-	if (align_wire_decoder_create(&c->dec, ALIGN_WIRE_MAX) != 0) {
-		snprintf(c->err, sizeof c->err, "out of memory");
-		return -1;
-	}
-	char why[512] = "";
-	for (unsigned i = which < 0 ? 0 : (unsigned)which; i < r->n; i++) {
-		c->fd = dial(r->addr[i], timeout_ms, why, sizeof why);
-		if (c->fd >= 0) {
-			c->node = i;
-			snprintf(c->addr, sizeof c->addr, "%s", r->addr[i]);
-			break;
-		}
-		if (which >= 0)
-			break;
-	}
-	if (c->fd < 0) {
-		snprintf(c->err, sizeof c->err, "%s", why);
-		return -1;
-	}
-	if (r->key[0]) {
-		align_auth_key key;
-		align_error e = {0, ""};
-		int rc = align_auth_key_load(&key, r->key, &e);
-		if (rc == 0)
-			rc = authenticate(c, &key);
-		else
-			snprintf(c->err, sizeof c->err, "%s", e.msg);
-		memset(&key, 0, sizeof key);
-		if (rc)
-			return -1;
-	}
-	align_msg h = {.type = ALIGN_MSG_HELLO};
-	h.u.hello.role = ALIGN_ROLE_CLIENT;
-	snprintf(h.u.hello.name, sizeof h.u.hello.name, "alignctl %s", align_version());
-	align_msg m;
-	if (rc_send(c, &h) || rc_recv(c, &m, -1))
-		return -1;
-	if (m.type == ALIGN_MSG_ERROR) {
-		snprintf(c->err, sizeof c->err, "node %u (%s): %s", c->node, c->addr, m.u.error.text);
-		return -1;
-	}
-	if (m.type == ALIGN_MSG_AUTH)
-		return fail(c, "authentication failed: the ring requires the cluster key "
-		               "(--key FILE, or a 'key FILE' line in the ring file)");
-	if (m.type != ALIGN_MSG_HELLO || m.u.hello.role != ALIGN_ROLE_NODE)
-		return fail(c, "did not answer HELLO");
-	if (m.u.hello.nodes != r->n || m.u.hello.index != c->node) {
-		char t[160];
-		snprintf(t, sizeof t, "says it is node %u of %u, the ring file says %u of %u",
-		         m.u.hello.index, m.u.hello.nodes, c->node, r->n);
-		return fail(c, t);
-	}
-	c->nodes = m.u.hello.nodes;
-	return 0;
 }
 
 void rc_close(ringclient *c)

@@ -150,6 +150,9 @@ int main(int argc, char **argv)
 	align_error e = {0, ""};
 	if (c.key_path[0] && align_auth_key_load(&key, c.key_path, &e) != 0)
 		fatalx("%s:%u: %s", file, c.key_line, e.msg);
+	if (c.key_path[0] && key.role != ALIGN_KEY_CLUSTER)
+		fatalx("%s:%u: %s is a client key: a node needs the cluster key it was made from",
+		       file, c.key_line, c.key_file);
 	net_check_exposure(&c, c.key_file[0] ? &key : NULL, 0);
 	if (check) {
 		fprintf(stderr, "configuration OK: node %d of %u, ring %s, clients on %s, %s%s\n",

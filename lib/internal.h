@@ -34,6 +34,8 @@ int align__sigma(int sector);
 /* plan.c: state j of a plan (sector returned, pattern out), volume extents. */
 int align__plan_state(const align_plan *p, size_t j, const int32_t **pattern);
 void align__plan_dims(const align_plan *p, size_t *nx, size_t *nz);
+/* The yaw a plan ends at, and whether in the x-major frame (ALIGN_TO_ALT). */
+void align__plan_end(const align_plan *p, double *yaw, int *alt);
 
 /* layout.c: the groups of consecutive slots PU q holds, and where each starts
  * (mod n).  Group g's column c holds slot start + c. */
@@ -114,6 +116,16 @@ int align__volume_size(size_t nx, size_t ny, size_t nz, int type,
                        size_t *bytes, align_error *err);
 
 /* ---- byte sources, gzip, raw data (rawio.c) ---- */
+
+/*
+ * fopen(path, "rb") of a regular file only: a FIFO, a device or a
+ * directory is refused (ALIGN_EUNSUPPORTED, naming what it is) without
+ * blocking or reading from it, so that /dev/zero cannot fill memory and a
+ * FIFO without a writer cannot hang the caller.  NULL with *rc and *err
+ * set on failure; what names the file in messages.
+ */
+FILE *align__fopen_regular(const char *path, const char *what, int *rc,
+                           align_error *err);
 
 /* Where voxel data come from: a memory buffer or an open file. */
 typedef struct align__src {

@@ -672,6 +672,13 @@ static int decode(const hdr *h, align__src *s, const align_nrrd_opts *o, void *d
 		if ((rc = align__src_read(s, dst, h->bytes, &got, err)) == 0 && got < h->bytes)
 			rc = align__fail(err, ALIGN_ETRUNCATED, "%s: expected %zu bytes, got %zu",
 			                 s->what, h->bytes, got);
+		else if (rc == 0 && !h->tail && s->known && s->left) {
+			/* As for raw files: more data than the sizes say is a wrong header. */
+			const size_t *d = h->size + (h->dim - 3);
+			rc = align__fail(err, ALIGN_EFORMAT, "%s: %llu bytes past the %zu that sizes "
+			                 "%zux%zux%zu need", s->what, (unsigned long long)s->left,
+			                 h->bytes, d[0], d[1], d[2]);
+		}
 		return rc;
 	}
 }
@@ -686,7 +693,12 @@ static int read_data(hdr *h, align__src *s, const align_nrrd_opts *o,
 	align_volume *v = NULL;
 	unsigned char *buf = NULL; /* the file's samples, when they convert */
 	int rc, text = h->enc == ENC_ASCII;
+	size_t held = h->count * align_type_size(h->type), max = o && o->max_bytes ? o->max_bytes : SIZE_MAX;
 
+	if (held > max || h->bytes > max)
+		return align__fail(err, ALIGN_ELIMIT, "sizes %zux%zux%zu need %zu bytes, more than "
+		                   "the %zu allowed", d[0], d[1], d[2], held > h->bytes ? held : h->bytes,
+		                   max);
 	if ((rc = align__src_skip_lines(s, h->line_skip, err)) != 0 ||
 	    (rc = check_room(h, s, err)) != 0 ||
 	    (rc = align__volume_new(&v, d[0], d[1], d[2], h->type, err)) != 0)
@@ -744,11 +756,11 @@ static int read_nrrd(char *text, size_t len, align__src *attached,
                      const char *dir, size_t dlen, const align_nrrd_opts *o,
                      align_volume **out, align_error *err)
 {
-	static const align_nrrd_opts none = {0, NULL, NULL};
+	static const align_nrrd_opts none = {0, NULL, NULL, 0};
 	hdr h;
 	int rc = parse_header(text, len, (o = o ? o : &none)->flags, &h, err);
 	const char *name = h.val[F_DATAFILE];
-	char *path, b[128], what[96];
+	char *path, what[96];
 	FILE *f;
 
 	if (!rc && h.enc == ENC_BZIP2 && !o->bzip2)
@@ -765,10 +777,7 @@ static int read_nrrd(char *text, size_t len, align__src *attached,
 	else if (!(path = join(dir, dlen, name)))
 		rc = align__fail(err, ALIGN_ENOMEM, "out of memory");
 	else {
-		if (!(f = fopen(path, "rb"))) {
-			rc = align__fail(err, ALIGN_EIO, "data file '%.120s': %s", path,
-			                 align__syserr(errno, b, sizeof b));
-		} else {
+		if ((f = align__fopen_regular(path, "data file", &rc, err)) != NULL) {
 			align__src s;
 			snprintf(what, sizeof what, "data file '%.80s'", name);
 			align__src_file(&s, f, what);
@@ -817,6 +826,13 @@ int align_nrrd_read(const char *path, align_volume **out, align_error *err)
 	return align_nrrd_read_opts(path, NULL, out, err);
 }
 
+int align_nrrd_read_max(const char *path, size_t max_bytes, align_volume **out,
+                        align_error *err)
+{
+	align_nrrd_opts o = {0, NULL, NULL, max_bytes};
+	return align_nrrd_read_opts(path, &o, out, err);
+}
+
 int align_nrrd_read_opts(const char *path, const align_nrrd_opts *opts,
                          align_volume **out, align_error *err)
 {
@@ -829,9 +845,8 @@ int align_nrrd_read_opts(const char *path, const align_nrrd_opts *opts,
 	if (!path || !out)
 		return align__fail(err, ALIGN_EINVAL, "nrrd: NULL %s",
 		                   path ? "output" : "path");
-	if (!(f = fopen(path, "rb")))
-		return align__fail(err, ALIGN_EIO, "cannot open '%.160s': %s", path,
-		                   align__syserr(errno, b, sizeof b));
+	if (!(f = align__fopen_regular(path, "NRRD file", &rc, err)))
+		return rc;
 	/* Read until the blank line that ends the header, then go back to it. */
 	for (;;) {
 		if (len == cap) {

@@ -115,7 +115,7 @@ static void test_ignore_orientation(void **state)
 	(void)state;
 	align_volume *p = plain_volume();
 	const int flip[3] = {0, 1, 0};
-	const align_nrrd_opts ign = {ALIGN_IGNORE_ORIENTATION, NULL, NULL};
+	const align_nrrd_opts ign = {ALIGN_IGNORE_ORIENTATION, NULL, NULL, 0};
 	size_t len;
 	char note[256];
 
@@ -148,7 +148,7 @@ static void test_oblique(void **state)
 {
 	(void)state;
 	static const unsigned char d8[8] = {1, 2, 3, 4, 5, 6, 7, 8};
-	const align_nrrd_opts ign = {ALIGN_IGNORE_ORIENTATION, NULL, NULL};
+	const align_nrrd_opts ign = {ALIGN_IGNORE_ORIENTATION, NULL, NULL, 0};
 	static const struct {
 		const char *dirs;
 		int rc;
@@ -426,7 +426,7 @@ static void test_decoder(void **state)
 {
 	(void)state;
 	int calls = 0;
-	const align_nrrd_opts bz = {0, copy_decoder, &calls};
+	const align_nrrd_opts bz = {0, copy_decoder, &calls, 0};
 	static const unsigned char d[10] = {9, 9, 1, 2, 3, 4, 5, 6, 7, 8};
 	size_t n;
 

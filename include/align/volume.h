@@ -165,7 +165,10 @@ ALIGN_EXTERN int align_volume_orient(align_volume *v, const double dir[9],
  * blanks or commas, whole numbers in range for integer types, the first
  * sizes' worth taken; bzip2 (bz2) only through align_nrrd_opts.bzip2,
  * which alignctl provides (libalign links no bzip2).  hex and zrl are
- * refused.  Data past what sizes need is ignored in raw and ascii files.
+ * refused.  Raw data past what sizes need are rejected (use byte skip -1
+ * for data at the end of a longer file); in ascii files they are ignored.
+ * The header file and a data file must be regular files: a FIFO or a
+ * device is refused without being opened for reading.
  *
  * Spacing and orientation (see "Orientation" above): "spacings" give the
  * spacing ("nan" means 1; the sign is dropped), voxels in stored order.
@@ -239,10 +242,16 @@ typedef struct align_nrrd_opts {
 	unsigned flags;            /* 0 or ALIGN_IGNORE_ORIENTATION */
 	align_nrrd_decoder *bzip2; /* NULL: bzip2 is ALIGN_EUNSUPPORTED */
 	void *ctx;
+	size_t max_bytes;          /* > 0: refuse, before allocating, a volume
+	                              (or its file's samples) past this many
+	                              bytes: ALIGN_ELIMIT; 0: no limit */
 } align_nrrd_opts;
 
 /* align_nrrd_read() and align_nrrd_read_mem() with options (NULL: all 0,
  * as those two read). */
+/* align_nrrd_read_opts() with only max_bytes set. */
+ALIGN_EXTERN int align_nrrd_read_max(const char *path, size_t max_bytes,
+                                     align_volume **out, align_error *err);
 ALIGN_EXTERN int align_nrrd_read_opts(const char *path,
                                       const align_nrrd_opts *opts,
                                       align_volume **out, align_error *err);

@@ -18,7 +18,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	static align_volume untouched;
 	align_volume *v = &untouched;
 	align_error err = {0, ""};
-	static const align_nrrd_opts ignore = {ALIGN_IGNORE_ORIENTATION, NULL, NULL};
+	static const align_nrrd_opts ignore = {ALIGN_IGNORE_ORIENTATION, NULL, NULL, 0};
 	int rc = align_nrrd_read_mem(data, size, NULL, &v, &err);
 	if (rc == ALIGN_EUNSUPPORTED && strstr(err.msg, "space directions"))
 		rc = align_nrrd_read_mem_opts(data, size, NULL, &ignore, &v, &err);
