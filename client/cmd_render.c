@@ -123,6 +123,7 @@ static int run(scene *s)
 		cli_error("%s", oerr.msg);
 		goto out;
 	}
+	stop_graceful(1);
 	in = strcmp(s->angles, "-") == 0 ? stdin : fopen(s->angles, "r");
 	if (!in) {
 		cli_error("%s: %s", s->angles, strerror(errno));
@@ -134,10 +135,8 @@ static int run(scene *s)
 	int more;
 	rc = CLI_OK;
 	for (;;) {
-		/* Signals come in only while waiting for a line (stop.h). */
-		stop_wait_begin();
+		/* A signal ends the loop, here or by interrupting the read (stop.h). */
 		more = stop_signal() ? 0 : cli_read_line(in, line, sizeof line, &got);
-		stop_wait_end();
 		if (!more)
 			break;
 		lineno++;

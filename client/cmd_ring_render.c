@@ -230,8 +230,7 @@ static int stream(ringclient *c, const scene *s, const ring_render *rr, lines *l
 		int sock = rc_pending(c);
 		if (!sock) {
 			struct pollfd pf[2] = {{c->fd, POLLIN, 0}, {l->fd, POLLIN, 0}};
-			int w = stop_wait_begin() ? -1 : poll(pf, l->eof ? 1 : 2, inflight ? c->timeout_ms : -1);
-			stop_wait_end();
+			int w = stop_signal() ? -1 : poll(pf, l->eof ? 1 : 2, inflight ? c->timeout_ms : -1);
 			if (stop_signal())
 				break; /* the frames received are written (render_ring) */
 			if (w < 0 && errno == EINTR)
@@ -324,6 +323,7 @@ int render_ring(scene *s, const ring_render *rr)
 		goto out;
 	}
 	double t = now();
+	stop_graceful(1); /* from here a signal lets the frames received be written */
 	rc = stream(&c, s, rr, l, &o);
 	/* The last frames are still being written: they count, and can fail. */
 	if (frameout_close(&o, &err) != 0)

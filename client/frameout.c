@@ -9,6 +9,7 @@
 #include <png.h>
 #include <pthread.h>
 #include <setjmp.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -317,6 +318,13 @@ static void *writer(void *arg)
 {
 	frameout *o = arg;
 	frameout_q *q = o->q;
+	/* Stopping signals go to the thread that waits for input. */
+	sigset_t s;
+	sigemptyset(&s);
+	sigaddset(&s, SIGINT);
+	sigaddset(&s, SIGTERM);
+	sigaddset(&s, SIGHUP);
+	pthread_sigmask(SIG_BLOCK, &s, NULL);
 	pthread_mutex_lock(&q->mu);
 	for (;;) {
 		while (q->count == 0 && !q->stop)

@@ -3,21 +3,16 @@
 #include <string.h>
 #include "stop.h"
 
-static volatile sig_atomic_t caught;
+static volatile sig_atomic_t caught, graceful;
 
 static void on_signal(int sig)
 {
+	if (!graceful) {
+		signal(sig, SIG_DFL);
+		raise(sig);
+		return;
+	}
 	caught = sig;
-}
-
-static void mask(int how)
-{
-	sigset_t s;
-	sigemptyset(&s);
-	sigaddset(&s, SIGINT);
-	sigaddset(&s, SIGTERM);
-	sigaddset(&s, SIGHUP);
-	sigprocmask(how, &s, NULL);
 }
 
 void stop_init(void)
@@ -25,22 +20,17 @@ void stop_init(void)
 	static const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
 	struct sigaction sa;
 	memset(&sa, 0, sizeof sa);
-	sa.sa_handler = on_signal; /* no SA_RESTART: the wait returns EINTR */
+	sa.sa_handler = on_signal;
 	sigemptyset(&sa.sa_mask);
 	for (int i = 0; i < 3; i++)
 		sigaction(sigs[i], &sa, NULL);
-	mask(SIG_BLOCK);
 }
 
-int stop_wait_begin(void)
+void stop_graceful(int on)
 {
-	mask(SIG_UNBLOCK);
-	return caught;
-}
-
-void stop_wait_end(void)
-{
-	mask(SIG_BLOCK);
+	graceful = on;
+	if (!on && caught)
+		stop_exit();
 }
 
 int stop_signal(void)
@@ -54,6 +44,5 @@ void stop_exit(void)
 	if (!sig)
 		return;
 	signal(sig, SIG_DFL);
-	mask(SIG_UNBLOCK);
 	raise(sig);
 }

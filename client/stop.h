@@ -1,20 +1,19 @@
 /*
- * Stopping on SIGINT, SIGTERM and SIGHUP without losing a frame: the
- * signals are blocked in every thread but where the main thread waits for
- * input (stop_wait_begin() .. stop_wait_end()), so they interrupt only that
- * wait; the command then stops taking frames, lets the frames in flight be
- * written (no temporary file is left behind) and ends as the signal would
- * have ended it (stop_exit()).
+ * Stopping on SIGINT, SIGTERM and SIGHUP without losing a frame.  Outside
+ * a frame loop the signals end alignctl at once, as by default.  Inside
+ * one (stop_graceful(1)) they only set a flag and interrupt the main
+ * thread's wait for input; the command then stops taking frames, lets the
+ * frames in flight be written (no temporary file is left behind) and ends
+ * as the signal would have ended it (stop_exit()).  The frame writer
+ * thread blocks them, so that they reach the thread that waits.
  */
 #ifndef ALIGNCTL_STOP_H
 #define ALIGNCTL_STOP_H
 
-/* Install the handlers and block the signals in this thread and every
- * thread started after it.  Call once, before starting threads. */
+/* Install the handlers (no SA_RESTART: a wait returns EINTR). */
 void stop_init(void);
-/* Let the signals in around a wait; the signal caught so far, or 0. */
-int stop_wait_begin(void);
-void stop_wait_end(void);
+/* 1: a signal sets the flag; 0: it ends the program at once. */
+void stop_graceful(int on);
 /* The signal caught, or 0. */
 int stop_signal(void);
 /* If a signal was caught: its default action, now. */

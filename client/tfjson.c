@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <strings.h>
 #include "seterr.h"
 #include "tfjson.h"
@@ -14,6 +15,11 @@
 
 int tfjson_is_json(const char *path)
 {
+	/* Only a regular file is looked into: a FIFO would block, and the
+	 * text reader refuses what is not one with a message. */
+	struct stat st;
+	if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+		return 0;
 	size_t n = strlen(path);
 	if (n >= 5 && strcasecmp(path + n - 5, ".json") == 0)
 		return 1;

@@ -696,9 +696,9 @@ static int read_data(hdr *h, align__src *s, const align_nrrd_opts *o,
 	size_t held = h->count * align_type_size(h->type), max = o && o->max_bytes ? o->max_bytes : SIZE_MAX;
 
 	if (held > max || h->bytes > max)
-		return align__fail(err, ALIGN_ELIMIT, "sizes %zux%zux%zu need %zu bytes, more than "
-		                   "the %zu allowed", d[0], d[1], d[2], held > h->bytes ? held : h->bytes,
-		                   max);
+		return align__fail(err, ALIGN_ELIMIT, "sizes %zux%zux%zu of %s need %zu bytes, more "
+		                   "than the %zu allowed", d[0], d[1], d[2], align_type_name(h->type),
+		                   held > h->bytes ? held : h->bytes, max);
 	if ((rc = align__src_skip_lines(s, h->line_skip, err)) != 0 ||
 	    (rc = check_room(h, s, err)) != 0 ||
 	    (rc = align__volume_new(&v, d[0], d[1], d[2], h->type, err)) != 0)
