@@ -18,7 +18,7 @@ int tfjson_is_json(const char *path)
 	/* Only a regular file is looked into: a FIFO would block, and the
 	 * text reader refuses what is not one with a message. */
 	struct stat st;
-	if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+	if (stat(path, &st) == 0 && !S_ISREG(st.st_mode))
 		return 0;
 	size_t n = strlen(path);
 	if (n >= 5 && strcasecmp(path + n - 5, ".json") == 0)
