@@ -191,8 +191,9 @@ HOT void lerp_rows(float *restrict d, int32_t y0, int32_t y1, float ay)
 /* The march and its row loops twice on x86-64, for AVX2 and baseline,
  * chosen at load time: the same operations in the same order, without
  * fused multiply-adds (ISO C contracts none), so the same bits either way
- * (-DALIGN_NO_CLONES builds baseline alone, to check). */
-#if defined(__has_attribute) && !defined(ALIGN_NO_CLONES)
+ * (-DALIGN_NO_CLONES builds baseline alone, to check).  gcc only: clang
+ * 14 refuses clones that are also noinline (the fuzzing build). */
+#if defined(__has_attribute) && !defined(ALIGN_NO_CLONES) && !defined(__clang__)
 #if __has_attribute(target_clones) && defined(__x86_64__) && defined(__linux__)
 #define CLONES __attribute__((target_clones("avx2", "default")))
 #endif
