@@ -80,12 +80,20 @@ VECFLAGS := $(shell $(CC) -fvect-cost-model=dynamic -Werror -E -x c /dev/null >/
               echo -fvect-cost-model=dynamic)
 
 CPPFLAGS += -Iinclude -D_DEFAULT_SOURCE
-CFLAGS   += $(WARN) $(OPT) $(SANFLAGS) -fPIC -fvisibility=hidden $(EXR_CFLAGS) $(SODIUM_CFLAGS)
+CFLAGS   += $(WARN) $(OPT) $(SANFLAGS) -fPIC -fvisibility=hidden $(EXR_CFLAGS)
 LDFLAGS  += $(SANFLAGS)
-LIBDEPS  := $(EXR_LIBS) $(ZLIB_LIBS) $(SODIUM_LIBS) -lm
+LIBDEPS  := $(EXR_LIBS) $(ZLIB_LIBS) -lm
+# The wire protocol and authentication (lib/proto/): an internal archive,
+# never installed, that alignd, alignctl and the tests link before
+# libalign.a (it uses the library's internals); libsodium is its alone.
+PROTO_CPPFLAGS := -Ilib/proto
+PROTO_LIBS := $(SODIUM_LIBS)
 
 LIB_SRC  := $(sort $(wildcard lib/*.c))
 LIB_OBJ  := $(LIB_SRC:%.c=$(O)/%.o)
+PROTO_SRC := $(sort $(wildcard lib/proto/*.c))
+PROTO_OBJ := $(PROTO_SRC:%.c=$(O)/%.o)
+PROTOA   := $(O)/libalign_proto.a
 CLI_SRC  := $(sort $(wildcard client/*.c))
 CLI_OBJ  := $(CLI_SRC:%.c=$(O)/%.o)
 DMN_SRC  := $(sort $(wildcard daemon/*.c))
@@ -97,7 +105,7 @@ INTEG    := $(sort $(wildcard tests/it_*.sh))
 # main() that runs it over files, built like the unit tests.
 FUZZ_NAMES := wire nrrd angles tf conf
 REPLAY_BIN := $(FUZZ_NAMES:%=$(O)/tests/fuzz/replay_%)
-HDRS     := $(wildcard include/*.h include/align/*.h lib/*.h client/*.h daemon/*.h)
+HDRS     := $(wildcard include/*.h include/align/*.h lib/*.h lib/proto/*.h client/*.h daemon/*.h)
 
 PROGS    := $(ALIGNCTL) $(if $(DMN_SRC),$(ALIGND))
 
@@ -115,6 +123,15 @@ $(LIBA): $(LIB_OBJ)
 	@$(if $(Q),echo "  AR      $@")
 	$(Q)ar rcs $@ $^
 
+$(PROTOA): $(PROTO_OBJ)
+	@mkdir -p $(dir $@)
+	$(Q)rm -f $@
+	@$(if $(Q),echo "  AR      $@")
+	$(Q)ar rcs $@ $^
+
+$(O)/lib/proto/%.o: CPPFLAGS += -Ilib $(PROTO_CPPFLAGS)
+$(O)/lib/proto/%.o: CFLAGS += $(SODIUM_CFLAGS)
+
 ifneq ($(SAN),1)
 $(LIBSO): $(LIB_OBJ)
 	@$(if $(Q),echo "  LD      $@")
@@ -123,12 +140,13 @@ $(LIBSO): $(LIB_OBJ)
 	$(Q)ln -sf libalign.so.$(ABI) lib/libalign.so
 endif
 
-$(ALIGNCTL): $(CLI_OBJ) $(LIBA)
+$(ALIGNCTL): $(CLI_OBJ) $(PROTOA) $(LIBA)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIBA) $(VOLPACK_LIBS) $(CLI_LIBS) $(NIFTI_LIBS) \
-	  $(BZ2_LIBS) $(LIBDEPS)
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(PROTOA) $(LIBA) $(VOLPACK_LIBS) $(CLI_LIBS) $(NIFTI_LIBS) \
+	  $(BZ2_LIBS) $(PROTO_LIBS) $(LIBDEPS)
 
+$(O)/client/%.o: CPPFLAGS += $(PROTO_CPPFLAGS)
 $(O)/client/%.o: CFLAGS += $(PNG_CFLAGS) $(JSON_CFLAGS)
 $(O)/client/bench_volpack.o: CPPFLAGS += $(VOLPACK_CPPFLAGS)
 $(O)/client/volfmt.o: CPPFLAGS += $(NIFTI_CFLAGS)
@@ -137,11 +155,12 @@ $(O)/lib/%.o: CFLAGS += $(VECFLAGS)
 # and a value may be computed before it is chosen; neither changes a result.
 $(O)/lib/render_batch.o: CFLAGS += -fno-math-errno -fno-trapping-math
 
-$(ALIGND): $(DMN_OBJ) $(LIBA)
+$(ALIGND): $(DMN_OBJ) $(PROTOA) $(LIBA)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $(LDFLAGS) -o $@ $(DMN_OBJ) $(LIBA) $(UV_LIBS) $(LIBDEPS)
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(DMN_OBJ) $(PROTOA) $(LIBA) $(UV_LIBS) $(PROTO_LIBS) $(LIBDEPS)
 
+$(O)/daemon/%.o: CPPFLAGS += $(PROTO_CPPFLAGS)
 $(O)/daemon/%.o: CFLAGS += $(UV_CFLAGS)
 
 # Unit tests of client pieces also build the piece and link what it needs.
@@ -152,20 +171,20 @@ CLIENT_LIBS_test_tfjson   := $(JSON_LIBS)
 $(O)/tests/test_frameout: $(CLIENT_SRC_test_frameout)
 $(O)/tests/test_tfjson: $(CLIENT_SRC_test_tfjson)
 
-$(O)/tests/%: tests/%.c $(LIBA) $(HDRS) $(wildcard tests/*.h)
+$(O)/tests/%: tests/%.c $(PROTOA) $(LIBA) $(HDRS) $(wildcard tests/*.h)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  TEST    $@")
-	$(Q)$(CC) $(CPPFLAGS) -Iclient $(CFLAGS) $(CMOCKA_CFLAGS) $(if $(CLIENT_SRC_$*),$(PNG_CFLAGS) $(JSON_CFLAGS)) \
-	  -o $@ $< $(CLIENT_SRC_$*) $(LIBA) $(CMOCKA_LIBS) $(CLIENT_LIBS_$*) $(LIBDEPS)
+	$(Q)$(CC) $(CPPFLAGS) $(PROTO_CPPFLAGS) -Iclient $(CFLAGS) $(CMOCKA_CFLAGS) $(if $(CLIENT_SRC_$*),$(PNG_CFLAGS) $(JSON_CFLAGS)) \
+	  -o $@ $< $(CLIENT_SRC_$*) $(PROTOA) $(LIBA) $(CMOCKA_LIBS) $(CLIENT_LIBS_$*) $(PROTO_LIBS) $(LIBDEPS)
 
 # The conf target also needs the daemon's parser.
 FUZZ_SRC_conf := daemon/conf.c
 
-$(O)/tests/fuzz/replay_%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c tests/fuzz/fuzz.h $(LIBA) $(HDRS)
+$(O)/tests/fuzz/replay_%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c tests/fuzz/fuzz.h $(PROTOA) $(LIBA) $(HDRS)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  REPLAY  $@")
-	$(Q)$(CC) $(CPPFLAGS) -Idaemon $(CFLAGS) -o $@ $< tests/fuzz/replay.c $(FUZZ_SRC_$*) \
-	  $(LIBA) $(LIBDEPS)
+	$(Q)$(CC) $(CPPFLAGS) $(PROTO_CPPFLAGS) -Idaemon $(CFLAGS) -o $@ $< tests/fuzz/replay.c $(FUZZ_SRC_$*) \
+	  $(PROTOA) $(LIBA) $(PROTO_LIBS) $(LIBDEPS)
 
 # Unit tests, then integration drivers; each binary's exit code decides.
 unit: $(UNIT_BIN)
@@ -212,14 +231,21 @@ $(FZ)/%.o: %.c $(HDRS)
 	@$(if $(Q),echo "  FUZZCC  $@")
 	$(Q)$(FUZZ_CC) $(CPPFLAGS) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -c -o $@ $<
 
+$(FZ)/lib/proto/%.o: CPPFLAGS += -Ilib $(PROTO_CPPFLAGS)
+$(FZ)/lib/proto/%.o: FUZZ_CFLAGS += $(SODIUM_CFLAGS)
+
 $(FZ)/libalign.a: $(LIB_SRC:%.c=$(FZ)/%.o)
 	$(Q)rm -f $@
 	$(Q)ar rcs $@ $^
 
-$(FZ)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(FZ)/libalign.a $(HDRS)
+$(FZ)/libalign_proto.a: $(PROTO_SRC:%.c=$(FZ)/%.o)
+	$(Q)rm -f $@
+	$(Q)ar rcs $@ $^
+
+$(FZ)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(FZ)/libalign_proto.a $(FZ)/libalign.a $(HDRS)
 	@$(if $(Q),echo "  FUZZLD  $@")
-	$(Q)$(FUZZ_CC) $(CPPFLAGS) -Idaemon $(FUZZ_CFLAGS) -fsanitize=fuzzer -o $@ $< \
-	  $(FUZZ_SRC_$*) $(FZ)/libalign.a $(LIBDEPS)
+	$(Q)$(FUZZ_CC) $(CPPFLAGS) $(PROTO_CPPFLAGS) -Idaemon $(FUZZ_CFLAGS) -fsanitize=fuzzer -o $@ $< \
+	  $(FUZZ_SRC_$*) $(FZ)/libalign_proto.a $(FZ)/libalign.a $(PROTO_LIBS) $(LIBDEPS)
 
 # FUZZ_RUNS=N FUZZ_SEED=S instead runs N inputs from seed S: a pass bounded
 # in work rather than time, near-repeatable, which is what CI wants.

@@ -5,7 +5,7 @@
  */
 #include <string.h>
 #include "cli.h"
-#include "align/wire.h"
+#include "wire.h"
 
 int cmd_client_key(int argc, char **argv)
 {

@@ -8,7 +8,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "align.h"
-#include "align/wire.h"
+#include "wire.h"
 
 #define RING_MAX_NODES 1024
 

@@ -13,6 +13,7 @@
 #include "cli.h"
 #include "bench_speed.h"
 #include "scale.h"
+#include "wire.h"
 
 #define K(name, unit, what) {#name, unit, what, offsetof(scale_calib, name)}
 const scale_key scale_keys[] = {

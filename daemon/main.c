@@ -12,7 +12,7 @@
 #include <string.h>
 #include <unistd.h>
 #include "align.h"
-#include "align/wire.h"
+#include "wire.h"
 #include "conf.h"
 #include "log.h"
 #include "net.h"

@@ -3,7 +3,7 @@
 #define ALIGND_NET_H
 
 #include "align.h"
-#include "align/wire.h"
+#include "wire.h"
 #include "conf.h"
 
 /* With no key, every address must be on the loopback interface: fatal if

@@ -14,7 +14,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "align.h"
-#include "align/wire.h"
+#include "wire.h"
 #include "conf.h"
 
 typedef struct node node;

@@ -402,7 +402,6 @@ ALIGN_EXTERN double align_dvol_yaw(const align_dvol *d);
 #include "align/frame.h"  /* frames: OpenEXR */
 #include "align/model.h"  /* the communication model */
 #include "align/render.h" /* ray casting, warp, the in-process pipeline */
-#include "align/wire.h"   /* the alignd wire protocol */
 
 #ifdef __cplusplus
 }

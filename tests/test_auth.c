@@ -7,7 +7,7 @@
 #include <sys/xattr.h>
 #endif
 #include "testutil.h"
-#include "align/wire.h"
+#include "wire.h"
 
 static void write_key(const char *p, const char *text, mode_t mode)
 {

@@ -10,6 +10,7 @@
 #include <time.h>
 #include <unistd.h>
 #include "testutil.h"
+#include "wire.h"
 
 static char dir[] = "/tmp/align-inputs-XXXXXX";
 

@@ -7,6 +7,7 @@
  */
 #include <math.h>
 #include "testutil.h"
+#include "wire.h"
 
 static align_volume *smooth(size_t nx, size_t ny, size_t nz)
 {

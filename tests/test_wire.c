@@ -5,7 +5,7 @@
  */
 #include <math.h>
 #include "testutil.h"
-#include "align/wire.h"
+#include "wire.h"
 
 #define MAXP ((size_t)1 << 20)
 

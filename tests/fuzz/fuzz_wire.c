@@ -20,7 +20,7 @@
 #include <string.h>
 #include <zlib.h>
 #include "align.h"
-#include "align/wire.h"
+#include "wire.h"
 #include "fuzz.h"
 
 static const size_t limits[4] = {ALIGN_WIRE_MAX, (size_t)1 << 16, 300, 20};

@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "align.h"
-#include "align/wire.h"
+#include "wire.h"
 
 static void put(const char *dir, const char *name, unsigned ctl,
                 const unsigned char *p, size_t n)

@@ -14,7 +14,7 @@
 #include <sys/xattr.h>
 #endif
 #include "internal.h"
-#include "align/wire.h"
+#include "wire.h"
 
 _Static_assert(crypto_auth_BYTES == ALIGN_AUTH_BYTES && crypto_auth_KEYBYTES == 32,
                "crypto_auth sizes");

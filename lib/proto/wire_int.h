@@ -4,7 +4,7 @@
 
 #include <string.h>
 #include "internal.h"
-#include "align/wire.h"
+#include "wire.h"
 
 /* ------------------------------------------------------------------------
  * Big-endian fields
