@@ -217,7 +217,8 @@ static int authenticate(ringclient *c, const align_auth_key *key)
 {
 	align_msg m = {.type = ALIGN_MSG_AUTH}, in;
 	unsigned char nonce[ALIGN_AUTH_BYTES];
-	align_auth_nonce(nonce);
+	if (align_auth_nonce(nonce) != 0)
+		return fail(c, "authentication failed: no randomness for a nonce");
 	m.u.auth.op = ALIGN_AUTH_CHALLENGE;
 	memcpy(m.u.auth.data, nonce, sizeof nonce);
 	if (rc_send(c, &m) || rc_recv(c, &in, -1))

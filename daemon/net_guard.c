@@ -78,7 +78,10 @@ void net__guard_open(conn *c)
 {
 	c->authed = !c->net->keyed;
 	if (c->net->keyed) {
-		align_auth_nonce(c->nonce);
+		if (align_auth_nonce(c->nonce) != 0) {
+			net__close(c, "no randomness for a nonce");
+			return;
+		}
 		send_auth(c, ALIGN_AUTH_CHALLENGE, c->nonce);
 	}
 }

@@ -224,10 +224,10 @@ void node__origin_granted(node *n)
 		unsigned char r[ALIGN_AUTH_BYTES];
 		m.u.submit.origin = n->q;
 		do { /* every node names the volume by this id, on disk too */
-			align_auth_nonce(r);
+			rc = align_auth_nonce(r);
 			memcpy(&m.u.submit.volume, r, sizeof m.u.submit.volume);
-		} while (!m.u.submit.volume);
-		if ((rc = node__submit_begin(n, &m, n->org.seq)) != 0) {
+		} while (!rc && !m.u.submit.volume);
+		if (rc || (rc = node__submit_begin(n, &m, n->org.seq)) != 0) {
 			node__client_error(n, n->org.client, n->org.req, rc, "node %u: %s", n->q,
 			                   align_strerror(rc));
 			node__lock_release(n);

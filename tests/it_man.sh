@@ -46,14 +46,11 @@ sed -n 's/^\.Fn \(align_[a-z0-9_]*\) .*/\1/p' "$top/man/libalign.3" | sort -u >"
 for f in name fn; do
 	missing=$(comm -23 "$tmp/api" "$tmp/$f" | tr '\n' ' ')
 	[ -z "$missing" ] && ok || no "libalign(3) $f lacks: $missing"
+	# ... and names nothing else: no function the library does not have.
+	extra=$(comm -13 "$tmp/api" "$tmp/$f" | tr '\n' ' ')
+	[ -z "$extra" ] && ok || no "libalign(3) $f names functions no header declares: $extra"
 done
-# The shared library exports exactly what the headers declare.
-so="$top/lib/libalign.so"
-if [ -e "$so" ]; then
-	nm -D --defined-only "$so" | awk '$2 == "T" { print $3 }' | sort >"$tmp/so"
-	cmp -s "$tmp/so" "$tmp/api" && ok ||
-		no "libalign.so exports differ from the headers: $(diff "$tmp/api" "$tmp/so" | grep '^[<>]' | tr '\n' ' ')"
-fi
+# (tests/it_exports.sh checks what libalign.so exports against the headers.)
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

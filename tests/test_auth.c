@@ -111,8 +111,8 @@ static void test_responses(void **state)
 	memset(&a, 1, sizeof a);
 	memset(&b, 2, sizeof b);
 	unsigned char n1[ALIGN_AUTH_BYTES], n2[ALIGN_AUTH_BYTES], mac[ALIGN_AUTH_BYTES];
-	align_auth_nonce(n1);
-	align_auth_nonce(n2);
+	AOK(align_auth_nonce(n1));
+	AOK(align_auth_nonce(n2));
 	assert_memory_not_equal(n1, n2, sizeof n1);
 	align_auth_response(&a, 0, n1, n2, mac);
 	AOK(align_auth_check(&a, 0, n1, n2, mac));
@@ -157,8 +157,8 @@ static void test_roles(void **state)
 	assert_int_equal(align_auth_key_for(&again, &ck, ALIGN_KEY_NODE, &e), ALIGN_EAUTH);
 	/* What a client proves does not pass as a node's. */
 	unsigned char n1[ALIGN_AUTH_BYTES], n2[ALIGN_AUTH_BYTES], mac[ALIGN_AUTH_BYTES];
-	align_auth_nonce(n1);
-	align_auth_nonce(n2);
+	AOK(align_auth_nonce(n1));
+	AOK(align_auth_nonce(n2));
 	align_auth_response(&again, 0, n1, n2, mac);
 	AOK(align_auth_check(&client, 0, n1, n2, mac));
 	assert_int_equal(align_auth_check(&node, 0, n1, n2, mac), ALIGN_EAUTH);

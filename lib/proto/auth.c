@@ -209,11 +209,14 @@ int align_auth_key_save_client(const align_auth_key *cluster, const char *path,
 	return 0;
 }
 
-void align_auth_nonce(unsigned char nonce[ALIGN_AUTH_BYTES])
+int align_auth_nonce(unsigned char nonce[ALIGN_AUTH_BYTES])
 {
+	/* Without randomness nothing is safe to send: the caller refuses the
+	 * connection (or the submit) instead. */
 	if (sodium_init() < 0)
-		abort(); /* no randomness: nothing safe to do */
+		return ALIGN_EIO;
 	randombytes_buf(nonce, ALIGN_AUTH_BYTES);
+	return 0;
 }
 
 /* What a response authenticates: who answers, whose nonce, its own. */

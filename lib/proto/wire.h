@@ -1,6 +1,10 @@
 /*
- * libalign wire protocol: the messages alignd nodes and their clients
- * exchange.  Include it after <align.h> (until align.h includes it).
+ * The wire protocol: the messages alignd nodes and their clients exchange,
+ * and how they authenticate.  Internal: built into libalign_proto.a for
+ * alignd, alignctl and the tests, never installed and no part of
+ * libalign's ABI, so a protocol change is not a library change.  (Its
+ * functions keep ALIGN_EXTERN; in a static archive linked into programs
+ * that exports nothing.)
  *
  * Every message is a 20-byte header and a payload, all integers big-endian:
  *
@@ -36,6 +40,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include "align.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -333,7 +338,8 @@ ALIGN_EXTERN int align_auth_key_for(align_auth_key *out, const align_auth_key *k
                                     unsigned role, align_error *err);
 ALIGN_EXTERN int align_auth_key_save_client(const align_auth_key *cluster,
                                             const char *path, align_error *err);
-ALIGN_EXTERN void align_auth_nonce(unsigned char nonce[ALIGN_AUTH_BYTES]);
+/* A fresh random nonce: 0, or ALIGN_EIO when libsodium has no randomness. */
+ALIGN_EXTERN int align_auth_nonce(unsigned char nonce[ALIGN_AUTH_BYTES]);
 /* acceptor: 1 when the responder accepted the connection, 0 if it dialled. */
 ALIGN_EXTERN void align_auth_response(const align_auth_key *key, int acceptor,
                                       const unsigned char challenge[ALIGN_AUTH_BYTES],

@@ -105,7 +105,7 @@ control libalign0 libs "$(shlibdeps libalign0)" \
 	"parallel volume rendering by incremental alignment" "$what This package holds the shared library." \
 	"Multi-Arch: same"
 control libalign-dev libdevel \
-	"libalign0 (= $version-$revision), libopenexr-dev, zlib1g-dev, libsodium-dev" \
+	"libalign0 (= $version-$revision), libopenexr-dev, zlib1g-dev" \
 	"parallel volume rendering by incremental alignment - development files" \
 	"$what This package holds the headers, the static library, the pkg-config file and libalign(3)." \
 	"Multi-Arch: same"
