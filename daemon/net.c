@@ -21,6 +21,7 @@
 #endif
 #include "net_priv.h"
 #include "notify.h"
+#include "store.h"
 
 typedef struct wreq {
 	uv_write_t req;
@@ -168,13 +169,8 @@ void net__refuse_quiet(conn *c, int code, const char *text)
 
 void net__send_hello(conn *c)
 {
-	net *n = c->net;
-	align_msg h = {.type = ALIGN_MSG_HELLO};
-	h.u.hello.role = ALIGN_ROLE_NODE;
-	h.u.hello.index = (uint32_t)n->c->index;
-	h.u.hello.nodes = n->c->nodes;
-	h.u.hello.ring = n->c->ring_id;
-	snprintf(h.u.hello.name, sizeof h.u.hello.name, "alignd %s", align_version());
+	align_msg h;
+	node_hello(c->net->node, &h);
 	net__send(c, &h);
 }
 
@@ -335,9 +331,39 @@ static void io_hold(void *ctx, node_client id, int on)
 	net__reading(c);
 }
 
-static uint64_t io_now(void *ctx)
+static uint64_t io_now_us(void *ctx)
 {
-	return uv_now(&((net *)ctx)->loop);
+	(void)ctx;
+	return uv_hrtime() / 1000u;
+}
+
+static int io_random(void *ctx, void *buf, size_t len)
+{
+	unsigned char r[ALIGN_AUTH_BYTES];
+	(void)ctx;
+	for (size_t off = 0; off < len; off += sizeof r) {
+		if (align_auth_nonce(r))
+			return -1;
+		memcpy((unsigned char *)buf + off, r, len - off < sizeof r ? len - off : sizeof r);
+	}
+	return 0;
+}
+
+static void io_log(void *ctx, int level, const char *text)
+{
+	(void)ctx;
+	if (level == NODE_LOG_WARN)
+		log_warnx("%s", text);
+	else if (level == NODE_LOG_INFO)
+		log_info("%s", text);
+	else
+		log_debug("%s", text);
+}
+
+static const char *io_peer_name(void *ctx, unsigned q)
+{
+	const conf *c = ((net *)ctx)->c;
+	return q < c->nodes ? c->node[q].text : NULL;
 }
 
 static void *io_take(void *ctx)
@@ -431,11 +457,23 @@ int net_run(const conf *c, const align_auth_key *key, void (*ready)(const char *
 	n->backoff = 100;
 	if (uv_loop_init(&n->loop))
 		fatalx("cannot create the event loop");
-	node_io io = {n, io_ring_send, io_client_send, io_client_close, io_backlog, io_hold, io_now,
-	              io_take, io_trim};
-	if (node_create(&n->node, c, &io))
-		fatalx("cannot create the node");
 	unsigned q = (unsigned)c->index;
+	char name[ALIGN_WIRE_NAME_MAX + 1];
+	snprintf(name, sizeof name, "alignd %s", align_version());
+	node_params pr = {.index = q, .nodes = c->nodes, .ring_id = c->ring_id,
+	                  .timeout = c->timeout, .max_message = c->max_message,
+	                  .max_volume = c->max_volume, .max_frame_pixels = c->max_frame_pixels,
+	                  .compress_min = c->compress_min, .name = name};
+	node_io io = {.ctx = n, .ring_send = io_ring_send, .client_send = io_client_send,
+	              .client_close = io_client_close, .ring_backlog = io_backlog,
+	              .hold = io_hold, .now_us = io_now_us, .random = io_random, .log = io_log,
+	              .peer_name = io_peer_name, .take = io_take, .trim = io_trim};
+	store st;
+	node_store ns;
+	int kept = store_init(&st, &ns, c->data_dir, q, c->nodes, c->ring_id);
+	if (node_create(&n->node, &pr, &io, kept ? &ns : NULL))
+		fatalx("cannot create the node");
+	node_restore(n->node);
 	net_check_exposure(c, key, 1);
 	unsigned cport = bind_listen(n, &n->client_srv, &c->listen, on_client);
 	unsigned rport = bind_listen(n, &n->ring_srv, &c->node[q], on_ring);

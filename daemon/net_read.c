@@ -10,23 +10,6 @@
 #include <string.h>
 #include "net_priv.h"
 
-/* A ring peer's HELLO: right index, same ring. */
-static int hello_ok(conn *c, const align_msg *m, unsigned want, char *why, size_t len)
-{
-	const conf *cf = c->net->c;
-	if (m->type == ALIGN_MSG_HELLO && m->u.hello.role != ALIGN_ROLE_NODE)
-		snprintf(why, len, "a client's HELLO on the ring port");
-	else if (m->type != ALIGN_MSG_HELLO)
-		snprintf(why, len, "expected a node's HELLO, got %s", align_msg_name(m->type));
-	else if (m->u.hello.ring != cf->ring_id || m->u.hello.nodes != cf->nodes)
-		snprintf(why, len, "ring mismatch: the peer's node list differs from ours");
-	else if (m->u.hello.index != want)
-		snprintf(why, len, "peer is node %u, expected node %u", m->u.hello.index, want);
-	else
-		return 1;
-	return 0;
-}
-
 static void on_frame(conn *c, const align_wire_frame *f)
 {
 	net *n = c->net;
@@ -63,7 +46,7 @@ static void on_frame(conn *c, const align_wire_frame *f)
 		}
 		return;
 	case K_PENDING:
-		if (!hello_ok(c, &m, (q + p - 1) % p, why, sizeof why)) {
+		if (!node_hello_ok(n->node, -1, &m, why, sizeof why)) {
 			net__refuse(c, ALIGN_EAUTH, why);
 			return;
 		}
@@ -99,7 +82,7 @@ static void on_frame(conn *c, const align_wire_frame *f)
 				if (n->backoff < 2000)
 					n->backoff *= 2; /* e.g. it still has a live link: wait for it */
 				net__close(c, NULL);
-			} else if (!hello_ok(c, &m, (q + 1) % p, why, sizeof why)) {
+			} else if (!node_hello_ok(n->node, +1, &m, why, sizeof why)) {
 				net__refuse(c, ALIGN_EAUTH, why);
 			} else if (net__greeted(c)) {
 				net__close(c, "out of memory");

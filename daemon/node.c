@@ -29,22 +29,49 @@ unsigned node__next(const node *n, int dir)
 
 const char *node__addr(const node *n, unsigned q)
 {
-	return q < n->c->nodes ? n->c->node[q].text : "?";
+	const char *a = q < n->p && n->io.peer_name ? n->io.peer_name(n->io.ctx, q) : NULL;
+	return a ? a : "?";
 }
 
-int node_create(node **out, const conf *c, const node_io *io)
+void node__log(const node *n, int level, const char *fmt, ...)
+{
+	if (!n->io.log)
+		return;
+	char text[512];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(text, sizeof text, fmt, ap);
+	va_end(ap);
+	n->io.log(n->io.ctx, level, text);
+}
+
+uint64_t node__now_ms(const node *n)
+{
+	return n->io.now_us(n->io.ctx) / 1000u;
+}
+
+int node_create(node **out, const node_params *params, const node_io *io,
+                const node_store *store)
 {
 	*out = NULL;
-	if (c->index < 0 || (unsigned)c->index >= c->nodes)
+	if (!params || !io || params->nodes == 0 || params->index >= params->nodes ||
+	    !io->ring_send || !io->client_send || !io->client_close || !io->ring_backlog ||
+	    !io->hold || !io->now_us || !io->random)
+		return ALIGN_EINVAL;
+	if (store && (!store->prepare || !store->commit || !store->discard || !store->load ||
+	              !store->where))
 		return ALIGN_EINVAL;
 	node *n = calloc(1, sizeof *n);
 	if (!n)
 		return ALIGN_ENOMEM;
-	n->c = c;
+	n->pr = *params;
+	snprintf(n->name, sizeof n->name, "%s", params->name ? params->name : "");
+	n->pr.name = n->name;
 	n->io = *io;
-	n->q = (unsigned)c->index;
-	n->p = c->nodes;
-	n->start_ms = io->now_ms(io->ctx);
+	n->store = store;
+	n->q = params->index;
+	n->p = params->nodes;
+	n->start_ms = node__now_ms(n);
 	n->lock_owner = -1;
 	n->lock_queue = calloc(n->p, sizeof *n->lock_queue);
 	n->notice_seen = calloc(n->p, sizeof *n->notice_seen);
@@ -58,8 +85,34 @@ int node_create(node **out, const conf *c, const node_io *io)
 	n->next_seq = (uint32_t)(n->start_ms * 7);
 	for (int i = 0; i < 2; i++)
 		n->in_tail[i] = &n->in[i];
-	node__store_load(n);
 	*out = n;
+	return 0;
+}
+
+void node_hello(const node *n, align_msg *h)
+{
+	memset(h, 0, sizeof *h);
+	h->type = ALIGN_MSG_HELLO;
+	h->u.hello.role = ALIGN_ROLE_NODE;
+	h->u.hello.index = n->q;
+	h->u.hello.nodes = n->p;
+	h->u.hello.ring = n->pr.ring_id;
+	snprintf(h->u.hello.name, sizeof h->u.hello.name, "%s", n->name);
+}
+
+int node_hello_ok(const node *n, int dir, const align_msg *m, char *why, size_t len)
+{
+	unsigned want = node__next(n, dir);
+	if (m->type == ALIGN_MSG_HELLO && m->u.hello.role != ALIGN_ROLE_NODE)
+		snprintf(why, len, "a client's HELLO on the ring port");
+	else if (m->type != ALIGN_MSG_HELLO)
+		snprintf(why, len, "expected a node's HELLO, got %s", align_msg_name(m->type));
+	else if (m->u.hello.ring != n->pr.ring_id || m->u.hello.nodes != n->p)
+		snprintf(why, len, "ring mismatch: the peer's node list differs from ours");
+	else if (m->u.hello.index != want)
+		snprintf(why, len, "peer is node %u, expected node %u", m->u.hello.index, want);
+	else
+		return 1;
 	return 0;
 }
 
@@ -85,8 +138,9 @@ void node__no_volume(const node *n, char *buf, size_t len)
 		snprintf(buf, len, "node %u holds no volume (%.150s) and none is saved: submit one",
 		         n->q, n->fault);
 	else
-		snprintf(buf, len, "node %u holds no volume and none is saved in %.100s "
-		         "(no alignd.volume): submit one (alignctl submit)", n->q, n->c->data_dir);
+		snprintf(buf, len, "node %u holds no volume and none is saved%s%.100s%s: "
+		         "submit one (alignctl submit)", n->q, n->store ? " in " : "",
+		         n->store ? n->store->where : "", n->store ? " (no alignd.volume)" : "");
 }
 
 void node__trim(node *n)
@@ -120,9 +174,9 @@ int node__send_ring(node *n, int dir, const align_msg *m)
 		return -1;
 	unsigned char *buf;
 	size_t len;
-	int rc = align_msg_encode(m, n->c->compress_min, &buf, &len);
+	int rc = align_msg_encode(m, n->pr.compress_min, &buf, &len);
 	if (rc) {
-		log_warnx("cannot encode %s: %s", align_msg_name(m->type), align_strerror(rc));
+		node__log(n, NODE_LOG_WARN, "cannot encode %s: %s", align_msg_name(m->type), align_strerror(rc));
 		return -1;
 	}
 	return node__send_ring_wire(n, dir, buf, len);
@@ -142,7 +196,7 @@ int node__send_client(node *n, node_client c, const align_msg *m)
 {
 	unsigned char *buf;
 	size_t len;
-	if (!c || align_msg_encode(m, n->c->compress_min, &buf, &len))
+	if (!c || align_msg_encode(m, n->pr.compress_min, &buf, &len))
 		return -1;
 	return n->io.client_send(n->io.ctx, c, buf, len);
 }
@@ -157,7 +211,7 @@ void node__client_error(node *n, node_client c, uint32_t req, int code, const ch
 	e.u.error.code = code < 0 ? code : ALIGN_EPROTO;
 	e.u.error.node = n->q;
 	e.u.error.origin = n->q;
-	log_info("client %llu: %s", (unsigned long long)c, e.u.error.text);
+	node__log(n, NODE_LOG_INFO, "client %llu: %s", (unsigned long long)c, e.u.error.text);
 	node__send_client(n, c, &e);
 }
 
@@ -190,7 +244,7 @@ void node__record(node *n, align_node_report *r, unsigned op, unsigned flags, in
 	r->code = code;
 	r->sector = n->have || sub ? align_slab_sector(s) : -1;
 	r->yaw = sub ? 0 : n->yaw;
-	r->uptime_ms = n->io.now_ms(n->io.ctx) - n->start_ms;
+	r->uptime_ms = node__now_ms(n) - n->start_ms;
 	if (n->have || sub) {
 		const align_layout_desc *d = align_layout_desc_of(l);
 		r->nx = (uint32_t)d->nx;
@@ -274,7 +328,7 @@ void node__fail(node *n, int code, int broadcast, const char *fmt, ...)
 	va_start(ap, fmt);
 	vsnprintf(e.u.error.text, sizeof e.u.error.text, fmt, ap);
 	va_end(ap);
-	log_warnx("%s", e.u.error.text);
+	node__log(n, NODE_LOG_WARN, "%s", e.u.error.text);
 	fail_local(n, code, e.u.error.text);
 	if (broadcast && n->p > 1) {
 		e.id = ++n->notice_next;
@@ -295,7 +349,7 @@ static void on_notice(node *n, int from, const align_msg *m)
 	if (r >= n->p || r == n->q || n->notice_seen[r] == m->id)
 		return;
 	n->notice_seen[r] = m->id;
-	log_warnx("ring failure: %s", m->u.error.text);
+	node__log(n, NODE_LOG_WARN, "ring failure: %s", m->u.error.text);
 	fail_local(n, m->u.error.code, m->u.error.text);
 	if (node__next(n, -from) != r)
 		node__send_ring(n, -from, m);
@@ -573,7 +627,7 @@ void node_link(node *n, int dir, int up)
 	unsigned peer = node__next(n, dir);
 	if (up) {
 		n->up[i] = 1;
-		log_info("link to %s neighbour node %u (%s) is up", dir > 0 ? "right" : "left",
+		node__log(n, NODE_LOG_INFO, "link to %s neighbour node %u (%s) is up", dir > 0 ? "right" : "left",
 		         peer, node__addr(n, peer));
 		return;
 	}
@@ -603,14 +657,14 @@ void node_drain(node *n, int dir)
 
 void node_tick(node *n)
 {
-	uint64_t now = n->io.now_ms(n->io.ctx);
+	uint64_t now = node__now_ms(n);
 	if (n->ex.active && !n->ex.done && now > n->ex.deadline)
 		node__fail(n, ALIGN_ETIMEDOUT, 1,
 		           "node %u: no progress for %u s in round %u of step %zu (waiting for node %u or %u)",
-		           n->q, n->c->timeout, n->ex.round, n->ex.step, node__next(n, -1),
+		           n->q, n->pr.timeout, n->ex.round, n->ex.step, node__next(n, -1),
 		           node__next(n, +1));
 	else if (n->org.kind && (n->org.locked || n->org.kind == OP_STATUS) &&
 	         now > n->org.deadline) /* waiting for the lock is not a stall */
 		node__fail(n, ALIGN_ETIMEDOUT, 1, "node %u: the ring did not answer within %u s",
-		           n->q, n->c->timeout);
+		           n->q, n->pr.timeout);
 }

@@ -15,10 +15,44 @@
 #include <stdint.h>
 #include "align.h"
 #include "wire.h"
-#include "conf.h"
 
 typedef struct node node;
 typedef uint64_t node_client; /* a client connection, never 0 */
+
+/* What a node is told about its ring and its limits (alignd: from
+ * alignd.conf).  Copied by node_create. */
+typedef struct node_params {
+	unsigned index, nodes;   /* this node's place, and the ring's size */
+	uint32_t ring_id;        /* peers' HELLOs must name the same */
+	unsigned timeout;        /* seconds a ring operation may stall */
+	size_t max_message;      /* largest payload taken from a peer */
+	size_t max_volume;       /* largest volume accepted, bytes */
+	size_t max_frame_pixels; /* largest frame a client may ask for */
+	size_t compress_min;     /* deflate payloads from this size; 0: never */
+	const char *name;        /* HELLO name ("alignd 0.1.0"); copied */
+} node_params;
+
+enum { NODE_LOG_WARN = 0, NODE_LOG_INFO = 1, NODE_LOG_DEBUG = 2 };
+
+/*
+ * Where a node keeps its volume between failures and restarts (alignd: the
+ * data directory, store.c).  prepare saves a volume being submitted beside
+ * the kept one; commit makes it the kept one; discard drops what was
+ * prepared; load gives back the kept one, in its initial state: 0 with *l,
+ * *s, *info and *id set, 1 when nothing is kept, or a code with the reason
+ * in why (and *id, when that much could be read).  A node without a store
+ * keeps nothing: a failure loses the volume.  where names it in messages.
+ */
+typedef struct node_store {
+	void *ctx;
+	const char *where;
+	int (*prepare)(void *ctx, const align_layout *l, const align_slab *s,
+	               const align_volume *info, uint64_t id, char *why, size_t len);
+	int (*commit)(void *ctx, char *why, size_t len);
+	void (*discard)(void *ctx);
+	int (*load)(void *ctx, align_layout **l, align_slab **s, align_volume *info,
+	            uint64_t *id, char *why, size_t len);
+} node_store;
 
 typedef struct node_io {
 	void *ctx;
@@ -32,7 +66,14 @@ typedef struct node_io {
 	size_t (*ring_backlog)(void *ctx, int dir);
 	/* Stop (on = 1) or resume reading a client, or the left link (c = 0). */
 	void (*hold)(void *ctx, node_client c, int on);
-	uint64_t (*now_ms)(void *ctx);
+	/* The node's only clock: microseconds, monotonic. */
+	uint64_t (*now_us)(void *ctx);
+	/* n random bytes (volume ids): 0, or -1 when there are none. */
+	int (*random)(void *ctx, void *buf, size_t n);
+	/* A line for the log; may be NULL (nothing is said). */
+	void (*log)(void *ctx, int level, const char *text);
+	/* Node q's address as configured, for messages; may be NULL. */
+	const char *(*peer_name)(void *ctx, unsigned q);
 	/* During node_ring_msg: the buffer the message's payload is in (its
 	 * pointers point into it), now the node's to free(); NULL when the
 	 * transport cannot give it up, and then the node copies.  May be NULL. */
@@ -47,13 +88,22 @@ typedef struct node_io {
 #define NODE_HIGH_WATER ((size_t)8 << 20)
 #define NODE_LOW_WATER ((size_t)2 << 20)
 
-/* conf is referenced, not copied; c->index must be set. */
-int node_create(node **out, const conf *c, const node_io *io);
+/* params and io are copied, store (may be NULL) is referenced.  Creating a
+ * node reads nothing: node_restore takes the kept volume back. */
+int node_create(node **out, const node_params *params, const node_io *io,
+                const node_store *store);
 void node_destroy(node *n);
+/* Take the kept volume back from the store, at yaw 0 (at start-up). */
+void node_restore(node *n);
 
+/* The HELLO this node says on a ring link. */
+void node_hello(const node *n, align_msg *h);
+/* A ring peer's first message on link dir: 1 when it is the HELLO of the
+ * neighbour expected there, on the same ring; else 0 with why. */
+int node_hello_ok(const node *n, int dir, const align_msg *m, char *why, size_t len);
 /* A ring link came up (after the HELLO exchange) or went down. */
 void node_link(node *n, int dir, int up);
-/* A message from a ring neighbour (HELLO is the transport's business). */
+/* A message from a ring neighbour after its HELLO. */
 void node_ring_msg(node *n, int from, const align_msg *m);
 void node_client_open(node *n, node_client c);
 /* A message from a client: 0, or -1 when the client must be dropped (an

@@ -171,7 +171,7 @@ void node__start_next(node *n)
 		n->org.req = best->req.id;
 		n->org.req_msg = best->req;
 		n->org.seq = n->next_seq++;
-		n->org.deadline = n->io.now_ms(n->io.ctx) + 1000ull * n->c->timeout;
+		n->org.deadline = node__now_ms(n) + 1000ull * n->pr.timeout;
 		if (n->org.kind != OP_SUBMIT)
 			hold(n, best, 0);
 		if (n->p > 1 && (!n->up[0] || !n->up[1])) {
@@ -206,7 +206,7 @@ void node__start_next(node *n)
 void node__origin_granted(node *n)
 {
 	n->org.locked = 1;
-	n->org.deadline = n->io.now_ms(n->io.ctx) + 1000ull * n->c->timeout;
+	n->org.deadline = node__now_ms(n) + 1000ull * n->pr.timeout;
 	int rc;
 	if (!n->org.client) {
 		node__lock_release(n);
@@ -221,11 +221,10 @@ void node__origin_granted(node *n)
 	align_msg m = n->org.req_msg;
 	m.id = n->org.seq;
 	if (n->org.kind == OP_SUBMIT) {
-		unsigned char r[ALIGN_AUTH_BYTES];
 		m.u.submit.origin = n->q;
 		do { /* every node names the volume by this id, on disk too */
-			rc = align_auth_nonce(r);
-			memcpy(&m.u.submit.volume, r, sizeof m.u.submit.volume);
+			rc = n->io.random(n->io.ctx, &m.u.submit.volume, sizeof m.u.submit.volume) ?
+			     ALIGN_EIO : 0;
 		} while (!rc && !m.u.submit.volume);
 		if (rc || (rc = node__submit_begin(n, &m, n->org.seq)) != 0) {
 			node__client_error(n, n->org.client, n->org.req, rc, "node %u: %s", n->q,
@@ -340,12 +339,9 @@ int node_client_msg(node *n, node_client c, const align_msg *m)
 			node__client_error(n, c, m->id, ALIGN_EPROTO, "this is the client port");
 			return -1;
 		}
-		align_msg h = {.type = ALIGN_MSG_HELLO, .id = m->id};
-		h.u.hello.role = ALIGN_ROLE_NODE;
-		h.u.hello.index = n->q;
-		h.u.hello.nodes = n->p;
-		h.u.hello.ring = n->c->ring_id;
-		snprintf(h.u.hello.name, sizeof h.u.hello.name, "alignd %s", align_version());
+		align_msg h;
+		node_hello(n, &h);
+		h.id = m->id;
 		cl->hello = 1;
 		node__send_client(n, c, &h);
 		return 0;
@@ -382,7 +378,7 @@ int node_client_msg(node *n, node_client c, const align_msg *m)
 			                   align_msg_name(m->type));
 			return -1;
 		}
-		n->org.deadline = n->io.now_ms(n->io.ctx) + 1000ull * n->c->timeout;
+		n->org.deadline = node__now_ms(n) + 1000ull * n->pr.timeout;
 		if (m->type == ALIGN_MSG_SLICE) {
 			rc = node__submit_slice(n, 1, m->u.slice.x, m->u.slice.data, m->u.slice.len);
 			if (rc) {

@@ -66,7 +66,7 @@ int node__exec_start(node *n, uint32_t seq, uint32_t origin, double yaw, unsigne
 			if (b > cap)
 				cap = b;
 		}
-	if (cap + 12 > n->c->max_message) {
+	if (cap + 12 > n->pr.max_message) {
 		align_plan_destroy(p);
 		return ALIGN_ELIMIT;
 	}
@@ -80,7 +80,7 @@ int node__exec_start(node *n, uint32_t seq, uint32_t origin, double yaw, unsigne
 	e->flags = flags;
 	e->plan = p;
 	e->steps = align_plan_steps(p);
-	e->deadline = n->io.now_ms(n->io.ctx) + 1000ull * n->c->timeout;
+	e->deadline = node__now_ms(n) + 1000ull * n->pr.timeout;
 	n->op_sent[0] = n->op_sent[1] = n->op_rounds = n->op_messages = 0;
 	purge(n, 0, seq);
 	return 0;
@@ -92,11 +92,11 @@ static int enqueue(node *n, int idx, uint32_t seq, uint32_t step, uint32_t round
                    const void *data, size_t len, void *block)
 {
 	/* Early rounds of one plan can never add up to more than the volume. */
-	inmsg *m = n->in_bytes + len <= n->c->max_volume + n->c->max_message ?
+	inmsg *m = n->in_bytes + len <= n->pr.max_volume + n->pr.max_message ?
 	           malloc(sizeof *m + (block ? 0 : len)) : NULL;
 	if (!m) {
 		free(block);
-		return n->in_bytes + len > n->c->max_volume + n->c->max_message ? ALIGN_ELIMIT :
+		return n->in_bytes + len > n->pr.max_volume + n->pr.max_message ? ALIGN_ELIMIT :
 		                                                                   ALIGN_ENOMEM;
 	}
 	m->next = NULL;
@@ -181,7 +181,7 @@ static int send_dir(node *n, int dir, size_t len)
 		free(buf);
 		return rc;
 	}
-	if (n->c->compress_min && len >= n->c->compress_min) {
+	if (n->pr.compress_min && len >= n->pr.compress_min) {
 		m.u.round.data = cells;
 		rc = node__send_ring(n, dir, &m) ? ALIGN_ECONN : 0;
 		free(buf);
@@ -231,7 +231,7 @@ static void finish(node *n)
 	n->alt = (e->flags & ALIGN_TO_ALT) != 0;
 	align_plan_destroy(e->plan);
 	e->plan = NULL;
-	log_debug("aligned to %g: %llu rounds, %llu+%llu bytes sent", n->yaw,
+	node__log(n, NODE_LOG_DEBUG, "aligned to %g: %llu rounds, %llu+%llu bytes sent", n->yaw,
 	          (unsigned long long)n->op_rounds, (unsigned long long)n->op_sent[0],
 	          (unsigned long long)n->op_sent[1]);
 	if (e->render) {
@@ -303,7 +303,7 @@ void node__exec_advance(node *n)
 			pop(n, 1);
 		if (rc)
 			goto fail;
-		e->deadline = n->io.now_ms(n->io.ctx) + 1000ull * n->c->timeout;
+		e->deadline = node__now_ms(n) + 1000ull * n->pr.timeout;
 		if (e->round == R) {
 			if ((rc = align_slab_step_end(n->s, p, e->step)) != 0)
 				goto fail;

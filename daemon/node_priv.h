@@ -2,8 +2,13 @@
 #ifndef ALIGND_NODE_PRIV_H
 #define ALIGND_NODE_PRIV_H
 
-#include "log.h"
 #include "node.h"
+
+#if defined(__GNUC__)
+#define NODE_PRINTF(a, b) __attribute__((format(printf, a, b)))
+#else
+#define NODE_PRINTF(a, b)
+#endif
 
 enum { OP_NONE = 0, OP_SUBMIT = ALIGN_OP_SUBMIT, OP_ALIGN = ALIGN_OP_ALIGN,
        OP_STATUS = ALIGN_OP_STATUS, OP_RENDER = ALIGN_OP_RENDER };
@@ -113,8 +118,10 @@ typedef struct origin_op {
 } origin_op;
 
 struct node {
-	const conf *c;
+	node_params pr;
+	char name[ALIGN_WIRE_NAME_MAX + 1];
 	node_io io;
+	const node_store *store; /* NULL: nothing is kept */
 	unsigned q, p;
 	uint64_t start_ms;
 	int up[2];          /* links: [0] right, [1] left */
@@ -160,15 +167,17 @@ struct node {
 #define DIR_IDX(dir) ((dir) > 0 ? 0 : 1)
 
 /* node.c */
+void node__log(const node *n, int level, const char *fmt, ...) NODE_PRINTF(3, 4);
+uint64_t node__now_ms(const node *n);
 int node__send_ring(node *n, int dir, const align_msg *m);
 /* A whole sealed message in buf (taken, even on failure); 0 or -1. */
 int node__send_ring_wire(node *n, int dir, unsigned char *buf, size_t len);
 int node__send_client(node *n, node_client c, const align_msg *m);
 void node__client_error(node *n, node_client c, uint32_t req, int code, const char *fmt, ...)
-	LOG_PRINTF(5, 6);
+	NODE_PRINTF(5, 6);
 /* Fail everything in flight and drop the volume; with broadcast, tell the
  * whole ring (an ERROR notice travelling both ways). */
-void node__fail(node *n, int code, int broadcast, const char *fmt, ...) LOG_PRINTF(4, 5);
+void node__fail(node *n, int code, int broadcast, const char *fmt, ...) NODE_PRINTF(4, 5);
 void node__record(node *n, align_node_report *r, unsigned op, unsigned flags, int code);
 /* Send REPORT m (NULL: a new one of op from this origin) on with this
  * node's record appended; at the end of the ring, hand it to the origin. */

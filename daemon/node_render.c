@@ -16,14 +16,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include "node_priv.h"
 
-static uint64_t now_us(void)
+static uint64_t now_us(const node *n)
 {
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
+	return n->io.now_us(n->io.ctx);
 }
 
 void node__session_free(rsession *rs)
@@ -83,10 +80,10 @@ static int check(const node *n, const align_render_opts *o, char *why, size_t le
  * bytes a pixel, kept, and as much again on its way out. */
 static int pixels_ok(const node *n, size_t w, size_t h, char *why, size_t len)
 {
-	if (w <= n->c->max_frame_pixels / h)
+	if (w <= n->pr.max_frame_pixels / h)
 		return 0;
 	snprintf(why, len, "a %zux%zu frame is %llu pixels, more than max-frame-pixels (%zu) "
-	         "allows", w, h, (unsigned long long)w * h, n->c->max_frame_pixels);
+	         "allows", w, h, (unsigned long long)w * h, n->pr.max_frame_pixels);
 	return ALIGN_ELIMIT;
 }
 
@@ -238,13 +235,13 @@ int node__render_client(node *n, client *cl, const align_msg *m)
 	unsigned need = align_stages_need(&rs->st, &g, v, rs->zoom, w, h);
 	if (need & ALIGN_STAGE_RENDER)
 		return 1;
-	uint64_t t = now_us();
+	uint64_t t = now_us(n);
 	if ((need & ALIGN_STAGE_WARP) && (rc = warp(rs, v, w, h)) != 0) {
 		node__client_error(n, cl->id, m->id, rc, "warp: %s", align_strerror(rc));
 		return 0;
 	}
 	align_stages_done(&rs->st, need, &g, v, rs->zoom, w, h);
-	if ((rc = send_frame(n, cl->id, m->id, rs, need, NULL, 0, now_us() - t)) != 0)
+	if ((rc = send_frame(n, cl->id, m->id, rs, need, NULL, 0, now_us(n) - t)) != 0)
 		node__client_error(n, cl->id, m->id, rc, "frame: %s", align_strerror(rc));
 	return 0;
 }
@@ -327,7 +324,7 @@ int node__render_begin(node *n, const align_msg *m, uint32_t seq)
 	align_tf *tf = NULL;
 	int rc = check(n, &m->u.render.opts, why, sizeof why);
 	if (rc) {
-		log_warnx("node %u: cannot render: %s", n->q, why);
+		node__log(n, NODE_LOG_WARN, "node %u: cannot render: %s", n->q, why);
 		return rc;
 	}
 	if ((rc = align_base_geometry(&n->info, &m->u.render.view, &g)) != 0 ||
@@ -344,7 +341,7 @@ int node__render_begin(node *n, const align_msg *m, uint32_t seq)
 	n->rj.o = m->u.render.opts;
 	n->rj.tf = tf;
 	n->rj.g = g;
-	n->rj.t0 = now_us();
+	n->rj.t0 = now_us(n);
 	return 0;
 }
 
@@ -357,13 +354,13 @@ static void complete(node *n)
 	for (unsigned j = 0; j < n->p; j++)
 		ro->rec[j].tile[0] = ro->tile[j];
 	if (rs) {
-		uint64_t t = now_us();
+		uint64_t t = now_us(n);
 		int rc = warp(rs, &ro->view, ro->w, ro->h);
 		rs->vol_gen = n->vol_gen;
 		align_stages_done(&rs->st, ro->need & ~(rc ? ALIGN_STAGE_WARP : 0), &ro->g, &ro->view,
 		                  rs->zoom, ro->w, ro->h);
 		if (rc == 0)
-			rc = send_frame(n, cl->id, n->org.req, rs, ro->need, ro->rec, n->p, now_us() - t);
+			rc = send_frame(n, cl->id, n->org.req, rs, ro->need, ro->rec, n->p, now_us(n) - t);
 		if (rc)
 			node__client_error(n, cl->id, n->org.req, rc, "frame: %s", align_strerror(rc));
 	}
@@ -378,7 +375,7 @@ static void accept(node *n, unsigned j, const align_render_report *r)
 	ro->got[j] = 1;
 	ro->rec[j] = *r;
 	ro->rec[j].index = j;
-	n->org.deadline = n->io.now_ms(n->io.ctx) + 1000ull * n->c->timeout;
+	n->org.deadline = node__now_ms(n) + 1000ull * n->pr.timeout;
 	if (++ro->ngot == n->p)
 		complete(n);
 }
@@ -388,7 +385,7 @@ void node__render_done(node *n)
 	rjob *j = &n->rj;
 	if (!j->active)
 		return;
-	uint64_t t1 = now_us();
+	uint64_t t1 = now_us(n);
 	align_render_report r = {.index = n->q, .rounds = n->op_rounds,
 	                         .messages = n->op_messages, .sent = {n->op_sent[0], n->op_sent[1]},
 	                         .align_us = t1 - j->t0};
@@ -406,7 +403,7 @@ void node__render_done(node *n)
 	r.samples = st.samples;
 	r.skipped = st.skipped;
 	r.terminated = st.terminated;
-	r.render_us = now_us() - t1;
+	r.render_us = now_us(n) - t1;
 	uint32_t origin = n->ex.origin, seq = n->ex.seq;
 	node__render_abort(n);
 	unsigned char *bulk = NULL;
@@ -442,7 +439,7 @@ void node__render_done(node *n)
 		node__fail(n, rc, 1, "node %u: rendering its tile: %s", n->q, align_strerror(rc));
 		return;
 	}
-	log_debug("rendered %llu rays in %.1f ms", (unsigned long long)r.rays, r.render_us / 1e3);
+	node__log(n, NODE_LOG_DEBUG, "rendered %llu rays in %.1f ms", (unsigned long long)r.rays, r.render_us / 1e3);
 	if (origin == n->q && n->org.kind == OP_RENDER && n->org.seq == seq && n->ro.got)
 		accept(n, n->q, &r);
 }

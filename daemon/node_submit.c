@@ -25,13 +25,13 @@ static int geometry(const node *n, const align_msg *m, align_layout **l, char *w
 	/* Dimensions are below 2^30 each, so these products fit in 64 bits. */
 	uint64_t slice = (uint64_t)d.ny * d.nz * d.voxel_bytes;
 	uint64_t total = slice * d.nx;
-	if (total > n->c->max_volume) {
+	if (total > n->pr.max_volume) {
 		snprintf(why, len, "volume of %llu bytes exceeds max-volume (%zu)",
-		         (unsigned long long)total, n->c->max_volume);
+		         (unsigned long long)total, n->pr.max_volume);
 		rc = ALIGN_ELIMIT;
-	} else if (slice + 4 > n->c->max_message) {
+	} else if (slice + 4 > n->pr.max_message) {
 		snprintf(why, len, "a slice of %llu bytes exceeds max-message (%zu)",
-		         (unsigned long long)slice, n->c->max_message);
+		         (unsigned long long)slice, n->pr.max_message);
 		rc = ALIGN_ELIMIT;
 	}
 	if (rc) {
@@ -70,7 +70,7 @@ int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
 	submit *s = &n->sub;
 	int rc = geometry(n, m, &s->l, why, sizeof why);
 	if (rc) {
-		log_warnx("submit: %s", why);
+		node__log(n, NODE_LOG_WARN, "submit: %s", why);
 		return rc;
 	}
 	s->nx = m->u.submit.nx;
@@ -91,7 +91,7 @@ int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
 	s->origin = m->u.submit.origin;
 	s->seq = seq;
 	s->volume = m->u.submit.volume;
-	log_info("receiving a %ux%ux%u volume from node %u", m->u.submit.nx, m->u.submit.ny,
+	node__log(n, NODE_LOG_INFO, "receiving a %ux%ux%u volume from node %u", m->u.submit.nx, m->u.submit.ny,
 	         m->u.submit.nz, s->origin);
 	return 0;
 }
@@ -200,7 +200,7 @@ int node__submit_commit(node *n, char *why, size_t len)
 	n->fault[0] = '\0';
 	free(s->got);
 	memset(s, 0, sizeof *s);
-	log_info("volume %016llx loaded and saved: %zu slots owned, %zu held",
+	node__log(n, NODE_LOG_INFO, "volume %016llx loaded and saved: %zu slots owned, %zu held",
 	         (unsigned long long)n->vol_id, align_layout_owned(n->l, n->q),
 	         align_slab_held(n->s));
 	return 0;
