@@ -168,13 +168,16 @@ CLIENT_SRC_test_frameout  := client/frameout.c client/seterr.c
 CLIENT_LIBS_test_frameout := $(PNG_LIBS)
 CLIENT_SRC_test_tfjson    := client/tfjson.c client/seterr.c
 CLIENT_LIBS_test_tfjson   := $(JSON_LIBS)
+# The node core, on an in-memory ring, with alignd's store.
+CLIENT_SRC_test_node := $(filter daemon/node%.c,$(DMN_SRC)) daemon/store.c daemon/log.c
 $(O)/tests/test_frameout: $(CLIENT_SRC_test_frameout)
+$(O)/tests/test_node: $(CLIENT_SRC_test_node)
 $(O)/tests/test_tfjson: $(CLIENT_SRC_test_tfjson)
 
 $(O)/tests/%: tests/%.c $(PROTOA) $(LIBA) $(HDRS) $(wildcard tests/*.h)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  TEST    $@")
-	$(Q)$(CC) $(CPPFLAGS) $(PROTO_CPPFLAGS) -Iclient $(CFLAGS) $(CMOCKA_CFLAGS) $(if $(CLIENT_SRC_$*),$(PNG_CFLAGS) $(JSON_CFLAGS)) \
+	$(Q)$(CC) $(CPPFLAGS) $(PROTO_CPPFLAGS) -Iclient -Idaemon $(CFLAGS) $(CMOCKA_CFLAGS) $(if $(CLIENT_SRC_$*),$(PNG_CFLAGS) $(JSON_CFLAGS)) \
 	  -o $@ $< $(CLIENT_SRC_$*) $(PROTOA) $(LIBA) $(CMOCKA_LIBS) $(CLIENT_LIBS_$*) $(PROTO_LIBS) $(LIBDEPS)
 
 # The conf target also needs the daemon's parser.

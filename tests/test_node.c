@@ -1,0 +1,786 @@
+/*
+ * The node core (daemon/node*.c) on its own: p nodes on an in-memory ring
+ * with a fake clock, driven message by message -- submit, align, render,
+ * aborts, a node lost mid-round and in the commit pass, timeouts and the
+ * ring lock.  Messages go through the real encoder and decoder, volumes are
+ * kept by alignd's own store (store.c) in scratch directories, and frames
+ * are compared bit for bit with the in-process renderer.  Nothing sleeps:
+ * time moves only when a test moves it.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include "align.h"
+#include "node.h"
+#include "store.h"
+#include "wire.h"
+
+#define PMAX 4
+#define AOK(x) assert_int_equal((x), 0)
+
+typedef struct pkt {
+	struct pkt *next;
+	unsigned to;        /* node, or the client's node */
+	int from;           /* as the receiver sees it: -1 from its left */
+	node_client cl;     /* 0 for ring messages */
+	unsigned char *buf;
+	size_t len;
+} pkt;
+
+typedef struct tring tring;
+typedef struct tnode {
+	tring *r;
+	unsigned q;
+	node *n;            /* NULL: the node is down */
+	store st;
+	node_store ns;
+	char dir[128];
+	char name[16];
+} tnode;
+
+struct tring {
+	unsigned p;
+	tnode t[PMAX];
+	uint64_t now;               /* the fake clock, microseconds */
+	pkt *ring, **ring_tail;     /* ring messages in flight, in send order */
+	pkt *out, **out_tail;       /* messages to clients */
+	int silent[PMAX];           /* messages to this node are lost */
+	uint64_t rnd;
+	align_wire_decoder *dec;
+	unsigned char *last;        /* the client message last handed out */
+	char top[64];
+};
+
+/* ------------------------------------------------------------------------
+ * The node_io of a node on the test ring
+ */
+static void push(pkt ***tail, unsigned to, int from, node_client cl, unsigned char *buf,
+                 size_t len)
+{
+	pkt *k = calloc(1, sizeof *k);
+	assert_non_null(k);
+	*k = (pkt){NULL, to, from, cl, buf, len};
+	**tail = k;
+	*tail = &k->next;
+}
+
+static int io_ring_send(void *ctx, int dir, unsigned char *buf, size_t len)
+{
+	tnode *t = ctx;
+	tring *r = t->r;
+	unsigned to = (t->q + r->p + (dir > 0 ? 1 : r->p - 1)) % r->p;
+	if (!r->t[to].n) {
+		free(buf);
+		return -1;
+	}
+	push(&r->ring_tail, to, -dir, 0, buf, len);
+	return 0;
+}
+
+static int io_client_send(void *ctx, node_client c, unsigned char *buf, size_t len)
+{
+	tnode *t = ctx;
+	push(&t->r->out_tail, t->q, 0, c, buf, len);
+	return 0;
+}
+
+static void io_client_close(void *ctx, node_client c) { (void)ctx; (void)c; }
+static size_t io_backlog(void *ctx, int dir) { (void)ctx; (void)dir; return 0; }
+static void io_hold(void *ctx, node_client c, int on) { (void)ctx; (void)c; (void)on; }
+
+static uint64_t io_now(void *ctx)
+{
+	return ((tnode *)ctx)->r->now;
+}
+
+static int io_random(void *ctx, void *buf, size_t n)
+{
+	tring *r = ((tnode *)ctx)->r;
+	for (size_t i = 0; i < n; i++) {
+		r->rnd ^= r->rnd << 13;
+		r->rnd ^= r->rnd >> 7;
+		r->rnd ^= r->rnd << 17;
+		((unsigned char *)buf)[i] = (unsigned char)r->rnd;
+	}
+	return 0;
+}
+
+static void io_log(void *ctx, int level, const char *text)
+{
+	if (getenv("TEST_NODE_LOG"))
+		fprintf(stderr, "  [node %u/%d] %s\n", ((tnode *)ctx)->q, level, text);
+}
+
+static const char *io_peer(void *ctx, unsigned q)
+{
+	tring *r = ((tnode *)ctx)->r;
+	return q < r->p ? r->t[q].name : NULL;
+}
+
+/* ------------------------------------------------------------------------
+ * The ring
+ */
+static void node_up(tring *r, unsigned q)
+{
+	tnode *t = &r->t[q];
+	node_params pr = {.index = q, .nodes = r->p, .ring_id = 0x5eed, .timeout = 5,
+	                  .max_message = (size_t)64 << 20, .max_volume = (size_t)1 << 30,
+	                  .max_frame_pixels = (size_t)1 << 22, .compress_min = 4096,
+	                  .name = "test_node"};
+	node_io io = {.ctx = t, .ring_send = io_ring_send, .client_send = io_client_send,
+	              .client_close = io_client_close, .ring_backlog = io_backlog,
+	              .hold = io_hold, .now_us = io_now, .random = io_random, .log = io_log,
+	              .peer_name = io_peer};
+	assert_int_equal(store_init(&t->st, &t->ns, t->dir, q, r->p, 0x5eed), 1);
+	AOK(node_create(&t->n, &pr, &io, &t->ns));
+	node_restore(t->n);
+	/* Links come up with the neighbours that are up, as HELLOs would. */
+	for (int dir = -1; dir <= 1; dir += 2) {
+		unsigned o = (q + r->p + (dir > 0 ? 1 : r->p - 1)) % r->p;
+		if (r->p > 1 && r->t[o].n) {
+			align_msg h;
+			char why[160];
+			node_hello(r->t[o].n, &h);
+			assert_int_equal(node_hello_ok(t->n, dir, &h, why, sizeof why), 1);
+			node_link(t->n, dir, 1);
+			if (o != q)
+				node_link(r->t[o].n, -dir, 1);
+		}
+	}
+}
+
+/* Node q dies: its neighbours see their links fail. */
+static void node_down(tring *r, unsigned q)
+{
+	node_destroy(r->t[q].n);
+	r->t[q].n = NULL;
+	for (int dir = -1; dir <= 1; dir += 2) {
+		unsigned o = (q + r->p + (dir > 0 ? 1 : r->p - 1)) % r->p;
+		if (r->t[o].n)
+			node_link(r->t[o].n, -dir, 0);
+	}
+}
+
+static tring *ring_new(unsigned p)
+{
+	tring *r = calloc(1, sizeof *r);
+	assert_non_null(r);
+	r->p = p;
+	r->now = 1000000;
+	r->rnd = 0x9e3779b97f4a7c15ull;
+	r->ring_tail = &r->ring;
+	r->out_tail = &r->out;
+	AOK(align_wire_decoder_create(&r->dec, ALIGN_WIRE_MAX));
+	snprintf(r->top, sizeof r->top, "/tmp/test_node.XXXXXX");
+	assert_non_null(mkdtemp(r->top));
+	for (unsigned q = 0; q < p; q++) {
+		tnode *t = &r->t[q];
+		t->r = r;
+		t->q = q;
+		snprintf(t->name, sizeof t->name, "node%u", q);
+		snprintf(t->dir, sizeof t->dir, "%s/n%u", r->top, q);
+		assert_int_equal(mkdir(t->dir, 0700), 0);
+	}
+	for (unsigned q = 0; q < p; q++)
+		node_up(r, q);
+	return r;
+}
+
+static void drop_list(pkt *k)
+{
+	while (k) {
+		pkt *next = k->next;
+		free(k->buf);
+		free(k);
+		k = next;
+	}
+}
+
+static void ring_free(tring *r)
+{
+	for (unsigned q = 0; q < r->p; q++)
+		node_destroy(r->t[q].n);
+	drop_list(r->ring);
+	drop_list(r->out);
+	free(r->last);
+	align_wire_decoder_destroy(r->dec);
+	char cmd[160];
+	snprintf(cmd, sizeof cmd, "rm -rf %s", r->top);
+	assert_int_equal(system(cmd), 0);
+	free(r);
+}
+
+static void decode(tring *r, const pkt *k, align_msg *m)
+{
+	size_t used;
+	align_wire_frame f;
+	assert_int_equal(align_wire_feed(r->dec, k->buf, k->len, &used, &f), 1);
+	assert_int_equal(used, k->len);
+	AOK(align_msg_decode(&f, m, NULL));
+}
+
+/* Deliver the oldest ring message; 0 when none is in flight. */
+static int step(tring *r)
+{
+	pkt *k = r->ring;
+	if (!k)
+		return 0;
+	r->ring = k->next;
+	if (!r->ring)
+		r->ring_tail = &r->ring;
+	if (r->t[k->to].n && !r->silent[k->to]) {
+		align_msg m;
+		decode(r, k, &m);
+		node_ring_msg(r->t[k->to].n, k->from, &m);
+	}
+	free(k->buf);
+	free(k);
+	return 1;
+}
+
+/* Deliver until the ring is quiet; how many went. */
+static unsigned run(tring *r)
+{
+	unsigned n = 0;
+	while (step(r))
+		assert_true(++n < 1000000);
+	return n;
+}
+
+/* Deliver until a message of type (flags: SUBMIT_END's) is next for node
+ * to; 1, or 0 if the ring went quiet first. */
+static int run_until(tring *r, unsigned type, unsigned flags, unsigned to)
+{
+	for (unsigned n = 0; r->ring; n++) {
+		assert_true(n < 1000000);
+		align_msg m;
+		decode(r, r->ring, &m);
+		if (m.type == type && r->ring->to == to &&
+		    (type != ALIGN_MSG_SUBMIT_END || (m.u.end.flags & flags) == flags))
+			return 1;
+		step(r);
+	}
+	return 0;
+}
+
+/* The next message for client c, valid until the next call; 0 if none. */
+static int client_next(tring *r, node_client c, align_msg *m)
+{
+	for (pkt **pp = &r->out; *pp; pp = &(*pp)->next) {
+		pkt *k = *pp;
+		if (k->cl != c)
+			continue;
+		*pp = k->next;
+		if (!*pp)
+			r->out_tail = pp;
+		decode(r, k, m);
+		free(r->last);
+		r->last = k->buf; /* m points into it */
+		free(k);
+		return 1;
+	}
+	return 0;
+}
+
+static void say(tring *r, unsigned q, node_client c, align_msg *m)
+{
+	static uint32_t id = 100;
+	m->id = ++id;
+	assert_int_equal(node_client_msg(r->t[q].n, c, m), 0);
+}
+
+static void client_open(tring *r, unsigned q, node_client c)
+{
+	node_client_open(r->t[q].n, c);
+	align_msg h = {.type = ALIGN_MSG_HELLO}, m;
+	h.u.hello.role = ALIGN_ROLE_CLIENT;
+	say(r, q, c, &h);
+	assert_true(client_next(r, c, &m));
+	assert_int_equal(m.type, ALIGN_MSG_HELLO);
+	assert_int_equal(m.u.hello.nodes, r->p);
+}
+
+/* A request, the ring run, and its answer, which must be of type want. */
+static void ask(tring *r, unsigned q, node_client c, align_msg *req, unsigned want,
+                align_msg *m)
+{
+	say(r, q, c, req);
+	run(r);
+	assert_true(client_next(r, c, m));
+	if (m->type != want)
+		fail_msg("%s answered %s: %s", align_msg_name(req->type), align_msg_name(m->type),
+		         m->type == ALIGN_MSG_ERROR ? m->u.error.text : "");
+	assert_int_equal(m->id, req->id);
+}
+
+/* ------------------------------------------------------------------------
+ * Operations as alignctl does them
+ */
+static align_volume *phantom(size_t n)
+{
+	align_volume *v;
+	AOK(align_phantom(&v, "chiral", n, NULL));
+	return v;
+}
+
+static void send_slices(tring *r, unsigned q, node_client c, const align_volume *v,
+                        size_t upto)
+{
+	unsigned char *buf = malloc(v->ny * v->nz);
+	assert_non_null(buf);
+	for (size_t x = 0; x < upto; x++) {
+		for (size_t z = 0; z < v->nz; z++)
+			for (size_t y = 0; y < v->ny; y++)
+				buf[y + v->ny * z] = ((const unsigned char *)v->data)[x + v->nx * (y + v->ny * z)];
+		align_msg s = {.type = ALIGN_MSG_SLICE};
+		s.u.slice.x = (uint32_t)x;
+		s.u.slice.data = buf;
+		s.u.slice.len = v->ny * v->nz;
+		say(r, q, c, &s);
+		run(r);
+	}
+	free(buf);
+}
+
+static void submit_begin(tring *r, unsigned q, node_client c, const align_volume *v,
+                         int partition, unsigned pad)
+{
+	align_msg m = {.type = ALIGN_MSG_SUBMIT_BEGIN}, a;
+	m.u.submit.nx = (uint32_t)v->nx;
+	m.u.submit.ny = (uint32_t)v->ny;
+	m.u.submit.nz = (uint32_t)v->nz;
+	m.u.submit.voxel_bytes = 1;
+	m.u.submit.vtype = ALIGN_U8;
+	m.u.submit.partition = (uint32_t)partition;
+	m.u.submit.pad = pad;
+	m.u.submit.spacing[0] = m.u.submit.spacing[1] = m.u.submit.spacing[2] = 1;
+	ask(r, q, c, &m, ALIGN_MSG_REPORT, &a);
+	assert_int_equal(a.u.report.op, ALIGN_OP_SUBMIT);
+}
+
+/* The whole submit; the records of its answer into rec (p of them). */
+static void submit(tring *r, unsigned q, node_client c, const align_volume *v, int partition,
+                   unsigned pad, align_node_report *rec)
+{
+	submit_begin(r, q, c, v, partition, pad);
+	send_slices(r, q, c, v, v->nx);
+	align_msg e = {.type = ALIGN_MSG_SUBMIT_END}, a;
+	e.u.end.slices = (uint32_t)v->nx;
+	ask(r, q, c, &e, ALIGN_MSG_REPORT, &a);
+	assert_int_equal(a.u.report.count, r->p);
+	for (unsigned i = 0; rec && i < r->p; i++)
+		align_wire_record_get(a.u.report.records + i * ALIGN_WIRE_RECORD, &rec[i]);
+}
+
+/* Align the ring to yaw; 0 and the records (CRCs of owned cells), or the
+ * ERROR's code. */
+static int align_to(tring *r, unsigned q, node_client c, double yaw, align_node_report *rec)
+{
+	align_msg m = {.type = ALIGN_MSG_ALIGN}, a;
+	m.u.align.yaw = yaw;
+	m.u.align.flags = ALIGN_WIRE_WANT_CRC;
+	say(r, q, c, &m);
+	run(r);
+	assert_true(client_next(r, c, &a));
+	if (a.type == ALIGN_MSG_ERROR)
+		return a.u.error.code;
+	assert_int_equal(a.type, ALIGN_MSG_REPORT);
+	assert_int_equal(a.u.report.count, r->p);
+	for (unsigned i = 0; rec && i < r->p; i++) {
+		align_wire_record_get(a.u.report.records + i * ALIGN_WIRE_RECORD, &rec[i]);
+		assert_int_equal(rec[i].code, 0);
+	}
+	return 0;
+}
+
+static void same_crcs(const align_node_report *a, const align_node_report *b, unsigned p)
+{
+	for (unsigned i = 0; i < p; i++) {
+		assert_int_equal(a[i].index, b[i].index);
+		assert_int_equal(a[i].crc, b[i].crc);
+	}
+}
+
+/* Render settings (w x h, default options, a ramp) on client c. */
+static void render_setup(tring *r, unsigned q, node_client c, const align_tf *tf,
+                         const align_render_opts *o, unsigned w, unsigned h)
+{
+	size_t n = align_tf_points(tf);
+	unsigned char *pts = malloc(n * ALIGN_WIRE_TF_POINT);
+	assert_non_null(pts);
+	align_wire_tf_put(pts, tf);
+	align_msg m = {.type = ALIGN_MSG_RENDER}, a;
+	m.u.render.op = ALIGN_RENDER_SETUP;
+	m.u.render.w = w;
+	m.u.render.h = h;
+	m.u.render.zoom = 1;
+	m.u.render.opts = *o;
+	m.u.render.points = (uint32_t)n;
+	m.u.render.tf = pts;
+	ask(r, q, c, &m, ALIGN_MSG_REPORT, &a);
+	free(pts);
+}
+
+/* One view: 0 with its pixels in f, or the ERROR's code. */
+static int render_view(tring *r, unsigned q, node_client c, const align_view_angles *v,
+                       align_frame *f)
+{
+	align_msg m = {.type = ALIGN_MSG_RENDER}, a;
+	m.u.render.op = ALIGN_RENDER_VIEW;
+	m.u.render.view = *v;
+	say(r, q, c, &m);
+	run(r);
+	assert_true(client_next(r, c, &a));
+	if (a.type == ALIGN_MSG_ERROR)
+		return a.u.error.code;
+	assert_int_equal(a.type, ALIGN_MSG_FRAME);
+	assert_int_equal(a.u.frame.w, f->w);
+	assert_int_equal(a.u.frame.h, f->h);
+	align_wire_floats_get(a.u.frame.bulk + (size_t)a.u.frame.count * ALIGN_WIRE_RREC, f->rgba,
+	                      f->w * f->h * 4);
+	return 0;
+}
+
+/* The in-process pipeline's frame of the same view. */
+static void local_frame(const align_volume *v, int partition, const align_tf *tf,
+                        const align_render_opts *o, const align_view_angles *a, align_frame *f)
+{
+	align_renderer *rr;
+	AOK(align_renderer_create(&rr, v, 1, partition, tf, o));
+	AOK(align_renderer_threads(rr, 1));
+	AOK(align_renderer_frame(rr, a, 1, f, NULL));
+	align_renderer_destroy(rr);
+}
+
+static const align_view_angles views[] = {{0, 0, 0}, {30, 10, 0}, {100, -20, 15}, {225, 5, 0}};
+#define NVIEWS (sizeof views / sizeof views[0])
+
+/* ------------------------------------------------------------------------
+ * Tests
+ */
+
+/* Submit, then a full turn and back: every node's owned cells are what
+ * they were, bit for bit; a node's status tells the yaw. */
+static void test_submit_align(void **state)
+{
+	(void)state;
+	align_volume *v = phantom(14);
+	for (unsigned p = 1; p <= 3; p++) {
+		tring *r = ring_new(p);
+		align_node_report r0[PMAX], ra[PMAX];
+		client_open(r, 0, 1);
+		submit(r, 0, 1, v, ALIGN_PART_SLAB, 1, r0);
+		for (unsigned i = 0; i < p; i++) {
+			assert_int_equal(r0[i].index, i);
+			assert_int_equal(r0[i].nx, 14);
+			assert_true(r0[i].flags & ALIGN_NODE_VOLUME);
+			assert_int_equal(r0[i].volume, r0[0].volume);
+		}
+		AOK(align_to(r, 0, 1, 37, ra));
+		int moved = 0; /* the ring did shift something */
+		for (unsigned i = 0; i < p; i++) {
+			assert_true(ra[i].yaw == 37);
+			moved |= ra[i].crc != r0[i].crc;
+		}
+		assert_true(moved);
+		for (double y = 90; y <= 360; y += 90)
+			AOK(align_to(r, 0, 1, y, ra));
+		same_crcs(r0, ra, p);
+		AOK(align_to(r, 0, 1, 0, ra));
+		same_crcs(r0, ra, p);
+		ring_free(r);
+	}
+	align_volume_destroy(v);
+}
+
+/* Frames from the ring of p = 1..4 nodes, slab and cyclic, are the
+ * in-process renderer's bit for bit. */
+static void test_render_local(void **state)
+{
+	(void)state;
+	align_volume *v = phantom(12);
+	align_tf *tf;
+	AOK(align_tf_ramp(&tf, 0, 255));
+	align_render_opts o;
+	align_render_opts_default(&o);
+	o.sampling = ALIGN_SAMPLE_BILINEAR;
+	align_frame *want, *got;
+	AOK(align_frame_create(&want, 24, 20));
+	AOK(align_frame_create(&got, 24, 20));
+	for (int part = ALIGN_PART_SLAB; part <= ALIGN_PART_CYCLIC; part++)
+		for (unsigned p = 1; p <= PMAX; p++) {
+			tring *r = ring_new(p);
+			client_open(r, p - 1, 7);
+			submit(r, p - 1, 7, v, part, (unsigned)align_render_pad(&o), NULL);
+			render_setup(r, p - 1, 7, tf, &o, 24, 20);
+			for (size_t i = 0; i < NVIEWS; i++) {
+				local_frame(v, part, tf, &o, &views[i], want);
+				AOK(render_view(r, p - 1, 7, &views[i], got));
+				if (!align_frame_equal(want, got))
+					fail_msg("p %u partition %d view %zu: frame differs from --local", p,
+					         part, i);
+			}
+			ring_free(r);
+		}
+	align_frame_destroy(want);
+	align_frame_destroy(got);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
+/* A node dies while the ring shifts: the client hears which link failed,
+ * every survivor takes its volume back at yaw 0, and with the node back
+ * (it too takes its volume back) the ring renders as before. */
+static void test_node_lost_mid_round(void **state)
+{
+	(void)state;
+	align_volume *v = phantom(12);
+	tring *r = ring_new(3);
+	align_node_report r0[PMAX], ra[PMAX];
+	client_open(r, 0, 1);
+	submit(r, 0, 1, v, ALIGN_PART_SLAB, 1, r0);
+	align_msg m = {.type = ALIGN_MSG_ALIGN}, a;
+	m.u.align.yaw = 40;
+	say(r, 0, 1, &m);
+	assert_true(run_until(r, ALIGN_MSG_ROUND, 0, 2));
+	node_down(r, 2);
+	run(r);
+	assert_true(client_next(r, 1, &a));
+	assert_int_equal(a.type, ALIGN_MSG_ERROR);
+	assert_int_equal(a.u.error.code, ALIGN_ECONN);
+	assert_non_null(strstr(a.u.error.text, "node 2 (node2)"));
+	/* While it is down the ring says so. */
+	assert_int_equal(align_to(r, 0, 1, 10, NULL), ALIGN_ECONN);
+	node_up(r, 2);
+	AOK(align_to(r, 0, 1, 0, ra));
+	same_crcs(r0, ra, 3);
+	AOK(align_to(r, 0, 1, 40, ra));
+	ring_free(r);
+	align_volume_destroy(v);
+}
+
+/* A node that stops answering (no link failure: silence) fails the
+ * operation after the ring timeout, by the clock alone. */
+static void test_timeout(void **state)
+{
+	(void)state;
+	align_volume *v = phantom(12);
+	tring *r = ring_new(3);
+	align_node_report r0[PMAX], ra[PMAX];
+	client_open(r, 0, 1);
+	submit(r, 0, 1, v, ALIGN_PART_SLAB, 1, r0);
+	align_msg m = {.type = ALIGN_MSG_ALIGN}, a;
+	m.u.align.yaw = 60;
+	say(r, 0, 1, &m);
+	r->silent[1] = 1;
+	run(r);
+	assert_false(client_next(r, 1, &a)); /* nothing yet: it is only late */
+	r->now += 4000000;
+	for (unsigned q = 0; q < 3; q++)
+		node_tick(r->t[q].n);
+	run(r);
+	assert_false(client_next(r, 1, &a));
+	r->now += 2000000; /* past the 5 s timeout */
+	for (unsigned q = 0; q < 3; q++)
+		node_tick(r->t[q].n);
+	r->silent[1] = 0;
+	run(r);
+	assert_true(client_next(r, 1, &a));
+	assert_int_equal(a.type, ALIGN_MSG_ERROR);
+	assert_int_equal(a.u.error.code, ALIGN_ETIMEDOUT);
+	/* Node 1 heard the failure notice too: the ring serves again, from
+	 * yaw 0 on every node. */
+	AOK(align_to(r, 0, 1, 0, ra));
+	same_crcs(r0, ra, 3);
+	ring_free(r);
+	align_volume_destroy(v);
+}
+
+/* Two clients on different entry nodes ask at once: node 0's lock runs
+ * them one after the other, each sees its own yaw, none fails. */
+static void test_lock(void **state)
+{
+	(void)state;
+	align_volume *v = phantom(12);
+	tring *r = ring_new(4);
+	client_open(r, 0, 1);
+	client_open(r, 2, 2);
+	client_open(r, 3, 3);
+	submit(r, 0, 1, v, ALIGN_PART_CYCLIC, 1, NULL);
+	align_msg m1 = {.type = ALIGN_MSG_ALIGN}, m2 = {.type = ALIGN_MSG_ALIGN},
+	          st = {.type = ALIGN_MSG_STATUS}, a;
+	m1.u.align.yaw = 20;
+	m2.u.align.yaw = 70;
+	say(r, 2, 2, &m2);
+	say(r, 0, 1, &m1);
+	say(r, 3, 3, &st); /* STATUS takes no lock */
+	run(r);
+	int seen = 0;
+	for (node_client c = 1; c <= 2; c++) {
+		assert_true(client_next(r, c, &a));
+		assert_int_equal(a.type, ALIGN_MSG_REPORT);
+		align_node_report rec;
+		for (unsigned i = 0; i < 4; i++) {
+			align_wire_record_get(a.u.report.records + i * ALIGN_WIRE_RECORD, &rec);
+			assert_int_equal(rec.code, 0);
+			/* each op's records show its own yaw on every node */
+			assert_true(rec.yaw == (c == 1 ? 20 : 70));
+		}
+		seen++;
+	}
+	assert_int_equal(seen, 2);
+	assert_true(client_next(r, 3, &a));
+	assert_int_equal(a.type, ALIGN_MSG_REPORT);
+	assert_int_equal(a.u.report.op, ALIGN_OP_STATUS);
+	/* The lock is free again: another request goes through at once. */
+	align_node_report ra[PMAX];
+	AOK(align_to(r, 3, 3, 0, ra));
+	ring_free(r);
+	align_volume_destroy(v);
+}
+
+static uint64_t volume_of(tring *r, unsigned q, node_client c)
+{
+	align_msg st = {.type = ALIGN_MSG_STATUS}, a;
+	ask(r, q, c, &st, ALIGN_MSG_REPORT, &a);
+	align_node_report rec;
+	align_wire_record_get(a.u.report.records, &rec);
+	for (unsigned i = 1; i < a.u.report.count; i++) {
+		align_node_report o;
+		align_wire_record_get(a.u.report.records + i * ALIGN_WIRE_RECORD, &o);
+		if (o.volume != rec.volume)
+			return 0; /* the nodes disagree */
+	}
+	return rec.volume;
+}
+
+/* A submit fails atomically: the client gone mid-stream, a bad slice, an
+ * abandoned submit -- every node keeps the volume it held. */
+static void test_aborts(void **state)
+{
+	(void)state;
+	align_volume *v = phantom(12), *w = phantom(16);
+	tring *r = ring_new(3);
+	align_node_report r0[PMAX], ra[PMAX];
+	client_open(r, 0, 1);
+	submit(r, 0, 1, v, ALIGN_PART_SLAB, 1, r0);
+	uint64_t id = volume_of(r, 0, 1);
+	assert_true(id != 0);
+
+	client_open(r, 1, 2);
+	submit_begin(r, 1, 2, w, ALIGN_PART_SLAB, 1);
+	send_slices(r, 1, 2, w, 5);
+	node_client_gone(r->t[1].n, 2);
+	run(r);
+	assert_int_equal(volume_of(r, 0, 1), id);
+
+	client_open(r, 2, 3);
+	submit_begin(r, 2, 3, w, ALIGN_PART_SLAB, 1);
+	align_msg s = {.type = ALIGN_MSG_SLICE}, a;
+	unsigned char junk[7] = {0};
+	s.u.slice.x = 0;
+	s.u.slice.data = junk;
+	s.u.slice.len = sizeof junk;
+	s.id = 9;
+	assert_int_equal(node_client_msg(r->t[2].n, 3, &s), -1);
+	run(r);
+	assert_true(client_next(r, 3, &a));
+	assert_int_equal(a.type, ALIGN_MSG_ERROR);
+	assert_int_equal(a.u.error.code, ALIGN_EFORMAT);
+	assert_int_equal(volume_of(r, 0, 1), id);
+
+	client_open(r, 2, 4);
+	submit_begin(r, 2, 4, w, ALIGN_PART_SLAB, 1);
+	align_msg e = {.type = ALIGN_MSG_SUBMIT_END};
+	e.u.end.flags = ALIGN_WIRE_ABORT;
+	ask(r, 2, 4, &e, ALIGN_MSG_ERROR, &a);
+	assert_int_equal(a.u.error.code, ALIGN_ETRUNCATED);
+	assert_int_equal(volume_of(r, 0, 1), id);
+	AOK(align_to(r, 0, 1, 0, ra));
+	same_crcs(r0, ra, 3);
+	ring_free(r);
+	align_volume_destroy(v);
+	align_volume_destroy(w);
+}
+
+/* A node lost in the commit pass, after the nodes before it switched to
+ * the new volume and before the rest did.  See alignd(8) CAVEATS: the
+ * ring then holds two volumes, says so naming both ids, and a new submit
+ * brings it back. */
+static void test_node_lost_in_commit(void **state)
+{
+	(void)state;
+	align_volume *v = phantom(12), *w = phantom(16);
+	tring *r = ring_new(4);
+	client_open(r, 0, 1);
+	submit(r, 0, 1, v, ALIGN_PART_SLAB, 1, NULL);
+	uint64_t old = volume_of(r, 0, 1);
+	submit_begin(r, 0, 1, w, ALIGN_PART_SLAB, 1);
+	send_slices(r, 0, 1, w, w->nx);
+	align_msg e = {.type = ALIGN_MSG_SUBMIT_END}, a;
+	e.u.end.slices = (uint32_t)w->nx;
+	say(r, 0, 1, &e);
+	assert_true(run_until(r, ALIGN_MSG_SUBMIT_END, ALIGN_WIRE_COMMIT, 2));
+	node_down(r, 2);
+	run(r);
+	assert_true(client_next(r, 1, &a));
+	assert_int_equal(a.type, ALIGN_MSG_ERROR);
+	assert_int_equal(a.u.error.code, ALIGN_ECONN);
+	node_up(r, 2);
+	/* Nodes 0 and 1 switched, 2 and 3 did not: status shows it. */
+	assert_int_equal(volume_of(r, 0, 1), 0);
+	assert_int_not_equal(align_to(r, 0, 1, 10, NULL), 0);
+	submit(r, 0, 1, w, ALIGN_PART_SLAB, 1, NULL);
+	uint64_t now = volume_of(r, 0, 1);
+	assert_true(now != 0 && now != old);
+	assert_int_equal(align_to(r, 0, 1, 10, NULL), 0);
+	ring_free(r);
+	align_volume_destroy(v);
+	align_volume_destroy(w);
+}
+
+/* The ring HELLO check: the node refuses the wrong neighbour, another ring
+ * and a client's HELLO. */
+static void test_hello(void **state)
+{
+	(void)state;
+	tring *r = ring_new(3);
+	align_msg h;
+	char why[160];
+	node_hello(r->t[1].n, &h);
+	assert_int_equal(node_hello_ok(r->t[2].n, -1, &h, why, sizeof why), 1);
+	assert_int_equal(node_hello_ok(r->t[0].n, -1, &h, why, sizeof why), 0);
+	assert_non_null(strstr(why, "peer is node 1, expected node 2"));
+	h.u.hello.ring ^= 1;
+	assert_int_equal(node_hello_ok(r->t[2].n, -1, &h, why, sizeof why), 0);
+	assert_non_null(strstr(why, "ring mismatch"));
+	node_hello(r->t[1].n, &h);
+	h.u.hello.role = ALIGN_ROLE_CLIENT;
+	assert_int_equal(node_hello_ok(r->t[2].n, -1, &h, why, sizeof why), 0);
+	h.type = ALIGN_MSG_STATUS;
+	assert_int_equal(node_hello_ok(r->t[2].n, -1, &h, why, sizeof why), 0);
+	assert_non_null(strstr(why, "expected a node's HELLO"));
+	ring_free(r);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_hello),
+		cmocka_unit_test(test_submit_align),
+		cmocka_unit_test(test_render_local),
+		cmocka_unit_test(test_node_lost_mid_round),
+		cmocka_unit_test(test_timeout),
+		cmocka_unit_test(test_lock),
+		cmocka_unit_test(test_aborts),
+		cmocka_unit_test(test_node_lost_in_commit),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
