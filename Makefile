@@ -163,6 +163,32 @@ $(ALIGND): $(DMN_OBJ) $(PROTOA) $(LIBA)
 $(O)/daemon/%.o: CPPFLAGS += $(PROTO_CPPFLAGS)
 $(O)/daemon/%.o: CFLAGS += $(UV_CFLAGS)
 
+# libalign_mpi: the node core over MPI (lib/mpi/, include/align_mpi.h),
+# built only where mpicc is (Debian: libopenmpi-dev).  It holds the node
+# core, the wire codec and a private copy of libalign.a, and exports only
+# align_mpi_* (a version script), so it needs no internal symbol of
+# libalign.so.
+MPICC    ?= mpicc
+HAVE_MPI := $(if $(filter 1,$(SAN)),,$(shell printf '\043include <mpi.h>\n' | \
+              $(MPICC) -fsyntax-only -x c - >/dev/null 2>&1 && echo 1))
+ifeq ($(HAVE_MPI),1)
+MPI_SO   := lib/libalign_mpi.so.$(VERSION)
+MPI_OBJ  := $(O)/lib/mpi/align_mpi.o $(patsubst %.c,$(O)/%.o,$(filter daemon/node%.c,$(DMN_SRC))) \
+            $(filter-out $(O)/lib/proto/auth.o,$(PROTO_OBJ))
+all: $(MPI_SO)
+$(O)/lib/mpi/align_mpi.o: lib/mpi/align_mpi.c include/align_mpi.h $(HDRS)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  MPICC   $@")
+	$(Q)$(MPICC) $(CPPFLAGS) $(PROTO_CPPFLAGS) -Idaemon $(CFLAGS) -c -o $@ $<
+$(MPI_SO): $(MPI_OBJ) $(LIBA)
+	@$(if $(Q),echo "  LD      $@")
+	@printf '{ global: align_mpi_*; local: *; };\n' >$(O)/libalign_mpi.map
+	$(Q)$(MPICC) -shared -Wl,-soname,libalign_mpi.so.$(ABI) -Wl,--version-script=$(O)/libalign_mpi.map \
+	  $(LDFLAGS) -o $@ $(MPI_OBJ) $(LIBA) $(LIBDEPS)
+	$(Q)ln -sf libalign_mpi.so.$(VERSION) lib/libalign_mpi.so.$(ABI)
+	$(Q)ln -sf libalign_mpi.so.$(ABI) lib/libalign_mpi.so
+endif
+
 # Unit tests of client pieces also build the piece and link what it needs.
 CLIENT_SRC_test_frameout  := client/frameout.c client/seterr.c
 CLIENT_LIBS_test_frameout := $(PNG_LIBS)
@@ -331,4 +357,4 @@ uninstall:
 	rmdir $(D)$(INCLUDEDIR)/align $(D)$(DOCDIR)/examples $(D)$(DOCDIR) 2>/dev/null || true
 
 clean:
-	rm -rf build lib/libalign.a lib/libalign.so* $(ALIGNCTL) daemon/alignd
+	rm -rf build lib/libalign.a lib/libalign.so* lib/libalign_mpi.so* $(ALIGNCTL) daemon/alignd

@@ -6,7 +6,7 @@ set -eu
 packages="build-essential pkg-config libuv1-dev libopenexr-dev openexr zlib1g-dev
   libcmocka-dev libsodium-dev libpng-dev libjansson-dev libnifti2-dev libbz2-dev
   mandoc groff-base systemd acl iproute2 lintian time
-  python3-vtk9 xvfb xauth libgl1-mesa-dri nifti-bin teem-apps"
+  python3-vtk9 xvfb xauth libgl1-mesa-dri nifti-bin teem-apps libopenmpi-dev openmpi-bin"
 if [ "$(id -u)" -eq 0 ]; then
 	as_root=
 else

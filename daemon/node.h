@@ -96,6 +96,12 @@ void node_destroy(node *n);
 /* Take the kept volume back from the store, at yaw 0 (at start-up). */
 void node_restore(node *n);
 
+/* A volume given to this node in place, not submitted (an MPI program's
+ * own slabs): layout l and slab s, in the initial state, become the
+ * node's, and id names it as the whole ring agreed.  Nothing is kept in
+ * the store.  ALIGN_ESTATE (and l and s freed) while an operation runs. */
+int node_adopt(node *n, align_layout *l, align_slab *s, const align_volume *info, uint64_t id);
+
 /* The HELLO this node says on a ring link. */
 void node_hello(const node *n, align_msg *h);
 /* A ring peer's first message on link dir: 1 when it is the HELLO of the

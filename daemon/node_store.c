@@ -67,3 +67,22 @@ void node_restore(node *n)
 {
 	node__store_load(n);
 }
+
+int node_adopt(node *n, align_layout *l, align_slab *s, const align_volume *info, uint64_t id)
+{
+	if (n->ex.active || n->sub.active || n->org.kind) {
+		align_slab_destroy(s);
+		align_layout_destroy(l);
+		return ALIGN_ESTATE;
+	}
+	node__drop_volume(n);
+	n->l = l;
+	n->s = s;
+	n->info = *info;
+	n->info.data = NULL;
+	n->vol_id = id;
+	n->have = 1;
+	n->store_code = 0;
+	n->fault[0] = '\0';
+	return 0;
+}
