@@ -59,6 +59,9 @@ int align_render_pad(const align_render_opts *o)
 	if (o->nlights && (!isfinite(o->ambient) || !isfinite(o->diffuse) ||
 	                   !isfinite(o->specular) || !(o->shininess >= 0 && o->shininess <= 1e4)))
 		return ALIGN_ERANGE;
+	int rc = align__cut_check(o);
+	if (rc)
+		return rc;
 	/* Gradients are only needed for lights, and only composite shades. */
 	int lit = o->nlights && o->mode == ALIGN_MODE_COMPOSITE;
 	return o->sampling + lit;
@@ -184,8 +187,33 @@ void align__clip(double a, double b, double lo, double hi, double *t0, double *t
 		*t1 = y;
 }
 
+/* Whether the sample at (u, y, m), inside() the volume, is kept by the
+ * cut: by its position, a nearest sample's being the voxel it reads. */
+HOT int cut_sample(const env *e, const ray *r, double u, double y, double m)
+{
+	if (e->o->sampling == ALIGN_SAMPLE_NEAREST) {
+		int32_t k = (int32_t)ffloor(m + 0.5);
+		return cut_keeps(e, r->U0 + e->P[k], ffloor(y + 0.5), k);
+	}
+	return cut_keeps(e, u, y, m);
+}
+
+/* [*t0, *t1] narrowed to where the ray u = u0 + du t, y = y0 + dy t, m =
+ * m0 + dm t may keep a sample: a nearest sample reads a voxel within a
+ * voxel of the ray (half of one along y and m). */
+static void cut_ray(const env *e, double u0, double du, double y0, double dy, double m0,
+                    double dm, double *t0, double *t1)
+{
+	int z = e->ua == 0;
+	double A[3] = {z ? u0 : m0, y0, z ? m0 : u0}, B[3] = {z ? du : dm, dy, z ? dm : du};
+	double margin = e->o->sampling == ALIGN_SAMPLE_NEAREST ? 1 + 1e-6 : 1e-6;
+	align__cut_interval(e, A, B, margin, t0, t1);
+}
+
+/* One ray; cut: a constant, whether the pass cuts (e->ncut), so that a
+ * pass without cutting runs the loop it always ran. */
 HOT void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render_stats *st,
-              int type)
+              int type, int cut)
 {
 	const align_base_geom *g = e->g;
 	unsigned K = e->o->samples;
@@ -206,6 +234,12 @@ HOT void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render
 		align__clip(mm, ty, -0.5, e->em - 0.5, &t0, &t1);
 		align__clip(um + s * mm, s * ty, -1.5, e->eu + 0.5, &t0, &t1);
 	}
+	if (cut && t0 <= t1) {
+		if (!g->ymajor)
+			cut_ray(e, um, s, V0 - e->cm * ty, ty, 0, 1, &t0, &t1);
+		else
+			cut_ray(e, um + s * mm, s * ty, 0, 1, mm, ty, &t0, &t1);
+	}
 	out[0] = out[1] = out[2] = out[3] = 0;
 	if (t0 > t1)
 		return;
@@ -222,6 +256,8 @@ HOT void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render
 		else
 			y = t, m = mm + ty * t;
 		if (!inside(e, r, um + s * m, y, m))
+			continue;
+		if (cut && !cut_sample(e, r, um + s * m, y, m))
 			continue;
 		if (e->live) {
 			double fm = ffloor(m), fy = ffloor(y);
@@ -293,6 +329,7 @@ static int setup(env *e, const align_slab *sl, const align_volume *vol, const al
 	e->nlights = o->nlights;
 	e->ka = o->ambient, e->kd = o->diffuse, e->ks = o->specular;
 	e->gfull = align__shade_full(tf, g);
+	align__cut_setup(e, o, g);
 	/* The slab must be in the state the geometry asks for. */
 	if (align_slab_sector(sl) != g->sector)
 		return ALIGN_ESTATE;
@@ -325,22 +362,44 @@ static int setup(env *e, const align_slab *sl, const align_volume *vol, const al
 	return 0;
 }
 
-/* All nv rays of one base column, by voxel type. */
-#define CAST_TYPED(name, T)                                                           \
+/* All nv rays of one base column, by voxel type and whether the pass
+ * cuts: a pass without cutting runs the loop it always ran. */
+#define CAST_TYPED(name, T, cut)                                                      \
 	static void name(const env *e, const ray *r, float *col, align_render_stats *st) \
 	{                                                                             \
 		for (size_t bv = 0; bv < e->g->nv; bv++)                              \
-			cast(e, r, e->g->v0 + (int32_t)bv, col + 4 * bv, st, T);      \
+			cast(e, r, e->g->v0 + (int32_t)bv, col + 4 * bv, st, T, cut); \
 	}
-CAST_TYPED(cast_u8, ALIGN_U8)
-CAST_TYPED(cast_u16, ALIGN_U16)
-CAST_TYPED(cast_i16, ALIGN_I16)
-CAST_TYPED(cast_f32, ALIGN_F32)
+CAST_TYPED(cast_u8, ALIGN_U8, 0)
+CAST_TYPED(cast_u16, ALIGN_U16, 0)
+CAST_TYPED(cast_i16, ALIGN_I16, 0)
+CAST_TYPED(cast_f32, ALIGN_F32, 0)
+CAST_TYPED(cast_u8_cut, ALIGN_U8, 1)
+CAST_TYPED(cast_u16_cut, ALIGN_U16, 1)
+CAST_TYPED(cast_i16_cut, ALIGN_I16, 1)
+CAST_TYPED(cast_f32_cut, ALIGN_F32, 1)
+
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static void cast_column_cut(const env *e, const ray *r, float *col, align_render_stats *st)
+{
+	switch (e->type) {
+	case ALIGN_U8: cast_u8_cut(e, r, col, st); break;
+	case ALIGN_U16: cast_u16_cut(e, r, col, st); break;
+	case ALIGN_I16: cast_i16_cut(e, r, col, st); break;
+	default: cast_f32_cut(e, r, col, st); break;
+	}
+}
 
 static void cast_column(const env *e, const ray *r, float *col, align_render_stats *st)
 {
 	if (e->bt) {
 		align__march_column(e, r, col, st);
+		return;
+	}
+	if (e->ncut) {
+		cast_column_cut(e, r, col, st);
 		return;
 	}
 	switch (e->type) {

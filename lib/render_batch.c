@@ -539,7 +539,7 @@ HOT int64_t sample_run(const env *e, const terms *t, double ay, int32_t off, int
 	return a < b ? sample_rays(e, t, ay, off, a, b, st, type) : 0;
 }
 
-HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, int type)
+HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, int type, int cut)
 {
 	const align_base_geom *g = e->g;
 	const batch *bt = e->bt;
@@ -602,6 +602,8 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 		int32_t kl = clampi((int32_t)ffloor(m), 0, e->em - 1);
 		if (q0 > qn)
 			continue;
+		if (cut && !align__cut_rows(e, near ? U : u, near ? k : m, off, ay, &q0, &qn))
+			continue;
 		int64_t i0 = lower_bound(alive, 0, left, q0), i1 = lower_bound(alive, i0, left, qn + 1);
 		if (i0 == i1)
 			continue;
@@ -654,22 +656,32 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 	}
 }
 
-#define MARCH_TYPED(name, T)                                                              \
+/* By voxel type, and whether the pass cuts: a pass without cutting runs
+ * the march it always ran. */
+#define MARCH_TYPED(name, T, cut)                                                         \
 	static CLONES void name(const env *e, const ray *r, float *col, align_render_stats *st) \
 	{                                                                                 \
-		march(e, r, col, st, T);                                                  \
+		march(e, r, col, st, T, cut);                                             \
 	}
-MARCH_TYPED(march_u8, ALIGN_U8)
-MARCH_TYPED(march_u16, ALIGN_U16)
-MARCH_TYPED(march_i16, ALIGN_I16)
-MARCH_TYPED(march_f32, ALIGN_F32)
+MARCH_TYPED(march_u8, ALIGN_U8, 0)
+MARCH_TYPED(march_u16, ALIGN_U16, 0)
+MARCH_TYPED(march_i16, ALIGN_I16, 0)
+MARCH_TYPED(march_f32, ALIGN_F32, 0)
+MARCH_TYPED(march_u8_cut, ALIGN_U8, 1)
+MARCH_TYPED(march_u16_cut, ALIGN_U16, 1)
+MARCH_TYPED(march_i16_cut, ALIGN_I16, 1)
+MARCH_TYPED(march_f32_cut, ALIGN_F32, 1)
 
 void align__march_column(const env *e, const ray *r, float *col, align_render_stats *st)
 {
-	switch (e->type) {
+	switch (e->type + 8 * (e->ncut > 0)) {
 	case ALIGN_U8: march_u8(e, r, col, st); break;
 	case ALIGN_U16: march_u16(e, r, col, st); break;
 	case ALIGN_I16: march_i16(e, r, col, st); break;
-	default: march_f32(e, r, col, st); break;
+	case ALIGN_F32: march_f32(e, r, col, st); break;
+	case ALIGN_U8 + 8: march_u8_cut(e, r, col, st); break;
+	case ALIGN_U16 + 8: march_u16_cut(e, r, col, st); break;
+	case ALIGN_I16 + 8: march_i16_cut(e, r, col, st); break;
+	default: march_f32_cut(e, r, col, st); break;
 	}
 }

@@ -11,6 +11,8 @@
 #include "internal.h"
 
 #define MAXPAD 3
+/* Half-spaces of a pass: the crop box's six, the clip planes, the view's. */
+#define CUT_MAX (6 + ALIGN_MAX_CLIPS + 1)
 
 /*
  * The transfer function as a table at LUT_BINS + 1 evenly spaced values
@@ -176,7 +178,40 @@ typedef struct env {
 	size_t nw;
 	batch *bt;             /* the column march's scratch; NULL: per ray */
 	const align__vsum *vs; /* the volume's row ranges, or NULL */
+	/* Cutting away (render_cut.c): keep a x + b y + c z <= d, voxel
+	 * coordinates, for each of the ncut rows (a, b, c, d). */
+	int ncut;
+	double cut[CUT_MAX][4];
 } env;
+
+/* Cutting away (render_cut.c).  Whether the position with coordinates u,
+ * y, m along the pass's axes is on the kept side of half-space c: the one
+ * test every path asks, so that all agree. */
+static inline int cut_side(const env *e, const double *c, double u, double y, double m)
+{
+	double x = e->ua == 0 ? u : m, z = e->ua == 0 ? m : u;
+	return c[0] * x + c[1] * y + c[2] * z <= c[3];
+}
+
+static inline int cut_keeps(const env *e, double u, double y, double m)
+{
+	for (int i = 0; i < e->ncut; i++)
+		if (!cut_side(e, e->cut[i], u, y, m))
+			return 0;
+	return 1;
+}
+
+/* Whether o's cutting fields are valid (align_render_pad's codes); e's
+ * half-spaces for o seen as g; [*t0, *t1] narrowed to where the ray A + t B
+ * (x, y, z) may keep a sample, margin voxels past each plane; and the rays
+ * [*q0, *qn] of a column position (u, m shared, ray q at y = (q + off) +
+ * ay) narrowed to those kept, 0 if none is. */
+int align__cut_check(const align_render_opts *o);
+void align__cut_setup(env *e, const align_render_opts *o, const align_base_geom *g);
+void align__cut_interval(const env *e, const double A[3], const double B[3], double margin,
+                         double *t0, double *t1);
+int align__cut_rows(const env *e, double u, double m, int32_t off, double ay, int64_t *q0,
+                    int64_t *qn);
 
 #define SKIP_ROWS 8
 

@@ -25,6 +25,7 @@ enum { ALIGN_CLASSIFY_POST = 0, ALIGN_CLASSIFY_PRE = 1 };
 enum { ALIGN_MODE_COMPOSITE = 0, ALIGN_MODE_MIP = 1 };
 #define ALIGN_MAX_LIGHTS 8
 #define ALIGN_MAX_SAMPLES 64
+#define ALIGN_MAX_CLIPS 6
 
 typedef struct align_render_opts {
 	int sampling;      /* ALIGN_SAMPLE_* */
@@ -38,7 +39,33 @@ typedef struct align_render_opts {
 	unsigned nlights;  /* 0: no shading, and no gradients are computed */
 	double light[ALIGN_MAX_LIGHTS][3]; /* world directions toward each light */
 	double ambient, diffuse, specular, shininess; /* Blinn-Phong */
+	/* Cutting away (VTK's cropping region and clipping planes), in voxel
+	 * coordinates: voxel (x, y, z) at (x, y, z), whatever the spacing and
+	 * origin (align_crop_from_world() and align_clip_from_world() convert
+	 * world ones).  See "Cutting away" below. */
+	int crop;          /* 1: keep only crop_box */
+	double crop_box[6]; /* x0, x1, y0, y1, z0, z1: x0 <= x <= x1, ... */
+	unsigned nclips;   /* clip planes in use, 0..ALIGN_MAX_CLIPS */
+	double clip[ALIGN_MAX_CLIPS][4]; /* a, b, c, d: keep a x + b y + c z <= d */
+	int clip_view;     /* 1: keep only depth >= clip_depth (below) */
+	double clip_depth; /* world length along the rays from the volume's centre */
 } align_render_opts;
+/*
+ * Cutting away.  A sample is kept when its position is inside the crop box
+ * (when crop is set), on the kept side of every clip plane, and (with
+ * clip_view) at a depth of clip_depth or more: depth is the world distance
+ * from the volume's centre along the rays, so the plane faces the camera
+ * and turns with the view (as a camera's near plane does); 0 cuts through
+ * the centre, negative values nearer the camera.  The position of a
+ * bilinear or trilinear sample is the point on the ray where it is taken;
+ * that of a nearest sample is the voxel it reads, so a crop box with
+ * nearest sampling is the frame of the volume with every voxel outside the
+ * box set to a transparent value, bit for bit.  Boundaries are inside.
+ * Box and planes meet in a convex region: each ray crosses it once, and
+ * the march takes only the samples inside (rays and column positions
+ * outside cost nothing).  Cutting is a render-stage change: it moves no
+ * data.  With none of it, rendering is what it was without these fields.
+ */
 /*
  * Shading is two-sided Blinn-Phong on the normalized gradient of the
  * scalar.  Where the gradient is faint its direction is noise, so a sample
@@ -50,15 +77,30 @@ typedef struct align_render_opts {
 
 /* Defaults: nearest, 1 sample, post-classification, composite, ert 0.99,
  * opacity unit 1, empty-space skipping on, no lights, ka 0.3 kd 0.7 ks 0.3
- * shininess 20. */
+ * shininess 20, no crop, no clip planes. */
 ALIGN_EXTERN void align_render_opts_default(align_render_opts *o);
+
+/*
+ * World coordinates (origin + index * spacing, align_volume) to the voxel
+ * coordinates of the cutting fields, for vol (its spacing and origin; data
+ * not read).  align_crop_from_world(): box x0, x1, y0, y1, z0, z1 in world
+ * units into voxel; align_clip_from_world(): the half-space n . p <= d,
+ * world[4] = (nx, ny, nz, d), into voxel (the same half-space).  in and
+ * out may be the same array.  ALIGN_EINVAL (NULL), ALIGN_ERANGE (a number
+ * not finite, a box with x0 > x1, ..., a normal of zero).
+ */
+ALIGN_EXTERN int align_crop_from_world(const align_volume *vol, const double world[6],
+                                       double voxel[6]);
+ALIGN_EXTERN int align_clip_from_world(const align_volume *vol, const double world[4],
+                                       double voxel[4]);
 
 /*
  * Pad slices the options need on each side of a slab: the sampling's
  * (nearest 0, bilinear 1, trilinear 2) plus 1 when lights ask for
  * gradients (central differences at the footprint's voxels).  A negative
- * ALIGN_E* code if o is invalid (ALIGN_EINVAL, ALIGN_ERANGE: non-finite or
- * out-of-range numbers, e.g. ert outside [0, 1]).
+ * ALIGN_E* code if o is invalid (ALIGN_EINVAL, e.g. nclips above
+ * ALIGN_MAX_CLIPS; ALIGN_ERANGE: non-finite or out-of-range numbers, e.g.
+ * ert outside [0, 1], a crop box with x0 > x1, a clip plane's normal zero).
  */
 ALIGN_EXTERN int align_render_pad(const align_render_opts *o);
 
