@@ -49,7 +49,16 @@ static void render_usage(FILE *f)
 	  "  --ert A              early ray termination opacity, 0 turns it off (default 0.99)\n"
 	  "  --opacity-unit L     world length whose opacity the transfer function gives\n"
 	  "                       (VTK's scalar opacity unit distance; default 1)\n"
-	  "  --skip on|off        empty-space skipping (default on)\n"
+	  "  --skip on|off        empty-space skipping (default on)\n");
+	fprintf(f,
+	  "  --crop X0,X1,Y0,Y1,Z0,Z1   keep only this box, in voxel indices (inclusive;\n"
+	  "                       the ring needs no volume for it); --crop-world: in world\n"
+	  "                       coordinates (origin + index * spacing)\n"
+	  "  --clip NX,NY,NZ,D    keep the half-space NX x + NY y + NZ z <= D, world\n"
+	  "                       coordinates; repeat for up to 6 planes\n"
+	  "  --clip-view D        keep what lies at depth D or beyond: a plane facing the\n"
+	  "                       camera, D world units from the centre along the view\n"
+	  "                       (0: through the centre); turns with the view\n"
 	  "  --size WxH           frame size (default: the volume's diagonal, square)\n"
 	  "  --zoom Z             pixels per world unit (default 1)\n"
 	  "  --background R,G,B   linear colour behind the volume in the 8-bit outputs: PPM\n"
@@ -73,7 +82,7 @@ static void render_usage(FILE *f)
 static const char *const valued[] = {
 	"volume", "raw", "spacing", "angles", "tf", "sampling", "samples", "classify", "mode",
 	"light", "shading", "ert", "opacity-unit", "skip", "size", "zoom", "background", "nodes", "partition",
-	"exr-compression", "out", "max-volume", NULL,
+	"exr-compression", "out", "max-volume", "crop", "crop-world", "clip", "clip-view", NULL,
 };
 
 static int is_valued(const char *k)
@@ -101,7 +110,7 @@ static int run(scene *s)
 	frameout fo = {.q = NULL};
 	FILE *in = NULL;
 	char line[ALIGN_ANGLE_LINE_MAX + 2];
-	if (!tf)
+	if (!tf || scene_cut(s, v))
 		goto out;
 	int e = align_renderer_create(&r, v, s->nodes, s->partition, tf, &s->opts);
 	if (e) {
@@ -245,6 +254,10 @@ int cmd_render(int argc, char **argv)
 			if (strcmp(a, "--light") == 0 && !s.lights_set) {
 				s.opts.nlights = 0; /* lights on the command line replace the scene's */
 				s.lights_set = 1;
+			}
+			if (strcmp(a, "--clip") == 0 && !s.clips_set) {
+				s.nclips = 0; /* and so do clip planes */
+				s.clips_set = 1;
 			}
 			char msg[256];
 			if (scene_set(&s, a + 2, argv[++i], NULL, msg, sizeof msg))

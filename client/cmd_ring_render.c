@@ -298,7 +298,8 @@ int render_ring(scene *s, const ring_render *rr)
 		                         "(the default ramp spans the volume's values)");
 		goto out;
 	}
-	if ((s->volume[0] && !(v = scene_load_volume(s))) || !(tf = scene_load_tf(s, v)))
+	if ((s->volume[0] && !(v = scene_load_volume(s))) || !(tf = scene_load_tf(s, v)) ||
+	    scene_cut(s, v))
 		goto out;
 	if (frameout_open(&o, s->out, s->half, s->exr_compression, s->background, &err) ||
 	    frameout_start(&o, cli_report, &err)) {

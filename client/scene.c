@@ -135,6 +135,38 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 			BAD("shading '%s': want ambient diffuse specular shininess", v);
 		s->opts.ambient = d[0], s->opts.diffuse = d[1], s->opts.specular = d[2];
 		s->opts.shininess = d[3];
+	} else if (strcmp(key, "crop") == 0 || strcmp(key, "crop-world") == 0) {
+		double b[6];
+		s->opts.crop = 0;
+		if (strcmp(v, "off") == 0)
+			return 0;
+		if (numbers(v, b, 6) != 6 || !(b[0] <= b[1] && b[2] <= b[3] && b[4] <= b[5]))
+			BAD("%s '%s': want X0,X1,Y0,Y1,Z0,Z1 with X0 <= X1, Y0 <= Y1, Z0 <= Z1, or off",
+			    key, v);
+		s->opts.crop = 1;
+		s->crop_world = key[4] == '-';
+		memcpy(s->crop_world ? s->crop_wbox : s->opts.crop_box, b, sizeof b);
+	} else if (strcmp(key, "clip") == 0) {
+		double p[4];
+		if (strcmp(v, "off") == 0) {
+			s->nclips = 0;
+			return 0;
+		}
+		if (numbers(v, p, 4) != 4 || (p[0] == 0 && p[1] == 0 && p[2] == 0))
+			BAD("clip '%s': want NX,NY,NZ,D (keep NX x + NY y + NZ z <= D), the normal not "
+			    "zero, or off", v);
+		if (s->nclips == ALIGN_MAX_CLIPS)
+			BAD("at most %d clip planes", ALIGN_MAX_CLIPS);
+		memcpy(s->clip[s->nclips++], p, sizeof p);
+	} else if (strcmp(key, "clip-view") == 0) {
+		s->opts.clip_view = 0;
+		if (strcmp(v, "off") == 0)
+			return 0;
+		if (numbers(v, d, 1) != 1)
+			BAD("clip-view '%s': want a depth D (world units from the centre along the "
+			    "view), or off", v);
+		s->opts.clip_view = 1;
+		s->opts.clip_depth = d[0];
 	} else if (strcmp(key, "background") == 0) {
 		if (numbers(v, d, 3) != 3)
 			BAD("background '%s': want R G B in [0, 1]", v);
@@ -255,6 +287,29 @@ int scene_read(scene *s, const char *path)
 	}
 	fclose(f);
 	return rc;
+}
+
+int scene_cut(scene *s, const align_volume *v)
+{
+	if (!v && ((s->opts.crop && s->crop_world) || s->nclips)) {
+		cli_error("%s is in world coordinates, which need the volume's origin and spacing: "
+		          "give --volume (or crop in voxels with --crop)",
+		          s->nclips ? "--clip" : "--crop-world");
+		return -1;
+	}
+	if (s->opts.crop && s->crop_world &&
+	    align_crop_from_world(v, s->crop_wbox, s->opts.crop_box)) {
+		cli_error("--crop-world: the box is beyond what the volume's voxel coordinates hold");
+		return -1;
+	}
+	s->opts.nclips = s->nclips;
+	for (unsigned i = 0; i < s->nclips; i++)
+		if (align_clip_from_world(v, s->clip[i], s->opts.clip[i])) {
+			cli_error("--clip %u: the plane is beyond what the volume's voxel coordinates hold",
+			          i + 1);
+			return -1;
+		}
+	return 0;
 }
 
 align_volume *scene_load_volume(const scene *s)

@@ -18,6 +18,14 @@ typedef struct scene {
 	char out[1024];           /* "-" or PATTERN with one %d, .exr, .png or .ppm (frameout.h) */
 	align_render_opts opts;
 	int lights_set;           /* a --light replaces the scene's lights */
+	/* Cutting away as given: a crop in voxels goes straight into opts, one
+	 * in world coordinates and the clip planes (world) wait for the
+	 * volume's origin and spacing (scene_cut).  clip-view is in opts. */
+	int crop_world;
+	double crop_wbox[6];
+	unsigned nclips;
+	double clip[ALIGN_MAX_CLIPS][4];
+	int clips_set;            /* a --clip replaces the scene's planes */
 	float background[3];      /* linear, behind the 8-bit outputs */
 	size_t w, h;              /* 0: the default size */
 	double zoom;
@@ -46,6 +54,10 @@ int scene_is_render_option(const char *key);
 void scene_print_stats(FILE *f, unsigned long i, const align_view_angles *v,
                        const align_frame_stats *st, double total_s);
 
+/* The cut's world parts into s->opts in v's voxel coordinates (v NULL: the
+ * volume is not known, and a world crop or a clip plane is an error).  0,
+ * or -1 after printing an error. */
+int scene_cut(scene *s, const align_volume *v);
 /* Load the scene's volume (printing errors); NULL on failure. */
 align_volume *scene_load_volume(const scene *s);
 /* The transfer function, or a ramp over v's value range. */
