@@ -133,6 +133,57 @@ int align_wire_tile_unpack(const align_msg *m, const uint32_t *want, size_t want
 /* ------------------------------------------------------------------------
  * Payloads
  */
+
+/* The cut in the settings (version 5), at CUT_AT past the view: crop,
+ * nclips, clip_view (u32 each), the box (6 doubles), the depth, then
+ * ALIGN_MAX_CLIPS planes of 4 doubles; what is not in use is zero. */
+#define CUT_AT 284
+#define CUT_BYTES (12 + 8 * (6 + 1 + 4 * ALIGN_MAX_CLIPS))
+
+static void cut_put(unsigned char *p, const align_render_opts *o)
+{
+	put32(p, (uint32_t)o->crop);
+	put32(p + 4, o->nclips);
+	put32(p + 8, (uint32_t)o->clip_view);
+	for (int i = 0; i < 6; i++)
+		putd(p + 12 + 8 * i, o->crop ? o->crop_box[i] : 0);
+	putd(p + 60, o->clip_view ? o->clip_depth : 0);
+	for (unsigned i = 0; i < ALIGN_MAX_CLIPS; i++)
+		for (int k = 0; k < 4; k++)
+			putd(p + 68 + 32 * i + 8 * k, i < o->nclips ? o->clip[i][k] : 0);
+}
+
+/* Whether an unused field holds anything but +0 (a -0 would not encode
+ * back to the same bytes). */
+static int nonzero(double v)
+{
+	return v != 0 || signbit(v);
+}
+
+/* 0, or what is wrong (align_render_pad checks the numbers in use). */
+static const char *cut_get(const unsigned char *p, align_render_opts *o)
+{
+	uint32_t crop = get32(p), n = get32(p + 4), view = get32(p + 8);
+	if (crop > 1 || view > 1 || n > ALIGN_MAX_CLIPS)
+		return "invalid cut";
+	o->crop = (int)crop, o->nclips = n, o->clip_view = (int)view;
+	int unused = 0;
+	for (int i = 0; i < 6; i++) {
+		o->crop_box[i] = getd(p + 12 + 8 * i);
+		unused |= !crop && nonzero(o->crop_box[i]);
+	}
+	o->clip_depth = getd(p + 60);
+	unused |= !view && nonzero(o->clip_depth);
+	for (unsigned i = 0; i < ALIGN_MAX_CLIPS; i++)
+		for (int k = 0; k < 4; k++) {
+			o->clip[i][k] = getd(p + 68 + 32 * i + 8 * k);
+			unused |= i >= n && nonzero(o->clip[i][k]);
+		}
+	return unused ? "a cut not in use is not zero" : NULL;
+}
+
+_Static_assert(ALIGN_WIRE_RENDER_SETTINGS == ALIGN_WIRE_RENDER_VIEW + CUT_AT + CUT_BYTES,
+               "the settings end with the cut");
 int align__wire_render_fixed(const align_msg *m, unsigned char *f, size_t *flen,
                              const void **bulk, size_t *blen)
 {
@@ -165,6 +216,7 @@ int align__wire_render_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 				putd(p + 80 + 24 * l + 8 * k, l < (int)o->nlights ? o->light[l][k] : 0);
 		put32(p + 272, m->u.render.points);
 		putd(p + 276, o->opacity_unit);
+		cut_put(p + CUT_AT, o);
 		*flen = ALIGN_WIRE_RENDER_SETTINGS;
 		*bulk = m->u.render.tf;
 		*blen = (size_t)m->u.render.points * ALIGN_WIRE_TF_POINT;
@@ -248,12 +300,15 @@ static int decode_render(const align_wire_frame *f, align_msg *m, align_error *e
 	m->u.render.points = get32(p + 272);
 	o->opacity_unit = getd(p + 276);
 	o->skip_empty = (int)skip;
+	const char *why = cut_get(p + CUT_AT, o);
+	if (why)
+		return bad(err, f, why);
 	if (skip > 1 || o->sampling < 0 || o->classify < 0 || o->mode < 0 ||
 	    o->nlights > ALIGN_MAX_LIGHTS || align_render_pad(o) < 0)
 		return bad(err, f, "invalid render options");
 	for (unsigned l = o->nlights; l < ALIGN_MAX_LIGHTS; l++)
 		for (int k = 0; k < 3; k++)
-			if (o->light[l][k] != 0)
+			if (nonzero(o->light[l][k]))
 				return bad(err, f, "a light past the lights in use");
 	if (m->u.render.w > ALIGN_FRAME_MAX_SIDE || m->u.render.h > ALIGN_FRAME_MAX_SIDE ||
 	    (m->u.render.w == 0) != (m->u.render.h == 0))

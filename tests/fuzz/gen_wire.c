@@ -65,7 +65,7 @@ int main(int argc, char **argv)
 	r.owned_first = 4;
 	align_wire_record_put(recs + ALIGN_WIRE_RECORD, &r);
 
-	align_msg m[12];
+	align_msg m[13];
 	memset(m, 0, sizeof m);
 	m[0].type = ALIGN_MSG_HELLO;
 	m[0].u.hello.role = ALIGN_ROLE_NODE;
@@ -110,10 +110,30 @@ int main(int argc, char **argv)
 	m[11].type = ALIGN_MSG_SLICE; /* big and compressible: goes deflated */
 	m[11].u.slice.data = cells;
 	m[11].u.slice.len = sizeof cells;
+	/* Render settings with a cut: a crop box, a clip plane, the view plane. */
+	align_tf *tf;
+	static unsigned char pts[2 * ALIGN_WIRE_TF_POINT];
+	if (align_tf_ramp(&tf, 0, 255) || align_tf_points(tf) != 2)
+		return 1;
+	align_wire_tf_put(pts, tf);
+	align_tf_destroy(tf);
+	m[12].type = ALIGN_MSG_RENDER;
+	m[12].u.render.op = ALIGN_RENDER_SETUP;
+	m[12].u.render.view.yaw = 30;
+	m[12].u.render.zoom = 1;
+	align_render_opts_default(&m[12].u.render.opts);
+	m[12].u.render.opts.crop = 1;
+	m[12].u.render.opts.crop_box[1] = m[12].u.render.opts.crop_box[3] = 5;
+	m[12].u.render.opts.crop_box[5] = 6.5;
+	m[12].u.render.opts.nclips = 1;
+	m[12].u.render.opts.clip[0][0] = 1, m[12].u.render.opts.clip[0][3] = 3;
+	m[12].u.render.opts.clip_view = 1, m[12].u.render.opts.clip_depth = -1;
+	m[12].u.render.points = 2;
+	m[12].u.render.tf = pts;
 
 	unsigned char *all = NULL;
 	size_t nall = 0;
-	for (int i = 0; i < 12; i++) {
+	for (int i = 0; i < 13; i++) {
 		unsigned char *s = NULL;
 		size_t n = 0;
 		m[i].id = (uint32_t)i + 1;
