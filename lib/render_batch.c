@@ -539,115 +539,162 @@ HOT int64_t sample_run(const env *e, const terms *t, double ay, int32_t off, int
 	return a < b ? sample_rays(e, t, ay, off, a, b, st, type) : 0;
 }
 
-HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, int type, int cut)
+/* The column's first sample position, its count and its direction: as the
+ * per-ray march clips, with half a voxel of margin (each ray is clipped
+ * along y on its own, by the position's run of rays).  The rays in play
+ * (their y meets [-0.5, ey - 0.5] for some t) into the list of rays still
+ * marching, every ray's colour and transmittance cleared; the number in
+ * play. */
+HOT int64_t march_start(const env *e, const ray *r, double um, int64_t *j, int64_t *cnt,
+                        int64_t *dj)
 {
 	const align_base_geom *g = e->g;
 	const batch *bt = e->bt;
-	int64_t nv = (int64_t)g->nv;
 	unsigned K = e->o->samples;
-	double s = g->slope, ty = g->ty, um = r->U0 - e->cm * s, invk = 1.0 / K;
-	int tri = e->o->sampling == ALIGN_SAMPLE_TRILINEAR;
-	int near = e->o->sampling == ALIGN_SAMPLE_NEAREST;
-	/* The samples of the column: as the per-ray march clips, with half a
-	 * voxel of margin; each ray is clipped along y on its own. */
-	double t0 = -0.5, t1 = e->em - 0.5;
-	align__clip(um, s, -0.5, e->eu - 0.5, &t0, &t1);
-	/* A ray is in play if its y meets [-0.5, ey - 0.5] for some t. */
+	double t0 = -0.5, t1 = e->em - 0.5, ty = g->ty;
+	align__clip(um, g->slope, -0.5, e->eu - 0.5, &t0, &t1);
 	double ya = (t0 - e->cm) * ty, yb = (t1 - e->cm) * ty;
 	double ylo = (ya < yb ? ya : yb) + g->v0, yhi = (ya < yb ? yb : ya) + g->v0;
-	int32_t *alive = bt->alive;
-	int64_t left = 0;
+	int64_t left = 0, nv = (int64_t)g->nv;
 	for (int64_t q = 0; q < nv; q++) {
 		if (t0 <= t1 && q + yhi >= -0.5 && q + ylo <= e->ey - 0.5)
-			alive[left++] = (int32_t)q;
+			bt->alive[left++] = (int32_t)q;
 		bt->C[0][q] = bt->C[1][q] = bt->C[2][q] = 0, bt->T[q] = 1;
 	}
-	st->rays += (uint64_t)left;
 	/* An empty interval can lie near 1e20 at a slope near 0: no sample,
 	 * and bounds the casts below can hold. */
 	if (!(t0 <= t1))
 		t0 = 1, t1 = 0;
 	int64_t j0 = (int64_t)ceil(t0 * K), j1 = (int64_t)floor(t1 * K);
-	int64_t j = g->front > 0 ? j0 : j1, dj = g->front > 0 ? 1 : -1;
-	for (int64_t cnt = j1 - j0 + 1; cnt > 0 && left > 0; cnt--, j += dj) {
-		double t = (double)j * invk, m = t, u = um + s * m, am = 0, au = 0;
-		int32_t k, U;
-		if (near) { /* the slot's own voxel of the nearest plane */
-			k = (int32_t)ffloor(m + 0.5);
-			if (k < 0 || k >= e->em || (U = r->U0 + e->P[k]) < 0 || U >= e->eu)
-				continue;
+	*j = g->front > 0 ? j0 : j1, *dj = g->front > 0 ? 1 : -1, *cnt = j1 - j0 + 1;
+	return left;
+}
+
+/* One sample position of the column: where its filter reads and which
+ * rays it reaches. */
+typedef struct spot {
+	int32_t k, U;     /* the plane and column of its first corner */
+	double au, am;    /* the weights of the next column and plane */
+	double ay;        /* the same fraction along y for every ray */
+	int32_t off, kl;  /* ray q's row is q + off; kl the skip table's plane */
+	int64_t q0, qn;   /* the rays whose rows are inside (and kept by the cut) */
+} spot;
+
+/* Position t = m of the column into *p; 0 when it reads outside the
+ * volume or no ray has a row there (or the cut keeps none). */
+HOT int march_spot(const env *e, const ray *r, double um, double t, spot *p, int cut)
+{
+	const align_base_geom *g = e->g;
+	int near = e->o->sampling == ALIGN_SAMPLE_NEAREST;
+	double m = t, u = um + g->slope * m;
+	p->am = p->au = 0;
+	if (near) { /* the slot's own voxel of the nearest plane */
+		p->k = (int32_t)ffloor(m + 0.5);
+		if (p->k < 0 || p->k >= e->em || (p->U = r->U0 + e->P[p->k]) < 0 || p->U >= e->eu)
+			return 0;
+	} else {
+		if (!(u >= 0 && u <= e->eu - 1))
+			return 0;
+		if (e->o->sampling == ALIGN_SAMPLE_BILINEAR) {
+			p->k = (int32_t)ffloor(m + 0.5);
+			if (p->k < 0 || p->k >= e->em)
+				return 0;
 		} else {
-			if (!(u >= 0 && u <= e->eu - 1))
-				continue;
-			if (!tri) {
-				k = (int32_t)ffloor(m + 0.5);
-				if (k < 0 || k >= e->em)
-					continue;
-			} else {
-				if (!(m >= 0 && m <= e->em - 1))
-					continue;
-				double fm = ffloor(m);
-				k = (int32_t)fm, am = m - fm;
-			}
-			double fu = ffloor(u);
-			U = (int32_t)fu, au = u - fu;
+			if (!(m >= 0 && m <= e->em - 1))
+				return 0;
+			double fm = ffloor(m);
+			p->k = (int32_t)fm, p->am = m - fm;
 		}
-		/* Ray q's row is Y = q + off, the same fraction ay for all (the
-		 * nearest row, ay = 0, for nearest sampling). */
-		double dy = (t - e->cm) * ty, fdy = ffloor(near ? dy + 0.5 : dy), ay = near ? 0 : dy - fdy;
-		int32_t off = (int32_t)fdy + g->v0, last = e->ey - 1 - (ay > 0);
-		int64_t q0 = off < 0 ? -(int64_t)off : 0, qn = (int64_t)last - off;
-		if (qn > nv - 1)
-			qn = nv - 1;
-		int32_t kl = clampi((int32_t)ffloor(m), 0, e->em - 1);
-		if (q0 > qn)
+		double fu = ffloor(u);
+		p->U = (int32_t)fu, p->au = u - fu;
+	}
+	/* Ray q's row is Y = q + off, the same fraction ay for all (the
+	 * nearest row, ay = 0, for nearest sampling). */
+	double dy = (t - e->cm) * g->ty, fdy = ffloor(near ? dy + 0.5 : dy);
+	p->ay = near ? 0 : dy - fdy;
+	p->off = (int32_t)fdy + g->v0;
+	int32_t last = e->ey - 1 - (p->ay > 0);
+	p->q0 = p->off < 0 ? -(int64_t)p->off : 0, p->qn = (int64_t)last - p->off;
+	if (p->qn > (int64_t)g->nv - 1)
+		p->qn = (int64_t)g->nv - 1;
+	p->kl = clampi((int32_t)ffloor(m), 0, e->em - 1);
+	if (p->q0 > p->qn)
+		return 0;
+	return !cut || align__cut_rows(e, near ? p->U : u, near ? p->k : m, p->off, p->ay, &p->q0,
+	                               &p->qn);
+}
+
+/* The marching rays alive[i0 .. i1) of position p in runs of live row
+ * blocks, by the skip table's bits: an empty block costs nothing.  *taken
+ * counts the rays that took a sample; the number that stopped. */
+HOT int64_t sample_blocks(const env *e, const terms *tm, const spot *p, int64_t i0, int64_t i1,
+                          int64_t *taken, align_render_stats *st, int type)
+{
+	size_t b0 = (size_t)(p->q0 + p->off) / SKIP_ROWS, b1 = (size_t)(p->qn + p->off) / SKIP_ROWS;
+	int64_t at = i0, rs = -1, re = -1, ended = 0; /* the run of blocks [rs, re] */
+	for (size_t wi = b0 / 64; wi <= b1 / 64; wi++) {
+		uint64_t bm = e->bits[(size_t)p->kl * e->nw + wi];
+		if (wi == b0 / 64)
+			bm &= ~(uint64_t)0 << (b0 % 64);
+		if (wi == b1 / 64 && b1 % 64 != 63)
+			bm &= ((uint64_t)1 << (b1 % 64 + 1)) - 1;
+		for (; bm; bm &= bm - 1) {
+			int64_t blk = (int64_t)(wi * 64) + ctz64(bm);
+			if (rs >= 0 && blk == re + 1) {
+				re = blk;
+				continue;
+			}
+			if (rs >= 0)
+				ended += sample_run(e, tm, p->ay, p->off, rs, re, &at, i1, taken, st, type);
+			rs = re = blk;
+		}
+	}
+	if (rs >= 0)
+		ended += sample_run(e, tm, p->ay, p->off, rs, re, &at, i1, taken, st, type);
+	return ended;
+}
+
+/* The rays done (marked -1) out of alive[i0 .. left); the number left. */
+HOT int64_t drop_done(int32_t *alive, int64_t i0, int64_t left)
+{
+	int64_t n = i0;
+	for (int64_t x = i0; x < left; x++)
+		if (alive[x] >= 0)
+			alive[n++] = alive[x];
+	return n;
+}
+
+/* All rays of base column r into out, front to back.  What a ray skips is
+ * the count of rays marching at a position less those that took a sample
+ * there: rays the cut leaves out are neither. */
+HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, int type, int cut)
+{
+	const batch *bt = e->bt;
+	int64_t nv = (int64_t)e->g->nv, j, cnt, dj;
+	double um = r->U0 - e->cm * e->g->slope, invk = 1.0 / e->o->samples;
+	int64_t left = march_start(e, r, um, &j, &cnt, &dj);
+	st->rays += (uint64_t)left;
+	for (; cnt > 0 && left > 0; cnt--, j += dj) {
+		spot p;
+		if (!march_spot(e, r, um, (double)j * invk, &p, cut))
 			continue;
-		if (cut && !align__cut_rows(e, near ? U : u, near ? k : m, off, ay, &q0, &qn))
-			continue;
-		int64_t i0 = lower_bound(alive, 0, left, q0), i1 = lower_bound(alive, i0, left, qn + 1);
+		int64_t i0 = lower_bound(bt->alive, 0, left, p.q0);
+		int64_t i1 = lower_bound(bt->alive, i0, left, p.qn + 1);
 		if (i0 == i1)
 			continue;
 		terms tm;
-		make_terms(e, r, U, au, k, am, &tm);
-		int64_t ended = 0, taken = 0;
+		make_terms(e, r, p.U, p.au, p.k, p.am, &tm);
+		int64_t ended, taken = i1 - i0;
 		if (!e->live) {
-			ended = sample_rays(e, &tm, ay, off, i0, i1, st, type);
-			taken = i1 - i0;
+			ended = sample_rays(e, &tm, p.ay, p.off, i0, i1, st, type);
 		} else {
-			/* Runs of live row blocks, by the skip table's bits: an empty
-			 * block costs nothing, and what its rays skip is the count of
-			 * rays marching less those that took a sample. */
-			size_t b0 = (size_t)(q0 + off) / SKIP_ROWS, b1 = (size_t)(qn + off) / SKIP_ROWS;
-			int64_t at = i0, rs = -1, re = -1; /* the run of blocks [rs, re] */
-			for (size_t wi = b0 / 64; wi <= b1 / 64; wi++) {
-				uint64_t bm = e->bits[(size_t)kl * e->nw + wi];
-				if (wi == b0 / 64)
-					bm &= ~(uint64_t)0 << (b0 % 64);
-				if (wi == b1 / 64 && b1 % 64 != 63)
-					bm &= ((uint64_t)1 << (b1 % 64 + 1)) - 1;
-				for (; bm; bm &= bm - 1) {
-					int64_t blk = (int64_t)(wi * 64) + ctz64(bm);
-					if (rs >= 0 && blk == re + 1) {
-						re = blk;
-						continue;
-					}
-					if (rs >= 0)
-						ended += sample_run(e, &tm, ay, off, rs, re, &at, i1, &taken, st, type);
-					rs = re = blk;
-				}
-			}
-			if (rs >= 0)
-				ended += sample_run(e, &tm, ay, off, rs, re, &at, i1, &taken, st, type);
+			taken = 0;
+			ended = sample_blocks(e, &tm, &p, i0, i1, &taken, st, type);
 			st->skipped += (uint64_t)(i1 - i0 - taken);
 		}
 		st->samples += (uint64_t)taken;
-		if (ended) { /* drop the rays done */
-			int64_t n = i0;
-			for (int64_t x = i0; x < left; x++)
-				if (alive[x] >= 0)
-					alive[n++] = alive[x];
-			left = n;
-		}
+		if (ended)
+			left = drop_done(bt->alive, i0, left);
 	}
 	for (int64_t q = 0; q < nv; q++) {
 		for (int i = 0; i < 3; i++)
