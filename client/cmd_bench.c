@@ -241,6 +241,21 @@ static int accuracy(int argc, char **argv)
 	return rc;
 }
 
+/* Cuts for bench effects, in an n^3 volume's voxel coordinates: the box of
+ * the centre half of each axis; the plane x <= centre. */
+static void cut_box(align_render_opts *o, size_t n)
+{
+	o->crop = 1;
+	for (int a = 0; a < 3; a++)
+		o->crop_box[2 * a] = 0.25 * ((double)n - 1), o->crop_box[2 * a + 1] = 0.75 * ((double)n - 1);
+}
+
+static void cut_plane(align_render_opts *o, size_t n)
+{
+	o->nclips = 1;
+	o->clip[0][0] = 1, o->clip[0][3] = ((double)n - 1) / 2;
+}
+
 /*
  * What each effect of a scene costs: one frame of a 128^3 phantom with the
  * effect and without, and what a frame costs when only one kind of view
@@ -276,6 +291,8 @@ static int effects(int argc, char **argv)
 		"trilinear, K 1, unlit, skip + ert (base)", "+ 1 light (gradients, +1 pad)",
 		"+ 2 samples per slice", "- empty-space skipping", "- early ray termination",
 		"pitch 0 (rows on voxels)", "nearest (no pads)", "MIP",
+		"+ crop to the centre half of each axis", "+ clip plane through the centre",
+		"+ view plane at depth 0", "+ crop, 2 clip planes and the view plane",
 	};
 	printf("What each effect costs: %zu^3 Marschner-Lobb, %zux%zu, yaw 30 pitch 20, 1 node, "
 	       "best of %zu\n\n%-42s %10s %12s %12s\n", n, w, h, runs, "scene", "ms/frame",
@@ -292,6 +309,13 @@ static int effects(int argc, char **argv)
 		case 5: pitch = 0; break;
 		case 6: o.sampling = ALIGN_SAMPLE_NEAREST; break;
 		case 7: o.mode = ALIGN_MODE_MIP; break;
+		case 8: cut_box(&o, n); break;
+		case 9: cut_plane(&o, n); break;
+		case 10: o.clip_view = 1; break;
+		case 11:
+			cut_box(&o, n), cut_plane(&o, n), o.clip_view = 1;
+			o.clip[1][1] = 1, o.clip[1][3] = 0.6 * (double)n, o.nclips = 2;
+			break;
 		}
 		align_frame_stats st;
 		double ms = best_render(v, tf, &o, (align_view_angles){30, pitch, 0}, runs, f, &st);
@@ -312,11 +336,21 @@ static int effects(int argc, char **argv)
 			{"zoom 1.5 (warp only)", 30, 20, 10, 1.5},
 			{"pitch 25 (render + warp, no shift)", 30, 25, 10, 1.5},
 			{"yaw 31 (incremental align + render + warp)", 31, 25, 10, 1.5},
+			{"crop (render + warp, no shift)", 31, 25, 10, 1.5},
+			{"clip plane (render + warp, no shift)", 31, 25, 10, 1.5},
 		};
 		printf("\nOne change at a time, 4 simulated nodes:\n%-42s %8s %8s %8s %12s\n", "frame",
 		       "align", "render", "warp", "bytes moved");
 		for (size_t k = 0; k < sizeof steps / sizeof steps[0]; k++) {
 			align_frame_stats st;
+			align_render_opts o = base;
+			if (k >= 6) { /* a cut is an option change: the renderer renders again */
+				if (k == 6)
+					cut_box(&o, n);
+				else
+					cut_plane(&o, n);
+				align_renderer_set(r, NULL, &o);
+			}
 			align_renderer_frame(r, &(align_view_angles){steps[k].yaw, steps[k].pitch, steps[k].roll},
 			                     steps[k].zoom, f, &st);
 			printf("%-42s %8.2f %8.2f %8.2f %12llu\n", steps[k].what, st.align_s * 1e3,
@@ -342,8 +376,9 @@ static void bench_usage(FILE *f)
 	           "          classification x shading off/on; best of K runs (default 3 at\n"
 	           "          N <= 128, else 1), one node, yaw 30 pitch 20.\n"
 	           "effects   what each effect of a scene costs (lights, samples, skipping,\n"
-	           "          early termination, pitch 0, nearest, MIP), and which stages a\n"
-	           "          frame runs when only roll, zoom, pitch or yaw change.\n"
+	           "          early termination, pitch 0, nearest, MIP, crop and clip planes),\n"
+	           "          and which stages a frame runs when only roll, zoom, pitch, yaw or\n"
+	           "          the cut change.\n"
 	           "speed     ratios against this machine's limits, in one run: the local shear\n"
 	           "          against memcpy, ring shifts on 2 alignd against raw TCP, render time\n"
 	           "          against VolPack, end-to-end frames per second on rings of 1, 2, 4,\n"
