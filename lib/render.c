@@ -472,24 +472,33 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 		}
 		if (rc)
 			break;
-		if (skip) {
+		/* Every base column congruent to this slot's intercept mod n; a
+		 * slot whose columns the cut leaves out needs no skip table. */
+		int64_t ic = (int64_t)align__intercept(g->sector, slot, e.n, nx, nz);
+		int64_t first = g->u0 + (((ic - g->u0) % (int64_t)e.n) + (int64_t)e.n) % (int64_t)e.n;
+		int64_t end = g->u0 + (int64_t)g->nu, sn = (int64_t)e.n;
+		int kept = !e.ncut;
+		for (int64_t U0 = first; !kept && U0 < end; U0 += sn)
+			kept = !align__cut_column_away(&e, (int32_t)U0);
+		if (skip && kept) {
 			const colsum *cs[2 * MAXPAD + 1];
 			for (int d = -spad; d <= spad; d++)
 				cs[d + spad] = align__summary(&e, &sc, near[d + MAXPAD], r.col[d + MAXPAD]);
 			align__build_live(&e, cs, ncols, live, bits);
 			e.live = live, e.bits = bits;
 		}
-		/* Every base column congruent to this slot's intercept mod n. */
-		int64_t ic = (int64_t)align__intercept(g->sector, slot, e.n, nx, nz);
-		int64_t first = g->u0 + (((ic - g->u0) % (int64_t)e.n) + (int64_t)e.n) % (int64_t)e.n;
-		for (int64_t U0 = first; U0 < g->u0 + (int64_t)g->nu; U0 += (int64_t)e.n) {
+		for (int64_t U0 = first; U0 < end; U0 += sn) {
 			r.U0 = (int32_t)U0;
 			size_t a = (size_t)(U0 - g->u0);
 			if (colmap && colmap[a] < 0) {
 				rc = ALIGN_ESTATE; /* align_base_runs() disagrees: cannot happen */
 				break;
 			}
-			cast_column(&e, &r, out + 4 * (colmap ? (size_t)colmap[a] : a) * g->nv, &local);
+			float *col = out + 4 * (colmap ? (size_t)colmap[a] : a) * g->nv;
+			if (e.ncut && align__cut_column_away(&e, r.U0))
+				memset(col, 0, 4 * g->nv * sizeof *col); /* what its march would write */
+			else
+				cast_column(&e, &r, col, &local);
 		}
 	}
 	free(scratch);

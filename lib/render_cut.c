@@ -173,3 +173,26 @@ int align__cut_rows(const env *e, double u, double m, int32_t off, double ay, in
 	*q0 = lo, *qn = hi;
 	return lo <= hi;
 }
+
+int align__cut_column_away(const env *e, int32_t U0)
+{
+	/* The column's rays sweep the sheet u = U0 + (m - cm) s over the
+	 * volume's m and y (and a nearest sample reads a voxel within a voxel
+	 * of it): away when one half-space leaves out all four corners. */
+	double margin = e->o->sampling == ALIGN_SAMPLE_NEAREST ? 1 + 1e-6 : 1e-6;
+	const double ms[2] = {-0.5, e->em - 0.5}, ys[2] = {-0.5, e->ey - 0.5};
+	for (int i = 0; i < e->ncut; i++) {
+		const double *c = e->cut[i];
+		double hi = c[3] + margin * (fabs(c[0]) + fabs(c[1]) + fabs(c[2]) + 1e-9 * fabs(c[3]));
+		int out = 1;
+		for (int a = 0; a < 2 && out; a++)
+			for (int b = 0; b < 2 && out; b++) {
+				double u = U0 + (ms[a] - e->cm) * e->g->slope, x = e->ua == 0 ? u : ms[a];
+				double z = e->ua == 0 ? ms[a] : u;
+				out = !(c[0] * x + c[1] * ys[b] + c[2] * z <= hi);
+			}
+		if (out)
+			return 1;
+	}
+	return 0;
+}

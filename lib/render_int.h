@@ -212,6 +212,8 @@ void align__cut_interval(const env *e, const double A[3], const double B[3], dou
                          double *t0, double *t1);
 int align__cut_rows(const env *e, double u, double m, int32_t off, double ay, int64_t *q0,
                     int64_t *qn);
+/* Whether no sample of base column U0 can be kept (conservative). */
+int align__cut_column_away(const env *e, int32_t U0);
 
 #define SKIP_ROWS 8
 
