@@ -60,7 +60,9 @@ typedef struct align_render_opts {
  * bilinear or trilinear sample is the point on the ray where it is taken;
  * that of a nearest sample is the voxel it reads, so a crop box with
  * nearest sampling is the frame of the volume with every voxel outside the
- * box set to a transparent value, bit for bit.  Boundaries are inside.
+ * box set to a transparent value, bit for bit (composite; a MIP ray that
+ * keeps no sample is transparent, as one that misses the volume).
+ * Boundaries are inside.
  * Box and planes meet in a convex region: each ray crosses it once, and
  * the march takes only the samples inside (rays and column positions
  * outside cost nothing).  Cutting is a render-stage change: it moves no
