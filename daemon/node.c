@@ -154,7 +154,7 @@ void node_destroy(node *n)
 	if (!n)
 		return;
 	node__exec_abort(n);
-	node__submit_abort(n);
+	node__submit_suspend(n); /* a stop in the commit pass is a failure too */
 	node__drop_volume(n);
 	while (n->clients) {
 		client *c = n->clients;
@@ -307,7 +307,7 @@ void node__report_pass(node *n, const align_msg *m, unsigned op, int code)
 static void fail_local(node *n, int code, const char *text)
 {
 	node__exec_abort(n);
-	node__submit_abort(n);
+	node__submit_suspend(n);
 	free(n->deferred.records);
 	n->deferred.records = NULL;
 	n->deferred.active = 0;
@@ -335,6 +335,7 @@ void node__fail(node *n, int code, int broadcast, const char *fmt, ...)
 		e.u.error.code = code;
 		e.u.error.node = n->q;
 		e.u.error.origin = n->q;
+		e.u.error.volume = n->have ? n->vol_id : 0;
 		n->notice_seen[n->q] = e.id;
 		node__send_ring(n, +1, &e);
 		node__send_ring(n, -1, &e);
@@ -350,7 +351,15 @@ static void on_notice(node *n, int from, const align_msg *m)
 		return;
 	n->notice_seen[r] = m->id;
 	node__log(n, NODE_LOG_WARN, "ring failure: %s", m->u.error.text);
-	fail_local(n, m->u.error.code, m->u.error.text);
+	/* The failed node holds a volume committed, perhaps the one a failure
+	 * cut the commit pass off from here: then fail_local loads it. */
+	char text[ALIGN_WIRE_TEXT_MAX + 1];
+	snprintf(text, sizeof text, "%s", m->u.error.text);
+	if (node__store_roll_forward(n, m->u.error.volume))
+		snprintf(text, sizeof text, "%.150s (node %u had missed the commit of volume %016llx "
+		         "and has taken it now: try again)", m->u.error.text, n->q,
+		         (unsigned long long)m->u.error.volume);
+	fail_local(n, m->u.error.code, text);
 	if (node__next(n, -from) != r)
 		node__send_ring(n, -from, m);
 }
@@ -610,6 +619,9 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 
 int node__same_volume(node *n, uint64_t id)
 {
+	/* A volume the ring committed while a failure kept its commit away. */
+	if (node__store_roll_forward(n, id))
+		node__store_load(n);
 	if (!n->have || id == n->vol_id)
 		return 0; /* no volume: the operation fails on its own, naming why */
 	node__fail(n, ALIGN_EMISMATCH, 1, "node %u holds volume %016llx, the ring %016llx: "

@@ -40,8 +40,10 @@ enum { NODE_LOG_WARN = 0, NODE_LOG_INFO = 1, NODE_LOG_DEBUG = 2 };
  * the kept one; commit makes it the kept one; discard drops what was
  * prepared; load gives back the kept one, in its initial state: 0 with *l,
  * *s, *info and *id set, 1 when nothing is kept, or a code with the reason
- * in why (and *id, when that much could be read).  A node without a store
- * keeps nothing: a failure loses the volume.  where names it in messages.
+ * in why (and *id, when that much could be read); pending names what a
+ * failure left prepared but not committed (kept until the next submit).
+ * A node without a store keeps nothing: a failure loses the volume.  where
+ * names it in messages.
  */
 typedef struct node_store {
 	void *ctx;
@@ -52,6 +54,9 @@ typedef struct node_store {
 	void (*discard)(void *ctx);
 	int (*load)(void *ctx, align_layout **l, align_slab **s, align_volume *info,
 	            uint64_t *id, char *why, size_t len);
+	/* A volume prepared complete and durable whose commit has not been
+	 * seen (a failure cut the commit pass): 1 with *id, else 0. */
+	int (*pending)(void *ctx, uint64_t *id);
 } node_store;
 
 typedef struct node_io {

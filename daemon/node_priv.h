@@ -61,6 +61,7 @@ typedef struct submit {
 	int code;           /* first failure, 0 so far */
 	align_volume info;  /* type and spacing; no data */
 	uint64_t volume;    /* its id, chosen by the origin */
+	int prepared;       /* complete and durable here: a failure keeps it */
 } submit;
 
 /* The plan this node is executing. */
@@ -126,6 +127,7 @@ struct node {
 	uint64_t start_ms;
 	int up[2];          /* links: [0] right, [1] left */
 	char fault[ALIGN_WIRE_TEXT_MAX + 1]; /* why the volume was dropped */
+	uint64_t pend_id;   /* prepared here, its commit not seen (node_store.c) */
 
 	/* The volume, when one is loaded. */
 	align_layout *l;
@@ -230,6 +232,10 @@ int node__store_prepare(node *n, const align_layout *l, const align_slab *s,
 int node__store_commit(node *n, char *why, size_t len);
 /* Drop what a submit prepared. */
 void node__store_discard(node *n);
+/* Volume id was committed somewhere on the ring (an operation or a failure
+ * notice carries it): if it is the one prepared here whose commit a
+ * failure cut off, commit it now.  1 when it was, and the store holds it. */
+int node__store_roll_forward(node *n, uint64_t id);
 /* Drop the volume in memory and take the saved one back, at yaw 0. */
 void node__store_load(node *n);
 /* Is id the volume this node holds?  If not, fail the ring, saying so. */
@@ -248,6 +254,9 @@ int node__submit_prepare(node *n, char *why, size_t len);
 int node__submit_commit(node *n, char *why, size_t len);
 /* Drop the volume being received (not the one held) and its files. */
 void node__submit_abort(node *n);
+/* The same after a failure, but a volume prepared here keeps its files:
+ * the failure may have cut the commit pass off before it came here. */
+void node__submit_suspend(node *n);
 int node__submit_check(const node *n, const align_msg *m, char *why, size_t len);
 
 #endif

@@ -33,6 +33,30 @@ void node__store_discard(node *n)
 		n->store->discard(n->store->ctx);
 }
 
+int node__store_roll_forward(node *n, uint64_t id)
+{
+	char why[ALIGN_WIRE_TEXT_MAX + 1] = "";
+	if (!id || id != n->pend_id || (n->have && id == n->vol_id) || n->sub.active)
+		return 0;
+	n->pend_id = 0;
+	if (n->store->commit(n->store->ctx, why, sizeof why) != 0) {
+		node__log(n, NODE_LOG_WARN, "node %u: cannot finish the commit of volume %016llx: "
+		          "%.200s", n->q, (unsigned long long)id, why);
+		return 0;
+	}
+	node__log(n, NODE_LOG_INFO, "volume %016llx: committed on the ring while a failure kept "
+	          "its commit from this node; committed here now", (unsigned long long)id);
+	return 1;
+}
+
+/* What the store holds prepared and not committed besides volume held. */
+static void find_pending(node *n, uint64_t held)
+{
+	uint64_t id = 0;
+	n->pend_id = n->store->pending && n->store->pending(n->store->ctx, &id) && id != held ?
+	             id : 0;
+}
+
 void node__store_load(node *n)
 {
 	char why[ALIGN_WIRE_TEXT_MAX + 1] = "";
@@ -45,6 +69,7 @@ void node__store_load(node *n)
 	if (!n->store) /* nothing was kept */
 		return;
 	int rc = n->store->load(n->store->ctx, &l, &s, &info, &id, why, sizeof why);
+	find_pending(n, rc == 0 ? id : 0);
 	if (rc == 1) /* never saved, or forgotten for a new submit */
 		return;
 	n->vol_id = id;

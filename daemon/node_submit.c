@@ -49,16 +49,29 @@ int node__submit_check(const node *n, const align_msg *m, char *why, size_t len)
 	return rc;
 }
 
-void node__submit_abort(node *n)
+static void drop(node *n, int keep_files)
 {
 	int had = n->sub.l != NULL;
 	align_slab_destroy(n->sub.s);
 	align_layout_destroy(n->sub.l);
 	free(n->sub.got);
 	memset(&n->sub, 0, sizeof n->sub);
-	node__store_discard(n);
+	if (!keep_files) {
+		node__store_discard(n);
+		n->pend_id = 0;
+	}
 	if (had)
 		node__trim(n);
+}
+
+void node__submit_abort(node *n)
+{
+	drop(n, 0);
+}
+
+void node__submit_suspend(node *n)
+{
+	drop(n, n->sub.active && n->sub.prepared);
 }
 
 int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
@@ -174,6 +187,7 @@ int node__submit_prepare(node *n, char *why, size_t len)
 		snprintf(why, len, "node %u: cannot save the new volume: %.200s", n->q, e);
 		return rc;
 	}
+	s->prepared = 1;
 	return 0;
 }
 

@@ -14,8 +14,10 @@
  * synced before it takes its name, and its commit renames the slab, then
  * the state file, over the old ones: at every moment the saved volume is
  * the old one or the new one.  A restart between the two renames finds the
- * new state file alone with its slab in place and finishes the commit;
- * prepared files of a submit that never committed are dropped.
+ * new state file alone with its slab in place and finishes the commit.  A
+ * complete prepared pair whose commit never came stays until the next
+ * submit: the node commits it when the ring shows the volume committed
+ * elsewhere (node_store.c).
  *
  * State file, 96 bytes, big-endian: magic "ALNVOL1\n", u32 node, nodes,
  * ring id, the slab file's data CRC; u64 volume id; u32 nx, ny, nz, voxel
@@ -256,26 +258,42 @@ static int read_state(store *n, const char *vp, align_layout_desc *d, align_volu
 	return 0;
 }
 
-/* A commit cut short between its renames (the slab is the new one, the
- * state file still the old) is finished; prepared files of a submit that
- * never committed are dropped. */
-static void recover(store *n)
+/* Is the prepared state file in vnew that of the slab file sp: 1 with *id. */
+static int prepared_pair(store *n, const char *sp, const char *vnew, uint64_t *id)
 {
-	char sp[1100], vp[1100], snew[1100], vnew[1100], why[ALIGN_WIRE_TEXT_MAX + 1];
+	char why[ALIGN_WIRE_TEXT_MAX + 1];
 	align_layout_desc d;
 	align_volume info;
-	uint64_t id = 0;
 	uint32_t want[2], have[2];
+	return read_state(n, vnew, &d, &info, id, want, why, sizeof why) == 0 &&
+	       slab_crcs(sp, have) == 0 && have[0] == want[0] && have[1] == want[1];
+}
+
+/* A commit cut short between its renames (the slab is the new one, the
+ * state file still the old) is finished.  A complete prepared pair is kept:
+ * a failure may have cut the commit pass before it reached this node, and
+ * the ring may yet show that the volume was committed (node_store's
+ * pending).  Anything else prepared is dropped. */
+static void recover(store *n)
+{
+	char sp[1100], vp[1100], snew[1100], vnew[1100];
+	uint64_t id = 0;
 	paths(n, 0, sp, vp);
 	paths(n, 1, snew, vnew);
-	if (access(snew, F_OK) != 0 &&
-	    read_state(n, vnew, &d, &info, &id, want, why, sizeof why) == 0 &&
-	    slab_crcs(sp, have) == 0 && have[0] == want[0] && have[1] == want[1] &&
-	    rename(vnew, vp) == 0) {
+	if (access(snew, F_OK) != 0 && prepared_pair(n, sp, vnew, &id) && rename(vnew, vp) == 0) {
 		sync_dir(n);
 		log_info("finished the commit of volume %016llx", (unsigned long long)id);
 	}
-	discard(n);
+	if (!prepared_pair(n, snew, vnew, &id))
+		discard(n);
+}
+
+static int pending(void *ctx, uint64_t *id)
+{
+	store *n = ctx;
+	char snew[1100], vnew[1100];
+	paths(n, 1, snew, vnew);
+	return prepared_pair(n, snew, vnew, id);
 }
 
 static int load(void *ctx, align_layout **lp, align_slab **sp_out, align_volume *info,
@@ -324,6 +342,6 @@ int store_init(store *s, node_store *ns, const char *dir, unsigned q, unsigned p
 	s->q = q;
 	s->p = p;
 	s->ring_id = ring_id;
-	*ns = (node_store){s, s->dir, prepare, commit, discard, load};
+	*ns = (node_store){s, s->dir, prepare, commit, discard, load, pending};
 	return 1;
 }

@@ -714,11 +714,17 @@ static void test_aborts(void **state)
  * the new volume and before the rest did.  See alignd(8) CAVEATS: the
  * ring then holds two volumes, says so naming both ids, and a new submit
  * brings it back. */
-static void test_node_lost_in_commit(void **state)
+/* A node lost in the commit pass: nodes 0 and 1 switch to the new volume,
+ * 2 (restarted) and 3 keep it prepared.  The ring shows which volume won
+ * -- an operation carrying it, or the failure notice of a node holding it
+ * -- and the nodes that missed the commit take it then, without a new
+ * submit.  entry: the node the client asks next (0 committed, 2 not: 3
+ * took the commit from the notice of node 1, which holds it). */
+static void lost_in_commit(unsigned entry)
 {
-	(void)state;
 	align_volume *v = phantom(12), *w = phantom(16);
 	tring *r = ring_new(4);
+	align_node_report rec[PMAX], ref[PMAX];
 	client_open(r, 0, 1);
 	submit(r, 0, 1, v, ALIGN_PART_SLAB, 1, NULL);
 	uint64_t old = volume_of(r, 0, 1);
@@ -736,14 +742,47 @@ static void test_node_lost_in_commit(void **state)
 	node_up(r, 2);
 	/* Nodes 0 and 1 switched, 2 and 3 did not: status shows it. */
 	assert_int_equal(volume_of(r, 0, 1), 0);
-	assert_int_not_equal(align_to(r, 0, 1, 10, NULL), 0);
-	submit(r, 0, 1, w, ALIGN_PART_SLAB, 1, NULL);
+	client_open(r, entry, 2);
+	if (entry != 0) {
+		/* The entry missed the commit: its ALIGN names its old volume, node 0
+		 * refuses it, and the notice of node 0's failure names the one it
+		 * holds, which every node that missed it takes. */
+		align_msg m = {.type = ALIGN_MSG_ALIGN};
+		m.u.align.yaw = 10;
+		say(r, entry, 2, &m);
+		run(r);
+		assert_true(client_next(r, 2, &a));
+		assert_int_equal(a.type, ALIGN_MSG_ERROR);
+		assert_int_equal(a.u.error.code, ALIGN_EMISMATCH);
+		assert_non_null(strstr(a.u.error.text, "has taken it now: try again"));
+	}
+	assert_int_equal(align_to(r, entry, 2, 10, rec), 0);
 	uint64_t now = volume_of(r, 0, 1);
 	assert_true(now != 0 && now != old);
-	assert_int_equal(align_to(r, 0, 1, 10, NULL), 0);
+	for (unsigned i = 0; i < 4; i++)
+		assert_true(rec[i].volume == now);
+	/* The same slabs as a ring that never failed. */
+	tring *clean = ring_new(4);
+	client_open(clean, 0, 1);
+	submit(clean, 0, 1, w, ALIGN_PART_SLAB, 1, NULL);
+	assert_int_equal(align_to(clean, 0, 1, 10, ref), 0);
+	same_crcs(rec, ref, 4);
+	ring_free(clean);
 	ring_free(r);
 	align_volume_destroy(v);
 	align_volume_destroy(w);
+}
+
+static void test_node_lost_in_commit(void **state)
+{
+	(void)state;
+	lost_in_commit(0);
+}
+
+static void test_node_lost_in_commit_entry(void **state)
+{
+	(void)state;
+	lost_in_commit(2);
 }
 
 /* The ring HELLO check: the node refuses the wrong neighbour, another ring
@@ -781,6 +820,7 @@ int main(void)
 		cmocka_unit_test(test_lock),
 		cmocka_unit_test(test_aborts),
 		cmocka_unit_test(test_node_lost_in_commit),
+		cmocka_unit_test(test_node_lost_in_commit_entry),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

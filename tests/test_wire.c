@@ -69,6 +69,7 @@ static void test_roundtrip_every_type(void **state)
 	m[2].u.error.code = ALIGN_ECONN;
 	m[2].u.error.node = 2;
 	m[2].u.error.origin = ALIGN_WIRE_NONE;
+	m[2].u.error.volume = 0x0123456789abcdefull;
 	strcpy(m[2].u.error.text, "node 2 (127.0.0.1:1) is down");
 	m[3].type = ALIGN_MSG_SUBMIT_BEGIN;
 	m[3].u.submit.nx = 64;
@@ -125,6 +126,7 @@ static void test_roundtrip_every_type(void **state)
 			case ALIGN_MSG_ERROR:
 				assert_int_equal(o.u.error.code, ALIGN_ECONN);
 				assert_int_equal(o.u.error.node, 2);
+				assert_true(o.u.error.volume == 0x0123456789abcdefull);
 				assert_string_equal(o.u.error.text, m[i].u.error.text);
 				break;
 			case ALIGN_MSG_SUBMIT_BEGIN:

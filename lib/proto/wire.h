@@ -166,7 +166,12 @@ typedef struct align_msg {
 	size_t wire_len;        /* bytes it took on the wire (set by decode) */
 	union {
 		struct { uint32_t role, index, nodes, ring; char name[ALIGN_WIRE_NAME_MAX + 1]; } hello;
-		struct { int32_t code; uint32_t node, origin; char text[ALIGN_WIRE_TEXT_MAX + 1]; } error;
+		struct {
+			int32_t code;
+			uint32_t node, origin;
+			uint64_t volume; /* the volume node holds after failing, 0: none */
+			char text[ALIGN_WIRE_TEXT_MAX + 1];
+		} error;
 		struct {
 			uint32_t nx, ny, nz, voxel_bytes, vtype, partition, pad, origin;
 			double spacing[3];

@@ -108,7 +108,8 @@ int align__wire_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 		put32(f, (uint32_t)m->u.error.code);
 		put32(f + 4, m->u.error.node);
 		put32(f + 8, m->u.error.origin);
-		*flen = 12;
+		put64(f + 12, m->u.error.volume);
+		*flen = 20;
 		*bulk = m->u.error.text;
 		*blen = strnlen(m->u.error.text, sizeof m->u.error.text);
 		return *blen <= ALIGN_WIRE_TEXT_MAX ? 0 : ALIGN_EINVAL;
@@ -242,16 +243,17 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 	case ALIGN_MSG_BYE:
 		return want_len(f, 0, err);
 	case ALIGN_MSG_ERROR:
-		if (f->len < 12 || f->len > 12 + ALIGN_WIRE_TEXT_MAX)
+		if (f->len < 20 || f->len > 20 + ALIGN_WIRE_TEXT_MAX)
 			return bad(err, f, "length out of range");
 		m->u.error.code = (int32_t)get32(p);
 		m->u.error.node = get32(p + 4);
 		m->u.error.origin = get32(p + 8);
+		m->u.error.volume = get64(p + 12);
 		if (m->u.error.code >= 0)
 			return bad(err, f, "error code is not negative");
-		if (!text_ok(p + 12, f->len - 12))
+		if (!text_ok(p + 20, f->len - 20))
 			return bad(err, f, "text is not text");
-		memcpy(m->u.error.text, p + 12, f->len - 12);
+		memcpy(m->u.error.text, p + 20, f->len - 20);
 		return 0;
 	case ALIGN_MSG_SUBMIT_BEGIN: {
 		if ((rc = want_len(f, 64, err)) != 0)

@@ -4,8 +4,8 @@
  * and a conversation of several messages in one stream.  Each file is the
  * target's control byte and the stream.  Rebuild the seeds with
  *
- *   make && cc -Iinclude $(pkg-config --cflags OpenEXR) tests/fuzz/gen_wire.c lib/libalign.a \
- *     -lOpenEXRCore-3_1 -lsodium -lz -lm -pthread \
+ *   make && cc -Iinclude -Ilib/proto $(pkg-config --cflags OpenEXR) tests/fuzz/gen_wire.c \
+ *     build/obj/libalign_proto.a lib/libalign.a -lOpenEXRCore-3_1 -lsodium -lz -lm -pthread \
  *     -o /tmp/gen_wire && /tmp/gen_wire tests/fuzz/corpus/wire
  */
 #include <stdio.h>
