@@ -155,9 +155,10 @@ static double volpack_ms(const align_volume *v, const align_tf *tf, const float 
 		goto out;
 	}
 	/* VolPack's viewer looks along +z of the rotated volume, ours along -z
-	 * (DESIGN.md: the camera sits on +z at yaw 0): a half turn about y and
-	 * the pitch reversed give VolPack the side we see, the same rays
-	 * through the same voxels (its picture comes out mirrored left to
+	 * (the design conventions, DESIGN.md, shared with the project: the
+	 * camera sits on +z at yaw 0): a half turn about y and the pitch
+	 * reversed give VolPack the side we see, the same rays through the
+	 * same voxels (its picture comes out mirrored left to
 	 * right against ours, which costs nothing; BENCH_IMAGES=DIR shows both). */
 	double t = 0;
 	unsigned frames = 0;

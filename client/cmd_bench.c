@@ -40,7 +40,8 @@ static void reference(const ref_view *rv, align_frame *f)
 {
 	double st = sin(rv->yaw * PI / 180), ct = cos(rv->yaw * PI / 180);
 	double sp = sin(rv->pitch * PI / 180), cp = cos(rv->pitch * PI / 180);
-	/* Rays from the camera, which sits along e = -d (DESIGN.md). */
+	/* Rays from the camera, which sits along e = -d (the design conventions,
+	 * DESIGN.md, shared with the project). */
 	double d[3] = {-st * cp, -sp, -ct * cp}, r[3] = {ct, 0, -st}, u[3] = {-st * sp, cp, -ct * sp};
 	double c = ((double)rv->n - 1) / 2, hi = (double)rv->n - 1, h = 0.125;
 	double hw = ((double)f->w - 1) / 2, hh = ((double)f->h - 1) / 2, R = sqrt(3.0) * c + 1;

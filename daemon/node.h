@@ -60,7 +60,9 @@ void node_client_open(node *n, node_client c);
  * ERROR has been queued for it). */
 int node_client_msg(node *n, node_client c, const align_msg *m);
 void node_client_gone(node *n, node_client c);
-/* The backlog of link dir fell below NODE_LOW_WATER. */
+/* The backlog of link dir fell below NODE_LOW_WATER.  Only the right link
+ * (dir +1) holds sources back: reading from the left link and from
+ * streaming clients resumes.  dir -1 changes nothing. */
 void node_drain(node *n, int dir);
 /* About once a second: timeouts. */
 void node_tick(node *n);

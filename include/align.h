@@ -15,9 +15,10 @@
  * never crashes on corrupted input.  Memory is owned by the caller: each
  * _create has its _destroy, and _destroy(NULL) does nothing.
  *
- * Conventions (see DESIGN.md of the project): voxel (x, y, z) at offset
- * x + nx*(y + ny*z); angles in degrees; yaw turns the viewer about +y and at
- * yaw 0 rays travel along +z.
+ * Conventions (the design conventions, DESIGN.md, shared with the project):
+ * voxel (x, y, z) at offset x + nx*(y + ny*z); angles in degrees; VTK's and
+ * ParaView's camera: at yaw 0 it sits on +z and rays travel along -z, +x to
+ * the right and +y up; positive yaw moves it toward +x (about +y).
  */
 #ifndef ALIGN_H
 #define ALIGN_H

@@ -1,4 +1,4 @@
-/* NRRD files: header parsing, reading and writing (align/volume.h, "NRRD"). */
+/* NRRD files: header parsing and reading (align/volume.h, "NRRD"); nrrd_write.c writes. */
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>

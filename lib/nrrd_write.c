@@ -104,7 +104,8 @@ int align_nrrd_write(const align_volume *v, const char *path, int encoding,
 	/* %.17g: every double prints as a decimal that reads back exactly.
 	 * Space directions rather than spacings, so that the origin can be
 	 * said (NRRD allows an origin only with a space); our world axes are
-	 * right-handed (DESIGN.md, "View"). */
+	 * right-handed (the design conventions, DESIGN.md, shared with the
+	 * project: "View"). */
 	n = snprintf(header, hcap,
 	             "NRRD0004\n"
 	             "# Complete NRRD file format specification at:\n"

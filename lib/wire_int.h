@@ -1,4 +1,4 @@
-/* Internals of the wire protocol shared by wire.c and wire_msg.c. */
+/* Internals of the wire protocol shared by wire.c, wire_msg.c and wire_render.c. */
 #ifndef ALIGN_WIRE_INT_H
 #define ALIGN_WIRE_INT_H
 

@@ -1,6 +1,7 @@
 /*
  * An independent direct renderer for the tests: image-order rays from
- * DESIGN.md section 3, double precision, straight from the unaligned
+ * the design conventions (DESIGN.md, shared with the project) section 3,
+ * double precision, straight from the unaligned
  * volume.  It shares no rendering code with the library; it implements the
  * same specification: samples where a ray crosses the slices of its
  * marching axis (the major axis in x-z, or y when the pitch is steeper than

@@ -1,7 +1,8 @@
 #!/bin/sh
 # Our frames against VTK itself (issue 11): the same asymmetric volume and
 # transfer function rendered by `alignctl render --local` and by VTK's
-# vtkFixedPointVolumeRayCastMapper with DESIGN.md's camera, compared view by
+# vtkFixedPointVolumeRayCastMapper with the camera of the design
+# conventions (DESIGN.md, shared with the project), compared view by
 # view in tests/vtk_render.py (which says how VTK maps the same inputs).
 # Needs python3 with VTK (Debian: python3-vtk9) and xvfb-run (xvfb, xauth):
 # VTK's render window wants an X display even off screen.  Skips where

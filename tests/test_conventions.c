@@ -1,8 +1,8 @@
 /*
- * Frames mean what they mean in VTK and ParaView (DESIGN.md section 3):
- * the camera sits along e and looks at the centre with right r and up u,
- * and a transfer function's opacity a is that of one opacity unit of
- * material.  The expected pictures are drawn by hand below, not computed
+ * Frames mean what they mean in VTK and ParaView (section 3 of the design
+ * conventions, DESIGN.md, shared with the project): the camera sits along
+ * e and looks at the centre with right r and up u, and a transfer
+ * function's opacity a is that of one opacity unit of material.  The expected pictures are drawn by hand below, not computed
  * by anything the library shares.
  */
 #include <math.h>
@@ -19,7 +19,7 @@ static const char chiral_tf[] = "0 0 0 0 0\n100 0 0 0 0\n100 1 0 0 1\n200 1 0 0 
 
 /*
  * What each view shows, cell by cell, row 0 at the top: G the F, R the
- * block, . nothing.  Derived from DESIGN.md's camera with W = H = 32, where
+ * block, . nothing.  Derived from the design conventions' camera with W = H = 32, where
  * pixel (i, j) looks at c + (i - 15.5) r + (15.5 - j) u, c = (15.5, 15.5,
  * 15.5), so a pixel's cell is one world cell:
  *   yaw 0:   r = +x, u = +y, camera on +z: the F in front of the block.

@@ -1,6 +1,6 @@
 /*
  * libalign wire protocol: the messages alignd nodes and their clients
- * exchange.  Include it after <align.h> (until align.h includes it).
+ * exchange.  <align.h> includes it.
  *
  * Every message is a 20-byte header and a payload, all integers big-endian:
  *
