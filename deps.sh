@@ -5,7 +5,7 @@
 set -eu
 packages="build-essential pkg-config libuv1-dev libopenexr-dev openexr zlib1g-dev
   libcmocka-dev libsodium-dev libpng-dev libjansson-dev libnifti2-dev libbz2-dev
-  mandoc groff-base systemd acl iproute2 lintian time
+  mandoc groff-base systemd acl iproute2 lintian time locales
   python3-vtk9 xvfb xauth libgl1-mesa-dri nifti-bin teem-apps"
 if [ "$(id -u)" -eq 0 ]; then
 	as_root=

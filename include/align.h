@@ -13,7 +13,9 @@
  * handler, keeps no global mutable state (distinct objects may be used from
  * different threads at once; one object from one thread at a time), and
  * never crashes on corrupted input.  Memory is owned by the caller: each
- * _create has its _destroy, and _destroy(NULL) does nothing.
+ * _create has its _destroy, and _destroy(NULL) does nothing.  Numbers in
+ * text it reads or writes (NRRD headers, transfer functions, angle lines,
+ * messages) have a decimal point whatever LC_NUMERIC the program set.
  *
  * Conventions (the design conventions, DESIGN.md, shared with the project):
  * voxel (x, y, z) at offset x + nx*(y + ny*z); angles in degrees; VTK's and

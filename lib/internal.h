@@ -2,6 +2,7 @@
 #ifndef ALIGN_INTERNAL_H
 #define ALIGN_INTERNAL_H
 
+#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -172,7 +173,9 @@ int align__write_data(FILE *f, const align_volume *v, int gzip,
 /* The system's text for errno value e, thread-safely, in buf (returned). */
 const char *align__syserr(int e, char *buf, size_t n);
 
-/* ---- text parsing (lib/parse.c), shared by transfer functions and angles */
+/* ---- numbers in text (lib/parse.c): every format the library reads or
+ * writes (NRRD, transfer functions, angles) and every message it forms
+ * means "0.5" by 0.5 whatever LC_NUMERIC the program set. */
 
 /* Blank for the text formats: space, tab, CR, LF, VT, FF (locale-free). */
 static inline int align__blank(int c)
@@ -189,6 +192,9 @@ static inline int align__blank(int c)
  * s) or ALIGN_ENOMEM (no C locale object).
  */
 int align__parse_number(const char *s, const char **end, double *out);
+/* vsnprintf() and snprintf() in the C locale: a decimal point, always. */
+int align__vsnprintf(char *buf, size_t n, const char *fmt, va_list ap) ALIGN__PRINTF(3, 0);
+int align__snprintf(char *buf, size_t n, const char *fmt, ...) ALIGN__PRINTF(3, 4);
 
 /* ---- frames (lib/frame.c), shared with lib/exr.c */
 

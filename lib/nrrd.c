@@ -120,15 +120,11 @@ static int parse_u64(const char *t, size_t n, uint64_t *out)
 	return 0;
 }
 
+/* A real token, as teem reads it in any locale: 0 or -1. */
 static int parse_double(const char *t, size_t n, double *out)
 {
-	char buf[64], *end;
-	if (n == 0 || n >= sizeof buf)
-		return -1;
-	memcpy(buf, t, n);
-	buf[n] = '\0';
-	*out = strtod(buf, &end);
-	return *end ? -1 : 0;
+	const char *end;
+	return align__parse_number(t, &end, out) || end != t + n ? -1 : 0;
 }
 
 /* Split lines, check the magic, and note each field's value and line.
@@ -285,9 +281,11 @@ static int parse_vector(const char **pp, double *c)
 	if (*p++ != '(')
 		return -1;
 	for (;;) {
-		char *end;
-		double x = strtod(p, &end);
-		if (end == p || n >= AXES_MAX)
+		const char *end;
+		double x;
+		while (*p == ' ' || *p == '\t')
+			p++;
+		if (n >= AXES_MAX || align__parse_number(p, &end, &x))
 			return -1;
 		c[n++] = x;
 		for (p = end; *p == ' ' || *p == '\t';)

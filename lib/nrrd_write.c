@@ -101,12 +101,13 @@ int align_nrrd_write(const align_volume *v, const char *path, int encoding,
 		free(dpath);
 		return align__fail(err, ALIGN_ENOMEM, "nrrd write: out of memory");
 	}
-	/* %.17g: every double prints as a decimal that reads back exactly.
+	/* %.17g: every double prints as a decimal that reads back exactly,
+	 * with a point whatever the program's locale (align__snprintf).
 	 * Space directions rather than spacings, so that the origin can be
 	 * said (NRRD allows an origin only with a space); our world axes are
 	 * right-handed (the design conventions, DESIGN.md, shared with the
 	 * project: "View"). */
-	n = snprintf(header, hcap,
+	n = align__snprintf(header, hcap,
 	             "NRRD0004\n"
 	             "# Complete NRRD file format specification at:\n"
 	             "# http://teem.sourceforge.net/nrrd/format.html\n"

@@ -330,7 +330,7 @@ void align__note(char *note, size_t len, const char *fmt, ...)
 		n += 2;
 	}
 	va_start(ap, fmt);
-	vsnprintf(note + n, len - n, fmt, ap);
+	align__vsnprintf(note + n, len - n, fmt, ap);
 	va_end(ap);
 }
 
@@ -366,7 +366,7 @@ int align_volume_from_samples(align_volume **out, size_t nx, size_t ny,
 	} else {
 		size_t changed = align__convert(v, type, samples, slope, inter);
 		if (scaled)
-			snprintf(what, sizeof what, "%s * %g + %g", align_type_name(type),
+			align__snprintf(what, sizeof what, "%s * %g + %g", align_type_name(type),
 			         slope, inter);
 		else
 			snprintf(what, sizeof what, "%s", align_type_name(type));
