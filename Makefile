@@ -3,6 +3,7 @@
 #   make            lib/libalign.a lib/libalign.so client/alignctl daemon/alignd
 #   make test       build and run every test
 #   make check      the tests again under AddressSanitizer + UndefinedBehaviorSanitizer
+#   make tsan       the tests that start threads, under ThreadSanitizer
 #   make install    PREFIX=/usr/local DESTDIR= (LIBDIR, BINDIR, ... below)
 #   make uninstall  the same variables: removes what install wrote
 #   make demo       the main job (see README.md)
@@ -10,7 +11,8 @@
 #   make deb        Debian packages in DEBDIR (default build/deb)
 #   make fuzz       libFuzzer targets (clang), FUZZ_SECONDS each (default 60)
 #
-# WERROR=1 adds -Werror (CI).  SAN=1 builds into build/san with sanitizers.
+# WERROR=1 adds -Werror (CI).  SAN=1 builds into build/san with sanitizers,
+# TSAN=1 into build/tsan with ThreadSanitizer.
 
 PREFIX   ?= /usr/local
 DESTDIR  ?=
@@ -65,6 +67,16 @@ OPT      := -O1 -g
 LIBA     := $(O)/libalign.a
 ALIGNCTL := $(O)/alignctl
 ALIGND   := $(O)/alignd
+else ifeq ($(TSAN),1)
+O        := build/tsan
+SANFLAGS := -fsanitize=thread -fno-omit-frame-pointer
+# The column march's clones are chosen by ifunc resolvers, which the loader
+# runs before ThreadSanitizer's runtime is up: instrumented, they crash.
+CPPFLAGS += -DALIGN_NO_CLONES
+OPT      := -O1 -g
+LIBA     := $(O)/libalign.a
+ALIGNCTL := $(O)/alignctl
+ALIGND   := $(O)/alignd
 else
 O        := build/obj
 SANFLAGS :=
@@ -101,7 +113,7 @@ HDRS     := $(wildcard include/*.h include/align/*.h lib/*.h client/*.h daemon/*
 
 PROGS    := $(ALIGNCTL) $(if $(DMN_SRC),$(ALIGND))
 
-.PHONY: all test check install uninstall clean demo bench unit integ fuzz deb deps
+.PHONY: all test check tsan tsan-run install uninstall clean demo bench unit integ fuzz deb deps
 all: $(LIBA) $(LIBSO) $(PROGS)
 
 $(O)/%.o: %.c $(HDRS)
@@ -115,7 +127,7 @@ $(LIBA): $(LIB_OBJ)
 	@$(if $(Q),echo "  AR      $@")
 	$(Q)ar rcs $@ $^
 
-ifneq ($(SAN),1)
+ifneq ($(LIBSO),)
 $(LIBSO): $(LIB_OBJ)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) -shared -Wl,-soname,libalign.so.$(ABI) $(LDFLAGS) -o $@ $^ $(LIBDEPS)
@@ -183,6 +195,18 @@ test: all
 
 check:
 	@$(MAKE) --no-print-directory SAN=1 test
+
+# ThreadSanitizer reports every unordered access to shared memory, where the
+# tests' results show only races that changed them: the unit tests that
+# start threads (test_threads: distinct objects at once, each renderer with
+# threads of its own; test_frameout: the frame writer's thread).
+TSAN_TESTS := test_threads test_frameout
+tsan:
+	@$(MAKE) --no-print-directory TSAN=1 tsan-run
+
+tsan-run: $(TSAN_TESTS:%=$(O)/tests/%)
+	@set -e; for t in $^; do echo "== $$t"; \
+	  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 $(TSAN_OPTIONS)" ./$$t; done
 
 demo: all
 	./$(ALIGNCTL) model table1 && ./$(ALIGNCTL) demo

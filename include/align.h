@@ -71,7 +71,10 @@ enum {
 	ALIGN_ELIMIT = -16,      /* a configured limit is exceeded */
 	ALIGN_ETIMEDOUT = -17,   /* an operation timed out */
 	ALIGN_ECONN = -18,       /* a connection failed or was lost */
-	ALIGN_EAUTH = -19        /* authentication failed */
+	ALIGN_EAUTH = -19,       /* authentication failed */
+	/* The last (most negative) code: a new code goes above this line,
+	 * and ALIGN_ELAST becomes it. */
+	ALIGN_ELAST = ALIGN_EAUTH
 };
 
 /* Static text for an error code; "unknown error" for codes not listed. */

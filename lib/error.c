@@ -31,6 +31,10 @@ static const struct {
 	{ALIGN_EAUTH, "ALIGN_EAUTH", "authentication failed"},
 };
 
+/* One entry per code, ALIGN_OK to ALIGN_ELAST, in order. */
+_Static_assert(sizeof errors / sizeof errors[0] == 1 - ALIGN_ELAST,
+               "every code from ALIGN_OK to ALIGN_ELAST has its entry");
+
 static int find(int code)
 {
 	for (size_t i = 0; i < sizeof errors / sizeof errors[0]; i++)

@@ -416,6 +416,7 @@ static void test_garbage_never_crashes(void **state)
 		free(buf);
 	}
 	unsigned char junk[8192];
+	unsigned counts[4] = {0, 0, 0, 0}; /* stream errors, frames, decoded, refused */
 	for (int it = 0; it < 3000; it++) {
 		size_t len;
 		if (it % 2) {
@@ -425,31 +426,79 @@ static void test_garbage_never_crashes(void **state)
 		} else {
 			memcpy(junk, good, glen);
 			len = glen;
-			for (int k = (int)(tu_rand(&seed) % 4); k >= 0; k--)
+			/* Half of these only chunked: frames come through. */
+			for (int k = (int)(tu_rand(&seed) % 4); it % 4 == 2 && k >= 0; k--)
 				junk[tu_rand(&seed) % glen] ^= (unsigned char)(1u << (tu_rand(&seed) % 8));
 			if (tu_rand(&seed) % 3 == 0)
 				len = tu_rand(&seed) % glen;
 		}
 		align_wire_decoder *d;
-		AOK(align_wire_decoder_create(&d, 1 + tu_rand(&seed) % 8192));
+		size_t max = 1 + tu_rand(&seed) % 8192;
+		AOK(align_wire_decoder_create(&d, max));
 		size_t off = 0;
+		int rc = 0;
 		for (int guard = 0; guard < 20000 && off < len; guard++) {
-			size_t n = 1 + tu_rand(&seed) % 64, used;
+			size_t n = 1 + tu_rand(&seed) % 64, used = SIZE_MAX;
 			if (n > len - off)
 				n = len - off;
 			align_wire_frame f;
-			int rc = align_wire_feed(d, junk + off, n, &used, &f);
+			rc = align_wire_feed(d, junk + off, n, &used, &f);
+			assert_true(used <= n);
 			off += used;
-			if (rc < 0)
+			if (rc < 0) {
+				/* A known code, said, and sticky. */
+				assert_string_not_equal(align_err_name(rc), "ALIGN_E?");
+				assert_true(align_wire_error(d)[0] != '\0');
+				assert_int_equal(align_wire_feed(d, junk, 1, &used, &f), rc);
+				assert_int_equal(align_wire_finish(d), rc);
+				counts[0]++;
 				break;
-			if (rc == 1) {
-				align_msg o;
-				(void)align_msg_decode(&f, &o, NULL);
+			}
+			if (rc == 0) {
+				assert_int_equal(used, n); /* all taken, more needed */
+				continue;
+			}
+			assert_int_equal(rc, 1);
+			assert_true(f.len <= max && f.wire_len >= ALIGN_WIRE_HEADER);
+			counts[1]++;
+			align_msg o;
+			align_error e = {0, ""};
+			int drc = align_msg_decode(&f, &o, &e);
+			if (drc == 0) {
+				assert_int_equal(o.type, f.type);
+				counts[2]++;
+			}
+			/* The payload changed past the checksum, its length and
+			 * type too: the message decoder's own checks, alone. */
+			static unsigned char bad[sizeof cells + 64];
+			align_wire_frame g = f;
+			g.len = f.len <= sizeof bad ? f.len : sizeof bad;
+			memcpy(bad, f.payload, g.len);
+			for (int k = (int)(tu_rand(&seed) % 4); g.len && k >= 0; k--)
+				bad[tu_rand(&seed) % g.len] = (unsigned char)tu_rand(&seed);
+			if (tu_rand(&seed) % 2)
+				g.len = tu_rand(&seed) % sizeof bad;
+			if (tu_rand(&seed) % 2)
+				g.type = (unsigned)(tu_rand(&seed) % 256);
+			g.payload = bad;
+			drc = align_msg_decode(&g, &o, &e);
+			if (drc == 0) {
+				assert_int_equal(o.type, g.type);
+			} else {
+				assert_true(drc < 0);
+				assert_string_not_equal(align_err_name(drc), "ALIGN_E?");
+				assert_true(e.msg[0] != '\0');
+				counts[3]++;
 			}
 		}
-		(void)align_wire_finish(d);
+		/* Between messages, inside one, or the stream's error. */
+		int frc = align_wire_finish(d);
+		assert_true(frc == 0 || frc == ALIGN_ETRUNCATED || (rc < 0 && frc == rc));
 		align_wire_decoder_destroy(d);
 	}
+	/* Both ways out were taken: bad streams refused, frames decoded, and
+	 * frames that came through whole but whose fields were refused. */
+	assert_true(counts[0] > 100 && counts[1] > 100 && counts[2] > 100 && counts[3] > 0);
 }
 
 /* Every single-bit flip of a payload is caught, and so are changes that
