@@ -161,6 +161,8 @@ CLIENT_SRC_test_frameout  := client/frameout.c client/seterr.c
 CLIENT_LIBS_test_frameout := $(PNG_LIBS)
 CLIENT_SRC_test_tfjson    := client/tfjson.c client/seterr.c
 CLIENT_LIBS_test_tfjson   := $(JSON_LIBS)
+CLIENT_SRC_test_cli_input := client/input.c
+$(O)/tests/test_cli_input: $(CLIENT_SRC_test_cli_input)
 $(O)/tests/test_frameout: $(CLIENT_SRC_test_frameout)
 $(O)/tests/test_tfjson: $(CLIENT_SRC_test_tfjson)
 

@@ -2,8 +2,6 @@
  * alignctl: the client of an alignd ring, and the whole pipeline in one
  * process.  One file per command; this one dispatches.
  */
-#include <errno.h>
-#include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -71,32 +69,6 @@ int cli_usage(const char *cmd, const char *fmt, ...)
 	va_end(ap);
 	fprintf(stderr, "\ntry 'alignctl %s --help'\n", cmd);
 	return CLI_USAGE;
-}
-
-int cli_parse_size(const char *s, size_t *out)
-{
-	char *end;
-	if (!s || *s < '0' || *s > '9')
-		return -1;
-	errno = 0;
-	unsigned long long v = strtoull(s, &end, 10);
-	if (errno || *end || v > SIZE_MAX)
-		return -1;
-	*out = (size_t)v;
-	return 0;
-}
-
-int cli_parse_double(const char *s, double *out)
-{
-	char *end;
-	if (!s || !*s)
-		return -1;
-	errno = 0;
-	double v = strtod(s, &end);
-	if (errno || *end || !isfinite(v))
-		return -1;
-	*out = v;
-	return 0;
 }
 
 static void usage(FILE *f)

@@ -25,11 +25,20 @@ void cli_note(const char *fmt, ...) CLI_PRINTF(1, 2);
 int cli_align_error(int code, const char *what);
 /* Usage error: message, then "try 'alignctl CMD --help'"; returns CLI_USAGE. */
 int cli_usage(const char *cmd, const char *fmt, ...) CLI_PRINTF(2, 3);
-/* Parse a whole decimal number / real into *out; 0 on success. */
+/* input.c: reading what users give without trusting it.  Every number
+ * in an option's value or a scene file is read by one of these, which
+ * take the whole text or nothing: "10x12junk", " 5", "0x10" and "1e999"
+ * are refused. */
+/* A whole decimal number (digits only, no sign, fits size_t); 0 or -1. */
 int cli_parse_size(const char *s, size_t *out);
+/* A finite decimal real, nothing before or after it; 0 or -1. */
 int cli_parse_double(const char *s, double *out);
-
-/* input.c: reading what users give without trusting it. */
+/* Up to max such reals separated by commas or blanks ("1,2,3", "1 2 3",
+ * "1, 2, 3"): their count (0 for a blank value), or -1 when one is not a
+ * number, a comma has none after it, or there are more than max. */
+int cli_parse_reals(const char *s, double *out, int max);
+/* "WxH" (or "WXH"): two whole numbers as cli_parse_size reads them. */
+int cli_parse_wxh(const char *s, size_t *w, size_t *h);
 /* Bytes, with an optional K, M or G (powers of 1024); 0 or -1. */
 int cli_parse_bytes(const char *s, size_t *out);
 /* "NX,NY,NZ,TYPE[,big]" (commas or blanks between): each dimension a whole

@@ -155,15 +155,16 @@ static int accuracy(int argc, char **argv)
 	const char *csv = NULL;
 	for (int i = 1; i < argc; i++) {
 		if (strcmp(argv[i], "--sizes") == 0 && i + 1 < argc) {
-			char *p = argv[++i], *end;
-			nsizes = 0;
-			while (*p && nsizes < 4) {
-				unsigned long v = strtoul(p, &end, 10);
-				if (end == p || v < 8 || v > 1024)
-					return cli_usage("bench", "--sizes '%s': want sizes from 8 to 1024", argv[i]);
-				sizes[nsizes++] = v;
-				p = *end == ',' ? end + 1 : end;
-			}
+			double d[4];
+			int k = cli_parse_reals(argv[++i], d, 4);
+			for (int j = 0; j < k; j++)
+				if (d[j] < 8 || d[j] > 1024 || d[j] != floor(d[j]))
+					k = -1;
+			if (k < 1)
+				return cli_usage("bench", "--sizes '%s': want up to 4 whole numbers from 8 "
+				                 "to 1024, with commas between", argv[i]);
+			for (nsizes = 0; nsizes < (size_t)k; nsizes++)
+				sizes[nsizes] = (size_t)d[nsizes];
 		} else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc) {
 			csv = argv[++i];
 		} else if (strcmp(argv[i], "--runs") == 0 && i + 1 < argc) {

@@ -86,20 +86,13 @@ static void usage(FILE *f)
 	"        binary-swap round); the same gather.\n");
 }
 
-/* A comma-separated list of positive numbers, at most cap; count or -1. */
+/* A list of positive numbers, at most cap (cli_parse_reals); count or -1. */
 static int parse_list(const char *s, double *out, int cap, int whole)
 {
-	int k = 0;
-	char buf[256];
-	if (strlen(s) >= sizeof buf)
-		return -1;
-	strcpy(buf, s);
-	for (char *t = strtok(buf, ","); t; t = strtok(NULL, ",")) {
-		double v;
-		if (k == cap || cli_parse_double(t, &v) || !(v > 0) || (whole && v != floor(v)))
+	int k = cli_parse_reals(s, out, cap);
+	for (int i = 0; i < k; i++)
+		if (!(out[i] > 0) || (whole && out[i] != floor(out[i])))
 			return -1;
-		out[k++] = v;
-	}
 	return k;
 }
 

@@ -107,10 +107,8 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 			o->pad_set = 1;
 		else if (strcmp(a, "--partition") == 0 && (!strcmp(v, "slab") || !strcmp(v, "cyclic")))
 			o->partition = strcmp(v, "cyclic") == 0 ? ALIGN_PART_CYCLIC : ALIGN_PART_SLAB;
-		else if (strcmp(a, "--spacing") == 0 &&
-		         sscanf(v, "%lf,%lf,%lf", &o->spacing[0], &o->spacing[1], &o->spacing[2]) == 3 &&
-		         o->spacing[0] > 0 && o->spacing[1] > 0 && o->spacing[2] > 0 &&
-		         isfinite(o->spacing[0] + o->spacing[1] + o->spacing[2]))
+		else if (strcmp(a, "--spacing") == 0 && cli_parse_reals(v, o->spacing, 3) == 3 &&
+		         o->spacing[0] > 0 && o->spacing[1] > 0 && o->spacing[2] > 0)
 			;
 		else
 			return cli_usage(cmd, "%s: bad value '%s' or unknown option", a, v);

@@ -1,11 +1,92 @@
 /*
- * What users hand alignctl, read without trusting it (cli.h): sizes that
- * cannot wrap, raw geometry with nothing after it, files that are what
- * they claim to be, and angle lines of bounded length.
+ * What users hand alignctl, read without trusting it (cli.h): numbers
+ * that are wholly numbers and sizes that cannot wrap, raw geometry with
+ * nothing after it, files that are what they claim to be, and angle lines
+ * of bounded length.
  */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include "cli.h"
+
+int cli_parse_size(const char *s, size_t *out)
+{
+	char *end;
+	if (!s || *s < '0' || *s > '9')
+		return -1;
+	errno = 0;
+	unsigned long long v = strtoull(s, &end, 10);
+	if (errno || *end || v > SIZE_MAX)
+		return -1;
+	*out = (size_t)v;
+	return 0;
+}
+
+/* The decimal number at s (no blank before it, no hexadecimal), finite;
+ * *end past it.  alignctl never calls setlocale(), so strtod reads a
+ * decimal point (C11 7.11.1.1: programs start in the "C" locale). */
+static int real_at(const char *s, char **end, double *out)
+{
+	if (!strchr("+-.0123456789", *s) || !*s)
+		return -1;
+	errno = 0;
+	double v = strtod(s, end);
+	if (*end == s || errno || !isfinite(v) || memchr(s, 'x', (size_t)(*end - s)) ||
+	    memchr(s, 'X', (size_t)(*end - s)))
+		return -1;
+	*out = v;
+	return 0;
+}
+
+int cli_parse_double(const char *s, double *out)
+{
+	char *end;
+	double v;
+	if (!s || real_at(s, &end, &v) || *end)
+		return -1;
+	*out = v;
+	return 0;
+}
+
+int cli_parse_reals(const char *s, double *out, int max)
+{
+	int n = 0;
+	if (!s)
+		return -1;
+	for (;;) {
+		char *end;
+		while (*s == ' ' || *s == '\t')
+			s++;
+		if (!*s)
+			return n;
+		if (n == max || real_at(s, &end, &out[n]))
+			return -1;
+		n++;
+		for (s = end; *s == ' ' || *s == '\t';)
+			s++;
+		if (*s == ',') { /* a comma needs a number after it */
+			for (s++; *s == ' ' || *s == '\t';)
+				s++;
+			if (!*s)
+				return -1;
+		} else if (*s && s == end) {
+			return -1; /* junk stuck to the number ("1.5mm") */
+		}
+	}
+}
+
+int cli_parse_wxh(const char *s, size_t *w, size_t *h)
+{
+	char buf[48];
+	const char *x = s ? strpbrk(s, "xX") : NULL;
+	if (!x || (size_t)(x - s) >= sizeof buf)
+		return -1;
+	memcpy(buf, s, (size_t)(x - s));
+	buf[x - s] = '\0';
+	return cli_parse_size(buf, w) || cli_parse_size(x + 1, h) ? -1 : 0;
+}
 
 int cli_parse_bytes(const char *s, size_t *out)
 {

@@ -33,27 +33,6 @@ static int pick(const char *v, const char *const *names, int *out)
 	return -1;
 }
 
-/* Up to n finite numbers separated by blanks or commas; the count read. */
-static int numbers(const char *v, double *out, int n)
-{
-	int c = 0;
-	const char *p = v;
-	while (*p && c <= n) {
-		while (*p == ' ' || *p == '\t' || *p == ',')
-			p++;
-		if (!*p)
-			break;
-		char *end;
-		errno = 0;
-		double d = strtod(p, &end);
-		if (end == p || errno || !isfinite(d) || c == n)
-			return -1;
-		out[c++] = d;
-		p = end;
-	}
-	return c;
-}
-
 static int path_set(char *dst, size_t len, const char *v, const char *base)
 {
 	int n = (base && *base && v[0] != '/' && strcmp(v, "-") != 0 && strncmp(v, "phantom:", 8) != 0)
@@ -97,14 +76,14 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 		if (cli_parse_bytes(v, &s->max_volume) || !s->max_volume)
 			BAD("max-volume '%s': want bytes, with a K, M or G suffix or none", v);
 	} else if (strcmp(key, "spacing") == 0) {
-		if (numbers(v, d, 3) != 3 || !(d[0] > 0 && d[1] > 0 && d[2] > 0))
+		if (cli_parse_reals(v, d, 3) != 3 || !(d[0] > 0 && d[1] > 0 && d[2] > 0))
 			BAD("spacing '%s': want three positive numbers", v);
 		memcpy(s->spacing, d, sizeof s->spacing);
 	} else if (strcmp(key, "sampling") == 0) {
 		if (pick(v, sampling, &s->opts.sampling))
 			BAD("sampling '%s': want nearest, bilinear or trilinear", v);
 	} else if (strcmp(key, "samples") == 0) {
-		if (numbers(v, d, 1) != 1 || d[0] < 1 || d[0] > ALIGN_MAX_SAMPLES || d[0] != floor(d[0]))
+		if (cli_parse_reals(v, d, 1) != 1 || d[0] < 1 || d[0] > ALIGN_MAX_SAMPLES || d[0] != floor(d[0]))
 			BAD("samples '%s': want a whole number from 1 to %d", v, ALIGN_MAX_SAMPLES);
 		s->opts.samples = (unsigned)d[0];
 	} else if (strcmp(key, "classify") == 0) {
@@ -114,29 +93,29 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 		if (pick(v, mode, &s->opts.mode))
 			BAD("mode '%s': want composite or mip", v);
 	} else if (strcmp(key, "ert") == 0) {
-		if (numbers(v, d, 1) != 1 || d[0] < 0 || d[0] > 1)
+		if (cli_parse_reals(v, d, 1) != 1 || d[0] < 0 || d[0] > 1)
 			BAD("ert '%s': want an opacity in [0, 1] (0 turns it off)", v);
 		s->opts.ert = d[0];
 	} else if (strcmp(key, "opacity-unit") == 0) {
-		if (numbers(v, d, 1) != 1 || !(d[0] > 0))
+		if (cli_parse_reals(v, d, 1) != 1 || !(d[0] > 0))
 			BAD("opacity-unit '%s': want a positive world length", v);
 		s->opts.opacity_unit = d[0];
 	} else if (strcmp(key, "skip") == 0) {
 		if (pick(v, onoff, &s->opts.skip_empty))
 			BAD("skip '%s': want on or off", v);
 	} else if (strcmp(key, "light") == 0) {
-		if (numbers(v, d, 3) != 3 || (d[0] == 0 && d[1] == 0 && d[2] == 0))
+		if (cli_parse_reals(v, d, 3) != 3 || (d[0] == 0 && d[1] == 0 && d[2] == 0))
 			BAD("light '%s': want a direction X,Y,Z, not zero", v);
 		if (s->opts.nlights == ALIGN_MAX_LIGHTS)
 			BAD("at most %d lights", ALIGN_MAX_LIGHTS);
 		memcpy(s->opts.light[s->opts.nlights++], d, 3 * sizeof *d);
 	} else if (strcmp(key, "shading") == 0) {
-		if (numbers(v, d, 4) != 4 || d[3] < 0)
+		if (cli_parse_reals(v, d, 4) != 4 || d[3] < 0)
 			BAD("shading '%s': want ambient diffuse specular shininess", v);
 		s->opts.ambient = d[0], s->opts.diffuse = d[1], s->opts.specular = d[2];
 		s->opts.shininess = d[3];
 	} else if (strcmp(key, "background") == 0) {
-		if (numbers(v, d, 3) != 3)
+		if (cli_parse_reals(v, d, 3) != 3)
 			BAD("background '%s': want R G B in [0, 1]", v);
 		for (i = 0; i < 3; i++) {
 			if (d[i] < 0 || d[i] > 1)
@@ -144,18 +123,17 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 			s->background[i] = (float)d[i];
 		}
 	} else if (strcmp(key, "size") == 0) {
-		unsigned long w, h;
-		char x;
-		if (sscanf(v, "%lu%c%lu", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || !w || !h ||
-		    w > ALIGN_FRAME_MAX_SIDE || h > ALIGN_FRAME_MAX_SIDE)
+		size_t w, h;
+		if (cli_parse_wxh(v, &w, &h) || !w || !h || w > ALIGN_FRAME_MAX_SIDE ||
+		    h > ALIGN_FRAME_MAX_SIDE)
 			BAD("size '%s': want WxH, each 1..%zu", v, (size_t)ALIGN_FRAME_MAX_SIDE);
 		s->w = w, s->h = h;
 	} else if (strcmp(key, "zoom") == 0) {
-		if (numbers(v, d, 1) != 1 || !(d[0] > 0))
+		if (cli_parse_reals(v, d, 1) != 1 || !(d[0] > 0))
 			BAD("zoom '%s': want a positive number", v);
 		s->zoom = d[0];
 	} else if (strcmp(key, "nodes") == 0) {
-		if (numbers(v, d, 1) != 1 || d[0] < 1 || d[0] > 4096 || d[0] != floor(d[0]))
+		if (cli_parse_reals(v, d, 1) != 1 || d[0] < 1 || d[0] > 4096 || d[0] != floor(d[0]))
 			BAD("nodes '%s': want a whole number from 1 to 4096", v);
 		s->nodes = (unsigned)d[0];
 	} else if (strcmp(key, "partition") == 0) {

@@ -86,12 +86,15 @@ align_volume *volsrc_read(const char *spec, unsigned flags)
 	int rc;
 	if (strncmp(spec, "phantom:", 8) == 0) {
 		char kind[64];
-		unsigned long n = 0;
-		char extra;
-		if (sscanf(spec + 8, "%63[^:]:%lu%c", kind, &n, &extra) != 2) {
+		const char *colon = strchr(spec + 8, ':');
+		size_t n = 0;
+		if (!colon || colon == spec + 8 || (size_t)(colon - spec - 8) >= sizeof kind ||
+		    cli_parse_size(colon + 1, &n)) {
 			cli_error("volume '%s': want phantom:KIND:N", spec);
 			return NULL;
 		}
+		memcpy(kind, spec + 8, (size_t)(colon - spec - 8));
+		kind[colon - spec - 8] = '\0';
 		if (volsrc_check_size(spec, n, n, n, 1))
 			return NULL;
 		rc = align_phantom(&v, kind, n, &err);

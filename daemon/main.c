@@ -5,6 +5,7 @@
  * start), -n exits there, then the background unless -d, then the event
  * loop.
  */
+#include <errno.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
@@ -120,8 +121,10 @@ int main(int argc, char **argv)
 		case 'f': file = optarg; break;
 		case 'i': {
 			char *end;
+			errno = 0;
 			index = strtol(optarg, &end, 10);
-			if (*end || index < 0 || index >= CONF_MAX_NODES)
+			/* digits only: "", " 1" and "+1" are not node numbers */
+			if (*optarg < '0' || *optarg > '9' || errno || *end || index >= CONF_MAX_NODES)
 				usage();
 			break;
 		}

@@ -1,5 +1,6 @@
 #!/bin/sh
-# alignctl's command line: help, exit codes, the Table 1 CSV.
+# alignctl's command line: help, exit codes, the Table 1 CSV, values that
+# must be wholly numbers.
 set -u
 A=${ALIGNCTL:?}
 pass=0 fail=0
@@ -24,5 +25,50 @@ csv=$("$A" model table1 --csv)
 [ "$(echo "$csv" | head -n 1)" = "step_deg,n,unit_shifts,long_shifts,max_shift,ring_rounds" ] && ok || no "CSV header"
 [ "$(echo "$csv" | wc -l)" -eq 9 ] && ok || no "CSV rows"
 echo "$csv" | grep -q '^1,128,89\.' && ok || no "1-degree N=128 row"
+# Every numeric value is wholly a number (client/input.c), or a usage error
+# naming it: trailing junk, a sign where none belongs, hexadecimal, blanks.
+junk() { # OPTION VALUE [COMMAND...]: exit 2, and the message quotes VALUE
+	opt=$1 val=$2
+	shift 2
+	out=$("$@" "$opt" "$val" </dev/null 2>&1 >/dev/null)
+	got=$?
+	[ "$got" -eq 2 ] && case $out in *"'$val'"*) true ;; *) false ;; esac && ok ||
+		no "$* $opt '$val': exited $got: $out"
+}
+R="$A render --local --volume phantom:sphere:8"
+for v in 10x12junk 10x-12 -10x12 "10x12 " 0x10x12; do junk --size "$v" $R; done
+for v in 1.5x 0x2 nan 1e999 -inf; do junk --zoom "$v" $R; done
+for v in 1,2,3junk 1,,2,3 1,2, 0x1,2,3; do junk --light "$v" $R; done
+for v in 0.3,0.7,0.3,20x "0.3 0.7 0.3"; do junk --shading "$v" $R; done
+junk --ert 0.5junk $R
+junk --samples 2x $R
+junk --nodes 2.5 $R
+junk --background 0,0,1junk $R
+junk --spacing 1,2,3junk $R
+junk --max-volume 4Kjunk $R
+junk --raw 16,16,16x,u8 $R
+junk --timeout 5s "$A" render --ring /dev/null
+junk --node +1 "$A" render --ring /dev/null
+junk --size 16x "$A" phantom --kind sphere --out /dev/null
+junk --size 16x "$A" demo
+junk --frames 3junk "$A" demo
+junk --spacing 1,2,3junk "$A" submit --ring /dev/null --volume x
+junk --sizes 16,32x "$A" bench accuracy
+for v in 8x -8 " 8" +8 ""; do
+	echo 0 | "$A" render --local --volume "phantom:sphere:$v" --out - >/dev/null 2>err
+	[ $? -eq 1 ] && grep -q "want phantom:KIND:N" err && ok || no "phantom:sphere:'$v': $(cat err)"
+done
+rm -f err
+# alignd's node index: digits only, else a usage error (2) before the
+# configuration is looked at.
+if [ -n "${ALIGND:-}" ]; then
+	"$ALIGND" -n -i 0 -f /nonexistent >/dev/null 2>&1
+	[ $? -eq 1 ] && ok || no "alignd -i 0 is not taken"
+	for v in "" " 1" +1 1x -1; do
+		"$ALIGND" -n -i "$v" -f /nonexistent >/dev/null 2>&1
+		[ $? -eq 2 ] && ok || no "alignd -i '$v' taken"
+	done
+fi
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
