@@ -245,8 +245,8 @@ static int parse_sizes(hdr *h, align_error *err)
 	return 0;
 }
 
-/* spacings: one number per axis; "nan" (unknown) means 1, sign dropped.
- * *known counts the numbers that are not nan. */
+/* spacings: one number per axis; "nan" (unknown) means 1, a sign is kept
+ * (plan_spacings).  *known counts the numbers that are not nan. */
 static int parse_spacings(hdr *h, double *sp, int *known, align_error *err)
 {
 	const char *p = h->val[F_SPACINGS], *t;
@@ -260,11 +260,42 @@ static int parse_spacings(hdr *h, double *sp, int *known, align_error *err)
 			return align__fail(err, ALIGN_EFORMAT, "line %d: bad spacing '%.*s'",
 			                   ln, (int)(len > 24 ? 24 : len), t);
 		if (n < AXES_MAX)
-			sp[n] = isnan(d) ? 1.0 : fabs(d);
+			sp[n] = isnan(d) ? 1.0 : d;
 		*known += !isnan(d);
 		n++;
 	}
 	return axis_count(h, F_SPACINGS, n, err);
+}
+
+/*
+ * A negative spacing is a flipped axis: teem's `unu flip` turns spacing 2
+ * into -2 rather than move the samples.  Planned as the space directions
+ * (s0,0,0) (0,s1,0) (0,0,s2) would be, so that the volume is the same as
+ * the samples stored the other way; with ALIGN_IGNORE_ORIENTATION only the
+ * lengths count, voxels as stored.
+ */
+static int plan_spacings(hdr *h, align_error *err)
+{
+	int ln = h->line[F_SPACINGS], rc;
+	align_error e;
+
+	if (h->sp[0] > 0 && h->sp[1] > 0 && h->sp[2] > 0)
+		return 0;
+	if (h->flags & ALIGN_IGNORE_ORIENTATION) {
+		align__note(h->note, sizeof h->note,
+		            "line %d: spacings %g %g %g taken as lengths only (flips ignored)", ln,
+		            h->sp[0], h->sp[1], h->sp[2]);
+		for (int a = 0; a < 3; a++)
+			h->sp[a] = fabs(h->sp[a]);
+		return 0;
+	}
+	memset(h->dir, 0, sizeof h->dir);
+	for (int a = 0; a < 3; a++)
+		h->dir[4 * a] = h->sp[a];
+	if ((rc = align__orient_plan(h->dir, h->flags, &h->orient, &e)) != 0)
+		return align__fail(err, rc, "line %d: spacings: %s", ln, e.msg);
+	h->oriented = 1;
+	return 0;
 }
 
 /* A vector "(a,b,...)" at *pp, its components into c (at most AXES_MAX):
@@ -330,9 +361,16 @@ static int parse_dirs(hdr *h, align_error *err)
 			return align__fail(err, ALIGN_EFORMAT,
 			                   "line %d: bad space directions near '%.24s'", ln, at);
 		for (int i = 0; i < k; i++) {
-			nan |= isnan(c[i]);
+			nan += isnan(c[i]) != 0;
 			l = hypot(l, c[i]);
 		}
+		/* All NaN is teem's way of saying "none"; some NaN is no vector
+		 * (teem refuses it too). */
+		if (nan && nan < k)
+			return align__fail(err, ALIGN_EFORMAT,
+			                   "line %d: space directions: axis %d: '%.*s' has NaN in "
+			                   "some but not all components", ln, n - 1,
+			                   (int)(p - at > 60 ? 60 : p - at), at);
 		if (k == 0 || nan) { /* no direction, like "none" */
 			if (a >= 0)
 				none = a;
@@ -478,6 +516,13 @@ static int parse_header(char *text, size_t len, unsigned flags, hdr *h,
 
 	if ((rc = parse_sizes(h, err)) != 0)
 		return rc;
+	/* Guessing little would read a big-endian file as noise; teem requires
+	 * the field for such data too. */
+	if (!h->val[F_ENDIAN] && align__sample_size(h->ftype) > 1 && h->enc != ENC_ASCII)
+		return align__fail(err, ALIGN_EFORMAT,
+		                   "missing field 'endian': samples of type '%.40s' are %zu bytes "
+		                   "in a binary encoding (add 'endian: little' or 'endian: big')",
+		                   h->val[F_TYPE], align__sample_size(h->ftype));
 
 	for (int a = 0; a < AXES_MAX; a++)
 		sp[a] = 1.0;
@@ -494,6 +539,8 @@ static int parse_header(char *text, size_t len, unsigned flags, hdr *h,
 			                   h->line[F_SPACEDIRS]);
 		if ((rc = parse_dirs(h, err)) != 0)
 			return rc;
+	} else if ((rc = plan_spacings(h, err)) != 0) {
+		return rc;
 	}
 	if (h->val[F_SPACEORIGIN] && (rc = parse_origin(h, err)) != 0)
 		return rc;

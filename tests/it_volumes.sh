@@ -99,6 +99,16 @@ else
 	U make -i plain.raw -t float -s 12 10 8 -spc RAS \
 		-dirs "(0.3,0.4,0) (-1.6,1.2,0) (0,0,1.5)" -o obl.nrrd
 	U make -i plain.raw -t float -s 12 10 8 -sp 0.5 2 1.5 -o len.nrrd
+	# unu flip says a flip of a spacings file by a negative spacing.
+	U flip -i len.nrrd -a 0 | U flip -a 2 -o lenf.nrrd && grep -aq '^spacings: -0.5 2 -1.5' lenf.nrrd &&
+		same lenf.nrrd len.nrrd "unu flip -a 0, -a 2 of spacings (negative spacings)" ||
+		no "unu flip of spacings: $(last)"
+	# Multi-byte data without endian: refused, as teem refuses it.
+	sed '/^endian/d' len.nrrd >noend.nrrd
+	"$A" render --local --volume noend.nrrd --angles views --out - >/dev/null 2>noend.err
+	[ $? -eq 1 ] && grep -q "noend.nrrd: missing field 'endian'" noend.err && ok || no "no endian: $(cat noend.err)"
+	U head noend.nrrd >/dev/null 2>&1 && U save -i noend.nrrd -f nrrd -o /dev/null 2>/dev/null &&
+		no "teem read noend.nrrd" || ok
 	"$A" render --local --volume obl.nrrd --angles views --out - >/dev/null 2>obl.err
 	[ $? -eq 1 ] && grep -q 'obl.nrrd: line .*space directions: axis 0: direction (0.3,0.4,0) is oblique' obl.err &&
 		grep -q -- '--ignore-orientation' obl.err && ok || no "oblique: $(cat obl.err)"

@@ -105,7 +105,8 @@ static void test_nrrd_limit(void **state)
 	/* Within the limit it goes on to the data (and finds them bad). */
 	assert_int_equal(align_nrrd_read_max(tpath("big.nrrd"), SIZE_MAX, &v, &e),
 	                 ALIGN_ETRUNCATED);
-	put("big.nrrd", "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n"
+	put("big.nrrd", "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 2 2 2\nendian: little\n"
+	                "encoding: raw\n\n"
 	                "0123456789abcdef");
 	assert_int_equal(align_nrrd_read_max(tpath("big.nrrd"), 15, &v, &e), ALIGN_ELIMIT);
 	AOK(align_nrrd_read_max(tpath("big.nrrd"), 16, &v, &e));

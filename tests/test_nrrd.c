@@ -380,7 +380,7 @@ static void test_gzip(void **state)
 	expect_gz(raw, 64, ALIGN_EFORMAT, "corrupt gzip");
 	z = zip(raw, 64, 31, &zl);
 	b = cat("NRRD0004\ntype: float\ndimension: 3\nsizes: 1024 1024 1024\n"
-	        "encoding: gzip\n\n", z, zl, &n);
+	        "endian: little\nencoding: gzip\n\n", z, zl, &n);
 	expect_mem(b, n, NULL, ALIGN_ETRUNCATED, "cannot hold");
 	free(b);
 	free(z);
@@ -438,7 +438,8 @@ static void test_header_features(void **state)
 	size_t n;
 	unsigned char *b;
 
-	/* Comments, key/values, ignored fields, CRLF, nan spacing, 4-D. */
+	/* Comments, key/values, ignored fields, CRLF, nan spacing, 4-D; a
+	 * negative spacing is a flipped axis (teem's unu flip writes one). */
 	b = cat("NRRD0005\r\n# a comment\r\nContent: test\r\ntype:  UChar \r\n"
 	        "dimension: 4\r\nspace: right-anterior-superior\r\n"
 	        "sizes: 1 2 2 2\r\nkinds: scalar domain domain domain\r\n"
@@ -449,7 +450,9 @@ static void test_header_features(void **state)
 	assert_int_equal(v->nx, 2);
 	assert_int_equal(v->type, ALIGN_U8);
 	assert_true(v->sx == 0.5 && v->sy == 1.0 && v->sz == 3.0);
-	assert_memory_equal(v->data, d8, 8);
+	static const unsigned char zflip[8] = {5, 6, 7, 8, 1, 2, 3, 4};
+	assert_memory_equal(v->data, zflip, 8);
+	assert_true(v->ox == 0 && v->oy == 0 && v->oz == -3);
 	align_volume_destroy(v);
 	free(b);
 
@@ -569,6 +572,85 @@ static void test_write_errors(void **state)
 	unlink(tpath("plain.raw"));
 }
 
+/* The tester's findings: a flip said by a negative spacing, an endian
+ * guessed, a NaN direction's unclear message. */
+static void test_flips_endian_nan(void **state)
+{
+	(void)state;
+	static const unsigned char d8[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+	static const unsigned char xflip[8] = {2, 1, 4, 3, 6, 5, 8, 7};
+	align_volume *v, *w;
+	align_error e;
+	size_t n;
+	unsigned char *b;
+
+	/* spacings -2 1 1: x flipped, the same volume as space directions
+	 * (-2,0,0) (0,1,0) (0,0,1), origin and all. */
+	b = cat("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nspacings: -2 1 1\n"
+	        "encoding: raw\n\n", d8, 8, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	free(b);
+	assert_string_equal(e.msg, "");
+	assert_true(v->sx == 2 && v->sy == 1 && v->sz == 1 && v->ox == -2);
+	assert_memory_equal(v->data, xflip, 8);
+	b = cat("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nspace dimension: 3\n"
+	        "space directions: (-2,0,0) (0,1,0) (0,0,1)\nencoding: raw\n\n", d8, 8, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &w, &e));
+	free(b);
+	assert_true(w->sx == v->sx && w->ox == v->ox && w->oy == v->oy && w->oz == v->oz);
+	assert_memory_equal(v->data, w->data, 8);
+	align_volume_destroy(v);
+	align_volume_destroy(w);
+	/* Ignoring orientation: lengths only, stored order, said. */
+	align_nrrd_opts ign = {ALIGN_IGNORE_ORIENTATION, NULL, NULL, 0};
+	b = cat("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nspacings: 1 1 -3\n"
+	        "encoding: raw\n\n", d8, 8, &n);
+	AOK(align_nrrd_read_mem_opts(b, n, NULL, &ign, &v, &e));
+	free(b);
+	assert_true(v->sz == 3 && v->oz == 0);
+	assert_memory_equal(v->data, d8, 8);
+	assert_non_null(strstr(e.msg, "line 5: spacings 1 1 -3 taken as lengths only"));
+	align_volume_destroy(v);
+
+	/* Multi-byte binary samples need endian; bytes and text do not. */
+	b = cat("NRRD0004\ntype: uint16\ndimension: 3\nsizes: 2 2 1\nencoding: raw\n\n",
+	        d8, 8, &n);
+	expect_mem(b, n, NULL, ALIGN_EFORMAT, "missing field 'endian': samples of type "
+	           "'uint16' are 2 bytes in a binary encoding");
+	free(b);
+	static const char *const kinds[] = {"float", "int", "double", "short", NULL};
+	for (int i = 0; kinds[i]; i++) {
+		char h[160];
+		int k = snprintf(h, sizeof h, "NRRD0004\ntype: %s\ndimension: 3\nsizes: 1 1 1\n"
+		                 "encoding: gzip\n\n", kinds[i]);
+		expect_mem(h, (size_t)k, NULL, ALIGN_EFORMAT, "missing field 'endian'");
+	}
+	b = cat("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n",
+	        d8, 8, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	align_volume_destroy(v);
+	free(b);
+	static const char ascii[] = "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 2 1 1\n"
+	                            "encoding: ascii\n\n300 7\n";
+	AOK(align_nrrd_read_mem(ascii, sizeof ascii - 1, NULL, &v, &e));
+	assert_true(align_volume_get(v, 0, 0, 0) == 300);
+	align_volume_destroy(v);
+
+	/* NaN in some components of a vector: named, with its text. */
+	b = cat("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nspace dimension: 3\n"
+	        "space directions: (1,0,0) (0,nan,0) (0,0,1)\nencoding: raw\n\n", d8, 8, &n);
+	expect_mem(b, n, NULL, ALIGN_EFORMAT, "line 6: space directions: axis 1: '(0,nan,0)' "
+	           "has NaN in some but not all components");
+	free(b);
+	/* All NaN is "none", as teem has it: on the non-spatial axis of 4-D. */
+	b = cat("NRRD0004\ntype: uint8\ndimension: 4\nsizes: 1 2 2 2\nspace dimension: 3\n"
+	        "space directions: (nan,nan,nan) (1,0,0) (0,1,0) (0,0,1)\nencoding: raw\n\n",
+	        d8, 8, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	align_volume_destroy(v);
+	free(b);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -580,6 +662,7 @@ int main(void)
 		cmocka_unit_test(test_header_features),
 		cmocka_unit_test(test_raw_read),
 		cmocka_unit_test(test_write_errors),
+		cmocka_unit_test(test_flips_endian_nan),
 	};
 	return cmocka_run_group_tests(tests, make_dir, remove_dir);
 }

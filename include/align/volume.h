@@ -147,7 +147,8 @@ ALIGN_EXTERN int align_volume_orient(align_volume *v, const double dir[9],
  * NRRD files (magics NRRD0001 .. NRRD0005)
  *
  * Read: dimension 3 (or 4 whose first size is 1, e.g. a one-component
- * axis); endian little or big (little if missing); attached data after the
+ * axis); endian little or big, required (as teem requires it) for samples
+ * of more than one byte in a binary encoding; attached data after the
  * first blank line, or a detached "data file:" relative to the header's
  * directory (absolute paths as they are); line skip; byte skip (-1: the
  * data are the file's last bytes, raw only; with gzip or bzip2 the skip
@@ -171,14 +172,18 @@ ALIGN_EXTERN int align_volume_orient(align_volume *v, const double dir[9],
  * device is refused without being opened for reading.
  *
  * Spacing and orientation (see "Orientation" above): "spacings" give the
- * spacing ("nan" means 1; the sign is dropped), voxels in stored order.
+ * spacing ("nan" means 1), voxels in stored order; a negative one is a
+ * flipped axis (teem's unu flip writes one), honoured as the space
+ * directions (s,0,0) (0,s,0) (0,0,s) would be (lengths only with
+ * ALIGN_IGNORE_ORIENTATION).
  * "space directions" (one vector per axis, "none" for the non-spatial
  * first axis of dimension 4) are honoured as align_volume_orient() does:
  * axis-aligned ones in any permutation and sign put the volume in world
  * order; oblique ones, vectors of other than 3 components, or "none" on a
  * spatial axis are ALIGN_EUNSUPPORTED unless the flags say
- * ALIGN_IGNORE_ORIENTATION (lengths only, stored order).  A vector with a
- * NaN component counts as "none"; all three "none" means spacing 1.
+ * ALIGN_IGNORE_ORIENTATION (lengths only, stored order).  A vector of NaN
+ * components counts as "none" (one with NaN in only some is
+ * ALIGN_EFORMAT, naming it); all three "none" means spacing 1.
  * "space origin" gives the origin (NaN components: 0), moved with the
  * reorder.  "space" (right-anterior-superior, left-posterior-superior,
  * 3D-right-handed, ...) and "space dimension" are not interpreted: the
@@ -195,7 +200,8 @@ ALIGN_EXTERN int align_volume_orient(align_volume *v, const double dir[9],
  *   ALIGN_EINVAL       NULL path, buf or out
  *   ALIGN_EFORMAT      bad magic, malformed or duplicate field, unknown
  *                      field or type, missing dimension/type/sizes/encoding,
- *                      per-axis count not matching dimension, spacings and
+ *                      per-axis count not matching dimension, endian
+ *                      missing for multi-byte binary samples, spacings and
  *                      space directions both given, a zero or infinite
  *                      direction, corrupt gzip, gzip holding more data than
  *                      sizes say, an ascii value that is not a number of
