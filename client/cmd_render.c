@@ -9,6 +9,7 @@
 #include "frameout.h"
 #include "ringcmd.h"
 #include "stop.h"
+#include "volfmt.h"
 
 static void render_usage(FILE *f)
 {
@@ -269,11 +270,13 @@ int cmd_render(int argc, char **argv)
 
 static void phantom_usage(FILE *f)
 {
-	fprintf(f, "usage: alignctl phantom --kind KIND --size N [--out FILE.nrrd] [--gzip]\n"
+	fprintf(f, "usage: alignctl phantom --kind KIND --size N [--out FILE] [--gzip]\n"
 	           "kinds:");
 	for (const char *const *k = align_phantom_kinds(); *k; k++)
 		fprintf(f, " %s", *k);
-	fprintf(f, "\nWrites an N^3 test volume as NRRD (default KIND.nrrd).\n");
+	fprintf(f, "\nWrites an N^3 test volume (default KIND.nrrd) as its name says: NRRD\n"
+	           "(.nrrd; .nhdr with a detached .raw or, with --gzip, .raw.gz) or NIfTI-1\n"
+	           "(.nii, .nii.gz).\n");
 }
 
 int cmd_phantom(int argc, char **argv)
@@ -306,12 +309,20 @@ int cmd_phantom(int argc, char **argv)
 		snprintf(def, sizeof def, "%s.nrrd", kind);
 		out = def;
 	}
+	size_t ol = strlen(out);
+	int nhdr = ol > 5 && strcmp(out + ol - 5, ".nhdr") == 0, nii = volfmt_is_nifti(out);
+	if (!nhdr && !nii && !(ol > 5 && strcmp(out + ol - 5, ".nrrd") == 0))
+		return cli_usage("phantom", "phantom: --out '%s': want a .nrrd, .nhdr, .nii or "
+		                 ".nii.gz name", out);
+	if (nii && gzip)
+		return cli_usage("phantom", "phantom: --gzip is for NRRD; name a .nii.gz instead");
 	align_volume *v;
 	align_error err = {0, ""};
 	int e = align_phantom(&v, kind, n, &err);
 	if (e)
 		return cli_error("phantom: %s", err.msg[0] ? err.msg : align_strerror(e));
-	e = align_nrrd_write(v, out, gzip ? ALIGN_NRRD_GZIP : ALIGN_NRRD_RAW, 0, &err);
+	e = nii ? volfmt_write_nifti(v, out, &err)
+	        : align_nrrd_write(v, out, gzip ? ALIGN_NRRD_GZIP : ALIGN_NRRD_RAW, nhdr, &err);
 	align_volume_destroy(v);
 	if (e)
 		return cli_error("%s: %s", out, err.msg[0] ? err.msg : align_strerror(e));

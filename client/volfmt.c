@@ -8,6 +8,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <nifti2_io.h>
@@ -129,9 +130,91 @@ static int sample_type(int dt)
 	}
 }
 
+/* Bytes per voxel of the volume a datatype becomes (volfmt.h). */
+static size_t held_size(int dt)
+{
+	return dt == DT_UINT8 ? 1 : dt == DT_INT8 || dt == DT_INT16 || dt == DT_UINT16 ? 2 : 4;
+}
+
+/* The first of n values that is not finite, its index; -1 if none. */
+static int not_finite(const double *f, int n)
+{
+	for (int i = 0; i < n; i++)
+		if (!isfinite(f[i]))
+			return i;
+	return -1;
+}
+
+/* The fields of either header version that niftilib mends, in doubles. */
+typedef struct raw_fields {
+	double off, q[6], pix[4], srow[3][4];
+	long long least; /* the smallest vox_offset: the header and its extender */
+	int qcode, scode;
+} raw_fields;
+
+#define RAW_FIELDS(h, r)                                                              \
+	do {                                                                          \
+		(r)->off = (double)(h)->vox_offset;                                    \
+		(r)->least = (long long)sizeof *(h) + 4;                               \
+		(r)->qcode = (h)->qform_code, (r)->scode = (h)->sform_code;            \
+		const double q_[6] = {(h)->quatern_b, (h)->quatern_c, (h)->quatern_d,  \
+		                      (h)->qoffset_x, (h)->qoffset_y, (h)->qoffset_z}; \
+		memcpy((r)->q, q_, sizeof q_);                                        \
+		for (int i_ = 0; i_ < 4; i_++) {                                      \
+			(r)->pix[i_] = (h)->pixdim[i_];                               \
+			(r)->srow[0][i_] = (h)->srow_x[i_];                           \
+			(r)->srow[1][i_] = (h)->srow_y[i_];                           \
+			(r)->srow[2][i_] = (h)->srow_z[i_];                           \
+		}                                                                     \
+	} while (0)
+
+/*
+ * What niftilib quietly mends, from the header as the file has it: a
+ * vox_offset inside the header (it reads the voxels from the header's end
+ * instead) or not whole (it truncates), and NaN or infinite transform
+ * fields (it takes them as 0: a NaN quaternion becomes the identity).
+ * Refused, naming the field: what the file means is not known.
+ */
+static int check_raw_header(const char *path, align_error *err)
+{
+	static const char *const qname[6] = {"quatern_b", "quatern_c", "quatern_d",
+	                                     "qoffset_x", "qoffset_y", "qoffset_z"};
+	static const char srow_name[3] = {'x', 'y', 'z'};
+	int ver = 0, rc = 0, k;
+	void *raw = nifti_read_header(path, &ver, 0);
+	raw_fields r;
+
+	if (!raw || (ver != 1 && ver != 2)) {
+		free(raw);
+		return fail(err, ALIGN_EFORMAT, "cannot read its header (niftilib)");
+	}
+	if (ver == 1)
+		RAW_FIELDS((const nifti_1_header *)raw, &r);
+	else
+		RAW_FIELDS((const nifti_2_header *)raw, &r);
+	free(raw);
+	if (!isfinite(r.off) || r.off < (double)r.least || r.off != floor(r.off))
+		return fail(err, ALIGN_EFORMAT,
+		            "vox_offset %g: the voxels of a .nii start at a whole byte offset of %lld "
+		            "or more (niftilib would quietly read them from elsewhere)", r.off,
+		            r.least);
+	if (r.qcode > 0 && (k = not_finite(r.q, 6)) >= 0)
+		return fail(err, ALIGN_EFORMAT, "qform (qform_code %d): %s is %g", r.qcode, qname[k],
+		            r.q[k]);
+	if (r.qcode > 0 && (k = not_finite(r.pix, 4)) >= 0)
+		return fail(err, ALIGN_EFORMAT, "qform (qform_code %d): pixdim[%d] is %g", r.qcode,
+		            k, r.pix[k]);
+	for (int w = 0; r.scode > 0 && w < 3; w++)
+		if ((k = not_finite(r.srow[w], 4)) >= 0)
+			rc = rc ? rc : fail(err, ALIGN_EFORMAT, "sform (sform_code %d): srow_%c[%d] is %g",
+			                    r.scode, srow_name[w], k, r.srow[w][k]);
+	return rc;
+}
+
 /* What the header says, checked before the voxels are read: a header
- * must not make us allocate more than the file can hold. */
-static int check_header(const nifti_image *nim, align_error *err)
+ * must not make us allocate more than the file can hold, nor more than
+ * max_bytes (> 0) for the file's samples or the volume they become. */
+static int check_header(const nifti_image *nim, size_t max_bytes, align_error *err)
 {
 	struct stat st;
 	size_t bytes;
@@ -154,6 +237,11 @@ static int check_header(const nifti_image *nim, align_error *err)
 		return fail(err, ALIGN_EOVERFLOW, "%lld voxels overflow size_t",
 		            (long long)nim->nvox);
 	bytes = (size_t)nim->nvox * (size_t)nim->nbyper;
+	size_t held = (size_t)nim->nvox * held_size(nim->datatype), need = bytes > held ? bytes : held;
+	if (max_bytes && need > max_bytes)
+		return fail(err, ALIGN_ELIMIT, "%lldx%lldx%lld of %s need %zu bytes, more than the %zu "
+		            "allowed", (long long)nim->nx, (long long)nim->ny, (long long)nim->nz,
+		            nifti_datatype_string(nim->datatype), need, max_bytes);
 	if (stat(nim->iname, &st) != 0)
 		return fail(err, ALIGN_EIO, "'%.160s': %s", nim->iname, strerror(errno));
 	uint64_t room = (uint64_t)st.st_size > (uint64_t)nim->iname_offset
@@ -183,8 +271,8 @@ static const nifti_dmat44 *transform(const nifti_image *nim, const char **which)
 	return NULL;
 }
 
-int volfmt_read_nifti(const char *path, unsigned flags, align_volume **out,
-                      align_error *err)
+int volfmt_read_nifti(const char *path, unsigned flags, size_t max_bytes,
+                      align_volume **out, align_error *err)
 {
 	char note[sizeof err->msg] = "";
 	const char *which;
@@ -200,7 +288,8 @@ int volfmt_read_nifti(const char *path, unsigned flags, align_volume **out,
 	nifti_image *nim = nifti_image_read(path, 0);
 	if (!nim)
 		return fail(err, ALIGN_EFORMAT, "not a NIfTI-1 or NIfTI-2 file niftilib reads");
-	if ((rc = check_header(nim, err)) != 0)
+	if ((rc = check_raw_header(path, err)) ||
+	    (rc = check_header(nim, max_bytes, err)))
 		goto out;
 	if (nifti_image_load(nim) != 0 || !nim->data) {
 		rc = fail(err, ALIGN_ETRUNCATED, "cannot read its %lld voxels (niftilib)",
@@ -248,6 +337,45 @@ int volfmt_read_nifti(const char *path, unsigned flags, align_volume **out,
 	err->code = 0;
 out:
 	align_volume_destroy(v);
+	nifti_image_free(nim);
+	return rc;
+}
+
+int volfmt_write_nifti(const align_volume *v, const char *path, align_error *err)
+{
+	static const int dts[] = {[ALIGN_U8] = DT_UINT8, [ALIGN_U16] = DT_UINT16,
+	                          [ALIGN_I16] = DT_INT16, [ALIGN_F32] = DT_FLOAT32};
+	const int64_t dims[8] = {3, (int64_t)v->nx, (int64_t)v->ny, (int64_t)v->nz, 1, 1, 1, 1};
+	struct stat st;
+
+	if (v->type < 0 || (size_t)v->type >= sizeof dts / sizeof dts[0] || !dts[v->type])
+		return fail(err, ALIGN_EINVAL, "NIfTI: no datatype for volume type %d", v->type);
+	nifti_image *nim = nifti_make_new_nim(dims, dts[v->type], 0);
+	if (!nim)
+		return fail(err, ALIGN_ENOMEM, "NIfTI: out of memory");
+	/* Our world, said by both transforms: index axes along +x, +y, +z
+	 * with the volume's spacings, from its origin. */
+	nim->dx = nim->pixdim[1] = v->sx;
+	nim->dy = nim->pixdim[2] = v->sy;
+	nim->dz = nim->pixdim[3] = v->sz;
+	nim->qform_code = nim->sform_code = NIFTI_XFORM_SCANNER_ANAT;
+	nim->quatern_b = nim->quatern_c = nim->quatern_d = 0;
+	nim->qfac = 1;
+	nim->qoffset_x = v->ox, nim->qoffset_y = v->oy, nim->qoffset_z = v->oz;
+	nim->qto_xyz = nifti_quatern_to_dmat44(0, 0, 0, v->ox, v->oy, v->oz, v->sx, v->sy, v->sz, 1);
+	nim->sto_xyz = nim->qto_xyz;
+	nim->nifti_type = NIFTI_FTYPE_NIFTI1_1;
+	int rc = 0;
+	if (nifti_set_filenames(nim, path, 0, 1) != 0) {
+		rc = fail(err, ALIGN_EINVAL, "NIfTI: niftilib takes no file name '%.160s'", path);
+	} else {
+		nim->data = v->data;
+		nifti_image_write(nim); /* says nothing of failure: the file does */
+		nim->data = NULL;
+		if (stat(path, &st) != 0 || st.st_size <= 352 ||
+		    (!nifti_is_gzfile(path) && (size_t)st.st_size < 352 + align_volume_bytes(v)))
+			rc = fail(err, ALIGN_EIO, "NIfTI: '%.160s' was not written whole", path);
+	}
 	nifti_image_free(nim);
 	return rc;
 }

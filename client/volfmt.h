@@ -21,9 +21,19 @@ int volfmt_is_nifti(const char *path);
  * f32) unless the slope is 0 or 1 with inter 0; the sform (sform_code > 0),
  * else the qform (qform_code > 0), honoured as align_volume_orient() does
  * with flags; neither: the pixdim spacings, origin 0.  Dimensions beyond
- * the third must be 1.  Errors and notes in err as the library gives them.
+ * the third must be 1.  Refused before the voxels are read: more than
+ * max_bytes (> 0; 0: no limit) of samples or of volume (ALIGN_ELIMIT), a
+ * vox_offset inside the header or not whole, a transform in use (code
+ * > 0) with a field NaN or infinite (ALIGN_EFORMAT, naming the field):
+ * what niftilib would otherwise mend without a word.  Errors and notes in
+ * err as the library gives them.
  */
-int volfmt_read_nifti(const char *path, unsigned flags, align_volume **out,
-                      align_error *err);
+int volfmt_read_nifti(const char *path, unsigned flags, size_t max_bytes,
+                      align_volume **out, align_error *err);
+/* v as a NIfTI-1 file (.nii, or .nii.gz deflated), its datatype the
+ * volume's, spacings in pixdim and, with the origin, in a qform and an
+ * sform (codes 1, scanner): read back, the same volume.  0, or an error
+ * with its message in err. */
+int volfmt_write_nifti(const align_volume *v, const char *path, align_error *err);
 
 #endif

@@ -99,7 +99,7 @@ align_volume *volsrc_read(const char *spec, unsigned flags)
 			return NULL;
 		rc = align_phantom(&v, kind, n, &err);
 	} else if (volfmt_is_nifti(spec)) {
-		rc = volfmt_read_nifti(spec, flags, &v, &err);
+		rc = volfmt_read_nifti(spec, flags, max_volume, &v, &err);
 	} else {
 		rc = align_nrrd_read_opts(spec, &opts, &v, &err);
 	}

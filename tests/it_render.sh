@@ -108,6 +108,39 @@ bad 2 "want NX,NY,NZ,TYPE\[,big\], not over 5 fields" $R --volume "$tmp/x.raw" -
 bad 1 "is a FIFO, not a regular file" "$A" submit --ring "$tmp/fifo" --phantom sphere
 bad 1 "is a FIFO, not a regular file" "$A" align --local --nodes 2 --volume "$tmp/fifo" --raw 8,8,8,u8 --angles -
 bad 1 "NZ .16x. is not a whole number" "$A" submit --ring "$tmp/fifo" --volume "$tmp/x.raw" --raw 16,16,16x,u8
+
+# phantom writes the format its --out names: NIfTI through niftilib renders
+# as the NRRD does; other names are refused.
+printf '0\n30 20\n100 -40 10\n' >"$tmp/views"
+for f in ml.nrrd ml.nii ml.nii.gz ml.nhdr; do
+	"$A" phantom --kind marschner-lobb --size 12 --out "$tmp/$f" || no "phantom --out $f"
+	"$A" render --local --volume "$tmp/$f" --angles "$tmp/views" --out - >"$tmp/$f.ppm" 2>"$tmp/err" ||
+		no "render $f: $(cat "$tmp/err")"
+done
+head -c 348 "$tmp/ml.nii" | tail -c 4 | grep -q 'n+1' && ok || no "ml.nii is no NIfTI-1 file"
+for f in ml.nii ml.nii.gz ml.nhdr; do
+	[ -s "$tmp/$f.ppm" ] && cmp -s "$tmp/$f.ppm" "$tmp/ml.nrrd.ppm" && ok || no "$f renders unlike ml.nrrd"
+done
+bad 2 "want a .nrrd, .nhdr, .nii or .nii.gz name" "$A" phantom --kind sphere --size 8 --out "$tmp/x.nii.bak"
+# NIfTI that niftilib would mend without a word: refused, the field named.
+# FILE OFFSET BYTES: bytes (printf escapes) written into FILE at OFFSET.
+patch() { cp "$tmp/ml.nii" "$tmp/$1"; printf "$3" | dd of="$tmp/$1" bs=1 seek="$2" conv=notrunc 2>/dev/null; }
+patch low.nii 108 '\000\000\310\102'                       # vox_offset 100
+patch frac.nii 108 '\000\100\260\103'                      # vox_offset 352.5
+patch qnan.nii 260 '\000\000\300\177'                      # quatern_c NaN
+printf '\000\000' | dd of="$tmp/qnan.nii" bs=1 seek=254 conv=notrunc 2>/dev/null # sform_code 0
+patch snan.nii 300 '\000\000\200\177'                      # srow_y[1] inf
+bad 1 "low.nii: vox_offset 100: the voxels of a .nii start at a whole byte offset of 352" \
+	$R --volume "$tmp/low.nii"
+bad 1 "frac.nii: vox_offset 352.5" $R --volume "$tmp/frac.nii"
+bad 1 "qnan.nii: qform (qform_code 1): quatern_c is nan" $R --volume "$tmp/qnan.nii"
+bad 1 "snan.nii: sform (sform_code 1): srow_y\[1\] is inf" $R --volume "$tmp/snan.nii"
+# --max-volume bounds NIfTI as it bounds NRRD, before anything is read.
+bad 1 "12x12x12 of FLOAT32 need 6912 bytes, more than the 4096 allowed (--max-volume)" \
+	$R --volume "$tmp/ml.nii" --max-volume 4K
+patch huge.nii 42 '\000\004\000\004\000\006'               # dim 1024 1024 1536
+bad 1 "huge.nii: 1024x1024x1536 of FLOAT32 need 6442450944 bytes, more than the 1073741824 allowed" \
+	$R --volume "$tmp/huge.nii"
 # Angle lines: a NUL is named, a line of 300 MB is cut off after 4096
 # bytes (memory stays small) and the lines after it are still read.
 printf '10\0junk\n20\n' | "$A" render --local --volume "$tmp/s.nrrd" --out "$tmp/x%d.exr" 2>"$tmp/err"
