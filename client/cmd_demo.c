@@ -21,13 +21,7 @@
 #include "localring.h"
 #include "proc.h"
 #include "ringcmd.h"
-
-static void on_signal(int sig)
-{
-	proc_kill_all();
-	signal(sig, SIG_DFL);
-	raise(sig);
-}
+#include "stop.h"
 
 static int write_file(const char *path, const char *text)
 {
@@ -154,17 +148,17 @@ int cmd_demo(int argc, char **argv)
 	snprintf(dir, sizeof dir, "%s/alignctl-demo.XXXXXX", tmp && *tmp ? tmp : "/tmp");
 	if (!mkdtemp(dir))
 		return cli_error("mkdtemp: %s", strerror(errno));
-	struct sigaction sa;
-	memset(&sa, 0, sizeof sa);
-	sa.sa_handler = on_signal;
-	sigemptyset(&sa.sa_mask);
-	for (int s = 0; s < 3; s++)
-		sigaction((int[]){SIGINT, SIGTERM, SIGHUP}[s], &sa, NULL);
+	/* INT, TERM or HUP: the nodes are killed at once (so that nothing
+	 * waits on them), the frames received are written, the scratch
+	 * directory goes, then the signal ends alignctl (stop.h). */
+	stop_init();
+	stop_hook(proc_kill_all);
+	stop_graceful(1);
 	localring ring;
 	memset(&ring, 0, sizeof ring);
 	int rc = run_demo(&ring, (unsigned)p, n, (unsigned)frames, outpat, dir);
 	localring_stop(&ring);
-	if (rc == CLI_OK) {
+	if (rc == CLI_OK || stop_signal()) {
 		char f[PATH_MAX];
 		static const char *const ours[] = {"angles", "ml.tf"};
 		for (size_t i = 0; i < 2; i++) {
@@ -174,5 +168,6 @@ int cmd_demo(int argc, char **argv)
 		localring_remove(&ring);
 	} else
 		fprintf(stderr, "demo: node logs kept in %s\n", dir);
+	stop_exit();
 	return rc;
 }

@@ -21,6 +21,7 @@
 #include "localring.h"
 #include "proc.h"
 #include "ringclient.h"
+#include "stop.h"
 
 static int executable(const char *p)
 {
@@ -155,7 +156,7 @@ static int try_start(localring *r, const char *alignd, unsigned nodes, const cha
 		for (unsigned i = 0; i < nodes; i++)
 			if (waitpid(r->pid[i], NULL, WNOHANG) == r->pid[i])
 				return -1; /* it could not bind: try other ports */
-		if (proc_now() - t0 > 5)
+		if (proc_now() - t0 > 5 || stop_signal())
 			return -1;
 		nap(20);
 	}
@@ -166,7 +167,7 @@ static int try_start(localring *r, const char *alignd, unsigned nodes, const cha
 		fprintf(rf, "127.0.0.1:%u\n", client_port(r, i));
 	if (fclose(rf))
 		return -1;
-	for (t0 = proc_now(); proc_now() - t0 < 5; nap(50))
+	for (t0 = proc_now(); proc_now() - t0 < 5 && !stop_signal(); nap(50))
 		if (ring_closed(r->file))
 			return 0;
 	return -1;
@@ -180,11 +181,13 @@ int localring_start(localring *r, const char *alignd, const char *dir, unsigned 
 		return cli_error("a local ring has 1 to %d nodes, not %u", LOCALRING_MAX, nodes);
 	snprintf(r->dir, sizeof r->dir, "%s", dir);
 	snprintf(r->file, sizeof r->file, "%s/ring.conf", dir);
-	for (int attempt = 0; attempt < 4; attempt++) {
+	for (int attempt = 0; attempt < 4 && !stop_signal(); attempt++) {
 		if (try_start(r, alignd, nodes, extra) == 0)
 			return 0;
 		localring_stop(r);
 	}
+	if (stop_signal())
+		return CLI_FAIL; /* interrupted: the caller ends as the signal says */
 	return cli_error("a ring of %u alignd on 127.0.0.1 did not come up (logs in %s)", nodes, dir);
 }
 

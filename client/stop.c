@@ -4,9 +4,17 @@
 #include "stop.h"
 
 static volatile sig_atomic_t caught, graceful;
+static void (*volatile hook)(void);
+
+void stop_hook(void (*fn)(void))
+{
+	hook = fn;
+}
 
 static void on_signal(int sig)
 {
+	if (hook)
+		hook();
 	if (!graceful) {
 		signal(sig, SIG_DFL);
 		raise(sig);

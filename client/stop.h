@@ -18,5 +18,9 @@ void stop_graceful(int on);
 int stop_signal(void);
 /* If a signal was caught: its default action, now. */
 void stop_exit(void);
+/* fn (async-signal-safe: kill, waitpid, ...) runs in the handler as soon
+ * as a signal is caught, graceful or not; NULL: none.  alignctl demo kills
+ * its nodes with it, so that no wait on them outlasts the signal. */
+void stop_hook(void (*fn)(void));
 
 #endif

@@ -251,7 +251,7 @@ if ctl demo --nodes 2 --size 20 --frames 8 --out "$T/demo" > "$T/demo.out" 2> "$
 else
 	fail "demo: $(cat "$T/demo.err")"
 fi
-TMPDIR=$T "$ALIGNCTL" demo --nodes 3 --size 24 --frames 100000 --out "$T/demo2" \
+TMPDIR=$T "$ALIGNCTL" demo --nodes 3 --size 64 --frames 100000 --out "$T/demo2" \
 	> /dev/null 2> "$T/demo2.err" &
 dpid=$!
 i=0
@@ -260,12 +260,34 @@ kill -INT $dpid
 i=0
 while kill -0 $dpid 2>/dev/null && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
 sleep 0.3
-if ! kill -0 $dpid 2>/dev/null && ! pgrep -f "$T/alignctl-demo" > /dev/null; then
-	ok "demo stopped by SIGINT: its ring is gone"
+if ! kill -0 $dpid 2>/dev/null && ! pgrep -f "$T/alignctl-demo" > /dev/null &&
+	[ -z "$(ls -d "$T"/alignctl-demo.* 2>/dev/null)" ]; then
+	ok "demo stopped by SIGINT: its ring and scratch directory are gone"
 else
-	fail "demo after SIGINT: still running or nodes left"
+	fail "demo after SIGINT: still running, or nodes or $(ls -d "$T"/alignctl-demo.* 2>/dev/null) left"
 	kill -9 $dpid 2>/dev/null
 fi
+# The same while the ring is still starting, and by SIGTERM; the status
+# says the signal (128 + its number).
+for sn in INT:2 TERM:15; do
+	sig=${sn%:*}
+	TMPDIR=$T/early "$ALIGNCTL" demo --nodes 3 --size 24 --frames 10 --out "$T/demo3" \
+		> /dev/null 2> "$T/demo3.err" &
+	dpid=$!
+	mkdir -p "$T/early"
+	i=0
+	until [ -n "$(ls "$T/early" 2>/dev/null)" ] || [ $i -ge 100 ]; do sleep 0.02; i=$((i + 1)); done
+	kill -$sig $dpid
+	wait $dpid
+	st=$?
+	sleep 0.3
+	if [ $st -eq $((128 + ${sn#*:})) ] && ! pgrep -f "$T/early/" > /dev/null &&
+		[ -z "$(ls "$T/early")" ]; then
+		ok "demo stopped by SIG$sig while starting: exit $st, nothing left"
+	else
+		fail "demo after an early SIG$sig: exit $st, left $(ls "$T/early") $(pgrep -f "$T/early/")"
+	fi
+done
 
 echo "it_ring_render: $FAILS failures in $(( $(date +%s) - START )) s"
 [ "$FAILS" -eq 0 ]
