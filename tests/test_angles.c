@@ -1,5 +1,4 @@
 /* Angle-stream lines: align_angles_parse_line(). */
-#include <locale.h>
 #include <math.h>
 #include "testutil.h"
 
@@ -103,21 +102,7 @@ static void test_angles_args(void **state)
 	assert_int_equal(align_angles_parse_line("x", &a, NULL), ALIGN_EFORMAT);
 }
 
-/* A program that set a decimal-comma locale still gets "0.5" read right. */
-static void test_angles_locale(void **state)
-{
-	(void)state;
-	static const char *const names[] = {"de_DE.UTF-8", "de_DE.utf8",
-	                                    "fr_FR.UTF-8", "de_DE", NULL};
-	const char *got = NULL;
-	for (int i = 0; names[i] && !got; i++)
-		got = setlocale(LC_NUMERIC, names[i]);
-	if (!got)
-		skip();  /* no decimal-comma locale installed here */
-	expect_angles("0.5 1.25", 0.5, 1.25, 0);
-	expect_code("0,5", ALIGN_EFORMAT, "junk");
-	setlocale(LC_NUMERIC, "C");
-}
+/* A program in a decimal-comma locale: test_locale.c, which makes one. */
 
 /* Random garbage, biased toward the characters that matter, never crashes
  * and always gets a defined answer. */
@@ -166,7 +151,6 @@ int main(void)
 		cmocka_unit_test(test_angles_skipped),
 		cmocka_unit_test(test_angles_bad),
 		cmocka_unit_test(test_angles_args),
-		cmocka_unit_test(test_angles_locale),
 		cmocka_unit_test(test_angles_garbage),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
