@@ -3,6 +3,7 @@
 #   make            lib/libalign.a lib/libalign.so client/alignctl daemon/alignd
 #   make test       build and run every test
 #   make check      the tests again under AddressSanitizer + UndefinedBehaviorSanitizer
+#   make tsan       the tests that start threads, under ThreadSanitizer
 #   make install    PREFIX=/usr/local DESTDIR= (LIBDIR, BINDIR, ... below)
 #   make uninstall  the same variables: removes what install wrote
 #   make demo       the main job (see README.md)
@@ -10,7 +11,8 @@
 #   make deb        Debian packages in DEBDIR (default build/deb)
 #   make fuzz       libFuzzer targets (clang), FUZZ_SECONDS each (default 60)
 #
-# WERROR=1 adds -Werror (CI).  SAN=1 builds into build/san with sanitizers.
+# WERROR=1 adds -Werror (CI).  SAN=1 builds into build/san with sanitizers,
+# TSAN=1 into build/tsan with ThreadSanitizer.
 
 PREFIX   ?= /usr/local
 DESTDIR  ?=
@@ -65,6 +67,16 @@ OPT      := -O1 -g
 LIBA     := $(O)/libalign.a
 ALIGNCTL := $(O)/alignctl
 ALIGND   := $(O)/alignd
+else ifeq ($(TSAN),1)
+O        := build/tsan
+SANFLAGS := -fsanitize=thread -fno-omit-frame-pointer
+# The column march's clones are chosen by ifunc resolvers, which the loader
+# runs before ThreadSanitizer's runtime is up: instrumented, they crash.
+CPPFLAGS += -DALIGN_NO_CLONES
+OPT      := -O1 -g
+LIBA     := $(O)/libalign.a
+ALIGNCTL := $(O)/alignctl
+ALIGND   := $(O)/alignd
 else
 O        := build/obj
 SANFLAGS :=
@@ -109,7 +121,7 @@ HDRS     := $(wildcard include/*.h include/align/*.h lib/*.h lib/proto/*.h clien
 
 PROGS    := $(ALIGNCTL) $(if $(DMN_SRC),$(ALIGND))
 
-.PHONY: all test check install uninstall clean demo bench unit integ fuzz deb deps
+.PHONY: all test check tsan tsan-run install uninstall clean demo bench unit integ fuzz deb deps
 all: $(LIBA) $(LIBSO) $(PROGS)
 
 $(O)/%.o: %.c $(HDRS)
@@ -132,7 +144,7 @@ $(PROTOA): $(PROTO_OBJ)
 $(O)/lib/proto/%.o: CPPFLAGS += -Ilib $(PROTO_CPPFLAGS)
 $(O)/lib/proto/%.o: CFLAGS += $(SODIUM_CFLAGS)
 
-ifneq ($(SAN),1)
+ifneq ($(LIBSO),)
 $(LIBSO): $(LIB_OBJ)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) -shared -Wl,-soname,libalign.so.$(ABI) $(LDFLAGS) -o $@ $^ $(LIBDEPS)
@@ -169,7 +181,7 @@ $(O)/daemon/%.o: CFLAGS += $(UV_CFLAGS)
 # align_mpi_* (a version script), so it needs no internal symbol of
 # libalign.so.
 MPICC    ?= mpicc
-HAVE_MPI := $(if $(filter 1,$(SAN)),,$(shell printf '\043include <mpi.h>\n' | \
+HAVE_MPI := $(if $(filter 1,$(SAN) $(TSAN)),,$(shell printf '\043include <mpi.h>\n' | \
               $(MPICC) -fsyntax-only -x c - >/dev/null 2>&1 && echo 1))
 ifeq ($(HAVE_MPI),1)
 MPI_SO   := lib/libalign_mpi.so.$(VERSION)
@@ -196,6 +208,8 @@ CLIENT_SRC_test_tfjson    := client/tfjson.c client/seterr.c
 CLIENT_LIBS_test_tfjson   := $(JSON_LIBS)
 # The node core, on an in-memory ring, with alignd's store.
 CLIENT_SRC_test_node := $(filter daemon/node%.c,$(DMN_SRC)) daemon/store.c daemon/log.c
+CLIENT_SRC_test_cli_input := client/input.c
+$(O)/tests/test_cli_input: $(CLIENT_SRC_test_cli_input)
 $(O)/tests/test_frameout: $(CLIENT_SRC_test_frameout)
 $(O)/tests/test_node: $(CLIENT_SRC_test_node)
 $(O)/tests/test_tfjson: $(CLIENT_SRC_test_tfjson)
@@ -231,6 +245,18 @@ test: all
 
 check:
 	@$(MAKE) --no-print-directory SAN=1 test
+
+# ThreadSanitizer reports every unordered access to shared memory, where the
+# tests' results show only races that changed them: the unit tests that
+# start threads (test_threads: distinct objects at once, each renderer with
+# threads of its own; test_frameout: the frame writer's thread).
+TSAN_TESTS := test_threads test_frameout
+tsan:
+	@$(MAKE) --no-print-directory TSAN=1 tsan-run
+
+tsan-run: $(TSAN_TESTS:%=$(O)/tests/%)
+	@set -e; for t in $^; do echo "== $$t"; \
+	  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 $(TSAN_OPTIONS)" ./$$t; done
 
 demo: all
 	./$(ALIGNCTL) model table1 && ./$(ALIGNCTL) demo

@@ -13,11 +13,14 @@
  * handler, keeps no global mutable state (distinct objects may be used from
  * different threads at once; one object from one thread at a time), and
  * never crashes on corrupted input.  Memory is owned by the caller: each
- * _create has its _destroy, and _destroy(NULL) does nothing.
+ * _create has its _destroy, and _destroy(NULL) does nothing.  Numbers in
+ * text it reads or writes (NRRD headers, transfer functions, angle lines,
+ * messages) have a decimal point whatever LC_NUMERIC the program set.
  *
- * Conventions (see DESIGN.md of the project): voxel (x, y, z) at offset
- * x + nx*(y + ny*z); angles in degrees; yaw turns the viewer about +y and at
- * yaw 0 rays travel along +z.
+ * Conventions (the design conventions, DESIGN.md, shared with the project):
+ * voxel (x, y, z) at offset x + nx*(y + ny*z); angles in degrees; VTK's and
+ * ParaView's camera: at yaw 0 it sits on +z and rays travel along -z, +x to
+ * the right and +y up; positive yaw moves it toward +x (about +y).
  */
 #ifndef ALIGN_H
 #define ALIGN_H
@@ -68,7 +71,10 @@ enum {
 	ALIGN_ELIMIT = -16,      /* a configured limit is exceeded */
 	ALIGN_ETIMEDOUT = -17,   /* an operation timed out */
 	ALIGN_ECONN = -18,       /* a connection failed or was lost */
-	ALIGN_EAUTH = -19        /* authentication failed */
+	ALIGN_EAUTH = -19,       /* authentication failed */
+	/* The last (most negative) code: a new code goes above this line,
+	 * and ALIGN_ELAST becomes it. */
+	ALIGN_ELAST = ALIGN_EAUTH
 };
 
 /* Static text for an error code; "unknown error" for codes not listed. */
