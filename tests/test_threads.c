@@ -6,6 +6,7 @@
  */
 #include <pthread.h>
 #include "dvtest.h"
+#include "wire.h"
 
 #define THREADS 4
 
