@@ -7,11 +7,7 @@
 #include <string.h>
 #include "cli.h"
 
-static const struct {
-	const char *name;
-	int (*run)(int argc, char **argv);
-	const char *summary;
-} commands[] = {
+static const cli_cmd commands[] = {
 	{"render", cmd_render, "render frames from a stream of viewing angles"},
 	{"phantom", cmd_phantom, "write a test volume (Marschner-Lobb, sphere, seam, ...)"},
 	{"bench", cmd_bench, "benchmarks: what accuracy costs in time"},
@@ -22,6 +18,7 @@ static const struct {
 	{"align", cmd_align, "align a ring's volume to a stream of angles"},
 	{"demo", cmd_demo, "start a local ring, render a full turn over it, stop it"},
 	{"probe", cmd_probe, "send a node a broken message (hardening tests)"},
+	{NULL, NULL, NULL},
 };
 
 /* "alignctl: " what message, a line on stderr. */
@@ -67,7 +64,7 @@ int cli_usage(const char *cmd, const char *fmt, ...)
 	va_start(ap, fmt);
 	vfprintf(stderr, fmt, ap);
 	va_end(ap);
-	fprintf(stderr, "\ntry 'alignctl %s --help'\n", cmd);
+	fprintf(stderr, "\ntry 'alignctl %s%s--help'\n", cmd ? cmd : "", cmd ? " " : "");
 	return CLI_USAGE;
 }
 
@@ -75,29 +72,16 @@ static void usage(FILE *f)
 {
 	fprintf(f, "usage: alignctl COMMAND [OPTIONS]\n"
 	           "       alignctl --help | --version\n\ncommands:\n");
-	for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
-		fprintf(f, "  %-10s %s\n", commands[i].name, commands[i].summary);
+	for (const cli_cmd *c = commands; c->name; c++)
+		fprintf(f, "  %-10s %s\n", c->name, c->summary);
 	fprintf(f, "\n'alignctl COMMAND --help' describes one command; see alignctl(1).\n");
 }
 
 int main(int argc, char **argv)
 {
-	if (argc < 2) {
-		usage(stderr);
-		return CLI_USAGE;
-	}
-	if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
-		usage(stdout);
-		return CLI_OK;
-	}
-	if (strcmp(argv[1], "--version") == 0) {
+	if (argc >= 2 && strcmp(argv[1], "--version") == 0) {
 		printf("alignctl %s (libalign %s)\n", ALIGN_VERSION_STRING, align_version());
 		return CLI_OK;
 	}
-	for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
-		if (strcmp(argv[1], commands[i].name) == 0)
-			return commands[i].run(argc - 1, argv + 1);
-	fprintf(stderr, "alignctl: unknown command '%s'\n", argv[1]);
-	usage(stderr);
-	return CLI_USAGE;
+	return cli_dispatch(NULL, "command", commands, usage, argc, argv);
 }

@@ -2,8 +2,10 @@
 #ifndef ALIGNCTL_CLI_H
 #define ALIGNCTL_CLI_H
 
+#include <getopt.h>
 #include <stdio.h>
 #include "align.h"
+#include "inputs.h"
 
 #if defined(__GNUC__)
 #define CLI_PRINTF(a, b) __attribute__((format(printf, a, b)))
@@ -23,8 +25,43 @@ void cli_report(const char *msg);
 void cli_note(const char *fmt, ...) CLI_PRINTF(1, 2);
 /* The same with the library's text for code appended. */
 int cli_align_error(int code, const char *what);
-/* Usage error: message, then "try 'alignctl CMD --help'"; returns CLI_USAGE. */
+/* Usage error: message, then "try 'alignctl CMD --help'" (CMD NULL:
+ * 'alignctl --help'); returns CLI_USAGE. */
 int cli_usage(const char *cmd, const char *fmt, ...) CLI_PRINTF(2, 3);
+/* opts.c: every command's options go through getopt_long, by one of
+ * these scans: argv[0] is the command's name, opts ends with a {NULL}
+ * entry, -h is --help (val 'h'). */
+typedef struct cli_getopt {
+	int argc;
+	char **argv;
+	const struct option *opts;
+	const char *cmd;           /* for "try 'alignctl CMD --help'" */
+	const char *what;          /* what messages begin with: "model scale" */
+	const char *arg;           /* the value of the option just returned */
+	int index;                 /* its entry in opts (-1: -h) */
+	int started;               /* 0 before the first call */
+} cli_getopt;
+#define CLI_GETOPT(argc, argv, opts, cmd, what) {argc, argv, opts, cmd, what, NULL, -1, 0}
+enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2 };
+/* The next option's val (its value in g->arg, its entry g->index: a
+ * unique abbreviation is taken, as GNU programs do), CLI_OPT_END after the
+ * last, or CLI_OPT_BAD after a usage error naming an unknown option, a
+ * missing value or an argument that is no option was printed. */
+int cli_opt_next(cli_getopt *g);
+/* Append more (up to its {NULL}) to t's n entries, cap entries in all
+ * with the {NULL} kept at the end; the new count. */
+size_t cli_opt_add(struct option *t, size_t n, size_t cap, const struct option *more);
+/* A command of subcommands: argv[1] names one of cmds (up to a {NULL}),
+ * run on argv + 1.  None: usage on stderr, CLI_USAGE; --help: on stdout,
+ * CLI_OK; an unknown name: "CMD: unknown KIND 'NAME'", CLI_USAGE. */
+typedef struct cli_cmd {
+	const char *name;
+	int (*run)(int argc, char **argv);
+	const char *summary;
+} cli_cmd;
+int cli_dispatch(const char *cmd, const char *kind, const cli_cmd *cmds, void (*usage)(FILE *),
+                 int argc, char **argv);
+
 /* input.c: reading what users give without trusting it.  Every number
  * in an option's value or a scene file is read by one of these, which
  * take the whole text or nothing: "10x12junk", " 5", "0x10" and "1e999"
@@ -39,8 +76,8 @@ int cli_parse_double(const char *s, double *out);
 int cli_parse_reals(const char *s, double *out, int max);
 /* "WxH" (or "WXH"): two whole numbers as cli_parse_size reads them. */
 int cli_parse_wxh(const char *s, size_t *w, size_t *h);
-/* Bytes, with an optional K, M or G (powers of 1024); 0 or -1. */
-int cli_parse_bytes(const char *s, size_t *out);
+/* Bytes (K, M, G) and host:port are read as alignd reads them:
+ * align__parse_bytes and align__parse_hostport (lib/proto/inputs.h). */
 /* "NX,NY,NZ,TYPE[,big]" (commas or blanks between): each dimension a whole
  * number 1..2^30, TYPE under 16 characters, nothing after; 0, or -1 with
  * why the text is wrong. */

@@ -149,29 +149,39 @@ static double best_render(const align_volume *v, const align_tf *tf, const align
 	return best * 1e3;
 }
 
+static void bench_usage(FILE *f);
+
 static int accuracy(int argc, char **argv)
 {
 	size_t sizes[4] = {128, 256}, nsizes = 2, runs = 0;
 	const char *csv = NULL;
-	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--sizes") == 0 && i + 1 < argc) {
+	static const struct option lo[] = {
+		{"sizes", required_argument, NULL, 's'}, {"csv", required_argument, NULL, 'c'},
+		{"runs", required_argument, NULL, 'r'}, {"help", no_argument, NULL, 'h'},
+		{NULL, 0, NULL, 0},
+	};
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "bench", "bench accuracy");
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		if (c == CLI_OPT_BAD)
+			return CLI_USAGE;
+		if (c == 'h') {
+			bench_usage(stdout);
+			return CLI_OK;
+		} else if (c == 's') {
 			double d[4];
-			int k = cli_parse_reals(argv[++i], d, 4);
+			int k = cli_parse_reals(g.arg, d, 4);
 			for (int j = 0; j < k; j++)
 				if (d[j] < 8 || d[j] > 1024 || d[j] != floor(d[j]))
 					k = -1;
 			if (k < 1)
 				return cli_usage("bench", "--sizes '%s': want up to 4 whole numbers from 8 "
-				                 "to 1024, with commas between", argv[i]);
+				                 "to 1024, with commas between", g.arg);
 			for (nsizes = 0; nsizes < (size_t)k; nsizes++)
 				sizes[nsizes] = (size_t)d[nsizes];
-		} else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc) {
-			csv = argv[++i];
-		} else if (strcmp(argv[i], "--runs") == 0 && i + 1 < argc) {
-			if (cli_parse_size(argv[++i], &runs) || runs == 0 || runs > 100)
-				return cli_usage("bench", "--runs: want 1..100");
-		} else {
-			return cli_usage("bench", "bench accuracy: unknown option '%s'", argv[i]);
+		} else if (c == 'c') {
+			csv = g.arg;
+		} else if (cli_parse_size(g.arg, &runs) || runs == 0 || runs > 100) {
+			return cli_usage("bench", "--runs '%s': want 1..100", g.arg);
 		}
 	}
 	FILE *out = csv ? fopen(csv, "w") : NULL;
@@ -266,13 +276,20 @@ static void cut_plane(align_render_opts *o, size_t n)
 static int effects(int argc, char **argv)
 {
 	size_t n = 128, runs = 3;
-	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--size") == 0 && i + 1 < argc) {
-			if (cli_parse_size(argv[++i], &n) || n < 8 || n > 1024)
-				return cli_usage("bench", "--size: want 8..1024");
-		} else {
-			return cli_usage("bench", "bench effects: unknown option '%s'", argv[i]);
+	static const struct option lo[] = {
+		{"size", required_argument, NULL, 's'}, {"help", no_argument, NULL, 'h'},
+		{NULL, 0, NULL, 0},
+	};
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "bench", "bench effects");
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		if (c == CLI_OPT_BAD)
+			return CLI_USAGE;
+		if (c == 'h') {
+			bench_usage(stdout);
+			return CLI_OK;
 		}
+		if (cli_parse_size(g.arg, &n) || n < 8 || n > 1024)
+			return cli_usage("bench", "--size '%s': want 8..1024", g.arg);
 	}
 	align_volume *v;
 	align_tf *tf;
@@ -389,19 +406,9 @@ static void bench_usage(FILE *f)
 
 int cmd_bench(int argc, char **argv)
 {
-	if (argc < 2) {
-		bench_usage(stderr);
-		return CLI_USAGE;
-	}
-	if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
-		bench_usage(stdout);
-		return CLI_OK;
-	}
-	if (strcmp(argv[1], "accuracy") == 0)
-		return accuracy(argc - 1, argv + 1);
-	if (strcmp(argv[1], "effects") == 0)
-		return effects(argc - 1, argv + 1);
-	if (strcmp(argv[1], "speed") == 0)
-		return bench_speed(argc - 1, argv + 1);
-	return cli_usage("bench", "bench: unknown benchmark '%s'", argv[1]);
+	static const cli_cmd benches[] = {
+		{"accuracy", accuracy, NULL}, {"effects", effects, NULL}, {"speed", bench_speed, NULL},
+		{NULL, NULL, NULL},
+	};
+	return cli_dispatch("bench", "benchmark", benches, bench_usage, argc, argv);
 }

@@ -222,20 +222,20 @@ int bench_speed(int argc, char **argv)
 	bench b;
 	memset(&b, 0, sizeof b);
 	const char *csv = NULL, *only = "shear,net,volpack,e2e";
-	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-			usage(stdout);
-			return CLI_OK;
-		} else if (strcmp(argv[i], "--quick") == 0) {
-			b.quick = 1;
-		} else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc) {
-			csv = argv[++i];
-		} else if (strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
-			only = argv[++i];
-		} else if (strcmp(argv[i], "--alignd") == 0 && i + 1 < argc) {
-			b.alignd = argv[++i];
-		} else {
-			return cli_usage("bench", "bench speed: unknown option '%s'", argv[i]);
+	static const struct option lo[] = {
+		{"help", no_argument, NULL, 'h'}, {"quick", no_argument, NULL, 'q'},
+		{"csv", required_argument, NULL, 'c'}, {"only", required_argument, NULL, 'o'},
+		{"alignd", required_argument, NULL, 'd'}, {NULL, 0, NULL, 0},
+	};
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "bench", "bench speed");
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		switch (c) {
+		case CLI_OPT_BAD: return CLI_USAGE;
+		case 'h': usage(stdout); return CLI_OK;
+		case 'q': b.quick = 1; break;
+		case 'c': csv = g.arg; break;
+		case 'o': only = g.arg; break;
+		default: b.alignd = g.arg; break;
 		}
 	}
 	char self[1024], dpath[1100];

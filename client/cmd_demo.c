@@ -109,23 +109,26 @@ int cmd_demo(int argc, char **argv)
 {
 	size_t p = 4, n = 128, frames = 120;
 	const char *out = "demo-frames";
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-		if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+	static const struct option lo[] = {
+		{"help", no_argument, NULL, 'h'}, {"out", required_argument, NULL, 'o'},
+		{"nodes", required_argument, NULL, 'p'}, {"size", required_argument, NULL, 's'},
+		{"frames", required_argument, NULL, 'f'}, {NULL, 0, NULL, 0},
+	};
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "demo", "demo");
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		const char *v = g.arg;
+		if (c == CLI_OPT_BAD)
+			return CLI_USAGE;
+		if (c == 'h') {
 			usage(stdout);
 			return CLI_OK;
 		}
-		if (!v)
-			return cli_usage("demo", "demo: unknown option or missing value '%s'", a);
-		i++;
-		if (strcmp(a, "--out") == 0)
+		if (c == 'o')
 			out = v;
-		else if (!((strcmp(a, "--nodes") == 0 && !cli_parse_size(v, &p) && p >= 1 &&
-		            p <= LOCALRING_MAX) ||
-		           (strcmp(a, "--size") == 0 && !cli_parse_size(v, &n) && n >= 2 && n <= 1024) ||
-		           (strcmp(a, "--frames") == 0 && !cli_parse_size(v, &frames) && frames >= 1 &&
-		            frames <= 100000)))
-			return cli_usage("demo", "demo: %s '%s': out of range or unknown option", a, v);
+		else if (c == 'p' ? cli_parse_size(v, &p) || p < 1 || p > LOCALRING_MAX
+		         : c == 's' ? cli_parse_size(v, &n) || n < 2 || n > 1024
+		         : cli_parse_size(v, &frames) || frames < 1 || frames > 100000)
+			return cli_usage("demo", "demo: --%s '%s': out of range", lo[g.index].name, v);
 	}
 	if (p > n)
 		return cli_usage("demo", "demo: %zu nodes need a volume of at least %zu slices", p, p);

@@ -10,20 +10,22 @@
 int cmd_client_key(int argc, char **argv)
 {
 	const char *key = NULL, *out = NULL;
-	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+	static const struct option lo[] = {
+		{"help", no_argument, NULL, 'h'}, {"key", required_argument, NULL, 'k'},
+		{"out", required_argument, NULL, 'o'}, {NULL, 0, NULL, 0},
+	};
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "client-key", "client-key");
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		if (c == CLI_OPT_BAD)
+			return CLI_USAGE;
+		if (c == 'h') {
 			printf("usage: alignctl client-key --key CLUSTER-KEY --out FILE\n"
 			       "Writes the client key of a ring's cluster key to a new file of mode\n"
 			       "600: give it to clients ('key FILE' in their ring file, or --key);\n"
 			       "nodes keep the cluster key.\n");
 			return CLI_OK;
-		} else if (strcmp(argv[i], "--key") == 0 && i + 1 < argc) {
-			key = argv[++i];
-		} else if (strcmp(argv[i], "--out") == 0 && i + 1 < argc) {
-			out = argv[++i];
-		} else {
-			return cli_usage("client-key", "client-key: unknown option '%s'", argv[i]);
 		}
+		*(c == 'k' ? &key : &out) = g.arg;
 	}
 	if (!key || !out)
 		return cli_usage("client-key", "client-key: --key and --out are required");

@@ -57,15 +57,19 @@ static void model_usage(FILE *f)
 
 static int table1(int argc, char **argv)
 {
+	static const struct option lo[] = {
+		{"csv", no_argument, NULL, 'c'}, {"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0},
+	};
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "model", "model table1");
 	int csv = 0;
-	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--csv") == 0)
-			csv = 1;
-		else if (strcmp(argv[i], "--help") == 0) {
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		if (c == CLI_OPT_BAD)
+			return CLI_USAGE;
+		if (c == 'h') {
 			model_usage(stdout);
 			return CLI_OK;
-		} else
-			return cli_usage("model", "model table1: unknown option '%s'", argv[i]);
+		}
+		csv = 1;
 	}
 	if (csv)
 		printf("step_deg,n,unit_shifts,long_shifts,max_shift,ring_rounds\n");
@@ -100,33 +104,37 @@ typedef struct model_opts {
 static int parse_opts(int argc, char **argv, const char *what, int allow_steps,
                       model_opts *o)
 {
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+	static const struct option lo[] = {
+		{"csv", no_argument, NULL, 'c'}, {"help", no_argument, NULL, 'h'},
+		{"n", required_argument, NULL, 'n'}, {"nodes", required_argument, NULL, 'p'},
+		{"step", required_argument, NULL, 's'}, {"steps", required_argument, NULL, 'k'},
+		{NULL, 0, NULL, 0},
+	};
+	char name[32];
+	snprintf(name, sizeof name, "model %s", what);
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "model", name);
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		const char *v = g.arg;
 		size_t z;
-		if (strcmp(a, "--csv") == 0) {
+		if (c == CLI_OPT_BAD)
+			return CLI_USAGE;
+		if (c == 'c') {
 			o->csv = 1;
-			continue;
-		}
-		if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+		} else if (c == 'h') {
 			model_usage(stdout);
 			return -1;
-		}
-		if (strcmp(a, "--n") && strcmp(a, "--nodes") && strcmp(a, "--step") &&
-		    (!allow_steps || strcmp(a, "--steps")))
-			return cli_usage("model", "model %s: unknown option '%s'", what, a);
-		if (!v)
-			return cli_usage("model", "model %s: %s needs a value", what, a);
-		i++;
-		if (strcmp(a, "--step") == 0) {
+		} else if (c == 'k' && !allow_steps) {
+			return cli_usage("model", "model %s: unknown option '--steps'", what);
+		} else if (c == 's') {
 			if (cli_parse_double(v, &o->step) || !(o->step > 0) || o->step > 45)
 				return cli_usage("model", "model %s: --step '%s' is not in (0, 45]",
 				                 what, v);
 		} else if (cli_parse_size(v, &z) || z == 0 || z > 100000) {
-			return cli_usage("model", "model %s: %s '%s' is not a whole number in 1..100000",
-			                 what, a, v);
-		} else if (strcmp(a, "--n") == 0) {
+			return cli_usage("model", "model %s: --%s '%s' is not a whole number in 1..100000",
+			                 what, c == 'n' ? "n" : c == 'p' ? "nodes" : "steps", v);
+		} else if (c == 'n') {
 			o->n = z;
-		} else if (strcmp(a, "--nodes") == 0) {
+		} else if (c == 'p') {
 			o->nodes = (unsigned)z;
 		} else {
 			o->steps = z;
@@ -292,21 +300,9 @@ static int rmse(int argc, char **argv)
 
 int cmd_model(int argc, char **argv)
 {
-	if (argc < 2) {
-		model_usage(stderr);
-		return CLI_USAGE;
-	}
-	if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
-		model_usage(stdout);
-		return CLI_OK;
-	}
-	if (strcmp(argv[1], "table1") == 0)
-		return table1(argc - 1, argv + 1);
-	if (strcmp(argv[1], "figures") == 0)
-		return figures(argc - 1, argv + 1);
-	if (strcmp(argv[1], "rmse") == 0)
-		return rmse(argc - 1, argv + 1);
-	if (strcmp(argv[1], "scale") == 0)
-		return cmd_model_scale(argc - 1, argv + 1);
-	return cli_usage("model", "model: unknown table '%s'", argv[1]);
+	static const cli_cmd tables[] = {
+		{"table1", table1, NULL}, {"figures", figures, NULL}, {"rmse", rmse, NULL},
+		{"scale", cmd_model_scale, NULL}, {NULL, NULL, NULL},
+	};
+	return cli_dispatch("model", "table", tables, model_usage, argc, argv);
 }

@@ -117,32 +117,31 @@ static double *real_opt(const char *a, scale_params *pp)
 /* 0, -1 after --help, or a CLI_ code. */
 static int parse(int argc, char **argv, opts *o)
 {
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-		if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+	static const struct option lo[] = {
+		{"help", no_argument, NULL, 'h'}, {"csv", no_argument, NULL, 'c'},
+		{"check", no_argument, NULL, 'C'},
+#define V(name) {name, required_argument, NULL, 'v'}
+		V("n"), V("nodes"), V("links"), V("check-n"), V("check-nodes"), V("runs"),
+		V("calibration"), V("calibrate"), V("alignd"), V("step"), V("voxel-bytes"),
+		V("pixel-bytes"), V("frame-bytes"),
+#undef V
+		{NULL, 0, NULL, 0},
+	};
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "model", "model scale");
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		if (c == CLI_OPT_BAD)
+			return CLI_USAGE;
+		if (c == 'h') {
 			usage(stdout);
 			return -1;
 		}
-		if (strcmp(a, "--csv") == 0) {
-			o->csv = 1;
+		if (c == 'c' || c == 'C') {
+			*(c == 'c' ? &o->csv : &o->check) = 1;
 			continue;
 		}
-		if (strcmp(a, "--check") == 0) {
-			o->check = 1;
-			continue;
-		}
-		static const char *const valued[] = {"--n", "--nodes", "--links", "--check-n",
-		                                     "--check-nodes", "--runs", "--calibration",
-		                                     "--calibrate", "--alignd", "--step",
-		                                     "--voxel-bytes", "--pixel-bytes", "--frame-bytes"};
-		size_t w = 0;
-		while (w < sizeof valued / sizeof valued[0] && strcmp(a, valued[w]))
-			w++;
-		if (w == sizeof valued / sizeof valued[0])
-			return cli_usage("model", "model scale: unknown option '%s'", a);
-		if (!v)
-			return cli_usage("model", "model scale: %s needs a value", a);
-		i++;
+		const char *v = g.arg;
+		char a[32];
+		snprintf(a, sizeof a, "--%s", lo[g.index].name);
 		int k = 0, bad = 0;
 		double d, *dst;
 		if (strcmp(a, "--n") == 0)

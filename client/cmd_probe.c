@@ -52,16 +52,18 @@ static void usage(FILE *f)
 /* addr's socket address (host:port; from: host alone) into a; 0 or -1. */
 static int resolve(const char *addr, int with_port, struct sockaddr_storage *a, socklen_t *len)
 {
-	char host[272], *port = NULL;
-	snprintf(host, sizeof host, "%s", addr);
-	if (with_port && !(port = strrchr(host, ':')))
+	char host[272], port[8] = "0";
+	unsigned p;
+	if (!with_port)
+		snprintf(host, sizeof host, "%s", addr);
+	else if (align__parse_hostport(addr, host, sizeof host, &p, 0))
 		return -1;
-	if (port)
-		*port++ = '\0';
+	else
+		snprintf(port, sizeof port, "%u", p);
 	struct addrinfo hints, *res;
 	memset(&hints, 0, sizeof hints);
 	hints.ai_socktype = SOCK_STREAM;
-	if (getaddrinfo(host, port ? port : "0", &hints, &res))
+	if (getaddrinfo(host, port, &hints, &res))
 		return -1;
 	memcpy(a, res->ai_addr, res->ai_addrlen);
 	*len = res->ai_addrlen;
@@ -461,29 +463,30 @@ int cmd_probe(int argc, char **argv)
 	const char *to = NULL, *what = NULL, *from = NULL, *ring = NULL;
 	double wait = 3;
 	size_t count = 50, node = 0;
-	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--help") == 0) {
-			usage(stdout);
-			return CLI_OK;
-		} else if (strcmp(argv[i], "--to") == 0 && i + 1 < argc)
-			to = argv[++i];
-		else if (strcmp(argv[i], "--case") == 0 && i + 1 < argc)
-			what = argv[++i];
-		else if (strcmp(argv[i], "--from") == 0 && i + 1 < argc)
-			from = argv[++i];
-		else if (strcmp(argv[i], "--ring") == 0 && i + 1 < argc)
-			ring = argv[++i];
-		else if (strcmp(argv[i], "--node") == 0 && i + 1 < argc &&
-		         cli_parse_size(argv[i + 1], &node) == 0 && node < RING_MAX_NODES)
-			i++;
-		else if (strcmp(argv[i], "--count") == 0 && i + 1 < argc &&
-		         cli_parse_size(argv[i + 1], &count) == 0 && count && count <= 256)
-			i++;
-		else if (strcmp(argv[i], "--wait") == 0 && i + 1 < argc &&
-		         cli_parse_double(argv[i + 1], &wait) == 0 && wait > 0 && wait <= 600)
-			i++;
-		else
-			return cli_usage("probe", "probe: unknown option '%s'", argv[i]);
+	static const struct option lo[] = {
+		{"help", no_argument, NULL, 'h'}, {"to", required_argument, NULL, 't'},
+		{"case", required_argument, NULL, 'c'}, {"from", required_argument, NULL, 'f'},
+		{"ring", required_argument, NULL, 'r'}, {"node", required_argument, NULL, 'n'},
+		{"count", required_argument, NULL, 'k'}, {"wait", required_argument, NULL, 'w'},
+		{NULL, 0, NULL, 0},
+	};
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "probe", "probe");
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		const char *v = g.arg;
+		int bad = 0;
+		switch (c) {
+		case CLI_OPT_BAD: return CLI_USAGE;
+		case 'h': usage(stdout); return CLI_OK;
+		case 't': to = v; break;
+		case 'c': what = v; break;
+		case 'f': from = v; break;
+		case 'r': ring = v; break;
+		case 'n': bad = cli_parse_size(v, &node) || node >= RING_MAX_NODES; break;
+		case 'k': bad = cli_parse_size(v, &count) || !count || count > 256; break;
+		default: bad = cli_parse_double(v, &wait) || !(wait > 0) || wait > 600; break;
+		}
+		if (bad)
+			return cli_usage("probe", "probe: bad value '%s' for --%s", v, lo[g.index].name);
 	}
 	int known = 0;
 	for (int i = 0; what && cases[i]; i++)

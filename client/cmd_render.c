@@ -80,20 +80,6 @@ static void render_usage(FILE *f)
 	  "                       bytes as a stream on stdout (e.g. into ffplay)\n");
 }
 
-static const char *const valued[] = {
-	"volume", "raw", "spacing", "angles", "tf", "sampling", "samples", "classify", "mode",
-	"light", "shading", "ert", "opacity-unit", "skip", "size", "zoom", "background", "nodes", "partition",
-	"exr-compression", "out", "max-volume", "crop", "crop-world", "clip", "clip-view", NULL,
-};
-
-static int is_valued(const char *k)
-{
-	for (int i = 0; valued[i]; i++)
-		if (strcmp(valued[i], k) == 0)
-			return 1;
-	return 0;
-}
-
 static double now(void)
 {
 	struct timespec ts;
@@ -207,64 +193,68 @@ int cmd_render(int argc, char **argv)
 	scene_defaults(&s);
 	int local = 0;
 	ring_render rr = {NULL, NULL, -1, 30, 0, 0, NULL};
+	/* render's own options, then every scene key as --KEY. */
+	static const struct option own[] = {
+		{"help", no_argument, NULL, 'h'}, {"local", no_argument, NULL, 'l'},
+		{"latest", no_argument, NULL, 'L'}, {"key", required_argument, NULL, 'k'},
+		{"ring", required_argument, NULL, 'r'}, {"node", required_argument, NULL, 'n'},
+		{"timeout", required_argument, NULL, 't'}, {"stats", no_argument, NULL, 'S'},
+		{"ignore-orientation", no_argument, NULL, 'I'},
+		{"scene", required_argument, NULL, 's'}, {NULL, 0, NULL, 0},
+	};
+	enum { KEY = 256 }; /* scene key i is option KEY + i */
+	struct option lo[64];
+	scene_options(lo, cli_opt_add(lo, 0, 64, own), 64, 0, KEY);
 	/* The scene first, so that options override it wherever they stand. */
-	for (int i = 1; i < argc; i++)
-		if (strcmp(argv[i], "--scene") == 0) {
-			if (i + 1 >= argc)
-				return cli_usage("render", "--scene needs a file");
-			if (scene_read(&s, argv[i + 1]))
-				return CLI_FAIL;
-		}
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i];
-		if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "render", "render");
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		if (c == CLI_OPT_BAD)
+			return CLI_USAGE;
+		if (c == 'h') {
 			render_usage(stdout);
 			return CLI_OK;
-		} else if (strcmp(a, "--local") == 0) {
-			local = 1;
-		} else if (strcmp(a, "--latest") == 0) {
-			rr.latest = 1;
-		} else if (strcmp(a, "--key") == 0 && i + 1 < argc) {
-			rr.key = argv[++i];
-		} else if ((strcmp(a, "--ring") == 0 || strcmp(a, "--node") == 0 ||
-		            strcmp(a, "--timeout") == 0)) {
-			size_t n;
-			if (i + 1 >= argc)
-				return cli_usage("render", "%s needs a value", a);
-			const char *v = argv[++i];
-			if (a[2] == 'r')
-				rr.ring = v;
-			else if (cli_parse_size(v, &n) || (a[2] == 'n' ? n >= RING_MAX_NODES : !n || n > 86400))
-				return cli_usage("render", "%s '%s': want a whole number%s", a, v,
-				                 a[2] == 'n' ? "" : " of seconds, 1..86400");
-			else if (a[2] == 'n')
-				rr.node = (int)n;
-			else
-				rr.timeout = n;
-		} else if (strcmp(a, "--stats") == 0) {
-			s.stats = 1;
-		} else if (strcmp(a, "--half") == 0) {
-			s.half = 1;
-		} else if (strcmp(a, "--ignore-orientation") == 0) {
-			s.read_flags |= ALIGN_IGNORE_ORIENTATION;
-		} else if (strcmp(a, "--scene") == 0) {
-			i++;
-		} else if (strncmp(a, "--", 2) == 0 && is_valued(a + 2)) {
-			if (i + 1 >= argc)
-				return cli_usage("render", "%s needs a value", a);
-			if (strcmp(a, "--light") == 0 && !s.lights_set) {
-				s.opts.nlights = 0; /* lights on the command line replace the scene's */
+		}
+		if (c == 's' && scene_read(&s, g.arg))
+			return CLI_FAIL;
+	}
+	g.started = 0;
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		const char *v = g.arg;
+		size_t n;
+		switch (c) {
+		case 'l': local = 1; break;
+		case 'L': rr.latest = 1; break;
+		case 'k': rr.key = v; break;
+		case 'r': rr.ring = v; break;
+		case 'n':
+			if (cli_parse_size(v, &n) || n >= RING_MAX_NODES)
+				return cli_usage("render", "--node '%s': want a whole number", v);
+			rr.node = (int)n;
+			break;
+		case 't':
+			if (cli_parse_size(v, &n) || !n || n > 86400)
+				return cli_usage("render", "--timeout '%s': want a whole number of seconds, "
+				                 "1..86400", v);
+			rr.timeout = n;
+			break;
+		case 'S': s.stats = 1; break;
+		case 'I': s.read_flags |= ALIGN_IGNORE_ORIENTATION; break;
+		case 's': break; /* read above */
+		default: {
+			const scene_key *k = &scene_keys[c - KEY];
+			/* lights and clip planes on the command line replace the scene's */
+			if (strcmp(k->name, "light") == 0 && !s.lights_set) {
+				s.opts.nlights = 0;
 				s.lights_set = 1;
 			}
-			if (strcmp(a, "--clip") == 0 && !s.clips_set) {
-				s.nclips = 0; /* and so do clip planes */
+			if (strcmp(k->name, "clip") == 0 && !s.clips_set) {
+				s.nclips = 0;
 				s.clips_set = 1;
 			}
 			char msg[256];
-			if (scene_set(&s, a + 2, argv[++i], NULL, msg, sizeof msg))
+			if (scene_set(&s, k->name, k->flags & SCENE_SWITCH ? "on" : v, NULL, msg, sizeof msg))
 				return cli_usage("render", "%s", msg);
-		} else {
-			return cli_usage("render", "render: unknown option '%s'", a);
+		}
 		}
 	}
 	if (local == !!rr.ring)
@@ -297,22 +287,22 @@ int cmd_phantom(int argc, char **argv)
 	const char *kind = NULL, *out = NULL;
 	size_t n = 0;
 	int gzip = 0;
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i];
-		if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-			phantom_usage(stdout);
-			return CLI_OK;
-		} else if (strcmp(a, "--gzip") == 0) {
-			gzip = 1;
-		} else if (i + 1 < argc && strcmp(a, "--kind") == 0) {
-			kind = argv[++i];
-		} else if (i + 1 < argc && strcmp(a, "--out") == 0) {
-			out = argv[++i];
-		} else if (i + 1 < argc && strcmp(a, "--size") == 0) {
-			if (cli_parse_size(argv[++i], &n) || n == 0)
-				return cli_usage("phantom", "--size '%s': want a whole number above 0", argv[i]);
-		} else {
-			return cli_usage("phantom", "phantom: unknown or incomplete option '%s'", a);
+	static const struct option lo[] = {
+		{"help", no_argument, NULL, 'h'}, {"gzip", no_argument, NULL, 'z'},
+		{"kind", required_argument, NULL, 'k'}, {"out", required_argument, NULL, 'o'},
+		{"size", required_argument, NULL, 's'}, {NULL, 0, NULL, 0},
+	};
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "phantom", "phantom");
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		switch (c) {
+		case CLI_OPT_BAD: return CLI_USAGE;
+		case 'h': phantom_usage(stdout); return CLI_OK;
+		case 'z': gzip = 1; break;
+		case 'k': kind = g.arg; break;
+		case 'o': out = g.arg; break;
+		default:
+			if (cli_parse_size(g.arg, &n) || n == 0)
+				return cli_usage("phantom", "--size '%s': want a whole number above 0", g.arg);
 		}
 	}
 	if (!kind || !n)

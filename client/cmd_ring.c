@@ -62,56 +62,74 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 	o->node = -1;
 	o->timeout = 30;
 	scene_defaults(&o->sc);
-	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-		int r = volsrc_option(argc, argv, &i, &o->volume, &o->raw, &o->phantom, &o->size,
-		                      &o->read_flags);
-		if (r < 0)
+	static const struct option own[] = {
+		{"help", no_argument, NULL, 'h'}, {"checksums", no_argument, NULL, 'c'},
+		{"local", no_argument, NULL, 'l'}, {"ring", required_argument, NULL, 'r'},
+		{"key", required_argument, NULL, 'k'}, {"angles", required_argument, NULL, 'a'},
+		{"node", required_argument, NULL, 'n'}, {"timeout", required_argument, NULL, 't'},
+		{"nodes", required_argument, NULL, 'p'}, {"pad", required_argument, NULL, 'P'},
+		{"partition", required_argument, NULL, 'q'}, {"spacing", required_argument, NULL, 's'},
+		{NULL, 0, NULL, 0},
+	};
+	enum { KEY = 256 }; /* the render options: scene key i is KEY + i */
+	struct option lo[48];
+	size_t n = cli_opt_add(lo, 0, 48, own);
+	scene_options(lo, cli_opt_add(lo, n, 48, volsrc_options), 48, SCENE_RENDER, KEY);
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, cmd, cmd);
+	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
+		const char *v = g.arg;
+		int r = volsrc_option(c, v, &o->volume, &o->raw, &o->phantom, &o->size, &o->read_flags);
+		size_t sz;
+		char msg[256];
+		if (r < 0 || c == CLI_OPT_BAD)
 			return CLI_USAGE;
 		if (r)
 			continue;
-		if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-			usage(stdout, cmd);
-			return -1;
-		} else if (strcmp(a, "--checksums") == 0) {
-			o->checksums = 1;
-			continue;
-		} else if (strcmp(a, "--local") == 0) {
-			o->local = 1;
-			continue;
-		}
-		if (!v)
-			return cli_usage(cmd, "%s: unknown option or missing value", a);
-		size_t sz;
-		char msg[256];
-		i++;
-		if (strncmp(a, "--", 2) == 0 && scene_is_render_option(a + 2)) {
-			if (scene_set(&o->sc, a + 2, v, NULL, msg, sizeof msg))
+		if (c >= KEY && c < VOLSRC_OPT) {
+			if (scene_set(&o->sc, scene_keys[c - KEY].name, v, NULL, msg, sizeof msg))
 				return cli_usage(cmd, "%s", msg);
 			continue;
 		}
-		if (strcmp(a, "--ring") == 0)
-			o->ring = v;
-		else if (strcmp(a, "--key") == 0)
-			o->key = v;
-		else if (strcmp(a, "--angles") == 0)
-			o->angles = v;
-		else if (strcmp(a, "--node") == 0 && cli_parse_size(v, &sz) == 0 && sz < RING_MAX_NODES)
-			o->node = (int)sz;
-		else if (strcmp(a, "--timeout") == 0 && cli_parse_size(v, &o->timeout) == 0 &&
-		         o->timeout > 0 && o->timeout <= 86400)
-			;
-		else if (strcmp(a, "--nodes") == 0 && cli_parse_size(v, &o->nodes) == 0 && o->nodes)
-			;
-		else if (strcmp(a, "--pad") == 0 && cli_parse_size(v, &o->pad) == 0 && o->pad <= 3)
-			o->pad_set = 1;
-		else if (strcmp(a, "--partition") == 0 && (!strcmp(v, "slab") || !strcmp(v, "cyclic")))
-			o->partition = strcmp(v, "cyclic") == 0 ? ALIGN_PART_CYCLIC : ALIGN_PART_SLAB;
-		else if (strcmp(a, "--spacing") == 0 && cli_parse_reals(v, o->spacing, 3) == 3 &&
-		         o->spacing[0] > 0 && o->spacing[1] > 0 && o->spacing[2] > 0)
-			;
-		else
-			return cli_usage(cmd, "%s: bad value '%s' or unknown option", a, v);
+		switch (c) {
+		case 'h': usage(stdout, cmd); return -1;
+		case 'c': o->checksums = 1; continue;
+		case 'l': o->local = 1; continue;
+		case 'r': o->ring = v; continue;
+		case 'k': o->key = v; continue;
+		case 'a': o->angles = v; continue;
+		case 'n':
+			if (cli_parse_size(v, &sz) == 0 && sz < RING_MAX_NODES) {
+				o->node = (int)sz;
+				continue;
+			}
+			break;
+		case 't':
+			if (cli_parse_size(v, &o->timeout) == 0 && o->timeout > 0 && o->timeout <= 86400)
+				continue;
+			break;
+		case 'p':
+			if (cli_parse_size(v, &o->nodes) == 0 && o->nodes)
+				continue;
+			break;
+		case 'P':
+			if (cli_parse_size(v, &o->pad) == 0 && o->pad <= 3) {
+				o->pad_set = 1;
+				continue;
+			}
+			break;
+		case 'q':
+			if (!strcmp(v, "slab") || !strcmp(v, "cyclic")) {
+				o->partition = strcmp(v, "cyclic") == 0 ? ALIGN_PART_CYCLIC : ALIGN_PART_SLAB;
+				continue;
+			}
+			break;
+		default:
+			if (cli_parse_reals(v, o->spacing, 3) == 3 && o->spacing[0] > 0 &&
+			    o->spacing[1] > 0 && o->spacing[2] > 0)
+				continue;
+			break;
+		}
+		return cli_usage(cmd, "--%s: bad value '%s'", lo[g.index].name, v);
 	}
 	if (!o->ring && !o->local)
 		return cli_usage(cmd, "--ring FILE is required");

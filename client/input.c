@@ -88,30 +88,6 @@ int cli_parse_wxh(const char *s, size_t *w, size_t *h)
 	return cli_parse_size(buf, w) || cli_parse_size(x + 1, h) ? -1 : 0;
 }
 
-int cli_parse_bytes(const char *s, size_t *out)
-{
-	char digits[32];
-	size_t n = s ? strspn(s, "0123456789") : 0, v;
-	unsigned shift = 0;
-	if (n == 0 || n >= sizeof digits)
-		return -1;
-	switch (s[n]) {
-	case '\0': break;
-	case 'k': case 'K': shift = 10; break;
-	case 'm': case 'M': shift = 20; break;
-	case 'g': case 'G': shift = 30; break;
-	default: return -1;
-	}
-	if (shift && s[n + 1])
-		return -1;
-	memcpy(digits, s, n);
-	digits[n] = '\0';
-	if (cli_parse_size(digits, &v) || v > (SIZE_MAX >> shift))
-		return -1;
-	*out = v << shift;
-	return 0;
-}
-
 int cli_parse_raw(const char *s, size_t dims[3], char type[16], int *big, char *why,
                   size_t len)
 {

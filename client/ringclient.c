@@ -50,9 +50,12 @@ int ring_load(const char *path, ring_list *r, char *err, size_t len)
 			}
 			continue;
 		}
-		if (strtok(NULL, " \t\r\n") || !strchr(a, ':') || strlen(a) >= sizeof r->addr[0] ||
-		    r->n == RING_MAX_NODES) {
-			snprintf(err, len, "%s:%u: want one host:port per line", path, no);
+		char host[sizeof r->addr[0]];
+		unsigned port;
+		if (strtok(NULL, " \t\r\n") || strlen(a) >= sizeof r->addr[0] ||
+		    align__parse_hostport(a, host, sizeof host, &port, 0) || r->n == RING_MAX_NODES) {
+			snprintf(err, len, "%s:%u: want one host:port per line ([addr]:port for IPv6)",
+			         path, no);
 			fclose(f);
 			return -1;
 		}
@@ -79,19 +82,17 @@ static int wait_fd(int fd, short ev, int timeout_ms)
 
 static int dial(const char *addr, int timeout_ms, char *err, size_t len)
 {
-	char host[272], *port;
-	snprintf(host, sizeof host, "%s", addr);
-	port = strrchr(host, ':');
-	*port++ = '\0';
-	char *h = host;
-	if (*h == '[' && h[strlen(h) - 1] == ']') {
-		h[strlen(h) - 1] = '\0';
-		h++;
-	}
+	char host[272], port[8];
+	unsigned p;
 	struct addrinfo hints, *res;
 	memset(&hints, 0, sizeof hints);
 	hints.ai_socktype = SOCK_STREAM;
-	if (getaddrinfo(h, port, &hints, &res) != 0) {
+	if (align__parse_hostport(addr, host, sizeof host, &p, 0)) {
+		snprintf(err, len, "'%s' is no host:port", addr);
+		return -1;
+	}
+	snprintf(port, sizeof port, "%u", p);
+	if (getaddrinfo(host, port, &hints, &res) != 0) {
 		snprintf(err, len, "cannot resolve %s", addr);
 		return -1;
 	}

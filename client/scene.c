@@ -11,6 +11,70 @@
 #include "tfjson.h"
 #include "volsrc.h"
 
+/* Every setting, once: a scene file's keys are the options --KEY of render
+ * (scene.h). */
+#define SCENE_KEYS(X) \
+	X(VOLUME, "volume", 0) \
+	X(TF, "tf", 0) \
+	X(ANGLES, "angles", 0) \
+	X(OUT, "out", 0) \
+	X(RAW, "raw", 0) \
+	X(MAX_VOLUME, "max-volume", 0) \
+	X(SPACING, "spacing", 0) \
+	X(SAMPLING, "sampling", SCENE_RENDER) \
+	X(SAMPLES, "samples", SCENE_RENDER) \
+	X(CLASSIFY, "classify", SCENE_RENDER) \
+	X(MODE, "mode", SCENE_RENDER) \
+	X(ERT, "ert", SCENE_RENDER) \
+	X(OPACITY_UNIT, "opacity-unit", SCENE_RENDER) \
+	X(SKIP, "skip", SCENE_RENDER) \
+	X(LIGHT, "light", SCENE_RENDER) \
+	X(SHADING, "shading", SCENE_RENDER) \
+	X(CROP, "crop", 0) \
+	X(CROP_WORLD, "crop-world", 0) \
+	X(CLIP, "clip", 0) \
+	X(CLIP_VIEW, "clip-view", 0) \
+	X(BACKGROUND, "background", 0) \
+	X(SIZE, "size", 0) \
+	X(ZOOM, "zoom", 0) \
+	X(NODES, "nodes", 0) \
+	X(PARTITION, "partition", 0) \
+	X(EXR_COMPRESSION, "exr-compression", 0) \
+	X(HALF, "half", SCENE_SWITCH)
+
+enum {
+#define KEY_ENUM(id, name, flags) K_##id,
+	SCENE_KEYS(KEY_ENUM)
+#undef KEY_ENUM
+};
+
+const scene_key scene_keys[] = {
+#define KEY_ENTRY(id, name, flags) {name, flags},
+	SCENE_KEYS(KEY_ENTRY)
+#undef KEY_ENTRY
+	{NULL, 0},
+};
+
+static int key_index(const char *key)
+{
+	for (int i = 0; scene_keys[i].name; i++)
+		if (strcmp(scene_keys[i].name, key) == 0)
+			return i;
+	return -1;
+}
+
+size_t scene_options(struct option *t, size_t n, size_t cap, unsigned mask, int base)
+{
+	for (int i = 0; scene_keys[i].name && n + 1 < cap; i++)
+		if ((scene_keys[i].flags & mask) == mask) {
+			struct option o = {scene_keys[i].name, scene_keys[i].flags & SCENE_SWITCH ?
+			                   no_argument : required_argument, NULL, base + i};
+			t[n++] = o;
+		}
+	memset(&t[n], 0, sizeof t[n]);
+	return n;
+}
+
 void scene_defaults(scene *s)
 {
 	memset(s, 0, sizeof *s);
@@ -48,73 +112,73 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 	static const char *const part[] = {"slab", "cyclic", NULL};
 	static const char *const onoff[] = {"off", "on", NULL};
 	double d[4];
-	int i, c;
+	int i, c, k = key_index(key);
 #define BAD(...) do { snprintf(msg, ml, __VA_ARGS__); return -1; } while (0)
 	if (!v)
 		BAD("%s needs a value", key);
-	if (strcmp(key, "volume") == 0) {
+	if (k == K_VOLUME) {
 		if (path_set(s->volume, sizeof s->volume, v, base))
 			BAD("volume path too long");
-	} else if (strcmp(key, "tf") == 0) {
+	} else if (k == K_TF) {
 		if (path_set(s->tf, sizeof s->tf, v, base))
 			BAD("tf path too long");
-	} else if (strcmp(key, "angles") == 0) {
+	} else if (k == K_ANGLES) {
 		if (path_set(s->angles, sizeof s->angles, v, base))
 			BAD("angles path too long");
-	} else if (strcmp(key, "out") == 0) {
+	} else if (k == K_OUT) {
 		if (path_set(s->out, sizeof s->out, v, base))
 			BAD("out path too long");
 		if (frameout_kind(s->out, msg, ml) < 0)
 			return -1;
-	} else if (strcmp(key, "raw") == 0) {
+	} else if (k == K_RAW) {
 		char t[16], why[160];
 		if (cli_parse_raw(v, s->raw_dims, t, &s->raw_big, why, sizeof why))
 			BAD("raw '%s': %s", v, why);
 		if (align_type_parse(t, &s->raw_type))
 			BAD("raw '%s': type '%s' is not u8, u16, i16 or f32", v, t);
-	} else if (strcmp(key, "max-volume") == 0) {
-		if (cli_parse_bytes(v, &s->max_volume) || !s->max_volume)
+	} else if (k == K_MAX_VOLUME) {
+		if (align__parse_bytes(v, &s->max_volume) || !s->max_volume)
 			BAD("max-volume '%s': want bytes, with a K, M or G suffix or none", v);
-	} else if (strcmp(key, "spacing") == 0) {
+	} else if (k == K_SPACING) {
 		if (cli_parse_reals(v, d, 3) != 3 || !(d[0] > 0 && d[1] > 0 && d[2] > 0))
 			BAD("spacing '%s': want three positive numbers", v);
 		memcpy(s->spacing, d, sizeof s->spacing);
-	} else if (strcmp(key, "sampling") == 0) {
+	} else if (k == K_SAMPLING) {
 		if (pick(v, sampling, &s->opts.sampling))
 			BAD("sampling '%s': want nearest, bilinear or trilinear", v);
-	} else if (strcmp(key, "samples") == 0) {
+	} else if (k == K_SAMPLES) {
 		if (cli_parse_reals(v, d, 1) != 1 || d[0] < 1 || d[0] > ALIGN_MAX_SAMPLES || d[0] != floor(d[0]))
 			BAD("samples '%s': want a whole number from 1 to %d", v, ALIGN_MAX_SAMPLES);
 		s->opts.samples = (unsigned)d[0];
-	} else if (strcmp(key, "classify") == 0) {
+	} else if (k == K_CLASSIFY) {
 		if (pick(v, classify, &s->opts.classify))
 			BAD("classify '%s': want pre or post", v);
-	} else if (strcmp(key, "mode") == 0) {
+	} else if (k == K_MODE) {
 		if (pick(v, mode, &s->opts.mode))
 			BAD("mode '%s': want composite or mip", v);
-	} else if (strcmp(key, "ert") == 0) {
+	} else if (k == K_ERT) {
 		if (cli_parse_reals(v, d, 1) != 1 || d[0] < 0 || d[0] > 1)
 			BAD("ert '%s': want an opacity in [0, 1] (0 turns it off)", v);
 		s->opts.ert = d[0];
-	} else if (strcmp(key, "opacity-unit") == 0) {
+	} else if (k == K_OPACITY_UNIT) {
 		if (cli_parse_reals(v, d, 1) != 1 || !(d[0] > 0))
 			BAD("opacity-unit '%s': want a positive world length", v);
 		s->opts.opacity_unit = d[0];
-	} else if (strcmp(key, "skip") == 0) {
+	} else if (k == K_SKIP) {
 		if (pick(v, onoff, &s->opts.skip_empty))
 			BAD("skip '%s': want on or off", v);
-	} else if (strcmp(key, "light") == 0) {
+	} else if (k == K_LIGHT) {
 		if (cli_parse_reals(v, d, 3) != 3 || (d[0] == 0 && d[1] == 0 && d[2] == 0))
 			BAD("light '%s': want a direction X,Y,Z, not zero", v);
 		if (s->opts.nlights == ALIGN_MAX_LIGHTS)
 			BAD("at most %d lights", ALIGN_MAX_LIGHTS);
 		memcpy(s->opts.light[s->opts.nlights++], d, 3 * sizeof *d);
-	} else if (strcmp(key, "shading") == 0) {
+	} else if (k == K_SHADING) {
 		if (cli_parse_reals(v, d, 4) != 4 || d[3] < 0)
 			BAD("shading '%s': want ambient diffuse specular shininess", v);
 		s->opts.ambient = d[0], s->opts.diffuse = d[1], s->opts.specular = d[2];
 		s->opts.shininess = d[3];
-	} else if (strcmp(key, "crop") == 0 || strcmp(key, "crop-world") == 0) {
+	} else if (k == K_CROP || k == K_CROP_WORLD) {
 		double b[6];
 		s->opts.crop = 0;
 		if (strcmp(v, "off") == 0)
@@ -123,9 +187,9 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 			BAD("%s '%s': want X0,X1,Y0,Y1,Z0,Z1 with X0 <= X1, Y0 <= Y1, Z0 <= Z1, or off",
 			    key, v);
 		s->opts.crop = 1;
-		s->crop_world = key[4] == '-';
+		s->crop_world = k == K_CROP_WORLD;
 		memcpy(s->crop_world ? s->crop_wbox : s->opts.crop_box, b, sizeof b);
-	} else if (strcmp(key, "clip") == 0) {
+	} else if (k == K_CLIP) {
 		double p[4];
 		if (strcmp(v, "off") == 0) {
 			s->nclips = 0;
@@ -137,7 +201,7 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 		if (s->nclips == ALIGN_MAX_CLIPS)
 			BAD("at most %d clip planes", ALIGN_MAX_CLIPS);
 		memcpy(s->clip[s->nclips++], p, sizeof p);
-	} else if (strcmp(key, "clip-view") == 0) {
+	} else if (k == K_CLIP_VIEW) {
 		s->opts.clip_view = 0;
 		if (strcmp(v, "off") == 0)
 			return 0;
@@ -146,7 +210,7 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 			    "view), or off", v);
 		s->opts.clip_view = 1;
 		s->opts.clip_depth = d[0];
-	} else if (strcmp(key, "background") == 0) {
+	} else if (k == K_BACKGROUND) {
 		if (cli_parse_reals(v, d, 3) != 3)
 			BAD("background '%s': want R G B in [0, 1]", v);
 		for (i = 0; i < 3; i++) {
@@ -154,27 +218,27 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 				BAD("background '%s': want R G B in [0, 1]", v);
 			s->background[i] = (float)d[i];
 		}
-	} else if (strcmp(key, "size") == 0) {
+	} else if (k == K_SIZE) {
 		size_t w, h;
 		if (cli_parse_wxh(v, &w, &h) || !w || !h || w > ALIGN_FRAME_MAX_SIDE ||
 		    h > ALIGN_FRAME_MAX_SIDE)
 			BAD("size '%s': want WxH, each 1..%zu", v, (size_t)ALIGN_FRAME_MAX_SIDE);
 		s->w = w, s->h = h;
-	} else if (strcmp(key, "zoom") == 0) {
+	} else if (k == K_ZOOM) {
 		if (cli_parse_reals(v, d, 1) != 1 || !(d[0] > 0))
 			BAD("zoom '%s': want a positive number", v);
 		s->zoom = d[0];
-	} else if (strcmp(key, "nodes") == 0) {
+	} else if (k == K_NODES) {
 		if (cli_parse_reals(v, d, 1) != 1 || d[0] < 1 || d[0] > 4096 || d[0] != floor(d[0]))
 			BAD("nodes '%s': want a whole number from 1 to 4096", v);
 		s->nodes = (unsigned)d[0];
-	} else if (strcmp(key, "partition") == 0) {
+	} else if (k == K_PARTITION) {
 		if (pick(v, part, &s->partition))
 			BAD("partition '%s': want slab or cyclic", v);
-	} else if (strcmp(key, "exr-compression") == 0) {
+	} else if (k == K_EXR_COMPRESSION) {
 		if ((s->exr_compression = frameout_compression(v)) < 0)
 			BAD("exr-compression '%s': want none, rle, zips, zip or piz", v);
-	} else if (strcmp(key, "half") == 0) {
+	} else if (k == K_HALF) {
 		if (pick(v, onoff, &c))
 			BAD("half '%s': want on or off", v);
 		s->half = c;
@@ -182,16 +246,6 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 		BAD("unknown setting '%s'", key);
 	}
 #undef BAD
-	return 0;
-}
-
-int scene_is_render_option(const char *key)
-{
-	static const char *const keys[] = {"sampling", "samples", "classify", "mode",
-	                                   "light", "shading", "ert", "opacity-unit", "skip", NULL};
-	for (int i = 0; keys[i]; i++)
-		if (strcmp(key, keys[i]) == 0)
-			return 1;
 	return 0;
 }
 

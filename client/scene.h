@@ -5,6 +5,7 @@
 #ifndef ALIGNCTL_SCENE_H
 #define ALIGNCTL_SCENE_H
 
+#include <getopt.h>
 #include "align.h"
 
 typedef struct scene {
@@ -46,9 +47,20 @@ int scene_read(scene *s, const char *path);
 int scene_set(scene *s, const char *key, const char *value, const char *base,
               char *msg, size_t msglen);
 
-/* Is key one of the render options (sampling, samples, classify, mode,
- * light, shading, ert, skip), the settings that decide a layout's pads? */
-int scene_is_render_option(const char *key);
+/* The settings, one list (scene.c): each a scene file's key and render's
+ * option --KEY.  SCENE_RENDER: a render option (sampling, samples, ...),
+ * which decides a layout's pads (submit and align take these too);
+ * SCENE_SWITCH: on the command line a switch meaning "on" (--half). */
+enum { SCENE_RENDER = 1, SCENE_SWITCH = 2 };
+typedef struct scene_key {
+	const char *name;
+	unsigned flags;
+} scene_key;
+extern const scene_key scene_keys[]; /* up to a {NULL} name */
+/* Append the keys whose flags hold all of mask to t as getopt_long
+ * options (cli_opt_add's t, n and cap), key i with val base + i; the new
+ * count. */
+size_t scene_options(struct option *t, size_t n, size_t cap, unsigned mask, int base);
 /* The --stats line of frame i (view v, what ran, total seconds), the same
  * for render --local and --ring. */
 void scene_print_stats(FILE *f, unsigned long i, const align_view_angles *v,

@@ -41,41 +41,36 @@ const char *volsrc_type_name(int vtype)
 	return "?";
 }
 
-int volsrc_option(int argc, char **argv, int *i, const char **volume, const char **raw,
+enum { O_ORIENT = VOLSRC_OPT, O_VOLUME, O_RAW, O_PHANTOM, O_SIZE, O_MAX };
+
+const struct option volsrc_options[] = {
+	{"ignore-orientation", no_argument, NULL, O_ORIENT},
+	{"volume", required_argument, NULL, O_VOLUME}, {"raw", required_argument, NULL, O_RAW},
+	{"phantom", required_argument, NULL, O_PHANTOM}, {"size", required_argument, NULL, O_SIZE},
+	{"max-volume", required_argument, NULL, O_MAX}, {NULL, 0, NULL, 0},
+};
+
+int volsrc_option(int c, const char *v, const char **volume, const char **raw,
                   const char **phantom, size_t *size, unsigned *flags)
 {
-	const char *o = argv[*i];
-	if (strcmp(o, "--ignore-orientation") == 0) {
-		*flags |= ALIGN_IGNORE_ORIENTATION;
-		return 1;
-	}
-	const char **dst = strcmp(o, "--volume") == 0 ? volume : strcmp(o, "--raw") == 0 ? raw
-	                 : strcmp(o, "--phantom") == 0 ? phantom : NULL;
-	if (!dst && strcmp(o, "--size") != 0 && strcmp(o, "--max-volume") != 0)
-		return 0;
-	if (*i + 1 >= argc) {
-		cli_error("%s needs a value", o);
-		return -1;
-	}
-	const char *v = argv[++*i];
-	if (dst) {
-		*dst = v;
-		return 1;
-	}
-	if (o[2] == 'm') {
-		size_t m;
-		if (cli_parse_bytes(v, &m) || m == 0) {
-			cli_error("--max-volume: want bytes (K, M or G suffix), not '%s'", v);
-			return -1;
-		}
+	size_t m;
+	switch (c) {
+	case O_ORIENT: *flags |= ALIGN_IGNORE_ORIENTATION; return 1;
+	case O_VOLUME: *volume = v; return 1;
+	case O_RAW: *raw = v; return 1;
+	case O_PHANTOM: *phantom = v; return 1;
+	case O_MAX:
+		if (align__parse_bytes(v, &m) || m == 0)
+			return cli_usage(NULL, "--max-volume: want bytes (K, M or G suffix), not '%s'", v),
+			       -1;
 		volsrc_set_limit(m);
 		return 1;
+	case O_SIZE:
+		if (cli_parse_size(v, size) || *size == 0 || *size > 4096)
+			return cli_usage(NULL, "--size: want 1..4096, not '%s'", v), -1;
+		return 1;
+	default: return 0;
 	}
-	if (cli_parse_size(v, size) || *size == 0 || *size > 4096) {
-		cli_error("--size: want 1..4096, not '%s'", v);
-		return -1;
-	}
-	return 1;
 }
 
 align_volume *volsrc_read(const char *spec, unsigned flags)

@@ -7,6 +7,7 @@
 #ifndef ALIGNCTL_VOLSRC_H
 #define ALIGNCTL_VOLSRC_H
 
+#include <getopt.h>
 #include <stddef.h>
 #include "align.h"
 
@@ -26,11 +27,14 @@ typedef struct volsrc {
 	double spacing[3];        /* the volume's own (1 for raw and phantoms) */
 } volsrc;
 
-/* Parse the shared options at argv[*i] (--volume, --raw, --phantom,
- * --size, --ignore-orientation: ALIGN_IGNORE_ORIENTATION into *flags,
- * --max-volume); 1 if one was taken (and *i advanced), 0 if not ours, -1
- * on a bad value (message printed). */
-int volsrc_option(int argc, char **argv, int *i, const char **volume, const char **raw,
+/* The shared options (--volume, --raw, --phantom, --size,
+ * --ignore-orientation: ALIGN_IGNORE_ORIENTATION into *flags,
+ * --max-volume), getopt_long's, their vals from VOLSRC_OPT up. */
+#define VOLSRC_OPT 512
+extern const struct option volsrc_options[];
+/* Take option c (cli_opt_next's) of value v: 1 if it was one of these, 0
+ * if not, -1 on a bad value (usage error printed). */
+int volsrc_option(int c, const char *v, const char **volume, const char **raw,
                   const char **phantom, size_t *size, unsigned *flags);
 /* Open what the options name: --phantom KIND (any of align_phantom_kinds(),
  * or ramp) of --size N (default 64); --volume FILE with --raw

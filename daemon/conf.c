@@ -15,6 +15,7 @@
 #include <unistd.h>
 #include <zlib.h>
 #include "conf.h"
+#include "inputs.h"
 #include "log.h"
 
 static int failf(char *err, size_t len, const char *fmt, ...) LOG_PRINTF(3, 4);
@@ -29,61 +30,16 @@ static int failf(char *err, size_t len, const char *fmt, ...)
 
 int conf_parse_addr(const char *s, conf_addr *a, int allow_zero)
 {
-	const char *colon, *host = s;
-	size_t hlen;
-	if (*s == '[') {
-		const char *end = strchr(s, ']');
-		if (!end || end[1] != ':')
-			return -1;
-		host = s + 1;
-		hlen = (size_t)(end - host);
-		colon = end + 1;
-	} else {
-		colon = strrchr(s, ':');
-		if (!colon || strchr(s, ':') != colon)
-			return -1;
-		hlen = (size_t)(colon - s);
-	}
-	if (hlen == 0 || hlen > CONF_HOST_MAX)
+	if (align__parse_hostport(s, a->host, sizeof a->host, &a->port, allow_zero))
 		return -1;
-	char *end;
-	errno = 0;
-	unsigned long port = strtoul(colon + 1, &end, 10);
-	if (errno || *end || colon[1] < '0' || colon[1] > '9' || port > 65535 ||
-	    (port == 0 && !allow_zero))
-		return -1;
-	memcpy(a->host, host, hlen);
-	a->host[hlen] = '\0';
-	a->port = (unsigned)port;
 	snprintf(a->text, sizeof a->text, "%s", s);
-	return 0;
-}
-
-/* "64M" and friends. */
-static int parse_size(const char *s, size_t *out)
-{
-	char *end;
-	if (*s < '0' || *s > '9')
-		return -1;
-	errno = 0;
-	unsigned long long v = strtoull(s, &end, 10);
-	unsigned shift = 0;
-	switch (*end) {
-	case 'k': case 'K': shift = 10; end++; break;
-	case 'm': case 'M': shift = 20; end++; break;
-	case 'g': case 'G': shift = 30; end++; break;
-	default: break;
-	}
-	if (errno || *end || v > (SIZE_MAX >> shift))
-		return -1;
-	*out = (size_t)(v << shift);
 	return 0;
 }
 
 static int parse_uint(const char *s, unsigned max, unsigned *out)
 {
 	size_t v;
-	if (parse_size(s, &v) || v > max || strpbrk(s, "kKmMgG"))
+	if (align__parse_bytes(s, &v) || v > max || strpbrk(s, "kKmMgG"))
 		return -1;
 	*out = (unsigned)v;
 	return 0;
@@ -135,11 +91,11 @@ static int directive(conf *c, char *key, char *val, char *err, size_t elen,
 			return failf(err, elen, "%s: bad index '%s'", where, val);
 		c->index = (int)v;
 	} else if (strcmp(key, "max-message") == 0) {
-		if (parse_size(val, &c->max_message) || c->max_message < 4096 ||
+		if (align__parse_bytes(val, &c->max_message) || c->max_message < 4096 ||
 		    c->max_message > ((size_t)1 << 30))
 			return failf(err, elen, "%s: max-message must be 4K..1G", where);
 	} else if (strcmp(key, "max-volume") == 0) {
-		if (parse_size(val, &c->max_volume) || c->max_volume == 0)
+		if (align__parse_bytes(val, &c->max_volume) || c->max_volume == 0)
 			return failf(err, elen, "%s: bad size '%s'", where, val);
 	} else if (strcmp(key, "max-clients") == 0) {
 		if (parse_uint(val, 65535, &c->max_clients) || !c->max_clients)
@@ -157,10 +113,10 @@ static int directive(conf *c, char *key, char *val, char *err, size_t elen,
 		if (parse_uint(val, 600, &c->handshake_timeout) || !c->handshake_timeout)
 			return failf(err, elen, "%s: handshake-timeout must be 1..600 seconds", where);
 	} else if (strcmp(key, "max-frame-pixels") == 0) {
-		if (parse_size(val, &c->max_frame_pixels) || !c->max_frame_pixels)
+		if (align__parse_bytes(val, &c->max_frame_pixels) || !c->max_frame_pixels)
 			return failf(err, elen, "%s: bad max-frame-pixels '%s'", where, val);
 	} else if (strcmp(key, "client-queue") == 0) {
-		if (parse_size(val, &c->client_queue) || c->client_queue < 4096 ||
+		if (align__parse_bytes(val, &c->client_queue) || c->client_queue < 4096 ||
 		    c->client_queue > ((size_t)4 << 30))
 			return failf(err, elen, "%s: client-queue must be 4K..4G", where);
 	} else if (strcmp(key, "max-inflight") == 0) {
@@ -172,7 +128,7 @@ static int directive(conf *c, char *key, char *val, char *err, size_t elen,
 		strcpy(c->key_file, val);
 		c->key_line = no;
 	} else if (strcmp(key, "compress-threshold") == 0) {
-		if (parse_size(val, &c->compress_min))
+		if (align__parse_bytes(val, &c->compress_min))
 			return failf(err, elen, "%s: bad size '%s'", where, val);
 	} else if (strcmp(key, "log-level") == 0) {
 		if (strcmp(val, "warn") == 0)

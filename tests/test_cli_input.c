@@ -78,17 +78,40 @@ static void test_wxh(void **state)
 			fail_msg("'%s' taken as %zu x %zu", bad[i], w, h);
 }
 
+/* Addresses as ring files and alignd.conf give them: IPv6 in brackets. */
+static void test_hostport(void **state)
+{
+	(void)state;
+	char host[64];
+	unsigned port;
+	assert_int_equal(align__parse_hostport("node1:7070", host, sizeof host, &port, 0), 0);
+	assert_string_equal(host, "node1");
+	assert_int_equal(port, 7070);
+	assert_int_equal(align__parse_hostport("[::1]:80", host, sizeof host, &port, 0), 0);
+	assert_string_equal(host, "::1");
+	assert_int_equal(port, 80);
+	assert_int_equal(align__parse_hostport("127.0.0.1:0", host, sizeof host, &port, 1), 0);
+	assert_int_equal(port, 0);
+	static const char *const bad[] = {"", "node", ":80", "node:", "::1:80", "[::1]80",
+	                                  "[::1:80", "[]:80", "node:+80", "node:80x",
+	                                  "node:65536", "node:0", NULL};
+	for (int i = 0; bad[i]; i++)
+		if (align__parse_hostport(bad[i], host, sizeof host, &port, 0) == 0)
+			fail_msg("'%s' taken as %s port %u", bad[i], host, port);
+	assert_int_equal(align__parse_hostport("a-host-name-too-long:1", host, 8, &port, 0), -1);
+}
+
 static void test_bytes(void **state)
 {
 	(void)state;
 	size_t v;
-	assert_int_equal(cli_parse_bytes("4K", &v), 0);
+	assert_int_equal(align__parse_bytes("4K", &v), 0);
 	assert_int_equal(v, 4096);
-	assert_int_equal(cli_parse_bytes("2g", &v), 0);
+	assert_int_equal(align__parse_bytes("2g", &v), 0);
 	assert_true(v == (size_t)2 << 30);
 	static const char *const bad[] = {"", "4KB", "4 K", "-4K", "K", "4Kjunk", " 4", NULL};
 	for (int i = 0; bad[i]; i++)
-		if (cli_parse_bytes(bad[i], &v) == 0)
+		if (align__parse_bytes(bad[i], &v) == 0)
 			fail_msg("'%s' taken as %zu", bad[i], v);
 }
 
@@ -99,6 +122,7 @@ int main(void)
 		cmocka_unit_test(test_double),
 		cmocka_unit_test(test_reals),
 		cmocka_unit_test(test_wxh),
+		cmocka_unit_test(test_hostport),
 		cmocka_unit_test(test_bytes),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,0 +1,54 @@
+/*
+ * The command line's shape, the same for every command (cli.h): options
+ * by getopt_long, subcommands by one table.  Values are input.c's.
+ */
+#include <getopt.h>
+#include <string.h>
+#include "cli.h"
+
+int cli_opt_next(cli_getopt *g)
+{
+	if (!g->started) {
+		optind = 0; /* glibc: start a new scan (getopt(3)) */
+		opterr = 0; /* the messages below name the command */
+		g->started = 1;
+	}
+	g->index = -1;
+	int c = getopt_long(g->argc, g->argv, ":h", g->opts, &g->index);
+	g->arg = optarg;
+	if (c == '?')
+		return cli_usage(g->cmd, "%s: unknown option '%s'", g->what, g->argv[optind - 1]),
+		       CLI_OPT_BAD;
+	if (c == ':')
+		return cli_usage(g->cmd, "%s: %s needs a value", g->what, g->argv[optind - 1]),
+		       CLI_OPT_BAD;
+	if (c == -1 && optind < g->argc)
+		return cli_usage(g->cmd, "%s: unexpected argument '%s'", g->what, g->argv[optind]),
+		       CLI_OPT_BAD;
+	return c;
+}
+
+size_t cli_opt_add(struct option *t, size_t n, size_t cap, const struct option *more)
+{
+	for (; more->name && n + 1 < cap; more++)
+		t[n++] = *more;
+	memset(&t[n], 0, sizeof t[n]);
+	return n;
+}
+
+int cli_dispatch(const char *cmd, const char *kind, const cli_cmd *cmds, void (*usage)(FILE *),
+                 int argc, char **argv)
+{
+	if (argc < 2) {
+		usage(stderr);
+		return CLI_USAGE;
+	}
+	if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+		usage(stdout);
+		return CLI_OK;
+	}
+	for (; cmds->name; cmds++)
+		if (strcmp(argv[1], cmds->name) == 0)
+			return cmds->run(argc - 1, argv + 1);
+	return cli_usage(cmd, "%s%sunknown %s '%s'", cmd ? cmd : "", cmd ? ": " : "", kind, argv[1]);
+}
