@@ -174,8 +174,8 @@ void node__start_next(node *n)
 		n->org.deadline = node__now_ms(n) + 1000ull * n->pr.timeout;
 		if (n->org.kind != OP_SUBMIT)
 			hold(n, best, 0);
-		if (n->p > 1 && (!n->up[0] || !n->up[1])) {
-			unsigned peer = node__next(n, n->up[0] ? -1 : +1);
+		if (n->p > 1 && (!n->up[DIR_IDX(+1)] || !n->up[DIR_IDX(-1)])) {
+			unsigned peer = node__next(n, n->up[DIR_IDX(+1)] ? -1 : +1);
 			char t[ALIGN_WIRE_TEXT_MAX + 1];
 			snprintf(t, sizeof t, "ring incomplete: node %u: link to node %u (%s) is down%s%.150s",
 			         n->q, peer, node__addr(n, peer), n->fault[0] ? "; " : "", n->fault);

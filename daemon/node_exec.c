@@ -118,7 +118,7 @@ void node__exec_round(node *n, int from, const align_msg *m)
 {
 	/* The transport's receive buffer, when it can give it: no copy. */
 	void *block = n->io.take ? n->io.take(n->io.ctx) : NULL;
-	int rc = enqueue(n, from < 0 ? 0 : 1, m->id, m->u.round.step, m->u.round.round,
+	int rc = enqueue(n, DIR_IDX(from), m->id, m->u.round.step, m->u.round.round,
 	                 m->u.round.data, m->u.round.len, block);
 	if (rc) {
 		unsigned peer = node__next(n, from);
@@ -208,7 +208,7 @@ static int send_round(node *n)
 				free(b);
 				return rc;
 			}
-			if ((rc = enqueue(n, dir > 0 ? 0 : 1, e->seq, (uint32_t)e->step, e->round, b,
+			if ((rc = enqueue(n, DIR_IDX(-dir), e->seq, (uint32_t)e->step, e->round, b,
 			                  len, b)) != 0)
 				return rc;
 			continue;
@@ -287,7 +287,7 @@ void node__exec_advance(node *n)
 		const int32_t *d = align_plan_shifts(p, e->step);
 		size_t side = align_plan_side(p);
 		int wl = owed(d, side, e->round, +1), wr = owed(d, side, e->round, -1);
-		inmsg *L = wl ? head(n, 0) : NULL, *Rm = wr ? head(n, 1) : NULL;
+		inmsg *L = wl ? head(n, DIR_IDX(-1)) : NULL, *Rm = wr ? head(n, DIR_IDX(+1)) : NULL;
 		if ((wl && !L) || (wr && !Rm))
 			return; /* wait for the neighbours */
 		if ((L && (L->step != e->step || L->round != e->round)) ||
@@ -298,9 +298,9 @@ void node__exec_advance(node *n)
 		rc = align_slab_round_apply(n->s, p, e->step, e->round, L ? L->data : NULL,
 		                            L ? L->len : 0, Rm ? Rm->data : NULL, Rm ? Rm->len : 0);
 		if (L)
-			pop(n, 0);
+			pop(n, DIR_IDX(-1));
 		if (Rm)
-			pop(n, 1);
+			pop(n, DIR_IDX(+1));
 		if (rc)
 			goto fail;
 		e->deadline = node__now_ms(n) + 1000ull * n->pr.timeout;
@@ -316,7 +316,7 @@ void node__exec_advance(node *n)
 		continue;
 	fail:
 		if (rc == ALIGN_ECONN) {
-			unsigned peer = node__next(n, n->up[0] ? -1 : +1);
+			unsigned peer = node__next(n, n->up[DIR_IDX(+1)] ? -1 : +1);
 			node__fail(n, rc, 1, "node %u: round %u of step %zu: link to node %u (%s) "
 			           "is down", n->q, e->round, e->step, peer, node__addr(n, peer));
 			return;

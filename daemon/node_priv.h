@@ -118,6 +118,11 @@ typedef struct origin_op {
 	                            order, kept until its COMMIT is round */
 } origin_op;
 
+/* Every pair of per-direction slots (links, queues, counters) is indexed
+ * one way: dir +1 (the right neighbour) is [0], -1 (the left) is [1], as
+ * the wire's reports give sent right, then left. */
+#define DIR_IDX(dir) ((dir) > 0 ? 0 : 1)
+
 struct node {
 	node_params pr;
 	char name[ALIGN_WIRE_NAME_MAX + 1];
@@ -125,7 +130,7 @@ struct node {
 	const node_store *store; /* NULL: nothing is kept */
 	unsigned q, p;
 	uint64_t start_ms;
-	int up[2];          /* links: [0] right, [1] left */
+	int up[2];          /* the links, by DIR_IDX */
 	char fault[ALIGN_WIRE_TEXT_MAX + 1]; /* why the volume was dropped */
 	uint64_t pend_id;   /* prepared here, its commit not seen (node_store.c) */
 
@@ -144,7 +149,7 @@ struct node {
 
 	submit sub;
 	exec ex;
-	inmsg *in[2], **in_tail[2]; /* [0] from the left, [1] from the right */
+	inmsg *in[2], **in_tail[2]; /* by DIR_IDX of the side they came from */
 	size_t in_bytes;
 	/* An ALIGN report that reached this node before its plan finished. */
 	struct { int active; align_msg m; unsigned char *records; } deferred;
@@ -163,10 +168,8 @@ struct node {
 	client *clients;
 
 	/* Counters. */
-	uint64_t sent[2], wire[2], op_sent[2], op_rounds, op_messages;
+	uint64_t sent[2], wire[2], op_sent[2], op_rounds, op_messages; /* by DIR_IDX */
 };
-
-#define DIR_IDX(dir) ((dir) > 0 ? 0 : 1)
 
 /* node.c */
 void node__log(const node *n, int level, const char *fmt, ...) NODE_PRINTF(3, 4);

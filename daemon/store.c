@@ -33,33 +33,12 @@
 #include <string.h>
 #include <unistd.h>
 #include <zlib.h>
+#include "byteorder.h"
 #include "log.h"
 #include "store.h"
 
 #define STATE 96
 static const char magic[8] = {'A', 'L', 'N', 'V', 'O', 'L', '1', '\n'};
-
-static void put32(unsigned char *p, uint32_t v)
-{
-	for (int i = 0; i < 4; i++)
-		p[i] = (unsigned char)(v >> (24 - 8 * i));
-}
-
-static uint32_t get32(const unsigned char *p)
-{
-	return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
-}
-
-static void put64(unsigned char *p, uint64_t v)
-{
-	put32(p, (uint32_t)(v >> 32));
-	put32(p + 4, (uint32_t)v);
-}
-
-static uint64_t get64(const unsigned char *p)
-{
-	return (uint64_t)get32(p) << 32 | get32(p + 4);
-}
 
 static void path(const store *n, const char *name, char *buf, size_t len)
 {
@@ -115,24 +94,24 @@ static int write_state(const store *n, const char *vp, const align_layout *l,
 	unsigned char h[STATE] = {0};
 	char tmp[1110];
 	memcpy(h, magic, 8);
-	put32(h + 8, n->q);
-	put32(h + 12, n->p);
-	put32(h + 16, n->ring_id);
-	put32(h + 20, sc[0]);
-	put64(h + 24, id);
+	be32_put(h + 8, n->q);
+	be32_put(h + 12, n->p);
+	be32_put(h + 16, n->ring_id);
+	be32_put(h + 20, sc[0]);
+	be64_put(h + 24, id);
 	const uint32_t u[7] = {(uint32_t)d->nx, (uint32_t)d->ny, (uint32_t)d->nz,
 	                       (uint32_t)d->voxel_bytes, (uint32_t)info->type,
 	                       (uint32_t)d->partition, d->pad};
 	for (int i = 0; i < 7; i++)
-		put32(h + 32 + 4 * i, u[i]);
+		be32_put(h + 32 + 4 * i, u[i]);
 	const double sp3[3] = {info->sx, info->sy, info->sz};
 	for (int i = 0; i < 3; i++) {
 		uint64_t v;
 		memcpy(&v, &sp3[i], sizeof v);
-		put64(h + 64 + 8 * i, v);
+		be64_put(h + 64 + 8 * i, v);
 	}
-	put32(h + 88, sc[1]);
-	put32(h + 92, crc(h, 92));
+	be32_put(h + 88, sc[1]);
+	be32_put(h + 92, crc(h, 92));
 	snprintf(tmp, sizeof tmp, "%s.tmp", vp);
 	FILE *f = fopen(tmp, "wb");
 	int ok = f && fwrite(h, 1, STATE, f) == STATE && fflush(f) == 0 && fsync(fileno(f)) == 0;
@@ -228,33 +207,33 @@ static int read_state(store *n, const char *vp, align_layout_desc *d, align_volu
 		snprintf(why, len, "%.150s: %zu bytes, want %d", vp, got, STATE);
 		return got < STATE ? ALIGN_ETRUNCATED : ALIGN_EFORMAT;
 	}
-	if (get32(h + 92) != crc(h, 92)) {
+	if (be32_get(h + 92) != crc(h, 92)) {
 		snprintf(why, len, "%.150s: checksum mismatch (corrupt)", vp);
 		return ALIGN_ECHECKSUM;
 	}
-	*id = get64(h + 24);
-	if (get32(h + 8) != n->q || get32(h + 12) != n->p || get32(h + 16) != n->ring_id) {
+	*id = be64_get(h + 24);
+	if (be32_get(h + 8) != n->q || be32_get(h + 12) != n->p || be32_get(h + 16) != n->ring_id) {
 		snprintf(why, len, "%.150s: saved by node %u of another ring of %u nodes", vp,
-		         get32(h + 8), get32(h + 12));
+		         be32_get(h + 8), be32_get(h + 12));
 		return ALIGN_EMISMATCH;
 	}
-	d->nx = get32(h + 32);
-	d->ny = get32(h + 36);
-	d->nz = get32(h + 40);
-	d->voxel_bytes = get32(h + 44);
+	d->nx = be32_get(h + 32);
+	d->ny = be32_get(h + 36);
+	d->nz = be32_get(h + 40);
+	d->voxel_bytes = be32_get(h + 44);
 	d->nodes = n->p;
-	d->partition = (int)get32(h + 52);
-	d->pad = get32(h + 56);
+	d->partition = (int)be32_get(h + 52);
+	d->pad = be32_get(h + 56);
 	double sp3[3];
 	for (int i = 0; i < 3; i++) {
-		uint64_t v = get64(h + 64 + 8 * i);
+		uint64_t v = be64_get(h + 64 + 8 * i);
 		memcpy(&sp3[i], &v, sizeof v);
 	}
 	*info = (align_volume){.nx = d->nx, .ny = d->ny, .nz = d->nz,
-	                         .type = (int)get32(h + 48),
+	                         .type = (int)be32_get(h + 48),
 	                         .sx = sp3[0], .sy = sp3[1], .sz = sp3[2]};
-	slab[0] = get32(h + 20);
-	slab[1] = get32(h + 88);
+	slab[0] = be32_get(h + 20);
+	slab[1] = be32_get(h + 88);
 	return 0;
 }
 

@@ -17,37 +17,10 @@
 #include <unistd.h>
 #include <zlib.h>
 #include "internal.h"
+#include "proto/byteorder.h"
 
 #define HDR 80
 static const char magic[8] = {'A', 'L', 'N', 'S', 'L', 'A', 'B', '\n'};
-
-static void put32(unsigned char *p, uint32_t v)
-{
-	for (int i = 0; i < 4; i++)
-		p[i] = (unsigned char)(v >> (8 * i));
-}
-
-static void put64(unsigned char *p, uint64_t v)
-{
-	for (int i = 0; i < 8; i++)
-		p[i] = (unsigned char)(v >> (8 * i));
-}
-
-static uint32_t get32(const unsigned char *p)
-{
-	uint32_t v = 0;
-	for (int i = 3; i >= 0; i--)
-		v = v << 8 | p[i];
-	return v;
-}
-
-static uint64_t get64(const unsigned char *p)
-{
-	uint64_t v = 0;
-	for (int i = 7; i >= 0; i--)
-		v = v << 8 | p[i];
-	return v;
-}
 
 /* CRC-32 of any length (zlib takes uInt at a time). */
 static uint32_t crc(const unsigned char *p, size_t n)
@@ -66,18 +39,18 @@ static void header(const align_slab *s, size_t len, uint32_t dcrc, unsigned char
 	const align_layout_desc *d = align_layout_desc_of(align_slab_layout(s));
 	memset(h, 0, HDR);
 	memcpy(h, magic, 8);
-	put32(h + 8, 1);
-	put32(h + 12, align_slab_node(s));
-	put64(h + 16, d->nx);
-	put64(h + 24, d->ny);
-	put64(h + 32, d->nz);
-	put64(h + 40, d->voxel_bytes);
-	put32(h + 48, d->nodes);
-	put32(h + 52, (uint32_t)d->partition);
-	put32(h + 56, d->pad);
-	put64(h + 64, len);
-	put32(h + 72, dcrc);
-	put32(h + 76, crc(h, 76));
+	le32_put(h + 8, 1);
+	le32_put(h + 12, align_slab_node(s));
+	le64_put(h + 16, d->nx);
+	le64_put(h + 24, d->ny);
+	le64_put(h + 32, d->nz);
+	le64_put(h + 40, d->voxel_bytes);
+	le32_put(h + 48, d->nodes);
+	le32_put(h + 52, (uint32_t)d->partition);
+	le32_put(h + 56, d->pad);
+	le64_put(h + 64, len);
+	le32_put(h + 72, dcrc);
+	le32_put(h + 76, crc(h, 76));
 }
 
 int align_slab_save(const align_slab *s, const char *path, align_error *err)
@@ -130,17 +103,17 @@ int align_slab_restore(align_slab *s, const char *path, align_error *err)
 		rc = align__fail(err, ALIGN_EFORMAT, "%s: not a slab file", path);
 	} else if (got < HDR) {
 		rc = align__fail(err, ALIGN_ETRUNCATED, "%s: header ends after %zu bytes", path, got);
-	} else if (get32(h + 76) != crc(h, 76)) {
+	} else if (le32_get(h + 76) != crc(h, 76)) {
 		rc = align__fail(err, ALIGN_ECHECKSUM, "%s: header checksum mismatch", path);
-	} else if (get32(h + 8) != 1) {
+	} else if (le32_get(h + 8) != 1) {
 		rc = align__fail(err, ALIGN_EUNSUPPORTED, "%s: slab file version %u", path,
-		                 (unsigned)get32(h + 8));
+		                 (unsigned)le32_get(h + 8));
 	} else if (memcmp(h + 12, want + 12, 60)) {
 		rc = align__fail(err, ALIGN_EMISMATCH,
 		                 "%s: slab of node %u of a %llux%llux%llu volume on %u nodes, "
-		                 "not this node's (%u)", path, (unsigned)get32(h + 12),
-		                 (unsigned long long)get64(h + 16), (unsigned long long)get64(h + 24),
-		                 (unsigned long long)get64(h + 32), (unsigned)get32(h + 48),
+		                 "not this node's (%u)", path, (unsigned)le32_get(h + 12),
+		                 (unsigned long long)le64_get(h + 16), (unsigned long long)le64_get(h + 24),
+		                 (unsigned long long)le64_get(h + 32), (unsigned)le32_get(h + 48),
 		                 align_slab_node(s));
 	}
 	unsigned char *buf = rc ? NULL : malloc(len ? len : 1);
@@ -153,7 +126,7 @@ int align_slab_restore(align_slab *s, const char *path, align_error *err)
 			rc = align__fail(err, ALIGN_ETRUNCATED, "%s: %zu of %zu data bytes", path, n, len);
 		else if (extra)
 			rc = align__fail(err, ALIGN_EFORMAT, "%s: data past the slab", path);
-		else if (crc(buf, len) != get32(h + 72))
+		else if (crc(buf, len) != le32_get(h + 72))
 			rc = align__fail(err, ALIGN_ECHECKSUM, "%s: data checksum mismatch", path);
 	}
 	fclose(f);

@@ -110,7 +110,7 @@ static uint32_t header_check(const unsigned char *h, uint64_t sum)
 	unsigned char t[ALIGN_WIRE_HEADER + 8];
 	memcpy(t, h, ALIGN_WIRE_HEADER);
 	memset(t + 16, 0, 4);
-	put64(t + ALIGN_WIRE_HEADER, sum);
+	be64_put(t + ALIGN_WIRE_HEADER, sum);
 	return (uint32_t)crc32(0L, t, sizeof t);
 }
 
@@ -121,7 +121,7 @@ void align_wire_seal(unsigned char *msg, size_t len)
 	align__sum s;
 	align__sum_init(&s);
 	align__sum_add(&s, msg + ALIGN_WIRE_HEADER, len - ALIGN_WIRE_HEADER);
-	put32(msg + 16, header_check(msg, align__sum_end(&s)));
+	be32_put(msg + 16, header_check(msg, align__sum_end(&s)));
 }
 
 /* ------------------------------------------------------------------------
@@ -130,14 +130,14 @@ void align_wire_seal(unsigned char *msg, size_t len)
 static void put_header(unsigned char *h, unsigned type, unsigned flags, uint32_t id,
                        size_t len)
 {
-	put32(h, ALIGN_WIRE_MAGIC);
+	be32_put(h, ALIGN_WIRE_MAGIC);
 	h[4] = ALIGN_WIRE_VERSION;
 	h[5] = (unsigned char)type;
 	h[6] = (unsigned char)(flags >> 8);
 	h[7] = (unsigned char)flags;
-	put32(h + 8, id);
-	put32(h + 12, (uint32_t)len);
-	put32(h + 16, 0); /* sealed once the payload is in */
+	be32_put(h + 8, id);
+	be32_put(h + 12, (uint32_t)len);
+	be32_put(h + 16, 0); /* sealed once the payload is in */
 }
 
 /* Does a sample from the middle of p deflate to less than 7/8?  A big
@@ -175,7 +175,7 @@ static void try_deflate(unsigned char **buf, size_t *len)
 		free(z);
 		return;
 	}
-	put32(z + ALIGN_WIRE_HEADER, (uint32_t)*len);
+	be32_put(z + ALIGN_WIRE_HEADER, (uint32_t)*len);
 	free(*buf);
 	*buf = z;
 	*len = zlen + 4;
@@ -314,7 +314,7 @@ static int fail(align_wire_decoder *d, int code, const char *fmt, ...)
 static int check_header(align_wire_decoder *d)
 {
 	const unsigned char *h = d->hdr;
-	uint32_t magic = get32(h);
+	uint32_t magic = be32_get(h);
 	if (magic != ALIGN_WIRE_MAGIC)
 		return fail(d, ALIGN_EPROTO, "bad magic 0x%08lx (want 0x%08lx)",
 		            (unsigned long)magic, (unsigned long)ALIGN_WIRE_MAGIC);
@@ -324,7 +324,7 @@ static int check_header(align_wire_decoder *d)
 	unsigned flags = (unsigned)h[6] << 8 | h[7];
 	if (flags & ~ALIGN_WIRE_F_DEFLATE)
 		return fail(d, ALIGN_EUNSUPPORTED, "unknown flags 0x%04lx", (unsigned long)flags);
-	size_t len = get32(h + 12);
+	size_t len = be32_get(h + 12);
 	/* A deflated payload carries 4 more bytes and must be smaller than
 	 * what it inflates to, so the same limit bounds both. */
 	if (len > d->max)
@@ -342,18 +342,18 @@ static int check_header(align_wire_decoder *d)
 static int complete(align_wire_decoder *d, align_wire_frame *f)
 {
 	const unsigned char *h = d->hdr;
-	uint32_t want = get32(h + 16), check = header_check(h, align__sum_end(&d->sum));
+	uint32_t want = be32_get(h + 16), check = header_check(h, align__sum_end(&d->sum));
 	if (check != want)
 		return fail(d, ALIGN_ECHECKSUM, "checksum 0x%08lx, header says 0x%08lx",
 		            (unsigned long)check, (unsigned long)want);
 	f->type = h[5];
 	f->flags = (unsigned)h[6] << 8 | h[7];
-	f->id = get32(h + 8);
+	f->id = be32_get(h + 8);
 	f->wire_len = ALIGN_WIRE_HEADER + d->need;
 	f->payload = d->buf;
 	f->len = d->need;
 	if (f->flags & ALIGN_WIRE_F_DEFLATE) {
-		size_t raw = get32(d->buf);
+		size_t raw = be32_get(d->buf);
 		if (raw > d->max)
 			return fail(d, ALIGN_ELIMIT, "inflated payload of %lu bytes exceeds %lu",
 			            (unsigned long)raw, (unsigned long)d->max);
@@ -403,10 +403,10 @@ int align_wire_feed(align_wire_decoder *d, const void *data, size_t len, size_t 
 		d->hlen += n;
 		off += n;
 		/* Reject a bad magic as soon as its four bytes are in. */
-		if (d->hlen >= 4 && d->hlen - n < 4 && get32(d->hdr) != ALIGN_WIRE_MAGIC) {
+		if (d->hlen >= 4 && d->hlen - n < 4 && be32_get(d->hdr) != ALIGN_WIRE_MAGIC) {
 			*used = off;
 			return fail(d, ALIGN_EPROTO, "bad magic 0x%08lx (want 0x%08lx)",
-			            (unsigned long)get32(d->hdr),
+			            (unsigned long)be32_get(d->hdr),
 			            (unsigned long)ALIGN_WIRE_MAGIC);
 		}
 		if (d->hlen < ALIGN_WIRE_HEADER) {

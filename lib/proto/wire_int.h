@@ -3,50 +3,9 @@
 #define ALIGN_WIRE_INT_H
 
 #include <string.h>
+#include "byteorder.h"
 #include "internal.h"
 #include "wire.h"
-
-/* ------------------------------------------------------------------------
- * Big-endian fields
- */
-static inline void put32(unsigned char *p, uint32_t v)
-{
-	p[0] = (unsigned char)(v >> 24);
-	p[1] = (unsigned char)(v >> 16);
-	p[2] = (unsigned char)(v >> 8);
-	p[3] = (unsigned char)v;
-}
-
-static inline uint32_t get32(const unsigned char *p)
-{
-	return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
-}
-
-static inline void put64(unsigned char *p, uint64_t v)
-{
-	put32(p, (uint32_t)(v >> 32));
-	put32(p + 4, (uint32_t)v);
-}
-
-static inline uint64_t get64(const unsigned char *p)
-{
-	return (uint64_t)get32(p) << 32 | get32(p + 4);
-}
-
-static inline void putd(unsigned char *p, double d)
-{
-	uint64_t v;
-	memcpy(&v, &d, sizeof v);
-	put64(p, v);
-}
-
-static inline double getd(const unsigned char *p)
-{
-	uint64_t v = get64(p);
-	double d;
-	memcpy(&d, &v, sizeof d);
-	return d;
-}
 
 /* wire.c: the payload sum (see there), fed in pieces of any size. */
 #define SUM_LANES 8

@@ -28,59 +28,59 @@ const char *align_msg_name(unsigned type)
  */
 void align_wire_record_put(unsigned char *p, const align_node_report *r)
 {
-	put32(p, r->index);
-	put32(p + 4, r->nodes);
-	put32(p + 8, r->flags);
-	put32(p + 12, (uint32_t)r->code);
-	put32(p + 16, (uint32_t)r->sector);
-	put32(p + 20, r->crc);
-	putd(p + 24, r->yaw);
-	put64(p + 32, r->uptime_ms);
-	put32(p + 40, r->nx);
-	put32(p + 44, r->ny);
-	put32(p + 48, r->nz);
-	put32(p + 52, r->owned_first);
-	put32(p + 56, r->owned);
-	put32(p + 60, r->held);
-	put64(p + 64, r->sent[0]);
-	put64(p + 72, r->sent[1]);
-	put64(p + 80, r->op_sent[0]);
-	put64(p + 88, r->op_sent[1]);
-	put64(p + 96, r->op_rounds);
-	put64(p + 104, r->op_messages);
-	put64(p + 112, r->wire[0]);
-	put64(p + 120, r->wire[1]);
-	put64(p + 128, r->volume);
-	put32(p + 136, (uint32_t)r->store);
-	put32(p + 140, 0);
+	be32_put(p, r->index);
+	be32_put(p + 4, r->nodes);
+	be32_put(p + 8, r->flags);
+	be32_put(p + 12, (uint32_t)r->code);
+	be32_put(p + 16, (uint32_t)r->sector);
+	be32_put(p + 20, r->crc);
+	bed_put(p + 24, r->yaw);
+	be64_put(p + 32, r->uptime_ms);
+	be32_put(p + 40, r->nx);
+	be32_put(p + 44, r->ny);
+	be32_put(p + 48, r->nz);
+	be32_put(p + 52, r->owned_first);
+	be32_put(p + 56, r->owned);
+	be32_put(p + 60, r->held);
+	be64_put(p + 64, r->sent[0]);
+	be64_put(p + 72, r->sent[1]);
+	be64_put(p + 80, r->op_sent[0]);
+	be64_put(p + 88, r->op_sent[1]);
+	be64_put(p + 96, r->op_rounds);
+	be64_put(p + 104, r->op_messages);
+	be64_put(p + 112, r->wire[0]);
+	be64_put(p + 120, r->wire[1]);
+	be64_put(p + 128, r->volume);
+	be32_put(p + 136, (uint32_t)r->store);
+	be32_put(p + 140, 0);
 }
 
 void align_wire_record_get(const unsigned char *p, align_node_report *r)
 {
-	r->index = get32(p);
-	r->nodes = get32(p + 4);
-	r->flags = get32(p + 8);
-	r->code = (int32_t)get32(p + 12);
-	r->sector = (int32_t)get32(p + 16);
-	r->crc = get32(p + 20);
-	r->yaw = getd(p + 24);
-	r->uptime_ms = get64(p + 32);
-	r->nx = get32(p + 40);
-	r->ny = get32(p + 44);
-	r->nz = get32(p + 48);
-	r->owned_first = get32(p + 52);
-	r->owned = get32(p + 56);
-	r->held = get32(p + 60);
-	r->sent[0] = get64(p + 64);
-	r->sent[1] = get64(p + 72);
-	r->op_sent[0] = get64(p + 80);
-	r->op_sent[1] = get64(p + 88);
-	r->op_rounds = get64(p + 96);
-	r->op_messages = get64(p + 104);
-	r->wire[0] = get64(p + 112);
-	r->wire[1] = get64(p + 120);
-	r->volume = get64(p + 128);
-	r->store = (int32_t)get32(p + 136);
+	r->index = be32_get(p);
+	r->nodes = be32_get(p + 4);
+	r->flags = be32_get(p + 8);
+	r->code = (int32_t)be32_get(p + 12);
+	r->sector = (int32_t)be32_get(p + 16);
+	r->crc = be32_get(p + 20);
+	r->yaw = bed_get(p + 24);
+	r->uptime_ms = be64_get(p + 32);
+	r->nx = be32_get(p + 40);
+	r->ny = be32_get(p + 44);
+	r->nz = be32_get(p + 48);
+	r->owned_first = be32_get(p + 52);
+	r->owned = be32_get(p + 56);
+	r->held = be32_get(p + 60);
+	r->sent[0] = be64_get(p + 64);
+	r->sent[1] = be64_get(p + 72);
+	r->op_sent[0] = be64_get(p + 80);
+	r->op_sent[1] = be64_get(p + 88);
+	r->op_rounds = be64_get(p + 96);
+	r->op_messages = be64_get(p + 104);
+	r->wire[0] = be64_get(p + 112);
+	r->wire[1] = be64_get(p + 120);
+	r->volume = be64_get(p + 128);
+	r->store = (int32_t)be32_get(p + 136);
 }
 
 /* ------------------------------------------------------------------------
@@ -93,10 +93,10 @@ int align__wire_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 	*blen = 0;
 	switch (m->type) {
 	case ALIGN_MSG_HELLO:
-		put32(f, m->u.hello.role);
-		put32(f + 4, m->u.hello.index);
-		put32(f + 8, m->u.hello.nodes);
-		put32(f + 12, m->u.hello.ring);
+		be32_put(f, m->u.hello.role);
+		be32_put(f + 4, m->u.hello.index);
+		be32_put(f + 8, m->u.hello.nodes);
+		be32_put(f + 12, m->u.hello.ring);
 		*flen = 16;
 		*bulk = m->u.hello.name;
 		*blen = strnlen(m->u.hello.name, sizeof m->u.hello.name);
@@ -105,76 +105,76 @@ int align__wire_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 		*flen = 0;
 		return 0;
 	case ALIGN_MSG_ERROR:
-		put32(f, (uint32_t)m->u.error.code);
-		put32(f + 4, m->u.error.node);
-		put32(f + 8, m->u.error.origin);
-		put64(f + 12, m->u.error.volume);
+		be32_put(f, (uint32_t)m->u.error.code);
+		be32_put(f + 4, m->u.error.node);
+		be32_put(f + 8, m->u.error.origin);
+		be64_put(f + 12, m->u.error.volume);
 		*flen = 20;
 		*bulk = m->u.error.text;
 		*blen = strnlen(m->u.error.text, sizeof m->u.error.text);
 		return *blen <= ALIGN_WIRE_TEXT_MAX ? 0 : ALIGN_EINVAL;
 	case ALIGN_MSG_SUBMIT_BEGIN:
-		put32(f, m->u.submit.nx);
-		put32(f + 4, m->u.submit.ny);
-		put32(f + 8, m->u.submit.nz);
-		put32(f + 12, m->u.submit.voxel_bytes);
-		put32(f + 16, m->u.submit.vtype);
-		put32(f + 20, m->u.submit.partition);
-		put32(f + 24, m->u.submit.pad);
-		put32(f + 28, m->u.submit.origin);
+		be32_put(f, m->u.submit.nx);
+		be32_put(f + 4, m->u.submit.ny);
+		be32_put(f + 8, m->u.submit.nz);
+		be32_put(f + 12, m->u.submit.voxel_bytes);
+		be32_put(f + 16, m->u.submit.vtype);
+		be32_put(f + 20, m->u.submit.partition);
+		be32_put(f + 24, m->u.submit.pad);
+		be32_put(f + 28, m->u.submit.origin);
 		for (int i = 0; i < 3; i++)
-			putd(f + 32 + 8 * i, m->u.submit.spacing[i]);
-		put64(f + 56, m->u.submit.volume);
+			bed_put(f + 32 + 8 * i, m->u.submit.spacing[i]);
+		be64_put(f + 56, m->u.submit.volume);
 		*flen = 64;
 		return 0;
 	case ALIGN_MSG_SLICE:
-		put32(f, m->u.slice.x);
+		be32_put(f, m->u.slice.x);
 		*flen = 4;
 		*bulk = m->u.slice.data;
 		*blen = m->u.slice.len;
 		return *blen && !*bulk ? ALIGN_EINVAL : 0;
 	case ALIGN_MSG_SUBMIT_END:
-		put32(f, m->u.end.slices);
-		put32(f + 4, m->u.end.flags);
-		put32(f + 8, m->u.end.origin);
+		be32_put(f, m->u.end.slices);
+		be32_put(f + 4, m->u.end.flags);
+		be32_put(f + 8, m->u.end.origin);
 		*flen = 12;
 		return 0;
 	case ALIGN_MSG_ALIGN:
-		putd(f, m->u.align.yaw);
-		put32(f + 8, m->u.align.flags);
-		put32(f + 12, m->u.align.origin);
-		put64(f + 16, m->u.align.volume);
+		bed_put(f, m->u.align.yaw);
+		be32_put(f + 8, m->u.align.flags);
+		be32_put(f + 12, m->u.align.origin);
+		be64_put(f + 16, m->u.align.volume);
 		*flen = 24;
 		return 0;
 	case ALIGN_MSG_ROUND:
-		put32(f, m->u.round.step);
-		put32(f + 4, m->u.round.round);
-		put32(f + 8, (uint32_t)m->u.round.dir);
+		be32_put(f, m->u.round.step);
+		be32_put(f + 4, m->u.round.round);
+		be32_put(f + 8, (uint32_t)m->u.round.dir);
 		*flen = 12;
 		*bulk = m->u.round.data;
 		*blen = m->u.round.len;
 		return *blen && !*bulk ? ALIGN_EINVAL : 0;
 	case ALIGN_MSG_STATUS:
-		put32(f, m->u.status.flags);
-		put32(f + 4, m->u.status.origin);
+		be32_put(f, m->u.status.flags);
+		be32_put(f + 4, m->u.status.origin);
 		*flen = 8;
 		return 0;
 	case ALIGN_MSG_REPORT:
-		put32(f, m->u.report.op);
-		put32(f + 4, m->u.report.origin);
-		put32(f + 8, m->u.report.count);
-		put32(f + 12, (uint32_t)m->u.report.code);
+		be32_put(f, m->u.report.op);
+		be32_put(f + 4, m->u.report.origin);
+		be32_put(f + 8, m->u.report.count);
+		be32_put(f + 12, (uint32_t)m->u.report.code);
 		*flen = 16;
 		*bulk = m->u.report.records;
 		*blen = (size_t)m->u.report.count * ALIGN_WIRE_RECORD;
 		return *blen && !*bulk ? ALIGN_EINVAL : 0;
 	case ALIGN_MSG_LOCK:
-		put32(f, m->u.lock.op);
-		put32(f + 4, m->u.lock.origin);
+		be32_put(f, m->u.lock.op);
+		be32_put(f + 4, m->u.lock.origin);
 		*flen = 8;
 		return 0;
 	case ALIGN_MSG_AUTH:
-		put32(f, m->u.auth.op);
+		be32_put(f, m->u.auth.op);
 		memcpy(f + 4, m->u.auth.data, ALIGN_AUTH_BYTES);
 		*flen = 4 + ALIGN_AUTH_BYTES;
 		return 0;
@@ -230,10 +230,10 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 	case ALIGN_MSG_HELLO:
 		if (f->len < 16 || f->len > 16 + ALIGN_WIRE_NAME_MAX)
 			return bad(err, f, "length out of range");
-		m->u.hello.role = get32(p);
-		m->u.hello.index = get32(p + 4);
-		m->u.hello.nodes = get32(p + 8);
-		m->u.hello.ring = get32(p + 12);
+		m->u.hello.role = be32_get(p);
+		m->u.hello.index = be32_get(p + 4);
+		m->u.hello.nodes = be32_get(p + 8);
+		m->u.hello.ring = be32_get(p + 12);
 		if (m->u.hello.role > ALIGN_ROLE_NODE)
 			return bad(err, f, "unknown role");
 		if (!text_ok(p + 16, f->len - 16))
@@ -245,10 +245,10 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 	case ALIGN_MSG_ERROR:
 		if (f->len < 20 || f->len > 20 + ALIGN_WIRE_TEXT_MAX)
 			return bad(err, f, "length out of range");
-		m->u.error.code = (int32_t)get32(p);
-		m->u.error.node = get32(p + 4);
-		m->u.error.origin = get32(p + 8);
-		m->u.error.volume = get64(p + 12);
+		m->u.error.code = (int32_t)be32_get(p);
+		m->u.error.node = be32_get(p + 4);
+		m->u.error.origin = be32_get(p + 8);
+		m->u.error.volume = be64_get(p + 12);
 		if (m->u.error.code >= 0)
 			return bad(err, f, "error code is not negative");
 		if (!text_ok(p + 20, f->len - 20))
@@ -262,13 +262,13 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		                 &m->u.submit.voxel_bytes, &m->u.submit.vtype,
 		                 &m->u.submit.partition, &m->u.submit.pad, &m->u.submit.origin};
 		for (int i = 0; i < 8; i++)
-			*v[i] = get32(p + 4 * i);
+			*v[i] = be32_get(p + 4 * i);
 		for (int i = 0; i < 3; i++) {
-			m->u.submit.spacing[i] = getd(p + 32 + 8 * i);
+			m->u.submit.spacing[i] = bed_get(p + 32 + 8 * i);
 			if (!isfinite(m->u.submit.spacing[i]) || m->u.submit.spacing[i] <= 0)
 				return bad(err, f, "spacing is not a positive number");
 		}
-		m->u.submit.volume = get64(p + 56);
+		m->u.submit.volume = be64_get(p + 56);
 		uint32_t vb = m->u.submit.voxel_bytes;
 		if (!m->u.submit.nx || !m->u.submit.ny || !m->u.submit.nz)
 			return bad(err, f, "a dimension is zero");
@@ -281,25 +281,25 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 	case ALIGN_MSG_SLICE:
 		if (f->len < 4)
 			return bad(err, f, "shorter than its header");
-		m->u.slice.x = get32(p);
+		m->u.slice.x = be32_get(p);
 		m->u.slice.data = p + 4;
 		m->u.slice.len = f->len - 4;
 		return 0;
 	case ALIGN_MSG_SUBMIT_END:
 		if ((rc = want_len(f, 12, err)) != 0)
 			return rc;
-		m->u.end.slices = get32(p);
-		m->u.end.flags = get32(p + 4);
-		m->u.end.origin = get32(p + 8);
+		m->u.end.slices = be32_get(p);
+		m->u.end.flags = be32_get(p + 4);
+		m->u.end.origin = be32_get(p + 8);
 		return m->u.end.flags != 0 && m->u.end.flags != ALIGN_WIRE_ABORT &&
 		       m->u.end.flags != ALIGN_WIRE_COMMIT ? bad(err, f, "unknown flags") : 0;
 	case ALIGN_MSG_ALIGN:
 		if ((rc = want_len(f, 24, err)) != 0)
 			return rc;
-		m->u.align.yaw = getd(p);
-		m->u.align.flags = get32(p + 8);
-		m->u.align.origin = get32(p + 12);
-		m->u.align.volume = get64(p + 16);
+		m->u.align.yaw = bed_get(p);
+		m->u.align.flags = be32_get(p + 8);
+		m->u.align.origin = be32_get(p + 12);
+		m->u.align.volume = be64_get(p + 16);
 		if (!isfinite(m->u.align.yaw))
 			return align__fail(err, ALIGN_EANGLE, "ALIGN message: yaw is not finite");
 		if (m->u.align.flags & ~(ALIGN_TO_ALT | ALIGN_WIRE_WANT_CRC))
@@ -308,9 +308,9 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 	case ALIGN_MSG_ROUND:
 		if (f->len < 12)
 			return bad(err, f, "shorter than its header");
-		m->u.round.step = get32(p);
-		m->u.round.round = get32(p + 4);
-		m->u.round.dir = (int32_t)get32(p + 8);
+		m->u.round.step = be32_get(p);
+		m->u.round.round = be32_get(p + 4);
+		m->u.round.dir = (int32_t)be32_get(p + 8);
 		if (m->u.round.dir != 1 && m->u.round.dir != -1)
 			return bad(err, f, "direction is not +1 or -1");
 		if (m->u.round.round == 0)
@@ -321,16 +321,16 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 	case ALIGN_MSG_STATUS:
 		if ((rc = want_len(f, 8, err)) != 0)
 			return rc;
-		m->u.status.flags = get32(p);
-		m->u.status.origin = get32(p + 4);
+		m->u.status.flags = be32_get(p);
+		m->u.status.origin = be32_get(p + 4);
 		return m->u.status.flags & ~ALIGN_WIRE_WANT_CRC ? bad(err, f, "unknown flags") : 0;
 	case ALIGN_MSG_REPORT:
 		if (f->len < 16)
 			return bad(err, f, "shorter than its header");
-		m->u.report.op = get32(p);
-		m->u.report.origin = get32(p + 4);
-		m->u.report.count = get32(p + 8);
-		m->u.report.code = (int32_t)get32(p + 12);
+		m->u.report.op = be32_get(p);
+		m->u.report.origin = be32_get(p + 4);
+		m->u.report.count = be32_get(p + 8);
+		m->u.report.code = (int32_t)be32_get(p + 12);
 		if (m->u.report.op < ALIGN_OP_SUBMIT || m->u.report.op > ALIGN_OP_RENDER)
 			return bad(err, f, "unknown operation");
 		if (m->u.report.code > 0)
@@ -342,21 +342,21 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		/* The last word of a record is reserved: zero, so that a record
 		 * reads back to the bytes it came from. */
 		for (uint32_t i = 0; i < m->u.report.count; i++)
-			if (get32(m->u.report.records + (size_t)i * ALIGN_WIRE_RECORD + 140))
+			if (be32_get(m->u.report.records + (size_t)i * ALIGN_WIRE_RECORD + 140))
 				return bad(err, f, "reserved bytes of a record are not zero");
 		return 0;
 	case ALIGN_MSG_LOCK:
 		if ((rc = want_len(f, 8, err)) != 0)
 			return rc;
-		m->u.lock.op = get32(p);
-		m->u.lock.origin = get32(p + 4);
+		m->u.lock.op = be32_get(p);
+		m->u.lock.origin = be32_get(p + 4);
 		if (m->u.lock.op < ALIGN_LOCK_ACQUIRE || m->u.lock.op > ALIGN_LOCK_RELEASE)
 			return bad(err, f, "unknown lock operation");
 		return 0;
 	case ALIGN_MSG_AUTH:
 		if ((rc = want_len(f, 4 + ALIGN_AUTH_BYTES, err)) != 0)
 			return rc;
-		m->u.auth.op = get32(p);
+		m->u.auth.op = be32_get(p);
 		memcpy(m->u.auth.data, p + 4, ALIGN_AUTH_BYTES);
 		if (m->u.auth.op != ALIGN_AUTH_CHALLENGE && m->u.auth.op != ALIGN_AUTH_RESPONSE)
 			return bad(err, f, "unknown operation");

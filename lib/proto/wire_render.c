@@ -13,14 +13,14 @@ void align_wire_floats_put(unsigned char *p, const float *v, size_t n)
 	for (size_t i = 0; i < n; i++) {
 		uint32_t b;
 		memcpy(&b, &v[i], 4);
-		put32(p + 4 * i, b);
+		be32_put(p + 4 * i, b);
 	}
 }
 
 void align_wire_floats_get(const unsigned char *p, float *v, size_t n)
 {
 	for (size_t i = 0; i < n; i++) {
-		uint32_t b = get32(p + 4 * i);
+		uint32_t b = be32_get(p + 4 * i);
 		memcpy(&v[i], &b, 4);
 	}
 }
@@ -30,10 +30,10 @@ void align_wire_rrecord_put(unsigned char *p, const align_render_report *r)
 	const uint64_t v[12] = {r->rounds, r->messages, r->sent[0], r->sent[1], r->tile[0],
 	                        r->tile[1], r->rays, r->samples, r->skipped, r->terminated,
 	                        r->align_us, r->render_us};
-	put32(p, r->index);
-	put32(p + 4, r->flags);
+	be32_put(p, r->index);
+	be32_put(p + 4, r->flags);
 	for (int i = 0; i < 12; i++)
-		put64(p + 8 + 8 * i, v[i]);
+		be64_put(p + 8 + 8 * i, v[i]);
 }
 
 void align_wire_rrecord_get(const unsigned char *p, align_render_report *r)
@@ -41,10 +41,10 @@ void align_wire_rrecord_get(const unsigned char *p, align_render_report *r)
 	uint64_t *v[12] = {&r->rounds, &r->messages, &r->sent[0], &r->sent[1], &r->tile[0],
 	                   &r->tile[1], &r->rays, &r->samples, &r->skipped, &r->terminated,
 	                   &r->align_us, &r->render_us};
-	r->index = get32(p);
-	r->flags = get32(p + 4);
+	r->index = be32_get(p);
+	r->flags = be32_get(p + 4);
 	for (int i = 0; i < 12; i++)
-		*v[i] = get64(p + 8 + 8 * i);
+		*v[i] = be64_get(p + 8 + 8 * i);
 }
 
 void align_wire_tf_put(unsigned char *p, const align_tf *tf)
@@ -54,7 +54,7 @@ void align_wire_tf_put(unsigned char *p, const align_tf *tf)
 		double v = 0;
 		float c[4] = {0, 0, 0, 0};
 		align_tf_point(tf, i, &v, c);
-		putd(p, v);
+		bed_put(p, v);
 		align_wire_floats_put(p + 8, c, 4);
 	}
 }
@@ -72,7 +72,7 @@ int align_wire_tf_get(const align_msg *m, align_tf **out, align_error *err)
 	} else {
 		const unsigned char *p = m->u.render.tf;
 		for (size_t i = 0; i < n; i++, p += ALIGN_WIRE_TF_POINT) {
-			v[i] = getd(p);
+			v[i] = bed_get(p);
 			align_wire_floats_get(p + 8, c[i], 4);
 		}
 		rc = align_tf_from_points(out, n, v, (const float(*)[4])c, err);
@@ -99,7 +99,7 @@ void align_wire_tile_pack(unsigned char *bulk, const align_render_report *r, con
 	align_wire_rrecord_put(bulk, r);
 	unsigned char *p = bulk + ALIGN_WIRE_RREC;
 	for (size_t j = 0; j < 2 * nruns; j++, p += 4)
-		put32(p, runs[j]);
+		be32_put(p, runs[j]);
 	align_wire_floats_put(p, cols, ncols * nv * 4);
 }
 
@@ -115,7 +115,7 @@ int align_wire_tile_unpack(const align_msg *m, const uint32_t *want, size_t want
 		if (want_nruns != m->u.tile.nruns)
 			return ALIGN_EPROTO;
 		for (size_t j = 0; j < 2 * want_nruns; j++)
-			if (get32(runs + 4 * j) != want[j])
+			if (be32_get(runs + 4 * j) != want[j])
 				return ALIGN_EPROTO;
 	}
 	if (r)
@@ -123,7 +123,7 @@ int align_wire_tile_unpack(const align_msg *m, const uint32_t *want, size_t want
 	const unsigned char *col = runs + 8 * (size_t)m->u.tile.nruns;
 	size_t nv = b->g.nv;
 	for (uint32_t j = 0; j < m->u.tile.nruns; j++) {
-		uint32_t a = get32(runs + 8 * j), c = get32(runs + 8 * j + 4);
+		uint32_t a = be32_get(runs + 8 * j), c = be32_get(runs + 8 * j + 4);
 		align_wire_floats_get(col, b->rgba + 4 * (size_t)a * nv, (size_t)c * nv * 4);
 		col += (size_t)c * nv * 16;
 	}
@@ -142,15 +142,15 @@ int align_wire_tile_unpack(const align_msg *m, const uint32_t *want, size_t want
 
 static void cut_put(unsigned char *p, const align_render_opts *o)
 {
-	put32(p, (uint32_t)o->crop);
-	put32(p + 4, o->nclips);
-	put32(p + 8, (uint32_t)o->clip_view);
+	be32_put(p, (uint32_t)o->crop);
+	be32_put(p + 4, o->nclips);
+	be32_put(p + 8, (uint32_t)o->clip_view);
 	for (int i = 0; i < 6; i++)
-		putd(p + 12 + 8 * i, o->crop ? o->crop_box[i] : 0);
-	putd(p + 60, o->clip_view ? o->clip_depth : 0);
+		bed_put(p + 12 + 8 * i, o->crop ? o->crop_box[i] : 0);
+	bed_put(p + 60, o->clip_view ? o->clip_depth : 0);
 	for (unsigned i = 0; i < ALIGN_MAX_CLIPS; i++)
 		for (int k = 0; k < 4; k++)
-			putd(p + 68 + 32 * i + 8 * k, i < o->nclips ? o->clip[i][k] : 0);
+			bed_put(p + 68 + 32 * i + 8 * k, i < o->nclips ? o->clip[i][k] : 0);
 }
 
 /* Whether an unused field holds anything but +0 (a -0 would not encode
@@ -163,20 +163,20 @@ static int nonzero(double v)
 /* 0, or what is wrong (align_render_pad checks the numbers in use). */
 static const char *cut_get(const unsigned char *p, align_render_opts *o)
 {
-	uint32_t crop = get32(p), n = get32(p + 4), view = get32(p + 8);
+	uint32_t crop = be32_get(p), n = be32_get(p + 4), view = be32_get(p + 8);
 	if (crop > 1 || view > 1 || n > ALIGN_MAX_CLIPS)
 		return "invalid cut";
 	o->crop = (int)crop, o->nclips = n, o->clip_view = (int)view;
 	int unused = 0;
 	for (int i = 0; i < 6; i++) {
-		o->crop_box[i] = getd(p + 12 + 8 * i);
+		o->crop_box[i] = bed_get(p + 12 + 8 * i);
 		unused |= !crop && nonzero(o->crop_box[i]);
 	}
-	o->clip_depth = getd(p + 60);
+	o->clip_depth = bed_get(p + 60);
 	unused |= !view && nonzero(o->clip_depth);
 	for (unsigned i = 0; i < ALIGN_MAX_CLIPS; i++)
 		for (int k = 0; k < 4; k++) {
-			o->clip[i][k] = getd(p + 68 + 32 * i + 8 * k);
+			o->clip[i][k] = bed_get(p + 68 + 32 * i + 8 * k);
 			unused |= i >= n && nonzero(o->clip[i][k]);
 		}
 	return unused ? "a cut not in use is not zero" : NULL;
@@ -189,33 +189,33 @@ int align__wire_render_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 {
 	switch (m->type) {
 	case ALIGN_MSG_RENDER: {
-		put32(f, m->u.render.op);
-		put32(f + 4, m->u.render.origin);
-		put32(f + 8, m->u.render.flags);
-		putd(f + 12, m->u.render.view.yaw);
-		putd(f + 20, m->u.render.view.pitch);
-		putd(f + 28, m->u.render.view.roll);
-		put64(f + 36, m->u.render.volume);
+		be32_put(f, m->u.render.op);
+		be32_put(f + 4, m->u.render.origin);
+		be32_put(f + 8, m->u.render.flags);
+		bed_put(f + 12, m->u.render.view.yaw);
+		bed_put(f + 20, m->u.render.view.pitch);
+		bed_put(f + 28, m->u.render.view.roll);
+		be64_put(f + 36, m->u.render.volume);
 		*flen = ALIGN_WIRE_RENDER_VIEW;
 		if (m->u.render.op == ALIGN_RENDER_VIEW)
 			return 0;
 		const align_render_opts *o = &m->u.render.opts;
 		unsigned char *p = f + ALIGN_WIRE_RENDER_VIEW;
-		put32(p, m->u.render.w);
-		put32(p + 4, m->u.render.h);
-		putd(p + 8, m->u.render.zoom);
+		be32_put(p, m->u.render.w);
+		be32_put(p + 4, m->u.render.h);
+		bed_put(p + 8, m->u.render.zoom);
 		const uint32_t u[6] = {(uint32_t)o->sampling, o->samples, (uint32_t)o->classify,
 		                       (uint32_t)o->mode, (uint32_t)o->skip_empty, o->nlights};
 		for (int i = 0; i < 6; i++)
-			put32(p + 16 + 4 * i, u[i]);
+			be32_put(p + 16 + 4 * i, u[i]);
 		const double d[5] = {o->ert, o->ambient, o->diffuse, o->specular, o->shininess};
 		for (int i = 0; i < 5; i++)
-			putd(p + 40 + 8 * i, d[i]);
+			bed_put(p + 40 + 8 * i, d[i]);
 		for (int l = 0; l < ALIGN_MAX_LIGHTS; l++)
 			for (int k = 0; k < 3; k++)
-				putd(p + 80 + 24 * l + 8 * k, l < (int)o->nlights ? o->light[l][k] : 0);
-		put32(p + 272, m->u.render.points);
-		putd(p + 276, o->opacity_unit);
+				bed_put(p + 80 + 24 * l + 8 * k, l < (int)o->nlights ? o->light[l][k] : 0);
+		be32_put(p + 272, m->u.render.points);
+		bed_put(p + 276, o->opacity_unit);
 		cut_put(p + CUT_AT, o);
 		*flen = ALIGN_WIRE_RENDER_SETTINGS;
 		*bulk = m->u.render.tf;
@@ -223,21 +223,21 @@ int align__wire_render_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 		return (*blen && !*bulk) || !m->u.render.points ? ALIGN_EINVAL : 0;
 	}
 	case ALIGN_MSG_TILE:
-		put32(f, m->u.tile.origin);
-		put32(f + 4, m->u.tile.node);
-		put32(f + 8, m->u.tile.nu);
-		put32(f + 12, m->u.tile.nv);
-		put32(f + 16, m->u.tile.nruns);
+		be32_put(f, m->u.tile.origin);
+		be32_put(f + 4, m->u.tile.node);
+		be32_put(f + 8, m->u.tile.nu);
+		be32_put(f + 12, m->u.tile.nv);
+		be32_put(f + 16, m->u.tile.nruns);
 		*flen = 20;
 		*bulk = m->u.tile.bulk;
 		*blen = m->u.tile.len;
 		return !*bulk || *blen < ALIGN_WIRE_RREC ? ALIGN_EINVAL : 0;
 	case ALIGN_MSG_FRAME:
-		put32(f, m->u.frame.w);
-		put32(f + 4, m->u.frame.h);
-		put32(f + 8, m->u.frame.stages);
-		put32(f + 12, m->u.frame.count);
-		put64(f + 16, m->u.frame.warp_us);
+		be32_put(f, m->u.frame.w);
+		be32_put(f + 4, m->u.frame.h);
+		be32_put(f + 8, m->u.frame.stages);
+		be32_put(f + 12, m->u.frame.count);
+		be64_put(f + 16, m->u.frame.warp_us);
 		*flen = 24;
 		*bulk = m->u.frame.bulk;
 		*blen = m->u.frame.len;
@@ -257,14 +257,14 @@ static int decode_render(const align_wire_frame *f, align_msg *m, align_error *e
 	const unsigned char *p = f->payload;
 	if (f->len < ALIGN_WIRE_RENDER_VIEW)
 		return bad(err, f, "shorter than its header");
-	m->u.render.op = get32(p);
-	m->u.render.origin = get32(p + 4);
-	m->u.render.flags = get32(p + 8);
+	m->u.render.op = be32_get(p);
+	m->u.render.origin = be32_get(p + 4);
+	m->u.render.flags = be32_get(p + 8);
 	align_view_angles *v = &m->u.render.view;
-	v->yaw = getd(p + 12);
-	v->pitch = getd(p + 20);
-	v->roll = getd(p + 28);
-	m->u.render.volume = get64(p + 36);
+	v->yaw = bed_get(p + 12);
+	v->pitch = bed_get(p + 20);
+	v->roll = bed_get(p + 28);
+	m->u.render.volume = be64_get(p + 36);
 	if (m->u.render.op < ALIGN_RENDER_SETUP || m->u.render.op > ALIGN_RENDER_RING)
 		return bad(err, f, "unknown operation");
 	if (m->u.render.flags)
@@ -282,23 +282,23 @@ static int decode_render(const align_wire_frame *f, align_msg *m, align_error *e
 		return bad(err, f, "shorter than its settings");
 	p += ALIGN_WIRE_RENDER_VIEW;
 	align_render_opts *o = &m->u.render.opts;
-	m->u.render.w = get32(p);
-	m->u.render.h = get32(p + 4);
-	m->u.render.zoom = getd(p + 8);
-	o->sampling = (int)get32(p + 16);
-	o->samples = get32(p + 20);
-	o->classify = (int)get32(p + 24);
-	o->mode = (int)get32(p + 28);
-	uint32_t skip = get32(p + 32);
-	o->nlights = get32(p + 36);
+	m->u.render.w = be32_get(p);
+	m->u.render.h = be32_get(p + 4);
+	m->u.render.zoom = bed_get(p + 8);
+	o->sampling = (int)be32_get(p + 16);
+	o->samples = be32_get(p + 20);
+	o->classify = (int)be32_get(p + 24);
+	o->mode = (int)be32_get(p + 28);
+	uint32_t skip = be32_get(p + 32);
+	o->nlights = be32_get(p + 36);
 	double *d[5] = {&o->ert, &o->ambient, &o->diffuse, &o->specular, &o->shininess};
 	for (int i = 0; i < 5; i++)
-		*d[i] = getd(p + 40 + 8 * i);
+		*d[i] = bed_get(p + 40 + 8 * i);
 	for (int l = 0; l < ALIGN_MAX_LIGHTS; l++)
 		for (int k = 0; k < 3; k++)
-			o->light[l][k] = getd(p + 80 + 24 * l + 8 * k);
-	m->u.render.points = get32(p + 272);
-	o->opacity_unit = getd(p + 276);
+			o->light[l][k] = bed_get(p + 80 + 24 * l + 8 * k);
+	m->u.render.points = be32_get(p + 272);
+	o->opacity_unit = bed_get(p + 276);
 	o->skip_empty = (int)skip;
 	const char *why = cut_get(p + CUT_AT, o);
 	if (why)
@@ -328,11 +328,11 @@ static int decode_tile(const align_wire_frame *f, align_msg *m, align_error *err
 	const unsigned char *p = f->payload;
 	if (f->len < 20 + ALIGN_WIRE_RREC)
 		return bad(err, f, "shorter than its header");
-	m->u.tile.origin = get32(p);
-	m->u.tile.node = get32(p + 4);
-	m->u.tile.nu = get32(p + 8);
-	m->u.tile.nv = get32(p + 12);
-	m->u.tile.nruns = get32(p + 16);
+	m->u.tile.origin = be32_get(p);
+	m->u.tile.node = be32_get(p + 4);
+	m->u.tile.nu = be32_get(p + 8);
+	m->u.tile.nv = be32_get(p + 12);
+	m->u.tile.nruns = be32_get(p + 16);
 	m->u.tile.bulk = p + 20;
 	m->u.tile.len = f->len - 20;
 	size_t nr = m->u.tile.nruns, nu = m->u.tile.nu, nv = m->u.tile.nv;
@@ -341,7 +341,7 @@ static int decode_tile(const align_wire_frame *f, align_msg *m, align_error *err
 	const unsigned char *r = m->u.tile.bulk + ALIGN_WIRE_RREC;
 	size_t next = 0, cols = 0;
 	for (size_t j = 0; j < nr; j++) {
-		size_t a = get32(r + 8 * j), c = get32(r + 8 * j + 4);
+		size_t a = be32_get(r + 8 * j), c = be32_get(r + 8 * j + 4);
 		if (c == 0 || a < next || a > nu || c > nu - a)
 			return bad(err, f, "runs out of order or beyond the image");
 		next = a + c;
@@ -359,11 +359,11 @@ static int decode_frame(const align_wire_frame *f, align_msg *m, align_error *er
 	const unsigned char *p = f->payload;
 	if (f->len < 24)
 		return bad(err, f, "shorter than its header");
-	m->u.frame.w = get32(p);
-	m->u.frame.h = get32(p + 4);
-	m->u.frame.stages = get32(p + 8);
-	m->u.frame.count = get32(p + 12);
-	m->u.frame.warp_us = get64(p + 16);
+	m->u.frame.w = be32_get(p);
+	m->u.frame.h = be32_get(p + 4);
+	m->u.frame.stages = be32_get(p + 8);
+	m->u.frame.count = be32_get(p + 12);
+	m->u.frame.warp_us = be64_get(p + 16);
 	m->u.frame.bulk = p + 24;
 	m->u.frame.len = f->len - 24;
 	uint32_t w = m->u.frame.w, h = m->u.frame.h;
