@@ -233,6 +233,10 @@ int align__render_slots(const align_slab *sl, const align_volume *vol, const ali
  * (vs may be NULL: ranges from the slab).  A quarter of v's size for u8. */
 int align__vsum_create(align__vsum **out, const align_volume *v);
 void align__vsum_destroy(align__vsum *s);
+/* Make s's skip quads current for the emptiness of lut and the axes of
+ * sector (render_sum.c): rebuilt when the transfer function's emptiness
+ * changes, not per frame.  Before the render threads start. */
+int align__vsum_prepare(align__vsum *s, const align__tflut *lut, int sector);
 /* Add b's counts into a (a may be NULL). */
 void align__render_stats_add(align_render_stats *a, const align_render_stats *b);
 /* The per-frame tables of the ray loop (render.c): the transfer function

@@ -259,11 +259,11 @@ HOT void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render
 			continue;
 		if (cut && !cut_sample(e, r, um + s * m, y, m))
 			continue;
-		if (e->live) {
+		if (e->bits) {
 			double fm = ffloor(m), fy = ffloor(y);
 			int32_t k = clampi((int32_t)fm, 0, e->em - 1);
 			int32_t bl = clampi((int32_t)fy, 0, e->ey - 1) / SKIP_ROWS;
-			if (!e->live[(size_t)k * e->nb + (size_t)bl]) {
+			if (!(e->bits[(size_t)k * e->nw + (size_t)bl / 64] >> (bl % 64) & 1)) {
 				st->skipped++;
 				continue;
 			}
@@ -435,19 +435,20 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 	/* One block of scratch: the column march's (per ray C, T, the rows,
 	 * the rays still marching), the skip table's bit words, the
 	 * summaries, the skip table. */
-	size_t cells = (size_t)e.em * e.nb, nv = g->nv;
+	size_t nv = g->nv;
 	size_t nd = align__batch_ok(&e) ? (align__batch_bytes(&e, nv) + 7) / 8 : 0;
-	size_t ns = skip ? align__sumcache_bytes(&e, ncols) : 0, nl = skip ? cells : 0;
+	/* The volume's quads and ranges when it has them, else the slab's. */
+	e.quad = skip ? align__vsum_quads(vs, lut, e.ua, &e.qb) : NULL;
+	size_t ns = skip && !e.quad ? align__sumcache_bytes(&e, ncols) : 0;
 	e.nw = (e.nb + 63) / 64;
 	size_t nbits = skip ? (size_t)e.em * e.nw : 0;
-	/* Doubles and bit words, the summaries' pointers and ranges, bytes. */
-	double *scratch = malloc((nd + nbits) * sizeof(double) + ns + nl + 1);
+	/* Doubles and bit words, the summaries' pointers and ranges. */
+	double *scratch = malloc((nd + nbits) * sizeof(double) + ns + 1);
 	if (!scratch)
 		return ALIGN_ENOMEM;
 	uint64_t *bits = (uint64_t *)(void *)(scratch + nd);
 	unsigned char *sums = (unsigned char *)(bits + nbits);
-	unsigned char *live = sums + ns;
-	if (skip)
+	if (ns)
 		align__sumcache_init(&sc, &e, ncols, sums);
 	batch bt;
 	if (nd) {
@@ -480,13 +481,9 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 		int kept = !e.ncut;
 		for (int64_t U0 = first; !kept && U0 < end; U0 += sn)
 			kept = !align__cut_column_away(&e, (int32_t)U0);
-		if (skip && kept) {
-			const colsum *cs[2 * MAXPAD + 1];
-			for (int d = -spad; d <= spad; d++)
-				cs[d + spad] = align__summary(&e, &sc, near[d + MAXPAD], r.col[d + MAXPAD]);
-			align__build_live(&e, cs, ncols, live, bits);
-			e.live = live, e.bits = bits;
-		}
+		const colsum *cs[2 * MAXPAD + 1];
+		for (int d = -spad; ns && kept && d <= spad; d++)
+			cs[d + spad] = align__summary(&e, &sc, near[d + MAXPAD], r.col[d + MAXPAD]);
 		for (int64_t U0 = first; U0 < end; U0 += sn) {
 			r.U0 = (int32_t)U0;
 			size_t a = (size_t)(U0 - g->u0);
@@ -495,10 +492,15 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 				break;
 			}
 			float *col = out + 4 * (colmap ? (size_t)colmap[a] : a) * g->nv;
-			if (e.ncut && align__cut_column_away(&e, r.U0))
+			if (e.ncut && align__cut_column_away(&e, r.U0)) {
 				memset(col, 0, 4 * g->nv * sizeof *col); /* what its march would write */
-			else
-				cast_column(&e, &r, col, &local);
+				continue;
+			}
+			if (skip) {
+				align__column_live(&e, ns ? cs : NULL, r.U0, bits);
+				e.bits = bits;
+			}
+			cast_column(&e, &r, col, &local);
 		}
 	}
 	free(scratch);

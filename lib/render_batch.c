@@ -685,7 +685,7 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 		terms tm;
 		make_terms(e, r, p.U, p.au, p.k, p.am, &tm);
 		int64_t ended, taken = i1 - i0;
-		if (!e->live) {
+		if (!e->bits) {
 			ended = sample_rays(e, &tm, p.ay, p.off, i0, i1, st, type);
 		} else {
 			taken = 0;

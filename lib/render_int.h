@@ -168,14 +168,15 @@ typedef struct env {
 	unsigned nlights;
 	double ka, kd, ks;     /* ambient, diffuse, specular */
 	double gfull;          /* gradient length from which shading is whole */
-	/* Empty-space skipping: per plane k and block of SKIP_ROWS rows, 0 if
-	 * the transfer function is transparent over every value a sample in
-	 * planes k..k+1 and that block can reconstruct from (the ray's slot
-	 * and its sampling neighbours); NULL when not skipping. */
-	const unsigned char *live;
-	size_t nb;
-	const uint64_t *bits;  /* the same as bits, nw words per plane */
-	size_t nw;
+	/* Empty-space skipping: per plane k and block b of SKIP_ROWS rows, bit
+	 * b % 64 of bits[k * nw + b / 64] is 0 if the transfer function is
+	 * transparent over every value a sample in planes k..k+1 and that
+	 * block can reconstruct from; NULL when not skipping.  See
+	 * align__column_live. */
+	const uint64_t *bits;
+	size_t nb, nw;
+	const unsigned char *quad; /* the quads of the pass's axes, qb bytes each */
+	size_t qb;
 	batch *bt;             /* the column march's scratch; NULL: per ray */
 	const align__vsum *vs; /* the volume's row ranges, or NULL */
 	/* Cutting away (render_cut.c): keep a x + b y + c z <= d, voxel
@@ -352,11 +353,12 @@ typedef struct sumcache {
 size_t align__sumcache_bytes(const env *e, int ncols);
 void align__sumcache_init(sumcache *sc, const env *e, int ncols, void *mem);
 const colsum *align__summary(const env *e, sumcache *sc, size_t slot, const unsigned char *col);
-/* live[k * nb + b]: whether the union of ranges of the ncols summaries cs
- * over planes k, k + 1 meets the transfer function; bits[k * nw + b / 64]
- * holds it in bit b % 64. */
-void align__build_live(const env *e, const colsum *const *cs, int ncols, unsigned char *live,
-                       uint64_t *bits);
+/* The skip table of base column U0 (e->bits' layout) from the volume's
+ * quads and ranges (cs NULL) or the slab's summaries cs of the ray slot's
+ * 2 * sampling + 1 columns: the same bits either way. */
+void align__column_live(const env *e, const colsum *const *cs, int32_t U0, uint64_t *bits);
+const unsigned char *align__vsum_quads(const align__vsum *s, const align__tflut *L, int ua,
+                                       size_t *qb);
 
 /* render_batch.c: whether the column march serves e's pass, its scratch
  * for nv rays (aligned for doubles), and the march of all nv rays of ray

@@ -10,6 +10,7 @@
  */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 #include "render_int.h"
 
 #define MIN(a, b) ((a) < (b) ? (a) : (b))
@@ -69,11 +70,29 @@ static void ranges_any(const unsigned char *p, int type, size_t vb, int32_t ny, 
 	}
 }
 
+/* Skip quads of one pair of marching axes (u along x, m along z, or u along
+ * z, m along x): per plane k and column U of the volume, the live bits of
+ * the row blocks over cells U, U + 1 of planes k, k + 1 (clamped at the
+ * faces) -- the hull every sample between them reconstructs from.  qb
+ * bytes a quad, at (k eu + U) qb. */
+typedef struct quads {
+	unsigned char *bits;
+	size_t eu, em;
+	int built;
+} quads;
+
 struct align__vsum {
 	size_t nx, nz, nb;
 	int type;
 	uint8_t *u8; /* u8: lo, hi per block of each row (x, z) */
 	float *f;    /* other types */
+	size_t qb;   /* bytes per quad: 1, 2, 4, or 8 per 64 blocks */
+	quads q[2];  /* u along x, along z */
+	/* The emptiness the quads were built for (what align__tflut_create
+	 * derives it from). */
+	int keyed, skip;
+	double lo, hi, scale;
+	uint16_t ext[LUT_BINS + 3];
 };
 
 int align__vsum_create(align__vsum **out, const align_volume *v)
@@ -85,6 +104,7 @@ int align__vsum_create(align__vsum **out, const align_volume *v)
 		return ALIGN_ENOMEM;
 	s->nx = v->nx, s->nz = v->nz, s->type = v->type;
 	s->nb = (v->ny + SKIP_ROWS - 1) / SKIP_ROWS;
+	s->qb = s->nb <= 8 ? 1 : s->nb <= 16 ? 2 : s->nb <= 32 ? 4 : 8 * ((s->nb + 63) / 64);
 	size_t rows = v->nx * v->nz, vb = align_type_size(v->type);
 	int32_t ny = (int32_t)v->ny;
 	unsigned char *row = malloc(v->ny * vb + 4 * v->ny);
@@ -120,7 +140,214 @@ void align__vsum_destroy(align__vsum *s)
 		return;
 	free(s->u8);
 	free(s->f);
+	free(s->q[0].bits);
+	free(s->q[1].bits);
 	free(s);
+}
+
+/* Word wi of quad p (qb bytes). */
+static inline uint64_t quad_word(const unsigned char *p, size_t qb, size_t wi)
+{
+	switch (qb) {
+	case 1: return p[0];
+	case 2: { uint16_t v; memcpy(&v, p, 2); return v; }
+	case 4: { uint32_t v; memcpy(&v, p, 4); return v; }
+	default: { uint64_t v; memcpy(&v, p + 8 * wi, 8); return v; }
+	}
+}
+
+static inline void quad_put(unsigned char *p, size_t qb, size_t wi, uint64_t w)
+{
+	switch (qb) {
+	case 1: p[0] = (uint8_t)w; break;
+	case 2: { uint16_t v = (uint16_t)w; memcpy(p, &v, 2); break; }
+	case 4: { uint32_t v = (uint32_t)w; memcpy(p, &v, 4); break; }
+	default: memcpy(p + 8 * wi, &w, 8); break;
+	}
+}
+
+/* Blocks [b0, b0 + cnt) of the union of n cells' ranges (each a pointer
+ * to nb minima and then nb maxima, u8 or float): bit b whether the
+ * transfer function is live over block b0 + b's range. */
+static uint64_t unite_word(const align__tflut *L, int u8, const void *const *cell, int n,
+                           size_t nb, size_t b0, size_t cnt)
+{
+	uint64_t word = 0;
+	if (u8) {
+		uint8_t lo[64], hi[64];
+		for (size_t b = 0; b < cnt; b++)
+			lo[b] = 255, hi[b] = 0;
+		for (int i = 0; i < n; i++) {
+			const uint8_t *l = (const uint8_t *)cell[i] + b0, *h = l + nb;
+			for (size_t b = 0; b < cnt; b++)
+				lo[b] = MIN(lo[b], l[b]), hi[b] = MAX(hi[b], h[b]);
+		}
+		for (size_t b = 0; b < cnt; b++)
+			word |= (uint64_t)(L->u8hi[hi[b]] > L->u8lo[lo[b]]) << b;
+		return word;
+	}
+	float lo[64], hi[64];
+	for (size_t b = 0; b < cnt; b++)
+		lo[b] = INFINITY, hi[b] = -INFINITY;
+	for (int i = 0; i < n; i++) {
+		const float *l = (const float *)cell[i] + b0, *h = l + nb;
+		for (size_t b = 0; b < cnt; b++)
+			lo[b] = MIN(lo[b], l[b]), hi[b] = MAX(hi[b], h[b]);
+	}
+	for (size_t b = 0; b < cnt; b++) {
+		int on = lo[b] <= hi[b] && L->ext[align__lut_hi_index(L, hi[b])] >
+		                               L->ext[align__lut_lo_index(L, lo[b])];
+		word |= (uint64_t)on << b;
+	}
+	return word;
+}
+
+/* Cell (u, m) of the volume's ranges, u along x when ux. */
+static const void *vsum_cell(const align__vsum *s, int ux, size_t u, size_t m)
+{
+	size_t at = (ux ? m * s->nx + u : u * s->nx + m) * s->nb * 2;
+	return s->u8 ? (const void *)(s->u8 + at) : (const void *)(s->f + at);
+}
+
+/* Every quad of q from the volume's ranges (u along x when ux). */
+static void build_quads(const align__vsum *s, quads *q, int ux, const align__tflut *L)
+{
+	size_t nb = s->nb;
+	for (size_t k = 0; k < q->em; k++)
+		for (size_t U = 0; U < q->eu; U++) {
+			size_t kk[2] = {k, k + 1 < q->em ? k + 1 : k};
+			size_t uu[2] = {U, U + 1 < q->eu ? U + 1 : U};
+			const void *cell[4];
+			for (int i = 0; i < 4; i++)
+				cell[i] = vsum_cell(s, ux, uu[i & 1], kk[i >> 1]);
+			unsigned char *out = q->bits + (k * q->eu + U) * s->qb;
+			for (size_t b0 = 0; b0 < nb; b0 += 64)
+				quad_put(out, s->qb, b0 / 64,
+				         unite_word(L, s->u8 != NULL, cell, 4, nb, b0, MIN(nb - b0, 64)));
+		}
+	q->built = 1;
+}
+
+static int same_emptiness(const align__vsum *s, const align__tflut *L)
+{
+	return s->keyed && s->skip == L->skip && s->lo == L->lo && s->hi == L->hi &&
+	       s->scale == L->scale && !memcmp(s->ext, L->ext, sizeof s->ext);
+}
+
+int align__vsum_prepare(align__vsum *s, const align__tflut *L, int sector)
+{
+	if (!s || !L)
+		return ALIGN_EINVAL;
+	if (!same_emptiness(s, L)) {
+		s->q[0].built = s->q[1].built = 0;
+		s->skip = L->skip, s->lo = L->lo, s->hi = L->hi, s->scale = L->scale;
+		memcpy(s->ext, L->ext, sizeof s->ext);
+		s->keyed = 1;
+	}
+	int ua, ma;
+	align__axes(sector, &ua, &ma);
+	quads *q = &s->q[ua != 0];
+	if (q->built || !L->skip)
+		return 0;
+	q->eu = ua == 0 ? s->nx : s->nz, q->em = ua == 0 ? s->nz : s->nx;
+	if (!q->bits && !(q->bits = malloc(q->eu * q->em * s->qb + 1)))
+		return ALIGN_ENOMEM;
+	build_quads(s, q, ua == 0, L);
+	return 0;
+}
+
+const unsigned char *align__vsum_quads(const align__vsum *s, const align__tflut *L, int ua,
+                                       size_t *qb)
+{
+	if (!s || !same_emptiness(s, L) || !s->q[ua != 0].built)
+		return NULL;
+	*qb = s->qb;
+	return s->q[ua != 0].bits;
+}
+
+/* Plane kl's samples have m in [kl, kl + 1) (from -0.5 at the first face);
+ * as u = um + slope m is monotonic in m, also in floating point, its floor
+ * spans what the two ends give: the quads [*a, *b] hold every cell such a
+ * sample reads (a nearest one reads the slot's voxel of plane kl or kl + 1). */
+static void quad_span(const env *e, int32_t U0, double um, int32_t kl, int32_t *a, int32_t *b)
+{
+	if (e->o->sampling == ALIGN_SAMPLE_NEAREST) {
+		int32_t c1 = U0 + e->P[kl], c2 = U0 + e->P[kl + 1 < e->em ? kl + 1 : kl];
+		*a = MIN(c1, c2), *b = MAX(c1, c2) - 1;
+		*b = MAX(*a, *b);
+	} else {
+		double m0 = kl > 0 ? kl : -0.5;
+		double u1 = um + e->g->slope * m0, u2 = um + e->g->slope * (kl + 1.0);
+		double lo = MIN(u1, u2), hi = MAX(u1, u2);
+		if (!(hi >= 0 && lo <= e->eu - 1)) { /* no sample: the ray is outside */
+			*a = 1, *b = 0;
+			return;
+		}
+		*a = lo > 0 ? (int32_t)ffloor(lo) : 0;
+		*b = hi < e->eu - 1 ? (int32_t)ffloor(hi) : e->eu - 1;
+	}
+	*a = MAX(*a, 0), *b = MIN(*b, e->eu - 1);
+}
+
+/* Cell (U, k) of base column U0: from the slab's summaries cs, the
+ * columns within spad of the slot's (NULL past them: no sample reads it),
+ * or from the volume's ranges. */
+static const void *column_cell(const env *e, const colsum *const *cs, int spad, int32_t U0,
+                               int32_t U, int32_t k)
+{
+	int32_t d = U - e->P[k] - U0;
+	if (d < -spad || d > spad)
+		return NULL;
+	if (!cs)
+		return vsum_cell(e->vs, e->ua == 0, (size_t)U, (size_t)k);
+	return e->type == ALIGN_U8 ? (const void *)cs[d + spad]->lo8[k]
+	                           : (const void *)cs[d + spad]->lof[k];
+}
+
+/* The skip table of base column U0 into bits: per plane kl, the union of
+ * the live bits of the quads [a, b] its samples read, each quad's cells
+ * those within the sampling's reach of the slot (a cell further off is
+ * read by no sample).  A quad whose four cells are all in reach comes from
+ * the volume's quads (e->quad) when there are any; the others are united
+ * here, from cs (the slab's summaries) or the volume's ranges: the same
+ * decisions either way. */
+void align__column_live(const env *e, const colsum *const *cs, int32_t U0, uint64_t *bits)
+{
+	double um = U0 - e->cm * e->g->slope;
+	int spad = e->o->sampling, u8 = e->type == ALIGN_U8;
+	for (int32_t k = 0; k < e->em; k++) {
+		int32_t a, b, k1 = k + 1 < e->em ? k + 1 : k;
+		quad_span(e, U0, um, k, &a, &b);
+		const unsigned char *row = e->quad ? e->quad + (size_t)k * (size_t)e->eu * e->qb : NULL;
+		for (size_t wi = 0; wi < e->nw; wi++)
+			bits[(size_t)k * e->nw + wi] = 0;
+		int32_t lo = MAX(U0 + e->P[k], U0 + e->P[k1]) - spad;  /* all cells in reach */
+		int32_t hi = MIN(U0 + e->P[k], U0 + e->P[k1]) + spad;
+		for (int32_t U = a; U <= b; U++) {
+			int32_t U1 = U + 1 < e->eu ? U + 1 : U;
+			if (row && U >= lo && U1 <= hi) {
+				for (size_t wi = 0; wi < e->nw; wi++)
+					bits[(size_t)k * e->nw + wi] |=
+					    quad_word(row + (size_t)U * e->qb, e->qb, wi);
+				continue;
+			}
+			const void *all[4] = {column_cell(e, cs, spad, U0, U, k),
+			                      column_cell(e, cs, spad, U0, U1, k),
+			                      column_cell(e, cs, spad, U0, U, k1),
+			                      column_cell(e, cs, spad, U0, U1, k1)};
+			const void *cell[4];
+			int n = 0;
+			for (int i = 0; i < 4; i++)
+				if (all[i])
+					cell[n++] = all[i];
+			for (size_t wi = 0; wi < e->nw; wi++) {
+				size_t b0 = 64 * wi;
+				if (n)
+					bits[(size_t)k * e->nw + wi] |=
+					    unite_word(e->lut, u8, cell, n, e->nb, b0, MIN(e->nb - b0, 64));
+			}
+		}
+	}
 }
 
 /* A column's summary: per plane, pointers to its block ranges, into the
@@ -202,56 +429,4 @@ const colsum *align__summary(const env *e, sumcache *sc, size_t slot, const unsi
 	sc->used[victim] = ++sc->clock;
 	summarize(e, slot, col, &sc->col[victim], sc);
 	return &sc->col[victim];
-}
-
-/* Blocks [b0, b0 + n) of plane k: the union over the columns and planes
- * k..k1 of field F (lo8 or lof, of type T) into lo, hi, which start at
- * LO0, HI0. */
-#define UNITE(T, F, LO0, HI0)                                                        \
-	do {                                                                      \
-		for (size_t b = 0; b < n; b++)                                    \
-			lo[b] = LO0, hi[b] = HI0;                                 \
-		for (int c = 0; c < ncols; c++)                                   \
-			for (int32_t kk = k; kk <= k1; kk++) {                    \
-				const T *l = cs[c]->F[kk] + b0, *h = l + nb;            \
-				for (size_t b = 0; b < n; b++)                    \
-					lo[b] = MIN(lo[b], l[b]), hi[b] = MAX(hi[b], h[b]); \
-			}                                                         \
-	} while (0)
-
-/* The union of ranges is taken in values (the indices are monotonic in
- * them) and mapped to the transfer function's indices once per entry. */
-void align__build_live(const env *e, const colsum *const *cs, int ncols, unsigned char *live,
-                       uint64_t *bits)
-{
-	const align__tflut *L = e->lut;
-	size_t nb = e->nb;
-	for (int32_t k = 0; k < e->em; k++) {
-		int32_t k1 = k + 1 < e->em ? k + 1 : k;
-		unsigned char *lv = live + (size_t)k * nb;
-		uint64_t *w = bits + (size_t)k * e->nw;
-		for (size_t b0 = 0; b0 < nb; b0 += 64) {
-			size_t n = nb - b0 < 64 ? nb - b0 : 64;
-			uint64_t word = 0;
-			if (e->type == ALIGN_U8) {
-				uint8_t lo[64], hi[64];
-				UNITE(uint8_t, lo8, 255, 0);
-				for (size_t b = 0; b < n; b++) {
-					int on = L->u8hi[hi[b]] > L->u8lo[lo[b]];
-					lv[b0 + b] = (unsigned char)on;
-					word |= (uint64_t)on << b;
-				}
-			} else {
-				float lo[64], hi[64];
-				UNITE(float, lof, INFINITY, -INFINITY);
-				for (size_t b = 0; b < n; b++) {
-					int on = lo[b] <= hi[b] && L->ext[align__lut_hi_index(L, hi[b])] >
-					                                   L->ext[align__lut_lo_index(L, lo[b])];
-					lv[b0 + b] = (unsigned char)on;
-					word |= (uint64_t)on << b;
-				}
-			}
-			w[b0 / 64] = word;
-		}
-	}
 }

@@ -105,6 +105,13 @@ static int render_all(align_renderer *r, align_render_stats *st)
 		free(start);
 		return rc;
 	}
+	if (r->vs && r->o.skip_empty)
+		rc = align__vsum_prepare(r->vs, lut, r->base->g.sector);
+	if (rc) {
+		align__tflut_destroy(lut);
+		free(start);
+		return rc;
+	}
 	start[0] = 0;
 	for (unsigned q = 0; q < p; q++)
 		start[q + 1] = start[q] + align_layout_owned(r->l, q);

@@ -115,8 +115,8 @@ static void check_view(const align_volume *v, const align_tf *tf, const align_re
 		free(runs);
 	}
 	assert_int_equal(total, g.nu); /* every column, once */
-	/* The renderer's skip tables come from the volume's row ranges, the
-	 * tiles' from the slabs: the same decisions. */
+	/* The renderer's skip tables come from the volume's quads and row
+	 * ranges, the tiles' from the slabs' summaries: the same decisions. */
 	assert_int_equal(samples, fst.render.samples);
 	assert_int_equal(skipped, fst.render.skipped);
 	assert_memory_equal(whole->rgba, joined->rgba, g.nu * g.nv * 4 * sizeof(float));
