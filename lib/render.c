@@ -11,7 +11,7 @@
  *
  * This file sets a pass up, walks a PU's slots and marches rays one at a
  * time where the column march (render_batch.c) does not serve: steep
- * pitches, whose rays step along y, and MIP.
+ * pitches, whose rays step along y.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -281,13 +281,7 @@ HOT void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render
 			break;
 	}
 	if (e->o->mode == ALIGN_MODE_MIP) {
-		if (any && isfinite(vmax)) {
-			float c[4];
-			align_tf_eval(e->tf, vmax, c);
-			for (int i = 0; i < 3; i++)
-				out[i] = isfinite(c[i]) ? c[i] : 0;
-			out[3] = 1;
-		}
+		mip_out(e, any ? vmax : -INFINITY, out);
 		return;
 	}
 	for (int i = 0; i < 3; i++)
@@ -433,8 +427,8 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 	e.nb = ((size_t)e.ey + SKIP_ROWS - 1) / SKIP_ROWS;
 	e.vs = vs;
 	/* One block of scratch: the column march's (per ray C, T, the rows,
-	 * the rays still marching), the skip table's bit words, the
-	 * summaries, the skip table. */
+	 * the rays still marching), the skip table's bit words, the slab's
+	 * summaries. */
 	size_t nv = g->nv;
 	size_t nd = align__batch_ok(&e) ? (align__batch_bytes(&e, nv) + 7) / 8 : 0;
 	/* The volume's quads and ranges when it has them, else the slab's. */

@@ -12,7 +12,8 @@
  * rows of floats that the compiler vectorizes; then each ray classifies
  * and composites its own sample.  Row blocks that the skip table marks
  * empty are passed over with one test, and rays that are done are dropped
- * from the list of rays still marching.
+ * from the list of rays still marching.  MIP marches the same way, each
+ * ray keeping its largest sample (in T, which it does not need).
  *
  * Every ray is still computed on its own, from its own samples in its own
  * order: a row's values depend on the row alone, not on which rows were
@@ -26,7 +27,7 @@
 
 int align__batch_ok(const env *e)
 {
-	return !e->g->ymajor && e->o->mode == ALIGN_MODE_COMPOSITE;
+	return !e->g->ymajor;
 }
 
 /* Rows of 4 bytes: A, A4 (4), Gu, Gy, Gm, I, F, S, W, D, R and NH per light. */
@@ -349,7 +350,7 @@ HOT void fill_rows(const env *e, const terms *t, double ay, int32_t y0, int32_t 
 	}
 	if (e->lit)
 		shade_rows(e, y0, y1);
-	if (e->post && e->lut->fast) {
+	if (e->post && e->lut->fast && e->o->mode == ALIGN_MODE_COMPOSITE) {
 		lut_rows_of(bt->A, bt->I, bt->F, e->lut, y0, y1);
 		if (e->lit)
 			spec_rows_of(e, y0, y1);
@@ -454,6 +455,17 @@ static CLONES NOINLINE int64_t composite_rows_of(const env *e, int32_t off, int3
 	                      0, ert, off, qa, qb);
 }
 
+/* MIP: each ray q in [qa, qb] keeps in M[q] the largest of its samples
+ * (NaN never is), as the per-ray march does. */
+static CLONES NOINLINE void max_rows(double *restrict M, const float *restrict A, int32_t off,
+                                     int32_t qa, int32_t qb)
+{
+	for (int32_t q = qa; q <= qb; q++) {
+		double v = A[q + off];
+		M[q] = v > M[q] ? v : M[q];
+	}
+}
+
 /* The first of n ascending a[] at or after v. */
 static inline int64_t lower_bound(const int32_t *a, int64_t lo, int64_t n, int64_t v)
 {
@@ -506,7 +518,9 @@ HOT int64_t sample_rays(const env *e, const terms *t, double ay, int32_t off, in
 		if (composite(e, q, q + off, ert, st, post, lit))                     \
 			alive[x] = -1, ended++;                                        \
 	}
-		if (e->post && e->lut->fast) {
+		if (e->o->mode == ALIGN_MODE_MIP) {
+			max_rows(bt->T, bt->A, off, alive[i0], alive[j - 1]);
+		} else if (e->post && e->lut->fast) {
 			int64_t n = composite_rows_of(e, off, alive[i0], alive[j - 1]);
 			st->terminated += (uint64_t)n;
 			for (int64_t x = i0; n > 0 && x < j; x++)
@@ -559,7 +573,8 @@ HOT int64_t march_start(const env *e, const ray *r, double um, int64_t *j, int64
 	for (int64_t q = 0; q < nv; q++) {
 		if (t0 <= t1 && q + yhi >= -0.5 && q + ylo <= e->ey - 0.5)
 			bt->alive[left++] = (int32_t)q;
-		bt->C[0][q] = bt->C[1][q] = bt->C[2][q] = 0, bt->T[q] = 1;
+		bt->C[0][q] = bt->C[1][q] = bt->C[2][q] = 0;
+		bt->T[q] = e->o->mode == ALIGN_MODE_MIP ? -INFINITY : 1; /* MIP: the maximum */
 	}
 	/* An empty interval can lie near 1e20 at a slope near 0: no sample,
 	 * and bounds the casts below can hold. */
@@ -695,6 +710,11 @@ HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, i
 		st->samples += (uint64_t)taken;
 		if (ended)
 			left = drop_done(bt->alive, i0, left);
+	}
+	if (e->o->mode == ALIGN_MODE_MIP) {
+		for (int64_t q = 0; q < nv; q++)
+			mip_out(e, bt->T[q], out + 4 * q);
+		return;
 	}
 	for (int64_t q = 0; q < nv; q++) {
 		for (int i = 0; i < 3; i++)

@@ -332,6 +332,21 @@ HOT int accumulate(const env *e, const sample *smp, double C[3], double *T,
 	return 0;
 }
 
+/* A MIP ray's pixel from its largest sample vmax (-inf: none): the
+ * transfer function's colour there, opaque; transparent where there is no
+ * finite maximum. */
+static inline void mip_out(const env *e, double vmax, float out[4])
+{
+	out[0] = out[1] = out[2] = out[3] = 0;
+	if (!isfinite(vmax))
+		return;
+	float c[4];
+	align_tf_eval(e->tf, vmax, c);
+	for (int i = 0; i < 3; i++)
+		out[i] = isfinite(c[i]) ? c[i] : 0;
+	out[3] = 1;
+}
+
 /* render_sum.c: column summaries for the slots a ray slot reads, kept
  * while the window of slots slides along a PU, so that each column is
  * summarized once per call; and the skip table of a ray slot from them.
