@@ -432,7 +432,7 @@ HOT int64_t composite_rows(double *restrict Cr, double *restrict Cg, double *res
 		}
 		/* m: 1 if the sample adds, else 0, and 0 times a finite
 		 * colour adds exactly nothing. */
-		double t = T[q], t2 = t * (1 - a), m = (a > 0) & (1 - t < stop) ? 1.0 : 0.0;
+		double t = T[q], t2 = t * (1 - a), m = ((a > 0) & (1 - t < stop)) ? 1.0 : 0.0;
 		Cr[q] = Cr[q] + m * (t * r);
 		Cg[q] = Cg[q] + m * (t * g);
 		Cb[q] = Cb[q] + m * (t * b);
