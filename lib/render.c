@@ -70,7 +70,7 @@ int align_render_pad(const align_render_opts *o)
 
 /* Voxel (U, y, k), inside the volume by the caller's checks. */
 
-HOT float vox(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, int type)
+ALWAYS_INLINE float vox(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, int type)
 {
 	int32_t d = U - e->P[k] - r->U0;
 	const unsigned char *c = r->col[d + MAXPAD];
@@ -80,7 +80,8 @@ HOT float vox(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, int t
 
 /* Central-difference gradient at voxel (U, y, k) in world units along
  * (u, y, m), one-sided at the volume's faces. */
-HOT void grad(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, double g[3], int type)
+ALWAYS_INLINE void grad(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, double g[3],
+                        int type)
 {
 	int32_t a = clampi(U - 1, 0, e->eu - 1), b = clampi(U + 1, 0, e->eu - 1);
 	g[0] = b > a ? ((double)vox(e, r, b, y, k, type) - vox(e, r, a, y, k, type)) / ((b - a) * e->spc[0]) : 0;
@@ -92,8 +93,8 @@ HOT void grad(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, doubl
 
 
 /* Accumulate corner (U, y, k) with weight w into the sample. */
-HOT void corner(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, double w,
-                sample *s, int type)
+ALWAYS_INLINE void corner(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, double w,
+                          sample *s, int type)
 {
 	if (w == 0)
 		return; /* never read past a face for a weightless corner */
@@ -115,8 +116,8 @@ HOT void corner(const env *e, const ray *r, int32_t U, int32_t y, int32_t k, dou
 }
 
 /* Bilinear in (u, y) on plane k. */
-HOT void plane(const env *e, const ray *r, double u, double y, int32_t k, double w,
-               sample *s, int type)
+ALWAYS_INLINE void plane(const env *e, const ray *r, double u, double y, int32_t k, double w,
+                         sample *s, int type)
 {
 	double fu = ffloor(u), fy = ffloor(y), au = u - fu, ay = y - fy;
 	int32_t U = (int32_t)fu, Y = (int32_t)fy;
@@ -127,7 +128,7 @@ HOT void plane(const env *e, const ray *r, double u, double y, int32_t k, double
 }
 
 /* Whether the pass's filter can sample at (u, y, m): inside the volume. */
-HOT int inside(const env *e, const ray *r, double u, double y, double m)
+ALWAYS_INLINE int inside(const env *e, const ray *r, double u, double y, double m)
 {
 	if (e->o->sampling == ALIGN_SAMPLE_NEAREST) {
 		int32_t k = (int32_t)ffloor(m + 0.5), Y = (int32_t)ffloor(y + 0.5);
@@ -146,7 +147,8 @@ HOT int inside(const env *e, const ray *r, double u, double y, double m)
 }
 
 /* Reconstruct at (u, y, m), inside() the volume. */
-HOT void reconstruct(const env *e, const ray *r, double u, double y, double m, sample *s, int type)
+ALWAYS_INLINE void reconstruct(const env *e, const ray *r, double u, double y, double m,
+                               sample *s, int type)
 {
 	s->v = 0;
 	if (!e->post)
@@ -189,7 +191,7 @@ void align__clip(double a, double b, double lo, double hi, double *t0, double *t
 
 /* Whether the sample at (u, y, m), inside() the volume, is kept by the
  * cut: by its position, a nearest sample's being the voxel it reads. */
-HOT int cut_sample(const env *e, const ray *r, double u, double y, double m)
+ALWAYS_INLINE int cut_sample(const env *e, const ray *r, double u, double y, double m)
 {
 	if (e->o->sampling == ALIGN_SAMPLE_NEAREST) {
 		int32_t k = (int32_t)ffloor(m + 0.5);
@@ -212,8 +214,9 @@ static void cut_ray(const env *e, double u0, double du, double y0, double dy, do
 
 /* One ray; cut: a constant, whether the pass cuts (e->ncut), so that a
  * pass without cutting runs the loop it always ran. */
-HOT void cast(const env *e, const ray *r, int32_t V0, float out[4], align_render_stats *st,
-              int type, int cut)
+ALWAYS_INLINE void cast(const env *e, const ray *r, int32_t V0, float out[4],
+                        align_render_stats *st,
+                        int type, int cut)
 {
 	const align_base_geom *g = e->g;
 	unsigned K = e->o->samples;

@@ -65,13 +65,13 @@ void align__batch_init(batch *bt, const env *e, size_t nv, void *mem)
 	bt->alive = (int32_t *)(void *)f;
 }
 
-HOT size_t type_bytes(int type)
+ALWAYS_INLINE size_t type_bytes(int type)
 {
 	return type == ALIGN_U8 ? 1 : type == ALIGN_F32 ? 4 : 2;
 }
 
 /* Plane k of column U (unwrapped), through the ray's column pointers. */
-HOT const unsigned char *colk(const env *e, const ray *r, int32_t U, int32_t k)
+ALWAYS_INLINE const unsigned char *colk(const env *e, const ray *r, int32_t U, int32_t k)
 {
 	return r->col[U - e->P[k] - r->U0 + MAXPAD] + (size_t)k * e->rowstride;
 }
@@ -124,8 +124,9 @@ static void make_terms(const env *e, const ray *r, int32_t U, double au, int32_t
 /* d[y] = sum of w[i] * p[i][y], or with b, of w[i] * (b[i][y] - p[i][y]),
  * over n terms, for y in [y0, y1]: n and type constants, so that the loop
  * over rows vectorizes. */
-HOT void rows_n(float *restrict d, const unsigned char *const *p, const unsigned char *const *b,
-                const float *w, int n, int32_t y0, int32_t y1, int type)
+ALWAYS_INLINE void rows_n(float *restrict d, const unsigned char *const *p,
+                          const unsigned char *const *b,
+                          const float *w, int n, int32_t y0, int32_t y1, int type)
 {
 	size_t vb = type_bytes(type);
 	const unsigned char *p0 = p[0], *p1 = p[n > 1], *p2 = p[2 * (n > 2)], *p3 = p[3 * (n > 3)];
@@ -147,8 +148,8 @@ HOT void rows_n(float *restrict d, const unsigned char *const *p, const unsigned
 	}
 }
 
-HOT void rows(float *d, const unsigned char *const *p, const unsigned char *const *b,
-              const float *w, int n, int32_t y0, int32_t y1, int type)
+ALWAYS_INLINE void rows(float *d, const unsigned char *const *p, const unsigned char *const *b,
+                        const float *w, int n, int32_t y0, int32_t y1, int type)
 {
 	switch (n) {
 	case 0: memset(d + y0, 0, (size_t)(y1 - y0 + 1) * sizeof *d); break;
@@ -160,7 +161,7 @@ HOT void rows(float *d, const unsigned char *const *p, const unsigned char *cons
 }
 
 /* The pre-classified rows: A4 = sum of w[i] * classify(p[i][y]). */
-HOT void rows_classified(const env *e, const terms *t, int32_t y0, int32_t y1, int type)
+ALWAYS_INLINE void rows_classified(const env *e, const terms *t, int32_t y0, int32_t y1, int type)
 {
 	float *A4 = e->bt->A4;
 	size_t vb = type_bytes(type);
@@ -177,7 +178,7 @@ HOT void rows_classified(const env *e, const terms *t, int32_t y0, int32_t y1, i
 }
 
 /* d[y] = (1 - ay) d[y] + ay d[y + 1] on [y0, y1], in place (ascending). */
-HOT void lerp_rows(float *restrict d, int32_t y0, int32_t y1, float ay)
+ALWAYS_INLINE void lerp_rows(float *restrict d, int32_t y0, int32_t y1, float ay)
 {
 	float by = 1 - ay;
 	for (int32_t y = y0; y <= y1; y++)
@@ -242,7 +243,7 @@ static CLONES NOINLINE void shade_rows_of(const float *restrict gu, const float 
 	}
 }
 
-HOT void shade_rows(const env *e, int32_t y0, int32_t y1)
+ALWAYS_INLINE void shade_rows(const env *e, int32_t y0, int32_t y1)
 {
 	const batch *bt = e->bt;
 	shade_rows_of(bt->Gu, bt->Gy, bt->Gm, bt->S, bt->W, bt->D, bt->R, e, y0, y1);
@@ -271,8 +272,9 @@ static CLONES NOINLINE void lut_rows_of(const float *restrict V, int32_t *restri
 /* The specular term of rows [y0, y1] for one light, pow(|N.H|,
  * shininess) from its table, as spec_powf(): summed over the lights in D
  * (first: starts it), and at the last light W times the sum into W. */
-HOT void spec_rows(float *restrict W, float *restrict D, const float *restrict nh,
-                   const float *restrict spec, int first, int last, int32_t y0, int32_t y1)
+ALWAYS_INLINE void spec_rows(float *restrict W, float *restrict D, const float *restrict nh,
+                             const float *restrict spec, int first, int last, int32_t y0,
+                             int32_t y1)
 {
 	for (int32_t y = y0; y <= y1; y++) {
 		float fx = nh[y] * LUT_BINS;
@@ -306,7 +308,8 @@ static CLONES NOINLINE void spec_rows_of(const env *e, int32_t y0, int32_t y1)
 /* Fill, blend and shade the rows of rays with Y in [y0, y1] at one sample
  * position: after it, A[Y] (or A4) is ray Y's sample and S, W, NH its
  * shading. */
-HOT void fill_rows(const env *e, const terms *t, double ay, int32_t y0, int32_t y1, int type)
+ALWAYS_INLINE void fill_rows(const env *e, const terms *t, double ay, int32_t y0, int32_t y1,
+                             int type)
 {
 	const batch *bt = e->bt;
 	int32_t ye = y1 + (ay > 0), a0 = y0, a1 = ye;
@@ -360,8 +363,8 @@ HOT void fill_rows(const env *e, const terms *t, double ay, int32_t y0, int32_t 
 /* Row Y's sample into its ray, front to back: ct (colour, transmittance)
  * takes what it adds (as accumulate() in render_int.h).  1 when the ray
  * is now opaque enough to stop. */
-HOT int composite(const env *e, int32_t q, int32_t Y, double ert, align_render_stats *st,
-                  int post, int lit)
+ALWAYS_INLINE int composite(const env *e, int32_t q, int32_t Y, double ert, align_render_stats *st,
+                            int post, int lit)
 {
 	const batch *bt = e->bt;
 	const align__tflut *L = e->lut;
@@ -412,11 +415,11 @@ HOT int composite(const env *e, int32_t q, int32_t Y, double ert, align_render_s
  * operations lane by lane, and a ray done or past its end (1 - T >= ert),
  * or a transparent sample, adds nothing.  For lights, W holds what the
  * specular term adds.  The number of rays that stopped. */
-HOT int64_t composite_rows(double *restrict Cr, double *restrict Cg, double *restrict Cb,
-                           double *restrict T, const int32_t *restrict I,
-                           const float *restrict F, const float *restrict S,
-                           const float *restrict W, const float *restrict tab, int lit,
-                           double ert, int32_t off, int32_t qa, int32_t qb)
+ALWAYS_INLINE int64_t composite_rows(double *restrict Cr, double *restrict Cg, double *restrict Cb,
+                                     double *restrict T, const int32_t *restrict I,
+                                     const float *restrict F, const float *restrict S,
+                                     const float *restrict W, const float *restrict tab, int lit,
+                                     double ert, int32_t off, int32_t qa, int32_t qb)
 {
 	int64_t stopped = 0;
 	double stop = ert > 0 ? ert : INFINITY;
@@ -498,8 +501,8 @@ static inline int ctz64(uint64_t m)
 /* One sample position for the marching rays alive[i0 .. i1), row Y = q +
  * off: rows filled in runs of near rays, each ray composited; a ray done
  * is marked -1.  The number that stopped. */
-HOT int64_t sample_rays(const env *e, const terms *t, double ay, int32_t off, int64_t i0,
-                        int64_t i1, align_render_stats *st, int type)
+ALWAYS_INLINE int64_t sample_rays(const env *e, const terms *t, double ay, int32_t off, int64_t i0,
+                                  int64_t i1, align_render_stats *st, int type)
 {
 	const batch *bt = e->bt;
 	int32_t *alive = bt->alive;
@@ -542,9 +545,9 @@ HOT int64_t sample_rays(const env *e, const terms *t, double ay, int32_t off, in
 
 /* The marching rays of row blocks [rs, re] from alive[*at] on, *at
  * advanced past them and *taken counting them. */
-HOT int64_t sample_run(const env *e, const terms *t, double ay, int32_t off, int64_t rs,
-                       int64_t re, int64_t *at, int64_t i1, int64_t *taken,
-                       align_render_stats *st, int type)
+ALWAYS_INLINE int64_t sample_run(const env *e, const terms *t, double ay, int32_t off, int64_t rs,
+                                 int64_t re, int64_t *at, int64_t i1, int64_t *taken,
+                                 align_render_stats *st, int type)
 {
 	const int32_t *alive = e->bt->alive;
 	int64_t a = lower_bound(alive, *at, i1, rs * SKIP_ROWS - off);
@@ -559,8 +562,8 @@ HOT int64_t sample_run(const env *e, const terms *t, double ay, int32_t off, int
  * (their y meets [-0.5, ey - 0.5] for some t) into the list of rays still
  * marching, every ray's colour and transmittance cleared; the number in
  * play. */
-HOT int64_t march_start(const env *e, const ray *r, double um, int64_t *j, int64_t *cnt,
-                        int64_t *dj)
+ALWAYS_INLINE int64_t march_start(const env *e, const ray *r, double um, int64_t *j, int64_t *cnt,
+                                  int64_t *dj)
 {
 	const align_base_geom *g = e->g;
 	const batch *bt = e->bt;
@@ -597,7 +600,7 @@ typedef struct spot {
 
 /* Position t = m of the column into *p; 0 when it reads outside the
  * volume or no ray has a row there (or the cut keeps none). */
-HOT int march_spot(const env *e, const ray *r, double um, double t, spot *p, int cut)
+ALWAYS_INLINE int march_spot(const env *e, const ray *r, double um, double t, spot *p, int cut)
 {
 	const align_base_geom *g = e->g;
 	int near = e->o->sampling == ALIGN_SAMPLE_NEAREST;
@@ -642,8 +645,9 @@ HOT int march_spot(const env *e, const ray *r, double um, double t, spot *p, int
 /* The marching rays alive[i0 .. i1) of position p in runs of live row
  * blocks, by the skip table's bits: an empty block costs nothing.  *taken
  * counts the rays that took a sample; the number that stopped. */
-HOT int64_t sample_blocks(const env *e, const terms *tm, const spot *p, int64_t i0, int64_t i1,
-                          int64_t *taken, align_render_stats *st, int type)
+ALWAYS_INLINE int64_t sample_blocks(const env *e, const terms *tm, const spot *p, int64_t i0,
+                                    int64_t i1,
+                                    int64_t *taken, align_render_stats *st, int type)
 {
 	size_t b0 = (size_t)(p->q0 + p->off) / SKIP_ROWS, b1 = (size_t)(p->qn + p->off) / SKIP_ROWS;
 	int64_t at = i0, rs = -1, re = -1, ended = 0; /* the run of blocks [rs, re] */
@@ -670,7 +674,7 @@ HOT int64_t sample_blocks(const env *e, const terms *tm, const spot *p, int64_t 
 }
 
 /* The rays done (marked -1) out of alive[i0 .. left); the number left. */
-HOT int64_t drop_done(int32_t *alive, int64_t i0, int64_t left)
+ALWAYS_INLINE int64_t drop_done(int32_t *alive, int64_t i0, int64_t left)
 {
 	int64_t n = i0;
 	for (int64_t x = i0; x < left; x++)
@@ -682,7 +686,8 @@ HOT int64_t drop_done(int32_t *alive, int64_t i0, int64_t left)
 /* All rays of base column r into out, front to back.  What a ray skips is
  * the count of rays marching at a position less those that took a sample
  * there: rays the cut leaves out are neither. */
-HOT void march(const env *e, const ray *r, float *out, align_render_stats *st, int type, int cut)
+ALWAYS_INLINE void march(const env *e, const ray *r, float *out, align_render_stats *st, int type,
+                         int cut)
 {
 	const batch *bt = e->bt;
 	int64_t nv = (int64_t)e->g->nv, j, cnt, dj;

@@ -236,9 +236,9 @@ static inline float load(const unsigned char *p, int type)
 /* The ray loop is compiled once per voxel type (cast_typed below): the
  * type travels as a constant argument through these always-inlined steps. */
 #if defined(__GNUC__)
-#define HOT static inline __attribute__((always_inline))
+#define ALWAYS_INLINE static inline __attribute__((always_inline))
 #else
-#define HOT static inline
+#define ALWAYS_INLINE static inline
 #endif
 
 /* floor() for the coordinates of a march (|x| < 2^31): a libm call on
@@ -273,7 +273,7 @@ static inline void classify(const env *e, double v, double c[4])
  * e->gfull: where the gradient is little more than noise its direction is
  * noise, and shading it whole would scatter bright and dark pixels over
  * flat regions. */
-HOT void shade(const env *e, const double g[3], double *scale, double *add)
+ALWAYS_INLINE void shade(const env *e, const double g[3], double *scale, double *add)
 {
 	double n2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
 	*scale = 1, *add = 0;
@@ -295,8 +295,8 @@ void align__clip(double a, double b, double lo, double hi, double *t0, double *t
 
 /* One sample into its ray, front to back: C and T take what it adds.
  * 1 when the ray is now opaque enough to stop. */
-HOT int accumulate(const env *e, const sample *smp, double C[3], double *T,
-                   align_render_stats *st)
+ALWAYS_INLINE int accumulate(const env *e, const sample *smp, double C[3], double *T,
+                             align_render_stats *st)
 {
 	/* c: what this step adds, opacity-weighted, and its opacity. */
 	double c[4], alpha;
