@@ -24,170 +24,233 @@ const char *align_msg_name(unsigned type)
 }
 
 /* ------------------------------------------------------------------------
- * Records
+ * Fixed fields
  */
+static size_t width(int kind)
+{
+	return kind == ALIGN__W_U32 || kind == ALIGN__W_I32 ? 4 : kind == ALIGN__W_AUTH ?
+	       ALIGN_AUTH_BYTES : 8;
+}
+
+size_t align__fields_len(const align__fields *l)
+{
+	size_t n = 0;
+	for (size_t i = 0; i < l->n; i++)
+		n += width(l->f[i].kind);
+	return n;
+}
+
+size_t align__fields_put(unsigned char *p, const align__fields *l)
+{
+	size_t at = 0;
+	for (size_t i = 0; i < l->n; i++) {
+		const void *v = l->f[i].p;
+		switch (l->f[i].kind) {
+		case ALIGN__W_U32: be32_put(p + at, *(const uint32_t *)v); break;
+		case ALIGN__W_I32: be32_put(p + at, (uint32_t)*(const int32_t *)v); break;
+		case ALIGN__W_U64: be64_put(p + at, *(const uint64_t *)v); break;
+		case ALIGN__W_F64: bed_put(p + at, *(const double *)v); break;
+		default: memcpy(p + at, v, ALIGN_AUTH_BYTES); break;
+		}
+		at += width(l->f[i].kind);
+	}
+	return at;
+}
+
+size_t align__fields_get(const unsigned char *p, const align__fields *l)
+{
+	size_t at = 0;
+	for (size_t i = 0; i < l->n; i++) {
+		void *v = l->f[i].p;
+		switch (l->f[i].kind) {
+		case ALIGN__W_U32: *(uint32_t *)v = be32_get(p + at); break;
+		case ALIGN__W_I32: *(int32_t *)v = (int32_t)be32_get(p + at); break;
+		case ALIGN__W_U64: *(uint64_t *)v = be64_get(p + at); break;
+		case ALIGN__W_F64: *(double *)v = bed_get(p + at); break;
+		default: memcpy(v, p + at, ALIGN_AUTH_BYTES); break;
+		}
+		at += width(l->f[i].kind);
+	}
+	return at;
+}
+
+/* ------------------------------------------------------------------------
+ * Records: a node's line of a REPORT, its last word reserved (zero).
+ */
+static void record_fields(align__fields *l, align_node_report *r, uint32_t *reserved)
+{
+	FIELD(l, r->index);
+	FIELD(l, r->nodes);
+	FIELD(l, r->flags);
+	FIELD(l, r->code);
+	FIELD(l, r->sector);
+	FIELD(l, r->crc);
+	FIELD(l, r->yaw);
+	FIELD(l, r->uptime_ms);
+	FIELD(l, r->nx);
+	FIELD(l, r->ny);
+	FIELD(l, r->nz);
+	FIELD(l, r->owned_first);
+	FIELD(l, r->owned);
+	FIELD(l, r->held);
+	FIELDS(l, r->sent, 2);
+	FIELDS(l, r->op_sent, 2);
+	FIELD(l, r->op_rounds);
+	FIELD(l, r->op_messages);
+	FIELDS(l, r->wire, 2);
+	FIELD(l, r->volume);
+	FIELD(l, r->store);
+	FIELD(l, *reserved);
+}
+
+_Static_assert(ALIGN_WIRE_RECORD == 144, "a record's fields take 144 bytes");
+
 void align_wire_record_put(unsigned char *p, const align_node_report *r)
 {
-	be32_put(p, r->index);
-	be32_put(p + 4, r->nodes);
-	be32_put(p + 8, r->flags);
-	be32_put(p + 12, (uint32_t)r->code);
-	be32_put(p + 16, (uint32_t)r->sector);
-	be32_put(p + 20, r->crc);
-	bed_put(p + 24, r->yaw);
-	be64_put(p + 32, r->uptime_ms);
-	be32_put(p + 40, r->nx);
-	be32_put(p + 44, r->ny);
-	be32_put(p + 48, r->nz);
-	be32_put(p + 52, r->owned_first);
-	be32_put(p + 56, r->owned);
-	be32_put(p + 60, r->held);
-	be64_put(p + 64, r->sent[0]);
-	be64_put(p + 72, r->sent[1]);
-	be64_put(p + 80, r->op_sent[0]);
-	be64_put(p + 88, r->op_sent[1]);
-	be64_put(p + 96, r->op_rounds);
-	be64_put(p + 104, r->op_messages);
-	be64_put(p + 112, r->wire[0]);
-	be64_put(p + 120, r->wire[1]);
-	be64_put(p + 128, r->volume);
-	be32_put(p + 136, (uint32_t)r->store);
-	be32_put(p + 140, 0);
+	align_node_report c = *r;
+	uint32_t reserved = 0;
+	align__fields l = {.n = 0};
+	record_fields(&l, &c, &reserved);
+	align__fields_put(p, &l);
 }
 
 void align_wire_record_get(const unsigned char *p, align_node_report *r)
 {
-	r->index = be32_get(p);
-	r->nodes = be32_get(p + 4);
-	r->flags = be32_get(p + 8);
-	r->code = (int32_t)be32_get(p + 12);
-	r->sector = (int32_t)be32_get(p + 16);
-	r->crc = be32_get(p + 20);
-	r->yaw = bed_get(p + 24);
-	r->uptime_ms = be64_get(p + 32);
-	r->nx = be32_get(p + 40);
-	r->ny = be32_get(p + 44);
-	r->nz = be32_get(p + 48);
-	r->owned_first = be32_get(p + 52);
-	r->owned = be32_get(p + 56);
-	r->held = be32_get(p + 60);
-	r->sent[0] = be64_get(p + 64);
-	r->sent[1] = be64_get(p + 72);
-	r->op_sent[0] = be64_get(p + 80);
-	r->op_sent[1] = be64_get(p + 88);
-	r->op_rounds = be64_get(p + 96);
-	r->op_messages = be64_get(p + 104);
-	r->wire[0] = be64_get(p + 112);
-	r->wire[1] = be64_get(p + 120);
-	r->volume = be64_get(p + 128);
-	r->store = (int32_t)be32_get(p + 136);
+	uint32_t reserved;
+	align__fields l = {.n = 0};
+	record_fields(&l, r, &reserved);
+	align__fields_get(p, &l);
 }
 
 /* ------------------------------------------------------------------------
- * The fixed part of each payload, then its bulk (cells, text).
+ * Each type's fixed fields, and how long its bulk (text, cells, records)
+ * after them may be: the one list its encoder and decoder walk.
  */
+static const size_t unbounded = (size_t)-1;
+
+static void fields(align__fields *l, align_msg *m, size_t *bulk_max)
+{
+	*bulk_max = 0;
+	switch (m->type) {
+	case ALIGN_MSG_HELLO:
+		FIELD(l, m->u.hello.role);
+		FIELD(l, m->u.hello.index);
+		FIELD(l, m->u.hello.nodes);
+		FIELD(l, m->u.hello.ring);
+		*bulk_max = ALIGN_WIRE_NAME_MAX;
+		break;
+	case ALIGN_MSG_ERROR:
+		FIELD(l, m->u.error.code);
+		FIELD(l, m->u.error.node);
+		FIELD(l, m->u.error.origin);
+		FIELD(l, m->u.error.volume);
+		*bulk_max = ALIGN_WIRE_TEXT_MAX;
+		break;
+	case ALIGN_MSG_SUBMIT_BEGIN:
+		FIELD(l, m->u.submit.nx);
+		FIELD(l, m->u.submit.ny);
+		FIELD(l, m->u.submit.nz);
+		FIELD(l, m->u.submit.voxel_bytes);
+		FIELD(l, m->u.submit.vtype);
+		FIELD(l, m->u.submit.partition);
+		FIELD(l, m->u.submit.pad);
+		FIELD(l, m->u.submit.origin);
+		FIELDS(l, m->u.submit.spacing, 3);
+		FIELD(l, m->u.submit.volume);
+		break;
+	case ALIGN_MSG_SLICE:
+		FIELD(l, m->u.slice.x);
+		*bulk_max = unbounded;
+		break;
+	case ALIGN_MSG_SUBMIT_END:
+		FIELD(l, m->u.end.slices);
+		FIELD(l, m->u.end.flags);
+		FIELD(l, m->u.end.origin);
+		break;
+	case ALIGN_MSG_ALIGN:
+		FIELD(l, m->u.align.yaw);
+		FIELD(l, m->u.align.flags);
+		FIELD(l, m->u.align.origin);
+		FIELD(l, m->u.align.volume);
+		break;
+	case ALIGN_MSG_ROUND:
+		FIELD(l, m->u.round.step);
+		FIELD(l, m->u.round.round);
+		FIELD(l, m->u.round.dir);
+		*bulk_max = unbounded;
+		break;
+	case ALIGN_MSG_STATUS:
+		FIELD(l, m->u.status.flags);
+		FIELD(l, m->u.status.origin);
+		break;
+	case ALIGN_MSG_REPORT:
+		FIELD(l, m->u.report.op);
+		FIELD(l, m->u.report.origin);
+		FIELD(l, m->u.report.count);
+		FIELD(l, m->u.report.code);
+		*bulk_max = unbounded;
+		break;
+	case ALIGN_MSG_LOCK:
+		FIELD(l, m->u.lock.op);
+		FIELD(l, m->u.lock.origin);
+		break;
+	case ALIGN_MSG_AUTH:
+		FIELD(l, m->u.auth.op);
+		FIELD_AUTH(l, m->u.auth.data);
+		break;
+	default: /* BYE, PING: nothing */
+		break;
+	}
+}
+
 int align__wire_fixed(const align_msg *m, unsigned char *f, size_t *flen,
                       const void **bulk, size_t *blen)
 {
 	*bulk = NULL;
 	*blen = 0;
 	switch (m->type) {
-	case ALIGN_MSG_HELLO:
-		be32_put(f, m->u.hello.role);
-		be32_put(f + 4, m->u.hello.index);
-		be32_put(f + 8, m->u.hello.nodes);
-		be32_put(f + 12, m->u.hello.ring);
-		*flen = 16;
-		*bulk = m->u.hello.name;
-		*blen = strnlen(m->u.hello.name, sizeof m->u.hello.name);
-		return *blen <= ALIGN_WIRE_NAME_MAX ? 0 : ALIGN_EINVAL;
-	case ALIGN_MSG_BYE:
-		*flen = 0;
-		return 0;
-	case ALIGN_MSG_ERROR:
-		be32_put(f, (uint32_t)m->u.error.code);
-		be32_put(f + 4, m->u.error.node);
-		be32_put(f + 8, m->u.error.origin);
-		be64_put(f + 12, m->u.error.volume);
-		*flen = 20;
-		*bulk = m->u.error.text;
-		*blen = strnlen(m->u.error.text, sizeof m->u.error.text);
-		return *blen <= ALIGN_WIRE_TEXT_MAX ? 0 : ALIGN_EINVAL;
-	case ALIGN_MSG_SUBMIT_BEGIN:
-		be32_put(f, m->u.submit.nx);
-		be32_put(f + 4, m->u.submit.ny);
-		be32_put(f + 8, m->u.submit.nz);
-		be32_put(f + 12, m->u.submit.voxel_bytes);
-		be32_put(f + 16, m->u.submit.vtype);
-		be32_put(f + 20, m->u.submit.partition);
-		be32_put(f + 24, m->u.submit.pad);
-		be32_put(f + 28, m->u.submit.origin);
-		for (int i = 0; i < 3; i++)
-			bed_put(f + 32 + 8 * i, m->u.submit.spacing[i]);
-		be64_put(f + 56, m->u.submit.volume);
-		*flen = 64;
-		return 0;
-	case ALIGN_MSG_SLICE:
-		be32_put(f, m->u.slice.x);
-		*flen = 4;
-		*bulk = m->u.slice.data;
-		*blen = m->u.slice.len;
-		return *blen && !*bulk ? ALIGN_EINVAL : 0;
-	case ALIGN_MSG_SUBMIT_END:
-		be32_put(f, m->u.end.slices);
-		be32_put(f + 4, m->u.end.flags);
-		be32_put(f + 8, m->u.end.origin);
-		*flen = 12;
-		return 0;
-	case ALIGN_MSG_ALIGN:
-		bed_put(f, m->u.align.yaw);
-		be32_put(f + 8, m->u.align.flags);
-		be32_put(f + 12, m->u.align.origin);
-		be64_put(f + 16, m->u.align.volume);
-		*flen = 24;
-		return 0;
-	case ALIGN_MSG_ROUND:
-		be32_put(f, m->u.round.step);
-		be32_put(f + 4, m->u.round.round);
-		be32_put(f + 8, (uint32_t)m->u.round.dir);
-		*flen = 12;
-		*bulk = m->u.round.data;
-		*blen = m->u.round.len;
-		return *blen && !*bulk ? ALIGN_EINVAL : 0;
-	case ALIGN_MSG_STATUS:
-		be32_put(f, m->u.status.flags);
-		be32_put(f + 4, m->u.status.origin);
-		*flen = 8;
-		return 0;
-	case ALIGN_MSG_REPORT:
-		be32_put(f, m->u.report.op);
-		be32_put(f + 4, m->u.report.origin);
-		be32_put(f + 8, m->u.report.count);
-		be32_put(f + 12, (uint32_t)m->u.report.code);
-		*flen = 16;
-		*bulk = m->u.report.records;
-		*blen = (size_t)m->u.report.count * ALIGN_WIRE_RECORD;
-		return *blen && !*bulk ? ALIGN_EINVAL : 0;
-	case ALIGN_MSG_LOCK:
-		be32_put(f, m->u.lock.op);
-		be32_put(f + 4, m->u.lock.origin);
-		*flen = 8;
-		return 0;
-	case ALIGN_MSG_AUTH:
-		be32_put(f, m->u.auth.op);
-		memcpy(f + 4, m->u.auth.data, ALIGN_AUTH_BYTES);
-		*flen = 4 + ALIGN_AUTH_BYTES;
-		return 0;
-	case ALIGN_MSG_PING:
-		*flen = 0;
-		return 0;
 	case ALIGN_MSG_RENDER:
 	case ALIGN_MSG_TILE:
 	case ALIGN_MSG_FRAME:
 		return align__wire_render_fixed(m, f, flen, bulk, blen);
+	case ALIGN_MSG_HELLO: case ALIGN_MSG_BYE: case ALIGN_MSG_ERROR:
+	case ALIGN_MSG_SUBMIT_BEGIN: case ALIGN_MSG_SLICE: case ALIGN_MSG_SUBMIT_END:
+	case ALIGN_MSG_ALIGN: case ALIGN_MSG_ROUND: case ALIGN_MSG_STATUS: case ALIGN_MSG_REPORT:
+	case ALIGN_MSG_LOCK: case ALIGN_MSG_AUTH: case ALIGN_MSG_PING:
+		break;
 	default:
 		return ALIGN_EINVAL;
 	}
+	align_msg c = *m;
+	align__fields l = {.n = 0};
+	size_t max;
+	fields(&l, &c, &max);
+	*flen = align__fields_put(f, &l);
+	switch (m->type) {
+	case ALIGN_MSG_HELLO:
+		*bulk = m->u.hello.name;
+		*blen = strnlen(m->u.hello.name, sizeof m->u.hello.name);
+		break;
+	case ALIGN_MSG_ERROR:
+		*bulk = m->u.error.text;
+		*blen = strnlen(m->u.error.text, sizeof m->u.error.text);
+		break;
+	case ALIGN_MSG_SLICE:
+		*bulk = m->u.slice.data;
+		*blen = m->u.slice.len;
+		break;
+	case ALIGN_MSG_ROUND:
+		*bulk = m->u.round.data;
+		*blen = m->u.round.len;
+		break;
+	case ALIGN_MSG_REPORT:
+		*bulk = m->u.report.records;
+		*blen = (size_t)m->u.report.count * ALIGN_WIRE_RECORD;
+		break;
+	default:
+		break;
+	}
+	return *blen > max || (*blen && !*bulk) ? ALIGN_EINVAL : 0;
 }
 
 /* ------------------------------------------------------------------------
@@ -208,14 +271,6 @@ static int text_ok(const unsigned char *p, size_t n)
 	return 1;
 }
 
-static int want_len(const align_wire_frame *f, size_t n, align_error *err)
-{
-	if (f->len != n)
-		return align__fail(err, ALIGN_EFORMAT, "%s message: %zu payload bytes, want %zu",
-		                   align_msg_name(f->type), f->len, n);
-	return 0;
-}
-
 int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 {
 	if (!f || !m || (f->len && !f->payload))
@@ -224,51 +279,52 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 	m->type = f->type;
 	m->id = f->id;
 	m->wire_len = f->wire_len;
-	const unsigned char *p = f->payload;
-	int rc;
+	switch (f->type) {
+	case ALIGN_MSG_RENDER:
+	case ALIGN_MSG_TILE:
+	case ALIGN_MSG_FRAME:
+		return align__wire_render_decode(f, m, err);
+	case ALIGN_MSG_HELLO: case ALIGN_MSG_BYE: case ALIGN_MSG_ERROR:
+	case ALIGN_MSG_SUBMIT_BEGIN: case ALIGN_MSG_SLICE: case ALIGN_MSG_SUBMIT_END:
+	case ALIGN_MSG_ALIGN: case ALIGN_MSG_ROUND: case ALIGN_MSG_STATUS: case ALIGN_MSG_REPORT:
+	case ALIGN_MSG_LOCK: case ALIGN_MSG_AUTH: case ALIGN_MSG_PING:
+		break;
+	default:
+		return align__fail(err, ALIGN_EUNSUPPORTED, "message type %u (%s) not supported",
+		                   f->type, align_msg_name(f->type));
+	}
+	align__fields l = {.n = 0};
+	size_t max;
+	fields(&l, m, &max);
+	size_t fixed = align__fields_len(&l);
+	if (max == 0 && f->len != fixed)
+		return align__fail(err, ALIGN_EFORMAT, "%s message: %zu payload bytes, want %zu",
+		                   align_msg_name(f->type), f->len, fixed);
+	if (max == unbounded && f->len < fixed)
+		return bad(err, f, "shorter than its header");
+	if (f->len < fixed || f->len - fixed > max)
+		return bad(err, f, "length out of range");
+	const unsigned char *p = f->payload, *b = p + align__fields_get(p, &l);
+	size_t blen = f->len - fixed;
 	switch (f->type) {
 	case ALIGN_MSG_HELLO:
-		if (f->len < 16 || f->len > 16 + ALIGN_WIRE_NAME_MAX)
-			return bad(err, f, "length out of range");
-		m->u.hello.role = be32_get(p);
-		m->u.hello.index = be32_get(p + 4);
-		m->u.hello.nodes = be32_get(p + 8);
-		m->u.hello.ring = be32_get(p + 12);
 		if (m->u.hello.role > ALIGN_ROLE_NODE)
 			return bad(err, f, "unknown role");
-		if (!text_ok(p + 16, f->len - 16))
+		if (!text_ok(b, blen))
 			return bad(err, f, "name is not text");
-		memcpy(m->u.hello.name, p + 16, f->len - 16);
+		memcpy(m->u.hello.name, b, blen);
 		return 0;
-	case ALIGN_MSG_BYE:
-		return want_len(f, 0, err);
 	case ALIGN_MSG_ERROR:
-		if (f->len < 20 || f->len > 20 + ALIGN_WIRE_TEXT_MAX)
-			return bad(err, f, "length out of range");
-		m->u.error.code = (int32_t)be32_get(p);
-		m->u.error.node = be32_get(p + 4);
-		m->u.error.origin = be32_get(p + 8);
-		m->u.error.volume = be64_get(p + 12);
 		if (m->u.error.code >= 0)
 			return bad(err, f, "error code is not negative");
-		if (!text_ok(p + 20, f->len - 20))
+		if (!text_ok(b, blen))
 			return bad(err, f, "text is not text");
-		memcpy(m->u.error.text, p + 20, f->len - 20);
+		memcpy(m->u.error.text, b, blen);
 		return 0;
 	case ALIGN_MSG_SUBMIT_BEGIN: {
-		if ((rc = want_len(f, 64, err)) != 0)
-			return rc;
-		uint32_t *v[] = {&m->u.submit.nx, &m->u.submit.ny, &m->u.submit.nz,
-		                 &m->u.submit.voxel_bytes, &m->u.submit.vtype,
-		                 &m->u.submit.partition, &m->u.submit.pad, &m->u.submit.origin};
-		for (int i = 0; i < 8; i++)
-			*v[i] = be32_get(p + 4 * i);
-		for (int i = 0; i < 3; i++) {
-			m->u.submit.spacing[i] = bed_get(p + 32 + 8 * i);
+		for (int i = 0; i < 3; i++)
 			if (!isfinite(m->u.submit.spacing[i]) || m->u.submit.spacing[i] <= 0)
 				return bad(err, f, "spacing is not a positive number");
-		}
-		m->u.submit.volume = be64_get(p + 56);
 		uint32_t vb = m->u.submit.voxel_bytes;
 		if (!m->u.submit.nx || !m->u.submit.ny || !m->u.submit.nz)
 			return bad(err, f, "a dimension is zero");
@@ -279,96 +335,51 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		return 0;
 	}
 	case ALIGN_MSG_SLICE:
-		if (f->len < 4)
-			return bad(err, f, "shorter than its header");
-		m->u.slice.x = be32_get(p);
-		m->u.slice.data = p + 4;
-		m->u.slice.len = f->len - 4;
+		m->u.slice.data = b;
+		m->u.slice.len = blen;
 		return 0;
 	case ALIGN_MSG_SUBMIT_END:
-		if ((rc = want_len(f, 12, err)) != 0)
-			return rc;
-		m->u.end.slices = be32_get(p);
-		m->u.end.flags = be32_get(p + 4);
-		m->u.end.origin = be32_get(p + 8);
 		return m->u.end.flags != 0 && m->u.end.flags != ALIGN_WIRE_ABORT &&
 		       m->u.end.flags != ALIGN_WIRE_COMMIT ? bad(err, f, "unknown flags") : 0;
 	case ALIGN_MSG_ALIGN:
-		if ((rc = want_len(f, 24, err)) != 0)
-			return rc;
-		m->u.align.yaw = bed_get(p);
-		m->u.align.flags = be32_get(p + 8);
-		m->u.align.origin = be32_get(p + 12);
-		m->u.align.volume = be64_get(p + 16);
 		if (!isfinite(m->u.align.yaw))
 			return align__fail(err, ALIGN_EANGLE, "ALIGN message: yaw is not finite");
 		if (m->u.align.flags & ~(ALIGN_TO_ALT | ALIGN_WIRE_WANT_CRC))
 			return bad(err, f, "unknown flags");
 		return 0;
 	case ALIGN_MSG_ROUND:
-		if (f->len < 12)
-			return bad(err, f, "shorter than its header");
-		m->u.round.step = be32_get(p);
-		m->u.round.round = be32_get(p + 4);
-		m->u.round.dir = (int32_t)be32_get(p + 8);
 		if (m->u.round.dir != 1 && m->u.round.dir != -1)
 			return bad(err, f, "direction is not +1 or -1");
 		if (m->u.round.round == 0)
 			return bad(err, f, "round 0");
-		m->u.round.data = p + 12;
-		m->u.round.len = f->len - 12;
+		m->u.round.data = b;
+		m->u.round.len = blen;
 		return 0;
 	case ALIGN_MSG_STATUS:
-		if ((rc = want_len(f, 8, err)) != 0)
-			return rc;
-		m->u.status.flags = be32_get(p);
-		m->u.status.origin = be32_get(p + 4);
 		return m->u.status.flags & ~ALIGN_WIRE_WANT_CRC ? bad(err, f, "unknown flags") : 0;
 	case ALIGN_MSG_REPORT:
-		if (f->len < 16)
-			return bad(err, f, "shorter than its header");
-		m->u.report.op = be32_get(p);
-		m->u.report.origin = be32_get(p + 4);
-		m->u.report.count = be32_get(p + 8);
-		m->u.report.code = (int32_t)be32_get(p + 12);
 		if (m->u.report.op < ALIGN_OP_SUBMIT || m->u.report.op > ALIGN_OP_RENDER)
 			return bad(err, f, "unknown operation");
 		if (m->u.report.code > 0)
 			return bad(err, f, "positive result code");
-		if ((f->len - 16) / ALIGN_WIRE_RECORD != m->u.report.count ||
-		    (f->len - 16) % ALIGN_WIRE_RECORD)
+		if (blen / ALIGN_WIRE_RECORD != m->u.report.count || blen % ALIGN_WIRE_RECORD)
 			return bad(err, f, "record count does not match its length");
-		m->u.report.records = p + 16;
+		m->u.report.records = b;
 		/* The last word of a record is reserved: zero, so that a record
 		 * reads back to the bytes it came from. */
 		for (uint32_t i = 0; i < m->u.report.count; i++)
-			if (be32_get(m->u.report.records + (size_t)i * ALIGN_WIRE_RECORD + 140))
+			if (be32_get(b + (size_t)i * ALIGN_WIRE_RECORD + ALIGN_WIRE_RECORD - 4))
 				return bad(err, f, "reserved bytes of a record are not zero");
 		return 0;
 	case ALIGN_MSG_LOCK:
-		if ((rc = want_len(f, 8, err)) != 0)
-			return rc;
-		m->u.lock.op = be32_get(p);
-		m->u.lock.origin = be32_get(p + 4);
 		if (m->u.lock.op < ALIGN_LOCK_ACQUIRE || m->u.lock.op > ALIGN_LOCK_RELEASE)
 			return bad(err, f, "unknown lock operation");
 		return 0;
 	case ALIGN_MSG_AUTH:
-		if ((rc = want_len(f, 4 + ALIGN_AUTH_BYTES, err)) != 0)
-			return rc;
-		m->u.auth.op = be32_get(p);
-		memcpy(m->u.auth.data, p + 4, ALIGN_AUTH_BYTES);
 		if (m->u.auth.op != ALIGN_AUTH_CHALLENGE && m->u.auth.op != ALIGN_AUTH_RESPONSE)
 			return bad(err, f, "unknown operation");
 		return 0;
-	case ALIGN_MSG_PING:
-		return want_len(f, 0, err);
-	case ALIGN_MSG_RENDER:
-	case ALIGN_MSG_TILE:
-	case ALIGN_MSG_FRAME:
-		return align__wire_render_decode(f, m, err);
-	default:
-		return align__fail(err, ALIGN_EUNSUPPORTED, "message type %u (%s) not supported",
-		                   f->type, align_msg_name(f->type));
+	default: /* BYE, PING */
+		return 0;
 	}
 }

@@ -25,26 +25,35 @@ void align_wire_floats_get(const unsigned char *p, float *v, size_t n)
 	}
 }
 
+static void rrecord_fields(align__fields *l, align_render_report *r)
+{
+	FIELD(l, r->index);
+	FIELD(l, r->flags);
+	FIELD(l, r->rounds);
+	FIELD(l, r->messages);
+	FIELDS(l, r->sent, 2);
+	FIELDS(l, r->tile, 2);
+	FIELD(l, r->rays);
+	FIELD(l, r->samples);
+	FIELD(l, r->skipped);
+	FIELD(l, r->terminated);
+	FIELD(l, r->align_us);
+	FIELD(l, r->render_us);
+}
+
 void align_wire_rrecord_put(unsigned char *p, const align_render_report *r)
 {
-	const uint64_t v[12] = {r->rounds, r->messages, r->sent[0], r->sent[1], r->tile[0],
-	                        r->tile[1], r->rays, r->samples, r->skipped, r->terminated,
-	                        r->align_us, r->render_us};
-	be32_put(p, r->index);
-	be32_put(p + 4, r->flags);
-	for (int i = 0; i < 12; i++)
-		be64_put(p + 8 + 8 * i, v[i]);
+	align_render_report c = *r;
+	align__fields l = {.n = 0};
+	rrecord_fields(&l, &c);
+	align__fields_put(p, &l);
 }
 
 void align_wire_rrecord_get(const unsigned char *p, align_render_report *r)
 {
-	uint64_t *v[12] = {&r->rounds, &r->messages, &r->sent[0], &r->sent[1], &r->tile[0],
-	                   &r->tile[1], &r->rays, &r->samples, &r->skipped, &r->terminated,
-	                   &r->align_us, &r->render_us};
-	r->index = be32_get(p);
-	r->flags = be32_get(p + 4);
-	for (int i = 0; i < 12; i++)
-		*v[i] = be64_get(p + 8 + 8 * i);
+	align__fields l = {.n = 0};
+	rrecord_fields(&l, r);
+	align__fields_get(p, &l);
 }
 
 void align_wire_tf_put(unsigned char *p, const align_tf *tf)
@@ -137,20 +146,65 @@ int align_wire_tile_unpack(const align_msg *m, const uint32_t *want, size_t want
 /* The cut in the settings (version 5), at CUT_AT past the view: crop,
  * nclips, clip_view (u32 each), the box (6 doubles), the depth, then
  * ALIGN_MAX_CLIPS planes of 4 doubles; what is not in use is zero. */
-#define CUT_AT 284
-#define CUT_BYTES (12 + 8 * (6 + 1 + 4 * ALIGN_MAX_CLIPS))
-
-static void cut_put(unsigned char *p, const align_render_opts *o)
+/* RENDER's fields: the view, then (settings) what a SETUP or RING adds. */
+static void view_fields(align__fields *l, align_msg *m)
 {
-	be32_put(p, (uint32_t)o->crop);
-	be32_put(p + 4, o->nclips);
-	be32_put(p + 8, (uint32_t)o->clip_view);
-	for (int i = 0; i < 6; i++)
-		bed_put(p + 12 + 8 * i, o->crop ? o->crop_box[i] : 0);
-	bed_put(p + 60, o->clip_view ? o->clip_depth : 0);
-	for (unsigned i = 0; i < ALIGN_MAX_CLIPS; i++)
-		for (int k = 0; k < 4; k++)
-			bed_put(p + 68 + 32 * i + 8 * k, i < o->nclips ? o->clip[i][k] : 0);
+	FIELD(l, m->u.render.op);
+	FIELD(l, m->u.render.origin);
+	FIELD(l, m->u.render.flags);
+	FIELD(l, m->u.render.view.yaw);
+	FIELD(l, m->u.render.view.pitch);
+	FIELD(l, m->u.render.view.roll);
+	FIELD(l, m->u.render.volume);
+}
+
+static void settings_fields(align__fields *l, align_msg *m)
+{
+	align_render_opts *o = &m->u.render.opts;
+	FIELD(l, m->u.render.w);
+	FIELD(l, m->u.render.h);
+	FIELD(l, m->u.render.zoom);
+	FIELD(l, o->sampling);
+	FIELD(l, o->samples);
+	FIELD(l, o->classify);
+	FIELD(l, o->mode);
+	FIELD(l, o->skip_empty);
+	FIELD(l, o->nlights);
+	FIELD(l, o->ert);
+	FIELD(l, o->ambient);
+	FIELD(l, o->diffuse);
+	FIELD(l, o->specular);
+	FIELD(l, o->shininess);
+	for (int i = 0; i < ALIGN_MAX_LIGHTS; i++)
+		FIELDS(l, o->light[i], 3);
+	FIELD(l, m->u.render.points);
+	FIELD(l, o->opacity_unit);
+	/* The cut. */
+	FIELD(l, o->crop);
+	FIELD(l, o->nclips);
+	FIELD(l, o->clip_view);
+	FIELDS(l, o->crop_box, 6);
+	FIELD(l, o->clip_depth);
+	for (int i = 0; i < ALIGN_MAX_CLIPS; i++)
+		FIELDS(l, o->clip[i], 4);
+}
+
+static void tile_fields(align__fields *l, align_msg *m)
+{
+	FIELD(l, m->u.tile.origin);
+	FIELD(l, m->u.tile.node);
+	FIELD(l, m->u.tile.nu);
+	FIELD(l, m->u.tile.nv);
+	FIELD(l, m->u.tile.nruns);
+}
+
+static void frame_fields(align__fields *l, align_msg *m)
+{
+	FIELD(l, m->u.frame.w);
+	FIELD(l, m->u.frame.h);
+	FIELD(l, m->u.frame.stages);
+	FIELD(l, m->u.frame.count);
+	FIELD(l, m->u.frame.warp_us);
 }
 
 /* Whether an unused field holds anything but +0 (a -0 would not encode
@@ -160,85 +214,62 @@ static int nonzero(double v)
 	return v != 0 || signbit(v);
 }
 
-/* 0, or what is wrong (align_render_pad checks the numbers in use). */
-static const char *cut_get(const unsigned char *p, align_render_opts *o)
+/* Settings not in use travel as zeros, and are refused as anything else:
+ * the crop box without crop, the depth without clip_view, planes past
+ * nclips (the cut), and lights past nlights.  zero: set them so; else
+ * whether any is not. */
+static int unused_cut(align_render_opts *o, int zero)
 {
-	uint32_t crop = be32_get(p), n = be32_get(p + 4), view = be32_get(p + 8);
-	if (crop > 1 || view > 1 || n > ALIGN_MAX_CLIPS)
-		return "invalid cut";
-	o->crop = (int)crop, o->nclips = n, o->clip_view = (int)view;
-	int unused = 0;
-	for (int i = 0; i < 6; i++) {
-		o->crop_box[i] = bed_get(p + 12 + 8 * i);
-		unused |= !crop && nonzero(o->crop_box[i]);
-	}
-	o->clip_depth = bed_get(p + 60);
-	unused |= !view && nonzero(o->clip_depth);
+	int any = 0;
+	for (int i = 0; i < 6; i++)
+		if (!o->crop && (any |= nonzero(o->crop_box[i]), zero))
+			o->crop_box[i] = 0;
+	if (!o->clip_view && (any |= nonzero(o->clip_depth), zero))
+		o->clip_depth = 0;
 	for (unsigned i = 0; i < ALIGN_MAX_CLIPS; i++)
-		for (int k = 0; k < 4; k++) {
-			o->clip[i][k] = bed_get(p + 68 + 32 * i + 8 * k);
-			unused |= i >= n && nonzero(o->clip[i][k]);
-		}
-	return unused ? "a cut not in use is not zero" : NULL;
+		for (int k = 0; k < 4; k++)
+			if (i >= o->nclips && (any |= nonzero(o->clip[i][k]), zero))
+				o->clip[i][k] = 0;
+	return any;
 }
 
-_Static_assert(ALIGN_WIRE_RENDER_SETTINGS == ALIGN_WIRE_RENDER_VIEW + CUT_AT + CUT_BYTES,
-               "the settings end with the cut");
+static int unused_lights(align_render_opts *o, int zero)
+{
+	int any = 0;
+	for (unsigned i = 0; i < ALIGN_MAX_LIGHTS; i++)
+		for (int k = 0; k < 3; k++)
+			if (i >= o->nlights && (any |= nonzero(o->light[i][k]), zero))
+				o->light[i][k] = 0;
+	return any;
+}
+
 int align__wire_render_fixed(const align_msg *m, unsigned char *f, size_t *flen,
                              const void **bulk, size_t *blen)
 {
+	align_msg c = *m;
+	align__fields l = {.n = 0};
 	switch (m->type) {
-	case ALIGN_MSG_RENDER: {
-		be32_put(f, m->u.render.op);
-		be32_put(f + 4, m->u.render.origin);
-		be32_put(f + 8, m->u.render.flags);
-		bed_put(f + 12, m->u.render.view.yaw);
-		bed_put(f + 20, m->u.render.view.pitch);
-		bed_put(f + 28, m->u.render.view.roll);
-		be64_put(f + 36, m->u.render.volume);
-		*flen = ALIGN_WIRE_RENDER_VIEW;
-		if (m->u.render.op == ALIGN_RENDER_VIEW)
-			return 0;
-		const align_render_opts *o = &m->u.render.opts;
-		unsigned char *p = f + ALIGN_WIRE_RENDER_VIEW;
-		be32_put(p, m->u.render.w);
-		be32_put(p + 4, m->u.render.h);
-		bed_put(p + 8, m->u.render.zoom);
-		const uint32_t u[6] = {(uint32_t)o->sampling, o->samples, (uint32_t)o->classify,
-		                       (uint32_t)o->mode, (uint32_t)o->skip_empty, o->nlights};
-		for (int i = 0; i < 6; i++)
-			be32_put(p + 16 + 4 * i, u[i]);
-		const double d[5] = {o->ert, o->ambient, o->diffuse, o->specular, o->shininess};
-		for (int i = 0; i < 5; i++)
-			bed_put(p + 40 + 8 * i, d[i]);
-		for (int l = 0; l < ALIGN_MAX_LIGHTS; l++)
-			for (int k = 0; k < 3; k++)
-				bed_put(p + 80 + 24 * l + 8 * k, l < (int)o->nlights ? o->light[l][k] : 0);
-		be32_put(p + 272, m->u.render.points);
-		bed_put(p + 276, o->opacity_unit);
-		cut_put(p + CUT_AT, o);
-		*flen = ALIGN_WIRE_RENDER_SETTINGS;
-		*bulk = m->u.render.tf;
-		*blen = (size_t)m->u.render.points * ALIGN_WIRE_TF_POINT;
-		return (*blen && !*bulk) || !m->u.render.points ? ALIGN_EINVAL : 0;
-	}
+	case ALIGN_MSG_RENDER:
+		view_fields(&l, &c);
+		if (m->u.render.op != ALIGN_RENDER_VIEW) {
+			unused_cut(&c.u.render.opts, 1);
+			unused_lights(&c.u.render.opts, 1);
+			settings_fields(&l, &c);
+			*bulk = m->u.render.tf;
+			*blen = (size_t)m->u.render.points * ALIGN_WIRE_TF_POINT;
+		}
+		*flen = align__fields_put(f, &l);
+		return m->u.render.op != ALIGN_RENDER_VIEW && ((*blen && !*bulk) || !m->u.render.points)
+		       ? ALIGN_EINVAL : 0;
 	case ALIGN_MSG_TILE:
-		be32_put(f, m->u.tile.origin);
-		be32_put(f + 4, m->u.tile.node);
-		be32_put(f + 8, m->u.tile.nu);
-		be32_put(f + 12, m->u.tile.nv);
-		be32_put(f + 16, m->u.tile.nruns);
-		*flen = 20;
+		tile_fields(&l, &c);
+		*flen = align__fields_put(f, &l);
 		*bulk = m->u.tile.bulk;
 		*blen = m->u.tile.len;
 		return !*bulk || *blen < ALIGN_WIRE_RREC ? ALIGN_EINVAL : 0;
 	case ALIGN_MSG_FRAME:
-		be32_put(f, m->u.frame.w);
-		be32_put(f + 4, m->u.frame.h);
-		be32_put(f + 8, m->u.frame.stages);
-		be32_put(f + 12, m->u.frame.count);
-		be64_put(f + 16, m->u.frame.warp_us);
-		*flen = 24;
+		frame_fields(&l, &c);
+		*flen = align__fields_put(f, &l);
 		*bulk = m->u.frame.bulk;
 		*blen = m->u.frame.len;
 		return !*bulk ? ALIGN_EINVAL : 0;
@@ -252,19 +283,18 @@ static int bad(align_error *err, const align_wire_frame *f, const char *what)
 	return align__fail(err, ALIGN_EFORMAT, "%s message: %s", align_msg_name(f->type), what);
 }
 
+_Static_assert(ALIGN_WIRE_RENDER_VIEW == 44 && ALIGN_WIRE_RENDER_SETTINGS ==
+               44 + 284 + 12 + 8 * (6 + 1 + 4 * ALIGN_MAX_CLIPS),
+               "RENDER's fields take what wire.h says");
+
 static int decode_render(const align_wire_frame *f, align_msg *m, align_error *err)
 {
-	const unsigned char *p = f->payload;
+	align__fields l = {.n = 0};
+	view_fields(&l, m);
 	if (f->len < ALIGN_WIRE_RENDER_VIEW)
 		return bad(err, f, "shorter than its header");
-	m->u.render.op = be32_get(p);
-	m->u.render.origin = be32_get(p + 4);
-	m->u.render.flags = be32_get(p + 8);
+	align__fields_get(f->payload, &l);
 	align_view_angles *v = &m->u.render.view;
-	v->yaw = bed_get(p + 12);
-	v->pitch = bed_get(p + 20);
-	v->roll = bed_get(p + 28);
-	m->u.render.volume = be64_get(p + 36);
 	if (m->u.render.op < ALIGN_RENDER_SETUP || m->u.render.op > ALIGN_RENDER_RING)
 		return bad(err, f, "unknown operation");
 	if (m->u.render.flags)
@@ -280,36 +310,19 @@ static int decode_render(const align_wire_frame *f, align_msg *m, align_error *e
 	}
 	if (f->len < ALIGN_WIRE_RENDER_SETTINGS)
 		return bad(err, f, "shorter than its settings");
-	p += ALIGN_WIRE_RENDER_VIEW;
 	align_render_opts *o = &m->u.render.opts;
-	m->u.render.w = be32_get(p);
-	m->u.render.h = be32_get(p + 4);
-	m->u.render.zoom = bed_get(p + 8);
-	o->sampling = (int)be32_get(p + 16);
-	o->samples = be32_get(p + 20);
-	o->classify = (int)be32_get(p + 24);
-	o->mode = (int)be32_get(p + 28);
-	uint32_t skip = be32_get(p + 32);
-	o->nlights = be32_get(p + 36);
-	double *d[5] = {&o->ert, &o->ambient, &o->diffuse, &o->specular, &o->shininess};
-	for (int i = 0; i < 5; i++)
-		*d[i] = bed_get(p + 40 + 8 * i);
-	for (int l = 0; l < ALIGN_MAX_LIGHTS; l++)
-		for (int k = 0; k < 3; k++)
-			o->light[l][k] = bed_get(p + 80 + 24 * l + 8 * k);
-	m->u.render.points = be32_get(p + 272);
-	o->opacity_unit = bed_get(p + 276);
-	o->skip_empty = (int)skip;
-	const char *why = cut_get(p + CUT_AT, o);
-	if (why)
-		return bad(err, f, why);
-	if (skip > 1 || o->sampling < 0 || o->classify < 0 || o->mode < 0 ||
+	l.n = 0;
+	settings_fields(&l, m);
+	align__fields_get(f->payload + ALIGN_WIRE_RENDER_VIEW, &l);
+	if ((uint32_t)o->crop > 1 || (uint32_t)o->clip_view > 1 || o->nclips > ALIGN_MAX_CLIPS)
+		return bad(err, f, "invalid cut");
+	if (unused_cut(o, 0)) /* align_render_pad checks the numbers in use */
+		return bad(err, f, "a cut not in use is not zero");
+	if ((uint32_t)o->skip_empty > 1 || o->sampling < 0 || o->classify < 0 || o->mode < 0 ||
 	    o->nlights > ALIGN_MAX_LIGHTS || align_render_pad(o) < 0)
 		return bad(err, f, "invalid render options");
-	for (unsigned l = o->nlights; l < ALIGN_MAX_LIGHTS; l++)
-		for (int k = 0; k < 3; k++)
-			if (nonzero(o->light[l][k]))
-				return bad(err, f, "a light past the lights in use");
+	if (unused_lights(o, 0))
+		return bad(err, f, "a light past the lights in use");
 	if (m->u.render.w > ALIGN_FRAME_MAX_SIDE || m->u.render.h > ALIGN_FRAME_MAX_SIDE ||
 	    (m->u.render.w == 0) != (m->u.render.h == 0))
 		return bad(err, f, "frame size out of range");
@@ -325,16 +338,13 @@ static int decode_render(const align_wire_frame *f, align_msg *m, align_error *e
 
 static int decode_tile(const align_wire_frame *f, align_msg *m, align_error *err)
 {
-	const unsigned char *p = f->payload;
-	if (f->len < 20 + ALIGN_WIRE_RREC)
+	align__fields l = {.n = 0};
+	tile_fields(&l, m);
+	size_t fixed = align__fields_len(&l);
+	if (f->len < fixed + ALIGN_WIRE_RREC)
 		return bad(err, f, "shorter than its header");
-	m->u.tile.origin = be32_get(p);
-	m->u.tile.node = be32_get(p + 4);
-	m->u.tile.nu = be32_get(p + 8);
-	m->u.tile.nv = be32_get(p + 12);
-	m->u.tile.nruns = be32_get(p + 16);
-	m->u.tile.bulk = p + 20;
-	m->u.tile.len = f->len - 20;
+	m->u.tile.bulk = f->payload + align__fields_get(f->payload, &l);
+	m->u.tile.len = f->len - fixed;
 	size_t nr = m->u.tile.nruns, nu = m->u.tile.nu, nv = m->u.tile.nv;
 	if (nr > nu || nr > (m->u.tile.len - ALIGN_WIRE_RREC) / 8)
 		return bad(err, f, "more runs than fit");
@@ -356,16 +366,13 @@ static int decode_tile(const align_wire_frame *f, align_msg *m, align_error *err
 
 static int decode_frame(const align_wire_frame *f, align_msg *m, align_error *err)
 {
-	const unsigned char *p = f->payload;
-	if (f->len < 24)
+	align__fields l = {.n = 0};
+	frame_fields(&l, m);
+	size_t fixed = align__fields_len(&l);
+	if (f->len < fixed)
 		return bad(err, f, "shorter than its header");
-	m->u.frame.w = be32_get(p);
-	m->u.frame.h = be32_get(p + 4);
-	m->u.frame.stages = be32_get(p + 8);
-	m->u.frame.count = be32_get(p + 12);
-	m->u.frame.warp_us = be64_get(p + 16);
-	m->u.frame.bulk = p + 24;
-	m->u.frame.len = f->len - 24;
+	m->u.frame.bulk = f->payload + align__fields_get(f->payload, &l);
+	m->u.frame.len = f->len - fixed;
 	uint32_t w = m->u.frame.w, h = m->u.frame.h;
 	if (!w || !h || w > ALIGN_FRAME_MAX_SIDE || h > ALIGN_FRAME_MAX_SIDE)
 		return bad(err, f, "frame size out of range");
