@@ -506,6 +506,18 @@ static int from_left_only(unsigned type)
 	       type == ALIGN_MSG_TILE;
 }
 
+/* An operation going round the ring from origin: -1 when it came back to
+ * its origin (or names none), so that this node does not take it; else 0,
+ * after passing it on to the right unless that is the origin. */
+static int pass_on(node *n, const align_msg *m, uint32_t origin)
+{
+	if (origin == n->q || origin >= n->p)
+		return -1;
+	if (node__next(n, +1) != origin)
+		node__send_ring(n, +1, m);
+	return 0;
+}
+
 void node_ring_msg(node *n, int from, const align_msg *m)
 {
 	unsigned peer = node__next(n, from);
@@ -519,10 +531,8 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 	int rc = 0;
 	switch (m->type) {
 	case ALIGN_MSG_SUBMIT_BEGIN:
-		if (m->u.submit.origin == n->q || m->u.submit.origin >= n->p)
+		if (pass_on(n, m, m->u.submit.origin))
 			return;
-		if (node__next(n, +1) != m->u.submit.origin)
-			node__send_ring(n, +1, m);
 		rc = node__submit_begin(n, m, m->id);
 		break;
 	case ALIGN_MSG_SLICE:
@@ -559,11 +569,7 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 		node__send_ring(n, +1, m);
 		return;
 	case ALIGN_MSG_ALIGN:
-		if (m->u.align.origin == n->q || m->u.align.origin >= n->p)
-			return;
-		if (node__next(n, +1) != m->u.align.origin)
-			node__send_ring(n, +1, m);
-		if (node__same_volume(n, m->u.align.volume))
+		if (pass_on(n, m, m->u.align.origin) || node__same_volume(n, m->u.align.volume))
 			return;
 		rc = node__exec_start(n, m->id, m->u.align.origin, m->u.align.yaw, m->u.align.flags);
 		if (rc == 0)
@@ -574,11 +580,7 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 			rc = ALIGN_EPROTO;
 			break;
 		}
-		if (m->u.render.origin == n->q || m->u.render.origin >= n->p)
-			return;
-		if (node__next(n, +1) != m->u.render.origin)
-			node__send_ring(n, +1, m);
-		if (node__same_volume(n, m->u.render.volume))
+		if (pass_on(n, m, m->u.render.origin) || node__same_volume(n, m->u.render.volume))
 			return;
 		rc = node__render_begin(n, m, m->id);
 		if (rc == 0)
