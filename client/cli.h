@@ -37,17 +37,25 @@ typedef struct cli_getopt {
 	const struct option *opts;
 	const char *cmd;           /* for "try 'alignctl CMD --help'" */
 	const char *what;          /* what messages begin with: "model scale" */
+	void (*usage)(FILE *);     /* --help prints it on stdout (NULL: 'h' is returned) */
 	const char *arg;           /* the value of the option just returned */
 	int index;                 /* its entry in opts (-1: -h) */
 	int started;               /* 0 before the first call */
 } cli_getopt;
-#define CLI_GETOPT(argc, argv, opts, cmd, what) {argc, argv, opts, cmd, what, NULL, -1, 0}
-enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2 };
+#define CLI_GETOPT(argc, argv, opts, cmd, what, usage) \
+	{argc, argv, opts, cmd, what, usage, NULL, -1, 0}
+enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };
 /* The next option's val (its value in g->arg, its entry g->index: a
  * unique abbreviation is taken, as GNU programs do), CLI_OPT_END after the
- * last, or CLI_OPT_BAD after a usage error naming an unknown option, a
- * missing value or an argument that is no option was printed. */
+ * last, CLI_OPT_HELP after --help printed g->usage, or CLI_OPT_BAD after a
+ * usage error naming an unknown option, a missing value or an argument
+ * that is no option was printed. */
 int cli_opt_next(cli_getopt *g);
+/* The exit code of a scan that ended early (CLI_OPT_HELP or _BAD). */
+static inline int cli_opt_exit(int c)
+{
+	return c == CLI_OPT_HELP ? CLI_OK : CLI_USAGE;
+}
 /* Append more (up to its {NULL}) to t's n entries, cap entries in all
  * with the {NULL} kept at the end; the new count. */
 size_t cli_opt_add(struct option *t, size_t n, size_t cap, const struct option *more);

@@ -160,14 +160,11 @@ static int accuracy(int argc, char **argv)
 		{"runs", required_argument, NULL, 'r'}, {"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0},
 	};
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, "bench", "bench accuracy");
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "bench", "bench accuracy", bench_usage);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
-		if (c == CLI_OPT_BAD)
-			return CLI_USAGE;
-		if (c == 'h') {
-			bench_usage(stdout);
-			return CLI_OK;
-		} else if (c == 's') {
+		if (c < 0)
+			return cli_opt_exit(c);
+		if (c == 's') {
 			double d[4];
 			int k = cli_parse_reals(g.arg, d, 4);
 			for (int j = 0; j < k; j++)
@@ -280,14 +277,10 @@ static int effects(int argc, char **argv)
 		{"size", required_argument, NULL, 's'}, {"help", no_argument, NULL, 'h'},
 		{NULL, 0, NULL, 0},
 	};
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, "bench", "bench effects");
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "bench", "bench effects", bench_usage);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
-		if (c == CLI_OPT_BAD)
-			return CLI_USAGE;
-		if (c == 'h') {
-			bench_usage(stdout);
-			return CLI_OK;
-		}
+		if (c < 0)
+			return cli_opt_exit(c);
 		if (cli_parse_size(g.arg, &n) || n < 8 || n > 1024)
 			return cli_usage("bench", "--size '%s': want 8..1024", g.arg);
 	}

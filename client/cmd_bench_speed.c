@@ -227,11 +227,10 @@ int bench_speed(int argc, char **argv)
 		{"csv", required_argument, NULL, 'c'}, {"only", required_argument, NULL, 'o'},
 		{"alignd", required_argument, NULL, 'd'}, {NULL, 0, NULL, 0},
 	};
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, "bench", "bench speed");
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "bench", "bench speed", usage);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
 		switch (c) {
-		case CLI_OPT_BAD: return CLI_USAGE;
-		case 'h': usage(stdout); return CLI_OK;
+		case CLI_OPT_BAD: case CLI_OPT_HELP: return cli_opt_exit(c);
 		case 'q': b.quick = 1; break;
 		case 'c': csv = g.arg; break;
 		case 'o': only = g.arg; break;

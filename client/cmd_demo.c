@@ -114,15 +114,11 @@ int cmd_demo(int argc, char **argv)
 		{"nodes", required_argument, NULL, 'p'}, {"size", required_argument, NULL, 's'},
 		{"frames", required_argument, NULL, 'f'}, {NULL, 0, NULL, 0},
 	};
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, "demo", "demo");
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "demo", "demo", usage);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
 		const char *v = g.arg;
-		if (c == CLI_OPT_BAD)
-			return CLI_USAGE;
-		if (c == 'h') {
-			usage(stdout);
-			return CLI_OK;
-		}
+		if (c < 0)
+			return cli_opt_exit(c);
 		if (c == 'o')
 			out = v;
 		else if (c == 'p' ? cli_parse_size(v, &p) || p < 1 || p > LOCALRING_MAX

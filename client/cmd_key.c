@@ -7,6 +7,14 @@
 #include "cli.h"
 #include "wire.h"
 
+static void usage(FILE *f)
+{
+	fprintf(f, "usage: alignctl client-key --key CLUSTER-KEY --out FILE\n"
+	           "Writes the client key of a ring's cluster key to a new file of mode\n"
+	           "600: give it to clients ('key FILE' in their ring file, or --key);\n"
+	           "nodes keep the cluster key.\n");
+}
+
 int cmd_client_key(int argc, char **argv)
 {
 	const char *key = NULL, *out = NULL;
@@ -14,17 +22,10 @@ int cmd_client_key(int argc, char **argv)
 		{"help", no_argument, NULL, 'h'}, {"key", required_argument, NULL, 'k'},
 		{"out", required_argument, NULL, 'o'}, {NULL, 0, NULL, 0},
 	};
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, "client-key", "client-key");
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "client-key", "client-key", usage);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
-		if (c == CLI_OPT_BAD)
-			return CLI_USAGE;
-		if (c == 'h') {
-			printf("usage: alignctl client-key --key CLUSTER-KEY --out FILE\n"
-			       "Writes the client key of a ring's cluster key to a new file of mode\n"
-			       "600: give it to clients ('key FILE' in their ring file, or --key);\n"
-			       "nodes keep the cluster key.\n");
-			return CLI_OK;
-		}
+		if (c < 0)
+			return cli_opt_exit(c);
 		*(c == 'k' ? &key : &out) = g.arg;
 	}
 	if (!key || !out)

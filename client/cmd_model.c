@@ -60,15 +60,11 @@ static int table1(int argc, char **argv)
 	static const struct option lo[] = {
 		{"csv", no_argument, NULL, 'c'}, {"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0},
 	};
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, "model", "model table1");
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "model", "model table1", model_usage);
 	int csv = 0;
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
-		if (c == CLI_OPT_BAD)
-			return CLI_USAGE;
-		if (c == 'h') {
-			model_usage(stdout);
-			return CLI_OK;
-		}
+		if (c < 0)
+			return cli_opt_exit(c);
 		csv = 1;
 	}
 	if (csv)
@@ -112,17 +108,14 @@ static int parse_opts(int argc, char **argv, const char *what, int allow_steps,
 	};
 	char name[32];
 	snprintf(name, sizeof name, "model %s", what);
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, "model", name);
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "model", name, model_usage);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
 		const char *v = g.arg;
 		size_t z;
-		if (c == CLI_OPT_BAD)
-			return CLI_USAGE;
+		if (c < 0)
+			return c == CLI_OPT_HELP ? -1 : CLI_USAGE;
 		if (c == 'c') {
 			o->csv = 1;
-		} else if (c == 'h') {
-			model_usage(stdout);
-			return -1;
 		} else if (c == 'k' && !allow_steps) {
 			return cli_usage("model", "model %s: unknown option '--steps'", what);
 		} else if (c == 's') {

@@ -127,14 +127,10 @@ static int parse(int argc, char **argv, opts *o)
 #undef V
 		{NULL, 0, NULL, 0},
 	};
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, "model", "model scale");
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "model", "model scale", usage);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
-		if (c == CLI_OPT_BAD)
-			return CLI_USAGE;
-		if (c == 'h') {
-			usage(stdout);
-			return -1;
-		}
+		if (c < 0)
+			return c == CLI_OPT_HELP ? -1 : CLI_USAGE;
 		if (c == 'c' || c == 'C') {
 			*(c == 'c' ? &o->csv : &o->check) = 1;
 			continue;

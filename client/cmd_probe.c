@@ -470,13 +470,12 @@ int cmd_probe(int argc, char **argv)
 		{"count", required_argument, NULL, 'k'}, {"wait", required_argument, NULL, 'w'},
 		{NULL, 0, NULL, 0},
 	};
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, "probe", "probe");
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "probe", "probe", usage);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
 		const char *v = g.arg;
 		int bad = 0;
 		switch (c) {
-		case CLI_OPT_BAD: return CLI_USAGE;
-		case 'h': usage(stdout); return CLI_OK;
+		case CLI_OPT_BAD: case CLI_OPT_HELP: return cli_opt_exit(c);
 		case 't': to = v; break;
 		case 'c': what = v; break;
 		case 'f': from = v; break;

@@ -206,14 +206,10 @@ int cmd_render(int argc, char **argv)
 	struct option lo[64];
 	scene_options(lo, cli_opt_add(lo, 0, 64, own), 64, 0, KEY);
 	/* The scene first, so that options override it wherever they stand. */
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, "render", "render");
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "render", "render", render_usage);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
-		if (c == CLI_OPT_BAD)
-			return CLI_USAGE;
-		if (c == 'h') {
-			render_usage(stdout);
-			return CLI_OK;
-		}
+		if (c < 0)
+			return cli_opt_exit(c);
 		if (c == 's' && scene_read(&s, g.arg))
 			return CLI_FAIL;
 	}
@@ -292,11 +288,10 @@ int cmd_phantom(int argc, char **argv)
 		{"kind", required_argument, NULL, 'k'}, {"out", required_argument, NULL, 'o'},
 		{"size", required_argument, NULL, 's'}, {NULL, 0, NULL, 0},
 	};
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, "phantom", "phantom");
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, "phantom", "phantom", phantom_usage);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
 		switch (c) {
-		case CLI_OPT_BAD: return CLI_USAGE;
-		case 'h': phantom_usage(stdout); return CLI_OK;
+		case CLI_OPT_BAD: case CLI_OPT_HELP: return cli_opt_exit(c);
 		case 'z': gzip = 1; break;
 		case 'k': kind = g.arg; break;
 		case 'o': out = g.arg; break;

@@ -56,6 +56,8 @@ static void usage(FILE *f, const char *cmd)
 		           "--checksums the CRC-32 of its owned cells).\n");
 }
 
+/* GO, or the exit code the command ends with (--help: CLI_OK). */
+enum { GO = -1 };
 static int parse(const char *cmd, int argc, char **argv, ropts *o)
 {
 	memset(o, 0, sizeof *o);
@@ -75,7 +77,7 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 	struct option lo[48];
 	size_t n = cli_opt_add(lo, 0, 48, own);
 	scene_options(lo, cli_opt_add(lo, n, 48, volsrc_options), 48, SCENE_RENDER, KEY);
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, cmd, cmd);
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, cmd, cmd, NULL);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
 		const char *v = g.arg;
 		int r = volsrc_option(c, v, &o->volume, &o->raw, &o->phantom, &o->size, &o->read_flags);
@@ -91,7 +93,7 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 			continue;
 		}
 		switch (c) {
-		case 'h': usage(stdout, cmd); return -1;
+		case 'h': usage(stdout, cmd); return CLI_OK;
 		case 'c': o->checksums = 1; continue;
 		case 'l': o->local = 1; continue;
 		case 'r': o->ring = v; continue;
@@ -139,7 +141,7 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 			return cli_usage(cmd, "render options: %s", align_strerror(pad));
 		o->pad = (size_t)pad;
 	}
-	return 0;
+	return GO;
 }
 
 int ring_connect(const char *ring, const char *key, int node, size_t timeout_s,
@@ -253,9 +255,9 @@ out:
 int cmd_submit(int argc, char **argv)
 {
 	ropts o;
-	int rc = parse("submit", argc, argv, &o);
-	if (rc)
-		return rc < 0 ? CLI_OK : rc;
+	int rc;
+	if ((rc = parse("submit", argc, argv, &o)) != GO)
+		return rc;
 	volsrc v;
 	if (volsrc_open(&v, o.volume, o.raw, o.phantom, o.size, o.read_flags))
 		return CLI_FAIL;
@@ -284,9 +286,9 @@ static const char *store_problem(int code)
 int cmd_status(int argc, char **argv)
 {
 	ropts o;
-	int rc = parse("status", argc, argv, &o);
-	if (rc)
-		return rc < 0 ? CLI_OK : rc;
+	int rc;
+	if ((rc = parse("status", argc, argv, &o)) != GO)
+		return rc;
 	ringclient c;
 	if ((rc = open_ring(&o, &c)) != 0)
 		return rc;
@@ -484,9 +486,9 @@ static int align_local(const ropts *o, FILE *f, const char *name)
 int cmd_align(int argc, char **argv)
 {
 	ropts o;
-	int rc = parse("align", argc, argv, &o);
-	if (rc)
-		return rc < 0 ? CLI_OK : rc;
+	int rc;
+	if ((rc = parse("align", argc, argv, &o)) != GO)
+		return rc;
 	if (!o.angles)
 		return cli_usage("align", "--angles FILE|- is required");
 	FILE *f = strcmp(o.angles, "-") == 0 ? stdin : fopen(o.angles, "r");

@@ -16,6 +16,10 @@ int cli_opt_next(cli_getopt *g)
 	g->index = -1;
 	int c = getopt_long(g->argc, g->argv, ":h", g->opts, &g->index);
 	g->arg = optarg;
+	if (c == 'h' && g->usage) {
+		g->usage(stdout);
+		return CLI_OPT_HELP;
+	}
 	if (c == '?')
 		return cli_usage(g->cmd, "%s: unknown option '%s'", g->what, g->argv[optind - 1]),
 		       CLI_OPT_BAD;

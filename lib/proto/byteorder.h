@@ -11,31 +11,25 @@
 #include <stdint.h>
 #include <string.h>
 
-static inline void be32_put(unsigned char *p, uint32_t v)
-{
-	v = htobe32(v);
-	memcpy(p, &v, sizeof v);
-}
-
-static inline uint32_t be32_get(const unsigned char *p)
-{
-	uint32_t v;
-	memcpy(&v, p, sizeof v);
-	return be32toh(v);
-}
-
-static inline void be64_put(unsigned char *p, uint64_t v)
-{
-	v = htobe64(v);
-	memcpy(p, &v, sizeof v);
-}
-
-static inline uint64_t be64_get(const unsigned char *p)
-{
-	uint64_t v;
-	memcpy(&v, p, sizeof v);
-	return be64toh(v);
-}
+/* NAME_put(p, v) and NAME_get(p) for a TYPE stored as TO (host to the
+ * order) says and read back by FROM. */
+#define ALIGN__BYTEORDER(name, type, to, from) \
+	static inline void name##_put(unsigned char *p, type v) \
+	{ \
+		v = to(v); \
+		memcpy(p, &v, sizeof v); \
+	} \
+	static inline type name##_get(const unsigned char *p) \
+	{ \
+		type v; \
+		memcpy(&v, p, sizeof v); \
+		return from(v); \
+	}
+ALIGN__BYTEORDER(be32, uint32_t, htobe32, be32toh)
+ALIGN__BYTEORDER(be64, uint64_t, htobe64, be64toh)
+ALIGN__BYTEORDER(le32, uint32_t, htole32, le32toh)
+ALIGN__BYTEORDER(le64, uint64_t, htole64, le64toh)
+#undef ALIGN__BYTEORDER
 
 /* A double as its IEEE-754 bits, big-endian: exact, NaN payloads too. */
 static inline void bed_put(unsigned char *p, double d)
@@ -51,32 +45,6 @@ static inline double bed_get(const unsigned char *p)
 	double d;
 	memcpy(&d, &v, sizeof d);
 	return d;
-}
-
-static inline void le32_put(unsigned char *p, uint32_t v)
-{
-	v = htole32(v);
-	memcpy(p, &v, sizeof v);
-}
-
-static inline uint32_t le32_get(const unsigned char *p)
-{
-	uint32_t v;
-	memcpy(&v, p, sizeof v);
-	return le32toh(v);
-}
-
-static inline void le64_put(unsigned char *p, uint64_t v)
-{
-	v = htole64(v);
-	memcpy(p, &v, sizeof v);
-}
-
-static inline uint64_t le64_get(const unsigned char *p)
-{
-	uint64_t v;
-	memcpy(&v, p, sizeof v);
-	return le64toh(v);
 }
 
 #endif

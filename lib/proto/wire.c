@@ -272,8 +272,7 @@ struct align_wire_decoder {
 	size_t rawcap;
 	align__sum sum;        /* of the payload bytes so far */
 	int plain;             /* the last message's payload is buf: take may have it */
-	int err;
-	char msg[128];
+	align_error e;         /* the first failure: the decoder stays failed */
 };
 
 int align_wire_decoder_create(align_wire_decoder **out, size_t max_payload)
@@ -300,38 +299,28 @@ void align_wire_decoder_destroy(align_wire_decoder *d)
 	free(d);
 }
 
-static int fail(align_wire_decoder *d, int code, const char *fmt, ...) ALIGN__PRINTF(3, 4);
-static int fail(align_wire_decoder *d, int code, const char *fmt, ...)
-{
-	va_list ap;
-	d->err = code;
-	va_start(ap, fmt);
-	vsnprintf(d->msg, sizeof d->msg, fmt, ap);
-	va_end(ap);
-	return code;
-}
-
 static int check_header(align_wire_decoder *d)
 {
 	const unsigned char *h = d->hdr;
 	uint32_t magic = be32_get(h);
 	if (magic != ALIGN_WIRE_MAGIC)
-		return fail(d, ALIGN_EPROTO, "bad magic 0x%08lx (want 0x%08lx)",
-		            (unsigned long)magic, (unsigned long)ALIGN_WIRE_MAGIC);
+		return align__fail(&d->e, ALIGN_EPROTO, "bad magic 0x%08lx (want 0x%08lx)",
+		                   (unsigned long)magic, (unsigned long)ALIGN_WIRE_MAGIC);
 	if (h[4] != ALIGN_WIRE_VERSION)
-		return fail(d, ALIGN_EUNSUPPORTED, "protocol version %u (this is version %u)",
-		            h[4], ALIGN_WIRE_VERSION);
+		return align__fail(&d->e, ALIGN_EUNSUPPORTED, "protocol version %u (this is version %u)",
+		                   h[4], ALIGN_WIRE_VERSION);
 	unsigned flags = (unsigned)h[6] << 8 | h[7];
 	if (flags & ~ALIGN_WIRE_F_DEFLATE)
-		return fail(d, ALIGN_EUNSUPPORTED, "unknown flags 0x%04lx", (unsigned long)flags);
+		return align__fail(&d->e, ALIGN_EUNSUPPORTED, "unknown flags 0x%04lx", (unsigned long)flags);
 	size_t len = be32_get(h + 12);
 	/* A deflated payload carries 4 more bytes and must be smaller than
 	 * what it inflates to, so the same limit bounds both. */
 	if (len > d->max)
-		return fail(d, ALIGN_ELIMIT, "payload of %lu bytes exceeds the limit of %lu",
-		            (unsigned long)len, (unsigned long)d->max);
+		return align__fail(&d->e, ALIGN_ELIMIT, "payload of %lu bytes exceeds the limit of %lu",
+		                   (unsigned long)len, (unsigned long)d->max);
 	if ((flags & ALIGN_WIRE_F_DEFLATE) && len < 4)
-		return fail(d, ALIGN_EFORMAT, "deflated payload of only %lu bytes", (unsigned long)len);
+		return align__fail(&d->e, ALIGN_EFORMAT, "deflated payload of only %lu bytes",
+		                   (unsigned long)len);
 	d->need = len;
 	d->have = 0;
 	align__sum_init(&d->sum);
@@ -344,8 +333,8 @@ static int complete(align_wire_decoder *d, align_wire_frame *f)
 	const unsigned char *h = d->hdr;
 	uint32_t want = be32_get(h + 16), check = header_check(h, align__sum_end(&d->sum));
 	if (check != want)
-		return fail(d, ALIGN_ECHECKSUM, "checksum 0x%08lx, header says 0x%08lx",
-		            (unsigned long)check, (unsigned long)want);
+		return align__fail(&d->e, ALIGN_ECHECKSUM, "checksum 0x%08lx, header says 0x%08lx",
+		                   (unsigned long)check, (unsigned long)want);
 	f->type = h[5];
 	f->flags = (unsigned)h[6] << 8 | h[7];
 	f->id = be32_get(h + 8);
@@ -355,25 +344,25 @@ static int complete(align_wire_decoder *d, align_wire_frame *f)
 	if (f->flags & ALIGN_WIRE_F_DEFLATE) {
 		size_t raw = be32_get(d->buf);
 		if (raw > d->max)
-			return fail(d, ALIGN_ELIMIT, "inflated payload of %lu bytes exceeds %lu",
-			            (unsigned long)raw, (unsigned long)d->max);
+			return align__fail(&d->e, ALIGN_ELIMIT, "inflated payload of %lu bytes exceeds %lu",
+			                   (unsigned long)raw, (unsigned long)d->max);
 		/* Deflate cannot expand more than 1032:1 (258 bytes per 2 bits):
 		 * a claim beyond that is false, refuse it before allocating. */
 		if (raw / 1032 > d->need - 4)
-			return fail(d, ALIGN_EFORMAT, "%lu deflated bytes cannot inflate to %lu",
-			            (unsigned long)(d->need - 4), (unsigned long)raw);
+			return align__fail(&d->e, ALIGN_EFORMAT, "%lu deflated bytes cannot inflate to %lu",
+			                   (unsigned long)(d->need - 4), (unsigned long)raw);
 		if (raw > d->rawcap) {
 			unsigned char *b = realloc(d->raw, raw ? raw : 1);
 			if (!b)
-				return fail(d, ALIGN_ENOMEM, "no memory for %lu bytes", (unsigned long)raw);
+				return align__fail(&d->e, ALIGN_ENOMEM, "no memory for %lu bytes", (unsigned long)raw);
 			d->raw = b;
 			d->rawcap = raw;
 		}
 		uLongf got = (uLongf)raw;
 		int zr = uncompress(d->raw, &got, d->buf + 4, (uLong)(d->need - 4));
 		if (zr != Z_OK || got != raw)
-			return fail(d, ALIGN_EFORMAT, "deflated payload does not inflate to %lu bytes",
-			            (unsigned long)raw);
+			return align__fail(&d->e, ALIGN_EFORMAT, "deflated payload does not inflate to %lu bytes",
+			                   (unsigned long)raw);
 		f->payload = d->raw;
 		f->len = raw;
 	}
@@ -390,8 +379,8 @@ int align_wire_feed(align_wire_decoder *d, const void *data, size_t len, size_t 
 		*used = 0;
 	if (!d || !used || !f || (len && !data))
 		return ALIGN_EINVAL;
-	if (d->err)
-		return d->err;
+	if (d->e.code)
+		return d->e.code;
 	d->plain = 0;
 	const unsigned char *p = data;
 	size_t off = 0;
@@ -405,9 +394,9 @@ int align_wire_feed(align_wire_decoder *d, const void *data, size_t len, size_t 
 		/* Reject a bad magic as soon as its four bytes are in. */
 		if (d->hlen >= 4 && d->hlen - n < 4 && be32_get(d->hdr) != ALIGN_WIRE_MAGIC) {
 			*used = off;
-			return fail(d, ALIGN_EPROTO, "bad magic 0x%08lx (want 0x%08lx)",
-			            (unsigned long)be32_get(d->hdr),
-			            (unsigned long)ALIGN_WIRE_MAGIC);
+			return align__fail(&d->e, ALIGN_EPROTO, "bad magic 0x%08lx (want 0x%08lx)",
+			                   (unsigned long)be32_get(d->hdr),
+			                   (unsigned long)ALIGN_WIRE_MAGIC);
 		}
 		if (d->hlen < ALIGN_WIRE_HEADER) {
 			*used = off;
@@ -434,7 +423,7 @@ int align_wire_feed(align_wire_decoder *d, const void *data, size_t len, size_t 
 		unsigned char *b = realloc(d->buf, cap);
 		if (!b) {
 			*used = off;
-			return fail(d, ALIGN_ENOMEM, "no memory for %lu bytes", (unsigned long)cap);
+			return align__fail(&d->e, ALIGN_ENOMEM, "no memory for %lu bytes", (unsigned long)cap);
 		}
 		d->buf = b;
 		d->cap = cap;
@@ -459,7 +448,7 @@ void *align_wire_space(align_wire_decoder *d, size_t min, size_t *n)
 {
 	if (n)
 		*n = 0;
-	if (!d || !n || d->err || d->hlen < ALIGN_WIRE_HEADER || d->need - d->have < min ||
+	if (!d || !n || d->e.code || d->hlen < ALIGN_WIRE_HEADER || d->need - d->have < min ||
 	    d->need == d->have)
 		return NULL;
 	size_t ahead = d->have > SPACE_AHEAD ? d->have : SPACE_AHEAD;
@@ -480,8 +469,8 @@ int align_wire_wrote(align_wire_decoder *d, size_t n, align_wire_frame *f)
 {
 	if (!d || !f)
 		return ALIGN_EINVAL;
-	if (d->err)
-		return d->err;
+	if (d->e.code)
+		return d->e.code;
 	if (d->hlen < ALIGN_WIRE_HEADER || n > d->need - d->have || n > d->cap - d->have)
 		return ALIGN_EINVAL;
 	align__sum_add(&d->sum, d->buf + d->have, n);
@@ -504,8 +493,8 @@ int align_wire_finish(const align_wire_decoder *d)
 {
 	if (!d)
 		return ALIGN_EINVAL;
-	if (d->err)
-		return d->err;
+	if (d->e.code)
+		return d->e.code;
 	return d->hlen ? ALIGN_ETRUNCATED : 0;
 }
 
@@ -513,7 +502,7 @@ const char *align_wire_error(const align_wire_decoder *d)
 {
 	if (!d)
 		return "";
-	if (d->hlen && !d->err)
+	if (d->hlen && !d->e.code)
 		return "stream ends inside a message";
-	return d->msg;
+	return d->e.msg;
 }

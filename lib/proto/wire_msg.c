@@ -77,8 +77,10 @@ size_t align__fields_get(const unsigned char *p, const align__fields *l)
 /* ------------------------------------------------------------------------
  * Records: a node's line of a REPORT, its last word reserved (zero).
  */
-static void record_fields(align__fields *l, align_node_report *r, uint32_t *reserved)
+static const align__fields *record_fields(align__fields *l, align_node_report *r,
+                                          uint32_t *reserved)
 {
+	l->n = 0;
 	FIELD(l, r->index);
 	FIELD(l, r->nodes);
 	FIELD(l, r->flags);
@@ -101,6 +103,7 @@ static void record_fields(align__fields *l, align_node_report *r, uint32_t *rese
 	FIELD(l, r->volume);
 	FIELD(l, r->store);
 	FIELD(l, *reserved);
+	return l;
 }
 
 _Static_assert(ALIGN_WIRE_RECORD == 144, "a record's fields take 144 bytes");
@@ -109,17 +112,15 @@ void align_wire_record_put(unsigned char *p, const align_node_report *r)
 {
 	align_node_report c = *r;
 	uint32_t reserved = 0;
-	align__fields l = {.n = 0};
-	record_fields(&l, &c, &reserved);
-	align__fields_put(p, &l);
+	align__fields l;
+	align__fields_put(p, record_fields(&l, &c, &reserved));
 }
 
 void align_wire_record_get(const unsigned char *p, align_node_report *r)
 {
 	uint32_t reserved;
-	align__fields l = {.n = 0};
-	record_fields(&l, r, &reserved);
-	align__fields_get(p, &l);
+	align__fields l;
+	align__fields_get(p, record_fields(&l, r, &reserved));
 }
 
 /* ------------------------------------------------------------------------

@@ -25,8 +25,9 @@ void align_wire_floats_get(const unsigned char *p, float *v, size_t n)
 	}
 }
 
-static void rrecord_fields(align__fields *l, align_render_report *r)
+static const align__fields *rrecord_fields(align__fields *l, align_render_report *r)
 {
+	l->n = 0;
 	FIELD(l, r->index);
 	FIELD(l, r->flags);
 	FIELD(l, r->rounds);
@@ -39,21 +40,20 @@ static void rrecord_fields(align__fields *l, align_render_report *r)
 	FIELD(l, r->terminated);
 	FIELD(l, r->align_us);
 	FIELD(l, r->render_us);
+	return l;
 }
 
 void align_wire_rrecord_put(unsigned char *p, const align_render_report *r)
 {
 	align_render_report c = *r;
-	align__fields l = {.n = 0};
-	rrecord_fields(&l, &c);
-	align__fields_put(p, &l);
+	align__fields l;
+	align__fields_put(p, rrecord_fields(&l, &c));
 }
 
 void align_wire_rrecord_get(const unsigned char *p, align_render_report *r)
 {
-	align__fields l = {.n = 0};
-	rrecord_fields(&l, r);
-	align__fields_get(p, &l);
+	align__fields l;
+	align__fields_get(p, rrecord_fields(&l, r));
 }
 
 void align_wire_tf_put(unsigned char *p, const align_tf *tf)
@@ -218,29 +218,27 @@ static int nonzero(double v)
  * the crop box without crop, the depth without clip_view, planes past
  * nclips (the cut), and lights past nlights.  zero: set them so; else
  * whether any is not. */
-static int unused_cut(align_render_opts *o, int zero)
+static int unused(double *v, size_t n, int zero)
 {
 	int any = 0;
-	for (int i = 0; i < 6; i++)
-		if (!o->crop && (any |= nonzero(o->crop_box[i]), zero))
-			o->crop_box[i] = 0;
-	if (!o->clip_view && (any |= nonzero(o->clip_depth), zero))
-		o->clip_depth = 0;
-	for (unsigned i = 0; i < ALIGN_MAX_CLIPS; i++)
-		for (int k = 0; k < 4; k++)
-			if (i >= o->nclips && (any |= nonzero(o->clip[i][k]), zero))
-				o->clip[i][k] = 0;
+	for (size_t i = 0; i < n; i++)
+		if ((any |= nonzero(v[i]), zero))
+			v[i] = 0;
 	return any;
+}
+
+static int unused_cut(align_render_opts *o, int zero)
+{
+	unsigned nc = o->nclips < ALIGN_MAX_CLIPS ? o->nclips : ALIGN_MAX_CLIPS;
+	return (!o->crop && unused(o->crop_box, 6, zero)) |
+	       (!o->clip_view && unused(&o->clip_depth, 1, zero)) |
+	       unused(o->clip[nc], 4 * (ALIGN_MAX_CLIPS - nc), zero);
 }
 
 static int unused_lights(align_render_opts *o, int zero)
 {
-	int any = 0;
-	for (unsigned i = 0; i < ALIGN_MAX_LIGHTS; i++)
-		for (int k = 0; k < 3; k++)
-			if (i >= o->nlights && (any |= nonzero(o->light[i][k]), zero))
-				o->light[i][k] = 0;
-	return any;
+	unsigned nl = o->nlights < ALIGN_MAX_LIGHTS ? o->nlights : ALIGN_MAX_LIGHTS;
+	return unused(o->light[nl], 3 * (ALIGN_MAX_LIGHTS - nl), zero);
 }
 
 int align__wire_render_fixed(const align_msg *m, unsigned char *f, size_t *flen,
