@@ -140,10 +140,45 @@ $(LIBSO): $(LIB_OBJ)
 	$(Q)ln -sf libalign.so.$(ABI) lib/libalign.so
 endif
 
-$(ALIGNCTL): $(CLI_OBJ) $(PROTOA) $(LIBA)
+# libalign_mpi: the node core over MPI (lib/mpi/, include/align_mpi.h),
+# built only where mpicc is (Debian: libopenmpi-dev).  It holds the node
+# core and the wire codec (internal archives, never exported: a version
+# script exports only align_mpi_*) and links libalign.so for the rest, so
+# a program that links both has one libalign, whose objects it passes to
+# either.  align__fail (lib/fail.c) is the one libalign internal the codec
+# needs: the .so has its own copy of that stateless function.
+# alignctl links the same objects statically, and MPI, for render --mpi;
+# without MPI it gets client/mpi/render_none.c, which says so.
+MPICC    ?= mpicc
+HAVE_MPI := $(if $(filter 1,$(SAN)),,$(shell printf '\043include <mpi.h>\n' | \
+              $(MPICC) -fsyntax-only -x c - >/dev/null 2>&1 && echo 1))
+ifeq ($(HAVE_MPI),1)
+MPI_SO   := lib/libalign_mpi.so.$(VERSION)
+MPI_CORE := $(O)/lib/mpi/align_mpi.o $(patsubst %.c,$(O)/%.o,$(filter daemon/node%.c,$(DMN_SRC)))
+MPI_OBJ  := $(MPI_CORE) $(filter-out $(O)/lib/proto/auth.o,$(PROTO_OBJ)) $(O)/lib/fail.o
+CLI_MPI  := $(O)/client/mpi/render_mpi.o $(MPI_CORE)
+CLI_LD   := $(MPICC)
+all: $(MPI_SO)
+$(O)/lib/mpi/align_mpi.o $(O)/client/mpi/render_mpi.o: $(O)/%.o: %.c include/align_mpi.h $(HDRS)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  MPICC   $@")
+	$(Q)$(MPICC) $(CPPFLAGS) $(PROTO_CPPFLAGS) -Idaemon -Iclient $(CFLAGS) -c -o $@ $<
+$(MPI_SO): $(MPI_OBJ) $(LIBSO)
+	@$(if $(Q),echo "  LD      $@")
+	@printf '{ global: align_mpi_*; local: *; };\n' >$(O)/libalign_mpi.map
+	$(Q)$(MPICC) -shared -Wl,-soname,libalign_mpi.so.$(ABI) -Wl,--version-script=$(O)/libalign_mpi.map \
+	  $(LDFLAGS) -o $@ $(MPI_OBJ) $(LIBSO) $(ZLIB_LIBS)
+	$(Q)ln -sf libalign_mpi.so.$(VERSION) lib/libalign_mpi.so.$(ABI)
+	$(Q)ln -sf libalign_mpi.so.$(ABI) lib/libalign_mpi.so
+else
+CLI_MPI  := $(O)/client/mpi/render_none.o
+CLI_LD   := $(CC)
+endif
+
+$(ALIGNCTL): $(CLI_OBJ) $(CLI_MPI) $(PROTOA) $(LIBA)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(PROTOA) $(LIBA) $(VOLPACK_LIBS) $(CLI_LIBS) $(NIFTI_LIBS) \
+	$(Q)$(CLI_LD) $(LDFLAGS) -o $@ $(CLI_OBJ) $(CLI_MPI) $(PROTOA) $(LIBA) $(VOLPACK_LIBS) $(CLI_LIBS) $(NIFTI_LIBS) \
 	  $(BZ2_LIBS) $(PROTO_LIBS) $(LIBDEPS)
 
 $(O)/client/%.o: CPPFLAGS += $(PROTO_CPPFLAGS)
@@ -162,32 +197,6 @@ $(ALIGND): $(DMN_OBJ) $(PROTOA) $(LIBA)
 
 $(O)/daemon/%.o: CPPFLAGS += $(PROTO_CPPFLAGS)
 $(O)/daemon/%.o: CFLAGS += $(UV_CFLAGS)
-
-# libalign_mpi: the node core over MPI (lib/mpi/, include/align_mpi.h),
-# built only where mpicc is (Debian: libopenmpi-dev).  It holds the node
-# core, the wire codec and a private copy of libalign.a, and exports only
-# align_mpi_* (a version script), so it needs no internal symbol of
-# libalign.so.
-MPICC    ?= mpicc
-HAVE_MPI := $(if $(filter 1,$(SAN)),,$(shell printf '\043include <mpi.h>\n' | \
-              $(MPICC) -fsyntax-only -x c - >/dev/null 2>&1 && echo 1))
-ifeq ($(HAVE_MPI),1)
-MPI_SO   := lib/libalign_mpi.so.$(VERSION)
-MPI_OBJ  := $(O)/lib/mpi/align_mpi.o $(patsubst %.c,$(O)/%.o,$(filter daemon/node%.c,$(DMN_SRC))) \
-            $(filter-out $(O)/lib/proto/auth.o,$(PROTO_OBJ))
-all: $(MPI_SO)
-$(O)/lib/mpi/align_mpi.o: lib/mpi/align_mpi.c include/align_mpi.h $(HDRS)
-	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  MPICC   $@")
-	$(Q)$(MPICC) $(CPPFLAGS) $(PROTO_CPPFLAGS) -Idaemon $(CFLAGS) -c -o $@ $<
-$(MPI_SO): $(MPI_OBJ) $(LIBA)
-	@$(if $(Q),echo "  LD      $@")
-	@printf '{ global: align_mpi_*; local: *; };\n' >$(O)/libalign_mpi.map
-	$(Q)$(MPICC) -shared -Wl,-soname,libalign_mpi.so.$(ABI) -Wl,--version-script=$(O)/libalign_mpi.map \
-	  $(LDFLAGS) -o $@ $(MPI_OBJ) $(LIBA) $(LIBDEPS)
-	$(Q)ln -sf libalign_mpi.so.$(VERSION) lib/libalign_mpi.so.$(ABI)
-	$(Q)ln -sf libalign_mpi.so.$(ABI) lib/libalign_mpi.so
-endif
 
 # Unit tests of client pieces also build the piece and link what it needs.
 CLIENT_SRC_test_frameout  := client/frameout.c client/seterr.c

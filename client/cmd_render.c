@@ -17,6 +17,7 @@ static void render_usage(FILE *f)
 	  "                       [--out PATTERN|-] [options]\n"
 	  "       alignctl render --ring FILE [--volume FILE] [--latest] [--node I]\n"
 	  "                       [--timeout S] [--angles FILE|-] [--out PATTERN|-] [options]\n"
+	  "       mpirun -np P alignctl render --mpi [--scene FILE] [--volume FILE] ... [options]\n"
 	  "\n"
 	  "Renders one frame per line of the angle stream ('yaw [pitch [roll]]' in degrees,\n"
 	  "'#' comments), aligning the volume incrementally from each frame to the next.\n"
@@ -24,10 +25,13 @@ static void render_usage(FILE *f)
 	  "  --ring FILE          on the alignd ring the file lists (one host:port a line);\n"
 	  "                       --volume is submitted first with the pads the options need,\n"
 	  "                       without it the ring's volume is rendered (then --tf is needed)\n"
+	  "  --mpi                on the ranks of an MPI job (mpirun, srun), one node each;\n"
+	  "                       rank 0 reads the volume and angles and writes the frames\n"
 	  "  --latest             (ring) drop views queued behind a frame for the newest\n"
 	  "  --node I, --timeout S  (ring) entry node (default: the first that answers) and\n"
 	  "                       seconds to wait for a frame (default 30)\n"
-	  "  --key FILE           (ring) the cluster key, instead of the ring file's 'key' line\n"
+	  "  --key FILE           (ring) the cluster key, instead of the ring file's 'key' line\n");
+	fprintf(f,
 	  "  --scene FILE         settings from a scene file (conf/example.scene); options override\n"
 	  "  --volume FILE        NRRD (.nrrd/.nhdr), NIfTI (.nii/.nii.gz), raw (.raw with\n"
 	  "                       --raw), or phantom:KIND:N\n"
@@ -195,7 +199,7 @@ int cmd_render(int argc, char **argv)
 {
 	scene s;
 	scene_defaults(&s);
-	int local = 0;
+	int local = 0, mpi = 0;
 	ring_render rr = {NULL, NULL, -1, 30, 0, 0, NULL};
 	/* The scene first, so that options override it wherever they stand. */
 	for (int i = 1; i < argc; i++)
@@ -212,6 +216,8 @@ int cmd_render(int argc, char **argv)
 			return CLI_OK;
 		} else if (strcmp(a, "--local") == 0) {
 			local = 1;
+		} else if (strcmp(a, "--mpi") == 0) {
+			mpi = 1;
 		} else if (strcmp(a, "--latest") == 0) {
 			rr.latest = 1;
 		} else if (strcmp(a, "--key") == 0 && i + 1 < argc) {
@@ -253,8 +259,8 @@ int cmd_render(int argc, char **argv)
 			return cli_usage("render", "render: unknown option '%s'", a);
 		}
 	}
-	if (local == !!rr.ring)
-		return cli_usage("render", "render: say --local or --ring FILE");
+	if (local + !!rr.ring + mpi != 1)
+		return cli_usage("render", "render: say one of --local, --ring FILE, --mpi");
 	if (!s.out[0])
 		return cli_usage("render", "render: --out PATTERN or --out - is required");
 	if (rr.latest && !rr.ring)
@@ -262,7 +268,7 @@ int cmd_render(int argc, char **argv)
 	/* ^C, TERM or HUP: stop taking frames, finish writing those rendered
 	 * (no temporary file left), then end as the signal ends a program. */
 	stop_init();
-	int rc = rr.ring ? render_ring(&s, &rr) : run(&s);
+	int rc = rr.ring ? render_ring(&s, &rr) : mpi ? render_mpi(&s) : run(&s);
 	stop_exit();
 	return rc;
 }

@@ -19,6 +19,7 @@
 #include "frameout.h"
 #include "ringcmd.h"
 #include "stop.h"
+#include "wire_stats.h"
 
 typedef struct view {
 	align_view_angles a;
@@ -104,34 +105,6 @@ static int lines_read(lines *l)
 	return 0;
 }
 
-/* What the ring says a frame cost, as align_renderer_frame() says it. */
-static void frame_stats(const align_msg *m, align_frame_stats *st)
-{
-	memset(st, 0, sizeof *st);
-	st->aligned = (m->u.frame.stages & ALIGN_STAGE_ALIGN) != 0;
-	st->rendered = (m->u.frame.stages & ALIGN_STAGE_RENDER) != 0;
-	st->warped = (m->u.frame.stages & ALIGN_STAGE_WARP) != 0;
-	st->warp_s = (double)m->u.frame.warp_us * 1e-6;
-	for (uint32_t j = 0; j < m->u.frame.count; j++) {
-		align_render_report r;
-		align_wire_rrecord_get(m->u.frame.bulk + (size_t)j * ALIGN_WIRE_RREC, &r);
-		st->shift.bytes_moved += r.sent[0] + r.sent[1];
-		st->shift.messages += r.messages;
-		if (r.rounds > st->shift.ring_rounds)
-			st->shift.ring_rounds = r.rounds;
-		st->render.rays += r.rays;
-		st->render.samples += r.samples;
-		st->render.skipped += r.skipped;
-		st->render.terminated += r.terminated;
-		if (r.align_us * 1e-6 > st->align_s)
-			st->align_s = (double)r.align_us * 1e-6;
-		if (r.render_us * 1e-6 > st->render_s)
-			st->render_s = (double)r.render_us * 1e-6;
-	}
-	if (!st->aligned)
-		st->align_s = 0;
-}
-
 /* A FRAME into f and out to o.  CLI_OK or CLI_FAIL. */
 static int put_frame(frameout *o, const align_msg *m, const view *v, align_frame **f)
 {
@@ -156,7 +129,7 @@ static void account(const scene *s, const align_msg *m, const view *v, double t0
 {
 	if (s->stats) {
 		align_frame_stats st;
-		frame_stats(m, &st);
+		align_wire_frame_stats(m, &st);
 		scene_print_stats(stderr, v->index, &v->a, &st, now() - t0);
 	}
 	for (uint32_t j = 0; j < m->u.frame.count; j++) {

@@ -47,4 +47,11 @@ typedef struct ring_render {
  */
 int render_ring(scene *s, const ring_render *rr);
 
+/*
+ * render --mpi (client/mpi/): the same on the ranks of MPI_COMM_WORLD,
+ * under mpirun; rank 0 reads the volume and the angles and writes the
+ * frames.  Exit codes as render_ring(), the same on every rank.
+ */
+int render_mpi(scene *s);
+
 #endif

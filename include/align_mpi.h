@@ -68,6 +68,11 @@ ALIGN_EXTERN int align_mpi_settings(align_mpi *m, const align_tf *tf,
  */
 ALIGN_EXTERN int align_mpi_render(align_mpi *m, const align_view_angles *view, align_frame *f);
 
+/* What the last align_mpi_render() cost, as align_renderer_frame() says
+ * it: shifts and samples summed over the ranks, align and render times of
+ * the slowest rank.  On the root; zeros elsewhere and after a failure. */
+ALIGN_EXTERN void align_mpi_stats(const align_mpi *m, align_frame_stats *st);
+
 /* What the last failure was, naming the rank ("node 2: ..."), on the root;
  * "" if nothing failed. */
 ALIGN_EXTERN const char *align_mpi_error(const align_mpi *m);

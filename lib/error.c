@@ -1,5 +1,4 @@
 /* Error codes and their text (align.h, "Errors"). */
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 #include "internal.h"
@@ -49,18 +48,6 @@ const char *align_err_name(int code)
 {
 	int i = find(code);
 	return i < 0 ? "ALIGN_E?" : errors[i].name;
-}
-
-int align__fail(align_error *err, int code, const char *fmt, ...)
-{
-	if (err) {
-		va_list ap;
-		err->code = code;
-		va_start(ap, fmt);
-		vsnprintf(err->msg, sizeof err->msg, fmt, ap);
-		va_end(ap);
-	}
-	return code;
 }
 
 const char *align_version(void)

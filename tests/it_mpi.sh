@@ -1,9 +1,13 @@
 #!/bin/sh
 # libalign_mpi: the node core on MPI ranks (Open MPI), P = 1..4, slab and
 # cyclic, the volume given by the root or registered in place by every
-# rank; each frame bit for bit the in-process renderer's.  Skipped where
+# rank; each frame bit for bit the in-process renderer's.  Then
+# `mpirun alignctl render --mpi`: its EXR files and PPM stream byte for
+# byte those of render --local --nodes P, and its errors.  Skipped where
 # Open MPI (libopenmpi-dev, openmpi-bin) is not installed.
+# env: ALIGNCTL (absolute path)
 set -eu
+A=${ALIGNCTL:?}
 top=$(cd "$(dirname "$0")/.." && pwd)
 if ! command -v mpicc >/dev/null 2>&1 || ! command -v mpirun >/dev/null 2>&1 ||
 	[ ! -e "$top/lib/libalign_mpi.so" ]; then
@@ -32,5 +36,70 @@ for p in 1 2 3 4; do
 		done
 	done
 done
+set +e # from here each check counts its own failure
+ok() { pass=$((pass + 1)); }
+no() { fail=$((fail + 1)); echo "FAIL: $*"; }
+# The sanitized build (make check) links no MPI: alignctl says so.
+if "$A" render --mpi --volume phantom:chiral:8 --out "$tmp/x%d.ppm" </dev/null 2>"$tmp/err"; then
+	no "render --mpi outside mpirun succeeded"
+elif grep -q 'built without MPI' "$tmp/err"; then
+	echo "note: $A was built without MPI: render --mpi not tested"
+	echo "$pass passed, $fail failed"
+	[ "$fail" -eq 0 ]
+	exit
+fi
+
+# Outside mpirun: a usage error that says how to start it.
+env -u OMPI_COMM_WORLD_SIZE -u PMIX_RANK -u PMI_RANK -u PMI_SIZE \
+	"$A" render --mpi --volume phantom:chiral:8 --out "$tmp/x%d.ppm" </dev/null 2>"$tmp/err"
+[ $? -eq 2 ] && grep -q 'not started by an MPI launcher.*mpirun -np P' "$tmp/err" && ok ||
+	no "render --mpi outside mpirun: $(cat "$tmp/err")"
+
+# The same frames as --local, the options every rank parses alike.
+printf '0\n# a comment\n30 10\n100 -20 15\n225\n359 0 0\n' >"$tmp/angles"
+"$A" phantom --kind chiral --size 14 --out "$tmp/v.nrrd"
+opts="--volume $tmp/v.nrrd --angles $tmp/angles --sampling trilinear --samples 2 --light 1,1,1
+	--mode composite --size 23x19 --zoom 1.25 --half"
+for p in 1 2 3 4; do
+	for part in slab cyclic; do
+		rm -rf "$tmp/m" "$tmp/l"
+		# shellcheck disable=SC2086
+		if timeout 60 mpirun --oversubscribe -np "$p" "$A" render --mpi $opts --partition "$part" \
+			--out "$tmp/m/%d.exr" 2>"$tmp/err" &&
+			"$A" render --local --nodes "$p" $opts --partition "$part" --out "$tmp/l/%d.exr" &&
+			[ "$(ls "$tmp/m" | wc -l)" -eq 5 ] && diff -r "$tmp/m" "$tmp/l" >/dev/null; then
+			ok
+		else
+			no "render --mpi -np $p $part: EXR frames differ from --local: $(cat "$tmp/err")"
+		fi
+		# The PPM stream on rank 0's stdout, its angles from stdin.
+		if timeout 60 mpirun --oversubscribe -np "$p" "$A" render --mpi $opts --partition "$part" \
+			--angles - --out - <"$tmp/angles" >"$tmp/m.ppm" 2>"$tmp/err" &&
+			"$A" render --local --nodes "$p" $opts --partition "$part" --out - >"$tmp/l.ppm" &&
+			[ -s "$tmp/m.ppm" ] && cmp -s "$tmp/m.ppm" "$tmp/l.ppm"; then
+			ok
+		else
+			no "render --mpi -np $p $part: PPM stream differs from --local: $(cat "$tmp/err")"
+		fi
+	done
+done
+
+# Errors, with the exit codes of the other render modes.
+mpirun --oversubscribe -np 2 "$A" render --mpi --nodes 3 --volume "$tmp/v.nrrd" \
+	--out "$tmp/x%d.ppm" </dev/null >/dev/null 2>"$tmp/err"
+[ $? -eq 2 ] && grep -q -- '--nodes 3, but 2 ranks' "$tmp/err" && ok ||
+	no "--nodes against the ranks: $(cat "$tmp/err")"
+mpirun --oversubscribe -np 2 "$A" render --mpi --volume "$tmp/none.nrrd" \
+	--out "$tmp/x%d.ppm" </dev/null >/dev/null 2>"$tmp/err"
+[ $? -eq 1 ] && grep -q 'none.nrrd' "$tmp/err" && ok || no "a missing volume: $(cat "$tmp/err")"
+rm -rf "$tmp/b"
+printf '10\nbad\n20\n' | mpirun --oversubscribe -np 3 "$A" render --mpi --volume "$tmp/v.nrrd" \
+	--out "$tmp/b/%d.ppm" >/dev/null 2>"$tmp/err"
+[ $? -eq 1 ] && grep -q -- "-:2: .*'bad'" "$tmp/err" && [ "$(ls "$tmp/b" | wc -l)" -eq 2 ] && ok ||
+	no "a bad angle line: $(cat "$tmp/err"; ls "$tmp/b")"
+mpirun --oversubscribe -np 2 "$A" render --mpi --volume "$tmp/v.nrrd" --out "$tmp/no/%d.bmp" \
+	</dev/null >/dev/null 2>"$tmp/err"
+[ $? -eq 2 ] && ok || no "a bad --out: $(cat "$tmp/err")"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -18,6 +18,7 @@
 #include "align_mpi.h"
 #include "node.h"
 #include "wire.h"
+#include "wire_stats.h"
 
 #define TAG_RIGHT 0x414c
 #define TAG_LEFT 0x414d
@@ -51,6 +52,7 @@ struct align_mpi {
 	uint64_t seed;
 	char *names;          /* "rank q", 16 bytes each */
 	int failed;           /* MPI itself failed: the ring is unusable */
+	align_frame_stats last; /* the last frame's, on the root */
 	char err[320];
 };
 
@@ -352,6 +354,14 @@ const char *align_mpi_error(const align_mpi *m)
 	return m ? m->err : "";
 }
 
+void align_mpi_stats(const align_mpi *m, align_frame_stats *st)
+{
+	if (m)
+		*st = m->last;
+	else
+		memset(st, 0, sizeof *st);
+}
+
 void align_mpi_bytes(const align_mpi *m, uint64_t bytes[2])
 {
 	bytes[0] = m ? m->bytes[0] : 0;
@@ -550,9 +560,11 @@ int align_mpi_render(align_mpi *m, const align_view_angles *view, align_frame *f
 			r.u.render.view = *view;
 	}
 	MPI_Bcast(&rc, 1, MPI_INT, m->root, m->comm);
+	memset(&m->last, 0, sizeof m->last);
 	if (rc || (rc = collective(m, &r, ALIGN_MSG_FRAME, &a)) != 0)
 		return rc;
 	if (m->rank == m->root) {
+		align_wire_frame_stats(&a, &m->last);
 		if (a.u.frame.w != f->w || a.u.frame.h != f->h)
 			rc = ALIGN_EMISMATCH;
 		else

@@ -1,0 +1,19 @@
+/*
+ * align__fail (internal.h), in a file of its own: libalign_mpi.so carries
+ * a copy of it for the wire codec, which libalign.so does not export.
+ */
+#include <stdarg.h>
+#include <stdio.h>
+#include "internal.h"
+
+int align__fail(align_error *err, int code, const char *fmt, ...)
+{
+	if (err) {
+		va_list ap;
+		err->code = code;
+		va_start(ap, fmt);
+		vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+		va_end(ap);
+	}
+	return code;
+}
