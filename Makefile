@@ -315,7 +315,7 @@ DOCDIR     ?= $(PREFIX)/share/doc/libalign
 UNITDIR    ?= $(PREFIX)/lib/systemd/system
 D          := $(DESTDIR)
 
-MAN_PAGES  := $(sort $(wildcard man/*.[1-8]))
+MAN_PAGES  := $(sort $(filter-out $(if $(HAVE_MPI),,man/libalign_mpi.3),$(wildcard man/*.[1-8])))
 # A page of each function's name, linked to libalign(3), which names them all.
 MAN3_LINKS := $(shell sed -n '/^\.Sh NAME/,/^\.Nd/s/^\.Nm \(align_[a-z0-9_]*\).*/\1/p' man/libalign.3)
 EXAMPLES   := conf/alignd.conf conf/ring.conf conf/example.scene conf/example.angles \
@@ -330,6 +330,32 @@ INSTALLED  := $(LIBDIR)/libalign.a $(LIBDIR)/libalign.so.$(VERSION) \
               $(foreach m,$(MAN_PAGES),$(MANDIR)/man$(subst .,,$(suffix $(m)))/$(notdir $(m))) \
               $(MAN3_LINKS:%=$(MANDIR)/man3/%.3) \
               $(EXAMPLES:conf/%=$(DOCDIR)/examples/%) $(UNITS:conf/%=$(UNITDIR)/%)
+
+# libalign_mpi, where it is built: the library, its header, its
+# pkg-config file (Requires: Open MPI's own, ompi-c, where it has one;
+# else mpicc's flags) and a page of each function's name.
+ifeq ($(HAVE_MPI),1)
+MPI_MAN3   := $(shell sed -n '/^\.Sh NAME/,/^\.Nd/s/^\.Nm \(align_mpi_[a-z0-9_]*\).*/\1/p' man/libalign_mpi.3)
+MPI_PC     := $(firstword $(foreach p,ompi-c mpi-c,$(shell $(PKG) --exists $(p) && echo $(p))))
+INSTALLED  += $(LIBDIR)/libalign_mpi.so.$(VERSION) $(LIBDIR)/libalign_mpi.so.$(ABI) \
+              $(LIBDIR)/libalign_mpi.so $(LIBDIR)/pkgconfig/libalign_mpi.pc \
+              $(INCLUDEDIR)/align_mpi.h $(MPI_MAN3:%=$(MANDIR)/man3/%.3)
+install: install-mpi
+.PHONY: install-mpi
+install-mpi: all
+	install -d $(D)$(LIBDIR)/pkgconfig $(D)$(INCLUDEDIR) $(D)$(MANDIR)/man3
+	install -m 755 $(MPI_SO) $(D)$(LIBDIR)/
+	ln -sf libalign_mpi.so.$(VERSION) $(D)$(LIBDIR)/libalign_mpi.so.$(ABI)
+	ln -sf libalign_mpi.so.$(ABI) $(D)$(LIBDIR)/libalign_mpi.so
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
+	  -e 's|@VERSION@|$(VERSION)|' -e 's|@MPIREQ@|$(if $(MPI_PC),$(comma) $(MPI_PC))|' \
+	  -e 's|@MPICFLAGS@|$(if $(MPI_PC),, $(shell $(MPICC) --showme:compile))|' \
+	  -e 's|@MPILIBS@|$(if $(MPI_PC),, $(shell $(MPICC) --showme:link))|' \
+	  lib/mpi/libalign_mpi.pc.in > $(D)$(LIBDIR)/pkgconfig/libalign_mpi.pc
+	install -m 644 include/align_mpi.h $(D)$(INCLUDEDIR)/
+	set -e; for f in $(MPI_MAN3); do ln -sf libalign_mpi.3 $(D)$(MANDIR)/man3/$$f.3; done
+endif
+comma := ,
 
 install: all
 	install -d $(D)$(LIBDIR)/pkgconfig $(D)$(INCLUDEDIR)/align $(D)$(BINDIR) $(D)$(SBINDIR) \

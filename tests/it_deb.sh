@@ -18,7 +18,10 @@ multiarch=$(dpkg-architecture -qDEB_HOST_MULTIARCH)
 
 env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make -s -C "$top" deb DEBDIR="$tmp/deb" >"$tmp/built" 2>&1 ||
 	{ cat "$tmp/built"; no "make deb failed"; exit 1; }
-for p in libalign0 libalign-dev alignd alignctl; do
+packages="libalign0 libalign-dev alignd alignctl"
+# libalign_mpi's two, where mpicc built it.
+[ -e "$top/lib/libalign_mpi.so" ] && packages="$packages libalign-mpi0 libalign-mpi-dev"
+for p in $packages; do
 	ls "$tmp/deb/${p}_"*.deb >/dev/null 2>&1 && ok "built $p" || no "no package $p"
 done
 debs=$(ls "$tmp/deb"/*.deb)
@@ -50,7 +53,8 @@ if [ "$(id -u)" -eq 0 ]; then
 	dp -i $debs && ok "dpkg -i into a scratch root" || no "dpkg -i: $(cat "$tmp/dpkg")"
 	n=$(PATH="$tmp/stubs:$PATH" dpkg-query --admindir="$root/var/lib/dpkg" -W -f '${Status}\n' |
 		grep -c 'install ok installed')
-	[ "$n" -eq 4 ] && ok "4 packages installed" || no "$n packages installed"
+	want=$(echo $packages | wc -w)
+	[ "$n" -eq "$want" ] && ok "$want packages installed" || no "$n packages installed, not $want"
 	grep -q '^adduser --system .* alignd$' "$tmp/calls" && ok "postinst adds the system user alignd" ||
 		no "no adduser: $(cat "$tmp/calls" 2>/dev/null)"
 	[ -d "$root/etc/alignd" ] && [ "$(stat -c %a "$root/etc/credstore")" = 700 ] &&
@@ -82,8 +86,20 @@ else
 	no "example against the packages: $flags $(cat "$tmp/cc")"
 fi
 
+# The MPI development package: README's MPI program builds against it.
+if [ -e "$top/lib/libalign_mpi.so" ]; then
+	readme_example "$tmp/mpi_example.c" mpi_example.c || no "no mpi_example.c in README.md"
+	flags=$(PKG_CONFIG_PATH=$libdir/pkgconfig PKG_CONFIG_SYSROOT_DIR=$root pkg-config --cflags --libs libalign_mpi 2>&1)
+	[ -e "$root/usr/include/align_mpi.h" ] && grep -q 'Requires: libalign = ' "$libdir/pkgconfig/libalign_mpi.pc" &&
+		ok "libalign-mpi-dev: align_mpi.h and libalign_mpi.pc" || no "libalign-mpi-dev: $flags"
+	objdump -p "$libdir/libalign_mpi.so.0" | grep -q 'NEEDED *libalign.so.0' &&
+		dpkg-deb -f "$tmp/deb"/libalign-mpi0_*.deb Depends | grep -q 'libalign0' &&
+		ok "libalign-mpi0 links and depends on libalign0" || no "libalign-mpi0's dependencies"
+fi
+
 if [ "$(id -u)" -eq 0 ]; then
-	dp --purge alignctl alignd libalign-dev libalign0 && ok "dpkg --purge" || no "purge: $(cat "$tmp/dpkg")"
+	# shellcheck disable=SC2086
+	dp --purge $(echo $packages | tr ' ' '\n' | tac) && ok "dpkg --purge" || no "purge: $(cat "$tmp/dpkg")"
 	left=$(cd "$root" && find . ! -path './var/lib/dpkg*' ! -type d)
 	dirs=$(cd "$root" && find . -mindepth 1 -type d ! -path './var/lib/dpkg*' ! -path ./var/lib ! -path ./var \
 		! -path ./etc)

@@ -28,7 +28,11 @@ mk install DESTDIR="$root" >/dev/null
 	for h in include/align/*.h; do echo "$prefix/include/align/${h##*/}"; done
 	echo "$prefix/bin/alignctl"
 	echo "$prefix/sbin/alignd"
-	for m in man/*.[1-8]; do echo "$prefix/share/man/man${m##*.}/${m##*/}"; done
+	for m in man/*.[1-8]; do
+		# libalign_mpi(3) goes with its library.
+		[ "$m" = man/libalign_mpi.3 ] && [ ! -e lib/libalign_mpi.so ] && continue
+		echo "$prefix/share/man/man${m##*.}/${m##*/}"
+	done
 	# A page of every exported function's name.
 	nm -D --defined-only "$root$libdir/libalign.so.0.1.0" |
 		awk -v d="$prefix/share/man/man3" '$2 == "T" { print d "/" $3 ".3" }'
@@ -36,6 +40,16 @@ mk install DESTDIR="$root" >/dev/null
 		echo "$prefix/share/doc/libalign/examples/${f##*/}"
 	done
 	echo "$prefix/lib/systemd/system/alignd@.service"
+	# libalign_mpi where mpicc built it: its library, header, pkg-config
+	# file, page, and a page of each function's name.
+	if [ -e lib/libalign_mpi.so ]; then
+		for f in libalign_mpi.so libalign_mpi.so.0 libalign_mpi.so.0.1.0 pkgconfig/libalign_mpi.pc; do
+			echo "$libdir/$f"
+		done
+		echo "$prefix/include/align_mpi.h"
+		nm -D --defined-only "$root$libdir/libalign_mpi.so.0.1.0" |
+			awk -v d="$prefix/share/man/man3" '$2 == "T" { print d "/" $3 ".3" }'
+	fi
 } | sort >"$tmp/want"
 (cd "$root" && find . ! -type d | sed 's|^\.||' | sort) >"$tmp/got"
 diff "$tmp/want" "$tmp/got" >"$tmp/diff" && ok ||
@@ -64,6 +78,16 @@ echo "$out"
 echo "$out" | grep -q 'restored' && ok || die "example did not restore the volume"
 # The shared library carries its soname.
 objdump -p "$root$libdir/libalign.so.0.1.0" | grep -q 'SONAME *libalign.so.0' && ok || die "bad soname"
+if [ -e lib/libalign_mpi.so ]; then
+	objdump -p "$root$libdir/libalign_mpi.so.0.1.0" | grep -q 'SONAME *libalign_mpi.so.0' && ok ||
+		die "libalign_mpi: bad soname"
+	# One libalign in a program that links both: libalign_mpi uses libalign.so's.
+	objdump -p "$root$libdir/libalign_mpi.so.0.1.0" | grep -q 'NEEDED *libalign.so.0' && ok ||
+		die "libalign_mpi.so does not link libalign.so.0"
+	grep -qx "libdir=$libdir" "$root$libdir/pkgconfig/libalign_mpi.pc" &&
+		grep -q '^Requires: libalign = ' "$root$libdir/pkgconfig/libalign_mpi.pc" && ok ||
+		die "libalign_mpi.pc: $(cat "$root$libdir/pkgconfig/libalign_mpi.pc")"
+fi
 
 mk uninstall DESTDIR="$root" >/dev/null
 left=$(cd "$root" && find . ! -type d)

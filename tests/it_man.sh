@@ -50,6 +50,14 @@ for f in name fn; do
 	extra=$(comm -13 "$tmp/api" "$tmp/$f" | tr '\n' ' ')
 	[ -z "$extra" ] && ok || no "libalign(3) $f names functions no header declares: $extra"
 done
+# libalign_mpi(3) the same for align_mpi.h.
+sed -n 's/^ALIGN_EXTERN[^(]*[ *]\(align_mpi_[a-z0-9_]*\)(.*/\1/p' "$top/include/align_mpi.h" | sort >"$tmp/mapi"
+[ "$(wc -l <"$tmp/mapi")" -ge 8 ] && ok || no "found only $(wc -l <"$tmp/mapi") functions in align_mpi.h"
+sed -n '/^\.Sh NAME/,/^\.Nd/s/^\.Nm \(align_[a-z0-9_]*\).*/\1/p' "$top/man/libalign_mpi.3" | sort >"$tmp/mname"
+sed -n 's/^\.F[no] \(align_mpi_[a-z0-9_]*\).*/\1/p' "$top/man/libalign_mpi.3" | sort -u >"$tmp/mfn"
+for f in mname mfn; do
+	cmp -s "$tmp/mapi" "$tmp/$f" && ok || no "libalign_mpi(3) $f differs from align_mpi.h: $(diff "$tmp/mapi" "$tmp/$f" | grep '^[<>]' | tr '\n' ' ')"
+done
 # (tests/it_exports.sh checks what libalign.so exports against the headers.)
 
 echo "$pass passed, $fail failed"

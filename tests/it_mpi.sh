@@ -39,6 +39,45 @@ done
 set +e # from here each check counts its own failure
 ok() { pass=$((pass + 1)); }
 no() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# README's MPI program, built with pkg-config against this build installed
+# into a scratch prefix, on P = 1..4 ranks: its frame is --local's.  Its
+# field, a ball, is made again here as a raw file for alignctl.
+env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make -s -C "$top" install PREFIX="$tmp/usr" >"$tmp/inst" 2>&1 &&
+	ok || no "make install: $(cat "$tmp/inst")"
+. "$top/tests/readmelib.sh"
+readme_example "$tmp/mpi_example.c" mpi_example.c && ok || no "no mpi_example.c in README.md"
+flags=$(PKG_CONFIG_PATH="$tmp/usr/lib/pkgconfig" pkg-config --cflags --libs libalign_mpi) &&
+	cc -std=c11 -Wall -Wextra -Wpedantic -Werror -o "$tmp/mpi_example" "$tmp/mpi_example.c" $flags \
+	2>"$tmp/err" && ok || no "README's MPI example does not build: $flags $(cat "$tmp/err")"
+cat >"$tmp/field.c" <<'EOF'
+#include <stdio.h>
+int main(void)
+{
+	for (long z = 0; z < 48; z++)
+		for (long y = 0; y < 48; y++)
+			for (long x = 0; x < 48; x++) {
+				long X = x - 24, Y = y - 24, Z = z - 24;
+				putchar(X * X + Y * Y + Z * Z < 400 ? (unsigned char)(100 + 3 * X) : 0);
+			}
+	return 0;
+}
+EOF
+cc -o "$tmp/field" "$tmp/field.c" && "$tmp/field" >"$tmp/field.raw"
+printf '0 0 0 0 0\n255 1 1 1 0.1\n' >"$tmp/ramp.tf" # align_tf_ramp(0, 255)
+for p in 1 2 3 4; do
+	rm -f "$tmp/mpi_frame.exr" "$tmp/l0.exr"
+	if (cd "$tmp" && LD_LIBRARY_PATH="$tmp/usr/lib" timeout 60 mpirun --oversubscribe -np "$p" \
+		./mpi_example >"$tmp/err" 2>&1) &&
+		echo "30 20" | "$A" render --local --nodes "$p" --volume "$tmp/field.raw" --raw 48,48,48,u8 \
+			--tf "$tmp/ramp.tf" --size 84x84 --exr-compression zip --out "$tmp/l%d.exr" &&
+		cmp -s "$tmp/mpi_frame.exr" "$tmp/l0.exr"; then
+		ok
+	else
+		no "README's MPI example on $p ranks: its frame is not --local's: $(cat "$tmp/err")"
+	fi
+done
+
 # The sanitized build (make check) links no MPI: alignctl says so.
 if "$A" render --mpi --volume phantom:chiral:8 --out "$tmp/x%d.ppm" </dev/null 2>"$tmp/err"; then
 	no "render --mpi outside mpirun succeeded"

@@ -3,6 +3,10 @@
 # library), libalign-dev (headers, static library, pkg-config, libalign(3)),
 # alignd (the daemon, its unit, its pages, the user it runs as) and alignctl
 # (the client), built with dpkg-deb; dependencies from dpkg-shlibdeps.
+# Where libalign_mpi was built (mpicc), also libalign-mpi0 (its shared
+# library) and libalign-mpi-dev (align_mpi.h, the .so link, pkg-config,
+# libalign_mpi(3)): the MPI part has packages of its own, so that
+# libalign-dev and libalign0 need no MPI.
 # usage: build.sh OUTDIR VERSION   (from the top of the tree, after make)
 set -eu
 out=$1 version=$2
@@ -34,6 +38,13 @@ move() {
 	done
 }
 move libalign0 $lib/libalign.so.0 $lib/libalign.so.0.1.0
+packages="libalign0 libalign-dev alignd alignctl"
+if [ -e "$stage/$lib/libalign_mpi.so.0" ]; then
+	move libalign-mpi0 $lib/libalign_mpi.so.0 $lib/libalign_mpi.so.0.1.0
+	move libalign-mpi-dev $lib/libalign_mpi.so $lib/pkgconfig/libalign_mpi.pc usr/include/align_mpi.h \
+		usr/share/man/man3/libalign_mpi.3 $(cd "$stage" && ls usr/share/man/man3/align_mpi_*.3)
+	packages="$packages libalign-mpi0 libalign-mpi-dev"
+fi
 move libalign-dev $lib/libalign.so $lib/libalign.a $lib/pkgconfig usr/include \
 	usr/share/man/man3
 move alignd usr/sbin/alignd lib/systemd/system usr/share/man/man5 usr/share/man/man7 \
@@ -47,7 +58,7 @@ rmdir "$stage/$ex" "$stage/usr/share/doc/libalign"
 left=$(cd "$stage" && find . ! -type d)
 [ -z "$left" ] || { echo "make deb: staged but in no package: $left" >&2; exit 1; }
 
-for p in libalign0 libalign-dev alignd alignctl; do
+for p in $packages; do
 	r=$work/$p
 	# Policy: stripped objects, compressed pages (links follow), a copyright
 	# and a changelog per package.
@@ -73,6 +84,10 @@ done
 # Shared-library metadata: who provides libalign.so.0, and ldconfig.
 echo "libalign 0 libalign0 (>= $version)" >"$work/libalign0/DEBIAN/shlibs"
 echo "activate-noawait ldconfig" >"$work/libalign0/DEBIAN/triggers"
+if [ -d "$work/libalign-mpi0" ]; then
+	echo "libalign_mpi 0 libalign-mpi0 (>= $version)" >"$work/libalign-mpi0/DEBIAN/shlibs"
+	echo "activate-noawait ldconfig" >"$work/libalign-mpi0/DEBIAN/triggers"
+fi
 for s in postinst prerm postrm; do install -m 755 "$here/$s" "$work/alignd/DEBIAN/$s"; done
 
 # control PKG SECTION DEPENDS SHORT LONG [FIELD...]
@@ -97,6 +112,7 @@ control() {
 shlibdeps() {
 	(cd "$work" && mkdir -p debian && touch debian/control &&
 		dpkg-shlibdeps -O -S"$work/libalign0" -L"$work/libalign0/DEBIAN/shlibs" \
+			$([ -d "$work/libalign-mpi0" ] && echo -S"$work/libalign-mpi0") \
 			$(find "$1" -type f \( -name '*.so.*' -o -path '*/bin/*' -o -path '*/sbin/*' \)) 2>/dev/null |
 		sed -n 's/^shlibs:Depends=//p')
 }
@@ -115,9 +131,20 @@ control alignd net "$(shlibdeps alignd), adduser" \
 control alignctl graphics "$(shlibdeps alignctl)" \
 	"client and in-process pipeline for volume alignment rendering" \
 	"$what alignctl submits volumes and viewing-angle streams to a ring of alignd nodes and writes the frames (OpenEXR, PPM); it also runs the whole pipeline in one process, the communication model and benchmarks."
+if [ -d "$work/libalign-mpi0" ]; then
+	control libalign-mpi0 libs "$(shlibdeps libalign-mpi0)" \
+		"parallel volume rendering by incremental alignment - MPI ring" \
+		"$what This package holds libalign_mpi, the ring of nodes on the ranks of an MPI communicator, for MPI programs that render the volumes their ranks hold." \
+		"Multi-Arch: same"
+	control libalign-mpi-dev libdevel \
+		"libalign-mpi0 (= $version-$revision), libalign-dev (= $version-$revision), libopenmpi-dev" \
+		"parallel volume rendering by incremental alignment - MPI development files" \
+		"$what This package holds align_mpi.h, the pkg-config file of libalign_mpi and libalign_mpi(3)." \
+		"Multi-Arch: same"
+fi
 
 mkdir -p "$out"
-for p in libalign0 libalign-dev alignd alignctl; do
+for p in $packages; do
 	find "$work/$p" -exec touch -h -d "@$epoch" {} +
 	dpkg-deb --root-owner-group -Zxz --build "$work/$p" "$out/${p}_$version-${revision}_$arch.deb" >/dev/null
 	echo "$out/${p}_$version-${revision}_$arch.deb"
