@@ -136,14 +136,17 @@ static int stream(const scene *s, align_mpi *m, int rank, root *r)
 	return rc;
 }
 
-/* --stats: what each rank sent on its links, in all. */
-static void print_bytes(const align_mpi *m, int rank, int size)
+/* --stats: what each rank sent on its links for the frames (since
+ * before[]), every message counted. */
+static void print_bytes(const align_mpi *m, int rank, int size, const uint64_t before[2])
 {
 	uint64_t mine[2], *all = rank == ROOT ? calloc(2 * (size_t)size, sizeof *all) : NULL;
 	align_mpi_bytes(m, mine);
+	mine[0] -= before[0];
+	mine[1] -= before[1];
 	MPI_Gather(mine, 2, MPI_UINT64_T, all, 2, MPI_UINT64_T, ROOT, MPI_COMM_WORLD);
 	for (int q = 0; all && q < size; q++)
-		fprintf(stderr, "rank %d: sent %llu bytes right, %llu left\n", q,
+		fprintf(stderr, "rank %d: sent %llu bytes right, %llu left for the frames\n", q,
 		        (unsigned long long)all[2 * q], (unsigned long long)all[2 * q + 1]);
 	free(all);
 }
@@ -184,10 +187,12 @@ static int run(const scene *s, int rank, int size)
 	/* The ring holds the volume now. */
 	align_volume_destroy(r.v);
 	r.v = NULL;
+	uint64_t before[2];
+	align_mpi_bytes(m, before);
 	stop_graceful(1);
 	rc = stream(s, m, rank, &r);
 	if (s->stats)
-		print_bytes(m, rank, size);
+		print_bytes(m, rank, size, before);
 out:
 	if (rank == ROOT) {
 		align_error err = {0, ""};
