@@ -182,6 +182,7 @@ $(ALIGNCTL): $(CLI_OBJ) $(CLI_MPI) $(PROTOA) $(LIBA)
 	  $(BZ2_LIBS) $(PROTO_LIBS) $(LIBDEPS)
 
 $(O)/client/%.o: CPPFLAGS += $(PROTO_CPPFLAGS)
+$(O)/client/mpi/%.o: CPPFLAGS += -Iclient
 $(O)/client/%.o: CFLAGS += $(PNG_CFLAGS) $(JSON_CFLAGS)
 $(O)/client/bench_volpack.o: CPPFLAGS += $(VOLPACK_CPPFLAGS)
 $(O)/client/volfmt.o: CPPFLAGS += $(NIFTI_CFLAGS)
