@@ -16,7 +16,7 @@ ok() { pass=$((pass + 1)); echo "ok: $*"; }
 no() { fail=$((fail + 1)); echo "FAIL: $*"; }
 multiarch=$(dpkg-architecture -qDEB_HOST_MULTIARCH)
 
-env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make -s -C "$top" deb DEBDIR="$tmp/deb" >"$tmp/built" 2>&1 ||
+env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS -u SAN make -s -C "$top" deb DEBDIR="$tmp/deb" >"$tmp/built" 2>&1 ||
 	{ cat "$tmp/built"; no "make deb failed"; exit 1; }
 packages="libalign0 libalign-dev alignd alignctl"
 # libalign_mpi's two, where mpicc built it.

@@ -13,7 +13,7 @@ pass=0
 ok() { pass=$((pass + 1)); }
 die() { echo "FAIL: $*"; exit 1; }
 root=$tmp/root
-env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make -s install DESTDIR="$root" PREFIX=/usr \
+env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS -u SAN make -s install DESTDIR="$root" PREFIX=/usr \
 	LIBDIR=/usr/lib >/dev/null
 inc=$root/usr/include
 so=$root/usr/lib/libalign.so.0

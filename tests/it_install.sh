@@ -15,7 +15,7 @@ multiarch=$(dpkg-architecture -qDEB_HOST_MULTIARCH 2>/dev/null || echo x86_64-li
 prefix=/usr
 libdir=$prefix/lib/$multiarch
 # A fresh make: the sanitizer pass must not leak its settings into install.
-mk() { env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make -s "$@" PREFIX=$prefix LIBDIR=$libdir; }
+mk() { env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS -u SAN make -s "$@" PREFIX=$prefix LIBDIR=$libdir; }
 root=$tmp/root
 mk install DESTDIR="$root" >/dev/null
 

@@ -43,7 +43,7 @@ no() { fail=$((fail + 1)); echo "FAIL: $*"; }
 # README's MPI program, built with pkg-config against this build installed
 # into a scratch prefix, on P = 1..4 ranks: its frame is --local's.  Its
 # field, a ball, is made again here as a raw file for alignctl.
-env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make -s -C "$top" install PREFIX="$tmp/usr" >"$tmp/inst" 2>&1 &&
+env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS -u SAN make -s -C "$top" install PREFIX="$tmp/usr" >"$tmp/inst" 2>&1 &&
 	ok || no "make install: $(cat "$tmp/inst")"
 . "$top/tests/readmelib.sh"
 readme_example "$tmp/mpi_example.c" mpi_example.c && ok || no "no mpi_example.c in README.md"

@@ -69,7 +69,7 @@ for uid in 0 1000; do
 done
 
 # This build, installed as make install would for a user.
-env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make -s -C "$top" install PREFIX="$S/usr" >"$S/install.log" 2>&1 ||
+env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS -u SAN make -s -C "$top" install PREFIX="$S/usr" >"$S/install.log" 2>&1 ||
 	{ no "make install: $(cat "$S/install.log")"; exit 1; }
 mkdir "$S/work"
 cp -r "$top/conf" "$S/work/conf"

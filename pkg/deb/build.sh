@@ -24,7 +24,7 @@ umask 022
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 stage=$work/stage
-env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make -s -C "$top" install DESTDIR="$stage" PREFIX=/usr \
+env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS -u SAN make -s -C "$top" install DESTDIR="$stage" PREFIX=/usr \
 	LIBDIR=/usr/lib/$multiarch UNITDIR=/lib/systemd/system >/dev/null
 lib=usr/lib/$multiarch
 
