@@ -152,13 +152,50 @@ $(LIBSO): $(LIB_OBJ)
 	$(Q)ln -sf libalign.so.$(ABI) lib/libalign.so
 endif
 
-$(ALIGNCTL): $(CLI_OBJ) $(PROTOA) $(LIBA)
+# libalign_mpi: the node core over MPI (lib/mpi/, include/align_mpi.h),
+# built only where mpicc is (Debian: libopenmpi-dev).  It holds the node
+# core and the wire codec (internal archives, never exported: a version
+# script exports only align_mpi_*) and links libalign.so for the rest, so
+# a program that links both has one libalign, whose objects it passes to
+# either.  align__fail (lib/fail.c) is the one libalign internal the codec
+# needs: the .so has its own copy of that stateless function.
+# alignctl links the same objects statically, and MPI, for render --mpi;
+# without MPI it gets client/mpi/render_none.c, which says so.
+MPICC    ?= mpicc
+HAVE_MPI := $(if $(filter 1,$(SAN) $(TSAN)),,$(shell printf '\043include <mpi.h>\n' | \
+              $(MPICC) -fsyntax-only -x c - >/dev/null 2>&1 && echo 1))
+ifeq ($(HAVE_MPI),1)
+MPI_SO   := lib/libalign_mpi.so.$(VERSION)
+MPI_CORE := $(O)/lib/mpi/align_mpi.o $(patsubst %.c,$(O)/%.o,$(filter daemon/node%.c,$(DMN_SRC)))
+MPI_OBJ  := $(MPI_CORE) $(filter-out $(O)/lib/proto/auth.o,$(PROTO_OBJ)) $(O)/lib/fail.o \
+            $(O)/lib/parse.o
+CLI_MPI  := $(O)/client/mpi/render_mpi.o $(MPI_CORE)
+CLI_LD   := $(MPICC)
+all: $(MPI_SO)
+$(O)/lib/mpi/align_mpi.o $(O)/client/mpi/render_mpi.o: $(O)/%.o: %.c include/align_mpi.h $(HDRS)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  MPICC   $@")
+	$(Q)$(MPICC) $(CPPFLAGS) $(PROTO_CPPFLAGS) -Idaemon -Iclient $(CFLAGS) -c -o $@ $<
+$(MPI_SO): $(MPI_OBJ) $(LIBSO)
+	@$(if $(Q),echo "  LD      $@")
+	@printf '{ global: align_mpi_*; local: *; };\n' >$(O)/libalign_mpi.map
+	$(Q)$(MPICC) -shared -Wl,-soname,libalign_mpi.so.$(ABI) -Wl,--version-script=$(O)/libalign_mpi.map \
+	  $(LDFLAGS) -o $@ $(MPI_OBJ) $(LIBSO) $(ZLIB_LIBS)
+	$(Q)ln -sf libalign_mpi.so.$(VERSION) lib/libalign_mpi.so.$(ABI)
+	$(Q)ln -sf libalign_mpi.so.$(ABI) lib/libalign_mpi.so
+else
+CLI_MPI  := $(O)/client/mpi/render_none.o
+CLI_LD   := $(CC)
+endif
+
+$(ALIGNCTL): $(CLI_OBJ) $(CLI_MPI) $(PROTOA) $(LIBA)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
-	$(Q)$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(PROTOA) $(LIBA) $(VOLPACK_LIBS) $(CLI_LIBS) $(NIFTI_LIBS) \
+	$(Q)$(CLI_LD) $(LDFLAGS) -o $@ $(CLI_OBJ) $(CLI_MPI) $(PROTOA) $(LIBA) $(VOLPACK_LIBS) $(CLI_LIBS) $(NIFTI_LIBS) \
 	  $(BZ2_LIBS) $(PROTO_LIBS) $(LIBDEPS)
 
 $(O)/client/%.o: CPPFLAGS += $(PROTO_CPPFLAGS)
+$(O)/client/mpi/%.o: CPPFLAGS += -Iclient
 $(O)/client/%.o: CFLAGS += $(PNG_CFLAGS) $(JSON_CFLAGS)
 $(O)/client/bench_volpack.o: CPPFLAGS += $(VOLPACK_CPPFLAGS)
 $(O)/client/volfmt.o: CPPFLAGS += $(NIFTI_CFLAGS)
@@ -174,32 +211,6 @@ $(ALIGND): $(DMN_OBJ) $(PROTOA) $(LIBA)
 
 $(O)/daemon/%.o: CPPFLAGS += $(PROTO_CPPFLAGS)
 $(O)/daemon/%.o: CFLAGS += $(UV_CFLAGS)
-
-# libalign_mpi: the node core over MPI (lib/mpi/, include/align_mpi.h),
-# built only where mpicc is (Debian: libopenmpi-dev).  It holds the node
-# core, the wire codec and a private copy of libalign.a, and exports only
-# align_mpi_* (a version script), so it needs no internal symbol of
-# libalign.so.
-MPICC    ?= mpicc
-HAVE_MPI := $(if $(filter 1,$(SAN) $(TSAN)),,$(shell printf '\043include <mpi.h>\n' | \
-              $(MPICC) -fsyntax-only -x c - >/dev/null 2>&1 && echo 1))
-ifeq ($(HAVE_MPI),1)
-MPI_SO   := lib/libalign_mpi.so.$(VERSION)
-MPI_OBJ  := $(O)/lib/mpi/align_mpi.o $(patsubst %.c,$(O)/%.o,$(filter daemon/node%.c,$(DMN_SRC))) \
-            $(filter-out $(O)/lib/proto/auth.o,$(PROTO_OBJ))
-all: $(MPI_SO)
-$(O)/lib/mpi/align_mpi.o: lib/mpi/align_mpi.c include/align_mpi.h $(HDRS)
-	@mkdir -p $(dir $@)
-	@$(if $(Q),echo "  MPICC   $@")
-	$(Q)$(MPICC) $(CPPFLAGS) $(PROTO_CPPFLAGS) -Idaemon $(CFLAGS) -c -o $@ $<
-$(MPI_SO): $(MPI_OBJ) $(LIBA)
-	@$(if $(Q),echo "  LD      $@")
-	@printf '{ global: align_mpi_*; local: *; };\n' >$(O)/libalign_mpi.map
-	$(Q)$(MPICC) -shared -Wl,-soname,libalign_mpi.so.$(ABI) -Wl,--version-script=$(O)/libalign_mpi.map \
-	  $(LDFLAGS) -o $@ $(MPI_OBJ) $(LIBA) $(LIBDEPS)
-	$(Q)ln -sf libalign_mpi.so.$(VERSION) lib/libalign_mpi.so.$(ABI)
-	$(Q)ln -sf libalign_mpi.so.$(ABI) lib/libalign_mpi.so
-endif
 
 # Unit tests of client pieces also build the piece and link what it needs.
 CLIENT_SRC_test_frameout  := client/frameout.c client/seterr.c
@@ -332,7 +343,7 @@ DOCDIR     ?= $(PREFIX)/share/doc/libalign
 UNITDIR    ?= $(PREFIX)/lib/systemd/system
 D          := $(DESTDIR)
 
-MAN_PAGES  := $(sort $(wildcard man/*.[1-8]))
+MAN_PAGES  := $(sort $(filter-out $(if $(HAVE_MPI),,man/libalign_mpi.3),$(wildcard man/*.[1-8])))
 # A page of each function's name, linked to libalign(3), which names them all.
 MAN3_LINKS := $(shell sed -n '/^\.Sh NAME/,/^\.Nd/s/^\.Nm \(align_[a-z0-9_]*\).*/\1/p' man/libalign.3)
 EXAMPLES   := conf/alignd.conf conf/ring.conf conf/example.scene conf/example.angles \
@@ -347,6 +358,32 @@ INSTALLED  := $(LIBDIR)/libalign.a $(LIBDIR)/libalign.so.$(VERSION) \
               $(foreach m,$(MAN_PAGES),$(MANDIR)/man$(subst .,,$(suffix $(m)))/$(notdir $(m))) \
               $(MAN3_LINKS:%=$(MANDIR)/man3/%.3) \
               $(EXAMPLES:conf/%=$(DOCDIR)/examples/%) $(UNITS:conf/%=$(UNITDIR)/%)
+
+# libalign_mpi, where it is built: the library, its header, its
+# pkg-config file (Requires: Open MPI's own, ompi-c, where it has one;
+# else mpicc's flags) and a page of each function's name.
+ifeq ($(HAVE_MPI),1)
+MPI_MAN3   := $(shell sed -n '/^\.Sh NAME/,/^\.Nd/s/^\.Nm \(align_mpi_[a-z0-9_]*\).*/\1/p' man/libalign_mpi.3)
+MPI_PC     := $(firstword $(foreach p,ompi-c mpi-c,$(shell $(PKG) --exists $(p) && echo $(p))))
+INSTALLED  += $(LIBDIR)/libalign_mpi.so.$(VERSION) $(LIBDIR)/libalign_mpi.so.$(ABI) \
+              $(LIBDIR)/libalign_mpi.so $(LIBDIR)/pkgconfig/libalign_mpi.pc \
+              $(INCLUDEDIR)/align_mpi.h $(MPI_MAN3:%=$(MANDIR)/man3/%.3)
+install: install-mpi
+.PHONY: install-mpi
+install-mpi: all
+	install -d $(D)$(LIBDIR)/pkgconfig $(D)$(INCLUDEDIR) $(D)$(MANDIR)/man3
+	install -m 755 $(MPI_SO) $(D)$(LIBDIR)/
+	ln -sf libalign_mpi.so.$(VERSION) $(D)$(LIBDIR)/libalign_mpi.so.$(ABI)
+	ln -sf libalign_mpi.so.$(ABI) $(D)$(LIBDIR)/libalign_mpi.so
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
+	  -e 's|@VERSION@|$(VERSION)|' -e 's|@MPIREQ@|$(if $(MPI_PC),$(comma) $(MPI_PC))|' \
+	  -e 's|@MPICFLAGS@|$(if $(MPI_PC),, $(shell $(MPICC) --showme:compile))|' \
+	  -e 's|@MPILIBS@|$(if $(MPI_PC),, $(shell $(MPICC) --showme:link))|' \
+	  lib/mpi/libalign_mpi.pc.in > $(D)$(LIBDIR)/pkgconfig/libalign_mpi.pc
+	install -m 644 include/align_mpi.h $(D)$(INCLUDEDIR)/
+	set -e; for f in $(MPI_MAN3); do ln -sf libalign_mpi.3 $(D)$(MANDIR)/man3/$$f.3; done
+endif
+comma := ,
 
 install: all
 	install -d $(D)$(LIBDIR)/pkgconfig $(D)$(INCLUDEDIR)/align $(D)$(BINDIR) $(D)$(SBINDIR) \
