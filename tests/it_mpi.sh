@@ -123,6 +123,21 @@ for p in 1 2 3 4; do
 	done
 done
 
+# Cuts: a box in world coordinates and clip planes become voxel
+# coordinates on the root, which alone has the volume.
+for cut in "--crop-world 2,11,0,13,1,9" "--clip 1,1,0,9 --clip 0,0,1,6" "--clip-view 0.5"; do
+	# shellcheck disable=SC2086
+	if timeout 60 mpirun --oversubscribe -np 3 "$A" render --mpi $opts $cut --out - \
+		<"$tmp/angles" >"$tmp/m.ppm" 2>"$tmp/err" &&
+		"$A" render --local --nodes 3 $opts $cut --out - >"$tmp/l.ppm" &&
+		"$A" render --local --nodes 3 $opts --out - >"$tmp/u.ppm" &&
+		cmp -s "$tmp/m.ppm" "$tmp/l.ppm" && ! cmp -s "$tmp/l.ppm" "$tmp/u.ppm"; then
+		ok
+	else
+		no "render --mpi $cut: differs from --local (or cuts nothing): $(cat "$tmp/err")"
+	fi
+done
+
 # Errors, with the exit codes of the other render modes.
 mpirun --oversubscribe -np 2 "$A" render --mpi --nodes 3 --volume "$tmp/v.nrrd" \
 	--out "$tmp/x%d.ppm" </dev/null >/dev/null 2>"$tmp/err"

@@ -43,13 +43,15 @@ typedef struct root {
 	int bad;
 } root;
 
-/* The root's inputs, checked before any rank works.  CLI_OK or CLI_FAIL. */
-static int root_open(const scene *s, root *r)
+/* The root's inputs, checked before any rank works, and the cut in the
+ * volume's voxels (the settings are the root's).  CLI_OK or CLI_FAIL. */
+static int root_open(scene *s, root *r)
 {
 	align_error err = {0, ""};
 	size_t w = s->w, h = s->h;
 	int e;
-	if (!(r->v = scene_load_volume(s)) || !(r->tf = scene_load_tf(s, r->v)))
+	if (!(r->v = scene_load_volume(s)) || !(r->tf = scene_load_tf(s, r->v)) ||
+	    scene_cut(s, r->v))
 		return CLI_FAIL;
 	if (!w && (e = align_frame_default_size(r->v, &w, &h)) != 0)
 		return cli_align_error(e, "frame size");
@@ -151,7 +153,7 @@ static void print_bytes(const align_mpi *m, int rank, int size, const uint64_t b
 	free(all);
 }
 
-static int run(const scene *s, int rank, int size)
+static int run(scene *s, int rank, int size)
 {
 	root r = {.fo = {.q = NULL}};
 	align_mpi *m = NULL;
