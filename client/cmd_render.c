@@ -18,6 +18,7 @@ static void render_usage(FILE *f)
 	  "                       [--out PATTERN|-] [options]\n"
 	  "       alignctl render --ring FILE [--volume FILE] [--latest] [--node I]\n"
 	  "                       [--timeout S] [--angles FILE|-] [--out PATTERN|-] [options]\n"
+	  "       mpirun -np P alignctl render --mpi [--scene FILE] [--volume FILE] ... [options]\n"
 	  "\n"
 	  "Renders one frame per line of the angle stream ('yaw [pitch [roll]]' in degrees,\n"
 	  "'#' comments), aligning the volume incrementally from each frame to the next.\n"
@@ -25,10 +26,13 @@ static void render_usage(FILE *f)
 	  "  --ring FILE          on the alignd ring the file lists (one host:port a line);\n"
 	  "                       --volume is submitted first with the pads the options need,\n"
 	  "                       without it the ring's volume is rendered (then --tf is needed)\n"
+	  "  --mpi                on the ranks of an MPI job (mpirun, srun), one node each;\n"
+	  "                       rank 0 reads the volume and angles and writes the frames\n"
 	  "  --latest             (ring) drop views queued behind a frame for the newest\n"
 	  "  --node I, --timeout S  (ring) entry node (default: the first that answers) and\n"
 	  "                       seconds to wait for a frame (default 30)\n"
-	  "  --key FILE           (ring) the cluster key, instead of the ring file's 'key' line\n"
+	  "  --key FILE           (ring) the cluster key, instead of the ring file's 'key' line\n");
+	fprintf(f,
 	  "  --scene FILE         settings from a scene file (conf/example.scene); options override\n"
 	  "  --volume FILE        NRRD (.nrrd/.nhdr), NIfTI (.nii/.nii.gz), raw (.raw with\n"
 	  "                       --raw), or phantom:KIND:N\n"
@@ -191,15 +195,15 @@ int cmd_render(int argc, char **argv)
 {
 	scene s;
 	scene_defaults(&s);
-	int local = 0;
+	int local = 0, mpi = 0;
 	ring_render rr = {NULL, NULL, -1, 30, 0, 0, NULL};
 	/* render's own options, then every scene key as --KEY. */
 	static const struct option own[] = {
 		{"help", no_argument, NULL, 'h'}, {"local", no_argument, NULL, 'l'},
-		{"latest", no_argument, NULL, 'L'}, {"key", required_argument, NULL, 'k'},
-		{"ring", required_argument, NULL, 'r'}, {"node", required_argument, NULL, 'n'},
-		{"timeout", required_argument, NULL, 't'}, {"stats", no_argument, NULL, 'S'},
-		{"ignore-orientation", no_argument, NULL, 'I'},
+		{"mpi", no_argument, NULL, 'M'}, {"latest", no_argument, NULL, 'L'},
+		{"key", required_argument, NULL, 'k'}, {"ring", required_argument, NULL, 'r'},
+		{"node", required_argument, NULL, 'n'}, {"timeout", required_argument, NULL, 't'},
+		{"stats", no_argument, NULL, 'S'}, {"ignore-orientation", no_argument, NULL, 'I'},
 		{"scene", required_argument, NULL, 's'}, {NULL, 0, NULL, 0},
 	};
 	enum { KEY = 256 }; /* scene key i is option KEY + i */
@@ -219,6 +223,7 @@ int cmd_render(int argc, char **argv)
 		size_t n;
 		switch (c) {
 		case 'l': local = 1; break;
+		case 'M': mpi = 1; break;
 		case 'L': rr.latest = 1; break;
 		case 'k': rr.key = v; break;
 		case 'r': rr.ring = v; break;
@@ -253,8 +258,8 @@ int cmd_render(int argc, char **argv)
 		}
 		}
 	}
-	if (local == !!rr.ring)
-		return cli_usage("render", "render: say --local or --ring FILE");
+	if (local + !!rr.ring + mpi != 1)
+		return cli_usage("render", "render: say one of --local, --ring FILE, --mpi");
 	if (!s.out[0])
 		return cli_usage("render", "render: --out PATTERN or --out - is required");
 	if (rr.latest && !rr.ring)
@@ -262,7 +267,7 @@ int cmd_render(int argc, char **argv)
 	/* ^C, TERM or HUP: stop taking frames, finish writing those rendered
 	 * (no temporary file left), then end as the signal ends a program. */
 	stop_init();
-	int rc = rr.ring ? render_ring(&s, &rr) : run(&s);
+	int rc = rr.ring ? render_ring(&s, &rr) : mpi ? render_mpi(&s) : run(&s);
 	stop_exit();
 	return rc;
 }
