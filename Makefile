@@ -231,6 +231,17 @@ $(O)/tests/%: tests/%.c $(PROTOA) $(LIBA) $(HDRS) $(wildcard tests/*.h)
 	$(Q)$(CC) $(CPPFLAGS) $(PROTO_CPPFLAGS) -Iclient -Idaemon $(CFLAGS) $(CMOCKA_CFLAGS) $(if $(CLIENT_SRC_$*),$(PNG_CFLAGS) $(JSON_CFLAGS)) \
 	  -o $@ $< $(CLIENT_SRC_$*) $(PROTOA) $(LIBA) $(CMOCKA_LIBS) $(CLIENT_LIBS_$*) $(PROTO_LIBS) $(LIBDEPS)
 
+# The test rig's fault injector (tests/probe.c): a program of its own,
+# built for the integration tests and never installed; it talks to a ring
+# through the client's pieces.
+PROBE     := $(O)/tests/probe
+PROBE_SRC := client/cli.c client/opts.c client/input.c client/ringclient.c
+$(PROBE): tests/probe.c $(PROBE_SRC) $(PROTOA) $(LIBA) $(HDRS)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  LD      $@")
+	$(Q)$(CC) $(CPPFLAGS) $(PROTO_CPPFLAGS) -Iclient $(CFLAGS) -o $@ $< $(PROBE_SRC) \
+	  $(PROTOA) $(LIBA) $(PROTO_LIBS) $(LIBDEPS)
+
 # The conf target also needs the daemon's parser.
 FUZZ_SRC_conf := daemon/conf.c
 
@@ -244,9 +255,10 @@ $(O)/tests/fuzz/replay_%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c tests/fuzz/fuz
 unit: $(UNIT_BIN)
 	@set -e; for t in $(UNIT_BIN); do echo "== $$t"; ./$$t; done
 
-integ: all $(PROGS) $(REPLAY_BIN)
+integ: all $(PROGS) $(REPLAY_BIN) $(PROBE)
 	@set -e; for t in $(INTEG); do echo "== $$t"; \
 	  ALIGNCTL=$(CURDIR)/$(ALIGNCTL) ALIGND=$(CURDIR)/$(ALIGND) LIBA=$(CURDIR)/$(LIBA) \
+	  PROBE=$(CURDIR)/$(PROBE) \
 	  FUZZ_REPLAY=$(CURDIR)/$(O)/tests/fuzz \
 	  PREFIX_TEST=$(CURDIR)/$(O)/inst sh $$t; done
 

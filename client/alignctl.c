@@ -2,7 +2,6 @@
  * alignctl: the client of an alignd ring, and the whole pipeline in one
  * process.  One file per command; this one dispatches.
  */
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
@@ -17,56 +16,8 @@ static const cli_cmd commands[] = {
 	{"client-key", cmd_client_key, "derive the key clients prove from a cluster key"},
 	{"align", cmd_align, "align a ring's volume to a stream of angles"},
 	{"demo", cmd_demo, "start a local ring, render a full turn over it, stop it"},
-	{"probe", cmd_probe, "send a node a broken message (hardening tests)"},
 	{NULL, NULL, NULL},
 };
-
-/* "alignctl: " what message, a line on stderr. */
-static void say(const char *what, const char *fmt, va_list ap) CLI_PRINTF(2, 0);
-static void say(const char *what, const char *fmt, va_list ap)
-{
-	fprintf(stderr, "alignctl: %s", what);
-	vfprintf(stderr, fmt, ap);
-	fputc('\n', stderr);
-}
-
-int cli_error(const char *fmt, ...)
-{
-	va_list ap;
-	va_start(ap, fmt);
-	say("", fmt, ap);
-	va_end(ap);
-	return CLI_FAIL;
-}
-
-void cli_report(const char *msg)
-{
-	cli_error("%s", msg);
-}
-
-void cli_note(const char *fmt, ...)
-{
-	va_list ap;
-	va_start(ap, fmt);
-	say("note: ", fmt, ap);
-	va_end(ap);
-}
-
-int cli_align_error(int code, const char *what)
-{
-	return cli_error("%s: %s", what, align_strerror(code));
-}
-
-int cli_usage(const char *cmd, const char *fmt, ...)
-{
-	va_list ap;
-	fputs("alignctl: ", stderr);
-	va_start(ap, fmt);
-	vfprintf(stderr, fmt, ap);
-	va_end(ap);
-	fprintf(stderr, "\ntry 'alignctl %s%s--help'\n", cmd ? cmd : "", cmd ? " " : "");
-	return CLI_USAGE;
-}
 
 static void usage(FILE *f)
 {

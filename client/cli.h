@@ -16,6 +16,8 @@
 /* Exit codes: 0 done, 1 the work failed, 2 the command line was wrong. */
 enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2 };
 
+/* cli.c: what messages begin with ("alignctl"; the test rig's own name). */
+extern const char *cli_program;
 /* "alignctl: <message>\n" on stderr; returns CLI_FAIL. */
 int cli_error(const char *fmt, ...) CLI_PRINTF(1, 2);
 /* cli_error("%s", msg), for callbacks that report (frameout_start). */
@@ -36,7 +38,7 @@ typedef struct cli_getopt {
 	char **argv;
 	const struct option *opts;
 	const char *cmd;           /* for "try 'alignctl CMD --help'" */
-	const char *what;          /* what messages begin with: "model scale" */
+	const char *what;          /* what messages begin with: "model scale" (or NULL) */
 	void (*usage)(FILE *);     /* --help prints it on stdout (NULL: 'h' is returned) */
 	const char *arg;           /* the value of the option just returned */
 	int index;                 /* its entry in opts (-1: -h) */
@@ -106,7 +108,7 @@ int cmd_model_scale(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_phantom(int argc, char **argv);
 int cmd_bench(int argc, char **argv);
-/* cmd_bench_speed.c: alignctl bench speed. */
+/* bench_speed.c: alignctl bench speed. */
 int bench_speed(int argc, char **argv);
 /* cmd_ring.c: talking to an alignd ring. */
 int cmd_submit(int argc, char **argv);
@@ -116,7 +118,5 @@ int cmd_align(int argc, char **argv);
 int cmd_demo(int argc, char **argv);
 /* cmd_key.c: alignctl client-key. */
 int cmd_client_key(int argc, char **argv);
-/* cmd_probe.c: malformed conversations, for tests. */
-int cmd_probe(int argc, char **argv);
 
 #endif

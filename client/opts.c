@@ -20,14 +20,15 @@ int cli_opt_next(cli_getopt *g)
 		g->usage(stdout);
 		return CLI_OPT_HELP;
 	}
+	const char *w = g->what ? g->what : "", *sep = g->what ? ": " : "";
 	if (c == '?')
-		return cli_usage(g->cmd, "%s: unknown option '%s'", g->what, g->argv[optind - 1]),
+		return cli_usage(g->cmd, "%s%sunknown option '%s'", w, sep, g->argv[optind - 1]),
 		       CLI_OPT_BAD;
 	if (c == ':')
-		return cli_usage(g->cmd, "%s: %s needs a value", g->what, g->argv[optind - 1]),
+		return cli_usage(g->cmd, "%s%s%s needs a value", w, sep, g->argv[optind - 1]),
 		       CLI_OPT_BAD;
 	if (c == -1 && optind < g->argc)
-		return cli_usage(g->cmd, "%s: unexpected argument '%s'", g->what, g->argv[optind]),
+		return cli_usage(g->cmd, "%s%sunexpected argument '%s'", w, sep, g->argv[optind]),
 		       CLI_OPT_BAD;
 	return c;
 }

@@ -349,3 +349,21 @@ void rc_close(ringclient *c)
 	align_wire_decoder_destroy(c->dec);
 	c->dec = NULL;
 }
+
+int ring_connect(const char *ring, const char *key, int node, size_t timeout_s,
+                 ringclient *c)
+{
+	ring_list *r = malloc(sizeof *r);
+	char err[600];
+	if (!r)
+		return cli_error("out of memory");
+	int rc = ring_load(ring, r, err, sizeof err);
+	if (rc == 0 && key)
+		snprintf(r->key, sizeof r->key, "%s", key);
+	if (rc)
+		cli_error("%s", err);
+	else if ((rc = rc_open(c, r, node, (int)timeout_s * 1000)) != 0)
+		cli_error("%s", c->err);
+	free(r);
+	return rc ? CLI_FAIL : 0;
+}

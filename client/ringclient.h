@@ -53,4 +53,10 @@ int rc_pending(ringclient *c);
 /* Expect a REPORT of op for request id; an ERROR becomes -1 with err set. */
 int rc_expect_report(ringclient *c, uint32_t id, unsigned op, align_msg *m, int timeout_ms);
 
+/* Load the ring file and open node `node` (-1: the first that answers);
+ * key, if not NULL, overrides the ring file's.  CLI_OK, or CLI_FAIL after
+ * printing why. */
+int ring_connect(const char *ring, const char *key, int node, size_t timeout_s,
+                 ringclient *c);
+
 #endif

@@ -1,4 +1,4 @@
-/* What the ring commands share (cmd_ring.c): connecting and submitting. */
+/* What the ring commands share (cmd_ring.c): submitting. */
 #ifndef ALIGNCTL_RINGCMD_H
 #define ALIGNCTL_RINGCMD_H
 
@@ -7,11 +7,6 @@
 #include "scene.h"
 #include "volsrc.h"
 
-/* Load the ring file and open node `node` (-1: the first that answers);
- * key, if not NULL, overrides the ring file's.  CLI_OK, or CLI_FAIL after
- * printing why. */
-int ring_connect(const char *ring, const char *key, int node, size_t timeout_s,
-                 ringclient *c);
 /*
  * Send volume v over c with partition and pad slices; spacing NULL or zero:
  * the volume's own.  Progress on a terminal; with out, what each node holds

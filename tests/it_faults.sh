@@ -14,7 +14,7 @@
 #
 # env: ALIGNCTL, ALIGND (absolute paths to the binaries)
 set -u
-: "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}"
+: "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}" "${PROBE:?set PROBE}"
 
 . "$(dirname "$0")/ringlib.sh"
 ring_harness it_faults 30
@@ -117,7 +117,7 @@ wait_ring f && render_again f relinked && same f relinked &&
 cport=$(sed -n 1p "$d/ring.conf")
 # --- half a message, then nothing: timed out, the others served
 t0=$(date +%s)
-out=$(ctl probe --to "$cport" --case half --wait 8)
+out=$(probe --to "$cport" --case half --wait 8)
 t=$(( $(date +%s) - t0 ))
 case "$out" in
 "refused ALIGN_ETIMEDOUT: half a message"*) [ $t -le 4 ] && ctl status --ring "$d/ring.conf" > /dev/null &&
@@ -129,7 +129,7 @@ esac
 # bounded meanwhile, other clients served
 p0=$(pid_of f 0)
 before=$(rss "$p0")
-ctl probe --to "$cport" --case noread --wait 10 > "$d/noread.out" &
+probe --to "$cport" --case noread --wait 10 > "$d/noread.out" &
 npid=$!
 sleep 1.5
 during=$(rss "$p0")
@@ -141,14 +141,14 @@ grep -q 'answers not read' "$d/n0.log" && grep -q '^dropped by the node' "$d/nor
 	fail "noread: $(cat "$d/noread.out"), VmRSS $before -> $during kB, served $served"
 
 # --- fifty clients at once: max-clients served, the rest refused cleanly
-out=$(ctl probe --to "$cport" --case many --count 50)
+out=$(probe --to "$cport" --case many --count 50)
 [ "$out" = "50 clients: 4 served, 46 refused, 0 neither" ] &&
 	grep -q 'too many clients' "$d/n0.log" && ok "fifty at once: $out (max-clients 4)" ||
 	fail "fifty at once: $out"
 
 # --- garbage at full speed for 3 s: responsive, memory bounded
 before=$(rss "$p0")
-ctl probe --to "$cport" --case flood --wait 3 > "$d/flood.out" &
+probe --to "$cport" --case flood --wait 3 > "$d/flood.out" &
 fpid=$!
 slow=0 k=0
 while [ $k -lt 4 ]; do
@@ -218,7 +218,7 @@ rc=$?
 t=$(( $(date +%s) - t0 ))
 [ $rc -ne 0 ] && [ $t -le 3 ] && grep -q 'authentication failed' "$d/nokey.err" &&
 	ok "no key refused in $t s: $(cat "$d/nokey.err")" || fail "no key: rc $rc: $(cat "$d/nokey.err")"
-out=$(ctl probe --to "$(sed -n 2p "$d/ring.conf")" --case garbage)
+out=$(probe --to "$(sed -n 2p "$d/ring.conf")" --case garbage)
 case "$out" in "refused ALIGN_EPROTO"*) ok "keyed: garbage before AUTH refused" ;;
 *) fail "keyed garbage: $out" ;; esac
 
@@ -230,7 +230,7 @@ rport1=127.0.0.1:$(awk '/^ring/ {print $2}' "$d/n1/alignd.ports")
 apids=""
 for c in idle slow; do
 	for to in "$cport1" "$rport1"; do
-		"$ALIGNCTL" probe --to "$to" --case $c --count 100 --wait 12 --from 127.0.0.2 \
+		"$PROBE" --to "$to" --case $c --count 100 --wait 12 --from 127.0.0.2 \
 			> "$d/$c.${to##*:}.out" 2>&1 &
 		apids="$apids $!"
 	done
@@ -261,11 +261,11 @@ sed "s|^key .*|key $T/client.key|" "$d/ring.conf" > "$d/client.conf"
 ctl status --ring "$d/client.conf" > /dev/null 2> "$d/client.err" &&
 	ok "the client key (alignctl client-key) works on the client port" ||
 	fail "client key: $(cat "$d/client.err")"
-out=$(ctl probe --case ringhello --ring "$d/client.conf" --node 1 --to "$rport1")
+out=$(probe --case ringhello --ring "$d/client.conf" --node 1 --to "$rport1")
 case "$out" in "refused: "*"authentication failed: wrong key (the ring port takes the nodes' key"*)
 	ok "a client's key on the ring port: $out" ;;
 *) fail "ringhello with the client key: $out" ;; esac
-out=$(ctl probe --case ringhello --ring "$d/ring.conf" --node 1 --to "$rport1")
+out=$(probe --case ringhello --ring "$d/ring.conf" --node 1 --to "$rport1")
 case "$out" in "refused ALIGN_ESTATE: node 1 already has a live link from node 0"*)
 	ok "a node's HELLO does not replace a live link: $out" ;;
 *) fail "ringhello with the cluster key: $out" ;; esac

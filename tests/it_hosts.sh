@@ -17,7 +17,7 @@
 #
 # env: ALIGNCTL, ALIGND (absolute paths to the binaries)
 set -u
-: "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}"
+: "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}" "${PROBE:?set PROBE}"
 P=4 PT=2
 NS=alh$$
 skip() { echo "it_hosts: SKIP: $*"; exit 0; }
@@ -157,7 +157,7 @@ up && again restarted && ok "node 3's daemon restarted: frames identical, no upl
 apids=""
 for c in idle slow; do
 	for port in 7070 7170; do
-		ip netns exec "${NS}x" timeout 40 "$ALIGNCTL" probe --to "$(addr_of n1):$port" --case $c \
+		ip netns exec "${NS}x" timeout 40 "$PROBE" --to "$(addr_of n1):$port" --case $c \
 			--count 100 --wait 15 > "$T/$c.$port.out" 2>&1 &
 		apids="$apids $!"
 		PIDS="$PIDS $!"
@@ -178,7 +178,7 @@ grep -q 'dropped [0-9]* connections still in their handshake' "$T/n1.log" &&
 	fail "no handshake dropped: $(cat "$T"/*.out)"
 
 # --- the client's key opens no ring link
-out=$(ip netns exec "${NS}c" timeout 10 "$ALIGNCTL" probe --case ringhello --ring "$T/h/ring.conf" \
+out=$(ip netns exec "${NS}c" timeout 10 "$PROBE" --case ringhello --ring "$T/h/ring.conf" \
 	--node 2 --to "$(addr_of n2):7170")
 case "$out" in "refused: "*"wrong key (the ring port takes the nodes' key"*)
 	ok "the client's key on a ring port: $out" ;;

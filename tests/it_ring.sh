@@ -7,7 +7,7 @@
 #
 # env: ALIGNCTL, ALIGND (absolute paths to the binaries)
 set -u
-: "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}"
+: "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}" "${PROBE:?set PROBE}"
 
 . "$(dirname "$0")/ringlib.sh"
 ring_harness it_ring 20
@@ -93,7 +93,7 @@ cport=$(sed -n 1p "$d/ring.conf")
 rport=127.0.0.1:$(awk '/^ring/ {print $2}' "$d/n1/alignd.ports")
 for c in magic version length checksum garbage type nohello; do
 	for to in "$cport" "$rport"; do
-		out=$(ctl probe --to "$to" --case "$c")
+		out=$(probe --to "$to" --case "$c")
 		case "$c:$out" in
 		magic:"refused ALIGN_EPROTO"*|garbage:"refused ALIGN_EPROTO"*|version:"refused ALIGN_EUNSUPPORTED"*|\
 		length:"refused ALIGN_ELIMIT"*|checksum:"refused ALIGN_ECHECKSUM"*|type:"refused"*|nohello:"refused"*)
@@ -102,8 +102,8 @@ for c in magic version length checksum garbage type nohello; do
 		esac
 	done
 done
-ctl probe --to "$cport" --case truncated > /dev/null
-ctl probe --to "$rport" --case truncated > /dev/null
+probe --to "$cport" --case truncated > /dev/null
+probe --to "$rport" --case truncated > /dev/null
 if ctl status --ring "$d/ring.conf" --checksums > "$d/after-probe" 2>&1 &&
 	grep -q 'volume 13x13x13' "$d/after-probe"; then
 	ok "malformed messages refused with the right codes; the ring kept its volume and serves"
@@ -112,7 +112,7 @@ else
 fi
 
 # --- a client that hangs up in the middle of a submit
-ctl probe --to "$cport" --case midstream > /dev/null
+probe --to "$cport" --case midstream > /dev/null
 sleep 0.3
 if ctl status --ring "$d/ring.conf" > "$d/mid" 2>&1 && ! grep -q busy "$d/mid" &&
 	[ "$(grep -c 'volume 13x13x13' "$d/mid")" -eq 3 ]; then

@@ -13,7 +13,7 @@
 #
 # env: ALIGNCTL, ALIGND (absolute paths to the binaries)
 set -u
-: "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}"
+: "${ALIGNCTL:?set ALIGNCTL}" "${ALIGND:?set ALIGND}" "${PROBE:?set PROBE}"
 
 . "$(dirname "$0")/ringlib.sh"
 ring_harness it_submit 30
@@ -77,7 +77,7 @@ holds "$A" a first0 && ok "volume A ($A) submitted and rendered as render --loca
 
 # --- a SUBMIT_BEGIN for a gigabyte, then a hang-up: no memory taken, A kept
 before=$(( $(rss "$(pid_of s 0)") + $(rss "$(pid_of s 1)") + $(rss "$(pid_of s 2)") ))
-out=$(ctl probe --case bigsubmit --ring "$d/ring.conf")
+out=$(probe --case bigsubmit --ring "$d/ring.conf")
 sleep 0.5
 after=$(( $(rss "$(pid_of s 0)") + $(rss "$(pid_of s 1)") + $(rss "$(pid_of s 2)") ))
 case "$out" in "hung up after a SUBMIT_BEGIN for 1024x1024x1024 was accepted") ;;
@@ -87,14 +87,14 @@ case "$out" in "hung up after a SUBMIT_BEGIN for 1024x1024x1024 was accepted") ;
 	fail "after bigsubmit: VmRSS $before -> $after kB; $(cat "$d/status" "$d/h_big.err")"
 
 # --- a client gone mid-upload
-ctl probe --to "$(sed -n 1p "$d/ring.conf")" --case midstream > /dev/null
+probe --to "$(sed -n 1p "$d/ring.conf")" --case midstream > /dev/null
 sleep 0.3
 holds "$A" a gone && ok "a client gone mid-upload: A still served and saved" ||
 	fail "after a client left mid-upload: $(cat "$d/status" "$d/h_gone.err")"
 
 # --- a node killed mid-upload: the client told, naming it; A everywhere,
 # after the node's restart too
-ctl probe --case slowsubmit --count 40 --wait 4 --ring "$d/ring.conf" > "$d/slow.out" 2>&1 &
+probe --case slowsubmit --count 40 --wait 4 --ring "$d/ring.conf" > "$d/slow.out" 2>&1 &
 spid=$!
 sleep 1.2
 kill -9 "$(pid_of s 2)"

@@ -20,6 +20,8 @@ ring_harness() {
 	fail() { echo "FAIL: $*"; FAILS=$((FAILS + 1)); }
 	ok() { echo "ok: $*"; }
 	ctl() { timeout "$CTL_SECONDS" "$ALIGNCTL" "$@"; }
+	# The fault injector (tests/probe.c, built by make test).
+	probe() { timeout "$CTL_SECONDS" "${PROBE:?set PROBE (make test builds it)}" "$@"; }
 }
 
 # Under AddressSanitizer (make check) freed memory is held in quarantine;

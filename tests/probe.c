@@ -1,7 +1,7 @@
 /*
- * alignctl probe: send a node a deliberately broken conversation and say
- * how it answered.  For tests and for checking a deployment's hardening;
- * a healthy node refuses each case and keeps serving.
+ * probe: send a node a deliberately broken conversation and say how it
+ * answered.  The test rig's fault injector (built by make test, never
+ * installed): a healthy node refuses each case and keeps serving.
  */
 #include <errno.h>
 #include <netdb.h>
@@ -12,7 +12,7 @@
 #include <time.h>
 #include <unistd.h>
 #include "cli.h"
-#include "ringcmd.h"
+#include "ringclient.h"
 
 static const char *const cases[] = {"magic", "version", "length", "checksum", "truncated",
                                     "garbage", "type", "nohello", "midstream", "half",
@@ -21,8 +21,8 @@ static const char *const cases[] = {"magic", "version", "length", "checksum", "t
 
 static void usage(FILE *f)
 {
-	fprintf(f, "usage: alignctl probe --to HOST:PORT --case CASE [--wait S] [--count N]\n"
-	           "                     [--from ADDR] [--ring FILE] [--node I]\n"
+	fprintf(f, "usage: probe --to HOST:PORT --case CASE [--wait S] [--count N]\n"
+	           "             [--from ADDR] [--ring FILE] [--node I]\n"
 	           "cases: magic version length checksum truncated garbage type nohello\n"
 	           "       midstream (HELLO, a submit, two slices, then hang up)\n"
 	           "       half (HELLO, then 10 bytes of a message, then nothing)\n"
@@ -458,8 +458,9 @@ static int submit(const char *ring, int q, uint32_t n, int slices, double secs)
 	return rc ? CLI_FAIL : CLI_OK;
 }
 
-int cmd_probe(int argc, char **argv)
+int main(int argc, char **argv)
 {
+	cli_program = "probe";
 	const char *to = NULL, *what = NULL, *from = NULL, *ring = NULL;
 	double wait = 3;
 	size_t count = 50, node = 0;
@@ -470,7 +471,7 @@ int cmd_probe(int argc, char **argv)
 		{"count", required_argument, NULL, 'k'}, {"wait", required_argument, NULL, 'w'},
 		{NULL, 0, NULL, 0},
 	};
-	cli_getopt g = CLI_GETOPT(argc, argv, lo, "probe", "probe", usage);
+	cli_getopt g = CLI_GETOPT(argc, argv, lo, NULL, NULL, usage);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
 		const char *v = g.arg;
 		int bad = 0;
@@ -485,7 +486,7 @@ int cmd_probe(int argc, char **argv)
 		default: bad = cli_parse_double(v, &wait) || !(wait > 0) || wait > 600; break;
 		}
 		if (bad)
-			return cli_usage("probe", "probe: bad value '%s' for --%s", v, lo[g.index].name);
+			return cli_usage(NULL, "bad value '%s' for --%s", v, lo[g.index].name);
 	}
 	int known = 0;
 	for (int i = 0; what && cases[i]; i++)
@@ -495,13 +496,13 @@ int cmd_probe(int argc, char **argv)
 	if (strcmp(what, "slowsubmit") == 0 && ring)
 		return submit(ring, (int)node, (uint32_t)(count < 8 ? 8 : count), 1, wait);
 	if (!to || !known)
-		return cli_usage("probe", "probe: give --to HOST:PORT and a known --case");
+		return cli_usage(NULL, "give --to HOST:PORT and a known --case");
 	if (strcmp(what, "idle") == 0 || strcmp(what, "slow") == 0) {
 		hold(to, from, (int)count, what[0] == 's', wait);
 		return CLI_OK;
 	}
 	if (strcmp(what, "ringhello") == 0)
-		return ring ? ringhello(to, ring, (int)node) : cli_usage("probe", "ringhello needs --ring");
+		return ring ? ringhello(to, ring, (int)node) : cli_usage(NULL, "ringhello needs --ring");
 	if (strcmp(what, "flood") == 0) {
 		flood(to, wait);
 		return CLI_OK;
