@@ -405,7 +405,9 @@ ALIGN_EXTERN double align_dvol_yaw(const align_dvol *d);
  * More of the library, one header per concept.
  */
 #include "align/volume.h" /* volumes: NRRD, raw, phantoms */
-#include "align/frame.h"  /* frames: OpenEXR */
+#include "align/frame.h"  /* frames: OpenEXR, sRGB, PPM */
+#include "align/tf.h"     /* transfer functions */
+#include "align/angles.h" /* angle streams */
 #include "align/model.h"  /* the communication model */
 #include "align/render.h" /* ray casting, warp, the in-process pipeline */
 

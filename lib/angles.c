@@ -1,4 +1,4 @@
-/* Angle streams: one "yaw [pitch [roll]]" line per frame (align/frame.h). */
+/* Angle streams: one "yaw [pitch [roll]]" line per frame (align/angles.h). */
 #include <math.h>
 #include <string.h>
 #include "internal.h"

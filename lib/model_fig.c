@@ -5,7 +5,7 @@
  * numbers are exactly what align_dvol_execute() would measure.
  */
 #include <math.h>
-#include "model_internal.h"
+#include "model_int.h"
 
 const char *align_model_algo_name(int algo)
 {

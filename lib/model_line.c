@@ -17,7 +17,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "model_internal.h"
+#include "model_int.h"
 
 int align__model_line(size_t n, unsigned nodes, double deg, align_stats *out)
 {

@@ -11,7 +11,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "model_internal.h"
+#include "model_int.h"
 
 int align_model_test_volume(float *v, size_t n)
 {

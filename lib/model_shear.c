@@ -22,7 +22,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "model_internal.h"
+#include "model_int.h"
 
 /* Columns x in [x0, x1] that cross the link into unwrapped position b when
  * moving by s: x < b <= x + s (s > 0) or x + s < b <= x (s < 0). */

@@ -1,4 +1,4 @@
-/* Transfer functions: piecewise-linear RGBA over the value (align/frame.h). */
+/* Transfer functions: piecewise-linear RGBA over the value (align/tf.h). */
 #include <errno.h>
 #include <float.h>
 #include <math.h>

@@ -1,6 +1,6 @@
 /* Internals of the communication model (model*.c): align__ names only. */
-#ifndef ALIGN_MODEL_INTERNAL_H
-#define ALIGN_MODEL_INTERNAL_H
+#ifndef ALIGN_MODEL_INT_H
+#define ALIGN_MODEL_INT_H
 
 #include <math.h>
 #include "internal.h"

@@ -1,0 +1,16 @@
+/* Frames between frame.c and exr.c.  align__ names, never installed. */
+#ifndef ALIGN_FRAME_INT_H
+#define ALIGN_FRAME_INT_H
+
+#include "core_int.h"
+
+/* ---- frames (lib/frame.c), shared with lib/exr.c */
+
+/*
+ * Check that f is a usable frame whose every value v has |v| <= limit
+ * (HUGE_VALF: finite only; NaN always fails).  0, ALIGN_EINVAL,
+ * ALIGN_EDIMS, or ALIGN_ERANGE naming the first bad pixel and channel.
+ */
+int align__frame_check(const align_frame *f, float limit, align_error *err);
+
+#endif
