@@ -542,7 +542,13 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 				node__origin_abort_done(n);
 			return;
 		}
-		if (m->u.end.flags & ALIGN_WIRE_COMMIT) {
+		if ((m->u.end.flags & ALIGN_WIRE_COMMIT) && !n->sub.active && n->pend_seq &&
+		    m->id == n->pend_seq) {
+			/* A failure elsewhere came first, but this is the commit of
+			 * what it left prepared here. */
+			if (node__store_roll_forward(n, n->pend_id))
+				node__store_load(n);
+		} else if (m->u.end.flags & ALIGN_WIRE_COMMIT) {
 			char why[ALIGN_WIRE_TEXT_MAX + 1] = "";
 			rc = n->sub.active && m->id != n->sub.seq ? ALIGN_ESTATE :
 			     node__submit_commit(n, why, sizeof why);

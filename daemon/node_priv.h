@@ -128,6 +128,7 @@ struct node {
 	int up[2];          /* links: [0] right, [1] left */
 	char fault[ALIGN_WIRE_TEXT_MAX + 1]; /* why the volume was dropped */
 	uint64_t pend_id;   /* prepared here, its commit not seen (node_store.c) */
+	uint32_t pend_seq;  /* the submit it came with, 0 once restarted */
 
 	/* The volume, when one is loaded. */
 	align_layout *l;

@@ -39,6 +39,7 @@ int node__store_roll_forward(node *n, uint64_t id)
 	if (!id || id != n->pend_id || (n->have && id == n->vol_id) || n->sub.active)
 		return 0;
 	n->pend_id = 0;
+	n->pend_seq = 0;
 	if (n->store->commit(n->store->ctx, why, sizeof why) != 0) {
 		node__log(n, NODE_LOG_WARN, "node %u: cannot finish the commit of volume %016llx: "
 		          "%.200s", n->q, (unsigned long long)id, why);

@@ -59,6 +59,7 @@ static void drop(node *n, int keep_files)
 	if (!keep_files) {
 		node__store_discard(n);
 		n->pend_id = 0;
+		n->pend_seq = 0;
 	}
 	if (had)
 		node__trim(n);
@@ -71,7 +72,10 @@ void node__submit_abort(node *n)
 
 void node__submit_suspend(node *n)
 {
-	drop(n, n->sub.active && n->sub.prepared);
+	if (n->sub.active && n->sub.prepared)
+		n->pend_seq = n->sub.seq;
+	/* Without a submit running, what is kept is a pending commit's. */
+	drop(n, !n->sub.active || n->sub.prepared);
 }
 
 int node__submit_begin(node *n, const align_msg *m, uint32_t seq)

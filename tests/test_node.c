@@ -785,6 +785,48 @@ static void test_node_lost_in_commit_entry(void **state)
 	lost_in_commit(2);
 }
 
+/* The origin lost in its own commit pass, on a ring of 3, with the COMMIT
+ * on its way to node `at`: nodes hear of the lost link before the COMMIT
+ * already sent to them (at 1: only the origin had switched; at 2: node 1
+ * too), and that COMMIT, or the notice of a node that took it, still
+ * switches them; the origin restarts holding the new volume. */
+static void origin_lost_in_commit(unsigned at)
+{
+	align_volume *v = phantom(12), *w = phantom(16);
+	tring *r = ring_new(3);
+	align_node_report rec[PMAX], ref[PMAX];
+	client_open(r, 0, 1);
+	submit(r, 0, 1, v, ALIGN_PART_SLAB, 1, NULL);
+	submit_begin(r, 0, 1, w, ALIGN_PART_SLAB, 1);
+	send_slices(r, 0, 1, w, w->nx);
+	align_msg e = {.type = ALIGN_MSG_SUBMIT_END};
+	e.u.end.slices = (uint32_t)w->nx;
+	say(r, 0, 1, &e);
+	assert_true(run_until(r, ALIGN_MSG_SUBMIT_END, ALIGN_WIRE_COMMIT, at));
+	node_down(r, 0);
+	run(r);
+	node_up(r, 0);
+	client_open(r, 1, 2);
+	assert_int_equal(align_to(r, 1, 2, 10, rec), 0);
+	tring *clean = ring_new(3);
+	client_open(clean, 0, 1);
+	submit(clean, 0, 1, w, ALIGN_PART_SLAB, 1, NULL);
+	assert_int_equal(align_to(clean, 0, 1, 10, ref), 0);
+	same_crcs(rec, ref, 3);
+	assert_true(rec[0].volume == rec[1].volume && rec[1].volume == rec[2].volume);
+	ring_free(clean);
+	ring_free(r);
+	align_volume_destroy(v);
+	align_volume_destroy(w);
+}
+
+static void test_origin_lost_in_commit(void **state)
+{
+	(void)state;
+	origin_lost_in_commit(1);
+	origin_lost_in_commit(2);
+}
+
 /* The ring HELLO check: the node refuses the wrong neighbour, another ring
  * and a client's HELLO. */
 static void test_hello(void **state)
@@ -821,6 +863,7 @@ int main(void)
 		cmocka_unit_test(test_aborts),
 		cmocka_unit_test(test_node_lost_in_commit),
 		cmocka_unit_test(test_node_lost_in_commit_entry),
+		cmocka_unit_test(test_origin_lost_in_commit),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
