@@ -217,8 +217,15 @@ int ring_submit(ringclient *c, const volsrc *v, int partition, unsigned pad,
 	}
 	align_msg e = {.type = ALIGN_MSG_SUBMIT_END};
 	e.u.end.slices = (uint32_t)v->nx;
-	if (rc_send(c, &e) || rc_expect_report(c, e.id, ALIGN_OP_SUBMIT, &r, -1)) {
+	int got = rc_send(c, &e) ? -1 : rc_expect_report(c, e.id, ALIGN_OP_SUBMIT, &r, -1);
+	if (got == -2) { /* the ring said why: the old volume stays */
 		cli_error("submit: %s", c->err);
+		goto out;
+	}
+	if (got) { /* the ring may have switched before the entry went: only it knew */
+		cli_error("submit: %s: the entry node went before it answered, so whether the ring "
+		          "switched to the new volume is unknown ('alignctl status' shows each "
+		          "node's volume id)", c->err);
 		goto out;
 	}
 	if (out) {

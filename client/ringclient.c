@@ -205,7 +205,7 @@ int rc_expect_report(ringclient *c, uint32_t id, unsigned op, align_msg *m, int 
 	if (m->type == ALIGN_MSG_ERROR) {
 		snprintf(c->err, sizeof c->err, "%s (%s)", m->u.error.text,
 		         align_err_name(m->u.error.code));
-		return -1;
+		return -2;
 	}
 	if (m->type != ALIGN_MSG_REPORT || m->u.report.op != op || m->id != id)
 		return fail(c, "unexpected answer");

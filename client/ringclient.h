@@ -50,7 +50,8 @@ int rc_send(ringclient *c, align_msg *m);
 int rc_recv(ringclient *c, align_msg *m, int timeout_ms);
 /* Is a message waiting?  (For errors that arrive while streaming.) */
 int rc_pending(ringclient *c);
-/* Expect a REPORT of op for request id; an ERROR becomes -1 with err set. */
+/* Expect a REPORT of op for request id: 0; -2 with err set when the node
+ * answered ERROR, -1 when the link failed or the answer was not the one. */
 int rc_expect_report(ringclient *c, uint32_t id, unsigned op, align_msg *m, int timeout_ms);
 
 #endif
