@@ -193,10 +193,12 @@ static int check_raw_header(const char *path, align_error *err)
 	else
 		RAW_FIELDS((const nifti_2_header *)raw, &r);
 	free(raw);
-	if (!isfinite(r.off) || r.off < (double)r.least || r.off != floor(r.off))
+	/* Past 2^53 niftilib's conversion to an offset is no longer the number. */
+	if (!isfinite(r.off) || r.off < (double)r.least || r.off != floor(r.off) ||
+	    r.off > 9007199254740992.0)
 		return fail(err, ALIGN_EFORMAT,
 		            "vox_offset %g: the voxels of a .nii start at a whole byte offset of %lld "
-		            "or more (niftilib would quietly read them from elsewhere)", r.off,
+		            "or more, below 2^53 (niftilib would quietly read them from elsewhere)", r.off,
 		            r.least);
 	if (r.qcode > 0 && (k = not_finite(r.q, 6)) >= 0)
 		return fail(err, ALIGN_EFORMAT, "qform (qform_code %d): %s is %g", r.qcode, qname[k],
@@ -372,7 +374,8 @@ int volfmt_write_nifti(const align_volume *v, const char *path, align_error *err
 		nim->data = v->data;
 		nifti_image_write(nim); /* says nothing of failure: the file does */
 		nim->data = NULL;
-		if (stat(path, &st) != 0 || st.st_size <= 352 ||
+		/* A .nii.gz may be smaller than its header: only a plain file's size says. */
+		if (stat(path, &st) != 0 || st.st_size == 0 ||
 		    (!nifti_is_gzfile(path) && (size_t)st.st_size < 352 + align_volume_bytes(v)))
 			rc = fail(err, ALIGN_EIO, "NIfTI: '%.160s' was not written whole", path);
 	}

@@ -122,17 +122,22 @@ for f in ml.nii ml.nii.gz ml.nhdr; do
 	[ -s "$tmp/$f.ppm" ] && cmp -s "$tmp/$f.ppm" "$tmp/ml.nrrd.ppm" && ok || no "$f renders unlike ml.nrrd"
 done
 bad 2 "want a .nrrd, .nhdr, .nii or .nii.gz name" "$A" phantom --kind sphere --size 8 --out "$tmp/x.nii.bak"
+# A .nii.gz smaller than a NIfTI header is still whole.
+"$A" phantom --kind chiral --size 32 --out "$tmp/small.nii.gz" 2>"$tmp/err" && ok ||
+	no "phantom --out small.nii.gz: $(cat "$tmp/err")"
 # NIfTI that niftilib would mend without a word: refused, the field named.
 # FILE OFFSET BYTES: bytes (printf escapes) written into FILE at OFFSET.
 patch() { cp "$tmp/ml.nii" "$tmp/$1"; printf "$3" | dd of="$tmp/$1" bs=1 seek="$2" conv=notrunc 2>/dev/null; }
 patch low.nii 108 '\000\000\310\102'                       # vox_offset 100
 patch frac.nii 108 '\000\100\260\103'                      # vox_offset 352.5
+patch huge.nii 108 '\312\362\111\161'                      # vox_offset 1e30
 patch qnan.nii 260 '\000\000\300\177'                      # quatern_c NaN
 printf '\000\000' | dd of="$tmp/qnan.nii" bs=1 seek=254 conv=notrunc 2>/dev/null # sform_code 0
 patch snan.nii 300 '\000\000\200\177'                      # srow_y[1] inf
 bad 1 "low.nii: vox_offset 100: the voxels of a .nii start at a whole byte offset of 352" \
 	$R --volume "$tmp/low.nii"
 bad 1 "frac.nii: vox_offset 352.5" $R --volume "$tmp/frac.nii"
+bad 1 "huge.nii: vox_offset 1e+30" $R --volume "$tmp/huge.nii"
 bad 1 "qnan.nii: qform (qform_code 1): quatern_c is nan" $R --volume "$tmp/qnan.nii"
 bad 1 "snan.nii: sform (sform_code 1): srow_y\[1\] is inf" $R --volume "$tmp/snan.nii"
 # --max-volume bounds NIfTI as it bounds NRRD, before anything is read.
