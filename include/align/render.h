@@ -39,7 +39,7 @@ typedef struct align_render_opts {
 	unsigned nlights;  /* 0: no shading, and no gradients are computed */
 	double light[ALIGN_MAX_LIGHTS][3]; /* world directions toward each light */
 	double ambient, diffuse, specular, shininess; /* Blinn-Phong */
-	/* Cutting away (VTK's cropping region and clipping planes), in voxel
+	/* Cutting away (a cropping box and clip planes), in voxel
 	 * coordinates: voxel (x, y, z) at (x, y, z), whatever the spacing and
 	 * origin (align_crop_from_world() and align_clip_from_world() convert
 	 * world ones).  See "Cutting away" below. */
