@@ -408,7 +408,7 @@ HOT int composite(const env *e, int32_t q, int32_t Y, double ert, align_render_s
 }
 
 /* composite() for the rays q in [qa, qb] at once, post-classified with
- * the float index, in doubles (mixed widths do not vectorize): the same
+ * the float index, the sample in floats, composited in doubles: the same
  * operations lane by lane, and a ray done or past its end (1 - T >= ert),
  * or a transparent sample, adds nothing.  For lights, W holds what the
  * specular term adds.  The number of rays that stopped. */
@@ -422,14 +422,15 @@ HOT int64_t composite_rows(double *restrict Cr, double *restrict Cg, double *res
 	double stop = ert > 0 ? ert : INFINITY;
 	for (int32_t q = qa; q <= qb; q++) {
 		int32_t y = q + off, i = 4 * I[y];
-		double f = F[y];
-#define LERP(k) (tab[i + k] + f * ((double)tab[i + 4 + k] - tab[i + k]))
-		double r = LERP(0), g = LERP(1), b = LERP(2), a = LERP(3);
+		float f = F[y];
+#define LERP(k) (tab[i + k] + f * (tab[i + 4 + k] - tab[i + k]))
+		float fr = LERP(0), fg = LERP(1), fb = LERP(2), fa = LERP(3);
 #undef LERP
 		if (lit) {
-			double sc = S[y], ad = a * W[y];
-			r = r * sc + ad, g = g * sc + ad, b = b * sc + ad;
+			float sc = S[y], ad = fa * W[y];
+			fr = fr * sc + ad, fg = fg * sc + ad, fb = fb * sc + ad;
 		}
+		double r = fr, g = fg, b = fb, a = fa;
 		/* m: 1 if the sample adds, else 0, and 0 times a finite
 		 * colour adds exactly nothing. */
 		double t = T[q], t2 = t * (1 - a), m = ((a > 0) & (1 - t < stop)) ? 1.0 : 0.0;
