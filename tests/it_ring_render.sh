@@ -271,10 +271,10 @@ fi
 # says the signal (128 + its number).
 for sn in INT:2 TERM:15; do
 	sig=${sn%:*}
+	mkdir -p "$T/early" # before demo starts: its mkdtemp needs it
 	TMPDIR=$T/early "$ALIGNCTL" demo --nodes 3 --size 24 --frames 10 --out "$T/demo3" \
 		> /dev/null 2> "$T/demo3.err" &
 	dpid=$!
-	mkdir -p "$T/early"
 	i=0
 	until [ -n "$(ls "$T/early" 2>/dev/null)" ] || [ $i -ge 100 ]; do sleep 0.02; i=$((i + 1)); done
 	kill -$sig $dpid
