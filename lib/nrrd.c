@@ -417,7 +417,8 @@ static int parse_dirs(hdr *h, align_error *err)
 	return 0;
 }
 
-/* space origin: a vector of the directions' components; NaN ones are 0.
+/* space origin: a vector of the directions' components; all NaN (teem's
+ * unknown origin) is 0, some NaN is refused as for space directions.
  * Kept only in a 3-D space. */
 static int parse_origin(hdr *h, align_error *err)
 {
@@ -431,11 +432,18 @@ static int parse_origin(hdr *h, align_error *err)
 	if (k <= 0 || *p)
 		return align__fail(err, ALIGN_EFORMAT, "line %d: bad space origin '%.40s'",
 		                   ln, h->val[F_SPACEORIGIN]);
-	for (int i = 0; i < k; i++)
+	int nans = 0;
+	for (int i = 0; i < k; i++) {
+		nans += isnan(c[i]) != 0;
 		if (isinf(c[i]))
 			return align__fail(err, ALIGN_EFORMAT,
 			                   "line %d: space origin '%.40s' is not finite", ln,
 			                   h->val[F_SPACEORIGIN]);
+	}
+	if (nans && nans != k)
+		return align__fail(err, ALIGN_EFORMAT,
+		                   "line %d: space origin '%.40s' has NaN in some but not all "
+		                   "components", ln, h->val[F_SPACEORIGIN]);
 	if (k != 3 && h->oriented)
 		return align__fail(err, ALIGN_EFORMAT,
 		                   "line %d: space origin of %d components, space directions of 3",

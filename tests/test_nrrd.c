@@ -642,6 +642,18 @@ static void test_flips_endian_nan(void **state)
 	expect_mem(b, n, NULL, ALIGN_EFORMAT, "line 6: space directions: axis 1: '(0,nan,0)' "
 	           "has NaN in some but not all components");
 	free(b);
+	/* The same for the origin; all NaN is an unknown origin, 0. */
+	b = cat("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nspace dimension: 3\n"
+	        "space origin: (nan,0,0)\nencoding: raw\n\n", d8, 8, &n);
+	expect_mem(b, n, NULL, ALIGN_EFORMAT, "line 6: space origin '(nan,0,0)' has NaN in some "
+	           "but not all components");
+	free(b);
+	b = cat("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nspace dimension: 3\n"
+	        "space origin: (nan,nan,nan)\nencoding: raw\n\n", d8, 8, &n);
+	AOK(align_nrrd_read_mem(b, n, NULL, &v, &e));
+	assert_true(v->ox == 0 && v->oy == 0 && v->oz == 0);
+	align_volume_destroy(v);
+	free(b);
 	/* All NaN is "none", as teem has it: on the non-spatial axis of 4-D. */
 	b = cat("NRRD0004\ntype: uint8\ndimension: 4\nsizes: 1 2 2 2\nspace dimension: 3\n"
 	        "space directions: (nan,nan,nan) (1,0,0) (0,1,0) (0,0,1)\nencoding: raw\n\n",
