@@ -20,6 +20,17 @@ expect 2 "$A" model
 expect 2 "$A" model nosuchtable
 expect 2 "$A" model table1 --bogus
 "$A" --help | grep -q 'model' && ok || no "--help lists no commands"
+"$A" --help | grep -qw 'probe' && no "--help lists the test rig's probe" || ok
+expect 2 "$A" probe
+# Options as getopt_long reads them: --opt=value, a unique prefix, and a
+# stray argument, a missing value or an unknown option as usage errors.
+expect 0 "$A" phantom --kind=sphere --size=4 --out=/dev/null.nrrd --help
+expect 0 "$A" model table1 --cs
+expect 2 "$A" phantom --kind sphere --size 4 stray
+expect 2 "$A" render --local --volume
+expect 2 "$A" bench accuracy --bogus
+"$A" model scale --links 2>&1 | grep -q "model scale: --links needs a value" && ok ||
+	no "a missing value is not named"
 "$A" frobnicate 2>&1 | grep -q "unknown command 'frobnicate'" && ok || no "unknown command not named"
 csv=$("$A" model table1 --csv)
 [ "$(echo "$csv" | head -n 1)" = "step_deg,n,unit_shifts,long_shifts,max_shift,ring_rounds" ] && ok || no "CSV header"
