@@ -205,9 +205,10 @@ static void test_direction_forms(void **state)
 		 "space directions: none (1,0,0) (0,1,0) (0,0,-1)\nspace origin: (0,0,10)\n",
 		 {1, 1, 1}, {0, 0, 9}, ""},
 		/* NaN vectors are "none"; all three none: spacing 1, as no field.
-		 * A NaN origin component is 0. */
-		{HDR3 "space directions: none (nan,nan,nan) none\nspace origin: (nan,2,3)\n",
-		 {1, 1, 1}, {0, 2, 3}, ""},
+		 * An all-NaN origin is unknown: 0 (a partly NaN one is refused,
+		 * test_nrrd). */
+		{HDR3 "space directions: none (nan,nan,nan) none\nspace origin: (nan,nan,nan)\n",
+		 {1, 1, 1}, {0, 0, 0}, ""},
 		/* spacings of nan besides space directions are no conflict. */
 		{HDR3 "spacings: nan nan nan\nspace directions: (2,0,0) (0,2,0) (0,0,2)\n",
 		 {2, 2, 2}, {0, 0, 0}, ""},
