@@ -305,7 +305,8 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		return bad(err, f, "shorter than its header");
 	if (f->len < fixed || f->len - fixed > max)
 		return bad(err, f, "length out of range");
-	const unsigned char *p = f->payload, *b = p + align__fields_get(p, &l);
+	/* An empty payload (BYE, PING) may have no buffer at all. */
+	const unsigned char *b = f->len ? f->payload + align__fields_get(f->payload, &l) : NULL;
 	size_t blen = f->len - fixed;
 	switch (f->type) {
 	case ALIGN_MSG_HELLO:
