@@ -714,6 +714,37 @@ static void test_aborts(void **state)
  * the new volume and before the rest did.  See alignd(8) CAVEATS: the
  * ring then holds two volumes, says so naming both ids, and a new submit
  * brings it back. */
+/* Ring r is given v, then, by client 1 at node 0, w up to the moment w's
+ * COMMIT is about to reach node at; v's id. */
+static uint64_t submit_to_commit(tring *r, align_volume *v, align_volume *w, unsigned at)
+{
+	client_open(r, 0, 1);
+	submit(r, 0, 1, v, ALIGN_PART_SLAB, 1, NULL);
+	uint64_t old = volume_of(r, 0, 1);
+	submit_begin(r, 0, 1, w, ALIGN_PART_SLAB, 1);
+	send_slices(r, 0, 1, w, w->nx);
+	align_msg e = {.type = ALIGN_MSG_SUBMIT_END};
+	e.u.end.slices = (uint32_t)w->nx;
+	say(r, 0, 1, &e);
+	assert_true(run_until(r, ALIGN_MSG_SUBMIT_END, ALIGN_WIRE_COMMIT, at));
+	return old;
+}
+
+/* rec, records of an align to yaw 10, are those of a ring of p that was
+ * given w and never failed. */
+static void as_never_failed(const align_node_report *rec, align_volume *w, unsigned p)
+{
+	align_node_report ref[PMAX];
+	tring *clean = ring_new(p);
+	client_open(clean, 0, 1);
+	submit(clean, 0, 1, w, ALIGN_PART_SLAB, 1, NULL);
+	assert_int_equal(align_to(clean, 0, 1, 10, ref), 0);
+	same_crcs(rec, ref, p);
+	for (unsigned i = 1; i < p; i++)
+		assert_true(rec[i].volume == rec[0].volume);
+	ring_free(clean);
+}
+
 /* A node lost in the commit pass: nodes 0 and 1 switch to the new volume,
  * 2 (restarted) and 3 keep it prepared.  The ring shows which volume won
  * -- an operation carrying it, or the failure notice of a node holding it
@@ -724,16 +755,9 @@ static void lost_in_commit(unsigned entry)
 {
 	align_volume *v = phantom(12), *w = phantom(16);
 	tring *r = ring_new(4);
-	align_node_report rec[PMAX], ref[PMAX];
-	client_open(r, 0, 1);
-	submit(r, 0, 1, v, ALIGN_PART_SLAB, 1, NULL);
-	uint64_t old = volume_of(r, 0, 1);
-	submit_begin(r, 0, 1, w, ALIGN_PART_SLAB, 1);
-	send_slices(r, 0, 1, w, w->nx);
-	align_msg e = {.type = ALIGN_MSG_SUBMIT_END}, a;
-	e.u.end.slices = (uint32_t)w->nx;
-	say(r, 0, 1, &e);
-	assert_true(run_until(r, ALIGN_MSG_SUBMIT_END, ALIGN_WIRE_COMMIT, 2));
+	align_node_report rec[PMAX];
+	align_msg a;
+	uint64_t old = submit_to_commit(r, v, w, 2);
 	node_down(r, 2);
 	run(r);
 	assert_true(client_next(r, 1, &a));
@@ -758,16 +782,8 @@ static void lost_in_commit(unsigned entry)
 	}
 	assert_int_equal(align_to(r, entry, 2, 10, rec), 0);
 	uint64_t now = volume_of(r, 0, 1);
-	assert_true(now != 0 && now != old);
-	for (unsigned i = 0; i < 4; i++)
-		assert_true(rec[i].volume == now);
-	/* The same slabs as a ring that never failed. */
-	tring *clean = ring_new(4);
-	client_open(clean, 0, 1);
-	submit(clean, 0, 1, w, ALIGN_PART_SLAB, 1, NULL);
-	assert_int_equal(align_to(clean, 0, 1, 10, ref), 0);
-	same_crcs(rec, ref, 4);
-	ring_free(clean);
+	assert_true(now != 0 && now != old && rec[0].volume == now);
+	as_never_failed(rec, w, 4);
 	ring_free(r);
 	align_volume_destroy(v);
 	align_volume_destroy(w);
@@ -794,27 +810,14 @@ static void origin_lost_in_commit(unsigned at)
 {
 	align_volume *v = phantom(12), *w = phantom(16);
 	tring *r = ring_new(3);
-	align_node_report rec[PMAX], ref[PMAX];
-	client_open(r, 0, 1);
-	submit(r, 0, 1, v, ALIGN_PART_SLAB, 1, NULL);
-	submit_begin(r, 0, 1, w, ALIGN_PART_SLAB, 1);
-	send_slices(r, 0, 1, w, w->nx);
-	align_msg e = {.type = ALIGN_MSG_SUBMIT_END};
-	e.u.end.slices = (uint32_t)w->nx;
-	say(r, 0, 1, &e);
-	assert_true(run_until(r, ALIGN_MSG_SUBMIT_END, ALIGN_WIRE_COMMIT, at));
+	align_node_report rec[PMAX];
+	submit_to_commit(r, v, w, at);
 	node_down(r, 0);
 	run(r);
 	node_up(r, 0);
 	client_open(r, 1, 2);
 	assert_int_equal(align_to(r, 1, 2, 10, rec), 0);
-	tring *clean = ring_new(3);
-	client_open(clean, 0, 1);
-	submit(clean, 0, 1, w, ALIGN_PART_SLAB, 1, NULL);
-	assert_int_equal(align_to(clean, 0, 1, 10, ref), 0);
-	same_crcs(rec, ref, 3);
-	assert_true(rec[0].volume == rec[1].volume && rec[1].volume == rec[2].volume);
-	ring_free(clean);
+	as_never_failed(rec, w, 3);
 	ring_free(r);
 	align_volume_destroy(v);
 	align_volume_destroy(w);
