@@ -271,6 +271,11 @@ int render_ring(scene *s, const ring_render *rr)
 		                         "(the default ramp spans the volume's values)");
 		goto out;
 	}
+	if (!s->volume[0] && scene_cut_world(s)) {
+		rc = cli_usage("render", "render --ring: %s is in world coordinates, which need "
+		               "--volume (or crop in voxels with --crop)", scene_cut_world(s));
+		goto out;
+	}
 	if ((s->volume[0] && !(v = scene_load_volume(s))) || !(tf = scene_load_tf(s, v)) ||
 	    scene_cut(s, v))
 		goto out;

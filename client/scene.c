@@ -183,9 +183,14 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 		s->opts.crop = 0;
 		if (strcmp(v, "off") == 0)
 			return 0;
-		if (cli_parse_reals(v, b, 6) != 6 || !(b[0] <= b[1] && b[2] <= b[3] && b[4] <= b[5]))
-			BAD("%s '%s': want X0,X1,Y0,Y1,Z0,Z1 with X0 <= X1, Y0 <= Y1, Z0 <= Z1, or off",
-			    key, v);
+		if (cli_parse_reals(v, b, 6) != 6)
+			BAD("%s '%s': want six finite numbers X0,X1,Y0,Y1,Z0,Z1, or off", key, v);
+		if (!(b[0] <= b[1] && b[2] <= b[3] && b[4] <= b[5]))
+			BAD("%s '%s': want X0 <= X1, Y0 <= Y1 and Z0 <= Z1", key, v);
+		for (int j = 0; j < 6 && k == K_CROP; j++)
+			if (b[j] != floor(b[j]))
+				BAD("crop '%s': %g is not a voxel index (--crop-world takes world "
+				    "coordinates)", v, b[j]);
 		s->opts.crop = 1;
 		s->crop_world = k == K_CROP_WORLD;
 		memcpy(s->crop_world ? s->crop_wbox : s->opts.crop_box, b, sizeof b);
@@ -321,12 +326,40 @@ int scene_read(scene *s, const char *path)
 	return rc;
 }
 
+const char *scene_cut_world(const scene *s)
+{
+	return s->nclips ? "--clip" : s->opts.crop && s->crop_world ? "--crop-world" : NULL;
+}
+
+/* Does the cut keep nothing of v?  Only what is plain to see: a crop box
+ * past the volume, or one plane with every corner of the kept box outside
+ * it (planes that cut everything away only together are not found). */
+static int cut_empty(const align_render_opts *o, const align_volume *v)
+{
+	double box[6] = {0, (double)v->nx - 1, 0, (double)v->ny - 1, 0, (double)v->nz - 1};
+	for (int a = 0; a < 3 && o->crop; a++) {
+		box[2 * a] = fmax(box[2 * a], o->crop_box[2 * a]);
+		box[2 * a + 1] = fmin(box[2 * a + 1], o->crop_box[2 * a + 1]);
+		if (box[2 * a] > box[2 * a + 1])
+			return 1;
+	}
+	for (unsigned i = 0; i < o->nclips; i++) {
+		const double *c = o->clip[i];
+		int kept = 0;
+		for (int k = 0; k < 8 && !kept; k++)
+			kept = c[0] * box[k & 1] + c[1] * box[2 + (k >> 1 & 1)] +
+			               c[2] * box[4 + (k >> 2)] <= c[3];
+		if (!kept)
+			return 1;
+	}
+	return 0;
+}
+
 int scene_cut(scene *s, const align_volume *v)
 {
-	if (!v && ((s->opts.crop && s->crop_world) || s->nclips)) {
+	if (!v && scene_cut_world(s)) {
 		cli_error("%s is in world coordinates, which need the volume's origin and spacing: "
-		          "give --volume (or crop in voxels with --crop)",
-		          s->nclips ? "--clip" : "--crop-world");
+		          "give --volume (or crop in voxels with --crop)", scene_cut_world(s));
 		return -1;
 	}
 	if (s->opts.crop && s->crop_world &&
@@ -341,6 +374,8 @@ int scene_cut(scene *s, const align_volume *v)
 			          i + 1);
 			return -1;
 		}
+	if (v && cut_empty(&s->opts, v))
+		cli_note("the cut leaves nothing of the volume: frames are empty");
 	return 0;
 }
 

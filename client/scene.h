@@ -70,6 +70,9 @@ void scene_print_stats(FILE *f, unsigned long i, const align_view_angles *v,
  * volume is not known, and a world crop or a clip plane is an error).  0,
  * or -1 after printing an error. */
 int scene_cut(scene *s, const align_volume *v);
+/* The world-coordinate cut option given ("--clip", "--crop-world"), which
+ * needs the volume, or NULL. */
+const char *scene_cut_world(const scene *s);
 /* Load the scene's volume (printing errors); NULL on failure. */
 align_volume *scene_load_volume(const scene *s);
 /* The transfer function, or a ramp over v's value range. */

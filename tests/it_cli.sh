@@ -58,6 +58,21 @@ junk --background 0,0,1junk $R
 junk --spacing 1,2,3junk $R
 junk --max-volume 4Kjunk $R
 junk --raw 16,16,16x,u8 $R
+# A crop in voxel indices takes whole numbers; one that is not a number is
+# not blamed on its order.
+junk --crop 0,1.5,0,3,0,3 $R
+"$A" render --local --volume phantom:sphere:8 --crop 0,-inf,0,3,0,3 2>&1 |
+	grep -q 'six finite numbers' && ok || no "--crop -inf: misleading message"
+# A cut that keeps nothing says so (and renders the empty frames asked for).
+for cut in "--crop 40,50,0,3,0,3" "--clip 1,0,0,-5"; do
+	out=$(echo 0 0 | "$A" render --local --volume phantom:sphere:8 $cut --out - 2>&1 >/dev/null)
+	[ $? -eq 0 ] && case $out in *"leaves nothing"*) true ;; *) false ;; esac && ok ||
+		no "render $cut: no note that nothing is left: $out"
+done
+out=$(echo 0 0 | "$A" render --local --volume phantom:sphere:8 --clip 1,0,0,4 --out - 2>&1 >/dev/null)
+case $out in *"leaves nothing"*) no "a half-cut is said to leave nothing" ;; *) ok ;; esac
+# World cuts on a ring need the volume: a usage error before connecting.
+expect 2 "$A" render --ring /nonexistent --tf /dev/null --clip 1,0,0,5 --out -
 junk --timeout 5s "$A" render --ring /dev/null
 junk --node +1 "$A" render --ring /dev/null
 junk --size 16x "$A" phantom --kind sphere --out /dev/null
