@@ -166,6 +166,39 @@ static int speedup(bench *b, size_t n, unsigned frames)
 	return isnan(f1 + f2) ? CLI_FAIL : CLI_OK;
 }
 
+/* Frames written as fast as they render: render --local of the same
+ * frames with --out DIR/%04d.EXT against --out - into /dev/null, wall
+ * clock for both (start-up included, the same in both), the ratio
+ * fps(written) / fps(none). */
+static int frame_output(bench *b, size_t n, unsigned frames, const char *angles)
+{
+	static const char *const fmt[] = {"exr", "png"};
+	char vol[64];
+	snprintf(vol, sizeof vol, "phantom:sphere:%zu", n);
+	char *argv[] = {(char *)b->alignctl, "render", "--local", "--volume", vol, "--sampling",
+	                "trilinear", "--angles", (char *)angles, "--out", "-", NULL};
+	double t0 = proc_now();
+	int rc = proc_run(argv, NULL, NULL, 300);
+	double none = frames / (proc_now() - t0);
+	if (rc != 0)
+		return cli_error("bench: render --local --out - failed");
+	for (int k = 0; k < 2; k++) {
+		char out[400], m[72], note[96];
+		snprintf(out, sizeof out, "%s/frames-%s/%%04d.%s", b->tmp, fmt[k], fmt[k]);
+		argv[10] = out;
+		t0 = proc_now();
+		rc = proc_run(argv, NULL, NULL, 300);
+		double fps = frames / (proc_now() - t0);
+		if (rc != 0)
+			return cli_error("bench: render --out %s failed", out);
+		snprintf(m, sizeof m, "frame output .%s, %zu^3 trilinear", fmt[k], n);
+		snprintf(note, sizeof note, "%u frames, wall clock; ref = --out - to /dev/null%s",
+		         frames, k == 0 ? "; RLE, the default" : "");
+		bench_add(b, m, "fps", fps, none, NAN, GOAL_GE, 0.9, note);
+	}
+	return CLI_OK;
+}
+
 int bench_e2e(bench *b)
 {
 	static const unsigned nodes[3] = {1, 2, 4};
@@ -256,5 +289,8 @@ int bench_e2e(bench *b)
 	for (int s = 0; s < 2; s++)
 		if (speedup(b, sizes[s], frames[s]) != CLI_OK)
 			rc = CLI_FAIL;
+	printf("6. frames written as fast as they render\n");
+	if (frame_output(b, sizes[1], frames[1], angles[1]) != CLI_OK)
+		rc = CLI_FAIL;
 	return rc;
 }
