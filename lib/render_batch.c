@@ -277,9 +277,9 @@ ALWAYS_INLINE void spec_rows(float *restrict W, float *restrict D, const float *
                              int32_t y1)
 {
 	for (int32_t y = y0; y <= y1; y++) {
-		float fx = nh[y] * LUT_BINS;
+		float fx = nh[y] * SPEC_BINS;
 		int32_t i = (int32_t)fx;
-		i = i < LUT_BINS - 1 ? i : LUT_BINS - 1;
+		i = i < SPEC_BINS - 1 ? i : SPEC_BINS - 1;
 		float t = fx - (float)i, v = spec[i] + t * (spec[i + 1] - spec[i]);
 		float sum = first ? v : D[y] + v;
 		if (last)

@@ -15,8 +15,9 @@
 #define CUT_MAX (6 + ALIGN_MAX_CLIPS + 1)
 
 /*
- * The transfer function as a table at LUT_BINS + 1 evenly spaced values
- * between its first and last point, interpolated linearly; below and above
+ * The transfer function as a table at evenly spaced values from its first
+ * point (LUT_FAST_BINS + 1 of them up to its last, or on a grid of its
+ * points up to LUT_BINS + 1: lut_grid_width), interpolated linearly; below and above
  * them its end colours, as the transfer function clamps.  A lookup is a few
  * instructions where the function's own evaluation is a search.  Its
  * opacity alpha becomes the extinction sigma = -ln(1 - alpha) (per opacity
@@ -26,7 +27,14 @@
  * with dt = 0, (sigma r, sigma g, sigma b, sigma), for pre-classification,
  * which interpolates extinctions.
  */
-#define LUT_BINS 1024 /* 16 KiB of floats: the table stays in L1 */
+#define LUT_BINS 4096 /* the table's rows (64 KiB of floats) */
+/* The bins a table over a span uses when it can: 16 KiB, which stays in
+ * L1; points on no grid that fits them are then within a bin's width of
+ * the function.  Points on a power-of-two grid that fits LUT_BINS bins
+ * but not these (the whole numbers of a 12-bit CT's span) take the larger
+ * table, exact at the points. */
+#define LUT_FAST_BINS 1024
+#define SPEC_BINS 1024 /* the specular power's table */
 
 /* The column march looks the table up by a row index into c and a
  * fraction, computed in floats for a run of rows at once: values inside
@@ -57,7 +65,7 @@ struct align__tflut {
 	uint16_t u8lo[256], u8hi[256];
 	int skip;
 	/* Specular term pow(x, shininess) for x in [0, 1]. */
-	float spec[LUT_BINS + 1];
+	float spec[SPEC_BINS + 1];
 };
 
 /* Emptiness of value ranges as integers: [a, b] maps to the indices
@@ -89,8 +97,8 @@ static inline uint16_t align__lut_hi_index(const align__tflut *L, double b)
 
 static inline float spec_powf(const align__tflut *L, float x)
 {
-	float f = x * LUT_BINS; /* x in [0, 1]: int conversions are the cheap ones */
-	int32_t i = f < LUT_BINS ? (int32_t)f : LUT_BINS - 1;
+	float f = x * SPEC_BINS; /* x in [0, 1]: int conversions are the cheap ones */
+	int32_t i = f < SPEC_BINS ? (int32_t)f : SPEC_BINS - 1;
 	float t = f - (float)i;
 	return L->spec[i] + t * (L->spec[i + 1] - L->spec[i]);
 }

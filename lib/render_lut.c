@@ -1,6 +1,6 @@
 /*
  * The per-frame tables of the ray loop: the transfer function sampled into
- * LUT_BINS + 1 bins with what one step adds, its emptiness as prefix
+ * up to LUT_BINS + 1 bins with what one step adds, its emptiness as prefix
  * counts, and the specular power (render_int.h).
  */
 #include <math.h>
@@ -17,24 +17,9 @@ static void entry(const align_tf *tf, double v, double dt, double c[4])
 	c[3] = w;
 }
 
-/*
- * The table's bin width: where every point of the transfer function lies on
- * a grid of a power of two that fits the span in LUT_BINS bins (any whole
- * numbers over a span up to 1024, as u8, u16 and i16 transfer functions
- * mostly are), that width, so that the points are the table's own entries
- * and a value the function makes transparent is transparent, an opacity of
- * 1 is 1, between bins as at them.  0 otherwise: the span in LUT_BINS
- * bins, within a bin's width of the function at its bends.
- */
-static double grid_width(const align_tf *tf, double lo, double hi)
+/* Whether every point of tf lies on the grid of width w from lo. */
+static int on_grid(const align_tf *tf, double lo, double w)
 {
-	double span = hi - lo;
-	if (!(span > 0) || !isfinite(span))
-		return 0;
-	int e; /* span / LUT_BINS = m 2^e, m in [0.5, 1): 2^e fits, 2^(e-1) if m = 0.5 */
-	double m = frexp(span / LUT_BINS, &e), w = ldexp(1, m == 0.5 ? e - 1 : e);
-	while (span / w > LUT_BINS)
-		w *= 2;
 	size_t n = align_tf_points(tf);
 	for (size_t i = 0; i < n; i++) {
 		double p, q;
@@ -43,7 +28,40 @@ static double grid_width(const align_tf *tf, double lo, double hi)
 		if (q != floor(q) || lo + q * w != p)
 			return 0;
 	}
+	return 1;
+}
+
+/* The finest power of two that fits span in bins bins. */
+static double fit_width(double span, size_t bins)
+{
+	int e; /* span / bins = m 2^e, m in [0.5, 1): 2^e fits, 2^(e-1) if m = 0.5 */
+	double m = frexp(span / (double)bins, &e), w = ldexp(1, m == 0.5 ? e - 1 : e);
+	while (span / w > (double)bins)
+		w *= 2;
 	return w;
+}
+
+/*
+ * The table's bin width: where every point of the transfer function lies on
+ * a grid of a power of two that fits the span in LUT_FAST_BINS bins (any
+ * whole numbers over a span up to 1024, as u8 transfer functions are), or
+ * failing that in LUT_BINS (whole numbers up to 4096: 12-bit CT), the
+ * finest such width, so that the points are the table's own entries and a
+ * value the function makes transparent is transparent, an opacity of 1 is
+ * 1, between bins as at them.  0 otherwise: the span in LUT_FAST_BINS bins,
+ * within a bin's width of the function at its bends.
+ */
+static double grid_width(const align_tf *tf, double lo, double hi)
+{
+	double span = hi - lo;
+	if (!(span > 0) || !isfinite(span))
+		return 0;
+	double w = fit_width(span, LUT_FAST_BINS);
+	if (on_grid(tf, lo, w))
+		return w;
+	/* Points on a grid lie on every finer one: the finest that fits. */
+	w = fit_width(span, LUT_BINS);
+	return on_grid(tf, lo, w) ? w : 0;
 }
 
 /* Entry j's value. */
@@ -51,7 +69,7 @@ static double bin_value(const align__tflut *L, double half, size_t j)
 {
 	if (L->w > 0)
 		return L->lo + (double)j * L->w;
-	return L->scale > 0 ? L->lo + 2 * (half * ((double)j / LUT_BINS)) : L->lo;
+	return L->scale > 0 ? L->lo + 2 * (half * ((double)j / LUT_FAST_BINS)) : L->lo;
 }
 
 int align__tflut_create(align__tflut **out, const align_tf *tf, const align_render_opts *o,
@@ -69,7 +87,7 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
 	/* Halving keeps hi - lo finite across the whole double range. */
 	double half = L->hi * 0.5 - L->lo * 0.5;
 	L->w = grid_width(tf, L->lo, L->hi);
-	L->scale = L->w > 0 ? 1 / L->w : half > 0 ? LUT_BINS / 2 / half : 0;
+	L->scale = L->w > 0 ? 1 / L->w : half > 0 ? LUT_FAST_BINS / 2 / half : 0;
 	for (size_t j = 0; j <= LUT_BINS; j++) {
 		double c[4];
 		entry(tf, bin_value(L, half, j), dt, c);
@@ -96,7 +114,7 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
 	L->live[0] = 0;
 	for (size_t j = 0; j < LUT_BINS; j++) {
 		double a = bin_value(L, half, j);
-		double b = j + 1 == LUT_BINS && !(L->w > 0) ? L->hi : bin_value(L, half, j + 1);
+		double b = j + 1 == LUT_FAST_BINS && !(L->w > 0) ? L->hi : bin_value(L, half, j + 1);
 		L->live[j + 1] = (uint16_t)(L->live[j] + (L->scale > 0 && !align_tf_empty(tf, a, b)));
 	}
 	L->skip = L->scale > 0;
@@ -108,8 +126,8 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
 		L->u8lo[v] = L->ext[L->skip ? align__lut_lo_index(L, v) : 0];
 		L->u8hi[v] = L->ext[L->skip ? align__lut_hi_index(L, v) : LUT_BINS + 2];
 	}
-	for (size_t j = 0; j <= LUT_BINS; j++)
-		L->spec[j] = (float)pow((double)j / LUT_BINS, o->shininess);
+	for (size_t j = 0; j <= SPEC_BINS; j++)
+		L->spec[j] = (float)pow((double)j / SPEC_BINS, o->shininess);
 	*out = L;
 	return 0;
 }

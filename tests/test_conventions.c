@@ -179,8 +179,9 @@ static void test_uniform_opacity(void **state)
 /*
  * Values the transfer function makes transparent stay transparent, and an
  * opacity of 1 is 1, wherever the function's points fall among the
- * renderer's table bins (whole numbers over a u8 range here): a volume of
- * 10s under "10 -> 0, 11 -> 1" shows nothing, one of 200s under a step
+ * renderer's table bins (whole numbers over a u8 range, and over a 12-bit
+ * CT's): a volume of 10s under "10 -> 0, 11 -> 1" shows nothing, nor one
+ * of 2000s under "2000 -> 0, 2001 -> 0.5" up to 4095, one of 200s under a step
  * from 0 at 199 to 1 at 200 is opaque at its first sample.  Exactly so
  * for nearest sampling; interpolated samples of a constant are that
  * constant within float rounding (the filter's weights are floats), and
@@ -191,13 +192,19 @@ static void test_tf_points_exact(void **state)
 	(void)state;
 	static const char clear[] = "0 0 0 0 0\n10 1 1 1 0\n11 1 1 1 1\n255 1 1 1 1\n";
 	static const char step[] = "0 0 0 0 0\n199 1 1 1 0\n200 1 0.5 1 1\n255 1 1 1 1\n";
+	/* A 12-bit CT's function, whole numbers over more than 1024. */
+	static const char ct[] = "0 0 0 0 0\n2000 0 0 0 0\n2001 1 1 1 0.5\n4095 1 1 1 0.5\n";
 	const size_t n = 16;
-	for (int t = 0; t < 2; t++) {
+	for (int t = 0; t < 3; t++) {
 		align_volume *v;
-		AOK(align_volume_create(&v, n, n, n, ALIGN_U8));
-		memset(v->data, t ? 200 : 10, n * n * n);
+		AOK(align_volume_create(&v, n, n, n, t == 2 ? ALIGN_U16 : ALIGN_U8));
+		if (t == 2)
+			for (size_t i = 0; i < n * n * n; i++)
+				((uint16_t *)v->data)[i] = 2000;
+		else
+			memset(v->data, t ? 200 : 10, n * n * n);
 		align_tf *tf;
-		const char *text = t ? step : clear;
+		const char *text = t == 2 ? ct : t ? step : clear;
 		AOK(align_tf_parse(text, strlen(text), &tf, NULL));
 		for (int sm = 0; sm < 3; sm++)
 			for (int pre = 0; pre < 2; pre++) {
@@ -207,8 +214,9 @@ static void test_tf_points_exact(void **state)
 				o.classify = pre;
 				o.ert = 0;
 				align_frame *f = render(v, tf, &o, 2, ALIGN_PART_SLAB, 30, 20, 1, 1);
-				double tol = sm == ALIGN_SAMPLE_NEAREST ? 0 : 1e-5;
-				if (t == 0 && !(f->rgba[0] <= tol && f->rgba[3] <= tol))
+				/* Float weights: an interpolated 2000 is 2000 within 1.2e-4. */
+				double tol = sm == ALIGN_SAMPLE_NEAREST ? 0 : t == 2 ? 2e-4 : 1e-5;
+				if (t != 1 && !(f->rgba[0] <= tol && f->rgba[3] <= tol))
 					fail_msg("sampling %d pre %d: a transparent value shows (alpha %g)", sm,
 					         pre, (double)f->rgba[3]);
 				if (t == 1 && !(f->rgba[3] >= 1 - tol && fabsf(f->rgba[1] - 0.5f) <= tol))
