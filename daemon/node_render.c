@@ -355,7 +355,9 @@ static void complete(node *n)
 		ro->rec[j].tile[0] = ro->tile[j];
 	if (rs) {
 		uint64_t t = now_us(n);
-		int rc = warp(rs, &ro->view, ro->w, ro->h);
+		int rc = align_base_fill(rs->base, &rs->o);
+		if (rc == 0)
+			rc = warp(rs, &ro->view, ro->w, ro->h);
 		rs->vol_gen = n->vol_gen;
 		align_stages_done(&rs->st, ro->need & ~(rc ? ALIGN_STAGE_WARP : 0), &ro->g, &ro->view,
 		                  rs->zoom, ro->w, ro->h);

@@ -123,9 +123,11 @@ static int open_temp(const char *path, char **name, int *fd, int *err_no)
 	return ALIGN_EIO;
 }
 
-/* Define the part and write the header (the context's pixel setup). */
+/* Define the part and write the header (the context's pixel setup);
+ * *bad gets the index of a string attribute OpenEXR refused, else -1. */
 static exr_result_t write_header(exr_context_t c, const align_frame *f,
-                                 int half, exr_compression_t comp)
+                                 int half, exr_compression_t comp,
+                                 const char *const *attrs, int *bad)
 {
 	static const char *const chan[4] = {"R", "G", "B", "A"};
 	exr_pixel_type_t pt = half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
@@ -138,6 +140,10 @@ static exr_result_t write_header(exr_context_t c, const align_frame *f,
 		rv = exr_add_channel(c, part, chan[k], pt,
 		                     k == 3 ? EXR_PERCEPTUALLY_LINEAR :
 		                     EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1);
+	*bad = -1;
+	for (int i = 0; attrs && attrs[i] && rv == EXR_ERR_SUCCESS; i += 2)
+		if ((rv = exr_attr_set_string(c, part, attrs[i], attrs[i + 1])) != EXR_ERR_SUCCESS)
+			*bad = i;
 	if (rv == EXR_ERR_SUCCESS)
 		rv = exr_write_header(c);
 	return rv;
@@ -216,6 +222,13 @@ int align_frame_write_exr(const align_frame *f, const char *path, int half,
 int align_frame_write_exr_as(const align_frame *f, const char *path, int half,
                              int compression, align_error *err)
 {
+	return align_frame_write_exr_attrs(f, path, half, compression, NULL, err);
+}
+
+int align_frame_write_exr_attrs(const align_frame *f, const char *path, int half,
+                                int compression, const char *const *attrs,
+                                align_error *err)
+{
 	static const exr_compression_t comps[] = {
 		EXR_COMPRESSION_NONE, EXR_COMPRESSION_RLE, EXR_COMPRESSION_ZIPS,
 		EXR_COMPRESSION_ZIP, EXR_COMPRESSION_PIZ,
@@ -228,6 +241,12 @@ int align_frame_write_exr_as(const align_frame *f, const char *path, int half,
 	if (half != 0 && half != 1)
 		return align__fail(err, ALIGN_EINVAL, "half must be 0 or 1, not %d",
 		                   half);
+	for (int i = 0; attrs && attrs[i]; i += 2) {
+		size_t n = strlen(attrs[i]);
+		if (!n || n > 31 || !attrs[i + 1])
+			return align__fail(err, ALIGN_EINVAL, "EXR attribute %d: want a "
+			                   "name of 1 to 31 bytes and a value", i / 2);
+	}
 	/* The renderer promises finite pixels; a file must never carry NaN. */
 	int rc = align__frame_check(f, half ? HALF_MAX : HUGE_VALF, err);
 	if (rc < 0)
@@ -249,10 +268,11 @@ int align_frame_write_exr_as(const align_frame *f, const char *path, int half,
 	init.user_data = &io;
 	init.write_fn = fd_write;
 	exr_context_t c = NULL;
+	int bad = -1;
 	exr_result_t rv = exr_start_write(&c, tmp, EXR_WRITE_FILE_DIRECTLY,
 	                                  &init);
 	if (rv == EXR_ERR_SUCCESS)
-		rv = write_header(c, f, half, comps[compression]);
+		rv = write_header(c, f, half, comps[compression], attrs, &bad);
 	if (rv == EXR_ERR_SUCCESS)
 		rv = write_pixels(c, f);
 	/* exr_finish() writes the chunk offset table: it can fail too. */
@@ -275,6 +295,9 @@ int align_frame_write_exr_as(const align_frame *f, const char *path, int half,
 		                 align__syserr(io.err_no, eb, sizeof eb));
 	} else if (rv == EXR_ERR_OUT_OF_MEMORY) {
 		rc = align__fail(err, ALIGN_ENOMEM, "out of memory");
+	} else if (bad >= 0) { /* a standard attribute's name, of another type */
+		rc = align__fail(err, ALIGN_EINVAL, "EXR attribute '%s': %s", attrs[bad],
+		                 exr_get_default_error_message(rv));
 	} else if (io.err_no) {
 		rc = align__fail(err, ALIGN_EIO, "%s: writing %s: %s", path, tmp,
 		                 align__syserr(io.err_no, eb, sizeof eb));

@@ -36,6 +36,7 @@ void align_render_opts_default(align_render_opts *o)
 	o->diffuse = 0.7;
 	o->specular = 0.3;
 	o->shininess = 20;
+	o->stride = 1;
 }
 
 int align_render_pad(const align_render_opts *o)
@@ -44,7 +45,8 @@ int align_render_pad(const align_render_opts *o)
 	    o->samples > ALIGN_MAX_SAMPLES || (o->classify != 0 && o->classify != 1) ||
 	    (o->mode != 0 && o->mode != 1) || o->nlights > ALIGN_MAX_LIGHTS)
 		return ALIGN_EINVAL;
-	if (!(o->ert >= 0 && o->ert <= 1) || !(o->opacity_unit > 0) || !isfinite(o->opacity_unit))
+	if (!(o->ert >= 0 && o->ert <= 1) || !(o->opacity_unit > 0) ||
+	    !isfinite(o->opacity_unit) || o->stride > ALIGN_MAX_STRIDE)
 		return ALIGN_ERANGE;
 	for (unsigned l = 0; l < o->nlights; l++) {
 		double n2 = 0;
@@ -489,7 +491,8 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 				break;
 			}
 			float *col = out + 4 * (colmap ? (size_t)colmap[a] : a) * g->nv;
-			if (e.ncut && align__cut_column_away(&e, r.U0)) {
+			if ((e.ncut && align__cut_column_away(&e, r.U0)) ||
+			    (o->stride > 1 && r.U0 % (int32_t)o->stride)) { /* align_base_fill's */
 				memset(col, 0, 4 * g->nv * sizeof *col); /* what its march would write */
 				continue;
 			}

@@ -305,6 +305,8 @@ int align_renderer_frame(align_renderer *r, const align_view_angles *view, doubl
 		r->base->g = g;
 		align_base_clear(r->base);
 		rc = render_all(r, &s.render);
+		if (rc == 0)
+			rc = align_base_fill(r->base, &r->o);
 		if (rc) {
 			r->st.have_base = 0;
 			return rc;

@@ -136,6 +136,27 @@ void align_base_clear(align_base *b)
 		memset(b->rgba, 0, b->g.nu * b->g.nv * 4 * sizeof(float));
 }
 
+int align_base_fill(align_base *b, const align_render_opts *o)
+{
+	if (!b || !o)
+		return ALIGN_EINVAL;
+	if (o->stride > ALIGN_MAX_STRIDE)
+		return ALIGN_ERANGE;
+	int64_t k = o->stride, nu = (int64_t)b->g.nu, nv = (int64_t)b->g.nv;
+	for (int64_t a = 0; k > 1 && a < nu; a++) {
+		int64_t r = ((b->g.u0 + a) % k + k) % k, l = a - r, h = l + k;
+		if (!r)
+			continue;
+		/* (1 - t) L + t H in float, the same on every machine */
+		float t = (float)r / (float)k, *c = b->rgba + 4 * a * nv;
+		const float *L = l >= 0 ? b->rgba + 4 * l * nv : NULL;
+		const float *H = h < nu ? b->rgba + 4 * h * nv : NULL;
+		for (int64_t i = 0; i < 4 * nv; i++)
+			c[i] = (L ? (1 - t) * L[i] : 0) + (H ? t * H[i] : 0);
+	}
+	return 0;
+}
+
 /* Columns by owner: the inverse of the slot intercepts of render.c. */
 int align_base_runs(const align_layout *l, unsigned q, const align_base_geom *g, uint32_t *runs,
                     size_t cap, size_t *nruns, size_t *ncols)

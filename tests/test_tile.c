@@ -122,6 +122,7 @@ static void check_view(const align_volume *v, const align_tf *tf, const align_re
 	assert_memory_equal(whole->rgba, joined->rgba, g.nu * g.nv * 4 * sizeof(float));
 	align_frame *f;
 	AOK(align_frame_create(&f, w, h));
+	AOK(align_base_fill(joined, o));
 	AOK(align_warp(joined, view, 1, f));
 	assert_true(align_frame_equal(f, ref));
 	align_wire_decoder_destroy(dec);
@@ -171,6 +172,76 @@ static void test_tiles_assemble_the_base(void **state)
 			check_view(v, tf, &o, 3, ALIGN_PART_CYCLIC, &views[i]);
 		}
 	}
+	/* Strided previews: the same on a ring of tiles (filled at the entry). */
+	for (unsigned k = 2; k <= 3; k++) {
+		o.stride = k;
+		for (size_t i = 0; i < sizeof views / sizeof views[0]; i++) {
+			check_view(v, tf, &o, 1, ALIGN_PART_SLAB, &views[i]);
+			check_view(v, tf, &o, 4, ALIGN_PART_CYCLIC, &views[i]);
+		}
+	}
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
+/* A strided base: the cast columns are the full render's, bit for bit; the
+ * others are filled from them; k times fewer rays. */
+static void test_stride_preview(void **state)
+{
+	(void)state;
+	align_volume *v = smooth(13, 7, 10);
+	align_tf *tf = tf_of();
+	align_render_opts o;
+	align_render_opts_default(&o);
+	o.sampling = ALIGN_SAMPLE_BILINEAR;
+	align_view_angles view = {30, 20, 0};
+	align_renderer *r;
+	AOK(align_renderer_create(&r, v, 2, ALIGN_PART_SLAB, tf, &o));
+	align_frame *f;
+	AOK(align_frame_create(&f, 20, 20));
+	AOK(align_renderer_frame(r, &view, 1, f, NULL));
+	align_base_geom g;
+	AOK(align_base_geometry(v, &view, &g));
+	align_base *full, *pre;
+	AOK(align_base_create(&full, &g));
+	AOK(align_base_create(&pre, &g));
+	const align_dvol *d = align_renderer_dvol(r);
+	align_render_stats s1 = {0, 0, 0, 0}, s2 = {0, 0, 0, 0};
+	for (unsigned q = 0; q < 2; q++)
+		AOK(align_render_slab(align_dvol_slab_c(d, q), v, tf, &o, full, &s1));
+	o.stride = 2;
+	for (unsigned q = 0; q < 2; q++)
+		AOK(align_render_slab(align_dvol_slab_c(d, q), v, tf, &o, pre, &s2));
+	assert_true(s2.rays * 2 <= s1.rays + g.nv && s2.rays * 2 + 2 * g.nv >= s1.rays);
+	AOK(align_base_fill(pre, &o));
+	size_t nv = g.nv, cast = 0;
+	for (size_t a = 0; a < g.nu; a++) {
+		const float *c = pre->rgba + 4 * a * nv;
+		if ((g.u0 + (int64_t)a) % 2 == 0) {
+			assert_memory_equal(c, full->rgba + 4 * a * nv, 4 * nv * sizeof *c);
+			cast++;
+			continue;
+		}
+		for (size_t i = 0; i < 4 * nv; i++) {
+			float lo = a ? c[i - 4 * nv] : 0, hi = a + 1 < g.nu ? c[i + 4 * nv] : 0;
+			assert_true(c[i] == 0.5f * lo + 0.5f * hi);
+		}
+	}
+	assert_true(cast >= g.nu / 2);
+	/* Filling again changes nothing; bad strides are refused. */
+	float *copy = malloc(g.nu * nv * 4 * sizeof *copy);
+	memcpy(copy, pre->rgba, g.nu * nv * 4 * sizeof *copy);
+	AOK(align_base_fill(pre, &o));
+	assert_memory_equal(copy, pre->rgba, g.nu * nv * 4 * sizeof *copy);
+	o.stride = ALIGN_MAX_STRIDE + 1;
+	assert_int_equal(align_base_fill(pre, &o), ALIGN_ERANGE);
+	assert_int_equal(align_render_pad(&o), ALIGN_ERANGE);
+	assert_int_equal(align_base_fill(NULL, &o), ALIGN_EINVAL);
+	free(copy);
+	align_base_destroy(full);
+	align_base_destroy(pre);
+	align_frame_destroy(f);
+	align_renderer_destroy(r);
 	align_tf_destroy(tf);
 	align_volume_destroy(v);
 }
@@ -194,6 +265,7 @@ static void test_render_settings_roundtrip(void **state)
 	m.u.render.opts.nlights = 2;
 	m.u.render.opts.light[1][2] = -1;
 	m.u.render.opts.light[0][0] = 0.1;
+	m.u.render.opts.stride = 3;
 	m.u.render.points = 4;
 	m.u.render.tf = pts;
 	align_wire_decoder *dec;
@@ -292,6 +364,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_tiles_assemble_the_base),
+		cmocka_unit_test(test_stride_preview),
 		cmocka_unit_test(test_render_settings_roundtrip),
 		cmocka_unit_test(test_frame_roundtrip),
 	};

@@ -84,6 +84,20 @@ ALIGN_EXTERN int align_frame_write_exr_as(const align_frame *f, const char *path
                                           align_error *err);
 
 /*
+ * align_frame_write_exr_as() with string attributes in the header:
+ * attrs is NULL or names and values in turn, ending with a NULL name
+ * ({"alignQuality", "full", NULL}).  OpenEXR's convention for attributes
+ * of one's own: a name of a prefix of one's own, in camel case, not one
+ * of the standard attributes.  ALIGN_EINVAL for a name empty or over 31
+ * bytes, a NULL value, or a name OpenEXR has for another type
+ * ("channels"); the rest as align_frame_write_exr().
+ */
+ALIGN_EXTERN int align_frame_write_exr_attrs(const align_frame *f, const char *path,
+                                             int half, int compression,
+                                             const char *const *attrs,
+                                             align_error *err);
+
+/*
  * Read an OpenEXR file into a new frame (*out, owned by the caller).  The
  * first part must be a scanline image; its R, G and B channels must exist
  * and A may be missing (then alpha is 1).  Channels may be HALF or FLOAT

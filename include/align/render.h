@@ -49,7 +49,20 @@ typedef struct align_render_opts {
 	double clip[ALIGN_MAX_CLIPS][4]; /* a, b, c, d: keep a x + b y + c z <= d */
 	int clip_view;     /* 1: keep only depth >= clip_depth (below) */
 	double clip_depth; /* world length along the rays from the volume's centre */
+	/* Rays on every stride-th base column only (see "Strided base
+	 * images" below); 0 or 1: every column, 1..ALIGN_MAX_STRIDE. */
+	unsigned stride;
 } align_render_opts;
+#define ALIGN_MAX_STRIDE 4
+/*
+ * Strided base images, a cheap preview.  With stride k > 1 only the base
+ * columns whose ray U0 = g->u0 + a is a multiple of k are cast (k times
+ * fewer rays); the others are written transparent, and
+ * align_base_fill() then fills each linearly from the cast columns either
+ * side, so the warp upscales the coarse image along u.  Rows are all
+ * cast (the column march runs over rows at once).  Which columns are cast
+ * depends on U0 alone, so the frame is the same for any node count.
+ */
 /*
  * Cutting away.  A sample is kept when its position is inside the crop box
  * (when crop is set), on the kept side of every clip plane, and (with
@@ -79,7 +92,7 @@ typedef struct align_render_opts {
 
 /* Defaults: nearest, 1 sample, post-classification, composite, ert 0.99,
  * opacity unit 1, empty-space skipping on, no lights, ka 0.3 kd 0.7 ks 0.3
- * shininess 20, no crop, no clip planes. */
+ * shininess 20, no crop, no clip planes, stride 1. */
 ALIGN_EXTERN void align_render_opts_default(align_render_opts *o);
 
 /*
@@ -102,7 +115,8 @@ ALIGN_EXTERN int align_clip_from_world(const align_volume *vol, const double wor
  * gradients (central differences at the footprint's voxels).  A negative
  * ALIGN_E* code if o is invalid (ALIGN_EINVAL, e.g. nclips above
  * ALIGN_MAX_CLIPS; ALIGN_ERANGE: non-finite or out-of-range numbers, e.g.
- * ert outside [0, 1], a crop box with x0 > x1, a clip plane's normal zero).
+ * ert outside [0, 1], a crop box with x0 > x1, a clip plane's normal zero,
+ * stride past ALIGN_MAX_STRIDE).
  */
 ALIGN_EXTERN int align_render_pad(const align_render_opts *o);
 
@@ -147,6 +161,15 @@ ALIGN_EXTERN int align_base_create(align_base **out, const align_base_geom *g);
 ALIGN_EXTERN void align_base_destroy(align_base *b);
 /* Transparent black everywhere. */
 ALIGN_EXTERN void align_base_clear(align_base *b);
+/*
+ * After rendering b with o->stride k > 1: each column whose U0 is not a
+ * multiple of k becomes the linear interpolation, along u, of the cast
+ * columns either side (transparent past the image's edges).  Cast columns
+ * are not changed, so filling again changes nothing.  With k 0 or 1 it
+ * does nothing.  ALIGN_EINVAL (NULL), ALIGN_ERANGE (k past
+ * ALIGN_MAX_STRIDE).
+ */
+ALIGN_EXTERN int align_base_fill(align_base *b, const align_render_opts *o);
 
 /* What one render call did. */
 typedef struct align_render_stats {

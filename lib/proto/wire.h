@@ -47,7 +47,7 @@ extern "C" {
 #endif
 
 #define ALIGN_WIRE_MAGIC 0x414c4e31u /* "ALN1" */
-#define ALIGN_WIRE_VERSION 5
+#define ALIGN_WIRE_VERSION 6
 #define ALIGN_WIRE_HEADER 20
 /* Hard limit on any payload: no configuration can raise it. */
 #define ALIGN_WIRE_MAX ((size_t)1 << 30)
@@ -157,7 +157,7 @@ typedef struct align_render_report {
 #define ALIGN_WIRE_TF_POINT 24
 /* RENDER: the fixed payload of a view alone, and of a view with settings. */
 #define ALIGN_WIRE_RENDER_VIEW 44
-#define ALIGN_WIRE_RENDER_SETTINGS 588
+#define ALIGN_WIRE_RENDER_SETTINGS 592
 
 /* A message, decoded.  Pointers point into the frame it came from. */
 typedef struct align_msg {

@@ -187,6 +187,7 @@ static void settings_fields(align__fields *l, align_msg *m)
 	FIELD(l, o->clip_depth);
 	for (int i = 0; i < ALIGN_MAX_CLIPS; i++)
 		FIELDS(l, o->clip[i], 4);
+	FIELD(l, o->stride); /* version 6 */
 }
 
 static void tile_fields(align__fields *l, align_msg *m)
@@ -282,7 +283,7 @@ static int bad(align_error *err, const align_wire_frame *f, const char *what)
 }
 
 _Static_assert(ALIGN_WIRE_RENDER_VIEW == 44 && ALIGN_WIRE_RENDER_SETTINGS ==
-               44 + 284 + 12 + 8 * (6 + 1 + 4 * ALIGN_MAX_CLIPS),
+               44 + 284 + 12 + 8 * (6 + 1 + 4 * ALIGN_MAX_CLIPS) + 4,
                "RENDER's fields take what wire.h says");
 
 static int decode_render(const align_wire_frame *f, align_msg *m, align_error *err)
