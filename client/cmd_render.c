@@ -1,5 +1,6 @@
 /* alignctl render: frames from a stream of viewing angles. */
 #include <errno.h>
+#include <poll.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -9,6 +10,7 @@
 #include "frameout.h"
 #include "ringcmd.h"
 #include "stop.h"
+#include "views.h"
 #include "volfmt.h"
 
 static void render_usage(FILE *f)
@@ -16,7 +18,7 @@ static void render_usage(FILE *f)
 	fprintf(f,
 	  "usage: alignctl render --local [--scene FILE] [--volume FILE] [--angles FILE|-]\n"
 	  "                       [--out PATTERN|-] [options]\n"
-	  "       alignctl render --ring FILE [--volume FILE] [--latest] [--node I]\n"
+	  "       alignctl render --ring FILE [--volume FILE] [--latest] [--interactive] [--node I]\n"
 	  "                       [--timeout S] [--angles FILE|-] [--out PATTERN|-] [options]\n"
 	  "       mpirun -np P alignctl render --mpi [--scene FILE] [--volume FILE] ... [options]\n"
 	  "\n"
@@ -29,6 +31,11 @@ static void render_usage(FILE *f)
 	  "  --mpi                on the ranks of an MPI job (mpirun, srun), one node each;\n"
 	  "                       rank 0 reads the volume and angles and writes the frames\n"
 	  "  --latest             (ring) drop views queued behind a frame for the newest\n"
+	  "  --interactive        (local, ring) as --latest, and while views queue up or come\n"
+	  "                       less than a pause apart, a cheap preview of the newest\n"
+	  "                       (nearest, no lights, every other ray column); its full frame\n"
+	  "                       follows once the stream pauses or ends (EXR: alignQuality)\n"
+	  "  --pause S            seconds without a new view that make a pause (default 0.1)\n"
 	  "  --node I, --timeout S  (ring) entry node (default: the first that answers) and\n"
 	  "                       seconds to wait for a frame (default 30)\n"
 	  "  --key FILE           (ring) the cluster key, instead of the ring file's 'key' line\n");
@@ -84,11 +91,84 @@ static void render_usage(FILE *f)
 	  "                       bytes as a stream on stdout (e.g. into ffplay)\n");
 }
 
-static double now(void)
+/* One frame of view va (number i, at level: --interactive's, else -1)
+ * rendered and handed to fo; stats or progress said.  0, 1 for a frame
+ * that failed (said), -1 when the output failed (said by cli_report). */
+static int frame_out(const scene *s, align_renderer *r, int *set, int level,
+                     const align_view_angles *va, unsigned long i, const char *where,
+                     align_frame *f, frameout *fo, int tty)
 {
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+	align_frame_stats st;
+	double t0 = views_now();
+	int e = 0;
+	if (level >= 0 && level != *set) {
+		align_render_opts lo;
+		level_opts(level, &s->opts, &lo);
+		if ((e = align_renderer_set(r, NULL, &lo)) == 0)
+			*set = level;
+	}
+	if (e || (e = align_renderer_frame(r, va, s->zoom, f, &st)) != 0) {
+		cli_error("%s: frame %lu: %s", where, i, align_strerror(e));
+		return 1;
+	}
+	align_error err = {0, ""};
+	const char *q = level >= 0 ? level_names[level] : NULL;
+	if (frameout_write_q(fo, f, i, q, &err) != 0)
+		return -1;
+	if (s->stats)
+		scene_print_stats(stderr, i, va, q, &st, views_now() - t0);
+	else if (tty)
+		fprintf(stderr, "\rframe %lu", i);
+	return 0;
+}
+
+/* render --local --interactive: views as they arrive, paced (views.h). */
+static int run_paced(const scene *s, align_renderer *r, align_frame *f, frameout *fo,
+                     int fd, int tty, unsigned long *frames)
+{
+	views *l = calloc(1, sizeof *l);
+	if (!l)
+		return cli_error("out of memory");
+	l->fd = fd;
+	l->name = s->angles;
+	pacer pc = {1, 1, s->pause, 0, {{0, 0, 0}, 0, 0}, 0};
+	int rc = CLI_OK, set = LEVEL_FULL, level;
+	for (;;) {
+		view v;
+		double wait;
+		if (stop_signal() || views_drain(l)) {
+			rc = stop_signal() ? CLI_OK : CLI_FAIL;
+			break;
+		}
+		int next = pacer_next(&pc, l, views_now(), &v, &level, &wait);
+		if (next < 0)
+			break;
+		if (next == 0) { /* wait for input or the end of a pause */
+			struct pollfd pf = {l->fd, POLLIN, 0};
+			int w = poll(&pf, 1, wait < 0 ? -1 : (int)(wait * 1e3) + 1);
+			if (w > 0 && views_read(l)) {
+				rc = CLI_FAIL;
+				break;
+			}
+			continue;
+		}
+		char where[1100];
+		snprintf(where, sizeof where, "%s:%lu", s->angles, v.line);
+		int k = frame_out(s, r, &set, level, &v.a, v.index, where, f, fo, tty);
+		if (k < 0) {
+			rc = CLI_FAIL;
+			break;
+		}
+		if (k > 0)
+			l->bad = 1;
+		else
+			(*frames)++;
+	}
+	if (rc == CLI_OK && l->bad)
+		rc = CLI_FAIL;
+	free(l->q);
+	free(l);
+	return rc;
 }
 
 static int run(scene *s)
@@ -134,6 +214,12 @@ static int run(scene *s)
 	size_t got;
 	int more;
 	rc = CLI_OK;
+	if (s->interactive) {
+		rc = run_paced(s, r, f, &fo, fileno(in), tty, &frame);
+		if (tty && frame)
+			fputc('\n', stderr);
+		goto out;
+	}
 	for (;;) {
 		/* A signal ends the loop, here or by interrupting the read (stop.h). */
 		more = stop_signal() ? 0 : cli_read_line(in, line, sizeof line, &got);
@@ -152,21 +238,18 @@ static int run(scene *s)
 		}
 		if (k == 0)
 			continue;
-		align_frame_stats st;
-		double t0 = now();
-		if ((e = align_renderer_frame(r, &va, s->zoom, f, &st)) != 0) {
-			cli_error("%s:%lu: frame %lu: %s", s->angles, lineno, frame, align_strerror(e));
-			bad = 1;
-			continue;
-		}
-		if (frameout_write(&fo, f, frame, &err) != 0) { /* said by cli_report */
+		char where[1100];
+		snprintf(where, sizeof where, "%s:%lu", s->angles, lineno);
+		int set = LEVEL_FULL;
+		k = frame_out(s, r, &set, -1, &va, frame, where, f, &fo, tty);
+		if (k < 0) {
 			rc = CLI_FAIL;
 			break;
 		}
-		if (s->stats)
-			scene_print_stats(stderr, frame, &va, &st, now() - t0);
-		else if (tty)
-			fprintf(stderr, "\rframe %lu", frame);
+		if (k > 0) {
+			bad = 1;
+			continue;
+		}
 		frame++;
 	}
 	if (tty && frame)
@@ -204,7 +287,8 @@ int cmd_render(int argc, char **argv)
 		{"key", required_argument, NULL, 'k'}, {"ring", required_argument, NULL, 'r'},
 		{"node", required_argument, NULL, 'n'}, {"timeout", required_argument, NULL, 't'},
 		{"stats", no_argument, NULL, 'S'}, {"ignore-orientation", no_argument, NULL, 'I'},
-		{"scene", required_argument, NULL, 's'}, {NULL, 0, NULL, 0},
+		{"scene", required_argument, NULL, 's'}, {"interactive", no_argument, NULL, 'i'},
+		{"pause", required_argument, NULL, 'p'}, {NULL, 0, NULL, 0},
 	};
 	enum { KEY = 256 }; /* scene key i is option KEY + i */
 	struct option lo[64];
@@ -239,6 +323,11 @@ int cmd_render(int argc, char **argv)
 			rr.timeout = n;
 			break;
 		case 'S': s.stats = 1; break;
+		case 'i': s.interactive = 1; break;
+		case 'p':
+			if (cli_parse_double(v, &s.pause) || s.pause < 0 || s.pause > 3600)
+				return cli_usage("render", "--pause '%s': want seconds, 0..3600", v);
+			break;
 		case 'I': s.read_flags |= ALIGN_IGNORE_ORIENTATION; break;
 		case 's': break; /* read above */
 		default: {
@@ -264,6 +353,9 @@ int cmd_render(int argc, char **argv)
 		return cli_usage("render", "render: --out PATTERN or --out - is required");
 	if (rr.latest && !rr.ring)
 		return cli_usage("render", "render: --latest is for --ring");
+	if (s.interactive && mpi)
+		return cli_usage("render", "render: --interactive is for --local and --ring, not --mpi "
+		                 "(its ranks take every view in step)");
 	/* ^C, TERM or HUP: stop taking frames, finish writing those rendered
 	 * (no temporary file left), then end as the signal ends a program. */
 	stop_init();

@@ -4,8 +4,10 @@
  * time, each answered by its frame (alignd-protocol(7)).  Angles are read
  * as they arrive, so a script can drive the ring live; with --latest the
  * views that queued up while a frame was on its way are dropped for the
- * newest, never reordered.  Frames are numbered by their angle line, so a
- * dropped view leaves a gap in the numbers.
+ * newest, never reordered; with --interactive they come as previews while
+ * views queue up and at full quality once the stream pauses (views.h).
+ * Frames are numbered by their view, so a dropped view leaves a gap in
+ * the numbers (and a full frame replaces its view's preview).
  */
 #include <errno.h>
 #include <fcntl.h>
@@ -19,94 +21,12 @@
 #include "frameout.h"
 #include "ringcmd.h"
 #include "stop.h"
+#include "views.h"
 #include "wire_stats.h"
 
-typedef struct view {
-	align_view_angles a;
-	unsigned long index, line;
-} view;
-
-/* Angle lines from a descriptor, parsed into a queue of views. */
-typedef struct lines {
-	int fd, eof, bad, skip;
-	const char *name;
-	char buf[4096];
-	size_t len;
-	unsigned long lineno, index;
-	view *q;
-	size_t qn, qcap;
-} lines;
-
-static double now(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static int push_line(lines *l, const char *text, size_t len)
-{
-	l->lineno++;
-	align_view_angles a;
-	align_error err = {0, ""};
-	int k = align_angles_parse_buf(text, len, &a, &err);
-	if (k < 0) {
-		cli_error("%s:%lu: %s", l->name, l->lineno, err.msg);
-		l->bad = 1;
-		return 0;
-	}
-	if (k == 0)
-		return 0;
-	if (l->qn == l->qcap) {
-		size_t ncap = l->qcap ? 2 * l->qcap : 64;
-		view *nq = realloc(l->q, ncap * sizeof *nq);
-		if (!nq)
-			return cli_error("out of memory"), -1;
-		l->q = nq;
-		l->qcap = ncap;
-	}
-	l->q[l->qn++] = (view){a, l->index++, l->lineno};
-	return 0;
-}
-
-/* Read what is there (one read), queue every complete line; 0 or -1. */
-static int lines_read(lines *l)
-{
-	ssize_t got = read(l->fd, l->buf + l->len, sizeof l->buf - 1 - l->len);
-	if (got < 0 && (errno == EINTR || errno == EAGAIN))
-		return 0;
-	if (got < 0)
-		return cli_error("%s: %s", l->name, strerror(errno)), -1;
-	if (got == 0) {
-		l->eof = 1;
-		if (l->len && !l->skip) { /* a last line without its newline */
-			size_t n = l->len;
-			l->len = 0;
-			return push_line(l, l->buf, n);
-		}
-		return 0;
-	}
-	l->len += (size_t)got;
-	char *start = l->buf, *nl;
-	while ((nl = memchr(start, '\n', l->len - (size_t)(start - l->buf))) != NULL) {
-		if (l->skip)
-			l->skip = 0, l->lineno++;
-		else if (push_line(l, start, (size_t)(nl - start)))
-			return -1;
-		start = nl + 1;
-	}
-	l->len -= (size_t)(start - l->buf);
-	memmove(l->buf, start, l->len);
-	if (l->len == sizeof l->buf - 1) { /* no line is this long */
-		cli_error("%s:%lu: line too long", l->name, l->lineno + 1);
-		l->bad = l->skip = 1;
-		l->len = 0;
-	}
-	return 0;
-}
-
 /* A FRAME into f and out to o.  CLI_OK or CLI_FAIL. */
-static int put_frame(frameout *o, const align_msg *m, const view *v, align_frame **f)
+static int put_frame(frameout *o, const align_msg *m, const view *v, const char *quality,
+                     align_frame **f)
 {
 	size_t w = m->u.frame.w, h = m->u.frame.h;
 	if (!*f || (*f)->w != w || (*f)->h != h) {
@@ -119,18 +39,18 @@ static int put_frame(frameout *o, const align_msg *m, const view *v, align_frame
 	align_wire_floats_get(m->u.frame.bulk + (size_t)m->u.frame.count * ALIGN_WIRE_RREC,
 	                      (*f)->rgba, w * h * 4);
 	align_error err = {0, ""};
-	if (frameout_write(o, *f, v->index, &err))
+	if (frameout_write_q(o, *f, v->index, quality, &err))
 		return CLI_FAIL; /* said by cli_report */
 	return CLI_OK;
 }
 
-static void account(const scene *s, const align_msg *m, const view *v, double t0,
-                    ring_totals *tot)
+static void account(const scene *s, const align_msg *m, const view *v, const char *quality,
+                    double t0, ring_totals *tot)
 {
 	if (s->stats) {
 		align_frame_stats st;
 		align_wire_frame_stats(m, &st);
-		scene_print_stats(stderr, v->index, &v->a, &st, now() - t0);
+		scene_print_stats(stderr, v->index, &v->a, quality, &st, views_now() - t0);
 	}
 	for (uint32_t j = 0; j < m->u.frame.count; j++) {
 		align_render_report r;
@@ -147,8 +67,9 @@ static void account(const scene *s, const align_msg *m, const view *v, double t0
 	}
 }
 
-/* The settings, once: answered by a REPORT without records. */
-static int setup(ringclient *c, const scene *s, const align_tf *tf)
+/* The settings (s's, with options o): answered by a REPORT without
+ * records.  Once, and again when an interactive stream changes level. */
+static int setup(ringclient *c, const scene *s, const align_render_opts *o, const align_tf *tf)
 {
 	size_t n = align_tf_points(tf);
 	unsigned char *pts = malloc(n * ALIGN_WIRE_TF_POINT);
@@ -160,7 +81,7 @@ static int setup(ringclient *c, const scene *s, const align_tf *tf)
 	m.u.render.w = (uint32_t)s->w;
 	m.u.render.h = (uint32_t)s->h;
 	m.u.render.zoom = s->zoom;
-	m.u.render.opts = s->opts;
+	m.u.render.opts = *o;
 	m.u.render.points = (uint32_t)n;
 	m.u.render.tf = pts;
 	int rc = rc_send(c, &m) || rc_expect_report(c, m.id, ALIGN_OP_RENDER, &r, -1);
@@ -169,23 +90,26 @@ static int setup(ringclient *c, const scene *s, const align_tf *tf)
 }
 
 /* The stream: one view out at a time, frames back as they come. */
-static int stream(ringclient *c, const scene *s, const ring_render *rr, lines *l,
-                  frameout *o)
+static int stream(ringclient *c, const scene *s, const ring_render *rr, const align_tf *tf,
+                  views *l, frameout *o)
 {
 	align_frame *f = NULL;
 	view cur = {{0, 0, 0}, 0, 0};
+	pacer pc = {s->interactive, rr->latest, s->pause, 0, cur, 0};
 	uint32_t inflight = 0;
-	double t0 = 0;
-	int tty = isatty(2) && !s->stats && !rr->quiet, rc = CLI_FAIL;
+	double t0 = 0, wait = -1;
+	int tty = isatty(2) && !s->stats && !rr->quiet, rc = CLI_FAIL, set = LEVEL_FULL, level = 0;
 	unsigned long done = 0;
 	for (;;) {
-		if (!inflight && l->qn) {
-			size_t k = rr->latest ? l->qn - 1 : 0;
-			cur = l->q[k];
-			memmove(l->q, l->q + k + 1, (l->qn - k - 1) * sizeof *l->q);
-			l->qn -= k + 1;
-			if (rr->tot)
-				rr->tot->dropped += k;
+		if (!inflight && s->interactive && views_drain(l))
+			break;
+		int next = inflight ? 0 : pacer_next(&pc, l, views_now(), &cur, &level, &wait);
+		if (next == 1) {
+			align_render_opts lo;
+			level_opts(level, &s->opts, &lo);
+			if (level != set && setup(c, s, &lo, tf))
+				break;
+			set = level;
 			align_msg m = {.type = ALIGN_MSG_RENDER};
 			m.u.render.op = ALIGN_RENDER_VIEW;
 			m.u.render.view = cur.a;
@@ -194,26 +118,29 @@ static int stream(ringclient *c, const scene *s, const ring_render *rr, lines *l
 				break;
 			}
 			inflight = m.id;
-			t0 = now();
+			t0 = views_now();
 		}
-		if (!inflight && l->eof) {
+		if (next < 0) {
 			rc = CLI_OK;
 			break;
 		}
 		int sock = rc_pending(c);
 		if (!sock) {
 			struct pollfd pf[2] = {{c->fd, POLLIN, 0}, {l->fd, POLLIN, 0}};
-			int w = stop_signal() ? -1 : poll(pf, l->eof ? 1 : 2, inflight ? c->timeout_ms : -1);
+			int ms = inflight ? c->timeout_ms : wait < 0 ? -1 : (int)(wait * 1e3) + 1;
+			int w = stop_signal() ? -1 : poll(pf, l->eof ? 1 : 2, ms);
 			if (stop_signal())
 				break; /* the frames received are written (render_ring) */
 			if (w < 0 && errno == EINTR)
 				continue;
+			if (w == 0 && !inflight)
+				continue; /* a pause: the owed full frame is due */
 			if (w == 0) {
 				cli_error("frame %lu: node %u (%s): no frame in %d s", cur.index, c->node,
 				          c->addr, c->timeout_ms / 1000);
 				break;
 			}
-			if (!l->eof && (pf[1].revents & (POLLIN | POLLHUP | POLLERR)) && lines_read(l))
+			if (!l->eof && (pf[1].revents & (POLLIN | POLLHUP | POLLERR)) && views_read(l))
 				break;
 			sock = (pf[0].revents & (POLLIN | POLLHUP | POLLERR)) != 0;
 		}
@@ -234,9 +161,10 @@ static int stream(ringclient *c, const scene *s, const ring_render *rr, lines *l
 			break;
 		}
 		inflight = 0;
-		if (put_frame(o, &m, &cur, &f))
+		const char *q = s->interactive ? level_names[level] : NULL;
+		if (put_frame(o, &m, &cur, q, &f))
 			break;
-		account(s, &m, &cur, t0, rr->tot);
+		account(s, &m, &cur, q, t0, rr->tot);
 		done++;
 		if (tty)
 			fprintf(stderr, "\rframe %lu", cur.index);
@@ -244,7 +172,7 @@ static int stream(ringclient *c, const scene *s, const ring_render *rr, lines *l
 	if (tty && done)
 		fputc('\n', stderr);
 	if (rr->tot)
-		rr->tot->frames += done;
+		rr->tot->frames += done, rr->tot->dropped += pc.dropped;
 	align_frame_destroy(f);
 	return rc;
 }
@@ -257,7 +185,7 @@ int render_ring(scene *s, const ring_render *rr)
 	frameout o = {.q = NULL};
 	align_error err = {0, ""};
 	int rc = CLI_FAIL, connected = 0;
-	lines *l = calloc(1, sizeof *l);
+	views *l = calloc(1, sizeof *l);
 	if (!l)
 		return cli_error("out of memory");
 	l->fd = -1;
@@ -288,7 +216,7 @@ int render_ring(scene *s, const ring_render *rr)
 		if (ring_submit(&c, &vs, s->partition, (unsigned)pad, NULL, NULL))
 			goto out;
 	}
-	if (setup(&c, s, tf))
+	if (setup(&c, s, &s->opts, tf))
 		goto out;
 	l->name = s->angles;
 	l->fd = strcmp(s->angles, "-") == 0 ? STDIN_FILENO : open(s->angles, O_RDONLY);
@@ -296,14 +224,14 @@ int render_ring(scene *s, const ring_render *rr)
 		cli_error("%s: %s", s->angles, strerror(errno));
 		goto out;
 	}
-	double t = now();
+	double t = views_now();
 	stop_graceful(1); /* from here a signal lets the frames received be written */
-	rc = stream(&c, s, rr, l, &o);
+	rc = stream(&c, s, rr, tf, l, &o);
 	/* The last frames are still being written: they count, and can fail. */
 	if (frameout_close(&o, &err) != 0)
 		rc = CLI_FAIL; /* said by cli_report */
 	if (rr->tot)
-		rr->tot->seconds += now() - t, rr->tot->nodes = c.nodes;
+		rr->tot->seconds += views_now() - t, rr->tot->nodes = c.nodes;
 	if (rc == CLI_OK && l->bad)
 		rc = CLI_FAIL;
 out:

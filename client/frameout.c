@@ -268,8 +268,10 @@ static int write_file(const frameout *o, const align_frame *f, const char *path,
 }
 
 /* Frame f as number i, now, in the calling thread. */
-static int write_now(frameout *o, const align_frame *f, unsigned long i, align_error *err)
+static int write_now(frameout *o, const align_frame *f, unsigned long i, const char *quality,
+                     align_error *err)
 {
+	const char *attrs[] = {"alignQuality", quality, NULL};
 	char path[sizeof o->out + 32];
 	int rc;
 	if (o->kind == FRAMEOUT_STREAM) {
@@ -281,7 +283,8 @@ static int write_now(frameout *o, const align_frame *f, unsigned long i, align_e
 	} else if ((rc = make_dirs(o, path, err)) == 0) {
 		switch (o->kind) {
 		case FRAMEOUT_EXR:
-			rc = align_frame_write_exr_as(f, path, o->half, o->compression, err);
+			rc = align_frame_write_exr_attrs(f, path, o->half, o->compression,
+			                                 quality ? attrs : NULL, err);
 			break;
 		case FRAMEOUT_PNG: rc = write_file(o, f, path, fill_png, err); break;
 		default:           rc = write_file(o, f, path, fill_ppm, err); break;
@@ -309,6 +312,7 @@ struct frameout_q {
 	pthread_cond_t cv;
 	align_frame *slot[NSLOT];
 	unsigned long index[NSLOT];
+	const char *quality[NSLOT];
 	size_t head, count; /* the next to write; how many wait */
 	int stop, rc, returned; /* returned: rc went to a frameout_write() */
 	align_error err;    /* the first failure */
@@ -335,7 +339,7 @@ static void *writer(void *arg)
 		pthread_mutex_unlock(&q->mu);
 		align_error e = {0, ""};
 		/* Once a frame failed the rest are dropped: the caller stops. */
-		int rc = q->rc ? 0 : write_now(o, q->slot[h], q->index[h], &e);
+		int rc = q->rc ? 0 : write_now(o, q->slot[h], q->index[h], q->quality[h], &e);
 		pthread_mutex_lock(&q->mu);
 		if (rc && !q->rc)
 			q->rc = rc, q->err = e;
@@ -368,9 +372,15 @@ int frameout_start(frameout *o, void (*report)(const char *msg), align_error *er
 
 int frameout_write(frameout *o, const align_frame *f, unsigned long i, align_error *err)
 {
+	return frameout_write_q(o, f, i, NULL, err);
+}
+
+int frameout_write_q(frameout *o, const align_frame *f, unsigned long i, const char *quality,
+                     align_error *err)
+{
 	frameout_q *q = o->q;
 	if (!q)
-		return write_now(o, f, i, err);
+		return write_now(o, f, i, quality, err);
 	pthread_mutex_lock(&q->mu);
 	while (q->count == NSLOT && !q->rc)
 		pthread_cond_wait(&q->cv, &q->mu);
@@ -395,6 +405,7 @@ int frameout_write(frameout *o, const align_frame *f, unsigned long i, align_err
 	memcpy(s->rgba, f->rgba, f->w * f->h * 4 * sizeof *f->rgba);
 	pthread_mutex_lock(&q->mu);
 	q->index[t] = i;
+	q->quality[t] = quality;
 	q->count++;
 	pthread_cond_broadcast(&q->cv);
 	pthread_mutex_unlock(&q->mu);

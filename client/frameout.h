@@ -75,6 +75,13 @@ int frameout_start(frameout *o, void (*report)(const char *msg), align_error *er
  */
 int frameout_write(frameout *o, const align_frame *f, unsigned long i,
                    align_error *err);
+/*
+ * The same, saying the frame's quality (a string that outlives the
+ * writing, e.g. "preview" or "full"; NULL: none): EXR files carry it as
+ * the string attribute alignQuality.
+ */
+int frameout_write_q(frameout *o, const align_frame *f, unsigned long i,
+                     const char *quality, align_error *err);
 
 /*
  * Wait until every frame handed over is written and stop the writer

@@ -84,6 +84,7 @@ void scene_defaults(scene *s)
 	s->partition = ALIGN_PART_SLAB;
 	s->exr_compression = FRAMEOUT_EXR_DEFAULT;
 	s->max_volume = VOLSRC_MAX_VOLUME;
+	s->pause = 0.1;
 	strcpy(s->angles, "-");
 }
 
@@ -250,11 +251,12 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 }
 
 void scene_print_stats(FILE *f, unsigned long i, const align_view_angles *v,
-                       const align_frame_stats *st, double total_s)
+                       const char *quality, const align_frame_stats *st, double total_s)
 {
-	fprintf(f, "frame %lu yaw %g pitch %g roll %g: align %.3f ms (%llu bytes, %llu rounds) "
+	fprintf(f, "frame %lu%s%s yaw %g pitch %g roll %g: align %.3f ms (%llu bytes, %llu rounds) "
 	        "render %.3f ms (%llu samples, %llu skipped) warp %.3f ms total %.3f ms\n",
-	        i, v->yaw, v->pitch, v->roll, st->align_s * 1e3,
+	        i, quality ? " " : "", quality ? quality : "", v->yaw, v->pitch, v->roll,
+	        st->align_s * 1e3,
 	        (unsigned long long)st->shift.bytes_moved, (unsigned long long)st->shift.ring_rounds,
 	        st->render_s * 1e3, (unsigned long long)st->render.samples,
 	        (unsigned long long)st->render.skipped, st->warp_s * 1e3, total_s * 1e3);

@@ -36,6 +36,8 @@ typedef struct scene {
 	int exr_compression;      /* ALIGN_EXR_* (frameout.h) */
 	int stats;
 	unsigned read_flags;      /* ALIGN_IGNORE_ORIENTATION */
+	int interactive;          /* render --interactive: previews, then full frames */
+	double pause;             /* --pause: seconds without a view that end a motion */
 } scene;
 
 void scene_defaults(scene *s);
@@ -61,10 +63,10 @@ extern const scene_key scene_keys[]; /* up to a {NULL} name */
  * options (cli_opt_add's t, n and cap), key i with val base + i; the new
  * count. */
 size_t scene_options(struct option *t, size_t n, size_t cap, unsigned mask, int base);
-/* The --stats line of frame i (view v, what ran, total seconds), the same
- * for render --local and --ring. */
+/* The --stats line of frame i (view v, its quality or NULL, what ran,
+ * total seconds), the same for render --local and --ring. */
 void scene_print_stats(FILE *f, unsigned long i, const align_view_angles *v,
-                       const align_frame_stats *st, double total_s);
+                       const char *quality, const align_frame_stats *st, double total_s);
 
 /* The cut's world parts into s->opts in v's voxel coordinates (v NULL: the
  * volume is not known, and a world crop or a clip plane is an error).  0,

@@ -195,5 +195,43 @@ echo 0 | "$A" render --local --volume "$tmp/s.nrrd" --tf "$tmp/bad.tf" --out - 2
 [ "$(grep -o 'bad.tf' "$tmp/err" | wc -l)" -eq 1 ] && grep -q 'a 1.0000001 is outside' "$tmp/err" &&
 	ok || no "tf error: $(cat "$tmp/err")"
 
+# --- render --interactive (scripted streams: tests/pacedlib.sh).  A
+# preview while the stream moves, its full frame once it pauses or ends;
+# --stats and the EXR attribute alignQuality say which.
+. "$top/tests/pacedlib.sh"
+V="--volume $tmp/s.nrrd --nodes 2 --sampling trilinear --light 1,0,1 --exr-compression none --stats"
+mkdir "$tmp/ia" "$tmp/ib" "$tmp/ic" "$tmp/id"
+paced_feed held "$tmp/ia" | timeout 60 "$A" render --local --interactive --pause 3600 $V \
+	--out "$tmp/ia/%02d.exr" 2>"$tmp/ia.err" && ok || no "interactive: $(cat "$tmp/ia.err")"
+[ "$(paced_levels "$tmp/ia.err")" = "8 preview 8 full " ] && [ "$(ls "$tmp/ia")" = "08.exr
+pre08.exr" ] && ok || no "interactive, held: $(paced_levels "$tmp/ia.err") / $(ls "$tmp/ia")"
+exrheader "$tmp/ia/pre08.exr" | grep -q 'alignQuality (type string): "preview"' &&
+	exrheader "$tmp/ia/08.exr" | grep -q 'alignQuality (type string): "full"' && ok ||
+	no "alignQuality: $(exrheader "$tmp/ia/08.exr" | grep -i quality)"
+# The full frame is a plain render's pixels, bit for bit (uncompressed
+# scanlines: the file's last 42 * (8 + 42 * 16) bytes); the preview is not.
+echo "40 10" | "$A" render --local $V --out "$tmp/id/%02d.exr" 2>/dev/null
+px=$((42 * (8 + 42 * 16)))
+tail -c $px "$tmp/ia/08.exr" >"$tmp/id/a" && tail -c $px "$tmp/id/00.exr" >"$tmp/id/b" &&
+	cmp -s "$tmp/id/a" "$tmp/id/b" && ok || no "interactive: the full frame differs from a plain render"
+tail -c $px "$tmp/ia/pre08.exr" | cmp -s - "$tmp/id/b" && no "the preview is the full frame" || ok
+# Half the rays, nearest, unlit: fewer samples.
+set -- $(sed -n 's/^frame 8 [a-z]* .*(\([0-9]*\) samples.*/\1/p' "$tmp/ia.err")
+[ $# -eq 2 ] && [ $(($1 * 3)) -lt $(($2 * 2)) ] && ok || no "preview samples $1 against $2"
+# A pause: the full frame once it passed, then the next burst.
+paced_feed pause "$tmp/ib" | timeout 60 "$A" render --local --interactive --pause 0.2 $V \
+	--out "$tmp/ib/%02d.exr" 2>"$tmp/ib.err"
+[ "$(paced_levels "$tmp/ib.err")" = "8 preview 8 full 10 preview 10 full " ] && ok ||
+	no "interactive, a pause: $(paced_levels "$tmp/ib.err") $(grep -v '^frame' "$tmp/ib.err")"
+# Views all there at once and the end: the last one only, at full level.
+paced_burst 9 0 >"$tmp/ic.ang"
+"$A" render --local --interactive $V --angles "$tmp/ic.ang" --out "$tmp/ic/%02d.exr" 2>"$tmp/ic.err"
+[ "$(paced_levels "$tmp/ic.err")" = "8 full " ] && cmp -s "$tmp/ic/08.exr" "$tmp/ia/08.exr" && ok ||
+	no "interactive, all at once: $(paced_levels "$tmp/ic.err")"
+"$A" render --mpi --interactive --volume "$tmp/s.nrrd" --out - </dev/null 2>"$tmp/err"
+[ $? -eq 2 ] && grep -q "interactive is for --local and --ring" "$tmp/err" && ok || no "--mpi --interactive: $(cat "$tmp/err")"
+"$A" render --local --interactive --pause -1 --volume "$tmp/s.nrrd" --out - </dev/null 2>"$tmp/err"
+[ $? -eq 2 ] && grep -q "pause '-1'" "$tmp/err" && ok || no "--pause -1: $(cat "$tmp/err")"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -126,7 +126,7 @@ static int stream(const scene *s, align_mpi *m, int rank, root *r)
 			if (s->stats) {
 				align_frame_stats st;
 				align_mpi_stats(m, &st);
-				scene_print_stats(stderr, r->frame, &va, &st, MPI_Wtime() - t0);
+				scene_print_stats(stderr, r->frame, &va, NULL, &st, MPI_Wtime() - t0);
 			} else if (tty) {
 				fprintf(stderr, "\rframe %lu", r->frame);
 			}
