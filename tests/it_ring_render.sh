@@ -164,6 +164,33 @@ case "$got" in
 *) fail "--latest: frames $got" ;;
 esac
 
+# --- --interactive: previews and full frames, each as render --local's
+# (scripted streams, tests/pacedlib.sh)
+. "$(dirname "$0")/pacedlib.sh"
+for sc in held pause; do
+	pz=3600
+	[ $sc = pause ] && pz=0.2
+	for w in ring local; do
+		mkdir -p "$d/i$sc/$w"
+		if [ $w = ring ]; then
+			paced_feed $sc "$d/i$sc/$w" | ctl render --ring "$d/ring.conf" $OPTS --interactive \
+				--pause $pz --stats --out "$d/i$sc/$w/%02d.exr" 2> "$d/i$sc/$w.err"
+		else
+			paced_feed $sc "$d/i$sc/$w" | ctl render --local --nodes 4 --volume "$T/ml.nrrd" $OPTS \
+				--interactive --pause $pz --stats --out "$d/i$sc/$w/%02d.exr" 2> "$d/i$sc/$w.err"
+		fi
+	done
+	same=0 n=0
+	for f in "$d/i$sc/local"/*.exr; do
+		n=$((n + 1))
+		cmp -s "$f" "$d/i$sc/ring/$(basename "$f")" && same=$((same + 1))
+	done
+	lv=$(paced_levels "$d/i$sc/ring.err")
+	[ "$lv" = "$(paced_levels "$d/i$sc/local.err")" ] && [ $n -ge 2 ] && [ $same -eq $n ] &&
+		ok "--interactive ($sc): frames $lv- previews and full frames as --local" ||
+		fail "--interactive ($sc): $lv against $(paced_levels "$d/i$sc/local.err"), $same of $n frames as --local"
+done
+
 # --- settings that need more pads than the volume has: a clear error
 ctl submit --ring "$d/ring.conf" --volume "$T/ml.nrrd" > /dev/null 2>&1
 echo 10 | ctl render --ring "$d/ring.conf" $OPTS --out "$d/x%d.exr" 2> "$d/pad.err"
