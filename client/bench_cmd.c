@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
+#include "views.h"
 
 #define PI 3.14159265358979323846
 
@@ -305,6 +306,7 @@ static int effects(int argc, char **argv)
 		"pitch 0 (rows on voxels)", "nearest (no pads)", "MIP",
 		"+ crop to the centre half of each axis", "+ clip plane through the centre",
 		"+ view plane at depth 0", "+ crop, 2 clip planes and the view plane",
+		"--interactive full level (+ 1 light)", "--interactive preview of it (stride 2)",
 	};
 	printf("What each effect costs: %zu^3 Marschner-Lobb, %zux%zu, yaw 30 pitch 20, 1 node, "
 	       "best of %zu\n\n%-42s %10s %12s %12s\n", n, w, h, runs, "scene", "ms/frame",
@@ -328,6 +330,13 @@ static int effects(int argc, char **argv)
 			cut_box(&o, n), cut_plane(&o, n), o.clip_view = 1;
 			o.clip[1][1] = 1, o.clip[1][3] = 0.6 * (double)n, o.nclips = 2;
 			break;
+		case 12: o.nlights = 1; break;
+		case 13: { /* nearest, unlit, every other ray column (views.h) */
+			align_render_opts lit = base;
+			lit.nlights = 1;
+			level_opts(LEVEL_PREVIEW, &lit, &o);
+			break;
+		}
 		}
 		align_frame_stats st;
 		double ms = best_render(v, tf, &o, (align_view_angles){30, pitch, 0}, runs, f, &st);
