@@ -172,11 +172,54 @@ static void print_nodes(FILE *f, const align_msg *m, int crc)
 	}
 }
 
-int ring_submit(ringclient *c, const volsrc *v, int partition, unsigned pad,
+typedef struct sender {
+	ringclient *c;
+	size_t nx, nz, planes; /* planes whose every row went */
+	size_t sent;           /* pieces sent */
+	int tty;
+} sender;
+
+/* Deflate is tried on one piece in PROBE, and on the others only while
+ * the last try paid: incompressible volumes cost a sixteenth of the
+ * attempts, and the client keeps up with its link. */
+#define PROBE 16
+
+/* One piece of a slice as a SLICE message. */
+static int send_piece(void *ctx, size_t x, size_t z0, size_t rows, const void *data,
+                      size_t bytes)
+{
+	sender *sd = ctx;
+	ringclient *c = sd->c;
+	align_msg s = {.type = ALIGN_MSG_SLICE}, r;
+	s.u.slice.x = (uint32_t)x;
+	s.u.slice.z = (uint32_t)z0;
+	s.u.slice.data = data;
+	s.u.slice.len = bytes;
+	int probe = sd->sent++ % PROBE == 0;
+	if (probe)
+		c->zmin = ALIGN_WIRE_ZMIN;
+	if (rc_send(c, &s)) {
+		cli_error("submit: slice %zu rows %zu..: %s", x, z0, c->err);
+		return -1;
+	}
+	/* The ring answers mid-stream only to refuse: stop at once. */
+	if (rc_pending(c)) {
+		if (rc_recv(c, &r, -1) == 0 && r.type == ALIGN_MSG_ERROR)
+			cli_error("submit: %s", r.u.error.text);
+		else
+			cli_error("submit: %s", c->err[0] ? c->err : "unexpected message");
+		return -1;
+	}
+	if (probe && c->last_len >= bytes)
+		c->zmin = 0; /* it did not pay */
+	if (x + 1 == sd->nx && sd->tty)
+		progress(sd->planes += rows, sd->nz);
+	return 0;
+}
+
+int ring_submit(ringclient *c, volsrc *v, int partition, unsigned pad,
                 const double spacing[3], FILE *out)
 {
-	size_t slice = v->ny * v->nz * v->vb;
-	unsigned char *buf = malloc(slice);
 	align_msg m = {.type = ALIGN_MSG_SUBMIT_BEGIN}, r;
 	m.u.submit.nx = (uint32_t)v->nx;
 	m.u.submit.ny = (uint32_t)v->ny;
@@ -187,58 +230,34 @@ int ring_submit(ringclient *c, const volsrc *v, int partition, unsigned pad,
 	m.u.submit.pad = pad;
 	memcpy(m.u.submit.spacing, spacing && spacing[0] > 0 ? spacing : v->spacing,
 	       sizeof m.u.submit.spacing);
-	int tty = isatty(STDERR_FILENO), rc = CLI_FAIL;
-	if (!buf) {
-		cli_error("out of memory");
-		goto out;
-	}
 	if (rc_send(c, &m) || rc_expect_report(c, m.id, ALIGN_OP_SUBMIT, &r, -1)) {
 		cli_error("submit: %s", c->err);
-		goto out;
+		return CLI_FAIL;
 	}
-	for (size_t x = 0; x < v->nx; x++) {
-		volsrc_slice(v, x, buf);
-		align_msg s = {.type = ALIGN_MSG_SLICE};
-		s.u.slice.x = (uint32_t)x;
-		s.u.slice.data = buf;
-		s.u.slice.len = slice;
-		if (rc_send(c, &s)) {
-			cli_error("submit: slice %zu: %s", x, c->err);
-			goto out;
-		}
-		/* The ring answers mid-stream only to refuse: stop at once. */
-		if (rc_pending(c)) {
-			if (rc_recv(c, &r, -1) == 0 && r.type == ALIGN_MSG_ERROR)
-				cli_error("submit: %s", r.u.error.text);
-			else
-				cli_error("submit: %s", c->err[0] ? c->err : "unexpected message");
-			goto out;
-		}
-		if (tty && (x % 8 == 7 || x + 1 == v->nx))
-			progress(x + 1, v->nx);
-	}
+	sender sd = {c, v->nx, v->nz, 0, 0, isatty(STDERR_FILENO)};
+	int rc = volsrc_pieces(v, VOLSRC_WINDOW, VOLSRC_PIECE, send_piece, &sd);
+	c->zmin = ALIGN_WIRE_ZMIN;
+	if (rc)
+		return CLI_FAIL;
 	align_msg e = {.type = ALIGN_MSG_SUBMIT_END};
 	e.u.end.slices = (uint32_t)v->nx;
 	int got = rc_send(c, &e) ? -1 : rc_expect_report(c, e.id, ALIGN_OP_SUBMIT, &r, -1);
 	if (got == -2) { /* the ring said why: the old volume stays */
 		cli_error("submit: %s", c->err);
-		goto out;
+		return CLI_FAIL;
 	}
 	if (got) { /* the ring may have switched before the entry went: only it knew */
 		cli_error("submit: %s: the entry node went before it answered, so whether the ring "
 		          "switched to the new volume is unknown ('alignctl status' shows each "
 		          "node's volume id)", c->err);
-		goto out;
+		return CLI_FAIL;
 	}
 	if (out) {
 		fprintf(out, "submitted %zux%zux%zu %s to %u nodes (%u pad slices)\n", v->nx, v->ny,
 		        v->nz, volsrc_type_name(v->vtype), c->nodes, pad);
 		print_nodes(out, &r, 1);
 	}
-	rc = CLI_OK;
-out:
-	free(buf);
-	return rc;
+	return CLI_OK;
 }
 
 int cmd_submit(int argc, char **argv)
@@ -408,6 +427,21 @@ static uint32_t slab_crc(const align_layout *l, const align_slab *s, unsigned q)
 	return (uint32_t)crc;
 }
 
+typedef struct loader {
+	align_dvol *d;
+	unsigned nodes;
+	int rc;
+} loader;
+
+static int load_piece(void *ctx, size_t x, size_t z0, size_t rows, const void *data,
+                      size_t bytes)
+{
+	loader *ld = ctx;
+	for (unsigned q = 0; ld->rc == 0 && q < ld->nodes; q++)
+		ld->rc = align_slab_load_rows(align_dvol_slab(ld->d, q), x, z0, rows, data, bytes);
+	return ld->rc;
+}
+
 static int align_local(const ropts *o, FILE *f, const char *name)
 {
 	if (!o->nodes)
@@ -419,22 +453,18 @@ static int align_local(const ropts *o, FILE *f, const char *name)
 	                          (unsigned)o->pad};
 	align_layout *l = NULL;
 	align_dvol *d = NULL;
-	unsigned char *vol = NULL;
 	uint64_t (*per)[2] = calloc(o->nodes, sizeof *per);
-	size_t slice = v.ny * v.nz * v.vb;
 	int rc = align_layout_create(&l, &desc);
 	if (rc == 0)
 		rc = align_dvol_create(&d, l);
-	/* Load slice by slice, as alignd does, instead of a whole volume. */
+	/* Load piece by piece, as alignd does, instead of a whole volume. */
 	for (unsigned q = 0; rc == 0 && q < o->nodes; q++)
 		rc = align_slab_reset(align_dvol_slab(d, q));
-	if (rc == 0 && !((vol = malloc(slice)) && per))
+	if (rc == 0 && !per)
 		rc = ALIGN_ENOMEM;
-	for (size_t x = 0; rc == 0 && x < v.nx; x++) {
-		volsrc_slice(&v, x, vol);
-		for (unsigned q = 0; rc == 0 && q < o->nodes; q++)
-			rc = align_slab_load_slice(align_dvol_slab(d, q), x, vol, slice);
-	}
+	loader ld = {d, (unsigned)o->nodes, 0};
+	if (rc == 0 && volsrc_pieces(&v, VOLSRC_WINDOW, VOLSRC_PIECE, load_piece, &ld))
+		rc = ld.rc ? ld.rc : ALIGN_EIO;
 	unsigned line = 0;
 	double yaw;
 	int got = 0;
@@ -464,7 +494,6 @@ static int align_local(const ropts *o, FILE *f, const char *name)
 	}
 	if (rc)
 		cli_align_error(rc, "align --local");
-	free(vol);
 	free(per);
 	align_dvol_destroy(d);
 	align_layout_destroy(l);

@@ -136,9 +136,10 @@ int rc_send(ringclient *c, align_msg *m)
 	unsigned char *buf;
 	size_t len;
 	m->id = ++c->next_id;
-	int rc = align_msg_encode(m, ALIGN_WIRE_ZMIN, &buf, &len);
+	int rc = align_msg_encode(m, c->zmin, &buf, &len);
 	if (rc)
 		return fail(c, align_strerror(rc));
+	c->last_len = len;
 	for (size_t off = 0; off < len;) {
 		ssize_t n = send(c->fd, buf + off, len - off, MSG_NOSIGNAL);
 		if (n > 0) {
@@ -247,6 +248,7 @@ int rc_connect(ringclient *c, const char *addr, const align_auth_key *key, unsig
 {
 	memset(c, 0, sizeof *c);
 	c->fd = -1;
+	c->zmin = ALIGN_WIRE_ZMIN;
 	c->timeout_ms = timeout_ms;
 	c->node = node;
 	snprintf(c->addr, sizeof c->addr, "%s", addr);

@@ -27,6 +27,8 @@ typedef struct ringclient {
 	unsigned node, nodes;   /* the entry's index and the ring's size */
 	uint32_t ring;          /* the ring's id, from the entry's HELLO */
 	int timeout_ms;
+	size_t zmin;            /* payloads deflated from this size on; 0: none */
+	size_t last_len;        /* bytes on the wire of the last message sent */
 	char addr[272];
 	char err[640];          /* what went wrong, naming the node */
 	unsigned char buf[65536];

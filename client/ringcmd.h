@@ -12,7 +12,7 @@
  * the volume's own.  Progress on a terminal; with out, what each node holds
  * is printed there.  CLI_OK, or CLI_FAIL after printing why.
  */
-int ring_submit(ringclient *c, const volsrc *v, int partition, unsigned pad,
+int ring_submit(ringclient *c, volsrc *v, int partition, unsigned pad,
                 const double spacing[3], FILE *out);
 
 /* What a stream of frames from a ring cost, summed (cmd_ring_render.c). */

@@ -1,9 +1,10 @@
 /* Volume sources (volsrc.h). */
+#include <errno.h>
 #include <fcntl.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include "cli.h"
@@ -111,6 +112,7 @@ align_volume *volsrc_read(const char *spec, unsigned flags)
 void volsrc_borrow(volsrc *v, const align_volume *vol)
 {
 	memset(v, 0, sizeof *v);
+	v->fd = -1;
 	v->vol = vol;
 	v->nx = vol->nx;
 	v->ny = vol->ny;
@@ -122,35 +124,36 @@ void volsrc_borrow(volsrc *v, const align_volume *vol)
 	v->spacing[2] = vol->sz;
 }
 
-int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phantom,
-                size_t size, unsigned flags)
+/* A NRRD file plane by plane when it streams: 1; 0 when it does not (why
+ * in *why); -1 after printing an error. */
+static int open_stream(volsrc *v, const char *path, unsigned flags, char *why, size_t len)
 {
-	memset(v, 0, sizeof *v);
-	v->spacing[0] = v->spacing[1] = v->spacing[2] = 1;
-	if (phantom && strcmp(phantom, "ramp") == 0) {
-		v->ramp = 1;
-		v->nx = v->ny = v->nz = size ? size : 64;
-		v->vtype = VT_U32;
-		v->vb = 4;
+	const align_nrrd_opts opts = {flags, volfmt_bunzip, NULL, 0};
+	align_volume info;
+	align_error err = {0, ""};
+	int rc = align_nrrd_stream_open(&v->nrrd, path, &opts, &info, &err);
+	if (rc == ALIGN_EUNSUPPORTED) {
+		snprintf(why, len, "%s", err.msg);
 		return 0;
 	}
-	if (phantom || (volume && !raw)) {
-		align_volume *vol;
-		if (phantom) {
-			char spec[128];
-			snprintf(spec, sizeof spec, "phantom:%s:%zu", phantom, size ? size : 64);
-			vol = volsrc_read(spec, flags);
-		} else {
-			vol = volsrc_read(volume, flags);
-		}
-		if (!vol)
-			return -1;
-		volsrc_borrow(v, vol);
-		v->own = vol;
-		return 0;
-	}
-	if (!volume)
-		return cli_error("give --volume FILE (NRRD, or raw with --raw) or --phantom KIND"), -1;
+	if (rc)
+		return cli_error("%s: %s", path, err.msg[0] ? err.msg : align_strerror(rc)), -1;
+	if (err.msg[0])
+		cli_note("%s: %s", path, err.msg);
+	v->name = path;
+	v->nx = info.nx;
+	v->ny = info.ny;
+	v->nz = info.nz;
+	v->vtype = info.type;
+	v->vb = align_type_size(info.type);
+	v->spacing[0] = info.sx;
+	v->spacing[1] = info.sy;
+	v->spacing[2] = info.sz;
+	return 1;
+}
+
+static int open_raw(volsrc *v, const char *volume, const char *raw)
+{
 	char t[16], why[160];
 	size_t dims[3];
 	int big;
@@ -187,36 +190,149 @@ int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phan
 		return cli_error("%s: %lld bytes, but %zux%zux%zu %s needs %llu", volume,
 		                 (long long)st.st_size, a, b, c, t, (unsigned long long)want), -1;
 	}
-	void *m = mmap(NULL, (size_t)want, PROT_READ, MAP_PRIVATE, fd, 0);
-	close(fd);
-	if (m == MAP_FAILED)
-		return cli_error("%s: cannot map", volume), -1;
-	v->map = m;
-	v->map_len = (size_t)want;
+	v->fd = fd;
+	v->name = volume;
+	return 0;
+}
+
+int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phantom,
+                size_t size, unsigned flags)
+{
+	memset(v, 0, sizeof *v);
+	v->fd = -1;
+	v->spacing[0] = v->spacing[1] = v->spacing[2] = 1;
+	if (phantom && strcmp(phantom, "ramp") == 0) {
+		v->ramp = 1;
+		v->nx = v->ny = v->nz = size ? size : 64;
+		v->vtype = VT_U32;
+		v->vb = 4;
+		return 0;
+	}
+	if (!volume && !phantom)
+		return cli_error("give --volume FILE (NRRD, or raw with --raw) or --phantom KIND"), -1;
+	if (volume && raw)
+		return open_raw(v, volume, raw);
+	char why[sizeof ((align_error *)0)->msg] = "";
+	if (volume && strncmp(volume, "phantom:", 8) != 0 && !volfmt_is_nifti(volume)) {
+		int k = open_stream(v, volume, flags, why, sizeof why);
+		if (k)
+			return k > 0 ? 0 : -1;
+	}
+	align_volume *vol;
+	if (phantom) {
+		char spec[128];
+		snprintf(spec, sizeof spec, "phantom:%s:%zu", phantom, size ? size : 64);
+		vol = volsrc_read(spec, flags);
+	} else {
+		vol = volsrc_read(volume, flags);
+	}
+	if (!vol)
+		return -1;
+	if (why[0])
+		cli_note("%s: read whole (--max-volume): %s", volume, why);
+	volsrc_borrow(v, vol);
+	v->own = vol;
 	return 0;
 }
 
 void volsrc_close(volsrc *v)
 {
-	if (v->map)
-		munmap((void *)v->map, v->map_len);
-	v->map = NULL;
+	if (v->fd >= 0)
+		close(v->fd);
+	v->fd = -1;
+	align_nrrd_stream_close(v->nrrd);
+	v->nrrd = NULL;
 	align_volume_destroy(v->own);
 	v->own = NULL;
 	v->vol = NULL;
 }
 
-void volsrc_slice(const volsrc *v, size_t x, unsigned char *out)
+/* Planes z0 .. z0+k-1 of a source not in memory into w. */
+static int read_window(volsrc *v, size_t z0, size_t k, unsigned char *w)
 {
-	const unsigned char *src = v->map ? v->map : v->vol ? v->vol->data : NULL;
-	for (size_t z = 0; z < v->nz; z++)
-		for (size_t y = 0; y < v->ny; y++, out += v->vb) {
-			size_t idx = x + v->nx * (y + v->ny * z);
-			if (src) {
-				memcpy(out, src + idx * v->vb, v->vb);
-			} else {
-				uint32_t val = (uint32_t)idx + 1; /* every voxel distinct */
-				memcpy(out, &val, 4);
-			}
+	size_t plane = v->nx * v->ny * v->vb, bytes = k * plane;
+	if (v->ramp) {
+		for (size_t i = 0, idx = z0 * v->nx * v->ny; i < k * v->nx * v->ny; i++, idx++) {
+			uint32_t val = (uint32_t)idx + 1; /* every voxel distinct */
+			memcpy(w + 4 * i, &val, 4);
 		}
+		return 0;
+	}
+	if (v->nrrd) {
+		align_error err = {0, ""};
+		int rc = align_nrrd_stream_read(v->nrrd, w, k, &err);
+		if (rc)
+			return cli_error("%s: %s", v->name, err.msg[0] ? err.msg : align_strerror(rc)), -1;
+		if (err.msg[0])
+			cli_note("%s: %s", v->name, err.msg);
+		return 0;
+	}
+	for (size_t done = 0; done < bytes;) {
+		ssize_t r = pread(v->fd, w + done, bytes - done, (off_t)(z0 * plane + done));
+		if (r < 0 && errno == EINTR)
+			continue;
+		if (r <= 0)
+			return cli_error("%s: %s", v->name, r < 0 ? strerror(errno) : "shorter than it was"),
+			       -1;
+		done += (size_t)r;
+	}
+	return 0;
+}
+
+/* Rows r of the window (nx voxels each) -> x-slices xb .. xb+nb-1 of it,
+ * R rows each: out[j][r] = w[r][xb + j].  The window is read a cache line
+ * of x at a time, not once per x. */
+#define TRANSPOSE(T)                                                           \
+	do {                                                                       \
+		const T *src = (const T *)(const void *)w + xb;                        \
+		T *dst = (T *)(void *)out;                                             \
+		for (size_t r = 0; r < R; r++, src += nx)                              \
+			for (size_t j = 0; j < nb; j++)                                    \
+				dst[j * R + r] = src[j];                                       \
+	} while (0)
+static void transpose(const unsigned char *w, size_t nx, size_t R, size_t xb, size_t nb,
+                      size_t vb, unsigned char *out)
+{
+	switch (vb) {
+	case 1: TRANSPOSE(uint8_t); break;
+	case 2: TRANSPOSE(uint16_t); break;
+	case 4: TRANSPOSE(uint32_t); break;
+	default: TRANSPOSE(uint64_t); break;
+	}
+}
+
+int volsrc_pieces(volsrc *v, size_t window, size_t piece, volsrc_piece_fn *fn, void *ctx)
+{
+	size_t row = v->ny * v->vb, plane = v->nx * row;
+	size_t k = window / plane;
+	if (k > piece / row)
+		k = piece / row;
+	k = k < 1 ? 1 : k > v->nz ? v->nz : k;
+	/* x-slices a block, as many as 4 MiB of pieces hold (up to 64). */
+	size_t xb_max = ((size_t)4 << 20) / (k * row);
+	xb_max = xb_max < 1 ? 1 : xb_max > 64 ? 64 : xb_max;
+	unsigned char *win = v->vol ? NULL : malloc(k * plane);
+	unsigned char *out = malloc(xb_max * k * row);
+	int rc = 0;
+	if ((!v->vol && !win) || !out) {
+		cli_error("out of memory for a window of %zu bytes", k * plane);
+		rc = -1;
+	}
+	for (size_t z0 = 0; rc == 0 && z0 < v->nz; z0 += k) {
+		size_t kk = k < v->nz - z0 ? k : v->nz - z0;
+		const unsigned char *w = v->vol ? (const unsigned char *)v->vol->data + z0 * plane : win;
+		if (!v->vol && read_window(v, z0, kk, win)) {
+			rc = -1;
+			break;
+		}
+		for (size_t xb = 0; rc == 0 && xb < v->nx; xb += xb_max) {
+			size_t nb = xb_max < v->nx - xb ? xb_max : v->nx - xb;
+			transpose(w, v->nx, kk * v->ny, xb, nb, v->vb, out);
+			for (size_t j = 0; rc == 0 && j < nb; j++)
+				rc = fn(ctx, xb + j, z0, kk, out + j * kk * row, kk * row);
+		}
+	}
+	free(win);
+	free(out);
+	return rc;
 }

@@ -1,8 +1,8 @@
 /*
- * Volumes for alignctl's ring commands, one x-slice at a time: NRRD files
- * (bzip2 too) and the library's phantoms (align/volume.h), NIfTI files
- * (volfmt.h), raw files (mapped, never read whole), and the "ramp" used to
- * check alignment bit for bit.
+ * Volumes for alignctl's ring commands, in pieces of x-slices: NRRD files
+ * (streamed when they can be; bzip2 too) and the library's phantoms
+ * (align/volume.h), NIfTI files (volfmt.h), raw files (streamed, never
+ * read whole), and the "ramp" used to check alignment bit for bit.
  */
 #ifndef ALIGNCTL_VOLSRC_H
 #define ALIGNCTL_VOLSRC_H
@@ -20,9 +20,11 @@ typedef struct volsrc {
 	size_t nx, ny, nz, vb;
 	int vtype;
 	int ramp;                 /* u32 voxel index + 1: every voxel distinct */
-	const unsigned char *map; /* a mapped raw file */
-	size_t map_len;
-	const align_volume *vol;  /* a volume in memory (NRRD, phantom) */
+	int fd;                   /* a raw file, read a window at a time; -1: none */
+	align_nrrd_stream *nrrd;  /* a NRRD file streamed plane by plane */
+	const char *name;         /* the file, for messages */
+	const align_volume *vol;  /* a volume in memory (NIfTI, phantom, a NRRD
+	                             file that does not stream) */
 	align_volume *own;        /* vol, when it is ours to free */
 	double spacing[3];        /* the volume's own (1 for raw and phantoms) */
 } volsrc;
@@ -39,7 +41,10 @@ int volsrc_option(int c, const char *v, const char **volume, const char **raw,
 /* Open what the options name: --phantom KIND (any of align_phantom_kinds(),
  * or ramp) of --size N (default 64); --volume FILE with --raw
  * NX,NY,NZ,TYPE; --volume FILE.nrrd, FILE.nii[.gz] or phantom:KIND:N
- * (read with flags, as volsrc_read()).  0 or -1 (message printed). */
+ * (read with flags, as volsrc_read()).  Raw files and the NRRD files
+ * align_nrrd_stream_open() takes are streamed: volsrc_pieces() reads
+ * them once, a window at a time, and they need not fit --max-volume.  0
+ * or -1 (message printed). */
 int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phantom,
                 size_t size, unsigned flags);
 /* The most bytes a volume read into memory may take (--max-volume,
@@ -52,8 +57,19 @@ int volsrc_check_size(const char *what, size_t nx, size_t ny, size_t nz, size_t 
 /* A source over a volume the caller keeps alive. */
 void volsrc_borrow(volsrc *v, const align_volume *vol);
 void volsrc_close(volsrc *v);
-/* Slice x: ny*nz voxels, y fastest then z, into out (ny*nz*vb bytes). */
-void volsrc_slice(const volsrc *v, size_t x, unsigned char *out);
+/* The volume in pieces of slices: windows of z-planes of at most window
+ * bytes (one plane at least), and of each window every x's rows in turn,
+ * x ascending, each piece at most piece bytes (one row at least): fn(ctx,
+ * x, z0, rows, data, bytes) gets rows z0 .. z0+rows-1 of slice x, ny
+ * voxels each, y fastest.  A streamed source is read once: call it once.
+ * 0; fn's nonzero return, which stops it; or -1 after printing why a read
+ * failed. */
+typedef int volsrc_piece_fn(void *ctx, size_t x, size_t z0, size_t rows, const void *data,
+                            size_t bytes);
+int volsrc_pieces(volsrc *v, size_t window, size_t piece, volsrc_piece_fn *fn, void *ctx);
+/* What volsrc_pieces() holds at most for a window of window bytes. */
+#define VOLSRC_WINDOW ((size_t)16 << 20)
+#define VOLSRC_PIECE ((size_t)1 << 20)
 const char *volsrc_type_name(int vtype);
 /* A NRRD file, a NIfTI file (.nii, .nii.gz) or "phantom:KIND:N" into
  * memory, files read with flags (ALIGN_IGNORE_ORIENTATION); NULL after

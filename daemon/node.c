@@ -539,7 +539,7 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 	case ALIGN_MSG_SLICE:
 		if (!n->sub.active)
 			return; /* in flight when its submit failed */
-		rc = node__submit_slice(n, 0, m->u.slice.x, m->u.slice.data, m->u.slice.len);
+		rc = node__submit_slice(n, m);
 		if (rc == 0 && !n->left_held && n->io.ring_backlog(n->io.ctx, +1) > NODE_HIGH_WATER) {
 			n->left_held = 1;
 			n->io.hold(n->io.ctx, 0, 1);

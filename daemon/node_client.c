@@ -380,11 +380,11 @@ int node_client_msg(node *n, node_client c, const align_msg *m)
 		}
 		n->org.deadline = node__now_ms(n) + 1000ull * n->pr.timeout;
 		if (m->type == ALIGN_MSG_SLICE) {
-			rc = node__submit_slice(n, 1, m->u.slice.x, m->u.slice.data, m->u.slice.len);
+			rc = node__submit_slice(n, m);
 			if (rc) {
 				char t[ALIGN_WIRE_TEXT_MAX + 1];
 				snprintf(t, sizeof t, "slice %u: %s", m->u.slice.x,
-				         rc == ALIGN_EFORMAT ? "wrong size or x out of range" : align_strerror(rc));
+				         rc == ALIGN_EFORMAT ? "x or rows out of range or out of order, or not whole rows" : align_strerror(rc));
 				node__client_error(n, c, m->id, rc, "%s", t);
 				n->org.client = 0;
 				start_abort(n, rc, t);

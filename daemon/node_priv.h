@@ -50,14 +50,15 @@ typedef struct client {
 	rsession *rs;       /* after RENDER settings */
 } client;
 
-/* A volume being received: slab, and which held slices arrived. */
+/* A volume being received: slab, and how much of each held slice arrived
+ * (slices come in pieces of rows, each slice's in order of z). */
 typedef struct submit {
 	int active;
 	uint32_t origin, seq;
 	align_layout *l;
 	align_slab *s;
-	unsigned char *got; /* nx flags */
-	size_t nx, got_count;
+	uint32_t *rows;     /* nx counts: rows 0 .. rows[x]-1 of slice x are in */
+	size_t nx;
 	int code;           /* first failure, 0 so far */
 	align_volume info;  /* type and spacing; no data */
 	uint64_t volume;    /* its id, chosen by the origin */
@@ -250,7 +251,9 @@ int node__same_volume(node *n, uint64_t id);
  * (prepare, as the REPORT goes round), the COMMIT pass switches each node
  * to it.  Any failure before the commit leaves the old volume. */
 int node__submit_begin(node *n, const align_msg *m, uint32_t seq);
-int node__submit_slice(node *n, int from_client, uint32_t x, const void *data, size_t len);
+/* A SLICE (rows z.. of slice x) from the client or the left neighbour:
+ * passed on while a node further along holds x, loaded if held here. */
+int node__submit_slice(node *n, const align_msg *m);
 /* Every slice this node needs is in, and saved beside the volume held: 0,
  * or a code with the reason (naming the node) in why. */
 int node__submit_prepare(node *n, char *why, size_t len);

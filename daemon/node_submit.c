@@ -1,8 +1,10 @@
 /*
  * Receiving a volume (node.h).  The origin streams the client's slices
- * right; every node loads the slices it holds -- owned slots and pads -- and
- * passes a slice on only while some node further along still holds it, so
- * no node ever holds more than its slab and a slice in flight.
+ * right, each in pieces of rows as the client reads the volume a few
+ * z-planes at a time; every node loads the pieces it holds -- owned slots
+ * and pads -- and passes a piece on, as it comes, only while some node
+ * further along still holds its slice, so no node ever holds more than its
+ * slab and the pieces in flight.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,9 +31,9 @@ static int geometry(const node *n, const align_msg *m, align_layout **l, char *w
 		snprintf(why, len, "volume of %llu bytes exceeds max-volume (%zu)",
 		         (unsigned long long)total, n->pr.max_volume);
 		rc = ALIGN_ELIMIT;
-	} else if (slice + 4 > n->pr.max_message) {
-		snprintf(why, len, "a slice of %llu bytes exceeds max-message (%zu)",
-		         (unsigned long long)slice, n->pr.max_message);
+	} else if (slice / d.nz + 8 > n->pr.max_message) {
+		snprintf(why, len, "a row of %llu bytes exceeds max-message (%zu)",
+		         (unsigned long long)(slice / d.nz), n->pr.max_message);
 		rc = ALIGN_ELIMIT;
 	}
 	if (rc) {
@@ -54,7 +56,7 @@ static void drop(node *n, int keep_files)
 	int had = n->sub.l != NULL;
 	align_slab_destroy(n->sub.s);
 	align_layout_destroy(n->sub.l);
-	free(n->sub.got);
+	free(n->sub.rows);
 	memset(&n->sub, 0, sizeof n->sub);
 	if (!keep_files) {
 		node__store_discard(n);
@@ -93,7 +95,7 @@ int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
 	s->nx = m->u.submit.nx;
 	/* A new slab is zero and at yaw 0 already: its pages are only taken
 	 * as slices fill them, so a SUBMIT_BEGIN alone costs no memory. */
-	if ((rc = align_slab_create(&s->s, s->l, n->q)) != 0 || !(s->got = calloc(s->nx, 1))) {
+	if ((rc = align_slab_create(&s->s, s->l, n->q)) != 0 || !(s->rows = calloc(s->nx, sizeof *s->rows))) {
 		node__submit_abort(n);
 		return rc ? rc : ALIGN_ENOMEM;
 	}
@@ -141,32 +143,30 @@ static unsigned farthest(const node *n, size_t x)
 	return far;
 }
 
-int node__submit_slice(node *n, int from_client, uint32_t x, const void *data, size_t len)
+int node__submit_slice(node *n, const align_msg *m)
 {
 	submit *s = &n->sub;
 	if (!s->active)
 		return ALIGN_ESTATE;
 	const align_layout_desc *d = align_layout_desc_of(s->l);
-	if (x >= d->nx || len != d->ny * d->nz * d->voxel_bytes)
+	uint32_t x = m->u.slice.x, z = m->u.slice.z;
+	size_t row = d->ny * d->voxel_bytes, len = m->u.slice.len, k = len / row;
+	/* Rows of a slice in order, each once: what arrived is a count. */
+	if (x >= d->nx || len == 0 || len % row || z != s->rows[x] || k > d->nz - z)
 		return ALIGN_EFORMAT;
 	if (farthest(n, x) > (n->q + n->p - s->origin) % n->p) {
-		align_msg m = {.type = ALIGN_MSG_SLICE, .id = s->seq};
-		m.u.slice.x = x;
-		m.u.slice.data = data;
-		m.u.slice.len = len;
-		if (node__send_ring(n, +1, &m))
+		align_msg f = *m;
+		f.id = s->seq;
+		if (node__send_ring(n, +1, &f))
 			return ALIGN_ECONN;
 	}
 	int mine = holds(s->l, x, n->q);
 	if (mine) {
-		int rc = align_slab_load_slice(s->s, x, data, len);
+		int rc = align_slab_load_rows(s->s, x, z, k, m->u.slice.data, len);
 		if (rc)
 			return rc;
 	}
-	if ((mine || from_client) && !s->got[x]) {
-		s->got[x] = 1;
-		s->got_count++;
-	}
+	s->rows[x] += (uint32_t)k;
 	return 0;
 }
 
@@ -179,7 +179,7 @@ int node__submit_prepare(node *n, char *why, size_t len)
 	}
 	size_t missing = 0;
 	for (size_t x = 0; x < s->nx; x++)
-		missing += !s->got[x] && (s->origin == n->q || holds(s->l, x, n->q));
+		missing += s->rows[x] != s->info.nz && (s->origin == n->q || holds(s->l, x, n->q));
 	if (missing) {
 		snprintf(why, len, "node %u: %zu of the slices it needs did not arrive", n->q,
 		         missing);
@@ -216,7 +216,7 @@ int node__submit_commit(node *n, char *why, size_t len)
 	n->vol_id = s->volume;
 	n->vol_gen++;
 	n->fault[0] = '\0';
-	free(s->got);
+	free(s->rows);
 	memset(s, 0, sizeof *s);
 	node__log(n, NODE_LOG_INFO, "volume %016llx loaded and saved: %zu slots owned, %zu held",
 	         (unsigned long long)n->vol_id, align_layout_owned(n->l, n->q),

@@ -299,6 +299,10 @@ ALIGN_EXTERN int align_slab_load(align_slab *s, const void *vol, size_t bytes);
 ALIGN_EXTERN int align_slab_reset(align_slab *s);
 ALIGN_EXTERN int align_slab_load_slice(align_slab *s, size_t x,
                                        const void *slice, size_t bytes);
+/* Part of slice x: its rows z0 .. z0+nz-1 (nz*ny voxels, y fastest), so a
+ * slice may come in pieces as a volume is read plane by plane. */
+ALIGN_EXTERN int align_slab_load_rows(align_slab *s, size_t x, size_t z0, size_t nz,
+                                      const void *rows, size_t bytes);
 
 /* Current sector and pattern (n entries, owned by the slab). */
 ALIGN_EXTERN int align_slab_sector(const align_slab *s);

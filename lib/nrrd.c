@@ -6,18 +6,11 @@
 #include <string.h>
 #include <strings.h>
 #include <unistd.h>
-#include "internal.h"
+#include "nrrd_int.h"
+
+typedef align__nrrd_hdr hdr;
 
 #define HEADER_MAX ((size_t)1 << 20)
-#define AXES_MAX 16 /* NRRD_DIM_MAX of teem */
-
-enum {
-	F_DIMENSION, F_TYPE, F_SIZES, F_ENCODING, F_ENDIAN, F_SPACINGS,
-	F_SPACEDIRS, F_SPACEORIGIN, F_DATAFILE, F_LINESKIP, F_BYTESKIP, F_COUNT,
-	F_IGNORED = F_COUNT
-};
-
-enum { ENC_RAW, ENC_GZIP, ENC_BZIP2, ENC_ASCII, ENC_REFUSED };
 
 static const struct {
 	const char *name;
@@ -55,22 +48,6 @@ static const char *const field_label[F_COUNT] = {
 	"space directions", "space origin", "data file", "line skip", "byte skip",
 };
 
-/* What a header says, once parsed. */
-typedef struct hdr {
-	const char *val[F_COUNT]; /* value text of each field, or NULL */
-	int line[F_COUNT];
-	int dim, enc, big;
-	int ftype, type;          /* the file's sample type, the volume's */
-	size_t size[AXES_MAX], count, bytes; /* voxels; bytes of the file's samples */
-	double sp[3], origin[3];
-	double dir[9];            /* space directions of the spatial axes */
-	int oriented;             /* dir to be honoured as orient says */
-	align__orient orient;
-	uint64_t line_skip, byte_skip;
-	int tail; /* byte skip -1 */
-	unsigned flags;           /* ALIGN_IGNORE_ORIENTATION */
-	char note[sizeof ((align_error *)0)->msg];
-} hdr;
 
 /* Offsets where the header text ends and the data begin: after the first
  * empty line, or at the end of the buffer when there is none. */
@@ -458,8 +435,8 @@ static int parse_origin(hdr *h, align_error *err)
 	return 0;
 }
 
-static int parse_header(char *text, size_t len, unsigned flags, hdr *h,
-                        align_error *err)
+int align__nrrd_parse(char *text, size_t len, unsigned flags, hdr *h,
+                      align_error *err)
 {
 	static const char *const required[] = {"dimension", "type", "sizes", "encoding"};
 	static const int req_id[] = {F_DIMENSION, F_TYPE, F_SIZES, F_ENCODING};
@@ -683,12 +660,14 @@ static int bunzip(const hdr *h, align__src *s, const align_nrrd_opts *o, void *d
 	return 0;
 }
 
-/* Check, before allocating, that s can hold what h says: a bad header
- * must not cost gigabytes.  (bzip2 has no useful bound on its ratio.) */
-static int check_room(const hdr *h, align__src *s, align_error *err)
+/* A bad header must not cost gigabytes.  (bzip2 has no useful bound on
+ * its ratio.) */
+int align__nrrd_seek_data(const hdr *h, align__src *s, align_error *err)
 {
 	int rc;
 
+	if ((rc = align__src_skip_lines(s, h->line_skip, err)) != 0)
+		return rc;
 	if (h->enc == ENC_GZIP)
 		return align__inflate_fits(s, h->bytes, h->byte_skip, err);
 	if (h->enc == ENC_BZIP2)
@@ -705,6 +684,24 @@ static int check_room(const hdr *h, align__src *s, align_error *err)
 		return align__fail(err, ALIGN_ETRUNCATED, "%s: expected %zu bytes, got %llu",
 		                   s->what, h->bytes, (unsigned long long)s->left);
 	return 0;
+}
+
+int align__nrrd_raw_end(const hdr *h, const align__src *s, align_error *err)
+{
+	if (h->tail || !s->known || !s->left)
+		return 0;
+	/* As for raw files: more data than the sizes say is a wrong header. */
+	const size_t *d = h->size + (h->dim - 3);
+	return align__fail(err, ALIGN_EFORMAT, "%s: %llu bytes past the %zu that sizes "
+	                   "%zux%zux%zu need", s->what, (unsigned long long)s->left,
+	                   h->bytes, d[0], d[1], d[2]);
+}
+
+void align__nrrd_type_note(hdr *h, size_t changed)
+{
+	char what[64];
+	snprintf(what, sizeof what, "line %d: type '%.24s'", h->line[F_TYPE], h->val[F_TYPE]);
+	align__convert_note(h->note, sizeof h->note, what, h->type, changed, h->count);
 }
 
 /* The file's samples (h->bytes) from s into dst; ascii straight into v. */
@@ -725,13 +722,8 @@ static int decode(const hdr *h, align__src *s, const align_nrrd_opts *o, void *d
 		if ((rc = align__src_read(s, dst, h->bytes, &got, err)) == 0 && got < h->bytes)
 			rc = align__fail(err, ALIGN_ETRUNCATED, "%s: expected %zu bytes, got %zu",
 			                 s->what, h->bytes, got);
-		else if (rc == 0 && !h->tail && s->known && s->left) {
-			/* As for raw files: more data than the sizes say is a wrong header. */
-			const size_t *d = h->size + (h->dim - 3);
-			rc = align__fail(err, ALIGN_EFORMAT, "%s: %llu bytes past the %zu that sizes "
-			                 "%zux%zux%zu need", s->what, (unsigned long long)s->left,
-			                 h->bytes, d[0], d[1], d[2]);
-		}
+		else if (rc == 0)
+			rc = align__nrrd_raw_end(h, s, err);
 		return rc;
 	}
 }
@@ -752,8 +744,7 @@ static int read_data(hdr *h, align__src *s, const align_nrrd_opts *o,
 		return align__fail(err, ALIGN_ELIMIT, "sizes %zux%zux%zu of %s need %zu bytes, more "
 		                   "than the %zu allowed", d[0], d[1], d[2], align_type_name(h->type),
 		                   held > h->bytes ? held : h->bytes, max);
-	if ((rc = align__src_skip_lines(s, h->line_skip, err)) != 0 ||
-	    (rc = check_room(h, s, err)) != 0 ||
+	if ((rc = align__nrrd_seek_data(h, s, err)) != 0 ||
 	    (rc = align__volume_new(&v, d[0], d[1], d[2], h->type, err)) != 0)
 		return rc;
 	if (!text && h->ftype != h->type && !(buf = malloc(h->bytes)))
@@ -776,19 +767,14 @@ static int read_data(hdr *h, align__src *s, const align_nrrd_opts *o,
 		align_volume_destroy(v);
 		return rc;
 	}
-	if (h->ftype != h->type) {
-		char what[64];
-		snprintf(what, sizeof what, "line %d: type '%.24s'", h->line[F_TYPE],
-		         h->val[F_TYPE]);
-		align__convert_note(h->note, sizeof h->note, what, h->type, changed,
-		                    h->count);
-	}
+	if (h->ftype != h->type)
+		align__nrrd_type_note(h, changed);
 	*out = v;
 	return 0;
 }
 
 /* dir + "/" + name, or name itself when absolute; NULL without memory. */
-static char *join(const char *dir, size_t dlen, const char *name)
+char *align__nrrd_join(const char *dir, size_t dlen, const char *name)
 {
 	size_t n = strlen(name);
 	char *p;
@@ -811,7 +797,7 @@ static int read_nrrd(char *text, size_t len, align__src *attached,
 {
 	static const align_nrrd_opts none = {0, NULL, NULL, 0};
 	hdr h;
-	int rc = parse_header(text, len, (o = o ? o : &none)->flags, &h, err);
+	int rc = align__nrrd_parse(text, len, (o = o ? o : &none)->flags, &h, err);
 	const char *name = h.val[F_DATAFILE];
 	char *path, what[96];
 	FILE *f;
@@ -827,7 +813,7 @@ static int read_nrrd(char *text, size_t len, align__src *attached,
 		rc = align__fail(err, ALIGN_EUNSUPPORTED,
 		                 "line %d: detached data file '%.40s' but no directory to find it in",
 		                 h.line[F_DATAFILE], name);
-	else if (!(path = join(dir, dlen, name)))
+	else if (!(path = align__nrrd_join(dir, dlen, name)))
 		rc = align__fail(err, ALIGN_ENOMEM, "out of memory");
 	else {
 		if ((f = align__fopen_regular(path, "data file", &rc, err)) != NULL) {
@@ -886,18 +872,14 @@ int align_nrrd_read_max(const char *path, size_t max_bytes, align_volume **out,
 	return align_nrrd_read_opts(path, &o, out, err);
 }
 
-int align_nrrd_read_opts(const char *path, const align_nrrd_opts *opts,
-                         align_volume **out, align_error *err)
+int align__nrrd_head(const char *path, char **textp, size_t *hlenp, FILE **fp,
+                     align_error *err)
 {
 	size_t len = 0, hlen = 0, doff = 0, cap = 0;
-	const char *slash;
 	char *text = NULL, b[128];
 	FILE *f;
 	int rc = 0;
 
-	if (!path || !out)
-		return align__fail(err, ALIGN_EINVAL, "nrrd: NULL %s",
-		                   path ? "output" : "path");
 	if (!(f = align__fopen_regular(path, "NRRD file", &rc, err)))
 		return rc;
 	/* Read until the blank line that ends the header, then go back to it. */
@@ -927,18 +909,45 @@ int align_nrrd_read_opts(const char *path, const align_nrrd_opts *opts,
 			break;
 	}
 	text[hlen] = '\0';
-	if (fseeko(f, (off_t)doff, SEEK_SET) != 0) {
+	if (fseeko(f, (off_t)doff, SEEK_SET) != 0)
 		rc = align__fail(err, ALIGN_EIO, "cannot seek in '%.160s': %s", path,
 		                 align__syserr(errno, b, sizeof b));
-		goto out;
+out:
+	if (rc) {
+		free(text);
+		fclose(f);
+		return rc;
 	}
+	*textp = text;
+	*hlenp = hlen;
+	*fp = f;
+	return 0;
+}
+
+const char *align__nrrd_dir(const char *path, size_t *dlen)
+{
+	const char *slash = strrchr(path, '/');
+	*dlen = slash ? (slash == path ? 1 : (size_t)(slash - path)) : 1;
+	return slash ? path : ".";
+}
+
+int align_nrrd_read_opts(const char *path, const align_nrrd_opts *opts,
+                         align_volume **out, align_error *err)
+{
+	size_t hlen, dlen;
+	char *text;
+	FILE *f;
+	int rc;
+
+	if (!path || !out)
+		return align__fail(err, ALIGN_EINVAL, "nrrd: NULL %s",
+		                   path ? "output" : "path");
+	if ((rc = align__nrrd_head(path, &text, &hlen, &f, err)) != 0)
+		return rc;
 	align__src s;
 	align__src_file(&s, f, "data");
-	slash = strrchr(path, '/');
-	rc = read_nrrd(text, hlen, &s, slash ? path : ".",
-	               slash ? (slash == path ? 1 : (size_t)(slash - path)) : 1,
-	               opts, out, err);
-out:
+	const char *dir = align__nrrd_dir(path, &dlen);
+	rc = read_nrrd(text, hlen, &s, dir, dlen, opts, out, err);
 	free(text);
 	fclose(f);
 	return rc;

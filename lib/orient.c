@@ -83,26 +83,33 @@ static void copy_row(unsigned char *dst, ptrdiff_t at, ptrdiff_t step,
 	}
 }
 
-int align__orient_apply(align_volume *v, const align__orient *o, const double dir[9],
-                        const double origin[3], align_error *err)
+int align__orient_geometry(const align__orient *o, const double dir[9],
+                           const double origin[3], const size_t n[3], size_t N[3],
+                           double S[3], double O[3])
 {
-	const size_t n[3] = {v->nx, v->ny, v->nz};
-	size_t N[3], es = align_type_size(v->type);
-	double S[3], O[3] = {0, 0, 0};
 	int moved = 0;
-
 	for (int a = 0; a < 3; a++) {
 		N[o->perm[a]] = n[a];
 		S[o->perm[a]] = o->sp[a];
 		moved |= o->perm[a] != a || o->flip[a];
-		if (origin)
-			O[a] = origin[a];
+		O[a] = origin ? origin[a] : 0;
 	}
 	/* The new voxel (0, 0, 0) is the far end of each flipped axis. */
 	for (int a = 0; a < 3; a++)
 		if (o->flip[a])
 			for (int w = 0; w < 3; w++)
 				O[w] += (double)(n[a] - 1) * dir[3 * a + w];
+	return moved;
+}
+
+int align__orient_apply(align_volume *v, const align__orient *o, const double dir[9],
+                        const double origin[3], align_error *err)
+{
+	const size_t n[3] = {v->nx, v->ny, v->nz};
+	size_t N[3], es = align_type_size(v->type);
+	double S[3], O[3];
+	int moved = align__orient_geometry(o, dir, origin, n, N, S, O);
+
 	if (moved) {
 		const size_t st[3] = {1, N[0], N[0] * N[1]};
 		ptrdiff_t d[3], base = 0;

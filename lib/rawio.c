@@ -257,80 +257,110 @@ int align__inflate_fits(const align__src *s, size_t need, uint64_t skip,
 	return 0;
 }
 
+int align__gz_open(align__gz *g, align__src *s, uint64_t skip, size_t need,
+                   align_error *err)
+{
+	memset(g, 0, sizeof *g);
+	g->need = need;
+	g->skip = skip;
+	if (s->f && !(g->in = malloc(CHUNK)))
+		return align__fail(err, ALIGN_ENOMEM, "%s: out of memory", s->what);
+	if (inflateInit2(&g->zs, 15 + 32) != Z_OK) { /* 15 + 32: gzip or zlib */
+		free(g->in);
+		g->in = NULL;
+		return align__fail(err, ALIGN_ENOMEM, "%s: zlib init failed", s->what);
+	}
+	g->open = 1;
+	return 0;
+}
+
+void align__gz_close(align__gz *g)
+{
+	if (g->open)
+		inflateEnd(&g->zs);
+	free(g->in);
+	memset(g, 0, sizeof *g);
+}
+
+/* Up to room bytes into out, across members: one inflate call.  At the
+ * end of the data a member still open is ETRUNCATED; after the need was
+ * met, ended says the last member finished. */
+static int gz_step(align__gz *g, align__src *s, unsigned char *out, uInt room,
+                   align_error *err)
+{
+	z_stream *zs = &g->zs;
+	int rc;
+	if (zs->avail_in == 0) {
+		if ((rc = refill(s, zs, g->in, err)) != 0)
+			return rc;
+		if (zs->avail_in == 0) {
+			uint64_t got = g->made > g->skip ? g->made - g->skip : 0;
+			if (g->made < g->skip + g->need)
+				return align__fail(err, ALIGN_ETRUNCATED,
+				                   "%s: gzip stream ends after %llu of %zu bytes",
+				                   s->what, (unsigned long long)got, g->need);
+			return align__fail(err, ALIGN_ETRUNCATED,
+			                   "%s: gzip stream is truncated (no end marker)", s->what);
+		}
+	}
+	if (g->ended) { /* a member ended short of the need: the next one */
+		if (inflateReset(zs) != Z_OK)
+			return zfail(s, zs, Z_STREAM_ERROR, err);
+		g->ended = 0;
+	}
+	zs->next_out = out;
+	zs->avail_out = room;
+	int zrc = inflate(zs, Z_NO_FLUSH);
+	g->made += room - zs->avail_out;
+	if (g->made > g->skip + g->need)
+		return align__fail(err, ALIGN_EFORMAT,
+		                   "%s: gzip stream holds more data than sizes say "
+		                   "(%zu bytes)", s->what, g->need);
+	if (zrc == Z_STREAM_END)
+		g->ended = 1;
+	else if (zrc != Z_OK && !(zrc == Z_BUF_ERROR && zs->avail_in == 0))
+		return zfail(s, zs, zrc, err);
+	return 0;
+}
+
+int align__gz_read(align__gz *g, align__src *s, void *dst, size_t n, align_error *err)
+{
+	unsigned char scratch[4096];
+	int rc = 0;
+	/* The skip first, dropped; then n bytes into dst. */
+	while (!rc && g->made < g->skip) {
+		uint64_t k = g->skip - g->made;
+		rc = gz_step(g, s, scratch, (uInt)(k < sizeof scratch ? k : sizeof scratch), err);
+	}
+	uint64_t end = g->made + n;
+	while (!rc && g->made < end) {
+		size_t k = (size_t)(end - g->made);
+		unsigned char *at = (unsigned char *)dst + (n - k);
+		rc = gz_step(g, s, at, k > UINT_MAX ? UINT_MAX : (uInt)k, err);
+	}
+	return rc;
+}
+
+int align__gz_finish(align__gz *g, align__src *s, align_error *err)
+{
+	unsigned char one;
+	int rc = 0;
+	/* Ask for one byte more until the member ends: any is too many. */
+	while (!rc && !g->ended)
+		rc = gz_step(g, s, &one, 1, err);
+	return rc;
+}
+
 int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
                    align_error *err)
 {
-	unsigned char scratch[4096], *inbuf = NULL;
-	uint64_t total = skip + need, made = 0;
-	z_stream zs;
-	int zrc = Z_OK, rc = 0, ended = 0;
-
-	if ((rc = align__inflate_fits(s, need, skip, err)) != 0)
+	align__gz g;
+	int rc = align__inflate_fits(s, need, skip, err);
+	if (rc || (rc = align__gz_open(&g, s, skip, need, err)) != 0)
 		return rc;
-	if (s->f && !(inbuf = malloc(CHUNK)))
-		return align__fail(err, ALIGN_ENOMEM, "%s: out of memory", s->what);
-	memset(&zs, 0, sizeof zs);
-	if (inflateInit2(&zs, 15 + 32) != Z_OK) { /* 15 + 32: gzip or zlib */
-		free(inbuf);
-		return align__fail(err, ALIGN_ENOMEM, "%s: zlib init failed", s->what);
-	}
-	/* Fill skip + need bytes, then ask for one more: any is too many. */
-	while (!rc) {
-		uInt room;
-		if (made < skip) {
-			zs.next_out = scratch;
-			room = (uInt)(skip - made < sizeof scratch ? skip - made
-			                                           : sizeof scratch);
-		} else if (made < total) {
-			size_t k = (size_t)(total - made);
-			zs.next_out = (unsigned char *)dst + (size_t)(made - skip);
-			room = k > UINT_MAX ? UINT_MAX : (uInt)k;
-		} else if (ended) {
-			break;
-		} else {
-			zs.next_out = scratch;
-			room = 1;
-		}
-		if (zs.avail_in == 0) {
-			if ((rc = refill(s, &zs, inbuf, err)) != 0)
-				break;
-			if (zs.avail_in == 0) {
-				uint64_t got = made > skip ? made - skip : 0;
-				if (made < total)
-					rc = align__fail(err, ALIGN_ETRUNCATED,
-					                 "%s: gzip stream ends after %llu of %zu bytes",
-					                 s->what, (unsigned long long)got, need);
-				else
-					rc = align__fail(err, ALIGN_ETRUNCATED,
-					                 "%s: gzip stream is truncated (no end marker)",
-					                 s->what);
-				break;
-			}
-		}
-		if (ended) { /* a member ended short of the need: the next one */
-			if (inflateReset(&zs) != Z_OK) {
-				rc = zfail(s, &zs, Z_STREAM_ERROR, err);
-				break;
-			}
-			ended = 0;
-		}
-		zs.avail_out = room;
-		zrc = inflate(&zs, Z_NO_FLUSH);
-		made += room - zs.avail_out;
-		if (made > total) {
-			rc = align__fail(err, ALIGN_EFORMAT,
-			                 "%s: gzip stream holds more data than sizes say "
-			                 "(%zu bytes)", s->what, need);
-		} else if (zrc == Z_STREAM_END) {
-			ended = 1;
-		} else if (zrc == Z_BUF_ERROR && zs.avail_in == 0) {
-			continue; /* wants input */
-		} else if (zrc != Z_OK) {
-			rc = zfail(s, &zs, zrc, err);
-		}
-	}
-	inflateEnd(&zs);
-	free(inbuf);
+	if ((rc = align__gz_read(&g, s, dst, need, err)) == 0)
+		rc = align__gz_finish(&g, s, err);
+	align__gz_close(&g);
 	return rc;
 }
 

@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <zlib.h>
 #include "core_int.h"
 
 /* ---- byte sources, gzip, raw data (rawio.c) ---- */
@@ -53,6 +54,21 @@ int align__src_all(align__src *s, const unsigned char **data, size_t *len,
  */
 int align__inflate(align__src *s, void *dst, size_t need, uint64_t skip,
                    align_error *err);
+/* The same a piece at a time: open (skip, need as above), read n bytes
+ * after another (the skip is dropped first), finish (the stream must end
+ * there), close. */
+typedef struct align__gz {
+	z_stream zs;
+	unsigned char *in;        /* input from a file source; NULL for memory */
+	uint64_t made, skip;      /* bytes inflated so far, skip included */
+	size_t need;
+	int ended, open;          /* a member ended; zs is initialised */
+} align__gz;
+int align__gz_open(align__gz *g, align__src *s, uint64_t skip, size_t need,
+                   align_error *err);
+int align__gz_read(align__gz *g, align__src *s, void *dst, size_t n, align_error *err);
+int align__gz_finish(align__gz *g, align__src *s, align_error *err);
+void align__gz_close(align__gz *g);
 /* Whether s can hold a stream of skip + need bytes at deflate's largest
  * ratio: 0, or ETRUNCATED / EOVERFLOW.  Call it before allocating need. */
 int align__inflate_fits(const align__src *s, size_t need, uint64_t skip,

@@ -183,10 +183,17 @@ static unsigned char *run_cell(const align_slab *s, size_t k, size_t g, size_t c
 
 int align_slab_load_slice(align_slab *s, size_t x, const void *slice, size_t bytes)
 {
-	if (!s || !slice)
+	const align_layout_desc *d = s ? align_layout_desc_of(s->l) : NULL;
+	return align_slab_load_rows(s, x, 0, d ? d->nz : 0, slice, bytes);
+}
+
+int align_slab_load_rows(align_slab *s, size_t x, size_t z0, size_t nz, const void *rows,
+                         size_t bytes)
+{
+	if (!s || !rows)
 		return ALIGN_EINVAL;
 	const align_layout_desc *d = align_layout_desc_of(s->l);
-	if (x >= d->nx || bytes != d->nz * s->cell)
+	if (x >= d->nx || z0 > d->nz || nz > d->nz - z0 || bytes != nz * s->cell)
 		return ALIGN_EINVAL;
 	if (s->sector != 0 || s->run)
 		return ALIGN_ESTATE;
@@ -199,8 +206,8 @@ int align_slab_load_slice(align_slab *s, size_t x, const void *slice, size_t byt
 		size_t g = col / s->len, c = col % s->len;
 		if ((s->gstart[g] + c) % s->n != x)
 			continue;
-		for (size_t k = 0; k < d->nz; k++)
-			memcpy(cell_at(s, k, col), (const unsigned char *)slice + k * s->cell, s->cell);
+		for (size_t k = 0; k < nz; k++)
+			memcpy(cell_at(s, z0 + k, col), (const unsigned char *)rows + k * s->cell, s->cell);
 	}
 	return 0;
 }

@@ -52,6 +52,11 @@ typedef struct align__orient {
  * align_volume_orient()'s errors and messages. */
 int align__orient_plan(const double dir[9], unsigned flags, align__orient *o,
                        align_error *err);
+/* The dimensions N, spacings S and origin O of an n[0]*n[1]*n[2] volume
+ * once reordered as planned; 1 if its voxels move. */
+int align__orient_geometry(const align__orient *o, const double dir[9],
+                           const double origin[3], const size_t n[3], size_t N[3],
+                           double S[3], double O[3]);
 /* Reorder v as planned; its origin (NULL: 0) moves to the new voxel 0.
  * v is unchanged on failure (ALIGN_ENOMEM). */
 int align__orient_apply(align_volume *v, const align__orient *o, const double dir[9],

@@ -85,6 +85,7 @@ static void test_roundtrip_every_type(void **state)
 	m[3].u.submit.spacing[2] = 1e-3;
 	m[4].type = ALIGN_MSG_SLICE;
 	m[4].u.slice.x = 63;
+	m[4].u.slice.z = 7;
 	m[4].u.slice.data = cells;
 	m[4].u.slice.len = sizeof cells;
 	m[5].type = ALIGN_MSG_SUBMIT_END;
@@ -134,6 +135,7 @@ static void test_roundtrip_every_type(void **state)
 				break;
 			case ALIGN_MSG_SLICE:
 				assert_int_equal(o.u.slice.x, 63);
+				assert_int_equal(o.u.slice.z, 7);
 				assert_int_equal(o.u.slice.len, sizeof cells);
 				assert_memory_equal(o.u.slice.data, cells, sizeof cells);
 				break;
@@ -207,7 +209,7 @@ static void test_compression_only_when_it_pays(void **state)
 		if (c[i].deflated)
 			assert_true(len < n / 10);
 		else
-			assert_int_equal(len, ALIGN_WIRE_HEADER + 4 + n);
+			assert_int_equal(len, ALIGN_WIRE_HEADER + 8 + n); /* x, z */
 		align_wire_frame f;
 		align_msg o;
 		align_wire_decoder *d;

@@ -267,6 +267,27 @@ ALIGN_EXTERN int align_nrrd_read_mem_opts(const void *buf, size_t len,
                                           align_volume **out,
                                           align_error *err);
 
+/*
+ * An NRRD file read a few z-planes at a time, never whole: what
+ * align_nrrd_read_opts() reads, plane by plane.  Open fills *info (data
+ * NULL: dimensions, type, spacing and origin of the volume it yields; a
+ * note in err as the reader gives one); read gives the next `planes`
+ * planes (nx*ny*planes voxels, x fastest, the volume's type, host order)
+ * into dst, and after the last one checks that the data end there (with
+ * the conversion's note in err).  Raw and gzip encodings stream, and
+ * space directions that flip or swap x and y; ALIGN_EUNSUPPORTED, naming
+ * why, for ascii, bzip2 and directions that reverse or move z: read such
+ * a file whole.  opts.max_bytes does not apply.  Errors otherwise as
+ * align_nrrd_read(); after one, only close.
+ */
+typedef struct align_nrrd_stream align_nrrd_stream;
+ALIGN_EXTERN int align_nrrd_stream_open(align_nrrd_stream **out, const char *path,
+                                        const align_nrrd_opts *opts, align_volume *info,
+                                        align_error *err);
+ALIGN_EXTERN int align_nrrd_stream_read(align_nrrd_stream *s, void *dst, size_t planes,
+                                        align_error *err);
+ALIGN_EXTERN void align_nrrd_stream_close(align_nrrd_stream *s);
+
 enum { ALIGN_NRRD_RAW = 0, ALIGN_NRRD_GZIP = 1 };
 
 /*

@@ -47,7 +47,7 @@ extern "C" {
 #endif
 
 #define ALIGN_WIRE_MAGIC 0x414c4e31u /* "ALN1" */
-#define ALIGN_WIRE_VERSION 5
+#define ALIGN_WIRE_VERSION 6
 #define ALIGN_WIRE_HEADER 20
 /* Hard limit on any payload: no configuration can raise it. */
 #define ALIGN_WIRE_MAX ((size_t)1 << 30)
@@ -66,7 +66,7 @@ enum {
 	ALIGN_MSG_BYE = 2,          /* C E: orderly goodbye, no payload */
 	ALIGN_MSG_ERROR = 3,        /* R E: code, failing node, text */
 	ALIGN_MSG_SUBMIT_BEGIN = 4, /* C R: geometry of the volume to come */
-	ALIGN_MSG_SLICE = 5,        /* C R: one x-slice, ny*nz voxels, y fastest */
+	ALIGN_MSG_SLICE = 5,        /* C R: rows z.. of an x-slice, ny voxels each */
 	ALIGN_MSG_SUBMIT_END = 6,   /* C R: all slices sent (or abandoned) */
 	ALIGN_MSG_ALIGN = 7,        /* C R: align the volume to a yaw */
 	ALIGN_MSG_ROUND = 8,        /* R: one round's cells toward a neighbour */
@@ -177,7 +177,8 @@ typedef struct align_msg {
 			double spacing[3];
 			uint64_t volume; /* the volume's id: 0 from a client */
 		} submit;
-		struct { uint32_t x; const void *data; size_t len; } slice;
+		/* rows z .. z + len/(ny*voxel bytes) - 1 of x-slice x, y fastest */
+		struct { uint32_t x; const void *data; size_t len; uint32_t z; } slice;
 		struct { uint32_t slices, flags, origin; } end;
 		/* volume: the id the ring must hold, 0 from a client */
 		struct { double yaw; uint32_t flags, origin; uint64_t volume; } align;

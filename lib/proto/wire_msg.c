@@ -161,6 +161,7 @@ static void fields(align__fields *l, align_msg *m, size_t *bulk_max)
 		break;
 	case ALIGN_MSG_SLICE:
 		FIELD(l, m->u.slice.x);
+		FIELD(l, m->u.slice.z);
 		*bulk_max = unbounded;
 		break;
 	case ALIGN_MSG_SUBMIT_END:
