@@ -25,6 +25,7 @@ typedef struct ropts {
 	const char *angles;
 	int checksums, local;
 	unsigned read_flags;    /* --ignore-orientation */
+	size_t window;          /* --window: bytes of the file held at once */
 	scene sc;               /* render options, for the pad they need */
 } ropts;
 
@@ -38,9 +39,10 @@ static void usage(FILE *f, const char *cmd)
 		           "                        [--sampling S] [--mode M] [--light X,Y,Z]...\n"
 		           "                        [--spacing SX,SY,SZ] [--ignore-orientation]\n"
 		           "                        [--node I] [--timeout S] [--key FILE]\n"
-		           "                        [--max-volume BYTES]\n"
+		           "                        [--max-volume BYTES] [--window BYTES]\n"
 		           "The pad slices are the ones the render options need (see render --help)\n"
-		           "unless --pad says otherwise.\n");
+		           "unless --pad says otherwise.  Raw files and most NRRD files are read a\n"
+		           "window of z-planes at a time (--window, default 16M), never whole.\n");
 	else if (strcmp(cmd, "status") == 0)
 		fprintf(f, "usage: alignctl status --ring FILE [--checksums] [--node I] [--timeout S]\n"
 		           "                      [--key FILE]\n"
@@ -63,6 +65,7 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 	memset(o, 0, sizeof *o);
 	o->node = -1;
 	o->timeout = 30;
+	o->window = VOLSRC_WINDOW;
 	scene_defaults(&o->sc);
 	static const struct option own[] = {
 		{"help", no_argument, NULL, 'h'}, {"checksums", no_argument, NULL, 'c'},
@@ -71,6 +74,7 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 		{"node", required_argument, NULL, 'n'}, {"timeout", required_argument, NULL, 't'},
 		{"nodes", required_argument, NULL, 'p'}, {"pad", required_argument, NULL, 'P'},
 		{"partition", required_argument, NULL, 'q'}, {"spacing", required_argument, NULL, 's'},
+		{"window", required_argument, NULL, 'w'},
 		{NULL, 0, NULL, 0},
 	};
 	enum { KEY = 256 }; /* the render options: scene key i is KEY + i */
@@ -118,6 +122,10 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 				o->pad_set = 1;
 				continue;
 			}
+			break;
+		case 'w':
+			if (align__parse_bytes(v, &o->window) == 0 && o->window > 0)
+				continue;
 			break;
 		case 'q':
 			if (!strcmp(v, "slab") || !strcmp(v, "cyclic")) {
@@ -217,7 +225,7 @@ static int send_piece(void *ctx, size_t x, size_t z0, size_t rows, const void *d
 	return 0;
 }
 
-int ring_submit(ringclient *c, volsrc *v, int partition, unsigned pad,
+int ring_submit(ringclient *c, volsrc *v, size_t window, int partition, unsigned pad,
                 const double spacing[3], FILE *out)
 {
 	align_msg m = {.type = ALIGN_MSG_SUBMIT_BEGIN}, r;
@@ -235,7 +243,7 @@ int ring_submit(ringclient *c, volsrc *v, int partition, unsigned pad,
 		return CLI_FAIL;
 	}
 	sender sd = {c, v->nx, v->nz, 0, 0, isatty(STDERR_FILENO)};
-	int rc = volsrc_pieces(v, VOLSRC_WINDOW, VOLSRC_PIECE, send_piece, &sd);
+	int rc = volsrc_pieces(v, window, VOLSRC_PIECE, send_piece, &sd);
 	c->zmin = ALIGN_WIRE_ZMIN;
 	if (rc)
 		return CLI_FAIL;
@@ -271,7 +279,7 @@ int cmd_submit(int argc, char **argv)
 		return CLI_FAIL;
 	ringclient c;
 	if ((rc = open_ring(&o, &c)) == 0) {
-		rc = ring_submit(&c, &v, o.partition, (unsigned)o.pad, o.spacing, stdout);
+		rc = ring_submit(&c, &v, o.window, o.partition, (unsigned)o.pad, o.spacing, stdout);
 		rc_close(&c);
 	}
 	volsrc_close(&v);
@@ -463,7 +471,7 @@ static int align_local(const ropts *o, FILE *f, const char *name)
 	if (rc == 0 && !per)
 		rc = ALIGN_ENOMEM;
 	loader ld = {d, (unsigned)o->nodes, 0};
-	if (rc == 0 && volsrc_pieces(&v, VOLSRC_WINDOW, VOLSRC_PIECE, load_piece, &ld))
+	if (rc == 0 && volsrc_pieces(&v, o->window, VOLSRC_PIECE, load_piece, &ld))
 		rc = ld.rc ? ld.rc : ALIGN_EIO;
 	unsigned line = 0;
 	double yaw;

@@ -285,7 +285,7 @@ int render_ring(scene *s, const ring_render *rr)
 	if (v) {
 		volsrc vs;
 		volsrc_borrow(&vs, v);
-		if (ring_submit(&c, &vs, s->partition, (unsigned)pad, NULL, NULL))
+		if (ring_submit(&c, &vs, VOLSRC_WINDOW, s->partition, (unsigned)pad, NULL, NULL))
 			goto out;
 	}
 	if (setup(&c, s, tf))

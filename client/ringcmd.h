@@ -8,11 +8,12 @@
 #include "volsrc.h"
 
 /*
- * Send volume v over c with partition and pad slices; spacing NULL or zero:
+ * Send volume v over c, a window of at most window bytes of z-planes at a
+ * time (volsrc_pieces), with partition and pad slices; spacing NULL or zero:
  * the volume's own.  Progress on a terminal; with out, what each node holds
  * is printed there.  CLI_OK, or CLI_FAIL after printing why.
  */
-int ring_submit(ringclient *c, volsrc *v, int partition, unsigned pad,
+int ring_submit(ringclient *c, volsrc *v, size_t window, int partition, unsigned pad,
                 const double spacing[3], FILE *out);
 
 /* What a stream of frames from a ring cost, summed (cmd_ring_render.c). */
