@@ -3,7 +3,10 @@
 # shear against memcpy, ring shifts on 2 alignd against raw TCP, render time
 # against VolPack (when libvolpack1-dev is installed), end-to-end frames per
 # second on rings of 1, 2 and 4, the ring's memory and the 1 -> 2 node
-# speed-up -- its table on stdout and as CSV in man/figures/speed.csv.
+# speed-up -- then `alignctl submit` on 4 network namespaces with 1 Gbit/s
+# links against raw TCP on the same path (tests/bench/helpers/
+# submit_netns.sh, root only) -- the table on stdout and as CSV in
+# man/figures/speed.csv.
 # Takes a few minutes; the numbers are only as quiet as the machine.
 # Environment: ALIGNCTL, ALIGND (default: this tree's), FIGURES_OUT (default
 # man/figures), SPEED_ARGS (extra options, e.g. --quick or --only shear,net).
@@ -25,6 +28,11 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 # shellcheck disable=SC2086
 "$ALIGNCTL" bench speed --csv "$tmp/speed.csv" ${SPEED_ARGS:-}
+# Submit at line rate: namespaces and tc need root; the helper skips
+# without them, saying why.
+echo
+echo "submit over 1 Gbit/s links (tests/bench/helpers/submit_netns.sh):"
+CSV="$tmp/speed.csv" ALIGNCTL="$ALIGNCTL" sh "$root/tests/bench/helpers/submit_netns.sh"
 mkdir -p "$out"
 cp "$tmp/speed.csv" "$out/speed.csv"
 echo "speed.sh: wrote $out/speed.csv"
