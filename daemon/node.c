@@ -469,6 +469,25 @@ static void defer_report(node *n, const align_msg *m)
 	n->deferred.m.u.report.records = r;
 }
 
+/* Every slice has been sent: pass that on first, then save here, so that
+ * the nodes save their slabs at once, not one after another as the
+ * REPORT comes round (it then finds them saved).  A failure here is the
+ * ring's, as in the REPORT. */
+static void prepare_pass(node *n, const align_msg *m)
+{
+	if (m->u.end.origin == n->q || !n->sub.active || m->id != n->sub.seq)
+		return; /* back round, or its submit is over here */
+	if (node__next(n, +1) != m->u.end.origin && node__send_ring(n, +1, m)) {
+		node__fail(n, ALIGN_ECONN, 1, "node %u: link to node %u is down", n->q,
+		           node__next(n, +1));
+		return;
+	}
+	char why[ALIGN_WIRE_TEXT_MAX + 1];
+	int rc = node__submit_prepare(n, why, sizeof why);
+	if (rc)
+		node__fail(n, rc, 1, "%s", why);
+}
+
 static void on_report(node *n, const align_msg *m)
 {
 	if (m->u.report.origin == n->q) {
@@ -546,6 +565,10 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 		}
 		break;
 	case ALIGN_MSG_SUBMIT_END:
+		if (m->u.end.flags & ALIGN_WIRE_PREPARE) {
+			prepare_pass(n, m);
+			return;
+		}
 		if (m->u.end.origin == n->q) {
 			if (m->u.end.flags & ALIGN_WIRE_COMMIT)
 				node__origin_commit_done(n);

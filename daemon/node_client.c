@@ -405,6 +405,16 @@ int node_client_msg(node *n, node_client c, const align_msg *m)
 			return 0;
 		}
 		char why[ALIGN_WIRE_TEXT_MAX + 1];
+		if (n->p > 1) { /* the others save while this node does */
+			align_msg pr = {.type = ALIGN_MSG_SUBMIT_END, .id = n->org.seq};
+			pr.u.end.flags = ALIGN_WIRE_PREPARE;
+			pr.u.end.origin = n->q;
+			if (node__send_ring(n, +1, &pr)) {
+				node__fail(n, ALIGN_ECONN, 1, "node %u: link to node %u is down", n->q,
+				           node__next(n, +1));
+				return 0;
+			}
+		}
 		if ((rc = node__submit_prepare(n, why, sizeof why)) != 0) {
 			start_abort(n, rc, why);
 			return 0;

@@ -177,6 +177,8 @@ int node__submit_prepare(node *n, char *why, size_t len)
 		snprintf(why, len, "node %u: no volume is being received", n->q);
 		return ALIGN_ESTATE;
 	}
+	if (s->prepared) /* saved when the PREPARE passed, before the REPORT */
+		return 0;
 	size_t missing = 0;
 	for (size_t x = 0; x < s->nx; x++)
 		missing += s->rows[x] != s->info.nz && (s->origin == n->q || holds(s->l, x, n->q));

@@ -111,7 +111,8 @@ wait_ring s
 if [ -n "$RING_TMPFS" ]; then
 	ctl submit --ring "$d/ring.conf" --volume "$T/b.nrrd" $SOPTS > /dev/null 2> "$d/full.err"
 	rc=$?
-	[ $rc -ne 0 ] && grep -q 'node 0: cannot save the new volume.*No space left on device' "$d/full.err" &&
+	# Every node saves at once: the client hears of whichever failed first.
+	[ $rc -ne 0 ] && grep -q 'node [0-9]: cannot save the new volume.*No space left on device' "$d/full.err" &&
 		holds "$A" a full && ok "data-dir full: refused ($(cut -c1-120 "$d/full.err")); A served" ||
 		fail "full data-dir: rc $rc: $(cat "$d/full.err" "$d/status")"
 	# Room on every node but node 2: it fails as the ring prepares, and

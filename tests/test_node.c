@@ -832,6 +832,36 @@ static void test_origin_lost_in_commit(void **state)
 
 /* The ring HELLO check: the node refuses the wrong neighbour, another ring
  * and a client's HELLO. */
+/* The nodes save a new volume at once when its last slice has gone, not
+ * one after another as the submit's REPORT comes round: each has saved
+ * before the REPORT reaches it. */
+static void test_prepare_at_once(void **state)
+{
+	(void)state;
+	align_volume *v = phantom(12);
+	tring *r = ring_new(4);
+	client_open(r, 0, 1);
+	submit_begin(r, 0, 1, v, ALIGN_PART_SLAB, 1);
+	send_slices(r, 0, 1, v, v->nx);
+	align_msg e = {.type = ALIGN_MSG_SUBMIT_END}, a;
+	e.u.end.slices = (uint32_t)v->nx;
+	say(r, 0, 1, &e);
+	for (unsigned q = 1; q < 4; q++) {
+		char path[160];
+		struct stat sb;
+		assert_true(run_until(r, ALIGN_MSG_REPORT, 0, q));
+		snprintf(path, sizeof path, "%s/alignd.slab.new", r->t[q].dir);
+		if (stat(path, &sb) != 0)
+			fail_msg("node %u has not saved the volume when the REPORT reaches it", q);
+	}
+	run(r);
+	assert_true(client_next(r, 1, &a));
+	assert_int_equal(a.type, ALIGN_MSG_REPORT);
+	assert_int_equal(a.u.report.count, 4);
+	ring_free(r);
+	align_volume_destroy(v);
+}
+
 static void test_hello(void **state)
 {
 	(void)state;
@@ -857,6 +887,7 @@ static void test_hello(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_prepare_at_once),
 		cmocka_unit_test(test_hello),
 		cmocka_unit_test(test_submit_align),
 		cmocka_unit_test(test_render_local),

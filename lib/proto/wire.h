@@ -89,9 +89,11 @@ enum { ALIGN_ROLE_CLIENT = 0, ALIGN_ROLE_NODE = 1 };
 /* ALIGN flags (ALIGN_TO_ALT from align.h may also be set). */
 #define ALIGN_WIRE_WANT_CRC 0x100u /* records carry a CRC of owned cells */
 /* SUBMIT_END flags: between nodes, drop the volume being received, or
- * switch to it (every node has it complete and saved); one at most. */
+ * switch to it (every node has it complete and saved), or save it now
+ * (every slice has been sent); one at most. */
 #define ALIGN_WIRE_ABORT 1u
 #define ALIGN_WIRE_COMMIT 2u
+#define ALIGN_WIRE_PREPARE 4u
 /* LOCK operations. */
 enum { ALIGN_LOCK_ACQUIRE = 1, ALIGN_LOCK_GRANT = 2, ALIGN_LOCK_RELEASE = 3 };
 /* REPORT operations: what the report answers. */

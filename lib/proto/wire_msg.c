@@ -343,7 +343,8 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		return 0;
 	case ALIGN_MSG_SUBMIT_END:
 		return m->u.end.flags != 0 && m->u.end.flags != ALIGN_WIRE_ABORT &&
-		       m->u.end.flags != ALIGN_WIRE_COMMIT ? bad(err, f, "unknown flags") : 0;
+		       m->u.end.flags != ALIGN_WIRE_COMMIT && m->u.end.flags != ALIGN_WIRE_PREPARE
+		       ? bad(err, f, "unknown flags") : 0;
 	case ALIGN_MSG_ALIGN:
 		if (!isfinite(m->u.align.yaw))
 			return align__fail(err, ALIGN_EANGLE, "ALIGN message: yaw is not finite");
