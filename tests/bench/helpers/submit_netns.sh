@@ -8,7 +8,8 @@
 # row like bench speed's and, with CSV=FILE, appends it there as CSV.
 # Needs root (namespaces), ip and tc, python3 (the raw TCP pair); skips,
 # saying why, without them.  Every namespace is removed on exit.
-# Environment: ALIGNCTL, ALIGND (default: this tree's), CSV, RUNS (3).
+# Environment: ALIGNCTL, ALIGND (default: this tree's), CSV, RUNS (3),
+# SUBMIT_DATA_DIR (every node's data-dir; "none" leaves the disk out).
 set -u
 root=$(cd "$(dirname "$0")/../../.." && pwd)
 ALIGNCTL=${ALIGNCTL:-$root/client/alignctl}
@@ -53,7 +54,7 @@ for i in 0 1 2 3; do
 	mkdir -p "$T/n$i"
 	{
 		echo "listen $(addr_of n$i):7070"
-		echo "data-dir $T/n$i"
+		echo "data-dir ${SUBMIT_DATA_DIR-$T/n$i}"
 		echo "key $T/key"
 		echo "timeout 30"
 		echo "max-volume 1G"
