@@ -105,10 +105,31 @@ static int lines_read(lines *l)
 	return 0;
 }
 
-/* A FRAME into f and out to o.  CLI_OK or CLI_FAIL. */
+/* The pixels o's output needs from the entry: halves for a --half EXR,
+ * the 8-bit pixels of a PNG or PPM (over the background), else floats. */
+static unsigned wanted_pixels(const frameout *o)
+{
+	switch (o->kind) {
+	case FRAMEOUT_EXR: return o->half ? ALIGN_WIRE_PX_HALF : ALIGN_WIRE_PX_FLOAT;
+	case FRAMEOUT_PNG: return ALIGN_WIRE_PX_SRGB8A;
+	default:           return ALIGN_WIRE_PX_SRGB8;
+	}
+}
+
+/* A FRAME out to o, through f unless its pixels are 8-bit.  CLI_OK or
+ * CLI_FAIL. */
 static int put_frame(frameout *o, const align_msg *m, const view *v, align_frame **f)
 {
 	size_t w = m->u.frame.w, h = m->u.frame.h;
+	unsigned px = m->u.frame.pixels;
+	align_error err = {0, ""};
+	/* What we asked for, or floats when the entry could not make it. */
+	if (px != ALIGN_WIRE_PX_FLOAT && px != wanted_pixels(o))
+		return cli_error("frame %lu: the entry sent pixels of format %u, not the %u asked for",
+		                 v->index, px, wanted_pixels(o));
+	if (px >= ALIGN_WIRE_PX_SRGB8A)
+		return frameout_write8(o, align_wire_frame_px(m), w, h, v->index, &err) ? CLI_FAIL
+		                                                                       : CLI_OK;
 	if (!*f || (*f)->w != w || (*f)->h != h) {
 		align_frame_destroy(*f);
 		*f = NULL;
@@ -116,9 +137,7 @@ static int put_frame(frameout *o, const align_msg *m, const view *v, align_frame
 		if (e)
 			return cli_align_error(e, "frame");
 	}
-	align_wire_floats_get(m->u.frame.bulk + (size_t)m->u.frame.count * ALIGN_WIRE_RREC,
-	                      (*f)->rgba, w * h * 4);
-	align_error err = {0, ""};
+	align_wire_px_get(m, *f);
 	if (frameout_write(o, *f, v->index, &err))
 		return CLI_FAIL; /* said by cli_report */
 	return CLI_OK;
@@ -131,24 +150,27 @@ static void account(const scene *s, const align_msg *m, const view *v, double t0
 		align_frame_stats st;
 		align_wire_frame_stats(m, &st);
 		scene_print_stats(stderr, v->index, &v->a, &st, now() - t0);
+		fprintf(stderr, "  client %zu bytes pixels %s\n", m->wire_len,
+		        (const char *[]){"float", "half", "srgb8a", "srgb8"}[m->u.frame.pixels]);
 	}
 	for (uint32_t j = 0; j < m->u.frame.count; j++) {
 		align_render_report r;
 		align_wire_rrecord_get(m->u.frame.bulk + (size_t)j * ALIGN_WIRE_RREC, &r);
 		if (s->stats)
-			fprintf(stderr, "  node %u right %llu left %llu tiles %llu\n", r.index,
+			fprintf(stderr, "  node %u right %llu left %llu tiles %llu %llu\n", r.index,
 			        (unsigned long long)r.sent[0], (unsigned long long)r.sent[1],
-			        (unsigned long long)r.tile[0]);
+			        (unsigned long long)r.tile[0], (unsigned long long)r.tile[1]);
 		if (tot && r.index < RING_MAX_NODES) {
 			tot->sent[r.index][0] += r.sent[0];
 			tot->sent[r.index][1] += r.sent[1];
-			tot->tile[r.index] += r.tile[0];
+			tot->tile[r.index][0] += r.tile[0];
+			tot->tile[r.index][1] += r.tile[1];
 		}
 	}
 }
 
 /* The settings, once: answered by a REPORT without records. */
-static int setup(ringclient *c, const scene *s, const align_tf *tf)
+static int setup(ringclient *c, const scene *s, const align_tf *tf, const frameout *o)
 {
 	size_t n = align_tf_points(tf);
 	unsigned char *pts = malloc(n * ALIGN_WIRE_TF_POINT);
@@ -163,6 +185,9 @@ static int setup(ringclient *c, const scene *s, const align_tf *tf)
 	m.u.render.opts = s->opts;
 	m.u.render.points = (uint32_t)n;
 	m.u.render.tf = pts;
+	m.u.render.pixels = wanted_pixels(o);
+	for (int k = 0; k < 3 && m.u.render.pixels == ALIGN_WIRE_PX_SRGB8; k++)
+		m.u.render.background[k] = o->background[k];
 	int rc = rc_send(c, &m) || rc_expect_report(c, m.id, ALIGN_OP_RENDER, &r, -1);
 	free(pts);
 	return rc ? cli_error("render settings: %s", c->err) : CLI_OK;
@@ -288,7 +313,7 @@ int render_ring(scene *s, const ring_render *rr)
 		if (ring_submit(&c, &vs, s->partition, (unsigned)pad, NULL, NULL))
 			goto out;
 	}
-	if (setup(&c, s, tf))
+	if (setup(&c, s, tf, &o))
 		goto out;
 	l->name = s->angles;
 	l->fd = strcmp(s->angles, "-") == 0 ? STDIN_FILENO : open(s->angles, O_RDONLY);

@@ -170,13 +170,13 @@ static void png_flush(png_structp png)
 }
 
 /* Nothing here changes after setjmp(), so nothing needs to be volatile. */
-static int put_png(png_structp png, png_infop info, png_io *io, const align_frame *f,
+static int put_png(png_structp png, png_infop info, png_io *io, size_t w, size_t h,
                    png_bytep *rows, const unsigned char bg[3])
 {
 	if (setjmp(io->jb))
 		return -1;
 	png_set_write_fn(png, io, png_put, png_flush);
-	png_set_IHDR(png, info, (png_uint_32)f->w, (png_uint_32)f->h, 8,
+	png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8,
 	             PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE,
 	             PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
 	/* sRGB, so that a colour-managed viewer takes the bytes as they are;
@@ -189,17 +189,28 @@ static int put_png(png_structp png, png_infop info, png_io *io, const align_fram
 	return 0;
 }
 
-static int fill_png(FILE *fp, const frameout *o, const align_frame *f, align_error *err)
+/* What a frame file is written from: a float frame, or (px not NULL) its
+ * 8-bit pixels already encoded as the format wants them (align_frame_srgb8
+ * with 4 channels for PNG, 3 over the background for PPM). */
+typedef struct pic {
+	const align_frame *f;
+	const unsigned char *px;
+	size_t w, h;
+} pic;
+
+static int fill_png(FILE *fp, const frameout *o, const pic *pc, align_error *err)
 {
 	/* The background as the PPM shows it: a transparent pixel over it. */
 	float clear[4] = {0, 0, 0, 0};
 	align_frame one = {1, 1, clear};
 	unsigned char bg[3];
-	unsigned char *px = malloc(f->w * f->h * 4);
-	png_bytep *rows = malloc(f->h * sizeof *rows);
+	const align_frame *f = pc->f;
+	unsigned char *own = pc->px ? NULL : malloc(pc->w * pc->h * 4);
+	unsigned char *px = pc->px ? (unsigned char *)pc->px : own;
+	png_bytep *rows = malloc(pc->h * sizeof *rows);
 	int rc = !px || !rows ? set_err(err, ALIGN_ENOMEM, "out of memory") : 0;
-	if (!rc)
-		rc = align_frame_srgb8(f, 4, o->background, px, err);
+	if (!rc && own)
+		rc = align_frame_srgb8(f, 4, o->background, own, err);
 	if (!rc)
 		rc = align_frame_srgb8(&one, 3, o->background, bg, err);
 	png_io io = {.fp = fp};
@@ -210,21 +221,31 @@ static int fill_png(FILE *fp, const frameout *o, const align_frame *f, align_err
 	            !(info = png_create_info_struct(png))))
 		rc = set_err(err, ALIGN_ENOMEM, "out of memory");
 	if (!rc) {
-		for (size_t j = 0; j < f->h; j++)
-			rows[j] = px + j * f->w * 4;
-		if (put_png(png, info, &io, f, rows, bg))
+		for (size_t j = 0; j < pc->h; j++)
+			rows[j] = px + j * pc->w * 4;
+		if (put_png(png, info, &io, pc->w, pc->h, rows, bg))
 			rc = io.err_no ? set_err(err, ALIGN_EIO, "%s", strerror(io.err_no))
 			               : set_err(err, ALIGN_EIO, "libpng: %s", io.msg);
 	}
 	png_destroy_write_struct(&png, &info);
 	free(rows);
-	free(px);
+	free(own);
 	return rc;
 }
 
-static int fill_ppm(FILE *fp, const frameout *o, const align_frame *f, align_error *err)
+/* A PPM frame as align_frame_write_ppm() writes it, from its bytes. */
+static int put_ppm8(FILE *fp, const pic *pc, align_error *err)
 {
-	return align_frame_write_ppm(f, fp, o->background, err);
+	size_t n = pc->w * pc->h * 3;
+	if (fprintf(fp, "P6\n%zu %zu\n255\n", pc->w, pc->h) < 0 || fwrite(pc->px, 1, n, fp) != n ||
+	    fflush(fp) != 0)
+		return set_err(err, ALIGN_EIO, "writing the PPM frame: %s", strerror(errno));
+	return 0;
+}
+
+static int fill_ppm(FILE *fp, const frameout *o, const pic *pc, align_error *err)
+{
+	return pc->px ? put_ppm8(fp, pc, err) : align_frame_write_ppm(pc->f, fp, o->background, err);
 }
 
 /*
@@ -233,8 +254,8 @@ static int fill_ppm(FILE *fp, const frameout *o, const align_frame *f, align_err
  * time, so the pid makes the name unique; one left by a crashed process of
  * the same pid is replaced.  O_EXCL never follows a link planted there.
  */
-static int write_file(const frameout *o, const align_frame *f, const char *path,
-                      int (*fill)(FILE *, const frameout *, const align_frame *, align_error *),
+static int write_file(const frameout *o, const pic *f, const char *path,
+                      int (*fill)(FILE *, const frameout *, const pic *, align_error *),
                       align_error *err)
 {
 	char tmp[sizeof o->out + 64];
@@ -268,12 +289,12 @@ static int write_file(const frameout *o, const align_frame *f, const char *path,
 }
 
 /* Frame f as number i, now, in the calling thread. */
-static int write_now(frameout *o, const align_frame *f, unsigned long i, align_error *err)
+static int write_now(frameout *o, const pic *f, unsigned long i, align_error *err)
 {
 	char path[sizeof o->out + 32];
 	int rc;
 	if (o->kind == FRAMEOUT_STREAM) {
-		rc = align_frame_write_ppm(f, stdout, o->background, err);
+		rc = fill_ppm(stdout, o, f, err);
 		if (!rc && fflush(stdout) != 0)
 			rc = set_err(err, ALIGN_EIO, "standard output: %s", strerror(errno));
 	} else if (frameout_path(o->out, i, path, sizeof path)) {
@@ -281,7 +302,8 @@ static int write_now(frameout *o, const align_frame *f, unsigned long i, align_e
 	} else if ((rc = make_dirs(o, path, err)) == 0) {
 		switch (o->kind) {
 		case FRAMEOUT_EXR:
-			rc = align_frame_write_exr_as(f, path, o->half, o->compression, err);
+			rc = f->f ? align_frame_write_exr_as(f->f, path, o->half, o->compression, err)
+			          : set_err(err, ALIGN_EINVAL, "an EXR file needs a float frame");
 			break;
 		case FRAMEOUT_PNG: rc = write_file(o, f, path, fill_png, err); break;
 		default:           rc = write_file(o, f, path, fill_ppm, err); break;
@@ -308,6 +330,9 @@ struct frameout_q {
 	pthread_mutex_t mu;
 	pthread_cond_t cv;
 	align_frame *slot[NSLOT];
+	unsigned char *px[NSLOT];     /* or 8-bit pixels */
+	size_t pxcap[NSLOT];
+	pic pic[NSLOT];               /* what slot t holds: slot[t] or px[t] */
 	unsigned long index[NSLOT];
 	size_t head, count; /* the next to write; how many wait */
 	int stop, rc, returned; /* returned: rc went to a frameout_write() */
@@ -335,7 +360,7 @@ static void *writer(void *arg)
 		pthread_mutex_unlock(&q->mu);
 		align_error e = {0, ""};
 		/* Once a frame failed the rest are dropped: the caller stops. */
-		int rc = q->rc ? 0 : write_now(o, q->slot[h], q->index[h], &e);
+		int rc = q->rc ? 0 : write_now(o, &q->pic[h], q->index[h], &e);
 		pthread_mutex_lock(&q->mu);
 		if (rc && !q->rc)
 			q->rc = rc, q->err = e;
@@ -366,11 +391,10 @@ int frameout_start(frameout *o, void (*report)(const char *msg), align_error *er
 	return 0;
 }
 
-int frameout_write(frameout *o, const align_frame *f, unsigned long i, align_error *err)
+/* Wait for a free slot: its index, or -1 with err set by an earlier
+ * frame's failure. */
+static int free_slot(frameout_q *q, align_error *err)
 {
-	frameout_q *q = o->q;
-	if (!q)
-		return write_now(o, f, i, err);
 	pthread_mutex_lock(&q->mu);
 	while (q->count == NSLOT && !q->rc)
 		pthread_cond_wait(&q->cv, &q->mu);
@@ -380,10 +404,29 @@ int frameout_write(frameout *o, const align_frame *f, unsigned long i, align_err
 		q->returned = 1;
 	}
 	pthread_mutex_unlock(&q->mu);
-	if (rc)
-		return rc;
 	/* The slot past the waiting ones is the caller's until published. */
-	size_t t = (q->head + q->count) % NSLOT;
+	return rc ? rc : (int)((q->head + q->count) % NSLOT);
+}
+
+static void publish(frameout_q *q, size_t t, unsigned long i)
+{
+	pthread_mutex_lock(&q->mu);
+	q->index[t] = i;
+	q->count++;
+	pthread_cond_broadcast(&q->cv);
+	pthread_mutex_unlock(&q->mu);
+}
+
+int frameout_write(frameout *o, const align_frame *f, unsigned long i, align_error *err)
+{
+	frameout_q *q = o->q;
+	pic p = {f, NULL, f->w, f->h};
+	if (!q)
+		return write_now(o, &p, i, err);
+	int rc = free_slot(q, err);
+	if (rc < 0)
+		return rc;
+	size_t t = (size_t)rc;
 	align_frame *s = q->slot[t];
 	if (!s || s->w != f->w || s->h != f->h) {
 		align_frame_destroy(s);
@@ -393,12 +436,40 @@ int frameout_write(frameout *o, const align_frame *f, unsigned long i, align_err
 		s = q->slot[t];
 	}
 	memcpy(s->rgba, f->rgba, f->w * f->h * 4 * sizeof *f->rgba);
-	pthread_mutex_lock(&q->mu);
-	q->index[t] = i;
-	q->count++;
-	pthread_cond_broadcast(&q->cv);
-	pthread_mutex_unlock(&q->mu);
+	q->pic[t] = (pic){s, NULL, f->w, f->h};
+	publish(q, t, i);
 	return 0;
+}
+
+int frameout_write8(frameout *o, const unsigned char *px, size_t w, size_t h, unsigned long i,
+                    align_error *err)
+{
+	frameout_q *q = o->q;
+	pic p = {NULL, px, w, h};
+	if (o->kind == FRAMEOUT_EXR)
+		return set_err(err, ALIGN_EINVAL, "frame %lu: an EXR file needs a float frame", i);
+	if (!q)
+		return write_now(o, &p, i, err);
+	int rc = free_slot(q, err);
+	if (rc < 0)
+		return rc;
+	size_t t = (size_t)rc, n = w * h * frameout_channels(o);
+	if (q->pxcap[t] < n) {
+		unsigned char *b = realloc(q->px[t], n);
+		if (!b)
+			return set_err(err, ALIGN_ENOMEM, "frame %lu: out of memory", i);
+		q->px[t] = b;
+		q->pxcap[t] = n;
+	}
+	memcpy(q->px[t], px, n);
+	q->pic[t] = (pic){NULL, q->px[t], w, h};
+	publish(q, t, i);
+	return 0;
+}
+
+int frameout_channels(const frameout *o)
+{
+	return o->kind == FRAMEOUT_PNG ? 4 : o->kind == FRAMEOUT_EXR ? 0 : 3;
 }
 
 int frameout_close(frameout *o, align_error *err)
@@ -414,8 +485,10 @@ int frameout_close(frameout *o, align_error *err)
 	int rc = q->returned ? 0 : q->rc;
 	if (rc)
 		*err = q->err;
-	for (int k = 0; k < NSLOT; k++)
+	for (int k = 0; k < NSLOT; k++) {
 		align_frame_destroy(q->slot[k]);
+		free(q->px[k]);
+	}
 	pthread_cond_destroy(&q->cv);
 	pthread_mutex_destroy(&q->mu);
 	free(q);

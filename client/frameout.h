@@ -77,6 +77,18 @@ int frameout_write(frameout *o, const align_frame *f, unsigned long i,
                    align_error *err);
 
 /*
+ * The same for a frame whose 8-bit pixels are already encoded as the
+ * output wants them (a ring entry did it, with the same code): w * h
+ * pixels of frameout_channels() bytes, align_frame_srgb8() with 4 channels
+ * for PNG, with 3 over the background for PPM files and the stream.
+ * ALIGN_EINVAL for EXR files, which need float frames.
+ */
+int frameout_write8(frameout *o, const unsigned char *px, size_t w, size_t h, unsigned long i,
+                    align_error *err);
+/* The bytes of an 8-bit pixel for o's output: 4 (PNG), 3 (PPM), 0 (EXR). */
+int frameout_channels(const frameout *o);
+
+/*
  * Wait until every frame handed over is written and stop the writer
  * thread, if any.  0, or the first failure as frameout_write() reports it
  * when frameout_write() has not returned it already.  o may be opened

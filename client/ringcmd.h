@@ -21,7 +21,7 @@ typedef struct ring_totals {
 	double seconds;
 	unsigned nodes;
 	uint64_t sent[RING_MAX_NODES][2]; /* alignment bytes each node sent right, left */
-	uint64_t tile[RING_MAX_NODES];    /* TILE bytes on the link right of each node */
+	uint64_t tile[RING_MAX_NODES][2]; /* TILE bytes on the links right and left of each node */
 } ring_totals;
 
 typedef struct ring_render {

@@ -503,8 +503,7 @@ static int from_left_only(unsigned type)
 {
 	return type == ALIGN_MSG_SUBMIT_BEGIN || type == ALIGN_MSG_SLICE ||
 	       type == ALIGN_MSG_SUBMIT_END || type == ALIGN_MSG_ALIGN ||
-	       type == ALIGN_MSG_REPORT || type == ALIGN_MSG_LOCK || type == ALIGN_MSG_RENDER ||
-	       type == ALIGN_MSG_TILE;
+	       type == ALIGN_MSG_REPORT || type == ALIGN_MSG_LOCK || type == ALIGN_MSG_RENDER;
 }
 
 /* An operation going round the ring from origin: -1 when it came back to
@@ -524,7 +523,10 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 	unsigned peer = node__next(n, from);
 	if ((from > 0 && from_left_only(m->type)) ||
 	    (m->type == ALIGN_MSG_ROUND && m->u.round.dir != -from) ||
-	    !(from_left_only(m->type) || m->type == ALIGN_MSG_ROUND || m->type == ALIGN_MSG_ERROR)) {
+	    (m->type == ALIGN_MSG_TILE && m->u.tile.origin < n->p && m->u.tile.node < n->p &&
+	     node__tile_dir(n, m->u.tile.origin, m->u.tile.node) != -from) ||
+	    !(from_left_only(m->type) || m->type == ALIGN_MSG_ROUND || m->type == ALIGN_MSG_TILE ||
+	      m->type == ALIGN_MSG_ERROR)) {
 		node__fail(n, ALIGN_EPROTO, 1, "node %u: node %u (%s) sent %s the wrong way", n->q,
 		           peer, node__addr(n, peer), align_msg_name(m->type));
 		return;
@@ -594,12 +596,13 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 			node__exec_advance(n);
 		break;
 	case ALIGN_MSG_TILE:
+		/* On the way it came: round the ring the shorter way. */
 		if (m->u.tile.origin == n->q)
-			node__render_tile(n, m);
-		else if (m->u.tile.origin < n->p && node__send_ring(n, +1, m))
+			node__render_tile(n, from, m);
+		else if (m->u.tile.origin < n->p && node__send_ring(n, -from, m))
 			node__fail(n, ALIGN_ECONN, 1, "node %u: cannot pass a tile on: link to node %u "
-			           "(%s) is down", n->q, node__next(n, +1),
-			           node__addr(n, node__next(n, +1)));
+			           "(%s) is down", n->q, node__next(n, -from),
+			           node__addr(n, node__next(n, -from)));
 		return;
 	case ALIGN_MSG_ROUND:
 		node__exec_round(n, from, m);

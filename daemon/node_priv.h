@@ -21,6 +21,8 @@ typedef struct rsession {
 	unsigned char *points;  /* the transfer function as sent, for the ring */
 	uint32_t npoints, w, h; /* w = h = 0: the volume's default size */
 	double zoom;
+	uint32_t pixels;        /* ALIGN_WIRE_PX_*: how frames go to the client */
+	float background[3];    /* ALIGN_WIRE_PX_SRGB8's */
 	align_stages st;
 	uint64_t vol_id;        /* the volume the stream began on: bound to it */
 	uint64_t vol_gen;       /* the volume the base image shows */
@@ -95,7 +97,7 @@ typedef struct rop {
 	unsigned char *got;         /* p flags */
 	unsigned ngot;
 	align_render_report *rec;   /* p records, by node */
-	uint64_t *tile;             /* TILE bytes on the link right of each node */
+	uint64_t (*tile)[2];        /* TILE bytes on the links right and left of each node */
 	align_base_geom g;
 	align_view_angles view;
 	unsigned need;              /* ALIGN_STAGE_* */
@@ -222,7 +224,10 @@ int node__render_client(node *n, client *cl, const align_msg *m);
 int node__render_begin(node *n, const align_msg *m, uint32_t seq);
 void node__render_granted(node *n);
 void node__render_done(node *n);
-void node__render_tile(node *n, const align_msg *m);
+void node__render_tile(node *n, int from, const align_msg *m);
+/* Which way node j's tile goes to origin: the shorter, +1 right (also at
+ * a tie) or -1 left, so no link carries more than half the base image. */
+int node__tile_dir(const node *n, uint32_t origin, uint32_t j);
 void node__render_abort(node *n);
 void node__render_op_free(node *n);
 void node__session_free(rsession *rs);

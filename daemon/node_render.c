@@ -7,11 +7,12 @@
  * the ring lock, the entry sends RENDER (the view and the settings) right;
  * every node aligns to the view's yaw as for ALIGN, casts the rays of its
  * own slots into a tile -- only its columns of the base image -- and sends
- * the tile right, each node passing on tiles that are not for it.  The
- * entry, once it has every node's tile, holds the whole base image, warps
- * it and sends the FRAME.  Nodes keep nothing of a render once their tile
- * is out: every RENDER carries its settings, so a node that restarted
- * needs only its volume back.
+ * the tile to the entry the shorter way round the ring, each node passing
+ * on tiles that are not for it.  The entry, once it has every node's tile,
+ * holds the whole base image, warps it and sends the FRAME, its pixels in
+ * the precision the client's output needs.  Nodes keep nothing of a render
+ * once their tile is out: every RENDER carries its settings, so a node
+ * that restarted needs only its volume back.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -131,14 +132,27 @@ static int send_frame(node *n, node_client c, uint32_t id, rsession *rs, unsigne
                       const align_render_report *rec, unsigned count, uint64_t warp_us)
 {
 	align_frame *f = rs->frame;
-	size_t px = f->w * f->h * 4, len = (size_t)count * ALIGN_WIRE_RREC + px * 4;
-	unsigned char *bulk = malloc(len);
+	size_t at = (size_t)count * ALIGN_WIRE_RREC, px = f->w * f->h;
+	unsigned char *bulk = malloc(at + px * align_wire_px_bytes(rs->pixels));
 	if (!bulk)
 		return ALIGN_ENOMEM;
 	for (unsigned i = 0; i < count; i++)
 		align_wire_rrecord_put(bulk + (size_t)i * ALIGN_WIRE_RREC, &rec[i]);
-	align_wire_floats_put(bulk + (size_t)count * ALIGN_WIRE_RREC, f->rgba, px);
+	/* A frame the format cannot hold goes as floats: the client's writer
+	 * then refuses it as it refuses such a frame rendered in-process. */
+	unsigned fmt = rs->pixels;
+	if (align_wire_px_put(bulk + at, f, fmt, rs->background, NULL) != 0) {
+		unsigned char *fb = realloc(bulk, at + px * 16);
+		if (!fb) {
+			free(bulk);
+			return ALIGN_ENOMEM;
+		}
+		bulk = fb;
+		align_wire_px_put(bulk + at, f, fmt = ALIGN_WIRE_PX_FLOAT, NULL, NULL);
+	}
+	size_t len = at + px * align_wire_px_bytes(fmt);
 	align_msg m = {.type = ALIGN_MSG_FRAME, .id = id};
+	m.u.frame.pixels = fmt;
 	m.u.frame.w = (uint32_t)f->w;
 	m.u.frame.h = (uint32_t)f->h;
 	/* A session keeps its base image, never its frames: an idle client
@@ -189,6 +203,9 @@ int node__render_client(node *n, client *cl, const align_msg *m)
 		rs->w = m->u.render.w;
 		rs->h = m->u.render.h;
 		rs->zoom = m->u.render.zoom;
+		rs->pixels = m->u.render.pixels;
+		for (int k = 0; k < 3; k++)
+			rs->background[k] = (float)m->u.render.background[k];
 		rs->vol_id = n->vol_id;
 		align_stages_reset(&rs->st);
 		node__session_free(cl->rs);
@@ -352,7 +369,7 @@ static void complete(node *n)
 	client *cl = node__client(n, n->org.client);
 	rsession *rs = cl ? cl->rs : NULL;
 	for (unsigned j = 0; j < n->p; j++)
-		ro->rec[j].tile[0] = ro->tile[j];
+		memcpy(ro->rec[j].tile, ro->tile[j], sizeof ro->rec[j].tile);
 	if (rs) {
 		uint64_t t = now_us(n);
 		int rc = warp(rs, &ro->view, ro->w, ro->h);
@@ -428,7 +445,7 @@ void node__render_done(node *n)
 			m.u.tile.nruns = (uint32_t)nr;
 			m.u.tile.bulk = bulk;
 			m.u.tile.len = len;
-			if (node__send_ring(n, +1, &m))
+			if (node__send_ring(n, node__tile_dir(n, origin, n->q), &m))
 				rc = ALIGN_ECONN;
 		}
 	}
@@ -444,8 +461,15 @@ void node__render_done(node *n)
 		accept(n, n->q, &r);
 }
 
-/* A TILE for this node as the origin. */
-void node__render_tile(node *n, const align_msg *m)
+int node__tile_dir(const node *n, uint32_t origin, uint32_t j)
+{
+	unsigned right = (origin + n->p - j) % n->p; /* hops going right */
+	return right <= n->p - right ? +1 : -1;
+}
+
+/* A TILE for this node as the origin, arrived from the neighbour on side
+ * from. */
+void node__render_tile(node *n, int from, const align_msg *m)
 {
 	rop *ro = &n->ro;
 	uint32_t j = m->u.tile.node;
@@ -474,8 +498,12 @@ void node__render_tile(node *n, const align_msg *m)
 		           node__addr(n, j), align_strerror(rc));
 		return;
 	}
-	/* It crossed every link from node j to here, at the size it came. */
-	for (unsigned k = 0, hops = (n->q + n->p - j) % n->p; k < hops; k++)
-		ro->tile[(j + k) % n->p] += m->wire_len;
+	/* It crossed every link from node j to here, at the size it came:
+	 * going right the links right of j, j + 1, ...; going left those left
+	 * of j, j - 1, ...  (node_ring_msg saw it came the way it should.) */
+	int dir = -from;
+	unsigned hops = dir > 0 ? (n->q + n->p - j) % n->p : (j + n->p - n->q) % n->p;
+	for (unsigned k = 0; k < hops; k++)
+		ro->tile[dir > 0 ? (j + k) % n->p : (j + n->p - k) % n->p][dir < 0] += m->wire_len;
 	accept(n, j, &r);
 }

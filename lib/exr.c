@@ -233,10 +233,20 @@ int align_frame_write_exr_as(const align_frame *f, const char *path, int half,
 	if (rc < 0)
 		return rc;
 
+	/* Halves are rounded here, by the library's one rounding (the one a
+	 * ring's half frames had), so OpenEXR gets floats it narrows exactly. */
+	align_frame *hf = NULL;
+	if (half && align_frame_create(&hf, f->w, f->h) != 0)
+		return align__fail(err, ALIGN_ENOMEM, "out of memory");
+	for (size_t k = 0; hf && k < f->w * f->h * 4; k++)
+		hf->rgba[k] = align__half_to_float(align__half_from_float(f->rgba[k]));
+
 	struct io io = {.fd = -1};
 	char *tmp = NULL;
 	char eb[128];
 	rc = open_temp(path, &tmp, &io.fd, &io.err_no);
+	if (rc == ALIGN_ENOMEM || rc < 0)
+		align_frame_destroy(hf);
 	if (rc == ALIGN_ENOMEM)
 		return align__fail(err, rc, "out of memory");
 	if (rc < 0)
@@ -254,9 +264,10 @@ int align_frame_write_exr_as(const align_frame *f, const char *path, int half,
 	if (rv == EXR_ERR_SUCCESS)
 		rv = write_header(c, f, half, comps[compression]);
 	if (rv == EXR_ERR_SUCCESS)
-		rv = write_pixels(c, f);
+		rv = write_pixels(c, hf ? hf : f);
 	/* exr_finish() writes the chunk offset table: it can fail too. */
 	exr_result_t fin = exr_finish(&c);
+	align_frame_destroy(hf);
 	if (rv == EXR_ERR_SUCCESS)
 		rv = fin;
 	if (close(io.fd) != 0 && rv == EXR_ERR_SUCCESS) {
@@ -402,22 +413,6 @@ static int check_layout(exr_context_t c, const char *path,
 	return 0;
 }
 
-/* The half with bits h as a float: exact, every half is a float. */
-static float half_to_float(unsigned h)
-{
-	unsigned e = (h >> 10) & 31, m = h & 1023;
-	uint32_t bits = (uint32_t)(h >> 15) << 31;
-	float v;
-	if (e == 0) {
-		v = (float)m * 0x1p-24f;  /* zero or subnormal */
-		return bits ? -v : v;
-	}
-	bits |= e == 31 ? 0x7f800000u | (uint32_t)m << 13 :
-	                  (uint32_t)(e + 112) << 23 | (uint32_t)m << 13;
-	memcpy(&v, &bits, sizeof v);
-	return v;
-}
-
 /* Where a chunk's rows go: frame f from row row0 on. */
 struct sink {
 	align_frame *f;
@@ -461,7 +456,7 @@ static exr_result_t unpack_rgba(exr_decode_pipeline_t *d)
 			 * channel is HALF or FLOAT and exactly f->w wide. */
 			if (k >= 0 && ch->data_type == EXR_PIXEL_HALF)
 				for (int32_t x = 0; x < ch->width; x++)
-					row[4 * x + k] = half_to_float(
+					row[4 * x + k] = align__half_to_float(
 						src[2 * x] | (unsigned)src[2 * x + 1] << 8);
 			else if (k >= 0)
 				for (int32_t x = 0; x < ch->width; x++) {

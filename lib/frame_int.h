@@ -13,4 +13,14 @@
  */
 int align__frame_check(const align_frame *f, float limit, align_error *err);
 
+/*
+ * Half floats (IEEE 754 binary16), the one rounding of float to half for
+ * every half a frame becomes: --half EXR files (lib/exr.c) and frames sent
+ * as halves (lib/proto).  half_from_float rounds to nearest, ties to even
+ * (as OpenEXR's own conversion does), overflows to infinity, keeps NaN a
+ * NaN; half_to_float is exact.
+ */
+uint16_t align__half_from_float(float v);
+float align__half_to_float(unsigned h);
+
 #endif

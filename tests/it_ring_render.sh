@@ -91,7 +91,7 @@ check() {
 	# Bytes on each link, as the library's plans count them.
 	ctl align --local --nodes "$p" --partition "$part" --volume "$T/ml.nrrd" --pad 3 \
 		--angles "$T/yaws" | grep '^  node' > "$d/model" || fail "$name: align --local"
-	sed -n 's/^\(  node [0-9]* right [0-9]* left [0-9]*\) tiles [0-9]*$/\1/p' "$d/ring.stats" > "$d/links"
+	sed -n 's/^\(  node [0-9]* right [0-9]* left [0-9]*\) tiles [0-9]* [0-9]*$/\1/p' "$d/ring.stats" > "$d/links"
 	cmp -s "$d/links" "$d/model" && [ -s "$d/links" ] &&
 		ok "$name: bytes per link equal align_plan's accounting ($(wc -l < "$d/links") node-views)" ||
 		fail "$name: bytes per link differ from the library's"

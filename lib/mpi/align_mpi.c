@@ -568,8 +568,7 @@ int align_mpi_render(align_mpi *m, const align_view_angles *view, align_frame *f
 		if (a.u.frame.w != f->w || a.u.frame.h != f->h)
 			rc = ALIGN_EMISMATCH;
 		else
-			align_wire_floats_get(a.u.frame.bulk + (size_t)a.u.frame.count * ALIGN_WIRE_RREC,
-			                      f->rgba, f->w * f->h * 4);
+			rc = align_wire_px_get(&a, f);
 	}
 	MPI_Bcast(&rc, 1, MPI_INT, m->root, m->comm);
 	return rc;

@@ -25,6 +25,7 @@
 		memcpy(&v, p, sizeof v); \
 		return from(v); \
 	}
+ALIGN__BYTEORDER(be16, uint16_t, htobe16, be16toh)
 ALIGN__BYTEORDER(be32, uint32_t, htobe32, be32toh)
 ALIGN__BYTEORDER(be64, uint64_t, htobe64, be64toh)
 ALIGN__BYTEORDER(le32, uint32_t, htole32, le32toh)

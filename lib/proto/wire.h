@@ -47,7 +47,7 @@ extern "C" {
 #endif
 
 #define ALIGN_WIRE_MAGIC 0x414c4e31u /* "ALN1" */
-#define ALIGN_WIRE_VERSION 5
+#define ALIGN_WIRE_VERSION 6
 #define ALIGN_WIRE_HEADER 20
 /* Hard limit on any payload: no configuration can raise it. */
 #define ALIGN_WIRE_MAX ((size_t)1 << 30)
@@ -157,7 +157,20 @@ typedef struct align_render_report {
 #define ALIGN_WIRE_TF_POINT 24
 /* RENDER: the fixed payload of a view alone, and of a view with settings. */
 #define ALIGN_WIRE_RENDER_VIEW 44
-#define ALIGN_WIRE_RENDER_SETTINGS 588
+#define ALIGN_WIRE_RENDER_SETTINGS 616
+
+/*
+ * How a FRAME's pixels travel: in the precision the client's output needs,
+ * computed at the entry by the code the client would run on the float
+ * frame, so the file is the same byte for byte.
+ */
+enum {
+	ALIGN_WIRE_PX_FLOAT = 0, /* RGBA floats, premultiplied: 16 bytes a pixel */
+	ALIGN_WIRE_PX_HALF = 1,  /* RGBA halves (big-endian bits), premultiplied: 8 */
+	ALIGN_WIRE_PX_SRGB8A = 2, /* align_frame_srgb8 with 4 channels (PNG): 4 */
+	ALIGN_WIRE_PX_SRGB8 = 3  /* align_frame_srgb8 with 3, over the background (PPM): 3 */
+};
+#define ALIGN_WIRE_PX_MAX ALIGN_WIRE_PX_SRGB8
 
 /* A message, decoded.  Pointers point into the frame it came from. */
 typedef struct align_msg {
@@ -200,6 +213,9 @@ typedef struct align_msg {
 			align_render_opts opts;
 			uint32_t points;             /* transfer-function points */
 			const unsigned char *tf;     /* points * ALIGN_WIRE_TF_POINT */
+			uint32_t pixels;             /* ALIGN_WIRE_PX_* the client wants */
+			double background[3];        /* ALIGN_WIRE_PX_SRGB8's, in [0, 1];
+			                                zero for the others */
 		} render;
 		struct {
 			uint32_t origin, node, nu, nv, nruns;
@@ -212,7 +228,8 @@ typedef struct align_msg {
 		struct {
 			uint32_t w, h, stages, count; /* ALIGN_STAGE_* that ran */
 			uint64_t warp_us;
-			/* count records, then w*h RGBA floats, row by row */
+			uint32_t pixels;             /* ALIGN_WIRE_PX_* */
+			/* count records, then w*h pixels, row by row */
 			const unsigned char *bulk;
 			size_t len;
 		} frame;
@@ -283,6 +300,23 @@ ALIGN_EXTERN void align_wire_floats_get(const unsigned char *p, float *v, size_t
  * bit for bit (errors as align_tf_from_points()). */
 ALIGN_EXTERN void align_wire_tf_put(unsigned char *p, const align_tf *tf);
 ALIGN_EXTERN int align_wire_tf_get(const align_msg *m, align_tf **out, align_error *err);
+
+/*
+ * FRAME pixels.  align_wire_px_bytes: the bytes of a pixel in format px
+ * (0 for none).  put: f's pixels into p (f->w * f->h pixels of that many
+ * bytes), as the format says, over background (ALIGN_WIRE_PX_SRGB8 only;
+ * NULL is black); ALIGN_ERANGE when f does not fit the format (halves: a
+ * value beyond 65504; any: one not finite), err saying why, and then the
+ * sender sends floats, for the client's writer to refuse as it would.
+ * get: a decoded FRAME's float or half pixels into f, which must be w x h
+ * (ALIGN_EINVAL otherwise, or for 8-bit pixels: those are bytes to write
+ * as they are, at align_wire_frame_px()).
+ */
+ALIGN_EXTERN size_t align_wire_px_bytes(unsigned px);
+ALIGN_EXTERN int align_wire_px_put(unsigned char *p, const align_frame *f, unsigned px,
+                                   const float background[3], align_error *err);
+ALIGN_EXTERN int align_wire_px_get(const align_msg *m, align_frame *f);
+ALIGN_EXTERN const unsigned char *align_wire_frame_px(const align_msg *m);
 
 /*
  * TILE bulk: *len gets the bytes of a tile of nruns runs and ncols columns

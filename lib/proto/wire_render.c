@@ -139,6 +139,61 @@ int align_wire_tile_unpack(const align_msg *m, const uint32_t *want, size_t want
 	return 0;
 }
 
+size_t align_wire_px_bytes(unsigned px)
+{
+	static const unsigned char bytes[] = {16, 8, 4, 3};
+	return px <= ALIGN_WIRE_PX_MAX ? bytes[px] : 0;
+}
+
+/* The largest finite half. */
+#define HALF_MAX 65504.0f
+
+int align_wire_px_put(unsigned char *p, const align_frame *f, unsigned px,
+                      const float background[3], align_error *err)
+{
+	if (!p || !f || !f->rgba || px > ALIGN_WIRE_PX_MAX)
+		return align__fail(err, ALIGN_EINVAL, "no frame, no buffer or no such format");
+	size_t n = f->w * f->h * 4;
+	int rc = 0;
+	switch (px) {
+	case ALIGN_WIRE_PX_FLOAT:
+		align_wire_floats_put(p, f->rgba, n);
+		break;
+	case ALIGN_WIRE_PX_HALF:
+		/* What align_frame_write_exr() refuses to make a half of. */
+		if ((rc = align__frame_check(f, HALF_MAX, err)) != 0)
+			return rc;
+		for (size_t i = 0; i < n; i++)
+			be16_put(p + 2 * i, align__half_from_float(f->rgba[i]));
+		break;
+	default:
+		rc = align_frame_srgb8(f, px == ALIGN_WIRE_PX_SRGB8A ? 4 : 3,
+		                       px == ALIGN_WIRE_PX_SRGB8 ? background : NULL, p, err);
+		break;
+	}
+	return rc ? ALIGN_ERANGE : 0;
+}
+
+const unsigned char *align_wire_frame_px(const align_msg *m)
+{
+	return m->u.frame.bulk + (size_t)m->u.frame.count * ALIGN_WIRE_RREC;
+}
+
+int align_wire_px_get(const align_msg *m, align_frame *f)
+{
+	if (!m || !f || m->type != ALIGN_MSG_FRAME || f->w != m->u.frame.w ||
+	    f->h != m->u.frame.h || m->u.frame.pixels > ALIGN_WIRE_PX_HALF)
+		return ALIGN_EINVAL;
+	const unsigned char *p = align_wire_frame_px(m);
+	size_t n = f->w * f->h * 4;
+	if (m->u.frame.pixels == ALIGN_WIRE_PX_FLOAT)
+		align_wire_floats_get(p, f->rgba, n);
+	else
+		for (size_t i = 0; i < n; i++)
+			f->rgba[i] = align__half_to_float(be16_get(p + 2 * i));
+	return 0;
+}
+
 /* ------------------------------------------------------------------------
  * Payloads
  */
@@ -187,6 +242,9 @@ static void settings_fields(align__fields *l, align_msg *m)
 	FIELD(l, o->clip_depth);
 	for (int i = 0; i < ALIGN_MAX_CLIPS; i++)
 		FIELDS(l, o->clip[i], 4);
+	/* The frame's pixels (version 6). */
+	FIELD(l, m->u.render.pixels);
+	FIELDS(l, m->u.render.background, 3);
 }
 
 static void tile_fields(align__fields *l, align_msg *m)
@@ -205,6 +263,7 @@ static void frame_fields(align__fields *l, align_msg *m)
 	FIELD(l, m->u.frame.stages);
 	FIELD(l, m->u.frame.count);
 	FIELD(l, m->u.frame.warp_us);
+	FIELD(l, m->u.frame.pixels);
 }
 
 /* Whether an unused field holds anything but +0 (a -0 would not encode
@@ -252,6 +311,8 @@ int align__wire_render_fixed(const align_msg *m, unsigned char *f, size_t *flen,
 		if (m->u.render.op != ALIGN_RENDER_VIEW) {
 			unused_cut(&c.u.render.opts, 1);
 			unused_lights(&c.u.render.opts, 1);
+			if (c.u.render.pixels != ALIGN_WIRE_PX_SRGB8)
+				unused(c.u.render.background, 3, 1);
 			settings_fields(&l, &c);
 			*bulk = m->u.render.tf;
 			*blen = (size_t)m->u.render.points * ALIGN_WIRE_TF_POINT;
@@ -282,7 +343,7 @@ static int bad(align_error *err, const align_wire_frame *f, const char *what)
 }
 
 _Static_assert(ALIGN_WIRE_RENDER_VIEW == 44 && ALIGN_WIRE_RENDER_SETTINGS ==
-               44 + 284 + 12 + 8 * (6 + 1 + 4 * ALIGN_MAX_CLIPS),
+               44 + 284 + 12 + 8 * (6 + 1 + 4 * ALIGN_MAX_CLIPS) + 4 + 3 * 8,
                "RENDER's fields take what wire.h says");
 
 static int decode_render(const align_wire_frame *f, align_msg *m, align_error *err)
@@ -326,6 +387,12 @@ static int decode_render(const align_wire_frame *f, align_msg *m, align_error *e
 		return bad(err, f, "frame size out of range");
 	if (!isfinite(m->u.render.zoom) || !(m->u.render.zoom > 0))
 		return bad(err, f, "zoom is not a positive number");
+	double *bg = m->u.render.background;
+	if (m->u.render.pixels > ALIGN_WIRE_PX_MAX)
+		return bad(err, f, "unknown pixel format");
+	if (m->u.render.pixels != ALIGN_WIRE_PX_SRGB8 ? unused(bg, 3, 0)
+	    : !(bg[0] >= 0 && bg[0] <= 1 && bg[1] >= 0 && bg[1] <= 1 && bg[2] >= 0 && bg[2] <= 1))
+		return bad(err, f, "background out of [0, 1], or not zero where not in use");
 	size_t n = m->u.render.points;
 	if (n == 0 || n > ALIGN_TF_MAX_POINTS ||
 	    f->len - ALIGN_WIRE_RENDER_SETTINGS != n * ALIGN_WIRE_TF_POINT)
@@ -376,8 +443,11 @@ static int decode_frame(const align_wire_frame *f, align_msg *m, align_error *er
 		return bad(err, f, "frame size out of range");
 	if (m->u.frame.stages & ~(ALIGN_STAGE_ALIGN | ALIGN_STAGE_RENDER | ALIGN_STAGE_WARP))
 		return bad(err, f, "unknown stages");
+	if (m->u.frame.pixels > ALIGN_WIRE_PX_MAX)
+		return bad(err, f, "unknown pixel format");
 	/* w, h <= 2^15 and count < 2^32: no overflow in 64 bits. */
-	uint64_t want = (uint64_t)m->u.frame.count * ALIGN_WIRE_RREC + (uint64_t)w * h * 16;
+	uint64_t want = (uint64_t)m->u.frame.count * ALIGN_WIRE_RREC +
+	                (uint64_t)w * h * align_wire_px_bytes(m->u.frame.pixels);
 	if (want != m->u.frame.len)
 		return bad(err, f, "records and pixels do not match its length");
 	return 0;

@@ -67,7 +67,7 @@ for P in ${MPI_BENCH_NODES:-2 4}; do
 	for p in $PIDS; do kill "$p" 2>/dev/null; done
 	PIDS=""
 	frames=$(grep -c '^frame ' "$T/tcp.txt")
-	node=$(awk -v f="$frames" -v p="$P" '/^  node [0-9]* right/ { s += $4 + $6 + $8 }
+	node=$(awk -v f="$frames" -v p="$P" '/^  node [0-9]* right/ { s += $4 + $6 + $8 + $9 }
 		END { printf "%.0f", s / f / p }' "$T/tcp.txt")
 	set -- $(summary "$T/tcp.txt" "$frames" "$P")
 	printf '%-4s %3s %11s %11s %16s %17s\n' TCP "$P" "$1" "$2" "$3" "$node"

@@ -35,6 +35,17 @@ static void add(unsigned char **s, size_t *n, const align_msg *m, size_t zmin)
 		fprintf(stderr, "encode %s failed\n", align_msg_name(m->type));
 		exit(1);
 	}
+	/* Every seed must be a message the decoder takes. */
+	align_wire_decoder *d;
+	align_wire_frame f;
+	align_msg back;
+	size_t used;
+	if (align_wire_decoder_create(&d, ALIGN_WIRE_MAX) || align_wire_feed(d, b, len, &used, &f) != 1 ||
+	    align_msg_decode(&f, &back, NULL)) {
+		fprintf(stderr, "%s does not decode\n", align_msg_name(m->type));
+		exit(1);
+	}
+	align_wire_decoder_destroy(d);
 	unsigned char *t = realloc(*s, *n + len);
 	if (!t)
 		exit(1);
@@ -65,7 +76,7 @@ int main(int argc, char **argv)
 	r.owned_first = 4;
 	align_wire_record_put(recs + ALIGN_WIRE_RECORD, &r);
 
-	align_msg m[13];
+	align_msg m[15];
 	memset(m, 0, sizeof m);
 	m[0].type = ALIGN_MSG_HELLO;
 	m[0].u.hello.role = ALIGN_ROLE_NODE;
@@ -130,10 +141,38 @@ int main(int argc, char **argv)
 	m[12].u.render.opts.clip_view = 1, m[12].u.render.opts.clip_depth = -1;
 	m[12].u.render.points = 2;
 	m[12].u.render.tf = pts;
+	m[12].u.render.pixels = ALIGN_WIRE_PX_SRGB8; /* PPM pixels over a background */
+	m[12].u.render.background[0] = 0.25, m[12].u.render.background[2] = 1;
+	/* A 3 x 2 frame of half pixels after one render record, and a tile of
+	 * two runs (columns 0 and 2..3) of 2 rays. */
+	static unsigned char fbulk[ALIGN_WIRE_RREC + 3 * 2 * 8], tbulk[ALIGN_WIRE_RREC + 16 + 3 * 2 * 16];
+	align_render_report rr = {.index = 1, .flags = ALIGN_STAGE_RENDER, .rays = 6, .tile = {9, 7}};
+	align_wire_rrecord_put(fbulk, &rr);
+	for (size_t i = ALIGN_WIRE_RREC; i < sizeof fbulk; i++)
+		fbulk[i] = (unsigned char)(i * 37);
+	m[13].type = ALIGN_MSG_FRAME;
+	m[13].u.frame.w = 3;
+	m[13].u.frame.h = 2;
+	m[13].u.frame.stages = ALIGN_STAGE_RENDER | ALIGN_STAGE_WARP;
+	m[13].u.frame.count = 1;
+	m[13].u.frame.pixels = ALIGN_WIRE_PX_HALF;
+	m[13].u.frame.bulk = fbulk;
+	m[13].u.frame.len = sizeof fbulk;
+	static const uint32_t runs[4] = {0, 1, 2, 2};
+	static const float cols[3 * 2 * 4] = {0.5f, 0.25f, 0, 1};
+	align_wire_tile_pack(tbulk, &rr, runs, 2, cols, 3, 2);
+	m[14].type = ALIGN_MSG_TILE;
+	m[14].u.tile.origin = 0;
+	m[14].u.tile.node = 1;
+	m[14].u.tile.nu = 4;
+	m[14].u.tile.nv = 2;
+	m[14].u.tile.nruns = 2;
+	m[14].u.tile.bulk = tbulk;
+	m[14].u.tile.len = sizeof tbulk;
 
 	unsigned char *all = NULL;
 	size_t nall = 0;
-	for (int i = 0; i < 13; i++) {
+	for (int i = 0; i < 15; i++) {
 		unsigned char *s = NULL;
 		size_t n = 0;
 		m[i].id = (uint32_t)i + 1;
