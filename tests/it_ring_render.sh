@@ -146,6 +146,25 @@ cmp -s "$d/8/ring/png/1.png" "$d/8/local/1.png" && cmp -s "$d/ring.ppm" "$d/loca
 	[ -s "$d/ring.ppm" ] && ok "8-bit outputs: PNG files and the PPM stream as --local" ||
 	fail "8-bit outputs differ from --local ($(ls "$d/8/ring/png" 2>&1))"
 
+# --- each output's pixels from the entry in its own precision: --half EXR,
+# PPM files and PNG as --local byte for byte, floats for a float EXR, and
+# fewer bytes on the client's link in that order
+for k in exr half png ppm; do
+	case $k in half) ext=exr X=--half ;; *) ext=$k X= ;; esac
+	ctl render --ring "$d/ring.conf" $OPTS $B $X --angles "$T/two" --out "$d/px/$k/%d.$ext" \
+		--stats 2> "$d/px-$k.err" || fail "$k over the ring: $(cat "$d/px-$k.err")"
+	ctl render --local --nodes 4 --volume "$T/ml.nrrd" $OPTS $B $X --angles "$T/two" \
+		--out "$d/px/l$k/%d.$ext" 2>/dev/null || fail "$k, --local"
+	cmp -s "$d/px/$k/0.$ext" "$d/px/l$k/0.$ext" && cmp -s "$d/px/$k/1.$ext" "$d/px/l$k/1.$ext" ||
+		fail "$k frames over the ring differ from --local"
+	awk '/^  client/ { s += $2; p = $5 } END { print p, s }' "$d/px-$k.err" > "$d/px-$k.bytes"
+done
+set -- $(cat "$d/px-exr.bytes" "$d/px-half.bytes" "$d/px-png.bytes" "$d/px-ppm.bytes")
+[ "$1 $3 $5 $7" = "float half srgb8a srgb8" ] && [ "$2" -gt "$4" ] && [ "$4" -gt "$6" ] &&
+	[ "$6" -gt "$8" ] &&
+	ok "pixels as each output needs, as --local: client bytes for 2 frames float $2, half $4, PNG $6, PPM $8" ||
+	fail "pixels to the client: $*"
+
 # --- --latest drops what queued up, keeps the newest, never reorders
 awk 'BEGIN {for (i = 0; i < 30; i++) print 12 * i, 15}' > "$T/burst"
 mkdir -p "$d/latest" "$d/all"

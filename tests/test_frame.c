@@ -109,6 +109,53 @@ static void test_exr_half_roundtrip(void **state)
 	align_frame_destroy(g);
 }
 
+/* The half nearest to x, ties to the even one, by arithmetic in double
+ * (exact here): x in units of its half's quantum, rounded by nearbyint()
+ * (to nearest even in the default mode). */
+static float ref_half(float x)
+{
+	int e = x == 0 ? -14 : ilogb(x);
+	double q = ldexp(1, (e < -14 ? -14 : e) - 10);
+	return (float)(nearbyint((double)x / q) * q);
+}
+
+/* --half rounds as IEEE 754 says, on every value where it matters: each
+ * half, its neighbours, the midpoints between halves and the floats next
+ * to them, subnormals included, both signs. */
+static void test_exr_half_rounding(void **state)
+{
+	(void)state;
+	size_t n = 0, cap = 0x7c00 * 12;
+	float *v = malloc(cap * sizeof *v);
+	assert_non_null(v);
+	for (unsigned h = 0; h < 0x7bff; h++) {
+		float a = h < 1024 ? (float)h * 0x1p-24f : ldexpf((float)(1024 | (h & 1023)), (int)(h >> 10) - 25);
+		float b = h + 1 < 1024 ? (float)(h + 1) * 0x1p-24f
+		                       : ldexpf((float)(1024 | ((h + 1) & 1023)), (int)((h + 1) >> 10) - 25);
+		float mid = (float)(((double)a + b) / 2);
+		float c[6] = {a, nextafterf(a, 1e9f), nextafterf(a, 0), mid, nextafterf(mid, 0),
+		              nextafterf(mid, 1e9f)};
+		for (int k = 0; k < 6; k++)
+			v[n++] = c[k], v[n++] = -c[k];
+	}
+	size_t w = 1024, hh = (n / 4 + w - 1) / w;
+	align_frame *f = make(w, hh), *g = NULL;
+	memcpy(f->rgba, v, n * sizeof *v);
+	align_error err = {0, ""};
+	const char *p = tpath("halfround.exr");
+	AOK(align_frame_write_exr_as(f, p, 1, ALIGN_EXR_NONE, &err));
+	AOK(align_frame_read_exr(p, &g, &err));
+	for (size_t i = 0; i < n; i++) {
+		float want = ref_half(v[i]);
+		if (memcmp(&want, &g->rgba[i], sizeof want) != 0)
+			fail_msg("%a became the half %a, not %a", (double)v[i], (double)g->rgba[i],
+			         (double)want);
+	}
+	free(v);
+	align_frame_destroy(f);
+	align_frame_destroy(g);
+}
+
 /* Run exrheader on p; return its output (static) or fail. */
 static void test_exr_exrheader(void **state)
 {
@@ -379,6 +426,7 @@ int main(void)
 		cmocka_unit_test(test_frame_create),
 		cmocka_unit_test(test_frame_equal),
 		cmocka_unit_test(test_exr_float_roundtrip),
+		cmocka_unit_test(test_exr_half_rounding),
 		cmocka_unit_test(test_exr_half_roundtrip),
 		cmocka_unit_test(test_exr_exrheader),
 		cmocka_unit_test(test_exr_unwritable),

@@ -443,8 +443,27 @@ static int render_view(tring *r, unsigned q, node_client c, const align_view_ang
 	assert_int_equal(a.type, ALIGN_MSG_FRAME);
 	assert_int_equal(a.u.frame.w, f->w);
 	assert_int_equal(a.u.frame.h, f->h);
-	align_wire_floats_get(a.u.frame.bulk + (size_t)a.u.frame.count * ALIGN_WIRE_RREC, f->rgba,
-	                      f->w * f->h * 4);
+	assert_int_equal(a.u.frame.pixels, ALIGN_WIRE_PX_FLOAT);
+	AOK(align_wire_px_get(&a, f));
+	/* Tiles came the shorter way: the nodes up to half the ring to the
+	 * left of the entry sent right, the others left, and the entry's
+	 * links carry only those; so no link carries more than half of them. */
+	unsigned right = 0, left = 0;
+	for (uint32_t j = 0; j < a.u.frame.count && r->p > 1; j++) {
+		align_render_report rec;
+		align_wire_rrecord_get(a.u.frame.bulk + (size_t)j * ALIGN_WIRE_RREC, &rec);
+		unsigned hops = (q + r->p - rec.index) % r->p, goes_right = 2 * hops <= r->p;
+		if (rec.index == q) {
+			assert_true(rec.tile[0] == 0 && rec.tile[1] == 0);
+			continue;
+		}
+		assert_true(goes_right ? rec.tile[0] > 0 && rec.tile[1] == 0
+		                       : rec.tile[0] == 0 && rec.tile[1] > 0);
+		right += goes_right;
+		left += !goes_right;
+	}
+	if (r->p > 1)
+		assert_true(right == r->p / 2 && left == (r->p - 1) / 2);
 	return 0;
 }
 

@@ -215,8 +215,35 @@ static void test_render_settings_roundtrip(void **state)
 		assert_memory_equal(ca, cb, sizeof ca);
 	}
 	assert_true(align_tf_max_alpha(tf) == align_tf_max_alpha(back));
+	assert_int_equal(o.u.render.pixels, ALIGN_WIRE_PX_FLOAT);
 	free(buf);
 	align_tf_destroy(back);
+	/* The pixels wanted, and the background only where it is used. */
+	m.u.render.pixels = ALIGN_WIRE_PX_SRGB8;
+	m.u.render.background[0] = 0.25, m.u.render.background[2] = 1;
+	wire(&m, &buf, dec, &o);
+	assert_true(o.u.render.pixels == ALIGN_WIRE_PX_SRGB8 && o.u.render.background[0] == 0.25 &&
+	            o.u.render.background[1] == 0 && o.u.render.background[2] == 1);
+	free(buf);
+	m.u.render.pixels = ALIGN_WIRE_PX_HALF;
+	wire(&m, &buf, dec, &o);
+	assert_true(o.u.render.pixels == ALIGN_WIRE_PX_HALF && o.u.render.background[0] == 0 &&
+	            o.u.render.background[2] == 0);
+	free(buf);
+	size_t blen, at = ALIGN_WIRE_HEADER + ALIGN_WIRE_RENDER_SETTINGS - 28;
+	m.u.render.pixels = ALIGN_WIRE_PX_SRGB8;
+	AOK(align_msg_encode(&m, 0, &buf, &blen));
+	align_wire_frame sf = {ALIGN_MSG_RENDER, 0, 0, buf + ALIGN_WIRE_HEADER, blen - ALIGN_WIRE_HEADER, 0};
+	AOK(align_msg_decode(&sf, &o, NULL));
+	buf[at + 3] = 4; /* no such format */
+	assert_int_equal(align_msg_decode(&sf, &o, NULL), ALIGN_EFORMAT);
+	buf[at + 3] = ALIGN_WIRE_PX_SRGB8A; /* a background it does not use */
+	assert_int_equal(align_msg_decode(&sf, &o, NULL), ALIGN_EFORMAT);
+	buf[at + 3] = ALIGN_WIRE_PX_SRGB8;
+	buf[at + 4 + 8 + 8] = 0x3f, buf[at + 4 + 8 + 8 + 1] = 0xf1; /* blue 1.06 */
+	assert_int_equal(align_msg_decode(&sf, &o, NULL), ALIGN_EFORMAT);
+	free(buf);
+	m.u.render.pixels = ALIGN_WIRE_PX_FLOAT;
 	/* A bad point is named. */
 	align_error e = {0, ""};
 	double vals[2] = {1, 0};
@@ -288,12 +315,95 @@ static void test_frame_roundtrip(void **state)
 	align_wire_decoder_destroy(dec);
 }
 
+/* FRAME pixels in each format: exactly the bytes the client's output
+ * would make of the float frame (align_frame_srgb8 for 8 bits, halves read
+ * back exactly), floats bit for bit; a frame a format cannot hold is
+ * refused, for the entry to send floats instead; render settings carry the
+ * format and the background, zero unless it is used. */
+static void test_frame_pixels(void **state)
+{
+	(void)state;
+	enum { W = 7, H = 5 };
+	align_frame *f, *back;
+	AOK(align_frame_create(&f, W, H));
+	AOK(align_frame_create(&back, W, H));
+	for (int i = 0; i < W * H; i++) {
+		float a = (float)(i % 11) / 10.0f;
+		for (int k = 0; k < 3; k++)
+			f->rgba[4 * i + k] = a * (float)((i * 7 + k * 3) % 13) / 12.0f;
+		f->rgba[4 * i + 3] = a;
+	}
+	f->rgba[5] = 1.0f / 3.0f + 1e-7f; /* not a half: rounds */
+	const float bg[3] = {0.2f, 0.3f, 0.4f};
+	unsigned char want[W * H * 4], bulk[ALIGN_WIRE_RREC + W * H * 16];
+	align_wire_decoder *dec;
+	AOK(align_wire_decoder_create(&dec, 1 << 20));
+	for (unsigned px = ALIGN_WIRE_PX_FLOAT; px <= ALIGN_WIRE_PX_MAX; px++) {
+		size_t n = align_wire_px_bytes(px);
+		static const size_t bytes[] = {16, 8, 4, 3};
+		assert_int_equal(n, bytes[px]);
+		align_render_report r = {.index = 0};
+		align_wire_rrecord_put(bulk, &r);
+		AOK(align_wire_px_put(bulk + ALIGN_WIRE_RREC, f, px, bg, NULL));
+		align_msg m = {.type = ALIGN_MSG_FRAME, .id = 3}, o;
+		m.u.frame.w = W;
+		m.u.frame.h = H;
+		m.u.frame.count = 1;
+		m.u.frame.pixels = px;
+		m.u.frame.bulk = bulk;
+		m.u.frame.len = ALIGN_WIRE_RREC + W * H * n;
+		unsigned char *buf;
+		wire(&m, &buf, dec, &o);
+		assert_int_equal(o.u.frame.pixels, px);
+		if (px >= ALIGN_WIRE_PX_SRGB8A) {
+			int ch = px == ALIGN_WIRE_PX_SRGB8A ? 4 : 3;
+			AOK(align_frame_srgb8(f, ch, ch == 3 ? bg : NULL, want, NULL));
+			assert_memory_equal(align_wire_frame_px(&o), want, (size_t)W * H * ch);
+			assert_int_equal(align_wire_px_get(&o, back), ALIGN_EINVAL);
+		} else {
+			AOK(align_wire_px_get(&o, back));
+			for (int i = 0; i < W * H * 4; i++) {
+				float d = fabsf(back->rgba[i] - f->rgba[i]);
+				/* halves: within half an ulp of 2^-11 relative */
+				assert_true(px == ALIGN_WIRE_PX_FLOAT ? d == 0 : d <= fabsf(f->rgba[i]) * 0x1p-11f);
+			}
+			if (px == ALIGN_WIRE_PX_HALF)
+				assert_true(back->rgba[5] != f->rgba[5]);
+		}
+		free(buf);
+		/* One byte short of its pixels, or another format: refused. */
+		size_t len;
+		AOK(align_msg_encode(&m, 0, &buf, &len));
+		align_wire_frame fr = {ALIGN_MSG_FRAME, 0, 0, buf + ALIGN_WIRE_HEADER,
+		                       len - ALIGN_WIRE_HEADER - 1, 0};
+		assert_int_equal(align_msg_decode(&fr, &o, NULL), ALIGN_EFORMAT);
+		fr.len++;
+		AOK(align_msg_decode(&fr, &o, NULL));
+		buf[ALIGN_WIRE_HEADER + 27] = (unsigned char)(px == 0 ? 1 : 0); /* pixels' low byte */
+		assert_int_equal(align_msg_decode(&fr, &o, NULL), ALIGN_EFORMAT);
+		buf[ALIGN_WIRE_HEADER + 27] = 4;
+		assert_int_equal(align_msg_decode(&fr, &o, NULL), ALIGN_EFORMAT);
+		free(buf);
+	}
+	/* Beyond the largest half, or not finite: not in halves (nor 8 bits). */
+	f->rgba[2] = 70000.0f;
+	assert_int_equal(align_wire_px_put(bulk, f, ALIGN_WIRE_PX_HALF, NULL, NULL), ALIGN_ERANGE);
+	AOK(align_wire_px_put(bulk, f, ALIGN_WIRE_PX_SRGB8A, NULL, NULL)); /* clamped, as PNG does */
+	f->rgba[2] = NAN;
+	assert_int_equal(align_wire_px_put(bulk, f, ALIGN_WIRE_PX_SRGB8, bg, NULL), ALIGN_ERANGE);
+	assert_int_equal(align_wire_px_put(bulk, f, 9, NULL, NULL), ALIGN_EINVAL);
+	align_frame_destroy(f);
+	align_frame_destroy(back);
+	align_wire_decoder_destroy(dec);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_tiles_assemble_the_base),
 		cmocka_unit_test(test_render_settings_roundtrip),
 		cmocka_unit_test(test_frame_roundtrip),
+		cmocka_unit_test(test_frame_pixels),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
