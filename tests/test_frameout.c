@@ -212,6 +212,54 @@ static void test_writer_thread(void **state)
 	align_frame_destroy(f);
 }
 
+/* Frames whose 8-bit pixels came encoded (from a ring's entry): the same
+ * PNG and PPM files, byte for byte, as from the float frame, with the
+ * writer thread and without; an EXR file refuses them. */
+static void test_write8(void **state)
+{
+	(void)state;
+	static const char *const ext[] = {"png", "ppm"};
+	for (int k = 0; k < 2; k++)
+		for (int thread = 0; thread <= 1; thread++) {
+			align_frame *f = random_frame(6, 5, 7);
+			for (size_t i = 3; i < 6 * 5 * 4; i += 4) /* a valid alpha */
+				f->rgba[i] = fabsf(f->rgba[i]) > 1 ? 1 : fabsf(f->rgba[i]);
+			int ch = k == 0 ? 4 : 3;
+			unsigned char px[6 * 5 * 4];
+			AOK(align_frame_srgb8(f, ch, ch == 3 ? bg : NULL, px, NULL));
+			frameout o;
+			align_error err = {0, ""};
+			char pat[256], a[64], b[64];
+			snprintf(pat, sizeof pat, "%s/w8-%d/%%d.%s", dir, thread, ext[k]);
+			AOK(frameout_open(&o, pat, 0, ALIGN_EXR_ZIP, bg, &err));
+			if (thread)
+				AOK(frameout_start(&o, NULL, &err));
+			assert_int_equal(frameout_channels(&o), ch);
+			AOK(frameout_write(&o, f, 0, &err));
+			AOK(frameout_write8(&o, px, 6, 5, 1, &err));
+			memset(px, 0, sizeof px); /* copied when handed over */
+			AOK(frameout_close(&o, &err));
+			snprintf(a, sizeof a, "w8-%d/0.%s", thread, ext[k]);
+			snprintf(b, sizeof b, "w8-%d/1.%s", thread, ext[k]);
+			size_t na, nb;
+			unsigned char *ga = slurp(tpath(a), &na), *gb = slurp(tpath(b), &nb);
+			assert_int_equal(na, nb);
+			assert_memory_equal(ga, gb, na);
+			free(ga);
+			free(gb);
+			align_frame_destroy(f);
+		}
+	frameout o;
+	align_error err = {0, ""};
+	char pat[256];
+	unsigned char px[4] = {0};
+	snprintf(pat, sizeof pat, "%s/w8e/%%d.exr", dir);
+	AOK(frameout_open(&o, pat, 0, ALIGN_EXR_ZIP, bg, &err));
+	assert_int_equal(frameout_channels(&o), 0);
+	assert_int_equal(frameout_write8(&o, px, 1, 1, 0, &err), ALIGN_EINVAL);
+	expect_in(err.msg, "float frame");
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -220,6 +268,7 @@ int main(void)
 		cmocka_unit_test(test_ppm_file),
 		cmocka_unit_test(test_dirs),
 		cmocka_unit_test(test_writer_thread),
+		cmocka_unit_test(test_write8),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }
