@@ -78,7 +78,7 @@ static int check(const node *n, const align_render_opts *o, char *why, size_t le
 }
 
 /* Frames above max-frame-pixels are refused: each costs the entry 16
- * bytes a pixel, kept, and as much again on its way out. */
+ * bytes a pixel, kept, and up to as much again on its way out. */
 static int pixels_ok(const node *n, size_t w, size_t h, char *why, size_t len)
 {
 	if (w <= n->pr.max_frame_pixels / h)
