@@ -157,8 +157,9 @@ endif
 # core and the wire codec (internal archives, never exported: a version
 # script exports only align_mpi_*) and links libalign.so for the rest, so
 # a program that links both has one libalign, whose objects it passes to
-# either.  align__fail (lib/fail.c) is the one libalign internal the codec
-# needs: the .so has its own copy of that stateless function.
+# either.  align__fail (lib/fail.c) and the half rounding (lib/half.c) are
+# the libalign internals the codec needs: the .so has its own copy of those
+# stateless functions.
 # alignctl links the same objects statically, and MPI, for render --mpi;
 # without MPI it gets client/mpi/render_none.c, which says so.
 MPICC    ?= mpicc
@@ -168,7 +169,7 @@ ifeq ($(HAVE_MPI),1)
 MPI_SO   := lib/libalign_mpi.so.$(VERSION)
 MPI_CORE := $(O)/lib/mpi/align_mpi.o $(patsubst %.c,$(O)/%.o,$(filter daemon/node%.c,$(DMN_SRC)))
 MPI_OBJ  := $(MPI_CORE) $(filter-out $(O)/lib/proto/auth.o,$(PROTO_OBJ)) $(O)/lib/fail.o \
-            $(O)/lib/parse.o
+            $(O)/lib/parse.o $(O)/lib/half.o
 CLI_MPI  := $(O)/client/mpi/render_mpi.o $(MPI_CORE)
 CLI_LD   := $(MPICC)
 all: $(MPI_SO)

@@ -160,11 +160,14 @@ int align_wire_px_put(unsigned char *p, const align_frame *f, unsigned px,
 		align_wire_floats_put(p, f->rgba, n);
 		break;
 	case ALIGN_WIRE_PX_HALF:
-		/* What align_frame_write_exr() refuses to make a half of. */
-		if ((rc = align__frame_check(f, HALF_MAX, err)) != 0)
-			return rc;
-		for (size_t i = 0; i < n; i++)
+		/* What align_frame_write_exr() refuses to make a half of
+		 * (!(|v| <= max) is true for NaN too). */
+		for (size_t i = 0; i < n; i++) {
+			if (!(fabsf(f->rgba[i]) <= HALF_MAX))
+				return align__fail(err, ALIGN_ERANGE, "pixel %zu is beyond the largest half",
+				                   i / 4);
 			be16_put(p + 2 * i, align__half_from_float(f->rgba[i]));
+		}
 		break;
 	default:
 		rc = align_frame_srgb8(f, px == ALIGN_WIRE_PX_SRGB8A ? 4 : 3,
