@@ -30,10 +30,11 @@ int align__batch_ok(const env *e)
 	return !e->g->ymajor;
 }
 
-/* Rows of 4 bytes: A, A4 (4), Gu, Gy, Gm, I, F, S, W, D, R and NH per light. */
+/* Rows of 4 bytes: A, A4 (4), Gu, Gy, Gm, S, W, D, R, K (4) and NH per
+ * light. */
 static size_t batch_rows(const env *e)
 {
-	return 14 + (size_t)e->nlights;
+	return 16 + (size_t)e->nlights;
 }
 
 size_t align__batch_bytes(const env *e, size_t nv)
@@ -54,12 +55,12 @@ void align__batch_init(batch *bt, const env *e, size_t nv, void *mem)
 	bt->Gu = f, f += ey;
 	bt->Gy = f, f += ey;
 	bt->Gm = f, f += ey;
-	bt->I = (int32_t *)(void *)f, f += ey;
-	bt->F = f, f += ey;
 	bt->S = f, f += ey;
 	bt->W = f, f += ey;
 	bt->D = f, f += ey;
 	bt->R = f, f += ey;
+	for (int k = 0; k < 4; k++)
+		bt->K[k] = f, f += ey;
 	for (unsigned l = 0; l < e->nlights; l++)
 		bt->NH[l] = f, f += ey;
 	bt->alive = (int32_t *)(void *)f;
@@ -249,14 +250,51 @@ ALWAYS_INLINE void shade_rows(const env *e, int32_t y0, int32_t y1)
 	shade_rows_of(bt->Gu, bt->Gy, bt->Gm, bt->S, bt->W, bt->D, bt->R, e, y0, y1);
 }
 
-/* The table's row I and fraction F of each value of rows [y0, y1] (see
- * align__tflut), branch-free in floats. */
-static CLONES NOINLINE void lut_rows_of(const float *restrict V, int32_t *restrict I, float *restrict F,
-                                 const align__tflut *L, int32_t y0, int32_t y1)
+/* One light's part of shade_rows_of() and spec_rows() for one row:
+ * |N.L| into *D, and the specular term. */
+ALWAYS_INLINE float light_term(float gu, float gy, float gm, float R, float W, float Lu, float Ly,
+                               float Lm, float Hu, float Hy, float Hm, const float *spec,
+                               float *D)
 {
-	float lo = L->flo, hi = L->fhi, l0 = L->flo0, sc = L->fscale;
+	float dl = fabsf(gu * Lu + gy * Ly + gm * Lm) * R;
+	float nh = fabsf(gu * Hu + gy * Hy + gm * Hm) * R;
+	/* h is never NaN, so h times 0 is 0: a product, not a choice, keeps the
+	 * lookup below one that vectorizes. */
+	float h = nh < 1 ? nh : 1, NH = h * (float)(W > 0);
+	*D += dl;
+	float sx = NH * LUT_BINS;
+	int32_t si = (int32_t)sx;
+	si = si < LUT_BINS - 1 ? si : LUT_BINS - 1;
+	float t = sx - (float)si;
+	return spec[si] + t * (spec[si + 1] - spec[si]);
+}
+
+/* The post-classified pass with the float index, rows [y0, y1] in one
+ * loop: each row's sample (blended along y by fy when lerp), its table
+ * colour and, lit, its shading with nl lights, into K (colour times
+ * opacity, and opacity).  The same operations in the same order as
+ * lerp_rows(), shade_rows_of(), a table lookup and composite() would do
+ * them one after the other, so the same bits as before; one pass over
+ * the rows instead of eight. */
+ALWAYS_INLINE void colour_rows(const float *restrict A, const float *restrict Gu,
+                               const float *restrict Gy, const float *restrict Gm,
+                               float *restrict Kr, float *restrict Kg, float *restrict Kb,
+                               float *restrict Ka, const env *e, float fy, int32_t y0,
+                               int32_t y1, int lerp, int lit, unsigned nl)
+{
+	const align__tflut *L = e->lut;
+	const float *tab = &L->c[0][0], *spec = L->spec;
+	float lo = L->flo, hi = L->fhi, l0 = L->flo0, sc = L->fscale, by = 1 - fy;
+	float gfull = (float)e->gfull, ka = (float)e->ka, kd = (float)e->kd, ks = (float)e->ks;
+	float Lu[ALIGN_MAX_LIGHTS], Ly[ALIGN_MAX_LIGHTS], Lm[ALIGN_MAX_LIGHTS];
+	float Hu[ALIGN_MAX_LIGHTS], Hy[ALIGN_MAX_LIGHTS], Hm[ALIGN_MAX_LIGHTS];
+	for (unsigned l = 0; l < nl; l++) {
+		Lu[l] = (float)e->L[l][0], Ly[l] = (float)e->L[l][1], Lm[l] = (float)e->L[l][2];
+		Hu[l] = (float)e->H[l][0], Hy[l] = (float)e->H[l][1], Hm[l] = (float)e->H[l][2];
+	}
 	for (int32_t y = y0; y <= y1; y++) {
-		float v = V[y], x = (v - l0) * sc;
+#define BLEND(R) (lerp ? by * R[y] + fy * R[y + 1] : R[y])
+		float v = BLEND(A), x = (v - l0) * sc;
 		x = x > 0 ? x : 0; /* NaN too */
 		x = x < LUT_BINS ? x : LUT_BINS;
 		int32_t i = (int32_t)x;
@@ -264,45 +302,50 @@ static CLONES NOINLINE void lut_rows_of(const float *restrict V, int32_t *restri
 		float f = x - (float)i;
 		int in = (v >= lo) & (v <= hi);
 		int32_t out = v < lo ? LUT_BELOW : v > hi ? LUT_ABOVE : LUT_ZERO;
-		I[y] = in ? i : out;
-		F[y] = in ? f : 0;
+		i = 4 * (in ? i : out);
+		f = in ? f : 0;
+#define LERP(k) (tab[i + k] + f * (tab[i + 4 + k] - tab[i + k]))
+		float fr = LERP(0), fg = LERP(1), fb = LERP(2), fa = LERP(3);
+#undef LERP
+		if (lit) {
+			float gu = BLEND(Gu), gy = BLEND(Gy), gm = BLEND(Gm);
+			float n2 = gu * gu + gy * gy + gm * gm;
+			float len = sqrtf(n2), r = 1 / len, fq = len / gfull, w = fq < 1 ? fq : 1;
+			int ok = (n2 > 0) & (n2 <= FLT_MAX);
+			float R = ok ? r : 0, W = ok ? w : 0, D = 0;
+			float sum = light_term(gu, gy, gm, R, W, Lu[0], Ly[0], Lm[0], Hu[0], Hy[0],
+			                       Hm[0], spec, &D);
+			for (unsigned l = 1; l < nl; l++)
+				sum += light_term(gu, gy, gm, R, W, Lu[l], Ly[l], Lm[l], Hu[l], Hy[l],
+				                  Hm[l], spec, &D);
+			float S = W > 0 ? 1 + W * (ka + kd * D - 1) : 1, ad = fa * (W * ks * sum);
+			fr = fr * S + ad, fg = fg * S + ad, fb = fb * S + ad;
+		}
+#undef BLEND
+		Kr[y] = fr, Kg[y] = fg, Kb[y] = fb, Ka[y] = fa;
 	}
 }
 
-/* The specular term of rows [y0, y1] for one light, pow(|N.H|,
- * shininess) from its table, as spec_powf(): summed over the lights in D
- * (first: starts it), and at the last light W times the sum into W. */
-ALWAYS_INLINE void spec_rows(float *restrict W, float *restrict D, const float *restrict nh,
-                             const float *restrict spec, int first, int last, int32_t y0,
-                             int32_t y1)
-{
-	for (int32_t y = y0; y <= y1; y++) {
-		float fx = nh[y] * LUT_BINS;
-		int32_t i = (int32_t)fx;
-		i = i < LUT_BINS - 1 ? i : LUT_BINS - 1;
-		float t = fx - (float)i, v = spec[i] + t * (spec[i + 1] - spec[i]);
-		float sum = first ? v : D[y] + v;
-		if (last)
-			W[y] = W[y] * sum;
-		else
-			D[y] = sum;
-	}
-}
-
-static CLONES NOINLINE void spec_rows_of(const env *e, int32_t y0, int32_t y1)
+static CLONES NOINLINE void colour_rows_of(const env *e, double ay, int32_t y0, int32_t y1)
 {
 	const batch *bt = e->bt;
-	unsigned n = e->nlights;
-	for (unsigned l = 0; l < n; l++) {
-		if (n == 1)
-			spec_rows(bt->W, bt->D, bt->NH[l], e->lut->spec, 1, 1, y0, y1);
-		else if (l == 0)
-			spec_rows(bt->W, bt->D, bt->NH[l], e->lut->spec, 1, 0, y0, y1);
-		else if (l + 1 < n)
-			spec_rows(bt->W, bt->D, bt->NH[l], e->lut->spec, 0, 0, y0, y1);
-		else
-			spec_rows(bt->W, bt->D, bt->NH[l], e->lut->spec, 0, 1, y0, y1);
-	}
+	float fy = (float)ay;
+#define CALL(lerp, lit, nl)                                                                  \
+	colour_rows(bt->A, bt->Gu, bt->Gy, bt->Gm, bt->K[0], bt->K[1], bt->K[2], bt->K[3], e, \
+	            fy, y0, y1, lerp, lit, nl)
+	if (!e->lit && ay > 0)
+		CALL(1, 0, 0);
+	else if (!e->lit)
+		CALL(0, 0, 0);
+	else if (e->nlights == 1 && ay > 0)
+		CALL(1, 1, 1);
+	else if (e->nlights == 1)
+		CALL(0, 1, 1);
+	else if (ay > 0)
+		CALL(1, 1, e->nlights);
+	else
+		CALL(0, 1, e->nlights);
+#undef CALL
 }
 
 /* Fill, blend and shade the rows of rays with Y in [y0, y1] at one sample
@@ -336,6 +379,10 @@ ALWAYS_INLINE void fill_rows(const env *e, const terms *t, double ay, int32_t y0
 		if (ye == e->ey - 1 && e->ey > 1)
 			Gy[ye] = (A[ye] - A[ye - 1]) * h1;
 	}
+	if (e->post && e->lut->fast && e->o->mode == ALIGN_MODE_COMPOSITE) {
+		colour_rows_of(e, ay, y0, y1);
+		return;
+	}
 	if (ay > 0) {
 		float fy = (float)ay;
 		if (e->post)
@@ -353,11 +400,6 @@ ALWAYS_INLINE void fill_rows(const env *e, const terms *t, double ay, int32_t y0
 	}
 	if (e->lit)
 		shade_rows(e, y0, y1);
-	if (e->post && e->lut->fast && e->o->mode == ALIGN_MODE_COMPOSITE) {
-		lut_rows_of(bt->A, bt->I, bt->F, e->lut, y0, y1);
-		if (e->lit)
-			spec_rows_of(e, y0, y1);
-	}
 }
 
 /* Row Y's sample into its ray, front to back: ct (colour, transmittance)
@@ -370,13 +412,7 @@ ALWAYS_INLINE int composite(const env *e, int32_t q, int32_t Y, double ert, alig
 	const align__tflut *L = e->lut;
 	float c[4], alpha;
 	if (post) {
-		if (L->fast) {
-			const float *p = L->c[bt->I[Y]], f = bt->F[Y];
-			for (int k = 0; k < 4; k++) /* four floats: one vector */
-				c[k] = p[k] + f * (p[4 + k] - p[k]);
-		} else {
-			lut_at(L, bt->A[Y], c);
-		}
+		lut_at(L, bt->A[Y], c); /* a range past floats (see colour_rows) */
 		alpha = c[3];
 	} else {
 		/* Extinctions interpolated: opacity over this step's world length. */
@@ -410,30 +446,23 @@ ALWAYS_INLINE int composite(const env *e, int32_t q, int32_t Y, double ert, alig
 	return 0;
 }
 
-/* composite() for the rays q in [qa, qb] at once, post-classified with
- * the float index, the sample in floats, composited in doubles: the same
- * operations lane by lane, and a ray done or past its end (1 - T >= ert),
- * or a transparent sample, adds nothing.  For lights, W holds what the
- * specular term adds.  The number of rays that stopped. */
-ALWAYS_INLINE int64_t composite_rows(double *restrict Cr, double *restrict Cg, double *restrict Cb,
-                                     double *restrict T, const int32_t *restrict I,
-                                     const float *restrict F, const float *restrict S,
-                                     const float *restrict W, const float *restrict tab, int lit,
-                                     double ert, int32_t off, int32_t qa, int32_t qb)
+/* composite() for the rays q in [qa, qb] at once from their rows' K
+ * (colour_rows), composited in doubles: the same operations lane by lane,
+ * and a ray done or past its end (1 - T >= ert), or a transparent sample,
+ * adds nothing.  The number of rays that stopped. */
+static CLONES NOINLINE int64_t composite_rows_of(const env *e, int32_t off, int32_t qa,
+                                                 int32_t qb)
 {
+	const batch *bt = e->bt;
+	double *restrict Cr = bt->C[0], *restrict Cg = bt->C[1], *restrict Cb = bt->C[2];
+	double *restrict T = bt->T;
+	const float *restrict Kr = bt->K[0], *restrict Kg = bt->K[1], *restrict Kb = bt->K[2];
+	const float *restrict Ka = bt->K[3];
+	double ert = e->o->ert, stop = ert > 0 ? ert : INFINITY;
 	int64_t stopped = 0;
-	double stop = ert > 0 ? ert : INFINITY;
 	for (int32_t q = qa; q <= qb; q++) {
-		int32_t y = q + off, i = 4 * I[y];
-		float f = F[y];
-#define LERP(k) (tab[i + k] + f * (tab[i + 4 + k] - tab[i + k]))
-		float fr = LERP(0), fg = LERP(1), fb = LERP(2), fa = LERP(3);
-#undef LERP
-		if (lit) {
-			float sc = S[y], ad = fa * W[y];
-			fr = fr * sc + ad, fg = fg * sc + ad, fb = fb * sc + ad;
-		}
-		double r = fr, g = fg, b = fb, a = fa;
+		int32_t y = q + off;
+		double r = Kr[y], g = Kg[y], b = Kb[y], a = Ka[y];
 		/* m: 1 if the sample adds, else 0, and 0 times a finite
 		 * colour adds exactly nothing. */
 		double t = T[q], t2 = t * (1 - a), m = ((a > 0) & (1 - t < stop)) ? 1.0 : 0.0;
@@ -444,19 +473,6 @@ ALWAYS_INLINE int64_t composite_rows(double *restrict Cr, double *restrict Cg, d
 		stopped += (m > 0) & (1 - t2 >= stop);
 	}
 	return stopped;
-}
-
-static CLONES NOINLINE int64_t composite_rows_of(const env *e, int32_t off, int32_t qa,
-                                                 int32_t qb)
-{
-	const batch *bt = e->bt;
-	const float *tab = &e->lut->c[0][0];
-	double ert = e->o->ert;
-	if (e->lit)
-		return composite_rows(bt->C[0], bt->C[1], bt->C[2], bt->T, bt->I, bt->F, bt->S, bt->W,
-		                      tab, 1, ert, off, qa, qb);
-	return composite_rows(bt->C[0], bt->C[1], bt->C[2], bt->T, bt->I, bt->F, bt->S, bt->W, tab,
-	                      0, ert, off, qa, qb);
 }
 
 /* MIP: each ray q in [qa, qb] keeps in M[q] the largest of its samples

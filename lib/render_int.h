@@ -144,9 +144,8 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
 typedef struct batch {
 	double *C[3], *T;             /* per ray: colour, transmittance */
 	float *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
-	int32_t *I;                   /* the table's row for A, and */
-	float *F;                     /* its fraction */
 	float *S, *W, *D, *R;         /* shading: scale, weight, diffuse, 1 / |g| */
+	float *K[4];                  /* a sample's shaded colour and opacity */
 	float *NH[ALIGN_MAX_LIGHTS];  /* |N.H| per light */
 	int32_t *alive;               /* rays still marching, ascending */
 } batch;
