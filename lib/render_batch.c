@@ -170,7 +170,10 @@ ALWAYS_INLINE void rows_classified(const env *e, const terms *t, int32_t y0, int
 		float s[4] = {0, 0, 0, 0};
 		for (int i = 0; i < t->n; i++) {
 			float c[4];
-			lut_at(e->lut, load(t->p[i] + (size_t)y * vb, type), c);
+			if (type == ALIGN_U8) /* the same values, tabulated */
+				memcpy(c, e->lut->u8c[t->p[i][y]], sizeof c);
+			else
+				lut_at(e->lut, load(t->p[i] + (size_t)y * vb, type), c);
 			for (int k = 0; k < 4; k++)
 				s[k] += t->w[i] * c[k];
 		}

@@ -58,6 +58,9 @@ struct align__tflut {
 	int skip;
 	/* Specular term pow(x, shininess) for x in [0, 1]. */
 	float spec[LUT_BINS + 1];
+	/* lut_at() at every u8 value, for pre-classification: a voxel's
+	 * classification is one load. */
+	float u8c[256][4];
 };
 
 /* Emptiness of value ranges as integers: [a, b] maps to the indices

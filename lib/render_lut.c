@@ -110,6 +110,8 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
 	}
 	for (size_t j = 0; j <= LUT_BINS; j++)
 		L->spec[j] = (float)pow((double)j / LUT_BINS, o->shininess);
+	for (int v = 0; v < 256; v++)
+		lut_at(L, v, L->u8c[v]);
 	*out = L;
 	return 0;
 }
