@@ -40,7 +40,8 @@ static size_t batch_rows(const env *e)
 size_t align__batch_bytes(const env *e, size_t nv)
 {
 	size_t ey = (size_t)e->ey + 1;
-	return 4 * nv * sizeof(double) + batch_rows(e) * ey * sizeof(float) + nv * sizeof(int32_t);
+	return (4 * nv + ey) * sizeof(double) + batch_rows(e) * ey * sizeof(float) +
+	       nv * sizeof(int32_t);
 }
 
 void align__batch_init(batch *bt, const env *e, size_t nv, void *mem)
@@ -49,7 +50,8 @@ void align__batch_init(batch *bt, const env *e, size_t nv, void *mem)
 	memset(bt, 0, sizeof *bt);
 	bt->C[0] = mem;
 	bt->C[1] = bt->C[0] + nv, bt->C[2] = bt->C[1] + nv, bt->T = bt->C[2] + nv;
-	float *f = (float *)(void *)(bt->T + nv);
+	bt->AL = bt->T + nv;
+	float *f = (float *)(void *)(bt->AL + ey);
 	bt->A = f, f += ey;
 	bt->A4 = f, f += 4 * ey;
 	bt->Gu = f, f += ey;
@@ -253,6 +255,17 @@ ALWAYS_INLINE void shade_rows(const env *e, int32_t y0, int32_t y1)
 	shade_rows_of(bt->Gu, bt->Gy, bt->Gm, bt->S, bt->W, bt->D, bt->R, e, y0, y1);
 }
 
+/* spec_powf() of x in [0, 1] (the same bits), in a form whose lookup
+ * vectorizes. */
+ALWAYS_INLINE float spec_at(const float *spec, float x)
+{
+	float f = x * LUT_BINS;
+	int32_t i = (int32_t)f;
+	i = i < LUT_BINS - 1 ? i : LUT_BINS - 1;
+	float t = f - (float)i;
+	return spec[i] + t * (spec[i + 1] - spec[i]);
+}
+
 /* One light's part of shade_rows_of() and spec_rows() for one row:
  * |N.L| into *D, and the specular term. */
 ALWAYS_INLINE float light_term(float gu, float gy, float gm, float R, float W, float Lu, float Ly,
@@ -265,11 +278,7 @@ ALWAYS_INLINE float light_term(float gu, float gy, float gm, float R, float W, f
 	 * lookup below one that vectorizes. */
 	float h = nh < 1 ? nh : 1, NH = h * (float)(W > 0);
 	*D += dl;
-	float sx = NH * LUT_BINS;
-	int32_t si = (int32_t)sx;
-	si = si < LUT_BINS - 1 ? si : LUT_BINS - 1;
-	float t = sx - (float)si;
-	return spec[si] + t * (spec[si + 1] - spec[si]);
+	return spec_at(spec, NH);
 }
 
 /* The post-classified pass with the float index, rows [y0, y1] in one
@@ -405,26 +414,18 @@ ALWAYS_INLINE void fill_rows(const env *e, const terms *t, double ay, int32_t y0
 		shade_rows(e, y0, y1);
 }
 
-/* Row Y's sample into its ray, front to back: ct (colour, transmittance)
- * takes what it adds (as accumulate() in render_int.h).  1 when the ray
- * is now opaque enough to stop. */
+/* Row Y's sample into its ray, front to back, post-classified where the
+ * float index does not serve (a range past floats): C and T take what it
+ * adds (as accumulate() in render_int.h).  1 when the ray is now opaque
+ * enough to stop. */
 ALWAYS_INLINE int composite(const env *e, int32_t q, int32_t Y, double ert, align_render_stats *st,
-                            int post, int lit)
+                            int lit)
 {
 	const batch *bt = e->bt;
 	const align__tflut *L = e->lut;
 	float c[4], alpha;
-	if (post) {
-		lut_at(L, bt->A[Y], c); /* a range past floats (see colour_rows) */
-		alpha = c[3];
-	} else {
-		/* Extinctions interpolated: opacity over this step's world length. */
-		const float *a = bt->A4 + 4 * (size_t)Y;
-		double sigma = a[3], al = sigma > 0 ? -expm1(-sigma * e->dt) : 0;
-		for (int i = 0; i < 3; i++)
-			c[i] = (float)(sigma > 0 ? a[i] / sigma * al : 0);
-		alpha = (float)al;
-	}
+	lut_at(L, bt->A[Y], c);
+	alpha = c[3];
 	if (!(alpha > 0))
 		return 0;
 	if (lit) { /* c is the colour times alpha, and the light adds alpha * add */
@@ -432,11 +433,8 @@ ALWAYS_INLINE int composite(const env *e, int32_t q, int32_t Y, double ert, alig
 		for (unsigned l = 1; l < e->nlights; l++)
 			spec += spec_powf(L, bt->NH[l][Y]);
 		float scale = bt->S[Y], add = bt->W[Y] * spec;
-		for (int i = 0; i < 3; i++) {
+		for (int i = 0; i < 3; i++)
 			c[i] = c[i] * scale + alpha * add;
-			if (!post) /* the table's colours are finite; densities may not be */
-				c[i] = isfinite(c[i]) ? c[i] : 0;
-		}
 	}
 	double t = bt->T[q];
 	for (int i = 0; i < 3; i++)
@@ -447,6 +445,60 @@ ALWAYS_INLINE int composite(const env *e, int32_t q, int32_t Y, double ert, alig
 		return 1;
 	}
 	return 0;
+}
+
+/* The pre-classified pass, rows [y0, y1]: each row's opacity over the
+ * step from its interpolated extinction, its colour and, lit, its shading
+ * (S, W, NH from shade_rows) into K, as composite() computes them: the
+ * exponential row by row, the rest in a loop that vectorizes. */
+ALWAYS_INLINE void pre_rows(const float *restrict A4, const float *restrict S,
+                            const float *restrict W, const float *restrict NH0,
+                            const double *restrict AL, float *restrict Kr, float *restrict Kg,
+                            float *restrict Kb, float *restrict Ka, const env *e, int32_t y0,
+                            int32_t y1, int lit, unsigned nl)
+{
+	const batch *bt = e->bt;
+	const align__tflut *L = e->lut;
+	for (int32_t y = y0; y <= y1; y++) {
+		/* Each value computed, then chosen: the loop vectorizes. */
+		const float *a = A4 + 4 * (size_t)y;
+		float a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3];
+		double sigma = a3, al = AL[y];
+		double q0 = a0 / sigma * al, q1 = a1 / sigma * al, q2 = a2 / sigma * al;
+		int in = sigma > 0;
+		float c0 = (float)(in ? q0 : 0), c1 = (float)(in ? q1 : 0), c2 = (float)(in ? q2 : 0);
+		float alpha = (float)al;
+		if (lit) {
+			float spec = spec_at(L->spec, NH0[y]);
+			for (unsigned l = 1; l < nl; l++)
+				spec += spec_at(L->spec, bt->NH[l][y]);
+			float add = W[y] * spec, sc = S[y];
+			/* densities may not be finite */
+#define SHADE(c) (c = c * sc + alpha * add, c = isfinite(c) ? c : 0)
+			SHADE(c0), SHADE(c1), SHADE(c2);
+#undef SHADE
+		}
+		Kr[y] = c0, Kg[y] = c1, Kb[y] = c2, Ka[y] = alpha;
+	}
+}
+
+static CLONES NOINLINE void pre_rows_of(const env *e, int32_t y0, int32_t y1)
+{
+	const batch *bt = e->bt;
+	for (int32_t y = y0; y <= y1; y++) {
+		double sigma = bt->A4[4 * (size_t)y + 3];
+		bt->AL[y] = sigma > 0 ? -expm1(-sigma * e->dt) : 0;
+	}
+#define CALL(lit, nl)                                                                        \
+	pre_rows(bt->A4, bt->S, bt->W, bt->NH[0], bt->AL, bt->K[0], bt->K[1], bt->K[2], bt->K[3], \
+	         e, y0, y1, lit, nl)
+	if (e->lit && e->nlights == 1)
+		CALL(1, 1);
+	else if (e->lit)
+		CALL(1, e->nlights);
+	else
+		CALL(0, 0);
+#undef CALL
 }
 
 /* composite() for the rays q in [qa, qb] at once from their rows' K
@@ -534,29 +586,27 @@ ALWAYS_INLINE int64_t sample_rays(const env *e, const terms *t, double ay, int32
 			for (j = i0 + 1; j < i1 && alive[j] - alive[j - 1] <= GAP; j++)
 				;
 		fill_rows(e, t, ay, alive[i0] + off, alive[j - 1] + off, type);
-		/* The pass's kind as constants: four loops, each lean. */
-#define COMPOSITE(post, lit)                                                            \
+		/* Lit or not as a constant: two loops, each lean. */
+#define COMPOSITE(lit)                                                                  \
 	for (int64_t x = i0; x < j; x++) {                                             \
 		int32_t q = alive[x];                                                  \
-		if (composite(e, q, q + off, ert, st, post, lit))                     \
+		if (composite(e, q, q + off, ert, st, lit))                           \
 			alive[x] = -1, ended++;                                        \
 	}
 		if (e->o->mode == ALIGN_MODE_MIP) {
 			max_rows(bt->T, bt->A, off, alive[i0], alive[j - 1]);
-		} else if (e->post && e->lut->fast) {
+		} else if (!e->post || e->lut->fast) {
+			if (!e->post)
+				pre_rows_of(e, alive[i0] + off, alive[j - 1] + off);
 			int64_t n = composite_rows_of(e, off, alive[i0], alive[j - 1]);
 			st->terminated += (uint64_t)n;
 			for (int64_t x = i0; n > 0 && x < j; x++)
 				if (1 - bt->T[alive[x]] >= ert)
 					alive[x] = -1, ended++, n--;
-		} else if (e->post && e->lit)
-			COMPOSITE(1, 1)
-		else if (e->post)
-			COMPOSITE(1, 0)
-		else if (e->lit)
-			COMPOSITE(0, 1)
+		} else if (e->lit)
+			COMPOSITE(1)
 		else
-			COMPOSITE(0, 0)
+			COMPOSITE(0)
 #undef COMPOSITE
 		i0 = j;
 	}

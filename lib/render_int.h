@@ -146,6 +146,7 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
  * row of voxels the filtered value and gradient parts and the shading. */
 typedef struct batch {
 	double *C[3], *T;             /* per ray: colour, transmittance */
+	double *AL;                   /* per row: opacity (pre-classification) */
 	float *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
 	float *S, *W, *D, *R;         /* shading: scale, weight, diffuse, 1 / |g| */
 	float *K[4];                  /* a sample's shaded colour and opacity */
