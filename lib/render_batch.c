@@ -163,14 +163,17 @@ ALWAYS_INLINE void rows(float *d, const unsigned char *const *p, const unsigned 
 	}
 }
 
-/* The pre-classified rows: A4 = sum of w[i] * classify(p[i][y]). */
-ALWAYS_INLINE void rows_classified(const env *e, const terms *t, int32_t y0, int32_t y1, int type)
+/* The pre-classified rows: A4 = sum of w[i] * classify(p[i][y]), over n
+ * terms (a constant for u8 voxels, whose classification is a table row:
+ * then a row is a few vector operations). */
+ALWAYS_INLINE void rows_classified_n(const env *e, const terms *t, int n, int32_t y0, int32_t y1,
+                                     int type)
 {
 	float *A4 = e->bt->A4;
 	size_t vb = type_bytes(type);
 	for (int32_t y = y0; y <= y1; y++) {
 		float s[4] = {0, 0, 0, 0};
-		for (int i = 0; i < t->n; i++) {
+		for (int i = 0; i < n; i++) {
 			float c[4];
 			if (type == ALIGN_U8) /* the same values, tabulated */
 				memcpy(c, e->lut->u8c[t->p[i][y]], sizeof c);
@@ -181,6 +184,20 @@ ALWAYS_INLINE void rows_classified(const env *e, const terms *t, int32_t y0, int
 		}
 		memcpy(A4 + 4 * (size_t)y, s, sizeof s);
 	}
+}
+
+ALWAYS_INLINE void rows_classified(const env *e, const terms *t, int32_t y0, int32_t y1, int type)
+{
+	if (type != ALIGN_U8)
+		rows_classified_n(e, t, t->n, y0, y1, type);
+	else if (t->n == 1)
+		rows_classified_n(e, t, 1, y0, y1, type);
+	else if (t->n == 2)
+		rows_classified_n(e, t, 2, y0, y1, type);
+	else if (t->n == 4)
+		rows_classified_n(e, t, 4, y0, y1, type);
+	else
+		rows_classified_n(e, t, t->n, y0, y1, type);
 }
 
 /* d[y] = (1 - ay) d[y] + ay d[y + 1] on [y0, y1], in place (ascending). */
