@@ -91,6 +91,12 @@ endif
 VECFLAGS := $(shell $(CC) -fvect-cost-model=dynamic -Werror -E -x c /dev/null >/dev/null 2>&1 && \
               echo -fvect-cost-model=dynamic)
 
+# gcc's generic tuning vectorizes table lookups with scalar loads; its
+# AVX2 clones of the column march (render_batch.c) take the gather
+# instructions instead: the same loads, a sixth of the instructions.
+GATHERFLAGS := $(shell $(CC) -mtune-ctrl=use_gather -Werror -E -x c /dev/null >/dev/null 2>&1 && \
+                 echo -mtune-ctrl=use_gather)
+
 CPPFLAGS += -Iinclude -D_DEFAULT_SOURCE
 CFLAGS   += $(WARN) $(OPT) $(SANFLAGS) -fPIC -fvisibility=hidden $(EXR_CFLAGS)
 LDFLAGS  += $(SANFLAGS)
@@ -202,7 +208,7 @@ $(O)/client/volfmt.o: CPPFLAGS += $(NIFTI_CFLAGS)
 $(O)/lib/%.o: CFLAGS += $(VECFLAGS)
 # The column march's row loops vectorize only when sqrtf need not set errno
 # and a value may be computed before it is chosen; neither changes a result.
-$(O)/lib/render_batch.o: CFLAGS += -fno-math-errno -fno-trapping-math
+$(O)/lib/render_batch.o: CFLAGS += -fno-math-errno -fno-trapping-math $(GATHERFLAGS)
 
 $(ALIGND): $(DMN_OBJ) $(PROTOA) $(LIBA)
 	@mkdir -p $(dir $@)
