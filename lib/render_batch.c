@@ -558,9 +558,12 @@ static CLONES NOINLINE void max_rows(double *restrict M, const float *restrict A
 	}
 }
 
-/* The first of n ascending a[] at or after v. */
+/* The first of n ascending a[] at or after v; lo itself first, which is
+ * where the march's searches mostly end. */
 static inline int64_t lower_bound(const int32_t *a, int64_t lo, int64_t n, int64_t v)
 {
+	if (lo < n && a[lo] >= v)
+		return lo;
 	while (lo < n) {
 		int64_t mid = lo + (n - lo) / 2;
 		if (a[mid] < v)
