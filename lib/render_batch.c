@@ -30,16 +30,18 @@ int align__batch_ok(const env *e)
 	return !e->g->ymajor;
 }
 
-/* Rows of 4 bytes: A, A4 (4), Gu, Gy, Gm, I, F, S, W, D, R and NH per light. */
+/* Rows of 4 bytes: A, A4 (4), Gu, Gy, Gm, S, W, D, R, K (4) and NH per
+ * light. */
 static size_t batch_rows(const env *e)
 {
-	return 14 + (size_t)e->nlights;
+	return 16 + (size_t)e->nlights;
 }
 
 size_t align__batch_bytes(const env *e, size_t nv)
 {
 	size_t ey = (size_t)e->ey + 1;
-	return 4 * nv * sizeof(double) + batch_rows(e) * ey * sizeof(float) + nv * sizeof(int32_t);
+	return (4 * nv + ey) * sizeof(double) + batch_rows(e) * ey * sizeof(float) +
+	       nv * sizeof(int32_t);
 }
 
 void align__batch_init(batch *bt, const env *e, size_t nv, void *mem)
@@ -48,18 +50,19 @@ void align__batch_init(batch *bt, const env *e, size_t nv, void *mem)
 	memset(bt, 0, sizeof *bt);
 	bt->C[0] = mem;
 	bt->C[1] = bt->C[0] + nv, bt->C[2] = bt->C[1] + nv, bt->T = bt->C[2] + nv;
-	float *f = (float *)(void *)(bt->T + nv);
+	bt->AL = bt->T + nv;
+	float *f = (float *)(void *)(bt->AL + ey);
 	bt->A = f, f += ey;
 	bt->A4 = f, f += 4 * ey;
 	bt->Gu = f, f += ey;
 	bt->Gy = f, f += ey;
 	bt->Gm = f, f += ey;
-	bt->I = (int32_t *)(void *)f, f += ey;
-	bt->F = f, f += ey;
 	bt->S = f, f += ey;
 	bt->W = f, f += ey;
 	bt->D = f, f += ey;
 	bt->R = f, f += ey;
+	for (int k = 0; k < 4; k++)
+		bt->K[k] = f, f += ey;
 	for (unsigned l = 0; l < e->nlights; l++)
 		bt->NH[l] = f, f += ey;
 	bt->alive = (int32_t *)(void *)f;
@@ -160,21 +163,41 @@ ALWAYS_INLINE void rows(float *d, const unsigned char *const *p, const unsigned 
 	}
 }
 
-/* The pre-classified rows: A4 = sum of w[i] * classify(p[i][y]). */
-ALWAYS_INLINE void rows_classified(const env *e, const terms *t, int32_t y0, int32_t y1, int type)
+/* The pre-classified rows: A4 = sum of w[i] * classify(p[i][y]), over n
+ * terms (a constant for u8 voxels, whose classification is a table row:
+ * then a row is a few vector operations). */
+ALWAYS_INLINE void rows_classified_n(const env *e, const terms *t, int n, int32_t y0, int32_t y1,
+                                     int type)
 {
 	float *A4 = e->bt->A4;
 	size_t vb = type_bytes(type);
 	for (int32_t y = y0; y <= y1; y++) {
 		float s[4] = {0, 0, 0, 0};
-		for (int i = 0; i < t->n; i++) {
+		for (int i = 0; i < n; i++) {
 			float c[4];
-			lut_at(e->lut, load(t->p[i] + (size_t)y * vb, type), c);
+			if (type == ALIGN_U8) /* the same values, tabulated */
+				memcpy(c, e->lut->u8c[t->p[i][y]], sizeof c);
+			else
+				lut_at(e->lut, load(t->p[i] + (size_t)y * vb, type), c);
 			for (int k = 0; k < 4; k++)
 				s[k] += t->w[i] * c[k];
 		}
 		memcpy(A4 + 4 * (size_t)y, s, sizeof s);
 	}
+}
+
+ALWAYS_INLINE void rows_classified(const env *e, const terms *t, int32_t y0, int32_t y1, int type)
+{
+	if (type != ALIGN_U8)
+		rows_classified_n(e, t, t->n, y0, y1, type);
+	else if (t->n == 1)
+		rows_classified_n(e, t, 1, y0, y1, type);
+	else if (t->n == 2)
+		rows_classified_n(e, t, 2, y0, y1, type);
+	else if (t->n == 4)
+		rows_classified_n(e, t, 4, y0, y1, type);
+	else
+		rows_classified_n(e, t, t->n, y0, y1, type);
 }
 
 /* d[y] = (1 - ay) d[y] + ay d[y + 1] on [y0, y1], in place (ascending). */
@@ -249,14 +272,58 @@ ALWAYS_INLINE void shade_rows(const env *e, int32_t y0, int32_t y1)
 	shade_rows_of(bt->Gu, bt->Gy, bt->Gm, bt->S, bt->W, bt->D, bt->R, e, y0, y1);
 }
 
-/* The table's row I and fraction F of each value of rows [y0, y1] (see
- * align__tflut), branch-free in floats. */
-static CLONES NOINLINE void lut_rows_of(const float *restrict V, int32_t *restrict I, float *restrict F,
-                                 const align__tflut *L, int32_t y0, int32_t y1)
+/* spec_powf() of x in [0, 1] (the same bits), in a form whose lookup
+ * vectorizes. */
+ALWAYS_INLINE float spec_at(const float *spec, float x)
 {
-	float lo = L->flo, hi = L->fhi, l0 = L->flo0, sc = L->fscale;
+	float f = x * SPEC_BINS;
+	int32_t i = (int32_t)f;
+	i = i < SPEC_BINS - 1 ? i : SPEC_BINS - 1;
+	float t = f - (float)i;
+	return spec[i] + t * (spec[i + 1] - spec[i]);
+}
+
+/* One light's part of shade_rows_of() and spec_rows() for one row:
+ * |N.L| into *D, and the specular term. */
+ALWAYS_INLINE float light_term(float gu, float gy, float gm, float R, float W, float Lu, float Ly,
+                               float Lm, float Hu, float Hy, float Hm, const float *spec,
+                               float *D)
+{
+	float dl = fabsf(gu * Lu + gy * Ly + gm * Lm) * R;
+	float nh = fabsf(gu * Hu + gy * Hy + gm * Hm) * R;
+	/* h is never NaN, so h times 0 is 0: a product, not a choice, keeps the
+	 * lookup below one that vectorizes. */
+	float h = nh < 1 ? nh : 1, NH = h * (float)(W > 0);
+	*D += dl;
+	return spec_at(spec, NH);
+}
+
+/* The post-classified pass with the float index, rows [y0, y1] in one
+ * loop: each row's sample (blended along y by fy when lerp), its table
+ * colour and, lit, its shading with nl lights, into K (colour times
+ * opacity, and opacity).  The same operations in the same order as
+ * lerp_rows(), shade_rows_of(), a table lookup and composite() would do
+ * them one after the other, so the same bits as before; one pass over
+ * the rows instead of eight. */
+ALWAYS_INLINE void colour_rows(const float *restrict A, const float *restrict Gu,
+                               const float *restrict Gy, const float *restrict Gm,
+                               float *restrict Kr, float *restrict Kg, float *restrict Kb,
+                               float *restrict Ka, const env *e, float fy, int32_t y0,
+                               int32_t y1, int lerp, int lit, unsigned nl)
+{
+	const align__tflut *L = e->lut;
+	const float *tab = &L->c[0][0], *spec = L->spec;
+	float lo = L->flo, hi = L->fhi, l0 = L->flo0, sc = L->fscale, by = 1 - fy;
+	float gfull = (float)e->gfull, ka = (float)e->ka, kd = (float)e->kd, ks = (float)e->ks;
+	float Lu[ALIGN_MAX_LIGHTS], Ly[ALIGN_MAX_LIGHTS], Lm[ALIGN_MAX_LIGHTS];
+	float Hu[ALIGN_MAX_LIGHTS], Hy[ALIGN_MAX_LIGHTS], Hm[ALIGN_MAX_LIGHTS];
+	for (unsigned l = 0; l < nl; l++) {
+		Lu[l] = (float)e->L[l][0], Ly[l] = (float)e->L[l][1], Lm[l] = (float)e->L[l][2];
+		Hu[l] = (float)e->H[l][0], Hy[l] = (float)e->H[l][1], Hm[l] = (float)e->H[l][2];
+	}
 	for (int32_t y = y0; y <= y1; y++) {
-		float v = V[y], x = (v - l0) * sc;
+#define BLEND(R) (lerp ? by * R[y] + fy * R[y + 1] : R[y])
+		float v = BLEND(A), x = (v - l0) * sc;
 		x = x > 0 ? x : 0; /* NaN too */
 		x = x < LUT_BINS ? x : LUT_BINS;
 		int32_t i = (int32_t)x;
@@ -264,45 +331,50 @@ static CLONES NOINLINE void lut_rows_of(const float *restrict V, int32_t *restri
 		float f = x - (float)i;
 		int in = (v >= lo) & (v <= hi);
 		int32_t out = v < lo ? LUT_BELOW : v > hi ? LUT_ABOVE : LUT_ZERO;
-		I[y] = in ? i : out;
-		F[y] = in ? f : 0;
+		i = 4 * (in ? i : out);
+		f = in ? f : 0;
+#define LERP(k) (tab[i + k] + f * (tab[i + 4 + k] - tab[i + k]))
+		float fr = LERP(0), fg = LERP(1), fb = LERP(2), fa = LERP(3);
+#undef LERP
+		if (lit) {
+			float gu = BLEND(Gu), gy = BLEND(Gy), gm = BLEND(Gm);
+			float n2 = gu * gu + gy * gy + gm * gm;
+			float len = sqrtf(n2), r = 1 / len, fq = len / gfull, w = fq < 1 ? fq : 1;
+			int ok = (n2 > 0) & (n2 <= FLT_MAX);
+			float R = ok ? r : 0, W = ok ? w : 0, D = 0;
+			float sum = light_term(gu, gy, gm, R, W, Lu[0], Ly[0], Lm[0], Hu[0], Hy[0],
+			                       Hm[0], spec, &D);
+			for (unsigned l = 1; l < nl; l++)
+				sum += light_term(gu, gy, gm, R, W, Lu[l], Ly[l], Lm[l], Hu[l], Hy[l],
+				                  Hm[l], spec, &D);
+			float S = W > 0 ? 1 + W * (ka + kd * D - 1) : 1, ad = fa * (W * ks * sum);
+			fr = fr * S + ad, fg = fg * S + ad, fb = fb * S + ad;
+		}
+#undef BLEND
+		Kr[y] = fr, Kg[y] = fg, Kb[y] = fb, Ka[y] = fa;
 	}
 }
 
-/* The specular term of rows [y0, y1] for one light, pow(|N.H|,
- * shininess) from its table, as spec_powf(): summed over the lights in D
- * (first: starts it), and at the last light W times the sum into W. */
-ALWAYS_INLINE void spec_rows(float *restrict W, float *restrict D, const float *restrict nh,
-                             const float *restrict spec, int first, int last, int32_t y0,
-                             int32_t y1)
-{
-	for (int32_t y = y0; y <= y1; y++) {
-		float fx = nh[y] * SPEC_BINS;
-		int32_t i = (int32_t)fx;
-		i = i < SPEC_BINS - 1 ? i : SPEC_BINS - 1;
-		float t = fx - (float)i, v = spec[i] + t * (spec[i + 1] - spec[i]);
-		float sum = first ? v : D[y] + v;
-		if (last)
-			W[y] = W[y] * sum;
-		else
-			D[y] = sum;
-	}
-}
-
-static CLONES NOINLINE void spec_rows_of(const env *e, int32_t y0, int32_t y1)
+static CLONES NOINLINE void colour_rows_of(const env *e, double ay, int32_t y0, int32_t y1)
 {
 	const batch *bt = e->bt;
-	unsigned n = e->nlights;
-	for (unsigned l = 0; l < n; l++) {
-		if (n == 1)
-			spec_rows(bt->W, bt->D, bt->NH[l], e->lut->spec, 1, 1, y0, y1);
-		else if (l == 0)
-			spec_rows(bt->W, bt->D, bt->NH[l], e->lut->spec, 1, 0, y0, y1);
-		else if (l + 1 < n)
-			spec_rows(bt->W, bt->D, bt->NH[l], e->lut->spec, 0, 0, y0, y1);
-		else
-			spec_rows(bt->W, bt->D, bt->NH[l], e->lut->spec, 0, 1, y0, y1);
-	}
+	float fy = (float)ay;
+#define CALL(lerp, lit, nl)                                                                  \
+	colour_rows(bt->A, bt->Gu, bt->Gy, bt->Gm, bt->K[0], bt->K[1], bt->K[2], bt->K[3], e, \
+	            fy, y0, y1, lerp, lit, nl)
+	if (!e->lit && ay > 0)
+		CALL(1, 0, 0);
+	else if (!e->lit)
+		CALL(0, 0, 0);
+	else if (e->nlights == 1 && ay > 0)
+		CALL(1, 1, 1);
+	else if (e->nlights == 1)
+		CALL(0, 1, 1);
+	else if (ay > 0)
+		CALL(1, 1, e->nlights);
+	else
+		CALL(0, 1, e->nlights);
+#undef CALL
 }
 
 /* Fill, blend and shade the rows of rays with Y in [y0, y1] at one sample
@@ -336,6 +408,10 @@ ALWAYS_INLINE void fill_rows(const env *e, const terms *t, double ay, int32_t y0
 		if (ye == e->ey - 1 && e->ey > 1)
 			Gy[ye] = (A[ye] - A[ye - 1]) * h1;
 	}
+	if (e->post && e->lut->fast && e->o->mode == ALIGN_MODE_COMPOSITE) {
+		colour_rows_of(e, ay, y0, y1);
+		return;
+	}
 	if (ay > 0) {
 		float fy = (float)ay;
 		if (e->post)
@@ -353,39 +429,20 @@ ALWAYS_INLINE void fill_rows(const env *e, const terms *t, double ay, int32_t y0
 	}
 	if (e->lit)
 		shade_rows(e, y0, y1);
-	if (e->post && e->lut->fast && e->o->mode == ALIGN_MODE_COMPOSITE) {
-		lut_rows_of(bt->A, bt->I, bt->F, e->lut, y0, y1);
-		if (e->lit)
-			spec_rows_of(e, y0, y1);
-	}
 }
 
-/* Row Y's sample into its ray, front to back: ct (colour, transmittance)
- * takes what it adds (as accumulate() in render_int.h).  1 when the ray
- * is now opaque enough to stop. */
+/* Row Y's sample into its ray, front to back, post-classified where the
+ * float index does not serve (a range past floats): C and T take what it
+ * adds (as accumulate() in render_int.h).  1 when the ray is now opaque
+ * enough to stop. */
 ALWAYS_INLINE int composite(const env *e, int32_t q, int32_t Y, double ert, align_render_stats *st,
-                            int post, int lit)
+                            int lit)
 {
 	const batch *bt = e->bt;
 	const align__tflut *L = e->lut;
 	float c[4], alpha;
-	if (post) {
-		if (L->fast) {
-			const float *p = L->c[bt->I[Y]], f = bt->F[Y];
-			for (int k = 0; k < 4; k++) /* four floats: one vector */
-				c[k] = p[k] + f * (p[4 + k] - p[k]);
-		} else {
-			lut_at(L, bt->A[Y], c);
-		}
-		alpha = c[3];
-	} else {
-		/* Extinctions interpolated: opacity over this step's world length. */
-		const float *a = bt->A4 + 4 * (size_t)Y;
-		double sigma = a[3], al = sigma > 0 ? -expm1(-sigma * e->dt) : 0;
-		for (int i = 0; i < 3; i++)
-			c[i] = (float)(sigma > 0 ? a[i] / sigma * al : 0);
-		alpha = (float)al;
-	}
+	lut_at(L, bt->A[Y], c);
+	alpha = c[3];
 	if (!(alpha > 0))
 		return 0;
 	if (lit) { /* c is the colour times alpha, and the light adds alpha * add */
@@ -393,11 +450,8 @@ ALWAYS_INLINE int composite(const env *e, int32_t q, int32_t Y, double ert, alig
 		for (unsigned l = 1; l < e->nlights; l++)
 			spec += spec_powf(L, bt->NH[l][Y]);
 		float scale = bt->S[Y], add = bt->W[Y] * spec;
-		for (int i = 0; i < 3; i++) {
+		for (int i = 0; i < 3; i++)
 			c[i] = c[i] * scale + alpha * add;
-			if (!post) /* the table's colours are finite; densities may not be */
-				c[i] = isfinite(c[i]) ? c[i] : 0;
-		}
 	}
 	double t = bt->T[q];
 	for (int i = 0; i < 3; i++)
@@ -410,30 +464,77 @@ ALWAYS_INLINE int composite(const env *e, int32_t q, int32_t Y, double ert, alig
 	return 0;
 }
 
-/* composite() for the rays q in [qa, qb] at once, post-classified with
- * the float index, the sample in floats, composited in doubles: the same
- * operations lane by lane, and a ray done or past its end (1 - T >= ert),
- * or a transparent sample, adds nothing.  For lights, W holds what the
- * specular term adds.  The number of rays that stopped. */
-ALWAYS_INLINE int64_t composite_rows(double *restrict Cr, double *restrict Cg, double *restrict Cb,
-                                     double *restrict T, const int32_t *restrict I,
-                                     const float *restrict F, const float *restrict S,
-                                     const float *restrict W, const float *restrict tab, int lit,
-                                     double ert, int32_t off, int32_t qa, int32_t qb)
+/* The pre-classified pass, rows [y0, y1]: each row's opacity over the
+ * step from its interpolated extinction, its colour and, lit, its shading
+ * (S, W, NH from shade_rows) into K, as composite() computes them: the
+ * exponential row by row, the rest in a loop that vectorizes. */
+ALWAYS_INLINE void pre_rows(const float *restrict A4, const float *restrict S,
+                            const float *restrict W, const float *restrict NH0,
+                            const double *restrict AL, float *restrict Kr, float *restrict Kg,
+                            float *restrict Kb, float *restrict Ka, const env *e, int32_t y0,
+                            int32_t y1, int lit, unsigned nl)
 {
-	int64_t stopped = 0;
-	double stop = ert > 0 ? ert : INFINITY;
-	for (int32_t q = qa; q <= qb; q++) {
-		int32_t y = q + off, i = 4 * I[y];
-		float f = F[y];
-#define LERP(k) (tab[i + k] + f * (tab[i + 4 + k] - tab[i + k]))
-		float fr = LERP(0), fg = LERP(1), fb = LERP(2), fa = LERP(3);
-#undef LERP
+	const batch *bt = e->bt;
+	const align__tflut *L = e->lut;
+	for (int32_t y = y0; y <= y1; y++) {
+		/* Each value computed, then chosen: the loop vectorizes. */
+		const float *a = A4 + 4 * (size_t)y;
+		float a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3];
+		double sigma = a3, al = AL[y];
+		double q0 = a0 / sigma * al, q1 = a1 / sigma * al, q2 = a2 / sigma * al;
+		int in = sigma > 0;
+		float c0 = (float)(in ? q0 : 0), c1 = (float)(in ? q1 : 0), c2 = (float)(in ? q2 : 0);
+		float alpha = (float)al;
 		if (lit) {
-			float sc = S[y], ad = fa * W[y];
-			fr = fr * sc + ad, fg = fg * sc + ad, fb = fb * sc + ad;
+			float spec = spec_at(L->spec, NH0[y]);
+			for (unsigned l = 1; l < nl; l++)
+				spec += spec_at(L->spec, bt->NH[l][y]);
+			float add = W[y] * spec, sc = S[y];
+			/* densities may not be finite */
+#define SHADE(c) (c = c * sc + alpha * add, c = isfinite(c) ? c : 0)
+			SHADE(c0), SHADE(c1), SHADE(c2);
+#undef SHADE
 		}
-		double r = fr, g = fg, b = fb, a = fa;
+		Kr[y] = c0, Kg[y] = c1, Kb[y] = c2, Ka[y] = alpha;
+	}
+}
+
+static CLONES NOINLINE void pre_rows_of(const env *e, int32_t y0, int32_t y1)
+{
+	const batch *bt = e->bt;
+	for (int32_t y = y0; y <= y1; y++) {
+		double sigma = bt->A4[4 * (size_t)y + 3];
+		bt->AL[y] = sigma > 0 ? -expm1(-sigma * e->dt) : 0;
+	}
+#define CALL(lit, nl)                                                                        \
+	pre_rows(bt->A4, bt->S, bt->W, bt->NH[0], bt->AL, bt->K[0], bt->K[1], bt->K[2], bt->K[3], \
+	         e, y0, y1, lit, nl)
+	if (e->lit && e->nlights == 1)
+		CALL(1, 1);
+	else if (e->lit)
+		CALL(1, e->nlights);
+	else
+		CALL(0, 0);
+#undef CALL
+}
+
+/* composite() for the rays q in [qa, qb] at once from their rows' K
+ * (colour_rows), composited in doubles: the same operations lane by lane,
+ * and a ray done or past its end (1 - T >= ert), or a transparent sample,
+ * adds nothing.  The number of rays that stopped. */
+static CLONES NOINLINE int64_t composite_rows_of(const env *e, int32_t off, int32_t qa,
+                                                 int32_t qb)
+{
+	const batch *bt = e->bt;
+	double *restrict Cr = bt->C[0], *restrict Cg = bt->C[1], *restrict Cb = bt->C[2];
+	double *restrict T = bt->T;
+	const float *restrict Kr = bt->K[0], *restrict Kg = bt->K[1], *restrict Kb = bt->K[2];
+	const float *restrict Ka = bt->K[3];
+	double ert = e->o->ert, stop = ert > 0 ? ert : INFINITY;
+	int64_t stopped = 0;
+	for (int32_t q = qa; q <= qb; q++) {
+		int32_t y = q + off;
+		double r = Kr[y], g = Kg[y], b = Kb[y], a = Ka[y];
 		/* m: 1 if the sample adds, else 0, and 0 times a finite
 		 * colour adds exactly nothing. */
 		double t = T[q], t2 = t * (1 - a), m = ((a > 0) & (1 - t < stop)) ? 1.0 : 0.0;
@@ -444,19 +545,6 @@ ALWAYS_INLINE int64_t composite_rows(double *restrict Cr, double *restrict Cg, d
 		stopped += (m > 0) & (1 - t2 >= stop);
 	}
 	return stopped;
-}
-
-static CLONES NOINLINE int64_t composite_rows_of(const env *e, int32_t off, int32_t qa,
-                                                 int32_t qb)
-{
-	const batch *bt = e->bt;
-	const float *tab = &e->lut->c[0][0];
-	double ert = e->o->ert;
-	if (e->lit)
-		return composite_rows(bt->C[0], bt->C[1], bt->C[2], bt->T, bt->I, bt->F, bt->S, bt->W,
-		                      tab, 1, ert, off, qa, qb);
-	return composite_rows(bt->C[0], bt->C[1], bt->C[2], bt->T, bt->I, bt->F, bt->S, bt->W, tab,
-	                      0, ert, off, qa, qb);
 }
 
 /* MIP: each ray q in [qa, qb] keeps in M[q] the largest of its samples
@@ -470,9 +558,12 @@ static CLONES NOINLINE void max_rows(double *restrict M, const float *restrict A
 	}
 }
 
-/* The first of n ascending a[] at or after v. */
+/* The first of n ascending a[] at or after v; lo itself first, which is
+ * where the march's searches mostly end. */
 static inline int64_t lower_bound(const int32_t *a, int64_t lo, int64_t n, int64_t v)
 {
+	if (lo < n && a[lo] >= v)
+		return lo;
 	while (lo < n) {
 		int64_t mid = lo + (n - lo) / 2;
 		if (a[mid] < v)
@@ -515,29 +606,27 @@ ALWAYS_INLINE int64_t sample_rays(const env *e, const terms *t, double ay, int32
 			for (j = i0 + 1; j < i1 && alive[j] - alive[j - 1] <= GAP; j++)
 				;
 		fill_rows(e, t, ay, alive[i0] + off, alive[j - 1] + off, type);
-		/* The pass's kind as constants: four loops, each lean. */
-#define COMPOSITE(post, lit)                                                            \
+		/* Lit or not as a constant: two loops, each lean. */
+#define COMPOSITE(lit)                                                                  \
 	for (int64_t x = i0; x < j; x++) {                                             \
 		int32_t q = alive[x];                                                  \
-		if (composite(e, q, q + off, ert, st, post, lit))                     \
+		if (composite(e, q, q + off, ert, st, lit))                           \
 			alive[x] = -1, ended++;                                        \
 	}
 		if (e->o->mode == ALIGN_MODE_MIP) {
 			max_rows(bt->T, bt->A, off, alive[i0], alive[j - 1]);
-		} else if (e->post && e->lut->fast) {
+		} else if (!e->post || e->lut->fast) {
+			if (!e->post)
+				pre_rows_of(e, alive[i0] + off, alive[j - 1] + off);
 			int64_t n = composite_rows_of(e, off, alive[i0], alive[j - 1]);
 			st->terminated += (uint64_t)n;
 			for (int64_t x = i0; n > 0 && x < j; x++)
 				if (1 - bt->T[alive[x]] >= ert)
 					alive[x] = -1, ended++, n--;
-		} else if (e->post && e->lit)
-			COMPOSITE(1, 1)
-		else if (e->post)
-			COMPOSITE(1, 0)
-		else if (e->lit)
-			COMPOSITE(0, 1)
+		} else if (e->lit)
+			COMPOSITE(1)
 		else
-			COMPOSITE(0, 0)
+			COMPOSITE(0)
 #undef COMPOSITE
 		i0 = j;
 	}

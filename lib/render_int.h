@@ -66,6 +66,9 @@ struct align__tflut {
 	int skip;
 	/* Specular term pow(x, shininess) for x in [0, 1]. */
 	float spec[SPEC_BINS + 1];
+	/* lut_at() at every u8 value, for pre-classification: a voxel's
+	 * classification is one load. */
+	float u8c[256][4];
 };
 
 /* Emptiness of value ranges as integers: [a, b] maps to the indices
@@ -151,10 +154,10 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
  * row of voxels the filtered value and gradient parts and the shading. */
 typedef struct batch {
 	double *C[3], *T;             /* per ray: colour, transmittance */
+	double *AL;                   /* per row: opacity (pre-classification) */
 	float *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
-	int32_t *I;                   /* the table's row for A, and */
-	float *F;                     /* its fraction */
 	float *S, *W, *D, *R;         /* shading: scale, weight, diffuse, 1 / |g| */
+	float *K[4];                  /* a sample's shaded colour and opacity */
 	float *NH[ALIGN_MAX_LIGHTS];  /* |N.H| per light */
 	int32_t *alive;               /* rays still marching, ascending */
 } batch;
