@@ -328,6 +328,8 @@ static int setup(env *e, const align_slab *sl, const align_volume *vol, const al
 	e->nlights = o->nlights;
 	e->ka = o->ambient, e->kd = o->diffuse, e->ks = o->specular;
 	e->gfull = align__shade_full(tf, g);
+	e->gscale = e->gfull > 0 && isfinite(1 / e->gfull) ? 1 / e->gfull : 1;
+	e->grow = e->gfull * e->gscale;
 	align__cut_setup(e, o, g);
 	/* The slab must be in the state the geometry asks for. */
 	if (align_slab_sector(sl) != g->sector)

@@ -113,12 +113,12 @@ static void make_terms(const env *e, const ray *r, int32_t U, double au, int32_t
 			int32_t a = clampi(Uc - 1, 0, e->eu - 1), b = clampi(Uc + 1, 0, e->eu - 1);
 			if (b > a) {
 				t->ua[t->nu] = colk(e, r, a, kc), t->ub[t->nu] = colk(e, r, b, kc);
-				t->fu[t->nu++] = (float)(w / ((b - a) * e->spc[0]));
+				t->fu[t->nu++] = (float)(w / ((b - a) * e->spc[0]) * e->gscale);
 			}
 			a = clampi(kc - 1, 0, e->em - 1), b = clampi(kc + 1, 0, e->em - 1);
 			if (b > a) {
 				t->ma[t->nm] = colk(e, r, Uc, a), t->mb[t->nm] = colk(e, r, Uc, b);
-				t->fm[t->nm++] = (float)(w / ((b - a) * e->spc[2]));
+				t->fm[t->nm++] = (float)(w / ((b - a) * e->spc[2]) * e->gscale);
 			}
 		}
 	}
@@ -238,7 +238,7 @@ static CLONES NOINLINE void shade_rows_of(const float *restrict gu, const float 
                                    float *restrict W, float *restrict D, float *restrict R,
                                    const env *e, int32_t y0, int32_t y1)
 {
-	float gfull = (float)e->gfull, ka = (float)e->ka, kd = (float)e->kd, ks = (float)e->ks;
+	float gfull = (float)e->grow, ka = (float)e->ka, kd = (float)e->kd, ks = (float)e->ks;
 	for (int32_t y = y0; y <= y1; y++) {
 		float n2 = gu[y] * gu[y] + gy[y] * gy[y] + gm[y] * gm[y];
 		float len = sqrtf(n2), r = 1 / len, f = len / gfull, w = f < 1 ? f : 1;
@@ -314,7 +314,7 @@ ALWAYS_INLINE void colour_rows(const float *restrict A, const float *restrict Gu
 	const align__tflut *L = e->lut;
 	const float *tab = &L->c[0][0], *spec = L->spec;
 	float lo = L->flo, hi = L->fhi, l0 = L->flo0, sc = L->fscale, by = 1 - fy;
-	float gfull = (float)e->gfull, ka = (float)e->ka, kd = (float)e->kd, ks = (float)e->ks;
+	float gfull = (float)e->grow, ka = (float)e->ka, kd = (float)e->kd, ks = (float)e->ks;
 	float Lu[ALIGN_MAX_LIGHTS], Ly[ALIGN_MAX_LIGHTS], Lm[ALIGN_MAX_LIGHTS];
 	float Hu[ALIGN_MAX_LIGHTS], Hy[ALIGN_MAX_LIGHTS], Hm[ALIGN_MAX_LIGHTS];
 	for (unsigned l = 0; l < nl; l++) {
@@ -399,7 +399,7 @@ ALWAYS_INLINE void fill_rows(const env *e, const terms *t, double ay, int32_t y0
 		/* The y part from the filtered values, one-sided at the faces. */
 		float *restrict Gy = bt->Gy;
 		const float *restrict A = bt->A;
-		float h1 = (float)(1 / e->spc[1]), h2 = (float)(1 / (2 * e->spc[1]));
+		float h1 = (float)(e->gscale / e->spc[1]), h2 = (float)(e->gscale / (2 * e->spc[1]));
 		int32_t i0 = y0 > 0 ? y0 : 1, i1 = ye < e->ey - 1 ? ye : e->ey - 2;
 		for (int32_t y = i0; y <= i1; y++)
 			Gy[y] = (A[y + 1] - A[y - 1]) * h2;

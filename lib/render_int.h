@@ -179,6 +179,11 @@ typedef struct env {
 	unsigned nlights;
 	double ka, kd, ks;     /* ambient, diffuse, specular */
 	double gfull;          /* gradient length from which shading is whole */
+	/* The column march's float gradients are in units of gfull (gscale =
+	 * 1 / gfull, or 1 where that is not a finite number), so that their
+	 * squares hold in a float whatever the voxels' scale; grow is gfull in
+	 * those units. */
+	double gscale, grow;
 	/* Empty-space skipping: per plane k and block b of SKIP_ROWS rows, bit
 	 * b % 64 of bits[k * nw + b / 64] is 0 if the transfer function is
 	 * transparent over every value a sample in planes k..k+1 and that

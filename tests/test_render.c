@@ -464,6 +464,51 @@ static void test_extreme_values(void **state)
 	align_volume_destroy(v);
 }
 
+/* Lighting does not depend on the voxels' scale: a volume times 1e-24 or
+ * 1e24 under its transfer function scaled alike is lit as the volume is,
+ * at a pitch the column march takes and at a steep one (the column
+ * march's float gradients once squared past the float range, unlit). */
+static void test_lit_scale_invariant(void **state)
+{
+	(void)state;
+	align_volume *v;
+	AOK(align_phantom(&v, "marschner-lobb", 24, NULL));
+	size_t n = 24 * 24 * 24;
+	float *orig = malloc(n * sizeof *orig);
+	assert_non_null(orig);
+	memcpy(orig, v->data, n * sizeof *orig);
+	align_render_opts o;
+	align_render_opts_default(&o);
+	o.sampling = ALIGN_SAMPLE_TRILINEAR;
+	o.ert = 0;
+	o.nlights = 1;
+	o.light[0][0] = 0.3, o.light[0][1] = 0.5, o.light[0][2] = 1;
+	for (int steep = 0; steep < 2; steep++) {
+		double ang[3] = {30, steep ? 70 : 20, 0};
+		align_tf *tf;
+		AOK(align_tf_ramp(&tf, 0, 1));
+		memcpy(v->data, orig, n * sizeof *orig);
+		align_frame *ref = render_local(v, tf, &o, 1, ALIGN_PART_SLAB, ang, 48, 48);
+		align_tf_destroy(tf);
+		for (int e = -24; e <= 24; e += 48) {
+			float k = (float)pow(10, e), *d = v->data;
+			for (size_t i = 0; i < n; i++)
+				d[i] = orig[i] * k;
+			AOK(align_tf_ramp(&tf, 0, k));
+			align_frame *f = render_local(v, tf, &o, 1, ALIGN_PART_SLAB, ang, 48, 48);
+			for (size_t i = 0; i < 48 * 48 * 4; i++)
+				if (!(fabsf(f->rgba[i] - ref->rgba[i]) <= 1e-5f))
+					fail_msg("pitch %g, voxels times 1e%d: value %zu is %g, not %g", ang[1], e,
+					         i, (double)f->rgba[i], (double)ref->rgba[i]);
+			align_frame_destroy(f);
+			align_tf_destroy(tf);
+		}
+		align_frame_destroy(ref);
+	}
+	free(orig);
+	align_volume_destroy(v);
+}
+
 /* Each stage runs only when what it depends on changed. */
 static void test_only_needed_stages(void **state)
 {
@@ -620,6 +665,7 @@ int main(void)
 		cmocka_unit_test(test_seam),
 		cmocka_unit_test(test_compositing_stable),
 		cmocka_unit_test(test_extreme_values),
+		cmocka_unit_test(test_lit_scale_invariant),
 		cmocka_unit_test(test_only_needed_stages),
 		cmocka_unit_test(test_pads_from_options),
 		cmocka_unit_test(test_early_termination),
