@@ -155,7 +155,9 @@ static int run(scene *s)
 		align_frame_stats st;
 		double t0 = now();
 		if ((e = align_renderer_frame(r, &va, s->zoom, f, &st)) != 0) {
-			cli_error("%s:%lu: frame %lu: %s", s->angles, lineno, frame, align_strerror(e));
+			char why[256];
+			cli_error("%s:%lu: frame %lu: %s", s->angles, lineno, frame,
+			          scene_frame_why(s, v, &va, e, why, sizeof why));
 			bad = 1;
 			continue;
 		}

@@ -77,5 +77,10 @@ const char *scene_cut_world(const scene *s);
 align_volume *scene_load_volume(const scene *s);
 /* The transfer function, or a ramp over v's value range. */
 align_tf *scene_load_tf(const scene *s, const align_volume *v);
+/* What error e of a frame of v from view va means, naming the setting
+ * behind it where the library says only "out of range" (scene_why.c):
+ * align_strerror(e), or the text written to buf. */
+const char *scene_frame_why(const scene *s, const align_volume *v, const align_view_angles *va,
+                            int e, char *buf, size_t len);
 
 #endif

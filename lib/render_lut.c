@@ -57,7 +57,10 @@ static double bin_value(const align__tflut *L, double half, size_t j)
 int align__tflut_create(align__tflut **out, const align_tf *tf, const align_render_opts *o,
                         const align_base_geom *g)
 {
-	double dt = align__render_lut_dt(o, g);
+	double dt = align__render_lut_dt(o, g), rdt = align__render_dt(o, g);
+	/* A step of no length or none representable in opacity units. */
+	if (o->mode == ALIGN_MODE_COMPOSITE && (!(rdt > 0) || !isfinite(rdt)))
+		return ALIGN_ERANGE;
 	align__tflut *L = malloc(sizeof *L);
 	if (!L)
 		return ALIGN_ENOMEM;

@@ -13,6 +13,11 @@
 void align__sincosd(double deg, double *s, double *c);
 /* The slot axis ua and marching axis ma (0 = x, 2 = z) of a sector. */
 int align__axes(int sector, int *ua, int *ma);
+/* The length of (x, y, z) without overflow or underflow on the way (scaled
+ * by the largest component where the squares would leave the double
+ * range; sqrt(x^2 + y^2 + z^2) itself, bit for bit, inside it).  Infinite
+ * only when the length itself exceeds DBL_MAX; NaN if a component is. */
+double align__norm3(double x, double y, double z);
 /* view.c: align_warp() in two parts, so threads can share a frame: the
  * affine map from pixel (i, j) to base-plane coordinates (a0 + i ai +
  * j aj, b0 + i bi + j bj), checked as align_warp() checks it, then rows

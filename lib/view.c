@@ -8,6 +8,7 @@
  * when the spacings agree it is the yaw itself, untouched, so that 45
  * degrees stays exactly 45.
  */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,6 +33,19 @@ void align__sincosd(double deg, double *s, double *c)
 	}
 }
 
+double align__norm3(double x, double y, double z)
+{
+	double m = fmax(fabs(x), fmax(fabs(y), fabs(z)));
+	if (isnan(x) || isnan(y) || isnan(z))
+		return NAN;
+	if (m > 0x1p-500 && m < 0x1p500) /* no square leaves the range */
+		return sqrt(x * x + y * y + z * z);
+	if (m == 0 || isinf(m))
+		return m;
+	x /= m, y /= m, z /= m;
+	return m * sqrt(x * x + y * y + z * z);
+}
+
 int align__axes(int sector, int *ua, int *ma)
 {
 	int z = align_sector_major(sector) == ALIGN_MAJOR_Z;
@@ -49,6 +63,13 @@ static int check_view(const align_view_angles *v)
 	return 0;
 }
 
+/* Positive, finite, and with a finite reciprocal: the ray direction in
+ * voxels divides by it. */
+static int spacing_ok(double s)
+{
+	return s > 0 && isfinite(1 / s) && isfinite(s);
+}
+
 int align_base_geometry(const align_volume *vol, const align_view_angles *view,
                         align_base_geom *g)
 {
@@ -59,6 +80,8 @@ int align_base_geometry(const align_volume *vol, const align_view_angles *view,
 		return rc;
 	if (!vol->nx || !vol->ny || !vol->nz)
 		return ALIGN_EDIMS;
+	if (!spacing_ok(vol->sx) || !spacing_ok(vol->sy) || !spacing_ok(vol->sz))
+		return ALIGN_ERANGE;
 	memset(g, 0, sizeof *g);
 	g->nx = vol->nx, g->ny = vol->ny, g->nz = vol->nz;
 	g->sx = vol->sx, g->sy = vol->sy, g->sz = vol->sz;
@@ -83,17 +106,19 @@ int align_base_geometry(const align_volume *vol, const align_view_angles *view,
 	if (!g->ymajor) {
 		g->ty = D[1] / D[ma];
 		g->front = D[ma] > 0 ? 1 : -1;
-		g->step = sqrt(pow(g->slope * spc[ua], 2) + pow(g->ty * spc[1], 2) + spc[ma] * spc[ma]);
+		g->step = align__norm3(g->slope * spc[ua], g->ty * spc[1], spc[ma]);
 		ulo = -1 - s * cm, uhi = eu + s * cm;
 		vlo = -1 - fabs(g->ty) * cm, vhi = ey + fabs(g->ty) * cm;
 	} else {
 		g->ty = D[ma] / D[1];
 		g->front = D[1] > 0 ? 1 : -1;
-		g->step = sqrt(pow(g->ty * g->slope * spc[ua], 2) + spc[1] * spc[1] +
-		               pow(g->ty * spc[ma], 2));
+		g->step = align__norm3(g->ty * g->slope * spc[ua], spc[1], g->ty * spc[ma]);
 		ulo = -1 - s * (cm + 1), uhi = eu + s * (cm + 1);
 		vlo = -1 - fabs(g->ty) * cy, vhi = em + fabs(g->ty) * cy;
 	}
+	/* The world length of a step past DBL_MAX (spacings near it). */
+	if (!isfinite(g->step))
+		return ALIGN_ERANGE;
 	g->u0 = (int32_t)floor(ulo);
 	g->v0 = (int32_t)floor(vlo);
 	g->nu = (size_t)((int64_t)ceil(uhi) - g->u0 + 1);
@@ -183,8 +208,8 @@ int align_frame_default_size(const align_volume *vol, size_t *w, size_t *h)
 {
 	if (!vol || !w || !h)
 		return ALIGN_EINVAL;
-	double d = sqrt(pow((double)vol->nx * vol->sx, 2) + pow((double)vol->ny * vol->sy, 2) +
-	                pow((double)vol->nz * vol->sz, 2));
+	double d = align__norm3((double)vol->nx * vol->sx, (double)vol->ny * vol->sy,
+	                        (double)vol->nz * vol->sz);
 	if (!(d >= 1) || d > (double)ALIGN_FRAME_MAX_SIDE)
 		return ALIGN_EDIMS;
 	*w = *h = (size_t)ceil(d);
@@ -202,6 +227,17 @@ static void base_coords(const align_base_geom *g, const double p[3], double *a, 
 	double V = g->ymajor ? p[ma] + (cy - p[1]) * g->ty : p[1] + (cm - p[ma]) * g->ty;
 	*a = U - g->u0;
 	*b = V - g->v0;
+}
+
+/* x pixels in voxels along an axis of spacing s: x / zoom / s as it always
+ * was, unless a quotient on the way leaves the range of normal doubles
+ * (zoom 1e-300 at spacing 1e300), then x / (zoom s). */
+static double to_voxels(double x, double zoom, double s)
+{
+	double t = x / zoom, q = t / s;
+	if (x == 0 || (isfinite(q) && fabs(t) >= DBL_MIN && fabs(q) >= DBL_MIN))
+		return q;
+	return x / (zoom * s);
 }
 
 int align__warp_setup(const align_base *b, const align_view_angles *view, double zoom,
@@ -239,15 +275,19 @@ int align__warp_setup(const align_base *b, const align_view_angles *view, double
 	/* The map from pixel to base-plane coordinates is affine: find it from
 	 * three pixels. */
 	for (int k = 0; k < 3; k++)
-		p[k] = c[k] + ((-hw) * R[k] + hh * Uv[k]) / zoom / spc[k];
+		p[k] = c[k] + to_voxels((-hw) * R[k] + hh * Uv[k], zoom, spc[k]);
 	base_coords(&g, p, &m->a0, &m->b0);
 	for (int k = 0; k < 3; k++)
-		p[k] = c[k] + ((1 - hw) * R[k] + hh * Uv[k]) / zoom / spc[k];
+		p[k] = c[k] + to_voxels((1 - hw) * R[k] + hh * Uv[k], zoom, spc[k]);
 	base_coords(&g, p, &m->ai, &m->bi);
 	for (int k = 0; k < 3; k++)
-		p[k] = c[k] + ((-hw) * R[k] + (hh - 1) * Uv[k]) / zoom / spc[k];
+		p[k] = c[k] + to_voxels((-hw) * R[k] + (hh - 1) * Uv[k], zoom, spc[k]);
 	base_coords(&g, p, &m->aj, &m->bj);
 	m->ai -= m->a0, m->bi -= m->b0, m->aj -= m->a0, m->bj -= m->b0;
+	/* A frame whose pixels lie beyond the double range in voxels. */
+	if (!isfinite(m->a0) || !isfinite(m->b0) || !isfinite(m->ai) || !isfinite(m->bi) ||
+	    !isfinite(m->aj) || !isfinite(m->bj))
+		return ALIGN_ERANGE;
 	return 0;
 }
 

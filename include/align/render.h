@@ -129,8 +129,12 @@ typedef struct align_base_geom {
 
 /*
  * Geometry for volume vol (only its dims and spacing are read: data may be
- * NULL) seen from view.  Errors: ALIGN_EINVAL (NULL), ALIGN_EANGLE (an angle
- * not finite), ALIGN_ERANGE (|pitch| > 90), ALIGN_EDIMS.
+ * NULL) seen from view.  Lengths are taken without overflow on the way, so
+ * any spacing from the smallest normal double to near DBL_MAX works.
+ * Errors: ALIGN_EINVAL (NULL), ALIGN_EANGLE (an angle not finite),
+ * ALIGN_ERANGE (|pitch| > 90; a spacing not positive, not finite or without
+ * a finite reciprocal; a step whose world length exceeds DBL_MAX),
+ * ALIGN_EDIMS.
  */
 ALIGN_EXTERN int align_base_geometry(const align_volume *vol,
                                      const align_view_angles *view,
@@ -212,7 +216,8 @@ ALIGN_EXTERN int align_frame_default_size(const align_volume *vol, size_t *w,
  * applied here) at zoom pixels per world unit; pixel (i, j) looks at the
  * ray through c + ((i - (W-1)/2) r + ((H-1)/2 - j) u) / zoom, sampled
  * bilinearly from b (transparent outside it).  ALIGN_EINVAL, ALIGN_ERANGE
- * (zoom not finite and > 0), ALIGN_EMISMATCH (view not b's).
+ * (zoom not finite and > 0, or pixels that lie beyond the double range in
+ * voxel coordinates), ALIGN_EMISMATCH (view not b's).
  */
 ALIGN_EXTERN int align_warp(const align_base *b, const align_view_angles *view,
                             double zoom, align_frame *f);
@@ -287,7 +292,12 @@ ALIGN_EXTERN int align_renderer_set(align_renderer *r, const align_tf *tf,
 /*
  * One frame of size f->w x f->h at zoom.  Aligns only when the yaw
  * changed, renders only when yaw, pitch, options or tf changed, warps only
- * when anything changed; st (may be NULL) says what ran.
+ * when anything changed; st (may be NULL) says what ran.  Scale
+ * invariant: spacing s, opacity unit s and zoom 1/s give the frame of
+ * s = 1 for any s the numbers hold.  ALIGN_ERANGE where they do not, as
+ * align_base_geometry() and align_warp() say, or (composite) when a step
+ * is no length, or an infinite one, in opacity units (step / samples /
+ * opacity_unit); never a frame with NaN or infinity.
  */
 ALIGN_EXTERN int align_renderer_frame(align_renderer *r,
                                       const align_view_angles *view,

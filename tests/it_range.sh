@@ -1,0 +1,37 @@
+#!/bin/sh
+# Extreme numbers on render's command line: a frame that can be computed is
+# the one of ordinary numbers (finite: the writers refuse NaN and
+# infinity), and one that cannot is refused with a message naming the
+# option.
+set -u
+A=${ALIGNCTL:?}
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+no() { fail=$((fail + 1)); echo "FAIL: $*"; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+R="$A render --local --volume phantom:marschner-lobb:12 --size 24x24 --sampling trilinear"
+frame() { # NAME OPTION...: one frame (yaw 30, pitch 20) as PPM into $tmp/NAME
+	name=$1; shift
+	echo "30 20 0" | $R "$@" --out - >"$tmp/$name" 2>"$tmp/err" && ok ||
+		no "$*: exited $?: $(cat "$tmp/err")"
+}
+refused() { # WORD OPTION...: exit 1, the message holding WORD
+	word=$1; shift
+	echo "30 20 0" | $R "$@" --out - >/dev/null 2>"$tmp/err"
+	got=$?
+	[ "$got" -ne 0 ] && grep -q -- "$word" "$tmp/err" && ok ||
+		no "$*: exited $got, no '$word' in: $(cat "$tmp/err")"
+}
+# Spacing s, opacity unit s, zoom 1/s: the frame of s = 1.
+frame ref
+for e in -300 -155 155 300 307; do
+	frame "s$e" --spacing "1e$e,1e$e,1e$e" --opacity-unit "1e$e" --zoom "1e$((-e))"
+	cmp -s "$tmp/ref" "$tmp/s$e" && ok || no "spacing 1e$e: not the frame of spacing 1"
+done
+refused --opacity-unit --spacing 1e-300,1e-300,1e-300 --opacity-unit 1e300
+refused --spacing --spacing 1.5e308,1.5e308,1.5e308
+refused --zoom --spacing 1e-300,1e-300,1e-300 --opacity-unit 1e-300 --zoom 1e-300
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
