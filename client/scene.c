@@ -174,8 +174,14 @@ int scene_set(scene *s, const char *key, const char *v, const char *base, char *
 			BAD("at most %d lights", ALIGN_MAX_LIGHTS);
 		memcpy(s->opts.light[s->opts.nlights++], d, 3 * sizeof *d);
 	} else if (k == K_SHADING) {
-		if (cli_parse_reals(v, d, 4) != 4 || d[3] < 0)
+		if (cli_parse_reals(v, d, 4) != 4)
 			BAD("shading '%s': want ambient diffuse specular shininess", v);
+		/* What align_render_pad() takes: VTK's [0, 1], and a power. */
+		for (i = 0; i < 3; i++)
+			if (!(d[i] >= 0 && d[i] <= 1))
+				BAD("shading '%s': ambient, diffuse and specular are each in [0, 1]", v);
+		if (!(d[3] >= 0 && d[3] <= ALIGN_MAX_SHININESS))
+			BAD("shading '%s': shininess is in [0, %g]", v, ALIGN_MAX_SHININESS);
 		s->opts.ambient = d[0], s->opts.diffuse = d[1], s->opts.specular = d[2];
 		s->opts.shininess = d[3];
 	} else if (k == K_CROP || k == K_CROP_WORLD) {

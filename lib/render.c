@@ -56,8 +56,11 @@ int align_render_pad(const align_render_opts *o)
 		if (!(n2 > 0))
 			return ALIGN_ERANGE;
 	}
-	if (o->nlights && (!isfinite(o->ambient) || !isfinite(o->diffuse) ||
-	                   !isfinite(o->specular) || !(o->shininess >= 0 && o->shininess <= 1e4)))
+	/* ka, kd, ks in [0, 1], as vtkVolumeProperty clamps them. */
+	if (o->nlights && (!(o->ambient >= 0 && o->ambient <= 1) ||
+	                   !(o->diffuse >= 0 && o->diffuse <= 1) ||
+	                   !(o->specular >= 0 && o->specular <= 1) ||
+	                   !(o->shininess >= 0 && o->shininess <= ALIGN_MAX_SHININESS)))
 		return ALIGN_ERANGE;
 	int rc = align__cut_check(o);
 	if (rc)

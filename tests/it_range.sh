@@ -32,6 +32,17 @@ done
 refused --opacity-unit --spacing 1e-300,1e-300,1e-300 --opacity-unit 1e300
 refused --spacing --spacing 1.5e308,1.5e308,1.5e308
 refused --zoom --spacing 1e-300,1e-300,1e-300 --opacity-unit 1e-300 --zoom 1e-300
+# Blinn-Phong's coefficients are in [0, 1] (VTK's), the power in [0, 1e4]:
+# else a usage error naming --shading and the range, before rendering.
+for v in 1e200,0,0,20 5,5,5,20 -0.1,0.7,0.3,20 0.3,0.7,1.5,20 0.3,0.7,0.3,1e300 \
+	0.3,0.7,0.3,-1; do
+	echo "30 20 0" | $R --light 1,0,0 --shading "$v" --out - >/dev/null 2>"$tmp/err"
+	got=$?
+	[ "$got" -eq 2 ] && grep -q -- "shading '$v'.*\[0, 1" "$tmp/err" && ok ||
+		no "--shading $v: exited $got: $(cat "$tmp/err")"
+done
+frame shade-edge --light 1,0,0 --shading 0,1,1,1e4
+frame shade-zero --light 1,0,0 --shading 0,0,0,0
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -531,6 +531,25 @@ static void test_pads_from_options(void **state)
 	assert_int_equal(align_render_pad(&o), ALIGN_ERANGE);
 	o.light[0][2] = NAN;
 	assert_int_equal(align_render_pad(&o), ALIGN_ERANGE);
+	/* Blinn-Phong's ka, kd, ks in [0, 1] (vtkVolumeProperty's range), the
+	 * power in [0, ALIGN_MAX_SHININESS]; the bounds themselves are fine. */
+	o.light[0][2] = 1;
+	o.mode = ALIGN_MODE_COMPOSITE;
+	double *k[4] = {&o.ambient, &o.diffuse, &o.specular, &o.shininess};
+	const double top[4] = {1, 1, 1, ALIGN_MAX_SHININESS};
+	for (int i = 0; i < 4; i++) {
+		double was = *k[i];
+		const double bad[] = {-1e-300, nextafter(top[i], INFINITY), 1e200, INFINITY, NAN};
+		for (size_t j = 0; j < sizeof bad / sizeof *bad; j++) {
+			*k[i] = bad[j];
+			assert_int_equal(align_render_pad(&o), ALIGN_ERANGE);
+		}
+		*k[i] = 0;
+		assert_int_equal(align_render_pad(&o), 3);
+		*k[i] = top[i];
+		assert_int_equal(align_render_pad(&o), 3);
+		*k[i] = was;
+	}
 	align_render_opts_default(&o);
 	o.ert = 1.5;
 	assert_int_equal(align_render_pad(&o), ALIGN_ERANGE);

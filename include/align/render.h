@@ -26,6 +26,7 @@ enum { ALIGN_MODE_COMPOSITE = 0, ALIGN_MODE_MIP = 1 };
 #define ALIGN_MAX_LIGHTS 8
 #define ALIGN_MAX_SAMPLES 64
 #define ALIGN_MAX_CLIPS 6
+#define ALIGN_MAX_SHININESS 1e4 /* the specular power's limit (VTK's: 128) */
 
 typedef struct align_render_opts {
 	int sampling;      /* ALIGN_SAMPLE_* */
@@ -38,7 +39,9 @@ typedef struct align_render_opts {
 	int skip_empty;    /* skip samples the transfer function makes empty */
 	unsigned nlights;  /* 0: no shading, and no gradients are computed */
 	double light[ALIGN_MAX_LIGHTS][3]; /* world directions toward each light */
-	double ambient, diffuse, specular, shininess; /* Blinn-Phong */
+	double ambient, diffuse, specular; /* Blinn-Phong, each in [0, 1] as
+	                                      vtkVolumeProperty clamps them */
+	double shininess;  /* specular power, 0..ALIGN_MAX_SHININESS */
 	/* Cutting away (a cropping box and clip planes), in voxel
 	 * coordinates: voxel (x, y, z) at (x, y, z), whatever the spacing and
 	 * origin (align_crop_from_world() and align_clip_from_world() convert
@@ -102,7 +105,9 @@ ALIGN_EXTERN int align_clip_from_world(const align_volume *vol, const double wor
  * gradients (central differences at the footprint's voxels).  A negative
  * ALIGN_E* code if o is invalid (ALIGN_EINVAL, e.g. nclips above
  * ALIGN_MAX_CLIPS; ALIGN_ERANGE: non-finite or out-of-range numbers, e.g.
- * ert outside [0, 1], a crop box with x0 > x1, a clip plane's normal zero).
+ * ert outside [0, 1], with lights a coefficient ka, kd or ks outside
+ * [0, 1] or a shininess outside [0, ALIGN_MAX_SHININESS], a crop box with
+ * x0 > x1, a clip plane's normal zero).
  */
 ALIGN_EXTERN int align_render_pad(const align_render_opts *o);
 
