@@ -12,6 +12,7 @@
  */
 #include <errno.h>
 #include <fcntl.h>
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -228,8 +229,9 @@ int align_frame_write_exr_as(const align_frame *f, const char *path, int half,
 	if (half != 0 && half != 1)
 		return align__fail(err, ALIGN_EINVAL, "half must be 0 or 1, not %d",
 		                   half);
-	/* The renderer promises finite pixels; a file must never carry NaN. */
-	int rc = align__frame_check(f, half ? HALF_MAX : HUGE_VALF, err);
+	/* The renderer promises finite pixels; a file must never carry NaN or
+	 * infinity (FLT_MAX: the largest finite float passes, inf does not). */
+	int rc = align__frame_check(f, half ? HALF_MAX : FLT_MAX, err);
 	if (rc < 0)
 		return rc;
 

@@ -1,5 +1,6 @@
 /* Frames: creation, OpenEXR round trips, exrheader, write failures, the
  * sRGB encoding, PPM. */
+#include <float.h>
 #include "frameutil.h"
 
 static void test_frame_create(void **state)
@@ -209,6 +210,17 @@ static void test_exr_nonfinite(void **state)
 	expect_in(err.msg, "pixel (4, 1) channel A is beyond the largest half");
 	assert_false(exists(p));
 	AOK(align_frame_write_exr(f, p, 0, &err));  /* fine as float */
+	/* Infinity is refused as float too, either sign; FLT_MAX is not. */
+	const float inf[2] = {INFINITY, -INFINITY};
+	assert_int_equal(remove(p), 0);
+	for (int i = 0; i < 2; i++) {
+		f->rgba[4 * (2 * 5 + 1) + 2] = inf[i]; /* pixel (1, 2), B */
+		assert_int_equal(align_frame_write_exr(f, p, 0, &err), ALIGN_ERANGE);
+		expect_in(err.msg, "pixel (1, 2) channel B is infinite");
+		assert_false(exists(p));
+	}
+	f->rgba[4 * (2 * 5 + 1) + 2] = -FLT_MAX;
+	AOK(align_frame_write_exr(f, p, 0, &err));
 	assert_int_equal(temp_files(dir), 0);
 	align_frame_destroy(f);
 }
