@@ -47,13 +47,8 @@ int align_render_pad(const align_render_opts *o)
 	if (!(o->ert >= 0 && o->ert <= 1) || !(o->opacity_unit > 0) || !isfinite(o->opacity_unit))
 		return ALIGN_ERANGE;
 	for (unsigned l = 0; l < o->nlights; l++) {
-		double n2 = 0;
-		for (int k = 0; k < 3; k++) {
-			if (!isfinite(o->light[l][k]))
-				return ALIGN_ERANGE;
-			n2 += o->light[l][k] * o->light[l][k];
-		}
-		if (!(n2 > 0))
+		double u[3]; /* any finite direction but zero */
+		if (align__unit3(o->light[l], u))
 			return ALIGN_ERANGE;
 	}
 	/* ka, kd, ks in [0, 1], as vtkVolumeProperty clamps them. */
@@ -347,11 +342,10 @@ static int setup(env *e, const align_slab *sl, const align_volume *vol, const al
 	double vn = sqrt(vw[0] * vw[0] + vw[1] * vw[1] + vw[2] * vw[2]);
 	int ax[3] = {e->ua, 1, e->ma};
 	for (unsigned li = 0; li < o->nlights; li++) {
-		double ln = sqrt(o->light[li][0] * o->light[li][0] + o->light[li][1] * o->light[li][1] +
-		                 o->light[li][2] * o->light[li][2]);
-		double h[3], hn = 0;
+		double lu[3], h[3], hn = 0;
+		align__unit3(o->light[li], lu); /* checked by align_render_pad() */
 		for (int k = 0; k < 3; k++) {
-			e->L[li][k] = o->light[li][ax[k]] / ln;
+			e->L[li][k] = lu[ax[k]];
 			h[k] = e->L[li][k] + vw[ax[k]] / vn;
 			hn += h[k] * h[k];
 		}

@@ -18,6 +18,10 @@ int align__axes(int sector, int *ua, int *ma);
  * range; sqrt(x^2 + y^2 + z^2) itself, bit for bit, inside it).  Infinite
  * only when the length itself exceeds DBL_MAX; NaN if a component is. */
 double align__norm3(double x, double y, double z);
+/* v / |v| into u, robust as align__norm3() (v / its length itself, bit for
+ * bit, where that length is a normal double); 0, or ALIGN_ERANGE for a
+ * zero or non-finite v (u untouched). */
+int align__unit3(const double v[3], double u[3]);
 /* view.c: align_warp() in two parts, so threads can share a frame: the
  * affine map from pixel (i, j) to base-plane coordinates (a0 + i ai +
  * j aj, b0 + i bi + j bj), checked as align_warp() checks it, then rows

@@ -46,6 +46,22 @@ double align__norm3(double x, double y, double z)
 	return m * sqrt(x * x + y * y + z * z);
 }
 
+int align__unit3(const double v[3], double u[3])
+{
+	double n = align__norm3(v[0], v[1], v[2]), w[3] = {v[0], v[1], v[2]};
+	if (!isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2]) || !(n > 0))
+		return ALIGN_ERANGE;
+	if (!(n >= DBL_MIN && n <= DBL_MAX)) { /* subnormal or past DBL_MAX */
+		double m = fmax(fabs(v[0]), fmax(fabs(v[1]), fabs(v[2])));
+		for (int k = 0; k < 3; k++)
+			w[k] = v[k] / m;
+		n = align__norm3(w[0], w[1], w[2]);
+	}
+	for (int k = 0; k < 3; k++)
+		u[k] = w[k] / n;
+	return 0;
+}
+
 int align__axes(int sector, int *ua, int *ma)
 {
 	int z = align_sector_major(sector) == ALIGN_MAJOR_Z;

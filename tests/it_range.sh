@@ -43,6 +43,12 @@ for v in 1e200,0,0,20 5,5,5,20 -0.1,0.7,0.3,20 0.3,0.7,1.5,20 0.3,0.7,0.3,1e300 
 done
 frame shade-edge --light 1,0,0 --shading 0,1,1,1e4
 frame shade-zero --light 1,0,0 --shading 0,0,0,0
+# A light is a direction, whatever its length.
+frame light --light 0.3,-0.5,1
+for e in -300 -200 200 300; do
+	frame "light$e" --light "0.3e$e,-0.5e$e,1e$e"
+	cmp -s "$tmp/light" "$tmp/light$e" && ok || no "--light scaled by 1e$e is another light"
+done
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -2,8 +2,10 @@
  * Scale invariance: a volume of spacing s, seen at zoom 1/s with an
  * opacity unit of s, is the frame of spacing 1 -- for s across the double
  * range -- and where the numbers cannot be held the renderer refuses with
- * ALIGN_ERANGE instead of writing NaN or a wrong frame.
+ * ALIGN_ERANGE instead of writing NaN or a wrong frame.  A light's
+ * direction is a direction whatever its length.
  */
+#include <float.h>
 #include <math.h>
 #include "testutil.h"
 
@@ -150,12 +152,60 @@ static void test_step_length(void **state)
 	align_volume_destroy(v);
 }
 
+/* A light (s x, s y, s z) is the light (x, y, z), bit for bit. */
+static void test_light_length(void **state)
+{
+	(void)state;
+	align_volume *v;
+	align_tf *tf;
+	AOK(align_phantom(&v, "marschner-lobb", 16, NULL));
+	AOK(align_tf_ramp(&tf, 0, 1));
+	align_frame *ref, *f;
+	AOK(align_frame_create(&ref, 28, 28));
+	AOK(align_frame_create(&f, 28, 28));
+	align_render_opts o;
+	align_render_opts_default(&o);
+	o.sampling = ALIGN_SAMPLE_TRILINEAR;
+	o.nlights = 1;
+	const double dir[2][3] = {{1, 0, 0}, {0.3, -0.5, 1}};
+	const double s[] = {1e-300, 1e-200, 1e-155, 1e155, 1e200, 1e300};
+	align_view_angles va = {30, 20, 0};
+	for (int d = 0; d < 2; d++) {
+		memcpy(o.light[0], dir[d], sizeof dir[d]);
+		AOK(render(v, tf, &o, &va, 1, ref));
+		for (size_t k = 0; k < sizeof s / sizeof *s; k++) {
+			for (int i = 0; i < 3; i++)
+				o.light[0][i] = dir[d][i] * s[k];
+			AOK(render(v, tf, &o, &va, 1, f));
+			if (!align_frame_equal(f, ref))
+				fail_msg("light %g x (%g, %g, %g) is another light", s[k], dir[d][0],
+				         dir[d][1], dir[d][2]);
+		}
+	}
+	/* The longest and shortest directions there are; none, or infinite. */
+	const double ok[2][3] = {{DBL_MAX, DBL_MAX, -DBL_MAX}, {0, 0x1p-1074, 0}};
+	for (int d = 0; d < 2; d++) {
+		memcpy(o.light[0], ok[d], sizeof ok[d]);
+		AOK(render(v, tf, &o, &va, 1, f));
+	}
+	const double bad[3][3] = {{0, 0, 0}, {INFINITY, 0, 0}, {1, NAN, 0}};
+	for (int d = 0; d < 3; d++) {
+		memcpy(o.light[0], bad[d], sizeof bad[d]);
+		assert_int_equal(align_render_pad(&o), ALIGN_ERANGE);
+	}
+	align_frame_destroy(f);
+	align_frame_destroy(ref);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_scale_invariance),
 		cmocka_unit_test(test_unrepresentable_refused),
 		cmocka_unit_test(test_step_length),
+		cmocka_unit_test(test_light_length),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -38,7 +38,8 @@ typedef struct align_render_opts {
 	                        blocks a (VTK's ScalarOpacityUnitDistance); > 0 */
 	int skip_empty;    /* skip samples the transfer function makes empty */
 	unsigned nlights;  /* 0: no shading, and no gradients are computed */
-	double light[ALIGN_MAX_LIGHTS][3]; /* world directions toward each light */
+	double light[ALIGN_MAX_LIGHTS][3]; /* world directions toward each light:
+	                                      finite, not zero, of any length */
 	double ambient, diffuse, specular; /* Blinn-Phong, each in [0, 1] as
 	                                      vtkVolumeProperty clamps them */
 	double shininess;  /* specular power, 0..ALIGN_MAX_SHININESS */
