@@ -110,10 +110,8 @@ static int run(scene *s)
 		goto out;
 	}
 	size_t w = s->w, h = s->h;
-	if (!w && (e = align_frame_default_size(v, &w, &h)) != 0) {
-		cli_align_error(e, "frame size");
+	if (!w && scene_default_size(v, &w, &h))
 		goto out;
-	}
 	if ((e = align_frame_create(&f, w, h)) != 0) {
 		cli_align_error(e, "frame");
 		goto out;

@@ -434,6 +434,9 @@ align_tf *scene_load_tf(const scene *s, const align_volume *v)
 	} else {
 		double lo, hi;
 		rc = align_volume_range(v, &lo, &hi);
+		if (rc == ALIGN_ERANGE)
+			return cli_error("%s has no finite value (all NaN or infinite) to spread the "
+			                 "default transfer function over: give --tf", s->volume), NULL;
 		if (rc == 0)
 			rc = align_tf_ramp(&tf, lo, hi);
 	}

@@ -82,5 +82,8 @@ align_tf *scene_load_tf(const scene *s, const align_volume *v);
  * align_strerror(e), or the text written to buf. */
 const char *scene_frame_why(const scene *s, const align_volume *v, const align_view_angles *va,
                             int e, char *buf, size_t len);
+/* align_frame_default_size() of v, 0; or -1 after an error that says why
+ * and that --size (and --zoom) help. */
+int scene_default_size(const align_volume *v, size_t *w, size_t *h);
 
 #endif

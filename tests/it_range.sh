@@ -49,6 +49,22 @@ for e in -300 -200 200 300; do
 	frame "light$e" --light "0.3e$e,-0.5e$e,1e$e"
 	cmp -s "$tmp/light" "$tmp/light$e" && ok || no "--light scaled by 1e$e is another light"
 done
+# Messages that say what is wrong and what to do: a volume without a
+# finite value needs --tf; a default frame size past the limit, --size.
+for k in nan inf; do # eight f32 voxels, little-endian
+	[ $k = nan ] && b='\300' || b='\200'
+	printf "\\000\\000$b\\177%.0s" 1 2 3 4 5 6 7 8 >"$tmp/$k.raw"
+	echo 0 | "$A" render --local --volume "$tmp/$k.raw" --raw 2,2,2,f32 --out - \
+		>/dev/null 2>"$tmp/err"
+	[ $? -eq 1 ] && grep -q "no finite value.*give --tf" "$tmp/err" && ok ||
+		no "an all-$k volume: $(cat "$tmp/err")"
+done
+for sp in 1e-6,1,1e6 1e-6,1e-6,1e-6; do
+	echo 0 | "$A" render --local --volume phantom:sphere:8 --spacing $sp --out - \
+		>/dev/null 2>"$tmp/err"
+	[ $? -eq 1 ] && grep -q "default frame size.*give --size" "$tmp/err" && ok ||
+		no "--spacing $sp without --size: $(cat "$tmp/err")"
+done
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

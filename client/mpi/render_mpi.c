@@ -53,8 +53,8 @@ static int root_open(scene *s, root *r)
 	if (!(r->v = scene_load_volume(s)) || !(r->tf = scene_load_tf(s, r->v)) ||
 	    scene_cut(s, r->v))
 		return CLI_FAIL;
-	if (!w && (e = align_frame_default_size(r->v, &w, &h)) != 0)
-		return cli_align_error(e, "frame size");
+	if (!w && scene_default_size(r->v, &w, &h))
+		return CLI_FAIL;
 	if ((e = align_frame_create(&r->f, w, h)) != 0)
 		return cli_align_error(e, "frame");
 	if (frameout_open(&r->fo, s->out, s->half, s->exr_compression, s->background, &err) ||
