@@ -333,12 +333,12 @@ ALWAYS_INLINE int accumulate(const env *e, const sample *smp, double C[3], doubl
 }
 
 /* A MIP ray's pixel from its largest sample vmax (-inf: none): the
- * transfer function's colour there, opaque; transparent where there is no
- * finite maximum. */
+ * transfer function's colour there, opaque (+inf is its last point, as in
+ * composite mode); transparent where there is no maximum above -inf. */
 static inline void mip_out(const env *e, double vmax, float out[4])
 {
 	out[0] = out[1] = out[2] = out[3] = 0;
-	if (!isfinite(vmax))
+	if (!(vmax > -INFINITY))
 		return;
 	float c[4];
 	align_tf_eval(e->tf, vmax, c);

@@ -464,6 +464,43 @@ static void test_extreme_values(void **state)
 	align_volume_destroy(v);
 }
 
+/* In MIP a +inf voxel is the transfer function's last point, as composite
+ * mode takes it: the frame of the volume with the top value there
+ * (nearest), and as bright wherever interpolation spreads it (trilinear). */
+static void test_mip_infinity(void **state)
+{
+	(void)state;
+	align_volume *v[2];
+	for (int k = 0; k < 2; k++) {
+		AOK(align_volume_create(&v[k], 16, 16, 16, ALIGN_F32));
+		((float *)v[k]->data)[8 + 16 * (8 + 16 * 8)] = k ? INFINITY : 1;
+	}
+	align_tf *tf;
+	AOK(align_tf_ramp(&tf, 0, 1));
+	for (int sm = 0; sm <= 2; sm += 2) {
+		align_render_opts o;
+		align_render_opts_default(&o);
+		o.mode = ALIGN_MODE_MIP;
+		o.sampling = sm;
+		align_frame *f[2];
+		for (int k = 0; k < 2; k++)
+			f[k] = render_local(v[k], tf, &o, 1, ALIGN_PART_SLAB, (double[3]){0, 0, 0},
+			                    16, 16);
+		if (sm == ALIGN_SAMPLE_NEAREST)
+			assert_int_equal(align_frame_equal(f[0], f[1]), 1);
+		float *px = f[1]->rgba + 4 * (8 + 16 * 7); /* pixel (8, 7): voxel y = 8 */
+		for (int c = 0; c < 4; c++)
+			if (px[c] != 1)
+				fail_msg("sampling %d: the +inf voxel's pixel channel %d is %g, not 1", sm,
+				         c, px[c]);
+		for (int k = 0; k < 2; k++)
+			align_frame_destroy(f[k]);
+	}
+	align_tf_destroy(tf);
+	for (int k = 0; k < 2; k++)
+		align_volume_destroy(v[k]);
+}
+
 /* Each stage runs only when what it depends on changed. */
 static void test_only_needed_stages(void **state)
 {
@@ -639,6 +676,7 @@ int main(void)
 		cmocka_unit_test(test_seam),
 		cmocka_unit_test(test_compositing_stable),
 		cmocka_unit_test(test_extreme_values),
+		cmocka_unit_test(test_mip_infinity),
 		cmocka_unit_test(test_only_needed_stages),
 		cmocka_unit_test(test_pads_from_options),
 		cmocka_unit_test(test_early_termination),
