@@ -11,7 +11,9 @@ static void entry(const align_tf *tf, double v, double dt, double c[4])
 {
 	float t[4];
 	align_tf_eval(tf, v, t);
-	double s = align__extinction(t[3]), w = dt > 0 ? -expm1(-s * dt) : s;
+	/* a = 1 is opaque at once, however short the step (1e30 dt is not
+	 * past exp()'s range for dt below 1e-28). */
+	double s = align__extinction(t[3]), w = dt > 0 ? (t[3] >= 1 ? 1 : -expm1(-s * dt)) : s;
 	for (int k = 0; k < 3; k++)
 		c[k] = w * (isfinite(t[k]) ? t[k] : 0);
 	c[3] = w;

@@ -199,6 +199,35 @@ static void test_light_length(void **state)
 	align_volume_destroy(v);
 }
 
+/* An opacity of 1 is opaque at once, however short the step in opacity
+ * units (post-classification: the table's entries). */
+static void test_opaque_short_steps(void **state)
+{
+	(void)state;
+	align_volume *v;
+	AOK(align_phantom(&v, "sphere", 8, NULL));
+	const char *text = "0 1 1 1 1\n1 1 1 1 1\n";
+	align_tf *tf;
+	AOK(align_tf_parse(text, strlen(text), &tf, NULL));
+	align_frame *f;
+	AOK(align_frame_create(&f, 8, 8));
+	align_render_opts o;
+	align_render_opts_default(&o);
+	o.ert = 0;
+	align_view_angles va = {0, 0, 0};
+	const double s[] = {1, 1e-20, 1e-40, 1e-200, 1e-300};
+	for (size_t k = 0; k < sizeof s / sizeof *s; k++) {
+		set_spacing(v, s[k], s[k], s[k]);
+		AOK(render(v, tf, &o, &va, 1 / s[k], f));
+		float a = f->rgba[4 * (4 * 8 + 4) + 3];
+		if (a != 1)
+			fail_msg("spacing %g: an opacity of 1 gives %.9g", s[k], a);
+	}
+	align_frame_destroy(f);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -206,6 +235,7 @@ int main(void)
 		cmocka_unit_test(test_unrepresentable_refused),
 		cmocka_unit_test(test_step_length),
 		cmocka_unit_test(test_light_length),
+		cmocka_unit_test(test_opaque_short_steps),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

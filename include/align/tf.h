@@ -15,7 +15,10 @@
  * one opacity unit (default one world unit) of material, as VTK, ParaView
  * and VolPack mean it: the renderer composites a step of length ds with
  * 1 - (1 - alpha)^ds, so 1 is opaque at once.  Two points at the same value
- * make a zero-width step.
+ * make a zero-width step.  Colour and opacity are held as floats (so is
+ * the wire's copy, which keeps --local and the ring bit-identical): an
+ * opacity within 2^-25 of 1 is 1, opaque at once, and one below 2^-126
+ * loses precision as a subnormal float (below 2^-150, is 0).
  *
  * Text format: one point per line, "value r g b a", separated by blanks;
  * '#' starts a comment that runs to the end of the line; blank lines are
