@@ -57,7 +57,8 @@ static void render_usage(FILE *f)
 	  "  --classify pre|post  classify voxels or samples (default post)\n"
 	  "  --mode composite|mip (default composite)\n"
 	  "  --light X,Y,Z        a directional light (repeat for more); turns shading on\n"
-	  "  --shading KA,KD,KS,N Blinn-Phong coefficients (default 0.3,0.7,0.3,20)\n"
+	  "  --shading KA,KD,KS,N Blinn-Phong coefficients, KA, KD, KS in [0, 1], N in\n"
+	  "                       [0, 1e4] (default 0.3,0.7,0.3,20)\n"
 	  "  --ert A              early ray termination opacity, 0 turns it off (default 0.99)\n"
 	  "  --opacity-unit L     world length whose opacity the transfer function gives\n"
 	  "                       (VTK's scalar opacity unit distance; default 1)\n"
@@ -95,9 +96,9 @@ static void render_usage(FILE *f)
 /* One frame of view va (number i, at level: --interactive's, else -1)
  * rendered and handed to fo; stats or progress said.  0, 1 for a frame
  * that failed (said), -1 when the output failed (said by cli_report). */
-static int frame_out(const scene *s, align_renderer *r, int *set, int level,
-                     const align_view_angles *va, unsigned long i, const char *where,
-                     align_frame *f, frameout *fo, int tty)
+static int frame_out(const scene *s, const align_volume *v, align_renderer *r, int *set,
+                     int level, const align_view_angles *va, unsigned long i,
+                     const char *where, align_frame *f, frameout *fo, int tty)
 {
 	align_frame_stats st;
 	double t0 = views_now();
@@ -109,7 +110,8 @@ static int frame_out(const scene *s, align_renderer *r, int *set, int level,
 			*set = level;
 	}
 	if (e || (e = align_renderer_frame(r, va, s->zoom, f, &st)) != 0) {
-		cli_error("%s: frame %lu: %s", where, i, align_strerror(e));
+		char why[256];
+		cli_error("%s: frame %lu: %s", where, i, scene_frame_why(s, v, va, e, why, sizeof why));
 		return 1;
 	}
 	align_error err = {0, ""};
@@ -124,8 +126,8 @@ static int frame_out(const scene *s, align_renderer *r, int *set, int level,
 }
 
 /* render --local --interactive: views as they arrive, paced (views.h). */
-static int run_paced(const scene *s, align_renderer *r, align_frame *f, frameout *fo,
-                     int fd, int tty, unsigned long *frames)
+static int run_paced(const scene *s, const align_volume *vol, align_renderer *r,
+                     align_frame *f, frameout *fo, int fd, int tty, unsigned long *frames)
 {
 	views *l = calloc(1, sizeof *l);
 	if (!l)
@@ -155,7 +157,7 @@ static int run_paced(const scene *s, align_renderer *r, align_frame *f, frameout
 		}
 		char where[1100];
 		snprintf(where, sizeof where, "%s:%lu", s->angles, v.line);
-		int k = frame_out(s, r, &set, level, &v.a, v.index, where, f, fo, tty);
+		int k = frame_out(s, vol, r, &set, level, &v.a, v.index, where, f, fo, tty);
 		if (k < 0) {
 			rc = CLI_FAIL;
 			break;
@@ -190,10 +192,8 @@ static int run(scene *s)
 		goto out;
 	}
 	size_t w = s->w, h = s->h;
-	if (!w && (e = align_frame_default_size(v, &w, &h)) != 0) {
-		cli_align_error(e, "frame size");
+	if (!w && scene_default_size(v, &w, &h))
 		goto out;
-	}
 	if ((e = align_frame_create(&f, w, h)) != 0) {
 		cli_align_error(e, "frame");
 		goto out;
@@ -216,7 +216,7 @@ static int run(scene *s)
 	int more;
 	rc = CLI_OK;
 	if (s->interactive) {
-		rc = run_paced(s, r, f, &fo, fileno(in), tty, &frame);
+		rc = run_paced(s, v, r, f, &fo, fileno(in), tty, &frame);
 		if (tty && frame)
 			fputc('\n', stderr);
 		goto out;
@@ -242,7 +242,7 @@ static int run(scene *s)
 		char where[1100];
 		snprintf(where, sizeof where, "%s:%lu", s->angles, lineno);
 		int set = LEVEL_FULL;
-		k = frame_out(s, r, &set, -1, &va, frame, where, f, &fo, tty);
+		k = frame_out(s, v, r, &set, -1, &va, frame, where, f, &fo, tty);
 		if (k < 0) {
 			rc = CLI_FAIL;
 			break;

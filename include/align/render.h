@@ -26,6 +26,7 @@ enum { ALIGN_MODE_COMPOSITE = 0, ALIGN_MODE_MIP = 1 };
 #define ALIGN_MAX_LIGHTS 8
 #define ALIGN_MAX_SAMPLES 64
 #define ALIGN_MAX_CLIPS 6
+#define ALIGN_MAX_SHININESS 1e4 /* the specular power's limit (VTK's: 128) */
 
 typedef struct align_render_opts {
 	int sampling;      /* ALIGN_SAMPLE_* */
@@ -37,8 +38,11 @@ typedef struct align_render_opts {
 	                        blocks a (VTK's ScalarOpacityUnitDistance); > 0 */
 	int skip_empty;    /* skip samples the transfer function makes empty */
 	unsigned nlights;  /* 0: no shading, and no gradients are computed */
-	double light[ALIGN_MAX_LIGHTS][3]; /* world directions toward each light */
-	double ambient, diffuse, specular, shininess; /* Blinn-Phong */
+	double light[ALIGN_MAX_LIGHTS][3]; /* world directions toward each light:
+	                                      finite, not zero, of any length */
+	double ambient, diffuse, specular; /* Blinn-Phong, each in [0, 1] as
+	                                      vtkVolumeProperty clamps them */
+	double shininess;  /* specular power, 0..ALIGN_MAX_SHININESS */
 	/* Cutting away (a cropping box and clip planes), in voxel
 	 * coordinates: voxel (x, y, z) at (x, y, z), whatever the spacing and
 	 * origin (align_crop_from_world() and align_clip_from_world() convert
@@ -115,8 +119,9 @@ ALIGN_EXTERN int align_clip_from_world(const align_volume *vol, const double wor
  * gradients (central differences at the footprint's voxels).  A negative
  * ALIGN_E* code if o is invalid (ALIGN_EINVAL, e.g. nclips above
  * ALIGN_MAX_CLIPS; ALIGN_ERANGE: non-finite or out-of-range numbers, e.g.
- * ert outside [0, 1], a crop box with x0 > x1, a clip plane's normal zero,
- * stride past ALIGN_MAX_STRIDE).
+ * ert outside [0, 1], with lights a coefficient ka, kd or ks outside
+ * [0, 1] or a shininess outside [0, ALIGN_MAX_SHININESS], a crop box with
+ * x0 > x1, a clip plane's normal zero, stride past ALIGN_MAX_STRIDE).
  */
 ALIGN_EXTERN int align_render_pad(const align_render_opts *o);
 
@@ -143,8 +148,12 @@ typedef struct align_base_geom {
 
 /*
  * Geometry for volume vol (only its dims and spacing are read: data may be
- * NULL) seen from view.  Errors: ALIGN_EINVAL (NULL), ALIGN_EANGLE (an angle
- * not finite), ALIGN_ERANGE (|pitch| > 90), ALIGN_EDIMS.
+ * NULL) seen from view.  Lengths are taken without overflow on the way, so
+ * any spacing from the smallest normal double to near DBL_MAX works.
+ * Errors: ALIGN_EINVAL (NULL), ALIGN_EANGLE (an angle not finite),
+ * ALIGN_ERANGE (|pitch| > 90; a spacing not positive, not finite or without
+ * a finite reciprocal; a step whose world length exceeds DBL_MAX),
+ * ALIGN_EDIMS.
  */
 ALIGN_EXTERN int align_base_geometry(const align_volume *vol,
                                      const align_view_angles *view,
@@ -235,7 +244,8 @@ ALIGN_EXTERN int align_frame_default_size(const align_volume *vol, size_t *w,
  * applied here) at zoom pixels per world unit; pixel (i, j) looks at the
  * ray through c + ((i - (W-1)/2) r + ((H-1)/2 - j) u) / zoom, sampled
  * bilinearly from b (transparent outside it).  ALIGN_EINVAL, ALIGN_ERANGE
- * (zoom not finite and > 0), ALIGN_EMISMATCH (view not b's).
+ * (zoom not finite and > 0, or pixels that lie beyond the double range in
+ * voxel coordinates), ALIGN_EMISMATCH (view not b's).
  */
 ALIGN_EXTERN int align_warp(const align_base *b, const align_view_angles *view,
                             double zoom, align_frame *f);
@@ -310,7 +320,12 @@ ALIGN_EXTERN int align_renderer_set(align_renderer *r, const align_tf *tf,
 /*
  * One frame of size f->w x f->h at zoom.  Aligns only when the yaw
  * changed, renders only when yaw, pitch, options or tf changed, warps only
- * when anything changed; st (may be NULL) says what ran.
+ * when anything changed; st (may be NULL) says what ran.  Scale
+ * invariant: spacing s, opacity unit s and zoom 1/s give the frame of
+ * s = 1 for any s the numbers hold.  ALIGN_ERANGE where they do not, as
+ * align_base_geometry() and align_warp() say, or (composite) when a step
+ * is no length, or an infinite one, in opacity units (step / samples /
+ * opacity_unit); never a frame with NaN or infinity.
  */
 ALIGN_EXTERN int align_renderer_frame(align_renderer *r,
                                       const align_view_angles *view,
