@@ -279,7 +279,7 @@ int cmd_render(int argc, char **argv)
 {
 	scene s;
 	scene_defaults(&s);
-	int local = 0, mpi = 0;
+	int local = 0, mpi = 0, pause_set = 0;
 	ring_render rr = {NULL, NULL, -1, 30, 0, 0, NULL};
 	/* render's own options, then every scene key as --KEY. */
 	static const struct option own[] = {
@@ -328,6 +328,7 @@ int cmd_render(int argc, char **argv)
 		case 'p':
 			if (cli_parse_double(v, &s.pause) || s.pause < 0 || s.pause > 3600)
 				return cli_usage("render", "--pause '%s': want seconds, 0..3600", v);
+			pause_set = 1;
 			break;
 		case 'I': s.read_flags |= ALIGN_IGNORE_ORIENTATION; break;
 		case 's': break; /* read above */
@@ -354,6 +355,8 @@ int cmd_render(int argc, char **argv)
 		return cli_usage("render", "render: --out PATTERN or --out - is required");
 	if (rr.latest && !rr.ring)
 		return cli_usage("render", "render: --latest is for --ring");
+	if (pause_set && !s.interactive)
+		return cli_usage("render", "render: --pause is for --interactive");
 	if (s.interactive && mpi)
 		return cli_usage("render", "render: --interactive is for --local and --ring, not --mpi "
 		                 "(its ranks take every view in step)");

@@ -71,6 +71,8 @@ for cut in "--crop 40,50,0,3,0,3" "--clip 1,0,0,-5"; do
 done
 out=$(echo 0 0 | "$A" render --local --volume phantom:sphere:8 --clip 1,0,0,4 --out - 2>&1 >/dev/null)
 case $out in *"leaves nothing"*) no "a half-cut is said to leave nothing" ;; *) ok ;; esac
+# --pause paces --interactive only.
+expect 2 "$A" render --local --volume phantom:sphere:8 --pause 1 --out -
 # World cuts on a ring need the volume: a usage error before connecting.
 expect 2 "$A" render --ring /nonexistent --tf /dev/null --clip 1,0,0,5 --out -
 junk --timeout 5s "$A" render --ring /dev/null
