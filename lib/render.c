@@ -98,12 +98,9 @@ ALWAYS_INLINE void corner(const env *e, const ray *r, int32_t U, int32_t y, int3
 {
 	if (w == 0)
 		return; /* never read past a face for a weightless corner */
-	double v = vox(e, r, U, y, k, type);
-	if (e->post) {
-		s->v += w * v;
-	} else {
+	if (!e->post) { /* a post-classified value is lerped (plane_value) */
 		double c[4];
-		classify(e, v, c);
+		classify(e, vox(e, r, U, y, k, type), c);
 		for (int i = 0; i < 4; i++)
 			s->c[i] += w * c[i];
 	}
@@ -115,16 +112,38 @@ ALWAYS_INLINE void corner(const env *e, const ray *r, int32_t U, int32_t y, int3
 	}
 }
 
-/* Bilinear in (u, y) on plane k. */
-ALWAYS_INLINE void plane(const env *e, const ray *r, double u, double y, int32_t k, double w,
-                         sample *s, int type)
+/* The value at (U + au, Y + ay) on plane k as lerps, a + f (b - a), so
+ * that equal voxels give their value exactly (weights adding up to 1 only
+ * nearly would not); a weightless corner is never read. */
+ALWAYS_INLINE double plane_value(const env *e, const ray *r, int32_t U, double au, int32_t Y,
+                                 double ay, int32_t k, int type)
+{
+	double a = vox(e, r, U, Y, k, type);
+	if (au > 0)
+		a += au * (vox(e, r, U + 1, Y, k, type) - a);
+	if (ay > 0) {
+		double b = vox(e, r, U, Y + 1, k, type);
+		if (au > 0)
+			b += au * (vox(e, r, U + 1, Y + 1, k, type) - b);
+		a += ay * (b - a);
+	}
+	return a;
+}
+
+/* Bilinear in (u, y) on plane k: the gradient (and pre-classified colour)
+ * weighted by w into s; the post-classified value returned. */
+ALWAYS_INLINE double plane(const env *e, const ray *r, double u, double y, int32_t k, double w,
+                           sample *s, int type)
 {
 	double fu = ffloor(u), fy = ffloor(y), au = u - fu, ay = y - fy;
 	int32_t U = (int32_t)fu, Y = (int32_t)fy;
-	corner(e, r, U, Y, k, w * (1 - au) * (1 - ay), s, type);
-	corner(e, r, U + 1, Y, k, w * au * (1 - ay), s, type);
-	corner(e, r, U, Y + 1, k, w * (1 - au) * ay, s, type);
-	corner(e, r, U + 1, Y + 1, k, w * au * ay, s, type);
+	if (!e->post || e->lit) {
+		corner(e, r, U, Y, k, w * (1 - au) * (1 - ay), s, type);
+		corner(e, r, U + 1, Y, k, w * au * (1 - ay), s, type);
+		corner(e, r, U, Y + 1, k, w * (1 - au) * ay, s, type);
+		corner(e, r, U + 1, Y + 1, k, w * au * ay, s, type);
+	}
+	return e->post ? plane_value(e, r, U, au, Y, ay, k, type) : 0;
 }
 
 /* Whether the pass's filter can sample at (u, y, m): inside the volume. */
@@ -157,15 +176,20 @@ ALWAYS_INLINE void reconstruct(const env *e, const ray *r, double u, double y, d
 		s->g[0] = s->g[1] = s->g[2] = 0;
 	if (e->o->sampling == ALIGN_SAMPLE_NEAREST) {
 		int32_t k = (int32_t)ffloor(m + 0.5), Y = (int32_t)ffloor(y + 0.5);
-		corner(e, r, r->U0 + e->P[k], Y, k, 1, s, type);
+		int32_t U = r->U0 + e->P[k];
+		corner(e, r, U, Y, k, 1, s, type);
+		if (e->post)
+			s->v = vox(e, r, U, Y, k, type);
 	} else if (e->o->sampling == ALIGN_SAMPLE_BILINEAR) {
-		plane(e, r, u, y, (int32_t)ffloor(m + 0.5), 1, s, type);
+		s->v = plane(e, r, u, y, (int32_t)ffloor(m + 0.5), 1, s, type);
 	} else {
 		double fm = ffloor(m), am = m - fm;
 		int32_t k = (int32_t)fm;
-		plane(e, r, u, y, k, 1 - am, s, type);
-		if (am > 0)
-			plane(e, r, u, y, k + 1, am, s, type);
+		s->v = plane(e, r, u, y, k, 1 - am, s, type);
+		if (am > 0) {
+			double v1 = plane(e, r, u, y, k + 1, am, s, type);
+			s->v += am * (v1 - s->v);
+		}
 	}
 }
 

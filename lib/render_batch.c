@@ -88,6 +88,7 @@ typedef struct terms {
 	float w[4];
 	const unsigned char *ua[4], *ub[4], *ma[4], *mb[4];
 	float fu[4], fm[4];
+	float au, am;  /* the weights of the next column and plane, for lerps */
 } terms;
 
 /* The terms of planes k (weight 1 - am) and k + 1 (am), columns U (1 - au)
@@ -97,6 +98,7 @@ static void make_terms(const env *e, const ray *r, int32_t U, double au, int32_t
                        terms *t)
 {
 	t->n = t->nu = t->nm = 0;
+	t->au = (float)au, t->am = (float)am;
 	for (int pk = 0; pk < 2; pk++) {
 		double wk = pk ? am : 1 - am;
 		if (wk == 0)
@@ -151,6 +153,40 @@ ALWAYS_INLINE void rows_n(float *restrict d, const unsigned char *const *p,
 	}
 }
 
+/* The value rows of t's terms as lerps, a + f (b - a): equal voxels give
+ * their value exactly, where weights that add up to 1 only nearly would
+ * not (a transfer function stepping at that value would see it below).
+ * n: 1, 2 (a lerp by the only fraction there is) or 4. */
+ALWAYS_INLINE void value_rows_n(float *restrict d, const terms *t, int n, int32_t y0, int32_t y1,
+                                int type)
+{
+	size_t vb = type_bytes(type);
+	const unsigned char *p0 = t->p[0], *p1 = t->p[n > 1], *p2 = t->p[2 * (n > 2)];
+	const unsigned char *p3 = t->p[3 * (n > 3)];
+	float f = n == 2 ? t->w[1] : t->au, g = t->am;
+	for (int32_t y = y0; y <= y1; y++) {
+		size_t o = (size_t)y * vb;
+		float a = load(p0 + o, type);
+		if (n > 1)
+			a += f * (load(p1 + o, type) - a);
+		if (n > 2) {
+			float b = load(p2 + o, type);
+			b += f * (load(p3 + o, type) - b);
+			a += g * (b - a);
+		}
+		d[y] = a;
+	}
+}
+
+ALWAYS_INLINE void value_rows(float *d, const terms *t, int32_t y0, int32_t y1, int type)
+{
+	switch (t->n) {
+	case 1: value_rows_n(d, t, 1, y0, y1, type); break;
+	case 2: value_rows_n(d, t, 2, y0, y1, type); break;
+	default: value_rows_n(d, t, 4, y0, y1, type); break;
+	}
+}
+
 ALWAYS_INLINE void rows(float *d, const unsigned char *const *p, const unsigned char *const *b,
                         const float *w, int n, int32_t y0, int32_t y1, int type)
 {
@@ -200,12 +236,11 @@ ALWAYS_INLINE void rows_classified(const env *e, const terms *t, int32_t y0, int
 		rows_classified_n(e, t, t->n, y0, y1, type);
 }
 
-/* d[y] = (1 - ay) d[y] + ay d[y + 1] on [y0, y1], in place (ascending). */
+/* d[y] = d[y] + ay (d[y + 1] - d[y]) on [y0, y1], in place (ascending). */
 ALWAYS_INLINE void lerp_rows(float *restrict d, int32_t y0, int32_t y1, float ay)
 {
-	float by = 1 - ay;
 	for (int32_t y = y0; y <= y1; y++)
-		d[y] = by * d[y] + ay * d[y + 1];
+		d[y] = d[y] + ay * (d[y + 1] - d[y]);
 }
 
 #if defined(__GNUC__)
@@ -313,7 +348,7 @@ ALWAYS_INLINE void colour_rows(const float *restrict A, const float *restrict Gu
 {
 	const align__tflut *L = e->lut;
 	const float *tab = &L->c[0][0], *spec = L->spec;
-	float lo = L->flo, hi = L->fhi, l0 = L->flo0, sc = L->fscale, by = 1 - fy;
+	float lo = L->flo, hi = L->fhi, l0 = L->flo0, sc = L->fscale;
 	float gfull = (float)e->grow, ka = (float)e->ka, kd = (float)e->kd, ks = (float)e->ks;
 	float Lu[ALIGN_MAX_LIGHTS], Ly[ALIGN_MAX_LIGHTS], Lm[ALIGN_MAX_LIGHTS];
 	float Hu[ALIGN_MAX_LIGHTS], Hy[ALIGN_MAX_LIGHTS], Hm[ALIGN_MAX_LIGHTS];
@@ -322,7 +357,7 @@ ALWAYS_INLINE void colour_rows(const float *restrict A, const float *restrict Gu
 		Hu[l] = (float)e->H[l][0], Hy[l] = (float)e->H[l][1], Hm[l] = (float)e->H[l][2];
 	}
 	for (int32_t y = y0; y <= y1; y++) {
-#define BLEND(R) (lerp ? by * R[y] + fy * R[y + 1] : R[y])
+#define BLEND(R) (lerp ? R[y] + fy * (R[y + 1] - R[y]) : R[y])
 		float v = BLEND(A), x = (v - l0) * sc;
 		x = x > 0 ? x : 0; /* NaN too */
 		x = x < LUT_BINS ? x : LUT_BINS;
@@ -390,7 +425,7 @@ ALWAYS_INLINE void fill_rows(const env *e, const terms *t, double ay, int32_t y0
 		a1 = ye < e->ey - 1 ? ye + 1 : ye;
 	}
 	if (e->post || e->lit)
-		rows(bt->A, t->p, NULL, t->w, t->n, a0, a1, type);
+		value_rows(bt->A, t, a0, a1, type);
 	if (!e->post)
 		rows_classified(e, t, y0, ye, type);
 	if (e->lit) {
@@ -417,9 +452,9 @@ ALWAYS_INLINE void fill_rows(const env *e, const terms *t, double ay, int32_t y0
 		if (e->post)
 			lerp_rows(bt->A, y0, y1, fy);
 		if (!e->post) {
-			float *restrict A4 = bt->A4, by = 1 - fy;
+			float *restrict A4 = bt->A4;
 			for (int32_t y = 4 * y0; y < 4 * (y1 + 1); y++)
-				A4[y] = by * A4[y] + fy * A4[y + 4];
+				A4[y] = A4[y] + fy * (A4[y + 4] - A4[y]);
 		}
 		if (e->lit) {
 			lerp_rows(bt->Gu, y0, y1, fy);

@@ -183,9 +183,9 @@ static void test_uniform_opacity(void **state)
  * CT's): a volume of 10s under "10 -> 0, 11 -> 1" shows nothing, nor one
  * of 2000s under "2000 -> 0, 2001 -> 0.5" up to 4095, one of 200s under a step
  * from 0 at 199 to 1 at 200 is opaque at its first sample.  Exactly so
- * for nearest sampling; interpolated samples of a constant are that
- * constant within float rounding (the filter's weights are floats), and
- * the function is continuous there, so within 1e-5.
+ * for every sampling: an interpolated sample of equal voxels is their
+ * value exactly (the filter lerps, a + f (b - a), where weights adding up
+ * to 1 only nearly put it just below a step there).
  */
 static void test_tf_points_exact(void **state)
 {
@@ -214,8 +214,8 @@ static void test_tf_points_exact(void **state)
 				o.classify = pre;
 				o.ert = 0;
 				align_frame *f = render(v, tf, &o, 2, ALIGN_PART_SLAB, 30, 20, 1, 1);
-				/* Float weights: an interpolated 2000 is 2000 within 1.2e-4. */
-				double tol = sm == ALIGN_SAMPLE_NEAREST ? 0 : t == 2 ? 2e-4 : 1e-5;
+				/* Interpolation of equal voxels is exact (lerps). */
+				double tol = 0;
 				if (t != 1 && !(f->rgba[0] <= tol && f->rgba[3] <= tol))
 					fail_msg("sampling %d pre %d: a transparent value shows (alpha %g)", sm,
 					         pre, (double)f->rgba[3]);
