@@ -261,7 +261,7 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 		{"bilinear+shading, 1 thread", -1, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 1, 1},
 		{"bilinear+shading, pre-class, all threads", 0, ALIGN_SAMPLE_BILINEAR,
 		 ALIGN_CLASSIFY_PRE, 0, 1},
-		{"trilinear+shading, all threads", 0, ALIGN_SAMPLE_TRILINEAR, ALIGN_CLASSIFY_POST, 0, 2},
+		{"trilinear+shading, all threads", 0, ALIGN_SAMPLE_TRILINEAR, ALIGN_CLASSIFY_POST, 0, 1.5},
 	};
 	align_tf *tf;
 	align_error err;
