@@ -184,6 +184,9 @@ static int put_png(png_structp png, png_infop info, png_io *io, size_t w, size_t
 	png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
 	png_color_16 b = {0, bg[0], bg[1], bg[2], 0};
 	png_set_bKGD(png, info, &b);
+	/* Frames come as fast as they render: zlib's fastest level, which
+	 * keeps most of the size a volume's empty surround saves. */
+	png_set_compression_level(png, 1);
 	png_set_rows(png, info, rows);
 	png_write_png(png, info, PNG_TRANSFORM_IDENTITY, NULL);
 	return 0;
