@@ -207,7 +207,13 @@ static int send_piece(void *ctx, size_t x, size_t z0, size_t rows, const void *d
 	if (probe)
 		c->zmin = ALIGN_WIRE_ZMIN;
 	if (rc_send(c, &s)) {
-		cli_error("submit: slice %zu rows %zu..: %s", x, z0, c->err);
+		/* The entry may have said why before it let go: say that. */
+		char lost[sizeof c->err];
+		snprintf(lost, sizeof lost, "%s", c->err);
+		if (rc_recv(c, &r, 200) == 0 && r.type == ALIGN_MSG_ERROR)
+			cli_error("submit: %s", r.u.error.text);
+		else
+			cli_error("submit: slice %zu rows %zu..: %s", x, z0, lost);
 		return -1;
 	}
 	/* The ring answers mid-stream only to refuse: stop at once. */
