@@ -127,7 +127,6 @@ void level_opts(int level, const align_render_opts *full, align_render_opts *o)
 	*o = *full;
 	if (level != LEVEL_PREVIEW)
 		return;
-	o->sampling = ALIGN_SAMPLE_NEAREST;
 	o->samples = 1;
 	o->nlights = 0;
 	memset(o->light, 0, sizeof o->light); /* unused lights travel as zeros */

@@ -62,8 +62,9 @@ typedef struct pacer {
 int pacer_next(pacer *p, views *l, double now, view *v, int *level, double *wait);
 
 /* The render options of a level: the full ones as they are, or the
- * preview's: nearest sampling, one sample per slice, no lights, every
- * other base column (stride 2); the cut and the rest kept. */
+ * preview's: one sample per slice, no lights, every other base column
+ * (stride 2); the sampling (nearest is no cheaper: its skip table is
+ * united cell by cell), the cut and the rest kept. */
 void level_opts(int level, const align_render_opts *full, align_render_opts *o);
 
 #endif
