@@ -34,22 +34,8 @@ hosts_cleanup() {
 trap hosts_cleanup EXIT
 START=$(date +%s)
 
-ip netns add "${NS}b" 2> /dev/null || skip "cannot make a network namespace"
-HOSTS=b
-addr_of() {
-	case $1 in n*) echo "198.18.0.$((10 + ${1#n}))" ;; c) echo 198.18.0.20 ;; x) echo 198.18.0.30 ;; esac
-}
-cap() { tc -n "$1" qdisc add dev "$2" root tbf rate 1gbit burst 512kb latency 20ms; }
-ip -n "${NS}b" link set lo up && ip -n "${NS}b" link add br0 type bridge &&
-	ip -n "${NS}b" link set br0 up || skip "cannot make a bridge"
-for h in n0 n1 n2 n3 c x; do
-	ip netns add "$NS$h" || skip "cannot make namespace $NS$h"
-	HOSTS="$HOSTS $h"
-	ip -n "${NS}b" link add "v$h" type veth peer name eth0 netns "$NS$h" &&
-		ip -n "${NS}b" link set "v$h" master br0 up && ip -n "$NS$h" link set lo up &&
-		ip -n "$NS$h" addr add "$(addr_of $h)/24" dev eth0 && ip -n "$NS$h" link set eth0 up &&
-		cap "$NS$h" eth0 && cap "${NS}b" "v$h" || skip "cannot link $h to the bridge"
-done
+. "$(dirname "$0")/netnslib.sh"
+netns_hosts n0 n1 n2 n3 c x
 cctl() { ip netns exec "${NS}c" timeout 30 "$ALIGNCTL" "$@"; }
 ms() { date +%s%3N; }
 
