@@ -224,16 +224,15 @@ ALWAYS_INLINE void rows_classified_n(const env *e, const terms *t, int n, int32_
 
 ALWAYS_INLINE void rows_classified(const env *e, const terms *t, int32_t y0, int32_t y1, int type)
 {
+	/* A position's terms are 1, 2 or 4 (make_terms). */
 	if (type != ALIGN_U8)
 		rows_classified_n(e, t, t->n, y0, y1, type);
 	else if (t->n == 1)
 		rows_classified_n(e, t, 1, y0, y1, type);
 	else if (t->n == 2)
 		rows_classified_n(e, t, 2, y0, y1, type);
-	else if (t->n == 4)
-		rows_classified_n(e, t, 4, y0, y1, type);
 	else
-		rows_classified_n(e, t, t->n, y0, y1, type);
+		rows_classified_n(e, t, 4, y0, y1, type);
 }
 
 /* d[y] = d[y] + ay (d[y + 1] - d[y]) on [y0, y1], in place (ascending). */
