@@ -40,7 +40,7 @@ static size_t batch_rows(const env *e)
 size_t align__batch_bytes(const env *e, size_t nv)
 {
 	size_t ey = (size_t)e->ey + 1;
-	return (4 * nv + ey) * sizeof(double) + batch_rows(e) * ey * sizeof(float) +
+	return 4 * nv * sizeof(double) + batch_rows(e) * ey * sizeof(float) +
 	       nv * sizeof(int32_t);
 }
 
@@ -50,8 +50,7 @@ void align__batch_init(batch *bt, const env *e, size_t nv, void *mem)
 	memset(bt, 0, sizeof *bt);
 	bt->C[0] = mem;
 	bt->C[1] = bt->C[0] + nv, bt->C[2] = bt->C[1] + nv, bt->T = bt->C[2] + nv;
-	bt->AL = bt->T + nv;
-	float *f = (float *)(void *)(bt->AL + ey);
+	float *f = (float *)(void *)(bt->T + nv);
 	bt->A = f, f += ey;
 	bt->A4 = f, f += 4 * ey;
 	bt->Gu = f, f += ey;
@@ -332,23 +331,23 @@ ALWAYS_INLINE float light_term(float gu, float gy, float gm, float R, float W, f
 	return spec_at(spec, NH);
 }
 
-/* The post-classified pass with the float index, rows [y0, y1] in one
- * loop: each row's sample (blended along y by fy when lerp), its table
- * colour and, lit, its shading with nl lights, into K (colour times
- * opacity, and opacity).  The same operations in the same order as
- * lerp_rows(), shade_rows_of(), a table lookup and composite() would do
- * them one after the other, so the same bits as before; one pass over
- * the rows instead of eight. */
-ALWAYS_INLINE void colour_rows(const float *restrict A, const float *restrict Gu,
-                               const float *restrict Gy, const float *restrict Gm,
-                               float *restrict Kr, float *restrict Kg, float *restrict Kb,
-                               float *restrict Ka, const env *e, float fy, int32_t y0,
-                               int32_t y1, int lerp, int lit, unsigned nl)
+/* Rows [y0, y1] in one loop, from the filtered rows to what each row's
+ * sample adds, into K (colour times opacity, and opacity): the sample
+ * (blended along y by fy when lerp), its colour and opacity -- post: the
+ * table's at its value (the float index); pre: from its interpolated
+ * colour and extinction over the step -- and, lit, its shading with nl
+ * lights.  One pass over the rows, with no lookup left for compositing. */
+ALWAYS_INLINE void colour_rows(const float *restrict A, const float *restrict A4,
+                               const float *restrict Gu, const float *restrict Gy,
+                               const float *restrict Gm, float *restrict Kr, float *restrict Kg,
+                               float *restrict Kb, float *restrict Ka, const env *e, float fy,
+                               int32_t y0, int32_t y1, int lerp, int pre, int lit, unsigned nl)
 {
 	const align__tflut *L = e->lut;
 	const float *tab = &L->c[0][0], *spec = L->spec;
 	float lo = L->flo, hi = L->fhi, l0 = L->flo0, sc = L->fscale;
 	float gfull = (float)e->grow, ka = (float)e->ka, kd = (float)e->kd, ks = (float)e->ks;
+	double dt = e->dt;
 	float Lu[ALIGN_MAX_LIGHTS], Ly[ALIGN_MAX_LIGHTS], Lm[ALIGN_MAX_LIGHTS];
 	float Hu[ALIGN_MAX_LIGHTS], Hy[ALIGN_MAX_LIGHTS], Hm[ALIGN_MAX_LIGHTS];
 	for (unsigned l = 0; l < nl; l++) {
@@ -356,22 +355,33 @@ ALWAYS_INLINE void colour_rows(const float *restrict A, const float *restrict Gu
 		Hu[l] = (float)e->H[l][0], Hy[l] = (float)e->H[l][1], Hm[l] = (float)e->H[l][2];
 	}
 	for (int32_t y = y0; y <= y1; y++) {
-#define BLEND(R) (lerp ? R[y] + fy * (R[y + 1] - R[y]) : R[y])
-		float v = BLEND(A), x = (v - l0) * sc;
-		x = x > 0 ? x : 0; /* NaN too */
-		x = x < LUT_BINS ? x : LUT_BINS;
-		int32_t i = (int32_t)x;
-		i = i < LUT_BINS - 1 ? i : LUT_BINS - 1;
-		float f = x - (float)i;
-		int in = (v >= lo) & (v <= hi);
-		int32_t out = v < lo ? LUT_BELOW : v > hi ? LUT_ABOVE : LUT_ZERO;
-		i = 4 * (in ? i : out);
-		f = in ? f : 0;
+#define BLEND(R, y) (lerp ? R[y] + fy * (R[(y) + 1] - R[y]) : R[y])
+		float fr, fg, fb, fa;
+		if (pre) {
+			const float *a = A4 + 4 * (size_t)y, *b = a + 4;
+#define BLEND4(k) (lerp ? a[k] + fy * (b[k] - a[k]) : a[k])
+			float s0 = BLEND4(0), s1 = BLEND4(1), s2 = BLEND4(2), s3 = BLEND4(3);
+#undef BLEND4
+			fa = opacity_of(s3 * dt);
+			float q = s3 > 0 ? fa / s3 : 0;
+			fr = s0 * q, fg = s1 * q, fb = s2 * q;
+		} else {
+			float v = BLEND(A, y), x = (v - l0) * sc;
+			x = x > 0 ? x : 0; /* NaN too */
+			x = x < LUT_BINS ? x : LUT_BINS;
+			int32_t i = (int32_t)x;
+			i = i < LUT_BINS - 1 ? i : LUT_BINS - 1;
+			float f = x - (float)i;
+			int in = (v >= lo) & (v <= hi);
+			int32_t out = v < lo ? LUT_BELOW : v > hi ? LUT_ABOVE : LUT_ZERO;
+			i = 4 * (in ? i : out);
+			f = in ? f : 0;
 #define LERP(k) (tab[i + k] + f * (tab[i + 4 + k] - tab[i + k]))
-		float fr = LERP(0), fg = LERP(1), fb = LERP(2), fa = LERP(3);
+			fr = LERP(0), fg = LERP(1), fb = LERP(2), fa = LERP(3);
 #undef LERP
+		}
 		if (lit) {
-			float gu = BLEND(Gu), gy = BLEND(Gy), gm = BLEND(Gm);
+			float gu = BLEND(Gu, y), gy = BLEND(Gy, y), gm = BLEND(Gm, y);
 			float n2 = gu * gu + gy * gy + gm * gm;
 			float len = sqrtf(n2), r = 1 / len, fq = len / gfull, w = fq < 1 ? fq : 1;
 			int ok = (n2 > 0) & (n2 <= FLT_MAX);
@@ -384,6 +394,10 @@ ALWAYS_INLINE void colour_rows(const float *restrict A, const float *restrict Gu
 			float S = W > 0 ? 1 + W * (ka + kd * D - 1) : 1, ad = fa * (W * ks * sum);
 			fr = fr * S + ad, fg = fg * S + ad, fb = fb * S + ad;
 		}
+		if (pre) { /* densities may not be finite */
+			fr = isfinite(fr) ? fr : 0, fg = isfinite(fg) ? fg : 0;
+			fb = isfinite(fb) ? fb : 0;
+		}
 #undef BLEND
 		Kr[y] = fr, Kg[y] = fg, Kb[y] = fb, Ka[y] = fa;
 	}
@@ -393,21 +407,24 @@ static CLONES NOINLINE void colour_rows_of(const env *e, double ay, int32_t y0, 
 {
 	const batch *bt = e->bt;
 	float fy = (float)ay;
-#define CALL(lerp, lit, nl)                                                                  \
-	colour_rows(bt->A, bt->Gu, bt->Gy, bt->Gm, bt->K[0], bt->K[1], bt->K[2], bt->K[3], e, \
-	            fy, y0, y1, lerp, lit, nl)
-	if (!e->lit && ay > 0)
-		CALL(1, 0, 0);
-	else if (!e->lit)
-		CALL(0, 0, 0);
-	else if (e->nlights == 1 && ay > 0)
-		CALL(1, 1, 1);
-	else if (e->nlights == 1)
-		CALL(0, 1, 1);
-	else if (ay > 0)
-		CALL(1, 1, e->nlights);
+	int lerp = ay > 0, nl = e->lit ? e->nlights : 0;
+#define CALL(lerp, pre, lit, nl)                                                                \
+	colour_rows(bt->A, bt->A4, bt->Gu, bt->Gy, bt->Gm, bt->K[0], bt->K[1], bt->K[2], bt->K[3], \
+	            e, fy, y0, y1, lerp, pre, lit, nl)
+#define CALLS(pre)                                                                                \
+	do {                                                                                      \
+		if (nl == 0)                                                                      \
+			lerp ? CALL(1, pre, 0, 0) : CALL(0, pre, 0, 0);                            \
+		else if (nl == 1)                                                                 \
+			lerp ? CALL(1, pre, 1, 1) : CALL(0, pre, 1, 1);                            \
+		else                                                                              \
+			lerp ? CALL(1, pre, 1, nl) : CALL(0, pre, 1, nl);                          \
+	} while (0)
+	if (e->post)
+		CALLS(0);
 	else
-		CALL(0, 1, e->nlights);
+		CALLS(1);
+#undef CALLS
 #undef CALL
 }
 
@@ -442,19 +459,14 @@ ALWAYS_INLINE void fill_rows(const env *e, const terms *t, double ay, int32_t y0
 		if (ye == e->ey - 1 && e->ey > 1)
 			Gy[ye] = (A[ye] - A[ye - 1]) * h1;
 	}
-	if (e->post && e->lut->fast && e->o->mode == ALIGN_MODE_COMPOSITE) {
+	/* Pre-classification composites, never MIP (render.c). */
+	if (!e->post || (e->lut->fast && e->o->mode == ALIGN_MODE_COMPOSITE)) {
 		colour_rows_of(e, ay, y0, y1);
 		return;
 	}
 	if (ay > 0) {
 		float fy = (float)ay;
-		if (e->post)
-			lerp_rows(bt->A, y0, y1, fy);
-		if (!e->post) {
-			float *restrict A4 = bt->A4;
-			for (int32_t y = 4 * y0; y < 4 * (y1 + 1); y++)
-				A4[y] = A4[y] + fy * (A4[y + 4] - A4[y]);
-		}
+		lerp_rows(bt->A, y0, y1, fy);
 		if (e->lit) {
 			lerp_rows(bt->Gu, y0, y1, fy);
 			lerp_rows(bt->Gy, y0, y1, fy);
@@ -496,60 +508,6 @@ ALWAYS_INLINE int composite(const env *e, int32_t q, int32_t Y, double ert, alig
 		return 1;
 	}
 	return 0;
-}
-
-/* The pre-classified pass, rows [y0, y1]: each row's opacity over the
- * step from its interpolated extinction, its colour and, lit, its shading
- * (S, W, NH from shade_rows) into K, as composite() computes them: the
- * exponential row by row, the rest in a loop that vectorizes. */
-ALWAYS_INLINE void pre_rows(const float *restrict A4, const float *restrict S,
-                            const float *restrict W, const float *restrict NH0,
-                            const double *restrict AL, float *restrict Kr, float *restrict Kg,
-                            float *restrict Kb, float *restrict Ka, const env *e, int32_t y0,
-                            int32_t y1, int lit, unsigned nl)
-{
-	const batch *bt = e->bt;
-	const align__tflut *L = e->lut;
-	for (int32_t y = y0; y <= y1; y++) {
-		/* Each value computed, then chosen: the loop vectorizes. */
-		const float *a = A4 + 4 * (size_t)y;
-		float a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3];
-		double sigma = a3, al = AL[y];
-		double q0 = a0 / sigma * al, q1 = a1 / sigma * al, q2 = a2 / sigma * al;
-		int in = sigma > 0;
-		float c0 = (float)(in ? q0 : 0), c1 = (float)(in ? q1 : 0), c2 = (float)(in ? q2 : 0);
-		float alpha = (float)al;
-		if (lit) {
-			float spec = spec_at(L->spec, NH0[y]);
-			for (unsigned l = 1; l < nl; l++)
-				spec += spec_at(L->spec, bt->NH[l][y]);
-			float add = W[y] * spec, sc = S[y];
-			/* densities may not be finite */
-#define SHADE(c) (c = c * sc + alpha * add, c = isfinite(c) ? c : 0)
-			SHADE(c0), SHADE(c1), SHADE(c2);
-#undef SHADE
-		}
-		Kr[y] = c0, Kg[y] = c1, Kb[y] = c2, Ka[y] = alpha;
-	}
-}
-
-static CLONES NOINLINE void pre_rows_of(const env *e, int32_t y0, int32_t y1)
-{
-	const batch *bt = e->bt;
-	for (int32_t y = y0; y <= y1; y++) {
-		double sigma = bt->A4[4 * (size_t)y + 3];
-		bt->AL[y] = sigma > 0 ? -expm1(-sigma * e->dt) : 0;
-	}
-#define CALL(lit, nl)                                                                        \
-	pre_rows(bt->A4, bt->S, bt->W, bt->NH[0], bt->AL, bt->K[0], bt->K[1], bt->K[2], bt->K[3], \
-	         e, y0, y1, lit, nl)
-	if (e->lit && e->nlights == 1)
-		CALL(1, 1);
-	else if (e->lit)
-		CALL(1, e->nlights);
-	else
-		CALL(0, 0);
-#undef CALL
 }
 
 /* composite() for the rays q in [qa, qb] at once from their rows' K
@@ -650,8 +608,6 @@ ALWAYS_INLINE int64_t sample_rays(const env *e, const terms *t, double ay, int32
 		if (e->o->mode == ALIGN_MODE_MIP) {
 			max_rows(bt->T, bt->A, off, alive[i0], alive[j - 1]);
 		} else if (!e->post || e->lut->fast) {
-			if (!e->post)
-				pre_rows_of(e, alive[i0] + off, alive[j - 1] + off);
 			int64_t n = composite_rows_of(e, off, alive[i0], alive[j - 1]);
 			st->terminated += (uint64_t)n;
 			for (int64_t x = i0; n > 0 && x < j; x++)

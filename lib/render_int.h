@@ -154,7 +154,6 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
  * row of voxels the filtered value and gradient parts and the shading. */
 typedef struct batch {
 	double *C[3], *T;             /* per ray: colour, transmittance */
-	double *AL;                   /* per row: opacity (pre-classification) */
 	float *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
 	float *S, *W, *D, *R;         /* shading: scale, weight, diffuse, 1 / |g| */
 	float *K[4];                  /* a sample's shaded colour and opacity */
@@ -270,6 +269,38 @@ static inline int32_t clampi(int32_t v, int32_t lo, int32_t hi)
 	return v < lo ? lo : v > hi ? hi : v;
 }
 
+/* 1 - e^-x, the opacity of a step of optical depth x = sigma * dt, to 2
+ * float ulps (the sample's opacity is a float), in operations that
+ * vectorize and give the same bits in every clone: libm's expm1, a call
+ * per sample, was a sixth of a pre-classified frame.  x = n ln 2 + r,
+ * |r| <= ln 2 / 2, and e^-x = 2^-n e^-r; with n = 0 the polynomial is the
+ * opacity itself, which keeps its relative precision for a faint step.
+ * Not above 0 (NaN too): 0; from 88 on, where e^-x is below floats: 1.
+ * The range is masked, not chosen: a choice lets gcc split the paths and
+ * the loops around stop vectorizing. */
+static inline float opacity_of(double x)
+{
+	float xf = (float)x;
+	int big = xf >= 88;
+	int32_t xi, in = -(int32_t)((xf > 0) & (xf < 88));
+	memcpy(&xi, &xf, sizeof xi);
+	xi &= in; /* +0 outside (0, 88) */
+	memcpy(&xf, &xi, sizeof xf);
+	int32_t ni = (int32_t)(xf * 1.44269504f + 0.5f);
+	float n = (float)ni;
+	/* ln 2 in two parts, the first of 9 bits: n times it is exact */
+	float r = (xf - n * 0.693359375f) - n * -2.12194440e-4f, s = -r;
+	/* expm1(s) = s + s^2/2! + ... + s^8/8!, within 1e-9 for |s| <= 0.35 */
+	float p = s * (1 + s * (0.5f + s * (1.6666667e-01f + s * (4.1666668e-02f + s *
+	          (8.3333338e-03f + s * (1.3888889e-03f + s * (1.9841270e-04f + s *
+	          2.4801587e-05f)))))));
+	int32_t bits = (127 - ni) << 23; /* 2^-n, n in 0..127 */
+	float scale;
+	memcpy(&scale, &bits, sizeof scale);
+	float a = ni > 0 ? 1 - scale * (1 + p) : 0 - p;
+	return big ? 1 : a;
+}
+
 /* A reconstructed sample: scalar or classified colour, and its gradient. */
 typedef struct sample {
 	double v;        /* scalar (post-classification, MIP) */
@@ -323,7 +354,7 @@ ALWAYS_INLINE int accumulate(const env *e, const sample *smp, double C[3], doubl
 		/* Extinctions interpolated: opacity over
 		 * this step's world length. */
 		double sigma = smp->c[3];
-		alpha = sigma > 0 ? -expm1(-sigma * e->dt) : 0;
+		alpha = opacity_of(sigma * e->dt);
 		for (int i = 0; i < 3; i++)
 			c[i] = sigma > 0 ? smp->c[i] / sigma * alpha : 0;
 	}
