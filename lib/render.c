@@ -352,6 +352,8 @@ static int setup(env *e, const align_slab *sl, const align_volume *vol, const al
 	e->gfull = align__shade_full(tf, g);
 	e->gscale = e->gfull > 0 && isfinite(1 / e->gfull) ? 1 / e->gfull : 1;
 	e->grow = e->gfull * e->gscale;
+	for (int h = 1; h <= 2; h++)
+		e->hu[h] = e->gscale / (h * e->spc[0]), e->hm[h] = e->gscale / (h * e->spc[2]);
 	align__cut_setup(e, o, g);
 	/* The slab must be in the state the geometry asks for. */
 	if (align_slab_sector(sl) != g->sector)

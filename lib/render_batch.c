@@ -114,12 +114,12 @@ static void make_terms(const env *e, const ray *r, int32_t U, double au, int32_t
 			int32_t a = clampi(Uc - 1, 0, e->eu - 1), b = clampi(Uc + 1, 0, e->eu - 1);
 			if (b > a) {
 				t->ua[t->nu] = colk(e, r, a, kc), t->ub[t->nu] = colk(e, r, b, kc);
-				t->fu[t->nu++] = (float)(w / ((b - a) * e->spc[0]) * e->gscale);
+				t->fu[t->nu++] = (float)(w * e->hu[b - a]);
 			}
 			a = clampi(kc - 1, 0, e->em - 1), b = clampi(kc + 1, 0, e->em - 1);
 			if (b > a) {
 				t->ma[t->nm] = colk(e, r, Uc, a), t->mb[t->nm] = colk(e, r, Uc, b);
-				t->fm[t->nm++] = (float)(w / ((b - a) * e->spc[2]) * e->gscale);
+				t->fm[t->nm++] = (float)(w * e->hm[b - a]);
 			}
 		}
 	}
@@ -623,19 +623,6 @@ ALWAYS_INLINE int64_t sample_rays(const env *e, const terms *t, double ay, int32
 	return ended;
 }
 
-/* The marching rays of row blocks [rs, re] from alive[*at] on, *at
- * advanced past them and *taken counting them. */
-ALWAYS_INLINE int64_t sample_run(const env *e, const terms *t, double ay, int32_t off, int64_t rs,
-                                 int64_t re, int64_t *at, int64_t i1, int64_t *taken,
-                                 align_render_stats *st, int type)
-{
-	const int32_t *alive = e->bt->alive;
-	int64_t a = lower_bound(alive, *at, i1, rs * SKIP_ROWS - off);
-	int64_t b = lower_bound(alive, a, i1, (re + 1) * SKIP_ROWS - off);
-	*taken += b - a, *at = b;
-	return a < b ? sample_rays(e, t, ay, off, a, b, st, type) : 0;
-}
-
 /* The column's first sample position, its count and its direction: as the
  * per-ray march clips, with half a voxel of margin (each ray is clipped
  * along y on its own, by the position's run of rays).  The rays in play
@@ -722,13 +709,32 @@ ALWAYS_INLINE int march_spot(const env *e, const ray *r, double um, double t, sp
 	                               &p->qn);
 }
 
+/* The marching rays of row blocks [rs, re] of position p from alive[*at]
+ * on, *at advanced past them and *taken counting them; p's terms made
+ * the first time a run has rays (*made), as most positions have none. */
+ALWAYS_INLINE int64_t sample_run(const env *e, const ray *r, const spot *p, terms *t,
+                                 int *made, int64_t rs, int64_t re, int64_t *at, int64_t i1,
+                                 int64_t *taken, align_render_stats *st, int type)
+{
+	const int32_t *alive = e->bt->alive;
+	int64_t a = lower_bound(alive, *at, i1, rs * SKIP_ROWS - p->off);
+	int64_t b = lower_bound(alive, a, i1, (re + 1) * SKIP_ROWS - p->off);
+	*taken += b - a, *at = b;
+	if (a == b)
+		return 0;
+	if (!*made)
+		make_terms(e, r, p->U, p->au, p->k, p->am, t), *made = 1;
+	return sample_rays(e, t, p->ay, p->off, a, b, st, type);
+}
+
 /* The marching rays alive[i0 .. i1) of position p in runs of live row
  * blocks, by the skip table's bits: an empty block costs nothing.  *taken
  * counts the rays that took a sample; the number that stopped. */
-ALWAYS_INLINE int64_t sample_blocks(const env *e, const terms *tm, const spot *p, int64_t i0,
-                                    int64_t i1,
-                                    int64_t *taken, align_render_stats *st, int type)
+ALWAYS_INLINE int64_t sample_blocks(const env *e, const ray *r, const spot *p, int64_t i0,
+                                    int64_t i1, int64_t *taken, align_render_stats *st, int type)
 {
+	terms tm;
+	int made = 0;
 	size_t b0 = (size_t)(p->q0 + p->off) / SKIP_ROWS, b1 = (size_t)(p->qn + p->off) / SKIP_ROWS;
 	int64_t at = i0, rs = -1, re = -1, ended = 0; /* the run of blocks [rs, re] */
 	for (size_t wi = b0 / 64; wi <= b1 / 64; wi++) {
@@ -744,12 +750,13 @@ ALWAYS_INLINE int64_t sample_blocks(const env *e, const terms *tm, const spot *p
 				continue;
 			}
 			if (rs >= 0)
-				ended += sample_run(e, tm, p->ay, p->off, rs, re, &at, i1, taken, st, type);
+				ended += sample_run(e, r, p, &tm, &made, rs, re, &at, i1, taken, st,
+				                    type);
 			rs = re = blk;
 		}
 	}
 	if (rs >= 0)
-		ended += sample_run(e, tm, p->ay, p->off, rs, re, &at, i1, taken, st, type);
+		ended += sample_run(e, r, p, &tm, &made, rs, re, &at, i1, taken, st, type);
 	return ended;
 }
 
@@ -782,14 +789,14 @@ ALWAYS_INLINE void march(const env *e, const ray *r, float *out, align_render_st
 		int64_t i1 = lower_bound(bt->alive, i0, left, p.qn + 1);
 		if (i0 == i1)
 			continue;
-		terms tm;
-		make_terms(e, r, p.U, p.au, p.k, p.am, &tm);
 		int64_t ended, taken = i1 - i0;
 		if (!e->bits) {
+			terms tm;
+			make_terms(e, r, p.U, p.au, p.k, p.am, &tm);
 			ended = sample_rays(e, &tm, p.ay, p.off, i0, i1, st, type);
 		} else {
 			taken = 0;
-			ended = sample_blocks(e, &tm, &p, i0, i1, &taken, st, type);
+			ended = sample_blocks(e, r, &p, i0, i1, &taken, st, type);
 			st->skipped += (uint64_t)(i1 - i0 - taken);
 		}
 		st->samples += (uint64_t)taken;

@@ -183,6 +183,9 @@ typedef struct env {
 	 * squares hold in a float whatever the voxels' scale; grow is gfull in
 	 * those units. */
 	double gscale, grow;
+	/* gscale over 1 and 2 spacings along u and m: the factors of central
+	 * differences one-sided [1] and whole [2] */
+	double hu[3], hm[3];
 	/* Empty-space skipping: per plane k and block b of SKIP_ROWS rows, bit
 	 * b % 64 of bits[k * nw + b / 64] is 0 if the transfer function is
 	 * transparent over every value a sample in planes k..k+1 and that
