@@ -100,16 +100,27 @@ static int vp_fail(vpContext *vpc, const char *what)
 	return -1;
 }
 
-/* ms per frame of VolPack's classified path over the views, passes times. */
-static double volpack_ms(const align_volume *v, const align_tf *tf, const float tf_rgb[3],
-                         unsigned passes, int save)
+/* VolPack's classified path, set up once: its context and image. */
+typedef struct vp_run {
+	vpContext *vpc;
+	unsigned char *img;
+} vp_run;
+
+static void vp_close(vp_run *vr)
+{
+	if (vr->vpc)
+		vpDestroyContext(vr->vpc);
+	free(vr->img);
+	vr->vpc = NULL, vr->img = NULL;
+}
+
+static int vp_open(vp_run *vr, const align_volume *v, const align_tf *tf, const float tf_rgb[3])
 {
 	static float shade[(VP_NORM_MAX + 1) * 3];
 	static float opac[VP_SCALAR_MAX + 1];
-	unsigned char *img = malloc((size_t)IMG * IMG * 3);
-	vpContext *vpc = vpCreateContext();
+	unsigned char *img = vr->img = malloc((size_t)IMG * IMG * 3);
+	vpContext *vpc = vr->vpc = vpCreateContext();
 	vp_voxel *dummy = NULL;
-	double ms = NAN;
 	if (!img || !vpc)
 		goto out;
 	for (int i = 0; i <= VP_SCALAR_MAX; i++) {
@@ -154,151 +165,194 @@ static double volpack_ms(const align_volume *v, const align_tf *tf, const float 
 		vp_fail(vpc, "set-up");
 		goto out;
 	}
-	/* VolPack's viewer looks along +z of the rotated volume, ours along -z
-	 * (the design conventions, DESIGN.md, shared with the project: the
-	 * camera sits on +z at yaw 0): a half turn about y and the pitch
-	 * reversed give VolPack the side we see, the same rays through the
-	 * same voxels (its picture comes out mirrored left to
-	 * right against ours, which costs nothing; BENCH_IMAGES=DIR shows both). */
-	double t = 0;
-	unsigned frames = 0;
-	for (unsigned p = 0; p <= passes; p++)
-		for (size_t i = 0; i < NVIEWS; i++) {
-			double t0 = proc_now();
-			if (vpCurrentMatrix(vpc, VP_MODEL) || vpIdentityMatrix(vpc) ||
-			    vpRotate(vpc, VP_X_AXIS, -views[i].pitch) ||
-			    vpRotate(vpc, VP_Y_AXIS, views[i].yaw + 180) || vpShadeTable(vpc) ||
-			    vpRenderClassifiedVolume(vpc)) {
-				vp_fail(vpc, "render");
-				goto out;
-			}
-			if (p > 0) { /* pass 0 warms up */
-				t += proc_now() - t0;
-				frames++;
-			}
-			if (p == 0 && i == 0 && save)
-				save_ppm("volpack.ppm", img);
-		}
-	ms = t / frames * 1e3;
+	return 0;
 out:
-	if (vpc)
-		vpDestroyContext(vpc);
-	free(img);
-	return ms;
+	vp_close(vr);
+	return -1;
+}
+
+/* One VolPack frame of view w.  VolPack's viewer looks along +z of the
+ * rotated volume, ours along -z (the design conventions, DESIGN.md: the
+ * camera sits on +z at yaw 0): a half turn about y and the pitch reversed
+ * give VolPack the side we see, the same rays through the same voxels
+ * (its picture comes out mirrored left to right against ours, which costs
+ * nothing; BENCH_IMAGES=DIR shows both). */
+static int vp_frame(vp_run *vr, const align_view_angles *w, int save)
+{
+	vpContext *vpc = vr->vpc;
+	if (vpCurrentMatrix(vpc, VP_MODEL) || vpIdentityMatrix(vpc) ||
+	    vpRotate(vpc, VP_X_AXIS, -w->pitch) || vpRotate(vpc, VP_Y_AXIS, w->yaw + 180) ||
+	    vpShadeTable(vpc) || vpRenderClassifiedVolume(vpc))
+		return vp_fail(vpc, "render");
+	if (save)
+		save_ppm("volpack.ppm", vr->img);
+	return 0;
 }
 #endif
 
-/* ms per frame of align_renderer over the views (1 node). */
-static double ours_ms(const align_volume *v, const align_tf *tf, int sampling, int classify,
-                      unsigned threads, unsigned passes, int save, double split[3],
-                      align_render_stats *rs)
-{
-	align_render_opts o;
-	align_render_opts_default(&o);
-	o.sampling = sampling;
-	o.classify = classify;
-	o.nlights = 1;
-	memcpy(o.light[0], light, sizeof light);
+/* One of our rows, set up once: its renderer and frame, and what its
+ * measured frames took. */
+typedef struct ours_run {
 	align_renderer *r;
 	align_frame *f;
-	if (align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, &o))
-		return NAN;
-	align_renderer_threads(r, threads);
-	if (align_frame_create(&f, IMG, IMG)) {
-		align_renderer_destroy(r);
-		return NAN;
-	}
-	double t = 0;
-	unsigned frames = 0;
-	int rc = 0;
-	split[0] = split[1] = split[2] = 0;
-	memset(rs, 0, sizeof *rs);
-	for (unsigned p = 0; p <= passes && rc == 0; p++)
-		for (size_t i = 0; i < NVIEWS && rc == 0; i++) {
-			align_frame_stats st;
-			double t0 = proc_now();
-			rc = align_renderer_frame(r, &views[i], ZOOM, f, &st);
-			if (p > 0) {
-				t += proc_now() - t0;
-				frames++;
-				split[0] += st.align_s, split[1] += st.render_s, split[2] += st.warp_s;
-				rs->rays += st.render.rays, rs->samples += st.render.samples;
-				rs->skipped += st.render.skipped, rs->terminated += st.render.terminated;
-			}
-			if (p == 0 && i == 0 && save && getenv("BENCH_IMAGES")) {
-				unsigned char *rgb = malloc((size_t)IMG * IMG * 3);
-				for (size_t k = 0; rgb && k < (size_t)IMG * IMG * 3; k++) {
-					float c = f->rgba[k / 3 * 4 + k % 3] * 255;
-					rgb[k] = (unsigned char)(c > 255 ? 255 : c < 0 ? 0 : c);
-				}
-				if (rgb)
-					save_ppm("ours.ppm", rgb);
-				free(rgb);
-			}
-		}
-	align_frame_destroy(f);
-	align_renderer_destroy(r);
-	for (int k = 0; k < 3; k++)
-		split[k] = frames ? split[k] / frames * 1e3 : 0;
-	if (frames) {
-		rs->rays /= frames, rs->samples /= frames;
-		rs->skipped /= frames, rs->terminated /= frames;
-	}
-	return rc ? NAN : t / frames * 1e3;
+	double t, split[3];
+	unsigned frames;
+	align_render_stats rs;
+} ours_run;
+
+static void ours_close(ours_run *o)
+{
+	align_frame_destroy(o->f);
+	align_renderer_destroy(o->r);
+	o->f = NULL, o->r = NULL;
 }
 
-/* One scene: VolPack's time, then ours, each a row. */
+static int ours_open(ours_run *o, const align_volume *v, const align_tf *tf, int sampling,
+                     int classify, unsigned threads)
+{
+	align_render_opts ro;
+	align_render_opts_default(&ro);
+	ro.sampling = sampling;
+	ro.classify = classify;
+	ro.nlights = 1;
+	memcpy(ro.light[0], light, sizeof light);
+	memset(o, 0, sizeof *o);
+	if (align_renderer_create(&o->r, v, 1, ALIGN_PART_SLAB, tf, &ro))
+		return -1;
+	align_renderer_threads(o->r, threads);
+	if (align_frame_create(&o->f, IMG, IMG)) {
+		ours_close(o);
+		return -1;
+	}
+	return 0;
+}
+
+/* One frame of view w (1 node); counted when measured. */
+static int ours_frame(ours_run *o, const align_view_angles *w, int measured, int save)
+{
+	align_frame_stats st;
+	double t0 = proc_now();
+	if (align_renderer_frame(o->r, w, ZOOM, o->f, &st))
+		return -1;
+	if (measured) {
+		o->t += proc_now() - t0;
+		o->frames++;
+		o->split[0] += st.align_s, o->split[1] += st.render_s, o->split[2] += st.warp_s;
+		o->rs.rays += st.render.rays, o->rs.samples += st.render.samples;
+		o->rs.skipped += st.render.skipped, o->rs.terminated += st.render.terminated;
+	}
+	if (save && getenv("BENCH_IMAGES")) {
+		unsigned char *rgb = malloc((size_t)IMG * IMG * 3);
+		for (size_t k = 0; rgb && k < (size_t)IMG * IMG * 3; k++) {
+			float c = o->f->rgba[k / 3 * 4 + k % 3] * 255;
+			rgb[k] = (unsigned char)(c > 255 ? 255 : c < 0 ? 0 : c);
+		}
+		if (rgb)
+			save_ppm("ours.ppm", rgb);
+		free(rgb);
+	}
+	return 0;
+}
+
+static const struct {
+	const char *what;
+	int scene; /* -1: every scene */
+	int sampling, classify;
+	unsigned threads;
+	double goal;
+} runs[] = {
+	{"bilinear+shading, all threads", 0, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 0, 1},
+	{"bilinear+shading, 1 thread", -1, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 1, 1},
+	{"bilinear+shading, pre-class, all threads", 0, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_PRE, 0,
+	 1},
+	{"trilinear+shading, all threads", 0, ALIGN_SAMPLE_TRILINEAR, ALIGN_CLASSIFY_POST, 0, 1.5},
+};
+#define NRUNS (sizeof runs / sizeof runs[0])
+
+/* One scene: VolPack's time, then ours, each a row.  Frames interleave --
+ * VolPack's, then each of our rows', view by view -- so that all see the
+ * machine alike and the ratios hold when it is not idle. */
 static int bench_scene(bench *b, const align_volume *v, const scene *sc, int save)
 {
-	static const struct {
-		const char *what;
-		int scene; /* -1: every scene */
-		int sampling, classify;
-		unsigned threads;
-		double goal;
-	} runs[] = {
-		{"bilinear+shading, all threads", 0, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 0, 1},
-		{"bilinear+shading, 1 thread", -1, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 1, 1},
-		{"bilinear+shading, pre-class, all threads", 0, ALIGN_SAMPLE_BILINEAR,
-		 ALIGN_CLASSIFY_PRE, 0, 1},
-		{"trilinear+shading, all threads", 0, ALIGN_SAMPLE_TRILINEAR, ALIGN_CLASSIFY_POST, 0, 1.5},
-	};
 	align_tf *tf;
 	align_error err;
 	if (align_tf_parse(sc->tf, strlen(sc->tf), &tf, &err))
 		return cli_error("bench tf: %s", err.msg);
-	unsigned passes = b->quick ? 1 : 3;
-	int first = sc == &scenes[0];
+	unsigned passes = b->quick ? 1 : 10;
+	int first = sc == &scenes[0], rc = CLI_OK;
+	ours_run ours[NRUNS];
+	int use[NRUNS];
+	for (size_t i = 0; i < NRUNS; i++)
+		use[i] = runs[i].scene < 0 || &scenes[runs[i].scene] == sc;
 	double vp = NAN;
 	const char *why = "VolPack not installed (apt-get install libvolpack1-dev)";
 #ifdef HAVE_VOLPACK
-	vp = volpack_ms(v, tf, sc->rgb, passes, save);
+	vp_run vr = {NULL, NULL};
+	int vpok = vp_open(&vr, v, tf, sc->rgb) == 0;
+	double vt = 0;
+	unsigned vframes = 0;
 	why = first ? "classified, lookup shader, 1 light, min opacity 0.05, ert 0.99, 1 thread"
 	            : "as above, the same opacities, one white material";
+#endif
+	/* BENCH_SERIAL (tests/bench/callgrind.sh): one row after another, each
+	 * renderer created just before its frames. */
+	int serial = getenv("BENCH_SERIAL") != NULL;
+	for (size_t k = 0; k < (serial ? NRUNS : 1); k++) {
+		int in[NRUNS];
+		for (size_t i = 0; i < NRUNS; i++) {
+			in[i] = use[i] && (!serial || i == k);
+			if (in[i] && ours_open(&ours[i], v, tf, runs[i].sampling, runs[i].classify,
+			                       runs[i].threads)) {
+				rc = cli_error("bench: cannot set up our renderer");
+				in[i] = use[i] = 0;
+			}
+		}
+		/* pass 0 warms up */
+		for (unsigned p = 0; p <= passes && rc == CLI_OK; p++)
+			for (size_t w = 0; w < NVIEWS && rc == CLI_OK; w++) {
+				int shot = save && p == 0 && w == 0 && k == 0, saved = 0;
+#ifdef HAVE_VOLPACK
+				double t0 = proc_now();
+				if (k > 0 || !vpok)
+					; /* VolPack measured with the first row */
+				else if (vp_frame(&vr, &views[w], shot) != 0)
+					vpok = 0;
+				else if (p > 0)
+					vt += proc_now() - t0, vframes++;
+#endif
+				for (size_t i = 0; i < NRUNS; i++)
+					if (in[i] && ours_frame(&ours[i], &views[w], p > 0, shot && !saved++))
+						rc = cli_error("bench: ours %s, %s failed", sc->name,
+						               runs[i].what);
+			}
+		for (size_t i = 0; i < NRUNS; i++)
+			if (in[i])
+				ours_close(&ours[i]);
+	}
+#ifdef HAVE_VOLPACK
+	if (vpok && vframes)
+		vp = vt / vframes * 1e3;
+	vp_close(&vr);
 #endif
 	if (isnan(vp) && first)
 		printf("  %s\n", why);
 	char name[72];
 	snprintf(name, sizeof name, "VolPack, %s (reference)", sc->name);
 	bench_add(b, name, "ms", vp, NAN, NAN, GOAL_NONE, 0, why);
-	int rc = CLI_OK, shown = 0;
-	for (size_t i = 0; i < sizeof runs / sizeof runs[0]; i++) {
-		if (runs[i].scene >= 0 && &scenes[runs[i].scene] != sc)
+	for (size_t i = 0; i < NRUNS; i++) {
+		if (!use[i])
 			continue;
-		double split[3];
-		align_render_stats rs = {0, 0, 0, 0};
-		double ms = ours_ms(v, tf, runs[i].sampling, runs[i].classify, runs[i].threads, passes,
-		                    save && !shown++, split, &rs);
+		ours_run *o = &ours[i];
+		double n = o->frames ? o->frames : 1, ms = o->frames ? o->t / n * 1e3 : NAN;
 		snprintf(name, sizeof name, "ours %s, %s", sc->name, runs[i].what);
-		if (isnan(ms))
-			rc = cli_error("bench: %s failed", name);
 		char note[200];
 		snprintf(note, sizeof note,
 		         "per frame: align %.2f + render %.2f + warp %.2f ms; ert 0.99; "
-		         "%llu rays, %llu samples, %llu skipped, %llu stopped early",
-		         split[0], split[1], split[2], (unsigned long long)rs.rays,
-		         (unsigned long long)rs.samples, (unsigned long long)rs.skipped,
-		         (unsigned long long)rs.terminated);
+		         "%llu rays, %llu samples, %llu skipped, %llu stopped early; interleaved",
+		         o->split[0] / n * 1e3, o->split[1] / n * 1e3, o->split[2] / n * 1e3,
+		         (unsigned long long)(o->rs.rays / n), (unsigned long long)(o->rs.samples / n),
+		         (unsigned long long)(o->rs.skipped / n),
+		         (unsigned long long)(o->rs.terminated / n));
 		bench_add(b, name, "ms", ms, vp, NAN, GOAL_LE, runs[i].goal, note);
 	}
 	align_tf_destroy(tf);

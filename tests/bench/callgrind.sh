@@ -24,7 +24,7 @@ tmp=${CALLGRIND_KEEP:-$(mktemp -d)}
 mkdir -p "$tmp"
 [ -n "${CALLGRIND_KEEP:-}" ] || trap 'rm -rf "$tmp"' EXIT
 rm -f "$tmp"/cg.out*
-valgrind --tool=callgrind --dump-before=align_renderer_create \
+BENCH_SERIAL=1 valgrind --tool=callgrind --dump-before=align_renderer_create \
 	--callgrind-out-file="$tmp/cg.out" \
 	"$ALIGNCTL" bench speed --only volpack --quick --csv "$tmp/speed.csv" \
 	>"$tmp/bench.txt" 2>"$tmp/valgrind.txt" || {
