@@ -47,8 +47,12 @@
 
 struct align__tflut {
 	double lo, hi, scale, dt;
+	int timed; /* whether c and u8c are for dt */
 	double w;  /* bin width when the points lie on its grid, else 0 */
-	double below[4], above[4];
+	/* The function at each bin (and below and above it), and its
+	 * extinction: c is these for a step of dt (align__tflut_retime). */
+	float t[LUT_BINS + 1][4], tbelow[4], tabove[4];
+	double s[LUT_BINS + 1], sbelow, sabove;
 	float c[LUT_BINS + 7][4];
 	float flo, fhi, flo0, fscale;
 	int fast;  /* whether the float index serves (not a range past floats) */
@@ -115,7 +119,7 @@ static inline double spec_pow(const align__tflut *L, double x)
  * and above, transparent for NaN. */
 static inline void lut_at(const align__tflut *L, double v, float t[4])
 {
-	const double *a;
+	const float *a;
 	if (v >= L->lo && v <= L->hi && L->scale > 0) {
 		double x = (v * 0.5 - L->lo * 0.5) * L->scale * 2;
 		int32_t i = x < LUT_BINS ? (int32_t)x : LUT_BINS - 1;
@@ -126,9 +130,9 @@ static inline void lut_at(const align__tflut *L, double v, float t[4])
 		return;
 	}
 	if (v < L->lo)
-		a = L->below;
+		a = L->c[LUT_BELOW];
 	else if (v > L->hi)
-		a = L->above;
+		a = L->c[LUT_ABOVE];
 	else if (v == L->lo) {
 		for (int k = 0; k < 4; k++) /* a single value: the later point of a step */
 			t[k] = L->c[0][k];
@@ -138,7 +142,7 @@ static inline void lut_at(const align__tflut *L, double v, float t[4])
 		return;
 	}
 	for (int k = 0; k < 4; k++)
-		t[k] = (float)a[k];
+		t[k] = a[k];
 }
 
 static inline void lut_eval(const align__tflut *L, double v, double c[4])

@@ -7,13 +7,21 @@
 #include <stdlib.h>
 #include "render_int.h"
 
-static void entry(const align_tf *tf, double v, double dt, double c[4])
+/* The function at v: its colour and opacity, and the extinction of that
+ * opacity -- what a step of any length needs. */
+static void tf_at(const align_tf *tf, double v, float t[4], double *s)
 {
-	float t[4];
 	align_tf_eval(tf, v, t);
-	/* a = 1 is opaque at once, however short the step (1e30 dt is not
-	 * past exp()'s range for dt below 1e-28). */
-	double s = align__extinction(t[3]), w = dt > 0 ? (t[3] >= 1 ? 1 : -expm1(-s * dt)) : s;
+	*s = align__extinction(t[3]);
+}
+
+/* What one step of length dt adds at such a value: opacity w and colour
+ * times w; with dt 0 (pre-classification) the density itself.  a = 1 is
+ * opaque at once, however short the step (1e30 dt is past 88, where
+ * opacity_of is 1, for dt above 1e-28). */
+static void step_entry(const float t[4], double s, double dt, float c[4])
+{
+	float w = dt > 0 ? (t[3] >= 1 ? 1 : opacity_of(s * dt)) : (float)s;
 	for (int k = 0; k < 3; k++)
 		c[k] = w * (isfinite(t[k]) ? t[k] : 0);
 	c[3] = w;
@@ -74,36 +82,19 @@ static double bin_value(const align__tflut *L, double half, size_t j)
 	return L->scale > 0 ? L->lo + 2 * (half * ((double)j / LUT_FAST_BINS)) : L->lo;
 }
 
-int align__tflut_create(align__tflut **out, const align_tf *tf, const align_render_opts *o,
-                        const align_base_geom *g)
+/* The parts of the table that depend on the function and o alone. */
+static void tflut_init(align__tflut *L, const align_tf *tf, const align_render_opts *o)
 {
-	double dt = align__render_lut_dt(o, g), rdt = align__render_dt(o, g);
-	/* A step of no length or none representable in opacity units. */
-	if (o->mode == ALIGN_MODE_COMPOSITE && (!(rdt > 0) || !isfinite(rdt)))
-		return ALIGN_ERANGE;
-	align__tflut *L = malloc(sizeof *L);
-	if (!L)
-		return ALIGN_ENOMEM;
 	align_tf_point(tf, 0, &L->lo, NULL);
 	align_tf_point(tf, align_tf_points(tf) - 1, &L->hi, NULL);
-	L->dt = dt;
-	entry(tf, -INFINITY, dt, L->below);
-	entry(tf, INFINITY, dt, L->above);
+	tf_at(tf, -INFINITY, L->tbelow, &L->sbelow);
+	tf_at(tf, INFINITY, L->tabove, &L->sabove);
 	/* Halving keeps hi - lo finite across the whole double range. */
 	double half = L->hi * 0.5 - L->lo * 0.5;
 	L->w = grid_width(tf, L->lo, L->hi);
 	L->scale = L->w > 0 ? 1 / L->w : half > 0 ? LUT_FAST_BINS / 2 / half : 0;
-	for (size_t j = 0; j <= LUT_BINS; j++) {
-		double c[4];
-		entry(tf, bin_value(L, half, j), dt, c);
-		for (int k = 0; k < 4; k++)
-			L->c[j][k] = (float)c[k];
-	}
-	for (int k = 0; k < 4; k++) {
-		L->c[LUT_BELOW][k] = L->c[LUT_BELOW + 1][k] = (float)L->below[k];
-		L->c[LUT_ABOVE][k] = L->c[LUT_ABOVE + 1][k] = (float)L->above[k];
-		L->c[LUT_ZERO][k] = L->c[LUT_ZERO + 1][k] = 0;
-	}
+	for (size_t j = 0; j <= LUT_BINS; j++)
+		tf_at(tf, bin_value(L, half, j), L->t[j], &L->s[j]);
 	/* The float index: the least float >= lo, the greatest <= hi. */
 	L->fast = fabs(L->lo) <= 1e30 && fabs(L->hi) <= 1e30 &&
 	          (L->scale == 0 || (L->scale >= 1e-30 && L->scale <= 1e30));
@@ -114,8 +105,9 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
 		L->flo0 = a;
 		L->fscale = (float)L->scale;
 	}
-	L->below_live = L->below[3] > 0;
-	L->above_live = L->above[3] > 0;
+	/* Live where the function is not transparent, whatever the step. */
+	L->below_live = L->tbelow[3] > 0;
+	L->above_live = L->tabove[3] > 0;
 	L->live[0] = 0;
 	for (size_t j = 0; j < LUT_BINS; j++) {
 		double a = bin_value(L, half, j);
@@ -133,8 +125,44 @@ int align__tflut_create(align__tflut **out, const align_tf *tf, const align_rend
 	}
 	for (size_t j = 0; j <= SPEC_BINS; j++)
 		L->spec[j] = (float)pow((double)j / SPEC_BINS, o->shininess);
+}
+
+int align__tflut_retime(align__tflut *L, const align_render_opts *o, const align_base_geom *g)
+{
+	double dt = align__render_lut_dt(o, g), rdt = align__render_dt(o, g);
+	/* A step of no length or none representable in opacity units. */
+	if (o->mode == ALIGN_MODE_COMPOSITE && (!(rdt > 0) || !isfinite(rdt)))
+		return ALIGN_ERANGE;
+	if (L->timed && L->dt == dt)
+		return 0;
+	L->dt = dt, L->timed = 1;
+	for (size_t j = 0; j <= LUT_BINS; j++)
+		step_entry(L->t[j], L->s[j], dt, L->c[j]);
+	step_entry(L->tbelow, L->sbelow, dt, L->c[LUT_BELOW]);
+	step_entry(L->tabove, L->sabove, dt, L->c[LUT_ABOVE]);
+	for (int k = 0; k < 4; k++) {
+		L->c[LUT_BELOW + 1][k] = L->c[LUT_BELOW][k];
+		L->c[LUT_ABOVE + 1][k] = L->c[LUT_ABOVE][k];
+		L->c[LUT_ZERO][k] = L->c[LUT_ZERO + 1][k] = 0;
+	}
 	for (int v = 0; v < 256; v++)
 		lut_at(L, v, L->u8c[v]);
+	return 0;
+}
+
+int align__tflut_create(align__tflut **out, const align_tf *tf, const align_render_opts *o,
+                        const align_base_geom *g)
+{
+	align__tflut *L = malloc(sizeof *L);
+	if (!L)
+		return ALIGN_ENOMEM;
+	L->timed = 0;
+	tflut_init(L, tf, o);
+	int rc = align__tflut_retime(L, o, g);
+	if (rc) {
+		free(L);
+		return rc;
+	}
 	*out = L;
 	return 0;
 }

@@ -24,6 +24,7 @@ struct align_renderer {
 	align_stages st;
 	unsigned threads;       /* 0: one per online processor */
 	align__vsum *vs;        /* the volume's row ranges, for the skip tables */
+	align__tflut *lut;      /* the frames' table, retimed per frame; NULL: none yet */
 };
 
 /*
@@ -92,6 +93,67 @@ static void *render_worker(void *arg)
 	return NULL;
 }
 
+/* The renderer's threads: 0 asks for one per online processor. */
+static unsigned threads_of(const align_renderer *r)
+{
+	if (r->threads)
+		return r->threads;
+	long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+	return cpus > 0 && cpus < 64 ? (unsigned)cpus : 1;
+}
+
+/* fn(arg) on t threads, this one among them: workers take their work from
+ * arg, so fewer threads (one failing to start) only slow it. */
+static void run_on(unsigned t, void *(*fn)(void *), void *arg)
+{
+	pthread_t th[64];
+	unsigned started = 0;
+	for (unsigned i = 1; i < t && i < 64; i++)
+		if (pthread_create(&th[started], NULL, fn, arg) == 0)
+			started++;
+	fn(arg);
+	for (unsigned i = 0; i < started; i++)
+		pthread_join(th[i], NULL);
+}
+
+/* The warp's rows in chunks of WARP_ROWS, taken from a shared position:
+ * each row depends on its index alone (align__warp_rows). */
+#define WARP_ROWS 16
+
+typedef struct warp_job {
+	const align__warp_map *m;
+	const align_base *b;
+	align_frame *f;
+	atomic_size_t next;
+} warp_job;
+
+static void *warp_worker(void *arg)
+{
+	warp_job *j = arg;
+	for (;;) {
+		size_t j0 = atomic_fetch_add(&j->next, WARP_ROWS);
+		if (j0 >= j->f->h)
+			return NULL;
+		size_t j1 = j0 + WARP_ROWS < j->f->h ? j0 + WARP_ROWS : j->f->h;
+		align__warp_rows(j->m, j->b, j->f, j0, j1);
+	}
+}
+
+/* align_warp() on the renderer's threads. */
+static int warp_all(const align_renderer *r, const align_view_angles *view, double zoom,
+                    align_frame *f)
+{
+	align__warp_map m;
+	int rc = align__warp_setup(r->base, view, zoom, f, &m);
+	if (rc)
+		return rc;
+	warp_job j = {.m = &m, .b = r->base, .f = f};
+	atomic_init(&j.next, 0);
+	unsigned t = threads_of(r), most = (unsigned)((f->h + WARP_ROWS - 1) / WARP_ROWS);
+	run_on(t < most ? t : most, warp_worker, &j);
+	return 0;
+}
+
 /* Render every PU's rays into r->base on the renderer's threads. */
 static int render_all(align_renderer *r, align_render_stats *st)
 {
@@ -99,27 +161,19 @@ static int render_all(align_renderer *r, align_render_stats *st)
 	size_t *start = malloc((p + 1) * sizeof *start);
 	if (!start)
 		return ALIGN_ENOMEM;
-	align__tflut *lut;
-	int rc = align__tflut_create(&lut, r->tf, &r->o, &r->base->g);
-	if (rc) {
-		free(start);
-		return rc;
-	}
-	if (r->vs && r->o.skip_empty)
+	int rc = r->lut ? align__tflut_retime(r->lut, &r->o, &r->base->g)
+	                : align__tflut_create(&r->lut, r->tf, &r->o, &r->base->g);
+	const align__tflut *lut = r->lut;
+	if (rc == 0 && r->vs && r->o.skip_empty)
 		rc = align__vsum_prepare(r->vs, lut, r->base->g.sector);
 	if (rc) {
-		align__tflut_destroy(lut);
 		free(start);
 		return rc;
 	}
 	start[0] = 0;
 	for (unsigned q = 0; q < p; q++)
 		start[q + 1] = start[q] + align_layout_owned(r->l, q);
-	unsigned t = r->threads;
-	if (!t) {
-		long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-		t = cpus > 0 && cpus < 64 ? (unsigned)cpus : 1;
-	}
+	unsigned t = threads_of(r);
 	job j;
 	j.r = r;
 	j.lut = lut;
@@ -130,16 +184,8 @@ static int render_all(align_renderer *r, align_render_stats *st)
 	atomic_init(&j.rc, 0);
 	memset(&j.st, 0, sizeof j.st);
 	pthread_mutex_init(&j.lock, NULL);
-	pthread_t th[64];
-	unsigned started = 0;
-	for (unsigned i = 1; i < t && i < 64; i++)
-		if (pthread_create(&th[started], NULL, render_worker, &j) == 0)
-			started++;
-	render_worker(&j); /* this thread works too; fewer threads only slow it */
-	for (unsigned i = 0; i < started; i++)
-		pthread_join(th[i], NULL);
+	run_on(t, render_worker, &j);
 	pthread_mutex_destroy(&j.lock);
-	align__tflut_destroy(lut);
 	free(start);
 	align__render_stats_add(st, &j.st);
 	return atomic_load(&j.rc);
@@ -206,6 +252,7 @@ void align_renderer_destroy(align_renderer *r)
 	if (!r)
 		return;
 	align__vsum_destroy(r->vs);
+	align__tflut_destroy(r->lut);
 	align_base_destroy(r->base);
 	align_dvol_destroy(r->d);
 	align_layout_destroy(r->l);
@@ -262,6 +309,8 @@ int align_renderer_set(align_renderer *r, const align_tf *tf, const align_render
 	}
 	if (tf)
 		r->tf = tf;
+	align__tflut_destroy(r->lut); /* for the new function or options */
+	r->lut = NULL;
 	r->st.dirty = 1;
 	return 0;
 }
@@ -319,7 +368,7 @@ int align_renderer_frame(align_renderer *r, const align_view_angles *view, doubl
 	 * the same base image, bit for bit, which costs less than a copy of
 	 * every frame kept for it. */
 	t = now();
-	if ((rc = align_warp(r->base, view, zoom, f)) != 0)
+	if ((rc = warp_all(r, view, zoom, f)) != 0)
 		return rc;
 	if (need & ALIGN_STAGE_WARP) {
 		align_stages_done(&r->st, ALIGN_STAGE_WARP, &g, view, zoom, f->w, f->h);

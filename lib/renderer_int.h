@@ -63,6 +63,10 @@ void align__render_stats_add(align_render_stats *a, const align_render_stats *b)
 int align__tflut_create(align__tflut **out, const align_tf *tf, const align_render_opts *o,
                         const align_base_geom *g);
 double align__tflut_dt(const align__tflut *L);
+/* The same table for the step of another geometry: the function's part
+ * is kept, only what a step adds is computed again (and nothing when its
+ * length is the same): a renderer's frames share one table. */
+int align__tflut_retime(align__tflut *L, const align_render_opts *o, const align_base_geom *g);
 double align__render_lut_dt(const align_render_opts *o, const align_base_geom *g);
 /* One step's length in opacity units: the world length between samples
  * over o->opacity_unit. */
