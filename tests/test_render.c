@@ -547,6 +547,52 @@ static void test_mip_infinity(void **state)
 }
 
 /* Each stage runs only when what it depends on changed. */
+/* A renderer keeps its transfer-function table across frames and only
+ * retimes it for a new step length: a frame is the same bits whatever
+ * frames came before it, after a change of function or options too. */
+static void test_frames_independent_of_history(void **state)
+{
+	(void)state;
+	align_volume *v = blobs(16, 12, 16, 1, 1, 1);
+	align_tf *tf = ramp_tf(0, 1, 0.2), *tf2 = ramp_tf(0, 2, 0.5);
+	/* Steps of different lengths (yaw, pitch), and back to the first. */
+	static const double views[][3] = {{10, 0, 0}, {40, 30, 0}, {75, -50, 10}, {10, 0, 0}};
+	for (int c = 0; c < 2; c++) {
+		align_render_opts o;
+		align_render_opts_default(&o);
+		o.classify = c ? ALIGN_CLASSIFY_PRE : ALIGN_CLASSIFY_POST;
+		o.nlights = 1;
+		memcpy(o.light[0], (double[3]){0.3, -0.5, 1}, sizeof o.light[0]);
+		align_renderer *r;
+		AOK(align_renderer_create(&r, v, 2, ALIGN_PART_SLAB, tf, &o));
+		align_frame *f;
+		AOK(align_frame_create(&f, 24, 24));
+		for (size_t i = 0; i < 4; i++) {
+			AOK(align_renderer_frame(r, &(align_view_angles){views[i][0], views[i][1], views[i][2]},
+			                         1.0, f, NULL));
+			align_frame *g = render_local(v, tf, &o, 2, ALIGN_PART_SLAB, views[i], 24, 24);
+			assert_true(align_frame_equal(f, g));
+			align_frame_destroy(g);
+		}
+		AOK(align_renderer_set(r, tf2, NULL));
+		AOK(align_renderer_frame(r, &(align_view_angles){40, 30, 0}, 1.0, f, NULL));
+		align_frame *g = render_local(v, tf2, &o, 2, ALIGN_PART_SLAB, views[1], 24, 24);
+		assert_true(align_frame_equal(f, g));
+		align_frame_destroy(g);
+		o.opacity_unit = 3;
+		AOK(align_renderer_set(r, NULL, &o));
+		AOK(align_renderer_frame(r, &(align_view_angles){40, 30, 0}, 1.0, f, NULL));
+		g = render_local(v, tf2, &o, 2, ALIGN_PART_SLAB, views[1], 24, 24);
+		assert_true(align_frame_equal(f, g));
+		align_frame_destroy(g);
+		align_frame_destroy(f);
+		align_renderer_destroy(r);
+	}
+	align_tf_destroy(tf);
+	align_tf_destroy(tf2);
+	align_volume_destroy(v);
+}
+
 static void test_only_needed_stages(void **state)
 {
 	(void)state;
@@ -724,6 +770,7 @@ int main(void)
 		cmocka_unit_test(test_lit_scale_invariant),
 		cmocka_unit_test(test_mip_infinity),
 		cmocka_unit_test(test_only_needed_stages),
+		cmocka_unit_test(test_frames_independent_of_history),
 		cmocka_unit_test(test_pads_from_options),
 		cmocka_unit_test(test_early_termination),
 		cmocka_unit_test(test_skip_is_invisible),
