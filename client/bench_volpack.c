@@ -348,11 +348,11 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 		char note[200];
 		snprintf(note, sizeof note,
 		         "per frame: align %.2f + render %.2f + warp %.2f ms; ert 0.99; "
-		         "%llu rays, %llu samples, %llu skipped, %llu stopped early; interleaved",
+		         "%llu rays, %llu samples, %llu skipped, %llu stopped early%s",
 		         o->split[0] / n * 1e3, o->split[1] / n * 1e3, o->split[2] / n * 1e3,
 		         (unsigned long long)(o->rs.rays / n), (unsigned long long)(o->rs.samples / n),
 		         (unsigned long long)(o->rs.skipped / n),
-		         (unsigned long long)(o->rs.terminated / n));
+		         (unsigned long long)(o->rs.terminated / n), serial ? "" : "; interleaved");
 		bench_add(b, name, "ms", ms, vp, NAN, GOAL_LE, runs[i].goal, note);
 	}
 	align_tf_destroy(tf);

@@ -363,8 +363,10 @@ ALWAYS_INLINE void colour_rows(const float *restrict A, const float *restrict A4
 			float s0 = BLEND4(0), s1 = BLEND4(1), s2 = BLEND4(2), s3 = BLEND4(3);
 #undef BLEND4
 			fa = opacity_of(s3 * dt);
-			float q = s3 > 0 ? fa / s3 : 0;
-			fr = s0 * q, fg = s1 * q, fb = s2 * q;
+			/* fa / s3 overflows for a denormal density: both scaled by
+			 * an exact power of two there, the same bits elsewhere. */
+			float k = s3 < 0x1p-64f ? 0x1p64f : 1, q = s3 > 0 ? fa / (s3 * k) : 0;
+			fr = s0 * k * q, fg = s1 * k * q, fb = s2 * k * q;
 		} else {
 			float v = BLEND(A, y), x = (v - l0) * sc;
 			x = x > 0 ? x : 0; /* NaN too */

@@ -299,6 +299,9 @@ int align_renderer_set(align_renderer *r, const align_tf *tf, const align_render
 {
 	if (!r || (!tf && !o))
 		return ALIGN_EINVAL;
+	/* The table depends on the function and the shininess; the rest of
+	 * the options only retime it (render --interactive's two levels). */
+	int table = tf || (o && o->shininess != r->o.shininess);
 	if (o) {
 		int pad = align_render_pad(o);
 		if (pad < 0)
@@ -309,8 +312,10 @@ int align_renderer_set(align_renderer *r, const align_tf *tf, const align_render
 	}
 	if (tf)
 		r->tf = tf;
-	align__tflut_destroy(r->lut); /* for the new function or options */
-	r->lut = NULL;
+	if (table) {
+		align__tflut_destroy(r->lut);
+		r->lut = NULL;
+	}
 	r->st.dirty = 1;
 	return 0;
 }

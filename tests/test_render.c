@@ -546,7 +546,6 @@ static void test_mip_infinity(void **state)
 		align_volume_destroy(v[k]);
 }
 
-/* Each stage runs only when what it depends on changed. */
 /* A renderer keeps its transfer-function table across frames and only
  * retimes it for a new step length: a frame is the same bits whatever
  * frames came before it, after a change of function or options too. */
@@ -579,12 +578,19 @@ static void test_frames_independent_of_history(void **state)
 		align_frame *g = render_local(v, tf2, &o, 2, ALIGN_PART_SLAB, views[1], 24, 24);
 		assert_true(align_frame_equal(f, g));
 		align_frame_destroy(g);
-		o.opacity_unit = 3;
-		AOK(align_renderer_set(r, NULL, &o));
-		AOK(align_renderer_frame(r, &(align_view_angles){40, 30, 0}, 1.0, f, NULL));
-		g = render_local(v, tf2, &o, 2, ALIGN_PART_SLAB, views[1], 24, 24);
-		assert_true(align_frame_equal(f, g));
-		align_frame_destroy(g);
+		/* Options alone: the table retimed (a step's length), or
+		 * rebuilt (the specular power). */
+		for (int k = 0; k < 2; k++) {
+			if (k)
+				o.shininess = 7;
+			else
+				o.opacity_unit = 3;
+			AOK(align_renderer_set(r, NULL, &o));
+			AOK(align_renderer_frame(r, &(align_view_angles){40, 30, 0}, 1.0, f, NULL));
+			g = render_local(v, tf2, &o, 2, ALIGN_PART_SLAB, views[1], 24, 24);
+			assert_true(align_frame_equal(f, g));
+			align_frame_destroy(g);
+		}
 		align_frame_destroy(f);
 		align_renderer_destroy(r);
 	}
@@ -593,6 +599,7 @@ static void test_frames_independent_of_history(void **state)
 	align_volume_destroy(v);
 }
 
+/* Each stage runs only when what it depends on changed. */
 static void test_only_needed_stages(void **state)
 {
 	(void)state;
