@@ -458,7 +458,9 @@ void node__render_done(node *n)
 		node__fail(n, rc, 1, "node %u: rendering its tile: %s", n->q, align_strerror(rc));
 		return;
 	}
-	node__log(n, NODE_LOG_DEBUG, "rendered %llu rays in %.1f ms", (unsigned long long)r.rays, r.render_us / 1e3);
+	node__log(n, NODE_LOG_DEBUG, "rendered %llu rays (%llu samples, %llu skipped) in %.1f ms",
+	          (unsigned long long)r.rays, (unsigned long long)r.samples,
+	          (unsigned long long)r.skipped, r.render_us / 1e3);
 	if (origin == n->q && n->org.kind == OP_RENDER && n->org.seq == seq && n->ro.got)
 		accept(n, n->q, &r);
 }
