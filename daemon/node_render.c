@@ -156,9 +156,14 @@ static int send_frame(node *n, node_client c, uint32_t id, rsession *rs, unsigne
 	m.u.frame.w = (uint32_t)f->w;
 	m.u.frame.h = (uint32_t)f->h;
 	/* A session keeps its base image, never its frames: an idle client
-	 * holds no frame memory, and the next view warps again. */
-	align_frame_destroy(f);
-	rs->frame = NULL;
+	 * holds no frame memory, and the next view warps again.  A stream's
+	 * view already waiting warps into the same pixels, not a fresh
+	 * allocation to clear. */
+	client *cl = node__client(n, c);
+	if (!cl || !cl->waiting) {
+		align_frame_destroy(f);
+		rs->frame = NULL;
+	}
 	rs->st.have_frame = 0;
 	m.u.frame.stages = stages;
 	m.u.frame.count = count;
