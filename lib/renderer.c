@@ -25,6 +25,8 @@ struct align_renderer {
 	unsigned threads;       /* 0: one per online processor */
 	align__vsum *vs;        /* the volume's row ranges, for the skip tables */
 	align__tflut *lut;      /* the frames' table, retimed per frame; NULL: none yet */
+	align__pool *pool;      /* pool_t - 1 workers, kept between frames; NULL: none yet */
+	unsigned pool_t;
 };
 
 /*
@@ -102,18 +104,22 @@ static unsigned threads_of(const align_renderer *r)
 	return cpus > 0 && cpus < 64 ? (unsigned)cpus : 1;
 }
 
-/* fn(arg) on t threads, this one among them: workers take their work from
- * arg, so fewer threads (one failing to start) only slow it. */
-static void run_on(unsigned t, void *(*fn)(void *), void *arg)
+/* fn(arg) on t threads, this one among them, from the renderer's pool
+ * (made again when t changes): workers take their work from arg, so
+ * fewer threads (some failing to start) only slow it. */
+static void run_on(align_renderer *r, unsigned t, void *(*fn)(void *), void *arg)
 {
-	pthread_t th[64];
-	unsigned started = 0;
-	for (unsigned i = 1; i < t && i < 64; i++)
-		if (pthread_create(&th[started], NULL, fn, arg) == 0)
-			started++;
-	fn(arg);
-	for (unsigned i = 0; i < started; i++)
-		pthread_join(th[i], NULL);
+	if (t <= 1) {
+		fn(arg);
+		return;
+	}
+	if (r->pool && r->pool_t != t) {
+		align__pool_destroy(r->pool);
+		r->pool = NULL;
+	}
+	if (!r->pool && align__pool_create(&r->pool, t - 1) == 0)
+		r->pool_t = t;
+	align__pool_run(r->pool, fn, arg);
 }
 
 /* The warp's rows in chunks of WARP_ROWS, taken from a shared position:
@@ -140,7 +146,7 @@ static void *warp_worker(void *arg)
 }
 
 /* align_warp() on the renderer's threads. */
-static int warp_all(const align_renderer *r, const align_view_angles *view, double zoom,
+static int warp_all(align_renderer *r, const align_view_angles *view, double zoom,
                     align_frame *f)
 {
 	align__warp_map m;
@@ -149,8 +155,8 @@ static int warp_all(const align_renderer *r, const align_view_angles *view, doub
 		return rc;
 	warp_job j = {.m = &m, .b = r->base, .f = f};
 	atomic_init(&j.next, 0);
-	unsigned t = threads_of(r), most = (unsigned)((f->h + WARP_ROWS - 1) / WARP_ROWS);
-	run_on(t < most ? t : most, warp_worker, &j);
+	unsigned t = threads_of(r);
+	run_on(r, (f->h + WARP_ROWS - 1) / WARP_ROWS < t ? 1 : t, warp_worker, &j);
 	return 0;
 }
 
@@ -184,7 +190,7 @@ static int render_all(align_renderer *r, align_render_stats *st)
 	atomic_init(&j.rc, 0);
 	memset(&j.st, 0, sizeof j.st);
 	pthread_mutex_init(&j.lock, NULL);
-	run_on(t, render_worker, &j);
+	run_on(r, t, render_worker, &j);
 	pthread_mutex_destroy(&j.lock);
 	free(start);
 	align__render_stats_add(st, &j.st);
@@ -253,6 +259,7 @@ void align_renderer_destroy(align_renderer *r)
 		return;
 	align__vsum_destroy(r->vs);
 	align__tflut_destroy(r->lut);
+	align__pool_destroy(r->pool);
 	align_base_destroy(r->base);
 	align_dvol_destroy(r->d);
 	align_layout_destroy(r->l);

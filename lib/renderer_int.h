@@ -33,6 +33,14 @@ int align__warp_setup(const align_base *b, const align_view_angles *view, double
                       const align_frame *f, align__warp_map *m);
 void align__warp_rows(const align__warp_map *m, const align_base *b, align_frame *f,
                       size_t j0, size_t j1);
+/* pool.c: up to ALIGN__POOL_MAX worker threads kept between runs (fewer
+ * if some do not start); run() calls fn(arg) on each and on the caller,
+ * and returns when all have returned.  A NULL pool runs fn on the caller. */
+#define ALIGN__POOL_MAX 63
+typedef struct align__pool align__pool;
+int align__pool_create(align__pool **out, unsigned workers);
+void align__pool_run(align__pool *p, void *(*fn)(void *), void *arg);
+void align__pool_destroy(align__pool *p);
 /* slab.c: bytes between planes of a column, and a held slot's column
  * (its cell at plane 0), or NULL (also during a shift step). */
 size_t align__slab_rowstride(const align_slab *s);
