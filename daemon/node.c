@@ -307,8 +307,19 @@ void node__report_pass(node *n, const align_msg *m, unsigned op, int code)
  */
 static void fail_local(node *n, int code, const char *text)
 {
+	/* A submit this node began and has not committed cannot have been
+	 * committed anywhere: what the nodes prepared of it goes, after the
+	 * failure, by its abort pass (if the ring still carries it). */
+	int undo = n->sub.active && n->sub.origin == n->q && n->org.kind == OP_SUBMIT &&
+	           !n->org.records && !n->org.aborting;
+	align_msg ab = {.type = ALIGN_MSG_SUBMIT_END, .id = n->sub.seq};
+	ab.u.end.flags = ALIGN_WIRE_ABORT;
+	ab.u.end.origin = n->q;
 	node__exec_abort(n);
-	node__submit_suspend(n);
+	if (undo)
+		node__submit_abort(n);
+	else
+		node__submit_suspend(n);
 	free(n->deferred.records);
 	n->deferred.records = NULL;
 	n->deferred.active = 0;
@@ -317,6 +328,8 @@ static void fail_local(node *n, int code, const char *text)
 	node__store_load(n);
 	if (!n->have && !n->store_code)
 		snprintf(n->fault, sizeof n->fault, "%s", text);
+	if (undo && n->p > 1)
+		node__send_ring(n, +1, &ab);
 	if (n->org.kind)
 		node__origin_fail(n, code, text);
 	node__start_next(n);
@@ -574,7 +587,7 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 		if (m->u.end.origin == n->q) {
 			if (m->u.end.flags & ALIGN_WIRE_COMMIT)
 				node__origin_commit_done(n);
-			else
+			else if (m->id == n->org.seq) /* not that of a failed one */
 				node__origin_abort_done(n);
 			return;
 		}
@@ -595,8 +608,11 @@ void node_ring_msg(node *n, int from, const align_msg *m)
 				node__fail(n, rc, 1, "%s", why);
 				return;
 			}
-		} else {
-			node__submit_abort(n); /* the volume held stays */
+		} else if (n->sub.active ? n->sub.seq == m->id && n->sub.origin == m->u.end.origin :
+		           n->pend_seq == m->id && n->pend_origin == m->u.end.origin) {
+			/* This submit's, or what a failure left prepared of it: the
+			 * volume held stays. */
+			node__submit_abort(n);
 		}
 		node__send_ring(n, +1, m);
 		return;

@@ -42,14 +42,18 @@ enum { NODE_LOG_WARN = 0, NODE_LOG_INFO = 1, NODE_LOG_DEBUG = 2 };
  * *s, *info and *id set, 1 when nothing is kept, or a code with the reason
  * in why (and *id, when that much could be read); pending names what a
  * failure left prepared but not committed (kept until the next submit).
- * A node without a store keeps nothing: a failure loses the volume.  where
- * names it in messages.
+ * fill, if not NULL, tells of a slab being submitted that its planes
+ * below planes are complete, so that the store may write them before the
+ * prepare (which then gives any failure of that writing).  A node without
+ * a store keeps nothing: a failure loses the volume.  where names it in
+ * messages.
  */
 typedef struct node_store {
 	void *ctx;
 	const char *where;
 	int (*prepare)(void *ctx, const align_layout *l, const align_slab *s,
 	               const align_volume *info, uint64_t id, char *why, size_t len);
+	void (*fill)(void *ctx, const align_slab *s, size_t planes);
 	int (*commit)(void *ctx, char *why, size_t len);
 	void (*discard)(void *ctx);
 	int (*load)(void *ctx, align_layout **l, align_slab **s, align_volume *info,

@@ -61,6 +61,10 @@ typedef struct submit {
 	align_slab *s;
 	uint32_t *rows;     /* nx counts: rows 0 .. rows[x]-1 of slice x are in */
 	size_t nx;
+	uint32_t *held;     /* the slices this node holds, nheld of them */
+	size_t nheld;
+	uint32_t low;       /* planes below low are complete here (store's fill) */
+	size_t at_low;      /* how many held slices have just low rows */
 	int code;           /* first failure, 0 so far */
 	align_volume info;  /* type and spacing; no data */
 	uint64_t volume;    /* its id, chosen by the origin */
@@ -137,6 +141,7 @@ struct node {
 	char fault[ALIGN_WIRE_TEXT_MAX + 1]; /* why the volume was dropped */
 	uint64_t pend_id;   /* prepared here, its commit not seen (node_store.c) */
 	uint32_t pend_seq;  /* the submit it came with, 0 once restarted */
+	uint32_t pend_origin; /* and that submit's origin */
 
 	/* The volume, when one is loaded. */
 	align_layout *l;
@@ -239,6 +244,7 @@ void node__session_free(rsession *rs);
 int node__store_prepare(node *n, const align_layout *l, const align_slab *s,
                         const align_volume *info, uint64_t id, char *why, size_t len);
 /* The prepared volume becomes the saved one (renames, synced). */
+void node__store_fill(node *n, const align_slab *s, size_t planes);
 int node__store_commit(node *n, char *why, size_t len);
 /* Drop what a submit prepared. */
 void node__store_discard(node *n);

@@ -21,6 +21,12 @@ int node__store_prepare(node *n, const align_layout *l, const align_slab *s,
 	return n->store->prepare(n->store->ctx, l, s, info, id, why, len);
 }
 
+void node__store_fill(node *n, const align_slab *s, size_t planes)
+{
+	if (n->store && n->store->fill)
+		n->store->fill(n->store->ctx, s, planes);
+}
+
 int node__store_commit(node *n, char *why, size_t len)
 {
 	n->store_code = 0;

@@ -57,11 +57,13 @@ static void drop(node *n, int keep_files)
 	align_slab_destroy(n->sub.s);
 	align_layout_destroy(n->sub.l);
 	free(n->sub.rows);
+	free(n->sub.held);
 	memset(&n->sub, 0, sizeof n->sub);
 	if (!keep_files) {
 		node__store_discard(n);
 		n->pend_id = 0;
 		n->pend_seq = 0;
+		n->pend_origin = 0;
 	}
 	if (had)
 		node__trim(n);
@@ -74,45 +76,12 @@ void node__submit_abort(node *n)
 
 void node__submit_suspend(node *n)
 {
-	if (n->sub.active && n->sub.prepared)
+	if (n->sub.active && n->sub.prepared) {
 		n->pend_seq = n->sub.seq;
+		n->pend_origin = n->sub.origin;
+	}
 	/* Without a submit running, what is kept is a pending commit's. */
 	drop(n, !n->sub.active || n->sub.prepared);
-}
-
-int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
-{
-	char why[ALIGN_WIRE_TEXT_MAX + 1];
-	node__submit_abort(n);
-	node__exec_abort(n);
-	/* The volume held stays, served and saved, until the commit. */
-	submit *s = &n->sub;
-	int rc = geometry(n, m, &s->l, why, sizeof why);
-	if (rc) {
-		node__log(n, NODE_LOG_WARN, "submit: %s", why);
-		return rc;
-	}
-	s->nx = m->u.submit.nx;
-	/* A new slab is zero and at yaw 0 already: its pages are only taken
-	 * as slices fill them, so a SUBMIT_BEGIN alone costs no memory. */
-	if ((rc = align_slab_create(&s->s, s->l, n->q)) != 0 || !(s->rows = calloc(s->nx, sizeof *s->rows))) {
-		node__submit_abort(n);
-		return rc ? rc : ALIGN_ENOMEM;
-	}
-	s->active = 1;
-	s->info.nx = m->u.submit.nx;
-	s->info.ny = m->u.submit.ny;
-	s->info.nz = m->u.submit.nz;
-	s->info.type = (int)m->u.submit.vtype;
-	s->info.sx = m->u.submit.spacing[0];
-	s->info.sy = m->u.submit.spacing[1];
-	s->info.sz = m->u.submit.spacing[2];
-	s->origin = m->u.submit.origin;
-	s->seq = seq;
-	s->volume = m->u.submit.volume;
-	node__log(n, NODE_LOG_INFO, "receiving a %ux%ux%u volume from node %u", m->u.submit.nx, m->u.submit.ny,
-	         m->u.submit.nz, s->origin);
-	return 0;
 }
 
 /* Does node q hold slot x in the initial state?  It does when one of its
@@ -143,6 +112,61 @@ static unsigned farthest(const node *n, size_t x)
 	return far;
 }
 
+int node__submit_begin(node *n, const align_msg *m, uint32_t seq)
+{
+	char why[ALIGN_WIRE_TEXT_MAX + 1];
+	node__submit_abort(n);
+	node__exec_abort(n);
+	/* The volume held stays, served and saved, until the commit. */
+	submit *s = &n->sub;
+	int rc = geometry(n, m, &s->l, why, sizeof why);
+	if (rc) {
+		node__log(n, NODE_LOG_WARN, "submit: %s", why);
+		return rc;
+	}
+	s->nx = m->u.submit.nx;
+	/* A new slab is zero and at yaw 0 already: its pages are only taken
+	 * as slices fill them, so a SUBMIT_BEGIN alone costs no memory. */
+	if ((rc = align_slab_create(&s->s, s->l, n->q)) != 0 || !(s->rows = calloc(s->nx, sizeof *s->rows)) ||
+	    !(s->held = malloc(s->nx * sizeof *s->held))) {
+		node__submit_abort(n);
+		return rc ? rc : ALIGN_ENOMEM;
+	}
+	for (size_t x = 0; x < s->nx; x++)
+		if (holds(s->l, x, n->q))
+			s->held[s->nheld++] = (uint32_t)x;
+	s->at_low = s->nheld;
+	s->active = 1;
+	s->info.nx = m->u.submit.nx;
+	s->info.ny = m->u.submit.ny;
+	s->info.nz = m->u.submit.nz;
+	s->info.type = (int)m->u.submit.vtype;
+	s->info.sx = m->u.submit.spacing[0];
+	s->info.sy = m->u.submit.spacing[1];
+	s->info.sz = m->u.submit.spacing[2];
+	s->origin = m->u.submit.origin;
+	s->seq = seq;
+	s->volume = m->u.submit.volume;
+	node__log(n, NODE_LOG_INFO, "receiving a %ux%ux%u volume from node %u", m->u.submit.nx, m->u.submit.ny,
+	         m->u.submit.nz, s->origin);
+	return 0;
+}
+
+/* The last held slice at the low mark has gone past it: the planes below
+ * the new mark are complete here, and the store may write them now. */
+static void filled(node *n)
+{
+	submit *s = &n->sub;
+	s->low = UINT32_MAX;
+	for (size_t i = 0; i < s->nheld; i++) {
+		uint32_t r = s->rows[s->held[i]];
+		if (r < s->low)
+			s->low = r, s->at_low = 0;
+		s->at_low += r == s->low;
+	}
+	node__store_fill(n, s->s, s->low);
+}
+
 int node__submit_slice(node *n, const align_msg *m)
 {
 	submit *s = &n->sub;
@@ -167,6 +191,8 @@ int node__submit_slice(node *n, const align_msg *m)
 			return rc;
 	}
 	s->rows[x] += (uint32_t)k;
+	if (mine && z == s->low && --s->at_low == 0)
+		filled(n);
 	return 0;
 }
 
@@ -219,6 +245,7 @@ int node__submit_commit(node *n, char *why, size_t len)
 	n->vol_gen++;
 	n->fault[0] = '\0';
 	free(s->rows);
+	free(s->held);
 	memset(s, 0, sizeof *s);
 	node__log(n, NODE_LOG_INFO, "volume %016llx loaded and saved: %zu slots owned, %zu held",
 	         (unsigned long long)n->vol_id, align_layout_owned(n->l, n->q),

@@ -132,19 +132,65 @@ static int write_state(const store *n, const char *vp, const align_layout *l,
 	return 0;
 }
 
+/* The slab file of a submit being written as it fills, closed and removed. */
+static void fill_stop(store *n)
+{
+	align_slab_save_cancel(n->file);
+	n->file = NULL;
+	n->filling = NULL;
+	n->fill_code = 0;
+}
+
+/* Planes below planes of s, a slab being submitted, are complete: into
+ * alignd.slab.new.tmp with them, as they come, rather than all at the
+ * prepare.  A failure is kept for the prepare to give. */
+static void fill(void *ctx, const align_slab *s, size_t planes)
+{
+	store *n = ctx;
+	char sp[1100], vp[1100];
+	align_error e = {0, ""};
+	if (s != n->filling) {
+		fill_stop(n);
+		n->filling = s;
+		paths(n, 1, sp, vp);
+		n->fill_code = align_slab_save_begin(&n->file, s, sp, &e);
+	}
+	if (!n->fill_code && (n->fill_code = align_slab_save_planes(n->file, planes, &e)) != 0)
+		n->file = NULL; /* gone with the error */
+	if (n->fill_code && e.msg[0])
+		snprintf(n->fill_why, sizeof n->fill_why, "%s", e.msg);
+}
+
+/* The slab file of s: what fill began finished, or the whole of it now. */
+static int save_slab(store *n, const align_slab *s, const char *sp, char *why, size_t len)
+{
+	align_error e = {0, ""};
+	int rc;
+	if (s == n->filling && n->fill_code) {
+		snprintf(why, len, "%s", n->fill_why);
+		rc = n->fill_code;
+	} else if (s == n->filling) {
+		rc = align_slab_save_end(n->file, &e);
+		n->file = NULL;
+	} else {
+		rc = align_slab_save(s, sp, &e);
+	}
+	if (rc && e.msg[0])
+		snprintf(why, len, "%s", e.msg);
+	fill_stop(n);
+	return rc;
+}
+
 static int prepare(void *ctx, const align_layout *l, const align_slab *s,
                    const align_volume *info, uint64_t id, char *why, size_t len)
 {
 	store *n = ctx;
 	char sp[1100], vp[1100];
-	align_error e = {0, ""};
 	uint32_t sc[2];
 	paths(n, 1, sp, vp);
-	int rc = align_slab_save(s, sp, &e);
-	if (rc) {
-		snprintf(why, len, "%s", e.msg);
+	int rc = save_slab(n, s, sp, why, len);
+	if (rc)
 		return rc;
-	}
 	if (slab_crcs(sp, sc)) {
 		snprintf(why, len, "%.150s: cannot read it back", sp);
 		return ALIGN_EIO;
@@ -174,17 +220,24 @@ static int commit(void *ctx, char *why, size_t len)
 	return 0;
 }
 
-static void discard(void *ctx)
+/* The prepared files, then their temporary names: names[from ..] removed. */
+static void remove_prepared(store *n, int from)
 {
 	static const char *const names[] = {"alignd.slab.new", "alignd.volume.new",
 	                                    "alignd.slab.new.tmp", "alignd.volume.new.tmp"};
-	store *n = ctx;
 	char p[1100];
-	for (int i = 0; i < 4; i++) {
+	for (int i = from; i < 4; i++) {
 		path(n, names[i], p, sizeof p);
 		if (remove(p) != 0 && errno != ENOENT)
 			log_warn("cannot remove %s", p);
 	}
+}
+
+static void discard(void *ctx)
+{
+	store *n = ctx;
+	fill_stop(n);
+	remove_prepared(n, 0);
 }
 
 /* The state file into d, info and id; 0, or a code with the reason in why. */
@@ -265,6 +318,8 @@ static void recover(store *n)
 	}
 	if (!prepared_pair(n, snew, vnew, &id))
 		discard(n);
+	else if (!n->file) /* what a crash cut short of another submit */
+		remove_prepared(n, 2);
 }
 
 static int pending(void *ctx, uint64_t *id)
@@ -317,10 +372,10 @@ int store_init(store *s, node_store *ns, const char *dir, unsigned q, unsigned p
 {
 	if (!dir[0]) /* data-dir none: nothing is kept */
 		return 0;
+	*s = (store){.q = q};
 	snprintf(s->dir, sizeof s->dir, "%s", dir);
-	s->q = q;
 	s->p = p;
 	s->ring_id = ring_id;
-	*ns = (node_store){s, s->dir, prepare, commit, discard, load, pending};
+	*ns = (node_store){s, s->dir, prepare, fill, commit, discard, load, pending};
 	return 1;
 }

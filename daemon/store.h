@@ -8,6 +8,12 @@ typedef struct store {
 	char dir[1024];
 	unsigned q, p;
 	uint32_t ring_id;
+	/* The slab file of a submit, written as its planes fill (fill), or
+	 * why that failed (fill_code): prepare finishes it or says so. */
+	const align_slab *filling;
+	align_slab_file *file;
+	int fill_code;
+	char fill_why[256];
 } store;
 
 /* The store of node q of p in dir: 1 with ns filled, or 0 for dir ""

@@ -373,6 +373,25 @@ ALIGN_EXTERN int align_slab_save(const align_slab *s, const char *path,
                                  align_error *err);
 ALIGN_EXTERN int align_slab_restore(align_slab *s, const char *path,
                                     align_error *err);
+/*
+ * The same file written as the slab fills, for a slab loaded a few planes
+ * at a time (align_slab_load_rows with z0 rising): begin opens path.tmp;
+ * save_planes writes planes 0 .. planes-1 (a plane k is the rows z = k of
+ * every slice the slab holds; planes <= align_layout_side) that are not
+ * written yet and starts their writeback (Linux: sync_file_range), so
+ * they must not change any more; save_end writes the rest, then the
+ * header, syncs and renames the file to path, as align_slab_save does.
+ * s must stay, in the initial state, until save_end or save_cancel, which
+ * removes path.tmp.  After an error (ALIGN_EIO with the system's reason,
+ * ALIGN_ESTATE, ALIGN_EINVAL) the file is gone, path.tmp removed, f freed.
+ */
+typedef struct align_slab_file align_slab_file;
+ALIGN_EXTERN int align_slab_save_begin(align_slab_file **f, const align_slab *s,
+                                       const char *path, align_error *err);
+ALIGN_EXTERN int align_slab_save_planes(align_slab_file *f, size_t planes,
+                                        align_error *err);
+ALIGN_EXTERN int align_slab_save_end(align_slab_file *f, align_error *err);
+ALIGN_EXTERN void align_slab_save_cancel(align_slab_file *f);
 
 /* ------------------------------------------------------------------------
  * Distributed volumes simulated in one process

@@ -10,7 +10,11 @@
  * reserved (0), u64 data bytes, u32 CRC-32 of the data, u32 CRC-32 of the
  * 72 bytes before it.
  */
+#if defined(__linux__) && !defined(_GNU_SOURCE)
+#define _GNU_SOURCE /* sync_file_range */
+#endif
 #include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,16 +26,20 @@
 #define HDR 80
 static const char magic[8] = {'A', 'L', 'N', 'S', 'L', 'A', 'B', '\n'};
 
-/* CRC-32 of any length (zlib takes uInt at a time). */
-static uint32_t crc(const unsigned char *p, size_t n)
+/* CRC-32 c carried on over any length (zlib takes uInt at a time). */
+static uLong crc_on(uLong c, const unsigned char *p, size_t n)
 {
-	uLong c = crc32(0L, Z_NULL, 0);
 	while (n) {
 		uInt k = n > (1u << 30) ? 1u << 30 : (uInt)n;
 		c = crc32(c, p, k);
 		p += k, n -= k;
 	}
-	return (uint32_t)c;
+	return c;
+}
+
+static uint32_t crc(const unsigned char *p, size_t n)
+{
+	return (uint32_t)crc_on(crc32(0L, Z_NULL, 0), p, n);
 }
 
 static void header(const align_slab *s, size_t len, uint32_t dcrc, unsigned char h[HDR])
@@ -53,37 +61,157 @@ static void header(const align_slab *s, size_t len, uint32_t dcrc, unsigned char
 	le32_put(h + 76, crc(h, 76));
 }
 
-int align_slab_save(const align_slab *s, const char *path, align_error *err)
+/* Is the slab in the state its file keeps (sector 0, yaw 0, no step)? */
+static int initial(const align_slab *s)
 {
-	if (!s || !path)
-		return align__fail(err, ALIGN_EINVAL, "slab save: no slab or path");
-	if (align_slab_sector(s) != 0 || align__slab_busy(s))
-		return align__fail(err, ALIGN_ESTATE, "slab save: not in the initial state");
 	const int32_t *P = align_slab_pattern(s);
+	if (align_slab_sector(s) != 0 || align__slab_busy(s))
+		return 0;
 	for (size_t k = 0; k < align_layout_side(align_slab_layout(s)); k++)
 		if (P[k])
-			return align__fail(err, ALIGN_ESTATE, "slab save: not in the initial state");
-	size_t len;
-	const unsigned char *data = align__slab_data(s, &len);
-	unsigned char h[HDR];
-	header(s, len, crc(data, len), h);
-	char tmp[4096], eb[128];
-	if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
-		return align__fail(err, ALIGN_EINVAL, "slab save: path too long");
-	FILE *f = fopen(tmp, "wb");
-	if (!f)
-		return align__fail(err, ALIGN_EIO, "%s: %s", tmp, align__syserr(errno, eb, sizeof eb));
-	int ok = fwrite(h, 1, HDR, f) == HDR && fwrite(data, 1, len, f) == len;
-	/* On the disk before it takes the name: a crash leaves old or new. */
-	ok = fflush(f) == 0 && fsync(fileno(f)) == 0 && ok;
-	int e = errno;
-	ok = fclose(f) == 0 && ok;
-	if (!ok || rename(tmp, path) != 0) {
-		e = ok ? errno : e;
-		remove(tmp);
-		return align__fail(err, ALIGN_EIO, "%s: %s", path, align__syserr(e, eb, sizeof eb));
+			return 0;
+	return 1;
+}
+
+/* A slab file being written: planes below done are in tmp, their CRC-32 is
+ * c; the header comes last, then the sync and the rename. */
+struct align_slab_file {
+	const align_slab *s;
+	int fd, made; /* made: tmp is ours to remove */
+	size_t done;
+	uLong c;
+	char tmp[4096], path[4096];
+};
+
+static void drop(align_slab_file *f)
+{
+	if (f->fd >= 0)
+		close(f->fd);
+	if (f->made)
+		remove(f->tmp);
+	free(f);
+}
+
+static int sys_fail(align_slab_file *f, align_error *err, const char *name, int e)
+{
+	char eb[128];
+	int rc = align__fail(err, ALIGN_EIO, "%s: %s", name, align__syserr(e, eb, sizeof eb));
+	drop(f);
+	return rc;
+}
+
+/* All of p at offset off, however the system splits it. */
+static int put(int fd, const unsigned char *p, size_t n, off_t off)
+{
+	while (n) {
+		ssize_t w = pwrite(fd, p, n, off);
+		if (w < 0 && errno == EINTR)
+			continue;
+		if (w <= 0)
+			return w < 0 ? -1 : (errno = EIO, -1);
+		p += w, n -= (size_t)w, off += w;
 	}
 	return 0;
+}
+
+int align_slab_save_begin(align_slab_file **out, const align_slab *s, const char *path,
+                          align_error *err)
+{
+	if (!out)
+		return align__fail(err, ALIGN_EINVAL, "slab save: nowhere to put the file");
+	*out = NULL;
+	if (!s || !path)
+		return align__fail(err, ALIGN_EINVAL, "slab save: no slab or path");
+	if (!initial(s))
+		return align__fail(err, ALIGN_ESTATE, "slab save: not in the initial state");
+	align_slab_file *f = calloc(1, sizeof *f);
+	if (!f)
+		return align__fail(err, ALIGN_ENOMEM, "slab save: out of memory");
+	if (snprintf(f->tmp, sizeof f->tmp, "%s.tmp", path) >= (int)sizeof f->tmp) {
+		free(f);
+		return align__fail(err, ALIGN_EINVAL, "slab save: path too long");
+	}
+	snprintf(f->path, sizeof f->path, "%s", path);
+	f->s = s;
+	f->c = crc32(0L, Z_NULL, 0);
+	f->fd = open(f->tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+	if (f->fd < 0)
+		return sys_fail(f, err, f->tmp, errno);
+	f->made = 1;
+	*out = f;
+	return 0;
+}
+
+int align_slab_save_planes(align_slab_file *f, size_t planes, align_error *err)
+{
+	if (!f)
+		return align__fail(err, ALIGN_EINVAL, "slab save: no file");
+	size_t len, side = align_layout_side(align_slab_layout(f->s));
+	const unsigned char *data = align__slab_data(f->s, &len);
+	size_t row = len / side;
+	if (planes > side) {
+		int rc = align__fail(err, ALIGN_EINVAL, "slab save: plane %zu of %zu", planes, side);
+		drop(f);
+		return rc;
+	}
+	if (planes <= f->done)
+		return 0;
+	const unsigned char *p = data + f->done * row;
+	size_t n = (planes - f->done) * row;
+	off_t off = (off_t)(HDR + f->done * row);
+	if (put(f->fd, p, n, off))
+		return sys_fail(f, err, f->tmp, errno);
+#ifdef SYNC_FILE_RANGE_WRITE
+	/* Start the writeback now, without waiting, so that the final sync
+	 * finds little left; elsewhere the system's own writeback does it. */
+	sync_file_range(f->fd, off, (off_t)n, SYNC_FILE_RANGE_WRITE);
+#endif
+	f->c = crc_on(f->c, p, n);
+	f->done = planes;
+	return 0;
+}
+
+int align_slab_save_end(align_slab_file *f, align_error *err)
+{
+	if (!f)
+		return align__fail(err, ALIGN_EINVAL, "slab save: no file");
+	if (!initial(f->s)) {
+		int rc = align__fail(err, ALIGN_ESTATE, "slab save: not in the initial state");
+		drop(f);
+		return rc;
+	}
+	int rc = align_slab_save_planes(f, align_layout_side(align_slab_layout(f->s)), err);
+	if (rc)
+		return rc;
+	size_t len;
+	align__slab_data(f->s, &len);
+	unsigned char h[HDR];
+	header(f->s, len, (uint32_t)f->c, h);
+	/* On the disk before it takes the name: a crash leaves old or new. */
+	if (put(f->fd, h, HDR, 0) || fdatasync(f->fd) != 0)
+		return sys_fail(f, err, f->tmp, errno);
+	if (close(f->fd) != 0) {
+		f->fd = -1;
+		return sys_fail(f, err, f->tmp, errno);
+	}
+	f->fd = -1;
+	if (rename(f->tmp, f->path) != 0)
+		return sys_fail(f, err, f->path, errno);
+	free(f);
+	return 0;
+}
+
+void align_slab_save_cancel(align_slab_file *f)
+{
+	if (f)
+		drop(f);
+}
+
+int align_slab_save(const align_slab *s, const char *path, align_error *err)
+{
+	align_slab_file *f;
+	int rc = align_slab_save_begin(&f, s, path, err);
+	return rc ? rc : align_slab_save_end(f, err);
 }
 
 int align_slab_restore(align_slab *s, const char *path, align_error *err)
