@@ -7,23 +7,15 @@
  * are compared bit for bit with the in-process renderer.  Nothing sleeps:
  * time moves only when a test moves it.
  */
-#include <stdarg.h>
-#include <stddef.h>
-#include <setjmp.h>
-#include <stdint.h>
-#include <cmocka.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
+#include <dirent.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include "align.h"
+#include "testutil.h"
 #include "node.h"
 #include "store.h"
 #include "wire.h"
 
 #define PMAX 4
-#define AOK(x) assert_int_equal((x), 0)
 
 typedef struct pkt {
 	struct pkt *next;
@@ -330,23 +322,32 @@ static align_volume *phantom(size_t n)
 	return v;
 }
 
-static void send_slices(tring *r, unsigned q, node_client c, const align_volume *v,
-                        size_t upto)
+/* Rows z0 .. z0+k-1 of slices 0 .. upto-1, as alignctl sends a window of
+ * z-planes. */
+static void send_rows(tring *r, unsigned q, node_client c, const align_volume *v,
+                      size_t upto, size_t z0, size_t k)
 {
-	unsigned char *buf = malloc(v->ny * v->nz);
+	unsigned char *buf = malloc(v->ny * k);
 	assert_non_null(buf);
 	for (size_t x = 0; x < upto; x++) {
-		for (size_t z = 0; z < v->nz; z++)
+		for (size_t z = 0; z < k; z++)
 			for (size_t y = 0; y < v->ny; y++)
-				buf[y + v->ny * z] = ((const unsigned char *)v->data)[x + v->nx * (y + v->ny * z)];
+				buf[y + v->ny * z] = ((const unsigned char *)v->data)[x + v->nx * (y + v->ny * (z0 + z))];
 		align_msg s = {.type = ALIGN_MSG_SLICE};
 		s.u.slice.x = (uint32_t)x;
+		s.u.slice.z = (uint32_t)z0;
 		s.u.slice.data = buf;
-		s.u.slice.len = v->ny * v->nz;
+		s.u.slice.len = v->ny * k;
 		say(r, q, c, &s);
 		run(r);
 	}
 	free(buf);
+}
+
+static void send_slices(tring *r, unsigned q, node_client c, const align_volume *v,
+                        size_t upto)
+{
+	send_rows(r, q, c, v, upto, 0, v->nz);
 }
 
 static void submit_begin(tring *r, unsigned q, node_client c, const align_volume *v,
@@ -682,6 +683,19 @@ static uint64_t volume_of(tring *r, unsigned q, node_client c)
 
 /* A submit fails atomically: the client gone mid-stream, a bad slice, an
  * abandoned submit -- every node keeps the volume it held. */
+/* Node q's data directory holds the kept volume's files and nothing
+ * else: no prepared pair, no temporary file. */
+static void only_kept(tring *r, unsigned q)
+{
+	DIR *d = opendir(r->t[q].dir);
+	assert_non_null(d);
+	for (struct dirent *e; (e = readdir(d)) != NULL;)
+		if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..") &&
+		    strcmp(e->d_name, "alignd.slab") && strcmp(e->d_name, "alignd.volume"))
+			fail_msg("node %u left %s", q, e->d_name);
+	closedir(d);
+}
+
 static void test_aborts(void **state)
 {
 	(void)state;
@@ -695,10 +709,13 @@ static void test_aborts(void **state)
 
 	client_open(r, 1, 2);
 	submit_begin(r, 1, 2, w, ALIGN_PART_SLAB, 1);
-	send_slices(r, 1, 2, w, 5);
+	send_rows(r, 1, 2, w, w->nx, 0, 6); /* files begun, then abandoned */
+	send_rows(r, 1, 2, w, 5, 6, 4);
 	node_client_gone(r->t[1].n, 2);
 	run(r);
 	assert_int_equal(volume_of(r, 0, 1), id);
+	for (unsigned q = 0; q < 3; q++)
+		only_kept(r, q);
 
 	client_open(r, 2, 3);
 	submit_begin(r, 2, 3, w, ALIGN_PART_SLAB, 1);
@@ -722,6 +739,15 @@ static void test_aborts(void **state)
 	ask(r, 2, 4, &e, ALIGN_MSG_ERROR, &a);
 	assert_int_equal(a.u.error.code, ALIGN_ETRUNCATED);
 	assert_int_equal(volume_of(r, 0, 1), id);
+	AOK(align_to(r, 0, 1, 0, ra));
+	same_crcs(r0, ra, 3);
+	for (unsigned q = 0; q < 3; q++)
+		only_kept(r, q);
+	/* and after a restart */
+	node_down(r, 1);
+	run(r);
+	node_up(r, 1);
+	run(r);
 	AOK(align_to(r, 0, 1, 0, ra));
 	same_crcs(r0, ra, 3);
 	ring_free(r);
@@ -881,6 +907,86 @@ static void test_prepare_at_once(void **state)
 	align_volume_destroy(v);
 }
 
+/* Each node writes its slab file as the planes fill, not all at the
+ * prepare: once a window of z-planes has gone round, its rows are in
+ * every node's alignd.slab.new.tmp, as they will be in the saved slab,
+ * before SUBMIT_END is sent. */
+static void test_files_as_slices_come(void **state)
+{
+	(void)state;
+	align_volume *v = phantom(16);
+	tring *r = ring_new(4);
+	unsigned char *early[PMAX];
+	size_t n[PMAX];
+	char p[160];
+	client_open(r, 0, 1);
+	submit_begin(r, 0, 1, v, ALIGN_PART_SLAB, 1);
+	send_rows(r, 0, 1, v, v->nx, 0, 5);
+	for (unsigned q = 0; q < 4; q++) {
+		snprintf(p, sizeof p, "%s/alignd.slab.new.tmp", r->t[q].dir);
+		early[q] = tu_slurp(p, &n[q]);
+		snprintf(p, sizeof p, "%s/alignd.slab.new", r->t[q].dir);
+		assert_int_not_equal(access(p, F_OK), 0);
+	}
+	send_rows(r, 0, 1, v, v->nx, 5, 6);
+	send_rows(r, 0, 1, v, v->nx, 11, 5);
+	align_msg e = {.type = ALIGN_MSG_SUBMIT_END}, a;
+	e.u.end.slices = (uint32_t)v->nx;
+	ask(r, 0, 1, &e, ALIGN_MSG_REPORT, &a);
+	for (unsigned q = 0; q < 4; q++) {
+		size_t len;
+		snprintf(p, sizeof p, "%s/alignd.slab", r->t[q].dir);
+		unsigned char *saved = tu_slurp(p, &len);
+		size_t row = (len - 80) / 16; /* the side: 16 planes */
+		assert_int_equal(n[q], 80 + 5 * row);
+		assert_memory_equal(early[q] + 80, saved + 80, 5 * row);
+		free(saved);
+		free(early[q]);
+		only_kept(r, q);
+	}
+	ring_free(r);
+	align_volume_destroy(v);
+}
+
+/* A node that cannot save the new volume fails the submit; the ring keeps
+ * the old volume, and no node keeps what it prepared of the new one: the
+ * origin, which never committed it, aborts it round the ring. */
+static void test_prepare_fails(void **state)
+{
+	(void)state;
+	align_volume *v = phantom(12), *w = phantom(16);
+	tring *r = ring_new(4);
+	align_node_report r0[PMAX], ra[PMAX];
+	align_msg a;
+	char p[160];
+	client_open(r, 0, 1);
+	submit(r, 0, 1, v, ALIGN_PART_SLAB, 1, r0);
+	uint64_t id = volume_of(r, 0, 1);
+	AOK(align_to(r, 0, 1, 0, r0));
+	/* Node 1's slab file cannot be made: a directory has its name (made
+	 * once SUBMIT_BEGIN has cleared the way). */
+	submit_begin(r, 0, 1, w, ALIGN_PART_SLAB, 1);
+	snprintf(p, sizeof p, "%s/alignd.slab.new.tmp", r->t[1].dir);
+	assert_int_equal(mkdir(p, 0700), 0);
+	send_slices(r, 0, 1, w, w->nx);
+	align_msg e = {.type = ALIGN_MSG_SUBMIT_END};
+	e.u.end.slices = (uint32_t)w->nx;
+	say(r, 0, 1, &e);
+	run(r);
+	assert_true(client_next(r, 1, &a));
+	assert_int_equal(a.type, ALIGN_MSG_ERROR);
+	if (!strstr(a.u.error.text, "node 1: cannot save the new volume"))
+		fail_msg("the error does not name node 1's save: %s", a.u.error.text);
+	assert_int_equal(volume_of(r, 0, 1), id);
+	AOK(align_to(r, 0, 1, 0, ra));
+	same_crcs(r0, ra, 4);
+	for (unsigned q = 0; q < 4; q++)
+		only_kept(r, q);
+	ring_free(r);
+	align_volume_destroy(v);
+	align_volume_destroy(w);
+}
+
 static void test_hello(void **state)
 {
 	(void)state;
@@ -907,6 +1013,8 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_prepare_at_once),
+		cmocka_unit_test(test_files_as_slices_come),
+		cmocka_unit_test(test_prepare_fails),
 		cmocka_unit_test(test_hello),
 		cmocka_unit_test(test_submit_align),
 		cmocka_unit_test(test_render_local),

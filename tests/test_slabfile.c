@@ -25,20 +25,6 @@ static void path(char *buf, const char *name)
 	snprintf(buf, 128, "%s/%s", dir, name);
 }
 
-/* The whole file's bytes, to damage them. */
-static unsigned char *slurp(const char *p, size_t *n)
-{
-	FILE *f = fopen(p, "rb");
-	assert_non_null(f);
-	fseek(f, 0, SEEK_END);
-	*n = (size_t)ftell(f);
-	rewind(f);
-	unsigned char *b = malloc(*n);
-	assert_int_equal(fread(b, 1, *n, f), *n);
-	fclose(f);
-	return b;
-}
-
 static void spit(const char *p, const unsigned char *b, size_t n)
 {
 	FILE *f = fopen(p, "wb");
@@ -99,7 +85,7 @@ static void test_bad_files(void **state)
 	AOK(align_slab_save(s, good, NULL));
 	AOK(align_dvol_align(a.d, 33, 0, NULL));
 	size_t n;
-	unsigned char *b = slurp(good, &n);
+	unsigned char *b = tu_slurp(good, &n);
 	align_error err;
 	struct { size_t at; int code; const char *word; size_t len; } cases[] = {
 		{100, ALIGN_ECHECKSUM, "data checksum", 0},  /* a flipped data bit */
@@ -151,11 +137,119 @@ static void test_bad_files(void **state)
 	dvt_close(&w);
 }
 
+static int exists(const char *p)
+{
+	return access(p, F_OK) == 0;
+}
+
+/* A slab filled a few planes at a time, as a submit fills it, and written
+ * as it fills: after each save_planes the temporary file holds those
+ * planes as the whole save writes them and the real name is untouched;
+ * save_end leaves the very file align_slab_save writes. */
+static void fill_and_save(int part, unsigned q)
+{
+	dvt a;
+	dvt_open(&a, 14, 3, 11, 3, part, 2); /* side 14: planes 11..13 stay zero */
+	const align_slab *ref = align_dvol_slab_c(a.d, q);
+	char rp[128], fp[128], tp[128];
+	path(rp, "ref.slab");
+	path(fp, "fill.slab");
+	path(tp, "fill.slab.tmp");
+	remove(fp);
+	AOK(align_slab_save(ref, rp, NULL));
+	size_t rn;
+	unsigned char *want = tu_slurp(rp, &rn);
+	size_t row = (rn - 80) / a.n;
+	align_slab *s;
+	align_slab_file *f;
+	AOK(align_slab_create(&s, a.l, q));
+	AOK(align_slab_save_begin(&f, s, fp, NULL));
+	uint32_t buf[4 * 3];
+	for (size_t z0 = 0; z0 < a.nz; z0 += 4) {
+		size_t k = a.nz - z0 < 4 ? a.nz - z0 : 4;
+		for (size_t x = 0; x < a.nx; x++) {
+			for (size_t i = 0; i < k * a.ny; i++)
+				buf[i] = (uint32_t)(x + a.nx * (i % a.ny + a.ny * (z0 + i / a.ny))) + 1;
+			AOK(align_slab_load_rows(s, x, z0, k, buf, k * a.ny * sizeof *buf));
+		}
+		AOK(align_slab_save_planes(f, z0 + k, NULL));
+		AOK(align_slab_save_planes(f, z0, NULL)); /* done already: nothing */
+		size_t n;
+		unsigned char *got = tu_slurp(tp, &n);
+		assert_int_equal(n, 80 + (z0 + k) * row);
+		assert_memory_equal(got + 80, want + 80, n - 80);
+		free(got);
+		assert_false(exists(fp));
+	}
+	AOK(align_slab_save_end(f, NULL));
+	size_t n;
+	unsigned char *got = tu_slurp(fp, &n);
+	assert_int_equal(n, rn);
+	assert_memory_equal(got, want, n);
+	assert_false(exists(tp));
+	free(got);
+	free(want);
+	align_slab_destroy(s);
+	dvt_close(&a);
+}
+
+static void test_save_as_it_fills(void **state)
+{
+	(void)state;
+	for (unsigned q = 0; q < 3; q++) {
+		fill_and_save(ALIGN_PART_SLAB, q);
+		fill_and_save(ALIGN_PART_CYCLIC, q);
+	}
+}
+
+/* A file given up, or failed, leaves nothing; a bad call says what. */
+static void test_save_cancelled(void **state)
+{
+	(void)state;
+	dvt a;
+	dvt_open(&a, 12, 2, 12, 2, ALIGN_PART_SLAB, 1);
+	const align_slab *s = align_dvol_slab_c(a.d, 1);
+	char fp[128], tp[128];
+	path(fp, "gone.slab");
+	path(tp, "gone.slab.tmp");
+	align_slab_file *f;
+	align_error err;
+	AOK(align_slab_save_begin(&f, s, fp, NULL));
+	AOK(align_slab_save_planes(f, 5, NULL));
+	assert_true(exists(tp));
+	align_slab_save_cancel(f);
+	assert_false(exists(tp) || exists(fp));
+	AOK(align_slab_save_begin(&f, s, fp, NULL));
+	assert_int_equal(align_slab_save_planes(f, a.n + 1, &err), ALIGN_EINVAL);
+	assert_non_null(strstr(err.msg, "plane 13 of 12"));
+	assert_false(exists(tp) || exists(fp));
+	/* The slab moved before the end: no file, the old one untouched. */
+	spit(fp, (const unsigned char *)"old", 3);
+	AOK(align_slab_save_begin(&f, s, fp, NULL));
+	AOK(align_dvol_align(a.d, 20, 0, NULL));
+	assert_int_equal(align_slab_save_end(f, &err), ALIGN_ESTATE);
+	assert_false(exists(tp));
+	size_t n;
+	unsigned char *b = tu_slurp(fp, &n);
+	assert_true(n == 3 && !memcmp(b, "old", 3));
+	free(b);
+	assert_int_equal(align_slab_save_begin(&f, s, fp, &err), ALIGN_ESTATE);
+	assert_null(f);
+	align_slab_save_cancel(NULL);
+	path(fp, "no/such/dir.slab");
+	AOK(align_dvol_align(a.d, 0, 0, NULL));
+	assert_int_equal(align_slab_save_begin(&f, s, fp, &err), ALIGN_EIO);
+	assert_non_null(strstr(err.msg, "no/such/dir.slab.tmp"));
+	dvt_close(&a);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_round_trip),
 		cmocka_unit_test(test_bad_files),
+		cmocka_unit_test(test_save_as_it_fills),
+		cmocka_unit_test(test_save_cancelled),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }

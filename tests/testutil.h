@@ -37,4 +37,20 @@ static inline double tu_unit(uint64_t *s)
 	return (double)(tu_rand(s) >> 11) * (1.0 / 9007199254740992.0);
 }
 
+/* A whole file's bytes (malloc'd), and how many. */
+static inline unsigned char *tu_slurp(const char *p, size_t *n)
+{
+	FILE *f = fopen(p, "rb");
+	if (!f)
+		fail_msg("%s: cannot open it", p);
+	fseek(f, 0, SEEK_END);
+	*n = (size_t)ftell(f);
+	rewind(f);
+	unsigned char *b = malloc(*n ? *n : 1);
+	assert_non_null(b);
+	assert_int_equal(fread(b, 1, *n, f), *n);
+	fclose(f);
+	return b;
+}
+
 #endif
