@@ -4,7 +4,9 @@
  * z-planes at a time; every node loads the pieces it holds -- owned slots
  * and pads -- and passes a piece on, as it comes, only while some node
  * further along still holds its slice, so no node ever holds more than its
- * slab and the pieces in flight.
+ * slab and the pieces in flight.  Once every slice it holds has its rows
+ * up to some z, the planes below are complete, and the store writes them
+ * then (node_store's fill) rather than the whole slab at the prepare.
  */
 #include <stdio.h>
 #include <stdlib.h>

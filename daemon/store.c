@@ -13,11 +13,17 @@
  * A submit writes alignd.slab.new and alignd.volume.new beside them, each
  * synced before it takes its name, and its commit renames the slab, then
  * the state file, over the old ones: at every moment the saved volume is
- * the old one or the new one.  A restart between the two renames finds the
- * new state file alone with its slab in place and finishes the commit.  A
- * complete prepared pair whose commit never came stays until the next
- * submit: the node commits it when the ring shows the volume committed
- * elsewhere (node_store.c).
+ * the old one or the new one.  The slab is written as the submit fills
+ * it (fill): each time a window of z-planes is complete here, those
+ * planes go to alignd.slab.new.tmp and their writeback starts, so the
+ * prepare is left with the header, one sync and the small state file --
+ * the disk works while the network does.  A restart between the two
+ * renames finds the new state file alone with its slab in place and
+ * finishes the commit.  A complete prepared pair whose commit never came
+ * stays until the next submit, or until the abort that the submit's origin
+ * sends round after a failure before its commit: the node commits it when
+ * the ring shows the volume committed elsewhere (node_store.c).  A
+ * temporary file (a crash mid-submit) is removed at the next start.
  *
  * State file, 96 bytes, big-endian: magic "ALNVOL1\n", u32 node, nodes,
  * ring id, the slab file's data CRC; u64 volume id; u32 nx, ny, nz, voxel

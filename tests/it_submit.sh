@@ -49,12 +49,11 @@ d=$T/s
 
 # holds V LABEL: every node holds the volume of id $V and the ring renders
 # the frames of local_$V's volume, without an upload.
-# holds WANT VOL LABEL [kept]: every node serves volume WANT, renders as
-# VOL does locally, and no prepared files are left -- or with kept, only
-# complete prepared pairs, which a failure keeps until the next submit
-# since it may have cut off their commit (alignd(8)).
+# holds WANT VOL LABEL: every node serves volume WANT, renders as VOL does
+# locally, and no prepared or temporary files are left: a submit that
+# failed before its commit is aborted round the ring (alignd(8)).
 holds() {
-	want=$1 vol=$2 label=$3 kept=${4:-}
+	want=$1 vol=$2 label=$3
 	ctl status --ring "$d/ring.conf" > "$d/status" 2>&1
 	ids=$(sed -n 's/.*, id \([0-9a-f]*\).*/\1/p' "$d/status" | sort -u)
 	mkdir -p "$d/h_$label"
@@ -64,7 +63,7 @@ holds() {
 	for f in "$T/local_$vol"/*.exr; do cmp -s "$f" "$d/h_$label/$(basename "$f")" && n=$((n + 1)); done
 	[ "$ids" = "$want" ] && [ "$(grep -c 'volume' "$d/status")" -eq 3 ] && [ $n -eq 3 ] &&
 		! ls "$d"/n*/alignd.*.tmp > /dev/null 2>&1 &&
-		{ [ "$kept" = kept ] || ! ls "$d"/n*/alignd.*.new > /dev/null 2>&1; }
+		! ls "$d"/n*/alignd.*.new > /dev/null 2>&1
 }
 
 
@@ -123,14 +122,14 @@ if [ -n "$RING_TMPFS" ]; then
 	rc=$?
 	rm -f "$d/n2/junk"
 	[ $rc -ne 0 ] && grep -q 'node 2: cannot save the new volume.*No space left on device' "$d/full2.err" &&
-		holds "$A" a full2 kept && ok "node 2's data-dir full: refused ($(cut -c1-110 "$d/full2.err")); A served" ||
+		holds "$A" a full2 && ok "node 2's data-dir full: refused ($(cut -c1-110 "$d/full2.err")); A served" ||
 		fail "node 2 full: rc $rc: $(cat "$d/full2.err" "$d/status")"
 	kill -TERM "$(pid_of s 1)"
 	i=0
 	while kill -0 "$(pid_of s 1)" 2> /dev/null && [ $i -lt 30 ]; do sleep 0.1; i=$((i + 1)); done
 	restart_node s 1
 	wait_ring s
-	holds "$A" a fullrestart kept && ok "and after node 1's restart: A, bit for bit" ||
+	holds "$A" a fullrestart && ok "and after node 1's restart: A, bit for bit" ||
 		fail "after the restart: $(cat "$d/status" "$d/h_fullrestart.err")"
 fi
 
