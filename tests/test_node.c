@@ -808,7 +808,17 @@ static void lost_in_commit(unsigned entry)
 	assert_true(client_next(r, 1, &a));
 	assert_int_equal(a.type, ALIGN_MSG_ERROR);
 	assert_int_equal(a.u.error.code, ALIGN_ECONN);
+	/* A temporary file, as a crash mid-write leaves, goes at the start;
+	 * the prepared pair stays, its commit perhaps only cut off. */
+	char p[160];
+	snprintf(p, sizeof p, "%s/alignd.slab.new.tmp", r->t[2].dir);
+	FILE *f = fopen(p, "wb");
+	assert_non_null(f);
+	fclose(f);
 	node_up(r, 2);
+	assert_int_not_equal(access(p, F_OK), 0);
+	snprintf(p, sizeof p, "%s/alignd.slab.new", r->t[2].dir);
+	assert_int_equal(access(p, F_OK), 0);
 	/* Nodes 0 and 1 switched, 2 and 3 did not: status shows it. */
 	assert_int_equal(volume_of(r, 0, 1), 0);
 	client_open(r, entry, 2);
