@@ -269,9 +269,10 @@ static const struct {
 };
 #define NRUNS (sizeof runs / sizeof runs[0])
 
-/* One scene: VolPack's time, then ours, each a row.  Frames interleave --
- * VolPack's, then each of our rows', view by view -- so that all see the
- * machine alike and the ratios hold when it is not idle. */
+/* One scene: VolPack's time, then ours, each a row.  Passes interleave --
+ * VolPack's four views, then each of our rows' -- so that all see the
+ * machine alike and the ratios hold when its speed drifts (by up to 2x
+ * from one run to the next on this project's VM). */
 static int bench_scene(bench *b, const align_volume *v, const scene *sc, int save)
 {
 	align_tf *tf;
@@ -295,8 +296,10 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 	            : "as above, the same opacities, one white material";
 #endif
 	/* BENCH_SERIAL (tests/bench/callgrind.sh): one row after another, each
-	 * renderer created just before its frames. */
+	 * renderer created just before its frames, and no untimed frames (w
+	 * 0 below: instructions do not depend on caches). */
 	int serial = getenv("BENCH_SERIAL") != NULL;
+	size_t w0 = serial ? 1 : 0;
 	for (size_t k = 0; k < (serial ? NRUNS : 1); k++) {
 		int in[NRUNS];
 		for (size_t i = 0; i < NRUNS; i++) {
@@ -307,24 +310,31 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 				in[i] = use[i] = 0;
 			}
 		}
-		/* pass 0 warms up */
-		for (unsigned p = 0; p <= passes && rc == CLI_OK; p++)
-			for (size_t w = 0; w < NVIEWS && rc == CLI_OK; w++) {
-				int shot = save && p == 0 && w == 0 && k == 0, saved = 0;
+		/* Pass 0 warms up.  Each pass: VolPack's views, then each row's,
+		 * each run after an untimed frame of the last view, so that every
+		 * one meets its own data in the caches as a renderer does frame
+		 * after frame. */
+		for (unsigned p = 0; p <= passes && rc == CLI_OK; p++) {
+			int shot = save && p == 0 && k == 0, saved = 0;
 #ifdef HAVE_VOLPACK
+			for (size_t w = w0; vpok && k == 0 && w <= NVIEWS; w++) {
+				const align_view_angles *va = &views[w ? w - 1 : NVIEWS - 1];
 				double t0 = proc_now();
-				if (k > 0 || !vpok)
-					; /* VolPack measured with the first row */
-				else if (vp_frame(&vr, &views[w], shot) != 0)
+				if (vp_frame(&vr, va, shot && w == 1) != 0)
 					vpok = 0;
-				else if (p > 0)
+				else if (p > 0 && w > 0)
 					vt += proc_now() - t0, vframes++;
+			}
 #endif
-				for (size_t i = 0; i < NRUNS; i++)
-					if (in[i] && ours_frame(&ours[i], &views[w], p > 0, shot && !saved++))
+			for (size_t i = 0; i < NRUNS && rc == CLI_OK; i++)
+				for (size_t w = w0; in[i] && w <= NVIEWS && rc == CLI_OK; w++) {
+					const align_view_angles *va = &views[w ? w - 1 : NVIEWS - 1];
+					if (ours_frame(&ours[i], va, p > 0 && w > 0,
+					               shot && w == 1 && !saved++))
 						rc = cli_error("bench: ours %s, %s failed", sc->name,
 						               runs[i].what);
-			}
+				}
+		}
 		for (size_t i = 0; i < NRUNS; i++)
 			if (in[i])
 				ours_close(&ours[i]);
@@ -352,7 +362,7 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 		         o->split[0] / n * 1e3, o->split[1] / n * 1e3, o->split[2] / n * 1e3,
 		         (unsigned long long)(o->rs.rays / n), (unsigned long long)(o->rs.samples / n),
 		         (unsigned long long)(o->rs.skipped / n),
-		         (unsigned long long)(o->rs.terminated / n), serial ? "" : "; interleaved");
+		         (unsigned long long)(o->rs.terminated / n), serial ? "" : "; passes interleaved");
 		bench_add(b, name, "ms", ms, vp, NAN, GOAL_LE, runs[i].goal, note);
 	}
 	align_tf_destroy(tf);

@@ -1,9 +1,10 @@
 #!/bin/sh
 # Instructions per sample of the ray casting (issue 12): `alignctl bench
-# speed --only volpack --quick` under valgrind --tool=callgrind, a profile
-# dumped as each of our renderers is created, so that every dump holds one
-# row's frames (its warm-up pass and its measured one, 4 views each).  Per
-# row: render_owned's inclusive instructions per frame and per sample taken
+# speed --only volpack --quick` under valgrind --tool=callgrind, rows one
+# after another (BENCH_SERIAL), a profile dumped as each of our renderers
+# is created, so that every dump holds one row's frames (its warm-up pass
+# and its measured one, 4 views each).  Per row:
+# render_owned's inclusive instructions per frame and per sample taken
 # (the samples the bench reports per frame).  Instruction counts do not
 # depend on what else the machine runs; the 2-thread rows count both threads.
 # Environment: ALIGNCTL (default: this tree's), CALLGRIND_KEEP=DIR keeps the
