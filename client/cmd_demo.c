@@ -143,17 +143,22 @@ int cmd_demo(int argc, char **argv)
 	align_error err = {0, ""};
 	if (frameout_open(&fo, outpat, 0, FRAMEOUT_EXR_DEFAULT, (const float[3]){0, 0, 0}, &err))
 		return cli_error("demo: %s", err.msg);
-	char dir[512];
-	const char *tmp = getenv("TMPDIR");
-	snprintf(dir, sizeof dir, "%s/alignctl-demo.XXXXXX", tmp && *tmp ? tmp : "/tmp");
-	if (!mkdtemp(dir))
-		return cli_error("mkdtemp: %s", strerror(errno));
 	/* INT, TERM or HUP: the nodes are killed at once (so that nothing
 	 * waits on them), the frames received are written, the scratch
-	 * directory goes, then the signal ends alignctl (stop.h). */
+	 * directory goes, then the signal ends alignctl (stop.h).  Caught
+	 * from before the directory exists: a signal between the two would
+	 * leave it behind (it_ring_render's early SIGTERM, now and then). */
 	stop_init();
 	stop_hook(proc_kill_all);
 	stop_graceful(1);
+	char dir[512];
+	const char *tmp = getenv("TMPDIR");
+	snprintf(dir, sizeof dir, "%s/alignctl-demo.XXXXXX", tmp && *tmp ? tmp : "/tmp");
+	if (!mkdtemp(dir)) {
+		int e = errno;
+		stop_exit();
+		return cli_error("mkdtemp: %s", strerror(e));
+	}
 	localring ring;
 	memset(&ring, 0, sizeof ring);
 	int rc = run_demo(&ring, (unsigned)p, n, (unsigned)frames, outpat, dir);
