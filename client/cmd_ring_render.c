@@ -1,7 +1,8 @@
 /*
  * alignctl render --ring: the volume (when given) and the render settings
- * to an alignd ring, once; then the views of an angle stream, one at a
- * time, each answered by its frame (alignd-protocol(7)).  Angles are read
+ * to an alignd ring, once; then the views of an angle stream, each
+ * answered by its frame (alignd-protocol(7)), one view ahead of the frame
+ * being made unless views are chosen as frames come.  Angles are read
  * as they arrive, so a script can drive the ring live; with --latest the
  * views that queued up while a frame was on its way are dropped for the
  * newest, never reordered; with --interactive they come as previews while
@@ -116,21 +117,38 @@ static int setup(ringclient *c, const scene *s, const align_render_opts *ro, con
 	return rc ? cli_error("render settings: %s", c->err) : CLI_OK;
 }
 
-/* The stream: one view out at a time, frames back as they come. */
+/* A view out and its frame not yet back. */
+typedef struct sent_view {
+	uint32_t id;
+	view v;
+	int level;
+	double t0;
+} sent_view;
+
+/* The stream, frames back as they come.  A plain stream keeps one view
+ * ahead of the frame being made, so the entry starts on it the moment that
+ * frame is out and no node waits for this side's round trip; --latest and
+ * --interactive choose each view when the frame before it is in, so they
+ * send one at a time.  A frame's time in --stats runs from its view's send,
+ * or from the frame before it if that came later: the times add up to the
+ * stream's. */
 static int stream(ringclient *c, const scene *s, const ring_render *rr, const align_tf *tf,
                   views *l, frameout *o)
 {
 	align_frame *f = NULL;
 	view cur = {{0, 0, 0}, 0, 0};
 	pacer pc = {s->interactive, rr->latest, s->pause, 0, cur, 0};
-	uint32_t inflight = 0;
-	double t0 = 0, wait = -1;
+	sent_view q[2];
+	unsigned nq = 0, depth = rr->latest || s->interactive ? 1 : 2;
+	double last = 0, wait = -1;
 	int tty = isatty(2) && !s->stats && !rr->quiet, rc = CLI_FAIL, set = LEVEL_FULL, level = 0;
+	int over = 0;
 	unsigned long done = 0;
 	for (;;) {
-		if (!inflight && s->interactive && views_drain(l))
+		if (!nq && s->interactive && views_drain(l))
 			break;
-		int next = inflight ? 0 : pacer_next(&pc, l, views_now(), &cur, &level, &wait);
+		int next = nq < depth && !over ? pacer_next(&pc, l, views_now(), &cur, &level, &wait)
+		                               : 0;
 		if (next == 1) {
 			align_render_opts lo;
 			level_opts(level, &s->opts, &lo);
@@ -144,30 +162,33 @@ static int stream(ringclient *c, const scene *s, const ring_render *rr, const al
 				cli_error("frame %lu: %s", cur.index, c->err);
 				break;
 			}
-			inflight = m.id;
-			t0 = views_now();
+			q[nq++] = (sent_view){m.id, cur, level, views_now()};
+			if (nq < depth)
+				continue; /* the next view, if there is one now */
 		}
-		if (next < 0) {
+		over |= next < 0;
+		if (over && !nq) {
 			rc = CLI_OK;
 			break;
 		}
 		int sock = rc_pending(c);
 		if (!sock) {
+			int in = !l->eof && !over && nq < depth;
 			struct pollfd pf[2] = {{c->fd, POLLIN, 0}, {l->fd, POLLIN, 0}};
-			int ms = inflight ? c->timeout_ms : wait < 0 ? -1 : (int)(wait * 1e3) + 1;
-			int w = stop_signal() ? -1 : poll(pf, l->eof ? 1 : 2, ms);
+			int ms = nq ? c->timeout_ms : wait < 0 ? -1 : (int)(wait * 1e3) + 1;
+			int w = stop_signal() ? -1 : poll(pf, in ? 2 : 1, ms);
 			if (stop_signal())
 				break; /* the frames received are written (render_ring) */
 			if (w < 0 && errno == EINTR)
 				continue;
-			if (w == 0 && !inflight)
+			if (w == 0 && !nq)
 				continue; /* a pause: the owed full frame is due */
 			if (w == 0) {
-				cli_error("frame %lu: node %u (%s): no frame in %d s", cur.index, c->node,
+				cli_error("frame %lu: node %u (%s): no frame in %d s", q[0].v.index, c->node,
 				          c->addr, c->timeout_ms / 1000);
 				break;
 			}
-			if (!l->eof && (pf[1].revents & (POLLIN | POLLHUP | POLLERR)) && views_read(l))
+			if (in && (pf[1].revents & (POLLIN | POLLHUP | POLLERR)) && views_read(l))
 				break;
 			sock = (pf[0].revents & (POLLIN | POLLHUP | POLLERR)) != 0;
 		}
@@ -175,26 +196,31 @@ static int stream(ringclient *c, const scene *s, const ring_render *rr, const al
 			continue;
 		align_msg m;
 		if (rc_recv(c, &m, -1)) {
-			cli_error("frame %lu: %s", cur.index, c->err);
+			cli_error("frame %lu: %s", nq ? q[0].v.index : cur.index, c->err);
 			break;
 		}
 		if (m.type == ALIGN_MSG_ERROR) {
-			cli_error("frame %lu (%s:%lu): %s (%s)", cur.index, l->name, cur.line,
+			const view *v = nq > 1 && m.id == q[1].id ? &q[1].v : nq ? &q[0].v : &cur;
+			cli_error("frame %lu (%s:%lu): %s (%s)", v->index, l->name, v->line,
 			          m.u.error.text, align_err_name(m.u.error.code));
 			break;
 		}
-		if (m.type != ALIGN_MSG_FRAME || !inflight || m.id != inflight) {
+		if (m.type != ALIGN_MSG_FRAME || !nq || m.id != q[0].id) {
 			cli_error("node %u (%s): unexpected %s", c->node, c->addr, align_msg_name(m.type));
 			break;
 		}
-		inflight = 0;
-		const char *q = s->interactive ? level_names[level] : NULL;
-		if (put_frame(o, &m, &cur, q, &f))
+		sent_view fv = q[0];
+		q[0] = q[1];
+		nq--;
+		const char *qn = s->interactive ? level_names[fv.level] : NULL;
+		if (put_frame(o, &m, &fv.v, qn, &f))
 			break;
-		account(s, &m, &cur, q, t0, rr->tot);
+		double now = views_now();
+		account(s, &m, &fv.v, qn, fv.t0 > last ? fv.t0 : last, rr->tot);
+		last = now;
 		done++;
 		if (tty)
-			fprintf(stderr, "\rframe %lu", cur.index);
+			fprintf(stderr, "\rframe %lu", fv.v.index);
 	}
 	if (tty && done)
 		fputc('\n', stderr);

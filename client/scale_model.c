@@ -83,7 +83,7 @@ typedef struct env {
 } env;
 
 /* Collect P pieces of `bytes` in all at one node over its link: P - 1
- * messages in turn.  Both sort-last gathers and our tile gather. */
+ * messages in turn.  Sort-last's gather. */
 static double gather(const env *e, double bytes, unsigned pieces)
 {
 	if (pieces < 2)
@@ -91,19 +91,30 @@ static double gather(const env *e, double bytes, unsigned pieces)
 	return (pieces - 1) * (e->alpha + bytes / pieces * e->beta);
 }
 
+/* Tiles the entry's busiest link carries: each goes the shorter way round
+ * the ring (ties go right), so the P/2 nodes nearest on the entry's left
+ * come in through its left link and the (P - 1)/2 others through its
+ * right one, both at once (node__tile_dir). */
+static unsigned ring_tiles(unsigned p)
+{
+	return p / 2;
+}
+
 /* Ours, and the shear (which shares the ring, the tiles and the display,
  * and differs in what moves voxels): the view goes round the ring (P - 1
- * hops), the volume moves, every node casts its rays and its tile goes
- * right to the entry, store and forward. */
+ * hops), the volume moves, every node casts its rays and its tile goes to
+ * the entry the shorter way, store and forward: the entry's two links
+ * take the tiles at once, P/2 of them in turn on the busier. */
 static void ring_algo(const env *e, double rounds, double link, double base_bytes,
                       scale_cost *o)
 {
-	unsigned p = e->p;
+	unsigned p = e->p, t = ring_tiles(p);
+	double tile = base_bytes / p;
 	o->rounds = rounds;
-	o->hops = rounds + 2.0 * (p - 1);
+	o->hops = rounds + (p - 1) + t;
 	o->comm = (p - 1) * e->alpha + rounds * e->alpha + link * e->beta +
-	          gather(e, base_bytes, p);
-	o->link_bytes = link + (p > 1 ? base_bytes * (p - 1) / p : 0);
+	          t * (e->alpha + tile * e->beta);
+	o->link_bytes = link + t * tile;
 }
 
 /* One round of radix-k with radix k on a piece of `bytes` and `pix`

@@ -163,6 +163,7 @@ void node_destroy(node *n)
 		free(c);
 	}
 	free(n->deferred.records);
+	node__render_op_free(n); /* a node stopped while its render's tiles come */
 	free(n->org.records); /* a node stopped in its own commit pass */
 	free(n->lock_queue);
 	free(n->notice_seen);

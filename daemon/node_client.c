@@ -4,7 +4,8 @@
  * order with their connections held, so a client never needs to retry.
  *
  * Client protocol: HELLO first; then requests, one at a time, each answered
- * by REPORT or ERROR with the request's id:
+ * by REPORT or ERROR with the request's id (a render stream may send one
+ * view ahead, while the frame before it is being made):
  *   STATUS                       -> REPORT (status, one record per node)
  *   ALIGN                        -> REPORT (align, one record per node)
  *   SUBMIT_BEGIN                 -> REPORT with no records: slices may flow
@@ -50,7 +51,8 @@ void node__origin_free(node *n)
 	client *cl = n->org.client ? node__client(n, n->org.client) : NULL;
 	if (cl) {
 		cl->streaming = 0;
-		hold(n, cl, 0);
+		if (!cl->waiting) /* its view ahead waits: nothing more yet */
+			hold(n, cl, 0);
 	}
 	node__render_op_free(n);
 	free(n->org.records);
@@ -166,6 +168,18 @@ void node__start_next(node *n)
 		if (!best)
 			return;
 		best->waiting = 0;
+		if (best->ahead) {
+			/* A view sent ahead is judged now that the frames before
+			 * it are out: it may only need a warp of their base image. */
+			best->ahead = 0;
+			int rc = node__render_client(n, best, &best->req);
+			if (rc <= 0) {
+				hold(n, best, 0);
+				if (rc < 0)
+					n->io.client_close(n->io.ctx, best->id);
+				continue;
+			}
+		}
 		n->org.kind = kind_of(best->req.type);
 		n->org.client = best->id;
 		n->org.req = best->req.id;
@@ -352,9 +366,21 @@ int node_client_msg(node *n, node_client c, const align_msg *m)
 	case ALIGN_MSG_ALIGN:
 	case ALIGN_MSG_RENDER:
 	case ALIGN_MSG_SUBMIT_BEGIN: {
-		if (cl->waiting || mine) {
-			node__client_error(n, c, m->id, ALIGN_EPROTO, "one request at a time");
+		/* A view while the client's render runs waits its turn: its
+		 * frame must follow the one being made, from that base image. */
+		int ahead = mine && n->org.kind == OP_RENDER && m->type == ALIGN_MSG_RENDER &&
+		            m->u.render.op == ALIGN_RENDER_VIEW;
+		if (cl->waiting || (mine && !ahead)) {
+			node__client_error(n, c, m->id, ALIGN_EPROTO, "one request at a time (a render "
+			                   "stream: one view ahead of its frame)");
 			return -1;
+		}
+		if (ahead) {
+			cl->waiting = cl->ahead = 1;
+			cl->ticket = ++n->next_ticket;
+			cl->req = *m;
+			hold(n, cl, 1);
+			return 0;
 		}
 		char why[ALIGN_WIRE_TEXT_MAX + 1];
 		if (m->type == ALIGN_MSG_SUBMIT_BEGIN && (rc = node__submit_check(n, m, why, sizeof why))) {

@@ -45,6 +45,7 @@ typedef struct client {
 	node_client id;
 	int hello;          /* said HELLO */
 	int waiting;        /* req waits for this node to be free */
+	int ahead;          /* req is a view sent before the last frame came */
 	uint64_t ticket;    /* order of waiting requests */
 	align_msg req;      /* SUBMIT_BEGIN, ALIGN or STATUS (no pointers) */
 	int streaming;      /* its submit is accepted: slices may come */

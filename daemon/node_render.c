@@ -156,9 +156,14 @@ static int send_frame(node *n, node_client c, uint32_t id, rsession *rs, unsigne
 	m.u.frame.w = (uint32_t)f->w;
 	m.u.frame.h = (uint32_t)f->h;
 	/* A session keeps its base image, never its frames: an idle client
-	 * holds no frame memory, and the next view warps again. */
-	align_frame_destroy(f);
-	rs->frame = NULL;
+	 * holds no frame memory, and the next view warps again.  A stream's
+	 * view already waiting warps into the same pixels, not a fresh
+	 * allocation to clear. */
+	client *cl = node__client(n, c);
+	if (!cl || !cl->waiting) {
+		align_frame_destroy(f);
+		rs->frame = NULL;
+	}
 	rs->st.have_frame = 0;
 	m.u.frame.stages = stages;
 	m.u.frame.count = count;
@@ -458,7 +463,9 @@ void node__render_done(node *n)
 		node__fail(n, rc, 1, "node %u: rendering its tile: %s", n->q, align_strerror(rc));
 		return;
 	}
-	node__log(n, NODE_LOG_DEBUG, "rendered %llu rays in %.1f ms", (unsigned long long)r.rays, r.render_us / 1e3);
+	node__log(n, NODE_LOG_DEBUG, "rendered %llu rays (%llu samples, %llu skipped) in %.1f ms",
+	          (unsigned long long)r.rays, (unsigned long long)r.samples,
+	          (unsigned long long)r.skipped, r.render_us / 1e3);
 	if (origin == n->q && n->org.kind == OP_RENDER && n->org.seq == seq && n->ro.got)
 		accept(n, n->q, &r);
 }

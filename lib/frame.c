@@ -3,6 +3,7 @@
 #include <errno.h>
 #include <float.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include "internal.h"
@@ -94,14 +95,31 @@ static unsigned char to_byte(float c)
  *          1.055 c^(1/2.4) - 0.055   above,
  *   byte = floor(255 S(c) + 1/2), rounded to nearest.
  * S increases, so byte >= k exactly when c >= S^-1((k - 1/2) / 255).  Those
- * 255 thresholds, computed once per frame, give every value in eight
- * comparisons instead of a pow() each.  (No threshold falls between the
- * two pieces' ends, 0.0031308 and 0.04045 / 12.92, so the inverse below is
- * that of S exactly.)
+ * 255 thresholds, computed once per frame, decide every value.  (No
+ * threshold falls between the two pieces' ends, 0.0031308 and
+ * 0.04045 / 12.92, so the inverse below is that of S exactly.)  A value's
+ * exponent and first mantissa bits pick a bucket whose lower end's byte is
+ * a lower bound of the value's; the thresholds above it, seldom more than
+ * one, finish the count: the bytes of a search over all 255, at a few
+ * comparisons less than its eight.
  */
+#define SRGB_EXP0 1010 /* biased exponent of 2^-13, below t[1] = 1.5e-4 */
+#define SRGB_SUB 7     /* mantissa bits per bucket */
+#define SRGB_BUCKETS ((1023 - SRGB_EXP0) << SRGB_SUB) /* [2^-13, 1) */
+
 typedef struct srgb_table {
 	double t[256]; /* t[k]: the least c that encodes to k or more; t[0] unused */
+	unsigned char lo[SRGB_BUCKETS]; /* the byte of each bucket's lower end */
 } srgb_table;
+
+static unsigned char srgb_search(const srgb_table *s, double c)
+{
+	unsigned k = 0;
+	for (unsigned step = 128; step; step >>= 1)
+		if (c >= s->t[k + step]) /* false for NaN */
+			k += step;
+	return (unsigned char)k;
+}
 
 static void srgb_table_init(srgb_table *s)
 {
@@ -110,14 +128,24 @@ static void srgb_table_init(srgb_table *s)
 		double y = (k - 0.5) / 255.0;
 		s->t[k] = y <= 0.04045 ? y / 12.92 : pow((y + 0.055) / 1.055, 2.4);
 	}
+	for (int b = 0; b < SRGB_BUCKETS; b++)
+		s->lo[b] = srgb_search(s, ldexp(1 + (b & ((1 << SRGB_SUB) - 1)) /
+		                                (double)(1 << SRGB_SUB),
+		                                (b >> SRGB_SUB) + SRGB_EXP0 - 1023));
 }
 
 static unsigned char srgb_byte(const srgb_table *s, double c)
 {
-	unsigned k = 0;
-	for (unsigned step = 128; step; step >>= 1)
-		if (c >= s->t[k + step]) /* false for NaN */
-			k += step;
+	if (!(c >= s->t[1])) /* NaN too */
+		return 0;
+	if (c >= 1)
+		return 255;
+	uint64_t u;
+	memcpy(&u, &c, sizeof u);
+	unsigned k = s->lo[(((u >> 52) - SRGB_EXP0) << SRGB_SUB) |
+	                   ((u >> (52 - SRGB_SUB)) & ((1u << SRGB_SUB) - 1))];
+	while (k < 255 && c >= s->t[k + 1])
+		k++;
 	return (unsigned char)k;
 }
 

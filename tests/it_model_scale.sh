@@ -2,7 +2,7 @@
 # alignctl model scale with a fixed calibration: the structure of its
 # predictions, never wall-clock numbers.  Monotonic in link speed, binary
 # swap's log2 P rounds, alignment's bytes equal to the library's plans as
-# `model figures` reports them, no communication on one node, radix-k never
+# `model figures` reports them, tiles the shorter way, no communication on one node, radix-k never
 # worse than binary swap, the same output twice, clear errors.
 set -u
 A=${ALIGNCTL:?}
@@ -71,6 +71,14 @@ for n in 32 64; do
 		[ "$got" = "$want" ] && ok || no "N=$n P=$p: plan bytes $got, model figures says $want"
 	done
 done
+# Tiles go to the entry the shorter way (as test_node sees alignd send
+# them): the busiest link carries floor(P/2) of the P tiles of the base
+# image beside the alignment's bytes (the base image: twice P = 2's tile).
+awk -F, 'NR > 1 && $1 == "align" && $4 == 10 { t[$2 "," $3] = $15 - $17 }
+	END { for (k in t) { split(k, a, ","); b = 2 * t[a[1] ",2"]; want = int(a[2] / 2) * b / a[2];
+		if (t[k] - want > 1e-4 * b || want - t[k] > 1e-4 * b) {
+			print "N=" a[1] " P=" a[2] ": tile bytes " t[k] " want " want; bad = 1 } }
+		exit bad }' "$T/a.csv" && ok || no "tile bytes on the busiest link"
 # The text table names what it read and every algorithm.
 run >"$T/table" 2>&1 && ok || no "text table failed"
 grep -q "costs from $T/calib" "$T/table" && ok || no "table does not name its calibration"

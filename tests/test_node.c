@@ -555,6 +555,83 @@ static void test_render_local(void **state)
 	align_volume_destroy(v);
 }
 
+/* The next message for c: the FRAME for request id, its pixels in f. */
+static void frame_for(tring *r, node_client c, uint32_t id, align_frame *f)
+{
+	align_msg a;
+	assert_true(client_next(r, c, &a));
+	if (a.type != ALIGN_MSG_FRAME)
+		fail_msg("a view answered %s: %s", align_msg_name(a.type),
+		         a.type == ALIGN_MSG_ERROR ? a.u.error.text : "");
+	assert_int_equal(a.id, id);
+	AOK(align_wire_px_get(&a, f));
+}
+
+/* A stream with a view ahead: the entry takes the next view while the
+ * frame before it is being made and answers both in order, each the
+ * in-process renderer's frame bit for bit, whether the view ahead needs
+ * the ring or only a warp of the base image being made; a third request
+ * before the first frame is a protocol error. */
+static void test_render_ahead(void **state)
+{
+	(void)state;
+	static const align_view_angles pairs[][2] = {
+		{{20, 5, 0}, {20, 5, 30}},   /* then a roll: a warp of the same base */
+		{{40, 0, 0}, {75, -10, 0}},  /* both round the ring */
+		{{75, -10, 10}, {80, 0, 0}}, /* a warp first, then the ring */
+	};
+	align_volume *v = phantom(12);
+	align_tf *tf;
+	AOK(align_tf_ramp(&tf, 0, 255));
+	align_render_opts o;
+	align_render_opts_default(&o);
+	align_frame *want, *got;
+	AOK(align_frame_create(&want, 24, 20));
+	AOK(align_frame_create(&got, 24, 20));
+	for (unsigned p = 1; p <= 3; p += 2) {
+		tring *r = ring_new(p);
+		client_open(r, 0, 4);
+		submit(r, 0, 4, v, ALIGN_PART_SLAB, (unsigned)align_render_pad(&o), NULL);
+		render_setup(r, 0, 4, tf, &o, 24, 20);
+		for (size_t i = 0; i < sizeof pairs / sizeof pairs[0]; i++) {
+			align_msg m[2] = {{.type = ALIGN_MSG_RENDER}, {.type = ALIGN_MSG_RENDER}};
+			for (int k = 0; k < 2; k++) {
+				m[k].u.render.op = ALIGN_RENDER_VIEW;
+				m[k].u.render.view = pairs[i][k];
+				say(r, 0, 4, &m[k]);
+			}
+			run(r);
+			for (int k = 0; k < 2; k++) {
+				frame_for(r, 4, m[k].id, got);
+				local_frame(v, ALIGN_PART_SLAB, tf, &o, &pairs[i][k], want);
+				if (!align_frame_equal(want, got))
+					fail_msg("p %u pair %zu view %d: frame differs from --local", p, i, k);
+			}
+		}
+		if (p > 1) { /* the first view is still on the ring when the others come */
+			align_msg m[3] = {{.type = ALIGN_MSG_RENDER}, {.type = ALIGN_MSG_RENDER},
+			                  {.type = ALIGN_MSG_RENDER}}, e;
+			for (int k = 0; k < 3; k++) {
+				m[k].u.render.op = ALIGN_RENDER_VIEW;
+				m[k].u.render.view = (align_view_angles){100 + 10 * k, 0, 0};
+				if (k < 2)
+					say(r, 0, 4, &m[k]);
+			}
+			m[2].id = 999;
+			assert_true(node_client_msg(r->t[0].n, 4, &m[2]) < 0);
+			assert_true(client_next(r, 4, &e));
+			assert_int_equal(e.type, ALIGN_MSG_ERROR);
+			assert_int_equal(e.u.error.code, ALIGN_EPROTO);
+			assert_non_null(strstr(e.u.error.text, "one view ahead"));
+		}
+		ring_free(r);
+	}
+	align_frame_destroy(want);
+	align_frame_destroy(got);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
 /* A node dies while the ring shifts: the client hears which link failed,
  * every survivor takes its volume back at yaw 0, and with the node back
  * (it too takes its volume back) the ring renders as before. */
@@ -1028,6 +1105,7 @@ int main(void)
 		cmocka_unit_test(test_hello),
 		cmocka_unit_test(test_submit_align),
 		cmocka_unit_test(test_render_local),
+		cmocka_unit_test(test_render_ahead),
 		cmocka_unit_test(test_node_lost_mid_round),
 		cmocka_unit_test(test_timeout),
 		cmocka_unit_test(test_lock),

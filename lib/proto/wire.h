@@ -47,7 +47,7 @@ extern "C" {
 #endif
 
 #define ALIGN_WIRE_MAGIC 0x414c4e31u /* "ALN1" */
-#define ALIGN_WIRE_VERSION 6
+#define ALIGN_WIRE_VERSION 7
 #define ALIGN_WIRE_HEADER 20
 /* Hard limit on any payload: no configuration can raise it. */
 #define ALIGN_WIRE_MAX ((size_t)1 << 30)
