@@ -40,16 +40,17 @@ set +e # from here each check counts its own failure
 ok() { pass=$((pass + 1)); }
 no() { fail=$((fail + 1)); echo "FAIL: $*"; }
 
-# README's MPI program, built with pkg-config against this build installed
-# into a scratch prefix, on P = 1..4 ranks: its frame is --local's.  Its
-# field, a ball, is made again here as a raw file for alignctl.
+# man/mpi.md's MPI program, built with pkg-config against this build
+# installed into a scratch prefix, on P = 1..4 ranks: its frame is
+# --local's.  Its field, a ball, is made again here as a raw file for
+# alignctl.  Then the document's command, as written.
 env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS -u SAN make -s -C "$top" install PREFIX="$tmp/usr" >"$tmp/inst" 2>&1 &&
 	ok || no "make install: $(cat "$tmp/inst")"
 . "$top/tests/readmelib.sh"
-readme_example "$tmp/mpi_example.c" mpi_example.c && ok || no "no mpi_example.c in README.md"
+readme_example "$tmp/mpi_example.c" mpi_example.c man/mpi.md && ok || no "no mpi_example.c in man/mpi.md"
 flags=$(PKG_CONFIG_PATH="$tmp/usr/lib/pkgconfig" pkg-config --cflags --libs libalign_mpi) &&
 	cc -std=c11 -Wall -Wextra -Wpedantic -Werror -o "$tmp/mpi_example" "$tmp/mpi_example.c" $flags \
-	2>"$tmp/err" && ok || no "README's MPI example does not build: $flags $(cat "$tmp/err")"
+	2>"$tmp/err" && ok || no "man/mpi.md's example does not build: $flags $(cat "$tmp/err")"
 cat >"$tmp/field.c" <<'EOF'
 #include <stdio.h>
 int main(void)
@@ -74,9 +75,20 @@ for p in 1 2 3 4; do
 		cmp -s "$tmp/mpi_frame.exr" "$tmp/l0.exr"; then
 		ok
 	else
-		no "README's MPI example on $p ranks: its frame is not --local's: $(cat "$tmp/err")"
+		no "man/mpi.md's example on $p ranks: its frame is not --local's: $(cat "$tmp/err")"
 	fi
 done
+mkdir "$tmp/doc" "$tmp/blocks"
+cp "$tmp/mpi_example.c" "$tmp/doc/"
+readme_blocks "$tmp/blocks" man/mpi.md
+if [ -f "$tmp/blocks/01.sh" ] && (cd "$tmp/doc" && PATH="$tmp/usr/bin:$PATH" \
+	PKG_CONFIG_PATH="$tmp/usr/lib/pkgconfig" LD_LIBRARY_PATH="$tmp/usr/lib" \
+	OMPI_MCA_rmaps_base_oversubscribe=1 timeout 120 sh -e "$tmp/blocks/01.sh" >"$tmp/err" 2>&1) &&
+	[ -s "$tmp/doc/mpi_frame.exr" ]; then
+	ok
+else
+	no "man/mpi.md's command as written: $(cat "$tmp/blocks/01.sh" 2>/dev/null) $(cat "$tmp/err")"
+fi
 
 # The sanitized build (make check) links no MPI: alignctl says so.
 if "$A" render --mpi --volume phantom:chiral:8 --out "$tmp/x%d.ppm" </dev/null 2>"$tmp/err"; then

@@ -74,26 +74,13 @@ env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS -u SAN make -s -C "$top" install PREFIX=
 mkdir "$S/work"
 cp -r "$top/conf" "$S/work/conf"
 readme_example "$S/work/example.c" || no "no example.c in README.md"
-readme_example "$S/work/mpi_example.c" mpi_example.c || no "no mpi_example.c in README.md"
-# Blocks marked for Open MPI run where it and libalign_mpi are (as root,
-# as in CI, mpirun wants to be told; two cores run four ranks).
-if command -v mpicc >/dev/null && command -v mpirun >/dev/null && [ -e "$top/lib/libalign_mpi.so" ]; then
-	mpi=1
-else
-	mpi=0
-fi
 cat >"$S/run.sh" <<RUN
 export PATH="$S/usr/bin:$S/usr/sbin:\$PATH" PKG_CONFIG_PATH="$S/usr/lib/pkgconfig" \\
-	LD_LIBRARY_PATH="$S/usr/lib" OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \\
-	OMPI_MCA_rmaps_base_oversubscribe=1
+	LD_LIBRARY_PATH="$S/usr/lib"
 cd "$S/work"
 for b in "$S"/blocks/*.sh; do
 	if [ -f "\${b%.sh}.skip" ]; then
 		echo "skipped \${b##*/} (\$(cat "\${b%.sh}.skip")): \$(head -n 1 "\$b")"
-		continue
-	fi
-	if [ -f "\${b%.sh}.mpi" ] && [ $mpi -eq 0 ]; then
-		echo "skipped \${b##*/} (Open MPI or libalign_mpi is not installed): \$(head -n 1 "\$b")"
 		continue
 	fi
 	if timeout 600 sh -e "\$b" >"\${b%.sh}.log" 2>&1; then
