@@ -86,9 +86,9 @@ else
 	no "example against the packages: $flags $(cat "$tmp/cc")"
 fi
 
-# The MPI development package: README's MPI program builds against it.
+# The MPI development package: man/mpi.md's program builds against it.
 if [ -e "$top/lib/libalign_mpi.so" ]; then
-	readme_example "$tmp/mpi_example.c" mpi_example.c || no "no mpi_example.c in README.md"
+	readme_example "$tmp/mpi_example.c" mpi_example.c man/mpi.md || no "no mpi_example.c in man/mpi.md"
 	flags=$(PKG_CONFIG_PATH=$libdir/pkgconfig PKG_CONFIG_SYSROOT_DIR=$root pkg-config --cflags --libs libalign_mpi 2>&1)
 	[ -e "$root/usr/include/align_mpi.h" ] && grep -q 'Requires: libalign = ' "$libdir/pkgconfig/libalign_mpi.pc" &&
 		ok "libalign-mpi-dev: align_mpi.h and libalign_mpi.pc" || no "libalign-mpi-dev: $flags"
