@@ -153,13 +153,15 @@ void node_destroy(node *n)
 {
 	if (!n)
 		return;
+	node__frame_drop(n);
 	node__exec_abort(n);
 	node__submit_suspend(n); /* a stop in the commit pass is a failure too */
 	node__drop_volume(n);
 	while (n->clients) {
 		client *c = n->clients;
 		n->clients = c->next;
-		node__session_free(c->rs);
+		node__session_free(n, c->rs);
+		node__client_out_free(c);
 		free(c);
 	}
 	free(n->deferred.records);
@@ -200,6 +202,9 @@ int node__send_client(node *n, node_client c, const align_msg *m)
 	size_t len;
 	if (!c || align_msg_encode(m, n->pr.compress_min, &buf, &len))
 		return -1;
+	client *cl = node__client(n, c);
+	if (cl && cl->corked)
+		return node__frame_hold(cl, buf, len);
 	return n->io.client_send(n->io.ctx, c, buf, len);
 }
 
@@ -551,7 +556,18 @@ static int pass_on(node *n, const align_msg *m, uint32_t origin)
 	return 0;
 }
 
+static void ring_msg(node *n, int from, const align_msg *m);
+
 void node_ring_msg(node *n, int from, const align_msg *m)
+{
+	/* A pending frame waits only through its next view's alignment. */
+	if (m->type != ALIGN_MSG_ROUND)
+		node__frame_flush(n);
+	ring_msg(n, from, m);
+	node__frame_settle(n);
+}
+
+static void ring_msg(node *n, int from, const align_msg *m)
 {
 	unsigned peer = node__next(n, from);
 	if ((from > 0 && from_left_only(m->type)) ||
@@ -687,6 +703,7 @@ int node__same_volume(node *n, uint64_t id)
  */
 void node_link(node *n, int dir, int up)
 {
+	node__frame_flush(n);
 	int i = DIR_IDX(dir);
 	unsigned peer = node__next(n, dir);
 	if (up) {
@@ -706,6 +723,7 @@ void node_link(node *n, int dir, int up)
 
 void node_drain(node *n, int dir)
 {
+	node__frame_flush(n);
 	if (dir < 0)
 		return;
 	if (n->left_held) {
@@ -721,6 +739,7 @@ void node_drain(node *n, int dir)
 
 void node_tick(node *n)
 {
+	node__frame_flush(n);
 	uint64_t now = node__now_ms(n);
 	if (n->ex.active && !n->ex.done && now > n->ex.deadline)
 		node__fail(n, ALIGN_ETIMEDOUT, 1,

@@ -141,7 +141,8 @@ void node_client_gone(node *n, node_client c)
 		if ((*p)->id == c) {
 			client *cl = *p;
 			*p = cl->next;
-			node__session_free(cl->rs);
+			node__session_free(n, cl->rs); /* its pending frame dropped unmade */
+			node__client_out_free(cl);
 			free(cl);
 			break;
 		}
@@ -345,6 +346,8 @@ int node_client_msg(node *n, node_client c, const align_msg *m)
 		                   align_msg_name(m->type));
 		return -1;
 	}
+	if (cl->corked) /* what it says is answered after its frame */
+		node__frame_flush(n);
 	int mine = n->org.kind && n->org.client == c;
 	int rc;
 	switch (m->type) {

@@ -27,8 +27,33 @@ typedef struct rsession {
 	uint64_t vol_id;        /* the volume the stream began on: bound to it */
 	uint64_t vol_gen;       /* the volume the base image shows */
 	align_base *base;
+	align_base *spare;      /* the last base image while the next is made */
 	align_frame *frame;
 } rsession;
+
+/* A render whose tiles are all in, its frame made (warped, encoded, sent)
+ * once the next view of the stream is aligned (node_frame.c). */
+typedef struct pframe {
+	int active;
+	node_client client;
+	uint32_t id;                /* the request it answers */
+	rsession *rs;
+	align_base *base;           /* rs's base or spare */
+	align_view_angles view;
+	size_t w, h;
+	unsigned stages;            /* ALIGN_STAGE_* */
+	align_render_report *rec;   /* count records, owned */
+	unsigned count;
+	uint64_t us;                /* fill, microseconds; the warp adds its own */
+} pframe;
+
+/* A message for a client held while its frame is pending: the client
+ * hears in the order it asked. */
+typedef struct outmsg {
+	struct outmsg *next;
+	unsigned char *buf;
+	size_t len;
+} outmsg;
 
 /* One received ROUND, waiting until this node reaches its round. */
 typedef struct inmsg {
@@ -51,6 +76,8 @@ typedef struct client {
 	int streaming;      /* its submit is accepted: slices may come */
 	int held;           /* reading stopped for backpressure */
 	rsession *rs;       /* after RENDER settings */
+	int corked;         /* its frame is pending: what it is sent waits */
+	outmsg *out, **out_tail;
 } client;
 
 /* A volume being received: slab, and how much of each held slice arrived
@@ -156,6 +183,7 @@ struct node {
 	int store_code;     /* 0, or why the saved volume cannot be used */
 	rjob rj;
 	rop ro;
+	pframe pf;
 
 	submit sub;
 	exec ex;
@@ -237,7 +265,33 @@ void node__render_tile(node *n, int from, const align_msg *m);
 int node__tile_dir(const node *n, uint32_t origin, uint32_t j);
 void node__render_abort(node *n);
 void node__render_op_free(node *n);
-void node__session_free(rsession *rs);
+/* Frees rs, delivering its pending frame first. */
+void node__session_free(node *n, rsession *rs);
+
+/* node_frame.c: the entry's frames. */
+/* Warp the session's base image b for view into its frame (made w x h). */
+int node__frame_warp(rsession *rs, const align_base *b, const align_view_angles *view,
+                     size_t w, size_t h);
+/* Encode and send the session's frame to client c as the answer to id;
+ * rec: count records of the nodes (none for a warp alone). */
+int node__frame_send(node *n, node_client c, uint32_t id, rsession *rs, unsigned stages,
+                     const align_render_report *rec, unsigned count, uint64_t warp_us);
+/* The frame of the render at the origin whose tiles are all in (base
+ * filled, fill_us spent on it): pending, so that the next view goes round
+ * the ring first, if the stream's next view is to go; else made now.
+ * Takes n->ro.rec. */
+void node__frame_defer(node *n, client *cl, uint64_t fill_us);
+/* The pending frame, if any, made and sent now (its client's held
+ * messages after it); dropped unseen when its client is gone. */
+void node__frame_flush(node *n);
+/* Make the pending frame now unless this node's render, locked, is still
+ * on its way to its own tile. */
+void node__frame_settle(node *n);
+/* Drop the pending frame unmade (node_destroy). */
+void node__frame_drop(node *n);
+/* Queue buf for client cl while it is corked: 0, or -1 (buf freed). */
+int node__frame_hold(client *cl, unsigned char *buf, size_t len);
+void node__client_out_free(client *cl);
 
 /* node_store.c: the volume on disk, in the data directory. */
 /* Save a volume being submitted beside the saved one, synced: 0, or a

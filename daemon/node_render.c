@@ -24,13 +24,16 @@ static uint64_t now_us(const node *n)
 	return n->io.now_us(n->io.ctx);
 }
 
-void node__session_free(rsession *rs)
+void node__session_free(node *n, rsession *rs)
 {
 	if (!rs)
 		return;
+	if (n->pf.active && n->pf.rs == rs)
+		node__frame_flush(n);
 	align_tf_destroy(rs->tf);
 	free(rs->points);
 	align_base_destroy(rs->base);
+	align_base_destroy(rs->spare);
 	align_frame_destroy(rs->frame);
 	free(rs);
 }
@@ -114,67 +117,6 @@ static int same_volume(const node *n, const rsession *rs, char *why, size_t len)
 	return ALIGN_EMISMATCH;
 }
 
-/* Warp the session's base image for view into its frame. */
-static int warp(rsession *rs, const align_view_angles *view, size_t w, size_t h)
-{
-	if (!rs->frame || rs->frame->w != w || rs->frame->h != h) {
-		align_frame_destroy(rs->frame);
-		rs->frame = NULL;
-		rs->st.have_frame = 0;
-		int rc = align_frame_create(&rs->frame, w, h);
-		if (rc)
-			return rc;
-	}
-	return align_warp(rs->base, view, rs->zoom, rs->frame);
-}
-
-static int send_frame(node *n, node_client c, uint32_t id, rsession *rs, unsigned stages,
-                      const align_render_report *rec, unsigned count, uint64_t warp_us)
-{
-	align_frame *f = rs->frame;
-	size_t at = (size_t)count * ALIGN_WIRE_RREC, px = f->w * f->h;
-	unsigned char *bulk = malloc(at + px * align_wire_px_bytes(rs->pixels));
-	if (!bulk)
-		return ALIGN_ENOMEM;
-	for (unsigned i = 0; i < count; i++)
-		align_wire_rrecord_put(bulk + (size_t)i * ALIGN_WIRE_RREC, &rec[i]);
-	/* A frame the format cannot hold goes as floats: the client's writer
-	 * then refuses it as it refuses such a frame rendered in-process. */
-	unsigned fmt = rs->pixels;
-	if (align_wire_px_put(bulk + at, f, fmt, rs->background, NULL) != 0) {
-		unsigned char *fb = realloc(bulk, at + px * 16);
-		if (!fb) {
-			free(bulk);
-			return ALIGN_ENOMEM;
-		}
-		bulk = fb;
-		align_wire_px_put(bulk + at, f, fmt = ALIGN_WIRE_PX_FLOAT, NULL, NULL);
-	}
-	size_t len = at + px * align_wire_px_bytes(fmt);
-	align_msg m = {.type = ALIGN_MSG_FRAME, .id = id};
-	m.u.frame.pixels = fmt;
-	m.u.frame.w = (uint32_t)f->w;
-	m.u.frame.h = (uint32_t)f->h;
-	/* A session keeps its base image, never its frames: an idle client
-	 * holds no frame memory, and the next view warps again.  A stream's
-	 * view already waiting warps into the same pixels, not a fresh
-	 * allocation to clear. */
-	client *cl = node__client(n, c);
-	if (!cl || !cl->waiting) {
-		align_frame_destroy(f);
-		rs->frame = NULL;
-	}
-	rs->st.have_frame = 0;
-	m.u.frame.stages = stages;
-	m.u.frame.count = count;
-	m.u.frame.warp_us = warp_us;
-	m.u.frame.bulk = bulk;
-	m.u.frame.len = len;
-	node__send_client(n, c, &m);
-	free(bulk);
-	return 0;
-}
-
 /* SETUP and VIEW from a client: 0 answered, 1 a ring operation to queue,
  * -1 drop the client. */
 int node__render_client(node *n, client *cl, const align_msg *m)
@@ -197,7 +139,7 @@ int node__render_client(node *n, client *cl, const align_msg *m)
 		}
 		if (rc) {
 			align_tf_destroy(tf);
-			node__session_free(rs);
+			node__session_free(n, rs);
 			node__client_error(n, cl->id, m->id, rc, "%s", why);
 			return 0;
 		}
@@ -213,7 +155,7 @@ int node__render_client(node *n, client *cl, const align_msg *m)
 			rs->background[k] = (float)m->u.render.background[k];
 		rs->vol_id = n->vol_id;
 		align_stages_reset(&rs->st);
-		node__session_free(cl->rs);
+		node__session_free(n, cl->rs);
 		cl->rs = rs;
 		align_msg ack = {.type = ALIGN_MSG_REPORT, .id = m->id};
 		ack.u.report.op = OP_RENDER;
@@ -243,7 +185,7 @@ int node__render_client(node *n, client *cl, const align_msg *m)
 	if (rc == 0)
 		rc = frame_size(n, rs, &w, &h, why, sizeof why);
 	if (rc == ALIGN_EMISMATCH) { /* the stream is over */
-		node__session_free(rs);
+		node__session_free(n, rs);
 		cl->rs = NULL;
 	}
 	if (rc) {
@@ -257,13 +199,14 @@ int node__render_client(node *n, client *cl, const align_msg *m)
 	unsigned need = align_stages_need(&rs->st, &g, v, rs->zoom, w, h);
 	if (need & ALIGN_STAGE_RENDER)
 		return 1;
+	node__frame_flush(n); /* a pending frame shows the base image warped here */
 	uint64_t t = now_us(n);
-	if ((need & ALIGN_STAGE_WARP) && (rc = warp(rs, v, w, h)) != 0) {
+	if ((need & ALIGN_STAGE_WARP) && (rc = node__frame_warp(rs, rs->base, v, w, h)) != 0) {
 		node__client_error(n, cl->id, m->id, rc, "warp: %s", align_strerror(rc));
 		return 0;
 	}
 	align_stages_done(&rs->st, need, &g, v, rs->zoom, w, h);
-	if ((rc = send_frame(n, cl->id, m->id, rs, need, NULL, 0, now_us(n) - t)) != 0)
+	if ((rc = node__frame_send(n, cl->id, m->id, rs, need, NULL, 0, now_us(n) - t)) != 0)
 		node__client_error(n, cl->id, m->id, rc, "frame: %s", align_strerror(rc));
 	return 0;
 }
@@ -292,7 +235,7 @@ void node__render_granted(node *n)
 	if (rc == 0)
 		rc = frame_size(n, rs, &ro->w, &ro->h, why, sizeof why);
 	if (rc == ALIGN_EMISMATCH) {
-		node__session_free(rs);
+		node__session_free(n, rs);
 		cl->rs = NULL;
 	}
 	if (rc) {
@@ -310,6 +253,12 @@ void node__render_granted(node *n)
 	ro->rec = calloc(n->p, sizeof *ro->rec);
 	ro->tile = calloc(n->p, sizeof *ro->tile);
 	rs->st.have_base = 0; /* until every tile is in */
+	if (n->pf.active && n->pf.base == rs->base) {
+		/* The last frame is made from this one meanwhile. */
+		align_base *b = rs->spare;
+		rs->spare = rs->base;
+		rs->base = b;
+	}
 	if (!rs->base || rs->base->g.nu != ro->g.nu || rs->base->g.nv != ro->g.nv) {
 		align_base_destroy(rs->base);
 		rs->base = NULL;
@@ -378,19 +327,19 @@ static void complete(node *n)
 	if (rs) {
 		uint64_t t = now_us(n);
 		int rc = align_base_fill(rs->base, &rs->o);
-		if (rc == 0)
-			rc = warp(rs, &ro->view, ro->w, ro->h);
 		rs->vol_gen = n->vol_gen;
-		align_stages_done(&rs->st, ro->need & ~(rc ? ALIGN_STAGE_WARP : 0), &ro->g, &ro->view,
-		                  rs->zoom, ro->w, ro->h);
-		if (rc == 0)
-			rc = send_frame(n, cl->id, n->org.req, rs, ro->need, ro->rec, n->p, now_us(n) - t);
+		/* The frame is made later (node_frame.c), and never kept. */
+		align_stages_done(&rs->st, ro->need & ~ALIGN_STAGE_WARP, &ro->g, &ro->view, rs->zoom,
+		                  ro->w, ro->h);
 		if (rc)
 			node__client_error(n, cl->id, n->org.req, rc, "frame: %s", align_strerror(rc));
+		else
+			node__frame_defer(n, cl, now_us(n) - t);
 	}
 	node__lock_release(n);
 	node__origin_free(n);
 	node__start_next(n);
+	node__frame_settle(n);
 }
 
 static void accept(node *n, unsigned j, const align_render_report *r)
@@ -409,6 +358,9 @@ void node__render_done(node *n)
 	rjob *j = &n->rj;
 	if (!j->active)
 		return;
+	/* The frame before this view's, now that the other nodes have what
+	 * they need to render it. */
+	node__frame_flush(n);
 	uint64_t t1 = now_us(n);
 	align_render_report r = {.index = n->q, .rounds = n->op_rounds,
 	                         .messages = n->op_messages, .sent = {n->op_sent[0], n->op_sent[1]},
