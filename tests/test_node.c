@@ -632,6 +632,112 @@ static void test_render_ahead(void **state)
 	align_volume_destroy(v);
 }
 
+/* Deliver ring messages until node 0 has taken a TILE: with p = 2, the
+ * last of the render on the ring. */
+static void run_past_tile(tring *r)
+{
+	assert_true(run_until(r, ALIGN_MSG_TILE, 0, 0));
+	step(r);
+}
+
+/* The id of the RENDER in flight to node 1: the ring operation's seq. */
+static uint32_t render_seq(tring *r)
+{
+	for (pkt *k = r->ring; k; k = k->next) {
+		align_msg m;
+		decode(r, k, &m);
+		if (m.type == ALIGN_MSG_RENDER && k->to == 1)
+			return m.id;
+	}
+	fail_msg("no RENDER in flight");
+	return 0;
+}
+
+/* A frame whose tiles are in waits until its stream's next view has gone
+ * round (alignd makes it while the other nodes render that view): the
+ * client hears nothing yet, then the frame, bit for bit --local's, before
+ * anything the next view brings (here a failure during its alignment),
+ * and once the stream pauses the frame comes at once.  A client gone or a
+ * node stopped while its frame waits leaves nothing behind (ASan). */
+static void test_render_pending(void **state)
+{
+	(void)state;
+	align_volume *v = phantom(12);
+	align_tf *tf;
+	AOK(align_tf_ramp(&tf, 0, 255));
+	align_render_opts o;
+	align_render_opts_default(&o);
+	align_frame *want, *got;
+	AOK(align_frame_create(&want, 24, 20));
+	AOK(align_frame_create(&got, 24, 20));
+	for (int ending = 0; ending < 3; ending++) {
+		tring *r = ring_new(2);
+		client_open(r, 0, 4);
+		submit(r, 0, 4, v, ALIGN_PART_SLAB, (unsigned)align_render_pad(&o), NULL);
+		render_setup(r, 0, 4, tf, &o, 24, 20);
+		align_msg m[3] = {{.type = ALIGN_MSG_RENDER}, {.type = ALIGN_MSG_RENDER},
+		                  {.type = ALIGN_MSG_RENDER}}, e;
+		for (int k = 0; k < 3; k++) {
+			m[k].u.render.op = ALIGN_RENDER_VIEW;
+			m[k].u.render.view = (align_view_angles){10 + 25 * k, 5, 0};
+		}
+		say(r, 0, 4, &m[0]);
+		say(r, 0, 4, &m[1]);
+		run_past_tile(r);
+		assert_false(client_next(r, 4, &e)); /* view 0's frame waits for view 1's rounds */
+		if (ending == 1) { /* the client leaves */
+			node_client_gone(r->t[0].n, 4);
+			run(r);
+			assert_false(client_next(r, 4, &e));
+			client_open(r, 0, 5);
+			render_setup(r, 0, 5, tf, &o, 24, 20);
+			AOK(render_view(r, 0, 5, &m[2].u.render.view, got));
+			local_frame(v, ALIGN_PART_SLAB, tf, &o, &m[2].u.render.view, want);
+			assert_true(align_frame_equal(want, got));
+		} else if (ending == 2) { /* the entry stops */
+			ring_free(r);
+			continue;
+		}
+		if (ending == 0) {
+			/* View 1's frame pending too, view 2 taken; a bad ROUND fails
+			 * view 2 while frame 1 waits: the client hears frame 1, then
+			 * the failure. */
+			assert_true(run_until(r, ALIGN_MSG_TILE, 0, 0)); /* view 1 rendered at 0 */
+			frame_for(r, 4, m[0].id, got);
+			local_frame(v, ALIGN_PART_SLAB, tf, &o, &m[0].u.render.view, want);
+			assert_true(align_frame_equal(want, got));
+			say(r, 0, 4, &m[2]);
+			step(r);
+			assert_false(client_next(r, 4, &e));
+			align_msg bad = {.type = ALIGN_MSG_ROUND, .id = render_seq(r)};
+			bad.u.round.step = 99;
+			bad.u.round.round = 1;
+			bad.u.round.dir = +1; /* from the right: the wrong way */
+			node_ring_msg(r->t[0].n, +1, &bad);
+			frame_for(r, 4, m[1].id, got);
+			local_frame(v, ALIGN_PART_SLAB, tf, &o, &m[1].u.render.view, want);
+			assert_true(align_frame_equal(want, got));
+			assert_true(client_next(r, 4, &e));
+			assert_int_equal(e.type, ALIGN_MSG_ERROR);
+			assert_int_equal(e.id, m[2].id);
+			run(r);
+			/* The stream pauses: the next frame comes without a view after it. */
+			submit(r, 0, 4, v, ALIGN_PART_SLAB, (unsigned)align_render_pad(&o), NULL);
+			render_setup(r, 0, 4, tf, &o, 24, 20);
+			say(r, 0, 4, &m[0]);
+			run_past_tile(r);
+			frame_for(r, 4, m[0].id, got);
+			local_frame(v, ALIGN_PART_SLAB, tf, &o, &m[0].u.render.view, want);
+			assert_true(align_frame_equal(want, got));
+		}
+		ring_free(r);
+	}
+	align_frame_destroy(want);
+	align_frame_destroy(got);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
 /* A node dies while the ring shifts: the client hears which link failed,
  * every survivor takes its volume back at yaw 0, and with the node back
  * (it too takes its volume back) the ring renders as before. */
@@ -1106,6 +1212,7 @@ int main(void)
 		cmocka_unit_test(test_submit_align),
 		cmocka_unit_test(test_render_local),
 		cmocka_unit_test(test_render_ahead),
+		cmocka_unit_test(test_render_pending),
 		cmocka_unit_test(test_node_lost_mid_round),
 		cmocka_unit_test(test_timeout),
 		cmocka_unit_test(test_lock),
