@@ -10,7 +10,8 @@
  * the tile to the entry the shorter way round the ring, each node passing
  * on tiles that are not for it.  The entry, once it has every node's tile,
  * holds the whole base image, warps it and sends the FRAME, its pixels in
- * the precision the client's output needs.  Nodes keep nothing of a render
+ * the precision the client's output needs -- after sending the stream's
+ * next view round the ring (node_frame.c).  Nodes keep nothing of a render
  * once their tile is out: every RENDER carries its settings, so a node
  * that restarted needs only its volume back.
  */
