@@ -43,17 +43,33 @@
 typedef struct scene {
 	const char *name, *tf;
 	float rgb[3]; /* VolPack's material */
+	unsigned views, passes; /* views a pass (see view_of), measured passes */
+	int turn;               /* views in 1-degree steps (else the four of iso_views) */
 } scene;
+/* The iso-like scene takes four views 20-25 degrees apart, each pass the
+ * same: every frame a large alignment.  The semi-transparent one is the
+ * issue's: 90 frames in 1-degree steps, a turn in nine passes of ten. */
 static const scene scenes[] = {
 	{"iso-like", "0 1 0.8 0.5 0\n115 1 0.8 0.5 0\n140 1 0.8 0.5 0.78\n255 1 0.8 0.5 0.78\n",
-	 {1, 0.8f, 0.5f}},
+	 {1, 0.8f, 0.5f}, 4, 10, 0},
 	{"semi-transparent", "0 0 0 0 0\n30 0.2 0.3 0.9 0\n60 0.9 0.6 0.3 0.08\n120 1 1 1 0.25\n"
 	                     "255 1 1 1 0.6\n",
-	 {1, 1, 1}},
+	 {1, 1, 1}, 10, 9, 1},
 };
 static const double light[3] = {0.3, 0.3, 1};
-static const align_view_angles views[] = {{10, 15, 0}, {35, 15, 0}, {60, 15, 0}, {80, 15, 0}};
-#define NVIEWS (sizeof views / sizeof views[0])
+static const align_view_angles iso_views[] = {{10, 15, 0}, {35, 15, 0}, {60, 15, 0}, {80, 15, 0}};
+
+/* View w of pass p (p >= 1 measured; 0 warms up with pass 1's views), w
+ * in 0 .. sc->views, 0 the untimed frame before the pass's first view:
+ * the one before it in the turn, or the last of the four. */
+static align_view_angles view_of(const scene *sc, unsigned p, size_t w)
+{
+	if (!sc->turn)
+		return iso_views[w ? w - 1 : sc->views - 1];
+	size_t i = (p ? p - 1 : 0) * sc->views + w; /* 1 for the turn's first view */
+	align_view_angles v = {9 + (double)i, 15, 0};
+	return v;
+}
 
 static align_volume *phantom(void)
 {
@@ -177,11 +193,11 @@ out:
  * give VolPack the side we see, the same rays through the same voxels
  * (its picture comes out mirrored left to right against ours, which costs
  * nothing; BENCH_IMAGES=DIR shows both). */
-static int vp_frame(vp_run *vr, const align_view_angles *w, int save)
+static int vp_frame(vp_run *vr, align_view_angles w, int save)
 {
 	vpContext *vpc = vr->vpc;
 	if (vpCurrentMatrix(vpc, VP_MODEL) || vpIdentityMatrix(vpc) ||
-	    vpRotate(vpc, VP_X_AXIS, -w->pitch) || vpRotate(vpc, VP_Y_AXIS, w->yaw + 180) ||
+	    vpRotate(vpc, VP_X_AXIS, -w.pitch) || vpRotate(vpc, VP_Y_AXIS, w.yaw + 180) ||
 	    vpShadeTable(vpc) || vpRenderClassifiedVolume(vpc))
 		return vp_fail(vpc, "render");
 	if (save)
@@ -228,11 +244,11 @@ static int ours_open(ours_run *o, const align_volume *v, const align_tf *tf, int
 }
 
 /* One frame of view w (1 node); counted when measured. */
-static int ours_frame(ours_run *o, const align_view_angles *w, int measured, int save)
+static int ours_frame(ours_run *o, align_view_angles w, int measured, int save)
 {
 	align_frame_stats st;
 	double t0 = proc_now();
-	if (align_renderer_frame(o->r, w, ZOOM, o->f, &st))
+	if (align_renderer_frame(o->r, &w, ZOOM, o->f, &st))
 		return -1;
 	if (measured) {
 		o->t += proc_now() - t0;
@@ -270,7 +286,7 @@ static const struct {
 #define NRUNS (sizeof runs / sizeof runs[0])
 
 /* One scene: VolPack's time, then ours, each a row.  Passes interleave --
- * VolPack's four views, then each of our rows' -- so that all see the
+ * VolPack's views of the pass, then each of our rows' -- so that all see the
  * machine alike and the ratios hold when its speed drifts (by up to 2x
  * from one run to the next on this project's VM). */
 static int bench_scene(bench *b, const align_volume *v, const scene *sc, int save)
@@ -279,7 +295,7 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 	align_error err;
 	if (align_tf_parse(sc->tf, strlen(sc->tf), &tf, &err))
 		return cli_error("bench tf: %s", err.msg);
-	unsigned passes = b->quick ? 1 : 10;
+	unsigned passes = b->quick ? 1 : sc->passes;
 	int first = sc == &scenes[0], rc = CLI_OK;
 	ours_run ours[NRUNS];
 	int use[NRUNS];
@@ -311,14 +327,14 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 			}
 		}
 		/* Pass 0 warms up.  Each pass: VolPack's views, then each row's,
-		 * each run after an untimed frame of the last view, so that every
-		 * one meets its own data in the caches as a renderer does frame
-		 * after frame. */
+		 * each run after an untimed frame of the view before (view_of), so
+		 * that every one meets its own data in the caches as a renderer
+		 * does frame after frame, and the turn's first frame is a step. */
 		for (unsigned p = 0; p <= passes && rc == CLI_OK; p++) {
 			int shot = save && p == 0 && k == 0, saved = 0;
 #ifdef HAVE_VOLPACK
-			for (size_t w = w0; vpok && k == 0 && w <= NVIEWS; w++) {
-				const align_view_angles *va = &views[w ? w - 1 : NVIEWS - 1];
+			for (size_t w = w0; vpok && k == 0 && w <= sc->views; w++) {
+				align_view_angles va = view_of(sc, p, w);
 				double t0 = proc_now();
 				if (vp_frame(&vr, va, shot && w == 1) != 0)
 					vpok = 0;
@@ -327,8 +343,8 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 			}
 #endif
 			for (size_t i = 0; i < NRUNS && rc == CLI_OK; i++)
-				for (size_t w = w0; in[i] && w <= NVIEWS && rc == CLI_OK; w++) {
-					const align_view_angles *va = &views[w ? w - 1 : NVIEWS - 1];
+				for (size_t w = w0; in[i] && w <= sc->views && rc == CLI_OK; w++) {
+					align_view_angles va = view_of(sc, p, w);
 					if (ours_frame(&ours[i], va, p > 0 && w > 0,
 					               shot && w == 1 && !saved++))
 						rc = cli_error("bench: ours %s, %s failed", sc->name,
@@ -355,14 +371,15 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 		ours_run *o = &ours[i];
 		double n = o->frames ? o->frames : 1, ms = o->frames ? o->t / n * 1e3 : NAN;
 		snprintf(name, sizeof name, "ours %s, %s", sc->name, runs[i].what);
-		char note[200];
+		char note[256];
 		snprintf(note, sizeof note,
 		         "per frame: align %.2f + render %.2f + warp %.2f ms; ert 0.99; "
-		         "%llu rays, %llu samples, %llu skipped, %llu stopped early%s",
+		         "%llu rays, %llu samples, %llu skipped, %llu stopped early; %u frames%s%s",
 		         o->split[0] / n * 1e3, o->split[1] / n * 1e3, o->split[2] / n * 1e3,
 		         (unsigned long long)(o->rs.rays / n), (unsigned long long)(o->rs.samples / n),
 		         (unsigned long long)(o->rs.skipped / n),
-		         (unsigned long long)(o->rs.terminated / n), serial ? "" : "; passes interleaved");
+		         (unsigned long long)(o->rs.terminated / n), o->frames,
+		         sc->turn ? " in 1-degree steps" : "", serial ? "" : "; passes interleaved");
 		bench_add(b, name, "ms", ms, vp, NAN, GOAL_LE, runs[i].goal, note);
 	}
 	align_tf_destroy(tf);

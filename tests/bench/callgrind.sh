@@ -3,7 +3,7 @@
 # speed --only volpack --quick` under valgrind --tool=callgrind, rows one
 # after another (BENCH_SERIAL), a profile dumped as each of our renderers
 # is created, so that every dump holds one row's frames (its warm-up pass
-# and its measured one, 4 views each).  Per row:
+# and its measured one, as many frames each).  Per row:
 # render_owned's inclusive instructions per frame and per sample taken
 # (the samples the bench reports per frame).  Instruction counts do not
 # depend on what else the machine runs; the 2-thread rows count both threads.
@@ -32,16 +32,16 @@ BENCH_SERIAL=1 valgrind --tool=callgrind --dump-before=align_renderer_create \
 	cat "$tmp/valgrind.txt" >&2
 	exit 1
 }
-# The bench's rows of ours, in order, with their samples per frame: dump 1
-# ends as the first renderer starts, dump N + 1 holds row N, and the profile
-# at exit (cg.out) the last row.
+# The bench's rows of ours, in order, with their samples per frame and
+# measured frames: dump 1 ends as the first renderer starts, dump N + 1
+# holds row N, and the profile at exit (cg.out) the last row.  The frames
+# of a row under callgrind: the measured pass and the warm-up, as many.
 grep '^"ours' "$tmp/speed.csv" |
-	sed 's/^"\([^"]*\)".* \([0-9][0-9]*\) samples.*/\1|\2/' >"$tmp/rows"
-# The frames of a row under callgrind: the measured pass and the warm-up.
-frames=8
+	sed 's/^"\([^"]*\)".* \([0-9][0-9]*\) samples.* \([0-9][0-9]*\) frames.*/\1|\2|\3/' >"$tmp/rows"
 printf '%-58s %12s %10s\n' "row (render_owned, inclusive)" "M instr/frame" "per sample"
 n=1
-while IFS='|' read -r name samples; do
+while IFS='|' read -r name samples measured; do
+	frames=$((2 * measured))
 	f=$tmp/cg.out.$((n + 1))
 	[ -f "$f" ] || f=$tmp/cg.out
 	ir=$(callgrind_annotate --inclusive=yes --threshold=100 "$f" </dev/null 2>/dev/null |
