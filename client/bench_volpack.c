@@ -211,7 +211,7 @@ static int vp_frame(vp_run *vr, align_view_angles w, int save)
 typedef struct ours_run {
 	align_renderer *r;
 	align_frame *f;
-	double t, split[3];
+	double t, cpu, split[3]; /* wall time, this thread's CPU time */
 	unsigned frames;
 	align_render_stats rs;
 } ours_run;
@@ -247,11 +247,12 @@ static int ours_open(ours_run *o, const align_volume *v, const align_tf *tf, int
 static int ours_frame(ours_run *o, align_view_angles w, int measured, int save)
 {
 	align_frame_stats st;
-	double t0 = proc_now();
+	double t0 = proc_now(), c0 = proc_thread_cpu();
 	if (align_renderer_frame(o->r, &w, ZOOM, o->f, &st))
 		return -1;
 	if (measured) {
 		o->t += proc_now() - t0;
+		o->cpu += proc_thread_cpu() - c0;
 		o->frames++;
 		o->split[0] += st.align_s, o->split[1] += st.render_s, o->split[2] += st.warp_s;
 		o->rs.rays += st.render.rays, o->rs.samples += st.render.samples;
@@ -301,12 +302,12 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 	int use[NRUNS];
 	for (size_t i = 0; i < NRUNS; i++)
 		use[i] = runs[i].scene < 0 || &scenes[runs[i].scene] == sc;
-	double vp = NAN;
+	double vp = NAN, vpc = NAN; /* wall and CPU time */
 	const char *why = "VolPack not installed (apt-get install libvolpack1-dev)";
 #ifdef HAVE_VOLPACK
 	vp_run vr = {NULL, NULL};
 	int vpok = vp_open(&vr, v, tf, sc->rgb) == 0;
-	double vt = 0;
+	double vt = 0, vc = 0;
 	unsigned vframes = 0;
 	why = first ? "classified, lookup shader, 1 light, min opacity 0.05, ert 0.99, 1 thread"
 	            : "as above, the same opacities, one white material";
@@ -335,11 +336,11 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 #ifdef HAVE_VOLPACK
 			for (size_t w = w0; vpok && k == 0 && w <= sc->views; w++) {
 				align_view_angles va = view_of(sc, p, w);
-				double t0 = proc_now();
+				double t0 = proc_now(), c0 = proc_thread_cpu();
 				if (vp_frame(&vr, va, shot && w == 1) != 0)
 					vpok = 0;
 				else if (p > 0 && w > 0)
-					vt += proc_now() - t0, vframes++;
+					vt += proc_now() - t0, vc += proc_thread_cpu() - c0, vframes++;
 			}
 #endif
 			for (size_t i = 0; i < NRUNS && rc == CLI_OK; i++)
@@ -357,30 +358,40 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 	}
 #ifdef HAVE_VOLPACK
 	if (vpok && vframes)
-		vp = vt / vframes * 1e3;
+		vp = vt / vframes * 1e3, vpc = vc / vframes * 1e3;
 	vp_close(&vr);
 #endif
 	if (isnan(vp) && first)
 		printf("  %s\n", why);
 	char name[72];
 	snprintf(name, sizeof name, "VolPack, %s (reference)", sc->name);
-	bench_add(b, name, "ms", vp, NAN, NAN, GOAL_NONE, 0, why);
+	char note[256];
+	if (isnan(vpc))
+		snprintf(note, sizeof note, "%s", why);
+	else
+		snprintf(note, sizeof note, "%s; wall time, CPU time %.3f ms", why, vpc);
+	bench_add(b, name, "ms", vp, NAN, NAN, GOAL_NONE, 0, note);
+	/* Rows on one thread against VolPack (one thread too) in CPU time,
+	 * which time slices lent to other processes do not inflate; rows on
+	 * more threads in wall time, as they must be. */
 	for (size_t i = 0; i < NRUNS; i++) {
 		if (!use[i])
 			continue;
 		ours_run *o = &ours[i];
-		double n = o->frames ? o->frames : 1, ms = o->frames ? o->t / n * 1e3 : NAN;
+		int one = runs[i].threads == 1;
+		double n = o->frames ? o->frames : 1;
+		double ms = o->frames ? (one ? o->cpu : o->t) / n * 1e3 : NAN;
 		snprintf(name, sizeof name, "ours %s, %s", sc->name, runs[i].what);
-		char note[256];
 		snprintf(note, sizeof note,
-		         "per frame: align %.2f + render %.2f + warp %.2f ms; ert 0.99; "
+		         "%s; per frame: align %.2f + render %.2f + warp %.2f ms; ert 0.99; "
 		         "%llu rays, %llu samples, %llu skipped, %llu stopped early; %u frames%s%s",
+		         one ? "CPU time" : "wall time",
 		         o->split[0] / n * 1e3, o->split[1] / n * 1e3, o->split[2] / n * 1e3,
 		         (unsigned long long)(o->rs.rays / n), (unsigned long long)(o->rs.samples / n),
 		         (unsigned long long)(o->rs.skipped / n),
 		         (unsigned long long)(o->rs.terminated / n), o->frames,
 		         sc->turn ? " in 1-degree steps" : "", serial ? "" : "; passes interleaved");
-		bench_add(b, name, "ms", ms, vp, NAN, GOAL_LE, runs[i].goal, note);
+		bench_add(b, name, "ms", ms, one ? vpc : vp, NAN, GOAL_LE, runs[i].goal, note);
 	}
 	align_tf_destroy(tf);
 	return rc;

@@ -29,6 +29,13 @@ double proc_now(void)
 	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
+double proc_thread_cpu(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
 static void reg(pid_t p, pid_t old)
 {
 	for (int i = 0; i < MAXKIDS; i++)

@@ -7,6 +7,9 @@
 
 /* Seconds on the monotonic clock. */
 double proc_now(void);
+/* This thread's CPU time in seconds: what a single-threaded piece of work
+ * took, whatever else the machine ran. */
+double proc_thread_cpu(void);
 /* Start argv with stdout/stderr to files (NULL: /dev/null), stdin from
  * /dev/null; the child dies with us.  Returns the pid or -1. */
 pid_t proc_spawn(char *const argv[], const char *out, const char *err);
