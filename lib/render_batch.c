@@ -762,14 +762,16 @@ ALWAYS_INLINE int64_t sample_blocks(const env *e, const ray *r, const spot *p, i
 	return ended;
 }
 
-/* The rays done (marked -1) out of alive[i0 .. left); the number left. */
-ALWAYS_INLINE int64_t drop_done(int32_t *alive, int64_t i0, int64_t left)
+/* The rays done (marked -1, all in alive[i0 .. i1)) out of alive[i0 ..
+ * left); the number left. */
+ALWAYS_INLINE int64_t drop_done(int32_t *alive, int64_t i0, int64_t i1, int64_t left)
 {
 	int64_t n = i0;
-	for (int64_t x = i0; x < left; x++)
+	for (int64_t x = i0; x < i1; x++)
 		if (alive[x] >= 0)
 			alive[n++] = alive[x];
-	return n;
+	memmove(alive + n, alive + i1, (size_t)(left - i1) * sizeof *alive);
+	return n + left - i1;
 }
 
 /* All rays of base column r into out, front to back.  What a ray skips is
@@ -803,7 +805,7 @@ ALWAYS_INLINE void march(const env *e, const ray *r, float *out, align_render_st
 		}
 		st->samples += (uint64_t)taken;
 		if (ended)
-			left = drop_done(bt->alive, i0, left);
+			left = drop_done(bt->alive, i0, i1, left);
 	}
 	if (e->o->mode == ALIGN_MODE_MIP) {
 		for (int64_t q = 0; q < nv; q++)
