@@ -9,7 +9,11 @@
  * matrix, vpShadeTable (the lookup shader's table depends on the view)
  * and vpRenderClassifiedVolume.  It pre-classifies and pre-shades voxels,
  * resamples bilinearly within slices, and drops voxels under its minimum
- * opacity (0.05, as its examples): our bilinear + shading is its quality.
+ * opacity: our bilinear + shading is its quality where that drops nothing
+ * one sees.  Its examples' 0.05 does not: the semi-transparent scene's
+ * image then differs by up to 57/255 from VolPack's own without a
+ * minimum, the iso-like one's by 20/255.  VP_MIN_OPACITY, 0.002, keeps
+ * both within 1/255 of it, which each run checks (bench_scene).
  *
  * Opacity: both transfer functions give the opacity of one unit of
  * material (ours a world unit, VolPack's a voxel: the same at unit
@@ -32,6 +36,8 @@
  * across 256 pixels, so the rotated volume fits. */
 #define HALF_WINDOW 0.75
 #define ZOOM ((double)IMG / (2 * HALF_WINDOW * VX))
+/* VolPack's minimum voxel opacity (see above). */
+#define VP_MIN_OPACITY 0.002
 
 /* Two scenes.  Iso-like: a band around the 0.5 iso-value, opaque from
  * 140, so most rays end early; constant colour so that VolPack's one
@@ -130,7 +136,8 @@ static void vp_close(vp_run *vr)
 	vr->vpc = NULL, vr->img = NULL;
 }
 
-static int vp_open(vp_run *vr, const align_volume *v, const align_tf *tf, const float tf_rgb[3])
+static int vp_open(vp_run *vr, const align_volume *v, const align_tf *tf, const float tf_rgb[3],
+                   double min_opacity)
 {
 	static float shade[(VP_NORM_MAX + 1) * 3];
 	static float opac[VP_SCALAR_MAX + 1];
@@ -156,7 +163,7 @@ static int vp_open(vp_run *vr, const align_volume *v, const align_tf *tf, const 
 		goto out;
 	}
 	if (vpSetClassifierTable(vpc, 0, SCALAR_FIELD, opac, sizeof opac) ||
-	    vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05) ||
+	    vpSetd(vpc, VP_MIN_VOXEL_OPACITY, min_opacity) ||
 	    vpClassifyScalars(vpc, v->data, (int)align_volume_bytes(v), SCALAR_FIELD, GRAD_FIELD,
 	                      NORM_FIELD)) {
 		vp_fail(vpc, "classification");
@@ -203,6 +210,26 @@ static int vp_frame(vp_run *vr, align_view_angles w, int save)
 	if (save)
 		save_ppm("volpack.ppm", vr->img);
 	return 0;
+}
+
+/* What VolPack's minimum opacity drops that one sees: the most an 8-bit
+ * channel of its image of the scene's first view changes against VolPack
+ * without a minimum; -1 if either fails. */
+static int vp_dropped(vp_run *vr, const align_volume *v, const align_tf *tf, const scene *sc)
+{
+	vp_run all = {NULL, NULL};
+	align_view_angles va = view_of(sc, 1, 1);
+	int worst = -1;
+	if (vp_open(&all, v, tf, sc->rgb, 0) == 0 && vp_frame(vr, va, 0) == 0 &&
+	    vp_frame(&all, va, 0) == 0) {
+		worst = 0;
+		for (size_t k = 0; k < (size_t)IMG * IMG * 3; k++) {
+			int d = abs(vr->img[k] - all.img[k]);
+			worst = d > worst ? d : worst;
+		}
+	}
+	vp_close(&all);
+	return worst;
 }
 #endif
 
@@ -303,13 +330,14 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 	for (size_t i = 0; i < NRUNS; i++)
 		use[i] = runs[i].scene < 0 || &scenes[runs[i].scene] == sc;
 	double vp = NAN, vpc = NAN; /* wall and CPU time */
+	int dropped = -1;           /* vp_dropped() */
 	const char *why = "VolPack not installed (apt-get install libvolpack1-dev)";
 #ifdef HAVE_VOLPACK
 	vp_run vr = {NULL, NULL};
-	int vpok = vp_open(&vr, v, tf, sc->rgb) == 0;
+	int vpok = vp_open(&vr, v, tf, sc->rgb, VP_MIN_OPACITY) == 0;
 	double vt = 0, vc = 0;
 	unsigned vframes = 0;
-	why = first ? "classified, lookup shader, 1 light, min opacity 0.05, ert 0.99, 1 thread"
+	why = first ? "classified, lookup shader, 1 light, ert 0.99, 1 thread"
 	            : "as above, the same opacities, one white material";
 #endif
 	/* BENCH_SERIAL (tests/bench/callgrind.sh): one row after another, each
@@ -359,6 +387,8 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 #ifdef HAVE_VOLPACK
 	if (vpok && vframes)
 		vp = vt / vframes * 1e3, vpc = vc / vframes * 1e3;
+	if (vpok)
+		dropped = vp_dropped(&vr, v, tf, sc);
 	vp_close(&vr);
 #endif
 	if (isnan(vp) && first)
@@ -369,7 +399,10 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 	if (isnan(vpc))
 		snprintf(note, sizeof note, "%s", why);
 	else
-		snprintf(note, sizeof note, "%s; wall time, CPU time %.3f ms", why, vpc);
+		snprintf(note, sizeof note,
+		         "%s; min opacity %g, its image within %d/255 of none; wall time, CPU time "
+		         "%.3f ms",
+		         why, VP_MIN_OPACITY, dropped, vpc);
 	bench_add(b, name, "ms", vp, NAN, NAN, GOAL_NONE, 0, note);
 	/* Rows on one thread against VolPack (one thread too) in CPU time,
 	 * which time slices lent to other processes do not inflate; rows on
