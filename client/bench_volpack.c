@@ -9,7 +9,11 @@
  * matrix, vpShadeTable (the lookup shader's table depends on the view)
  * and vpRenderClassifiedVolume.  It pre-classifies and pre-shades voxels,
  * resamples bilinearly within slices, and drops voxels under its minimum
- * opacity (0.05, as its examples): our bilinear + shading is its quality.
+ * opacity: our bilinear + shading is its quality where that drops nothing
+ * one sees.  Its examples' 0.05 does not: the semi-transparent scene's
+ * image then differs by up to 57/255 from VolPack's own without a
+ * minimum, the iso-like one's by 20/255.  VP_MIN_OPACITY, 0.002, keeps
+ * both within 1/255 of it, which each run checks (bench_scene).
  *
  * Opacity: both transfer functions give the opacity of one unit of
  * material (ours a world unit, VolPack's a voxel: the same at unit
@@ -32,6 +36,8 @@
  * across 256 pixels, so the rotated volume fits. */
 #define HALF_WINDOW 0.75
 #define ZOOM ((double)IMG / (2 * HALF_WINDOW * VX))
+/* VolPack's minimum voxel opacity (see above). */
+#define VP_MIN_OPACITY 0.002
 
 /* Two scenes.  Iso-like: a band around the 0.5 iso-value, opaque from
  * 140, so most rays end early; constant colour so that VolPack's one
@@ -43,17 +49,33 @@
 typedef struct scene {
 	const char *name, *tf;
 	float rgb[3]; /* VolPack's material */
+	unsigned views, passes; /* views a pass (see view_of), measured passes */
+	int turn;               /* views in 1-degree steps (else the four of iso_views) */
 } scene;
+/* The iso-like scene takes four views 20-25 degrees apart, each pass the
+ * same: every frame a large alignment.  The semi-transparent one is the
+ * issue's: 90 frames in 1-degree steps, a turn in nine passes of ten. */
 static const scene scenes[] = {
 	{"iso-like", "0 1 0.8 0.5 0\n115 1 0.8 0.5 0\n140 1 0.8 0.5 0.78\n255 1 0.8 0.5 0.78\n",
-	 {1, 0.8f, 0.5f}},
+	 {1, 0.8f, 0.5f}, 4, 10, 0},
 	{"semi-transparent", "0 0 0 0 0\n30 0.2 0.3 0.9 0\n60 0.9 0.6 0.3 0.08\n120 1 1 1 0.25\n"
 	                     "255 1 1 1 0.6\n",
-	 {1, 1, 1}},
+	 {1, 1, 1}, 10, 9, 1},
 };
 static const double light[3] = {0.3, 0.3, 1};
-static const align_view_angles views[] = {{10, 15, 0}, {35, 15, 0}, {60, 15, 0}, {80, 15, 0}};
-#define NVIEWS (sizeof views / sizeof views[0])
+static const align_view_angles iso_views[] = {{10, 15, 0}, {35, 15, 0}, {60, 15, 0}, {80, 15, 0}};
+
+/* View w of pass p (p >= 1 measured; 0 warms up with pass 1's views), w
+ * in 0 .. sc->views, 0 the untimed frame before the pass's first view:
+ * the one before it in the turn, or the last of the four. */
+static align_view_angles view_of(const scene *sc, unsigned p, size_t w)
+{
+	if (!sc->turn)
+		return iso_views[w ? w - 1 : sc->views - 1];
+	size_t i = (p ? p - 1 : 0) * sc->views + w; /* 1 for the turn's first view */
+	align_view_angles v = {9 + (double)i, 15, 0};
+	return v;
+}
 
 static align_volume *phantom(void)
 {
@@ -114,7 +136,8 @@ static void vp_close(vp_run *vr)
 	vr->vpc = NULL, vr->img = NULL;
 }
 
-static int vp_open(vp_run *vr, const align_volume *v, const align_tf *tf, const float tf_rgb[3])
+static int vp_open(vp_run *vr, const align_volume *v, const align_tf *tf, const float tf_rgb[3],
+                   double min_opacity)
 {
 	static float shade[(VP_NORM_MAX + 1) * 3];
 	static float opac[VP_SCALAR_MAX + 1];
@@ -140,7 +163,7 @@ static int vp_open(vp_run *vr, const align_volume *v, const align_tf *tf, const 
 		goto out;
 	}
 	if (vpSetClassifierTable(vpc, 0, SCALAR_FIELD, opac, sizeof opac) ||
-	    vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.05) ||
+	    vpSetd(vpc, VP_MIN_VOXEL_OPACITY, min_opacity) ||
 	    vpClassifyScalars(vpc, v->data, (int)align_volume_bytes(v), SCALAR_FIELD, GRAD_FIELD,
 	                      NORM_FIELD)) {
 		vp_fail(vpc, "classification");
@@ -177,16 +200,36 @@ out:
  * give VolPack the side we see, the same rays through the same voxels
  * (its picture comes out mirrored left to right against ours, which costs
  * nothing; BENCH_IMAGES=DIR shows both). */
-static int vp_frame(vp_run *vr, const align_view_angles *w, int save)
+static int vp_frame(vp_run *vr, align_view_angles w, int save)
 {
 	vpContext *vpc = vr->vpc;
 	if (vpCurrentMatrix(vpc, VP_MODEL) || vpIdentityMatrix(vpc) ||
-	    vpRotate(vpc, VP_X_AXIS, -w->pitch) || vpRotate(vpc, VP_Y_AXIS, w->yaw + 180) ||
+	    vpRotate(vpc, VP_X_AXIS, -w.pitch) || vpRotate(vpc, VP_Y_AXIS, w.yaw + 180) ||
 	    vpShadeTable(vpc) || vpRenderClassifiedVolume(vpc))
 		return vp_fail(vpc, "render");
 	if (save)
 		save_ppm("volpack.ppm", vr->img);
 	return 0;
+}
+
+/* What VolPack's minimum opacity drops that one sees: the most an 8-bit
+ * channel of its image of the scene's first view changes against VolPack
+ * without a minimum; -1 if either fails. */
+static int vp_dropped(vp_run *vr, const align_volume *v, const align_tf *tf, const scene *sc)
+{
+	vp_run all = {NULL, NULL};
+	align_view_angles va = view_of(sc, 1, 1);
+	int worst = -1;
+	if (vp_open(&all, v, tf, sc->rgb, 0) == 0 && vp_frame(vr, va, 0) == 0 &&
+	    vp_frame(&all, va, 0) == 0) {
+		worst = 0;
+		for (size_t k = 0; k < (size_t)IMG * IMG * 3; k++) {
+			int d = abs(vr->img[k] - all.img[k]);
+			worst = d > worst ? d : worst;
+		}
+	}
+	vp_close(&all);
+	return worst;
 }
 #endif
 
@@ -195,7 +238,7 @@ static int vp_frame(vp_run *vr, const align_view_angles *w, int save)
 typedef struct ours_run {
 	align_renderer *r;
 	align_frame *f;
-	double t, split[3];
+	double t, cpu, split[3]; /* wall time, this thread's CPU time */
 	unsigned frames;
 	align_render_stats rs;
 } ours_run;
@@ -228,14 +271,15 @@ static int ours_open(ours_run *o, const align_volume *v, const align_tf *tf, int
 }
 
 /* One frame of view w (1 node); counted when measured. */
-static int ours_frame(ours_run *o, const align_view_angles *w, int measured, int save)
+static int ours_frame(ours_run *o, align_view_angles w, int measured, int save)
 {
 	align_frame_stats st;
-	double t0 = proc_now();
-	if (align_renderer_frame(o->r, w, ZOOM, o->f, &st))
+	double t0 = proc_now(), c0 = proc_thread_cpu();
+	if (align_renderer_frame(o->r, &w, ZOOM, o->f, &st))
 		return -1;
 	if (measured) {
 		o->t += proc_now() - t0;
+		o->cpu += proc_thread_cpu() - c0;
 		o->frames++;
 		o->split[0] += st.align_s, o->split[1] += st.render_s, o->split[2] += st.warp_s;
 		o->rs.rays += st.render.rays, o->rs.samples += st.render.samples;
@@ -270,7 +314,7 @@ static const struct {
 #define NRUNS (sizeof runs / sizeof runs[0])
 
 /* One scene: VolPack's time, then ours, each a row.  Passes interleave --
- * VolPack's four views, then each of our rows' -- so that all see the
+ * VolPack's views of the pass, then each of our rows' -- so that all see the
  * machine alike and the ratios hold when its speed drifts (by up to 2x
  * from one run to the next on this project's VM). */
 static int bench_scene(bench *b, const align_volume *v, const scene *sc, int save)
@@ -279,20 +323,21 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 	align_error err;
 	if (align_tf_parse(sc->tf, strlen(sc->tf), &tf, &err))
 		return cli_error("bench tf: %s", err.msg);
-	unsigned passes = b->quick ? 1 : 10;
+	unsigned passes = b->quick ? 1 : sc->passes;
 	int first = sc == &scenes[0], rc = CLI_OK;
 	ours_run ours[NRUNS];
 	int use[NRUNS];
 	for (size_t i = 0; i < NRUNS; i++)
 		use[i] = runs[i].scene < 0 || &scenes[runs[i].scene] == sc;
-	double vp = NAN;
+	double vp = NAN, vpc = NAN; /* wall and CPU time */
+	int dropped = -1;           /* vp_dropped() */
 	const char *why = "VolPack not installed (apt-get install libvolpack1-dev)";
 #ifdef HAVE_VOLPACK
 	vp_run vr = {NULL, NULL};
-	int vpok = vp_open(&vr, v, tf, sc->rgb) == 0;
-	double vt = 0;
+	int vpok = vp_open(&vr, v, tf, sc->rgb, VP_MIN_OPACITY) == 0;
+	double vt = 0, vc = 0;
 	unsigned vframes = 0;
-	why = first ? "classified, lookup shader, 1 light, min opacity 0.05, ert 0.99, 1 thread"
+	why = first ? "classified, lookup shader, 1 light, ert 0.99, 1 thread"
 	            : "as above, the same opacities, one white material";
 #endif
 	/* BENCH_SERIAL (tests/bench/callgrind.sh): one row after another, each
@@ -311,24 +356,24 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 			}
 		}
 		/* Pass 0 warms up.  Each pass: VolPack's views, then each row's,
-		 * each run after an untimed frame of the last view, so that every
-		 * one meets its own data in the caches as a renderer does frame
-		 * after frame. */
+		 * each run after an untimed frame of the view before (view_of), so
+		 * that every one meets its own data in the caches as a renderer
+		 * does frame after frame, and the turn's first frame is a step. */
 		for (unsigned p = 0; p <= passes && rc == CLI_OK; p++) {
 			int shot = save && p == 0 && k == 0, saved = 0;
 #ifdef HAVE_VOLPACK
-			for (size_t w = w0; vpok && k == 0 && w <= NVIEWS; w++) {
-				const align_view_angles *va = &views[w ? w - 1 : NVIEWS - 1];
-				double t0 = proc_now();
+			for (size_t w = w0; vpok && k == 0 && w <= sc->views; w++) {
+				align_view_angles va = view_of(sc, p, w);
+				double t0 = proc_now(), c0 = proc_thread_cpu();
 				if (vp_frame(&vr, va, shot && w == 1) != 0)
 					vpok = 0;
 				else if (p > 0 && w > 0)
-					vt += proc_now() - t0, vframes++;
+					vt += proc_now() - t0, vc += proc_thread_cpu() - c0, vframes++;
 			}
 #endif
 			for (size_t i = 0; i < NRUNS && rc == CLI_OK; i++)
-				for (size_t w = w0; in[i] && w <= NVIEWS && rc == CLI_OK; w++) {
-					const align_view_angles *va = &views[w ? w - 1 : NVIEWS - 1];
+				for (size_t w = w0; in[i] && w <= sc->views && rc == CLI_OK; w++) {
+					align_view_angles va = view_of(sc, p, w);
 					if (ours_frame(&ours[i], va, p > 0 && w > 0,
 					               shot && w == 1 && !saved++))
 						rc = cli_error("bench: ours %s, %s failed", sc->name,
@@ -341,29 +386,45 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 	}
 #ifdef HAVE_VOLPACK
 	if (vpok && vframes)
-		vp = vt / vframes * 1e3;
+		vp = vt / vframes * 1e3, vpc = vc / vframes * 1e3;
+	if (vpok)
+		dropped = vp_dropped(&vr, v, tf, sc);
 	vp_close(&vr);
 #endif
 	if (isnan(vp) && first)
 		printf("  %s\n", why);
 	char name[72];
 	snprintf(name, sizeof name, "VolPack, %s (reference)", sc->name);
-	bench_add(b, name, "ms", vp, NAN, NAN, GOAL_NONE, 0, why);
+	char note[256];
+	if (isnan(vpc))
+		snprintf(note, sizeof note, "%s", why);
+	else
+		snprintf(note, sizeof note,
+		         "%s; min opacity %g, its image within %d/255 of none; wall time, CPU time "
+		         "%.3f ms",
+		         why, VP_MIN_OPACITY, dropped, vpc);
+	bench_add(b, name, "ms", vp, NAN, NAN, GOAL_NONE, 0, note);
+	/* Rows on one thread against VolPack (one thread too) in CPU time,
+	 * which time slices lent to other processes do not inflate; rows on
+	 * more threads in wall time, as they must be. */
 	for (size_t i = 0; i < NRUNS; i++) {
 		if (!use[i])
 			continue;
 		ours_run *o = &ours[i];
-		double n = o->frames ? o->frames : 1, ms = o->frames ? o->t / n * 1e3 : NAN;
+		int one = runs[i].threads == 1;
+		double n = o->frames ? o->frames : 1;
+		double ms = o->frames ? (one ? o->cpu : o->t) / n * 1e3 : NAN;
 		snprintf(name, sizeof name, "ours %s, %s", sc->name, runs[i].what);
-		char note[200];
 		snprintf(note, sizeof note,
-		         "per frame: align %.2f + render %.2f + warp %.2f ms; ert 0.99; "
-		         "%llu rays, %llu samples, %llu skipped, %llu stopped early%s",
+		         "%s; per frame: align %.2f + render %.2f + warp %.2f ms; ert 0.99; "
+		         "%llu rays, %llu samples, %llu skipped, %llu stopped early; %u frames%s%s",
+		         one ? "CPU time" : "wall time",
 		         o->split[0] / n * 1e3, o->split[1] / n * 1e3, o->split[2] / n * 1e3,
 		         (unsigned long long)(o->rs.rays / n), (unsigned long long)(o->rs.samples / n),
 		         (unsigned long long)(o->rs.skipped / n),
-		         (unsigned long long)(o->rs.terminated / n), serial ? "" : "; passes interleaved");
-		bench_add(b, name, "ms", ms, vp, NAN, GOAL_LE, runs[i].goal, note);
+		         (unsigned long long)(o->rs.terminated / n), o->frames,
+		         sc->turn ? " in 1-degree steps" : "", serial ? "" : "; passes interleaved");
+		bench_add(b, name, "ms", ms, one ? vpc : vp, NAN, GOAL_LE, runs[i].goal, note);
 	}
 	align_tf_destroy(tf);
 	return rc;
