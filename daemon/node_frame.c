@@ -153,9 +153,10 @@ void node__frame_flush(node *n)
 		}
 		cl->out_tail = &cl->out;
 	}
-	/* The image behind it is kept for the stream's next render, which
-	 * writes into one while the other shows its frame. */
-	if (f.base == rs->spare && !rendering(n, f.client)) {
+	/* The other image is kept for the stream's next render, which writes
+	 * into one while the other shows its frame; with none going the
+	 * client keeps one base image, whichever this frame came from. */
+	if (!rendering(n, f.client)) {
 		align_base_destroy(rs->spare);
 		rs->spare = NULL;
 	}

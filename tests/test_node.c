@@ -12,6 +12,11 @@
 #include <unistd.h>
 #include "testutil.h"
 #include "node.h"
+/* A session's base images (test_render_pending_memory); its submit type
+ * under another name, the tests' submit() being an operation. */
+#define submit node_submit_state
+#include "node_priv.h"
+#undef submit
 #include "store.h"
 #include "wire.h"
 
@@ -738,6 +743,53 @@ static void test_render_pending(void **state)
 	align_volume_destroy(v);
 }
 
+/* Once a stream's frames are out, the entry keeps one base image for the
+ * client, not the second one its view ahead rendered into (alignd.8). */
+static void test_render_pending_memory(void **state)
+{
+	(void)state;
+	align_volume *v = phantom(12);
+	align_tf *tf;
+	AOK(align_tf_ramp(&tf, 0, 255));
+	align_render_opts o;
+	align_render_opts_default(&o);
+	align_frame *got;
+	AOK(align_frame_create(&got, 24, 20));
+	for (unsigned p = 2; p <= 3; p++)
+		for (int nv = 2; nv <= 3; nv++) {
+			tring *r = ring_new(p);
+			client_open(r, 0, 4);
+			submit(r, 0, 4, v, ALIGN_PART_SLAB, (unsigned)align_render_pad(&o), NULL);
+			render_setup(r, 0, 4, tf, &o, 24, 20);
+			align_msg m[3];
+			for (int k = 0; k < nv; k++) {
+				m[k] = (align_msg){.type = ALIGN_MSG_RENDER};
+				m[k].u.render.op = ALIGN_RENDER_VIEW;
+				m[k].u.render.view = (align_view_angles){10 + 25 * k, 5, 0};
+				if (k < 2)
+					say(r, 0, 4, &m[k]);
+			}
+			run(r);
+			frame_for(r, 4, m[0].id, got);
+			if (nv == 3) {
+				say(r, 0, 4, &m[2]);
+				run(r);
+			}
+			frame_for(r, 4, m[1].id, got);
+			if (nv == 3)
+				frame_for(r, 4, m[2].id, got);
+			const rsession *rs = node__client(r->t[0].n, 4)->rs;
+			assert_non_null(rs->base);
+			if (rs->spare)
+				fail_msg("p %u, %d views: the stream is over, yet its entry keeps a second "
+				         "base image", p, nv);
+			ring_free(r);
+		}
+	align_frame_destroy(got);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
 /* A node dies while the ring shifts: the client hears which link failed,
  * every survivor takes its volume back at yaw 0, and with the node back
  * (it too takes its volume back) the ring renders as before. */
@@ -1213,6 +1265,7 @@ int main(void)
 		cmocka_unit_test(test_render_local),
 		cmocka_unit_test(test_render_ahead),
 		cmocka_unit_test(test_render_pending),
+		cmocka_unit_test(test_render_pending_memory),
 		cmocka_unit_test(test_node_lost_mid_round),
 		cmocka_unit_test(test_timeout),
 		cmocka_unit_test(test_lock),
