@@ -461,8 +461,11 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 	 * summaries. */
 	size_t nv = g->nv;
 	size_t nd = align__batch_ok(&e) ? (align__batch_bytes(&e, nv) + 7) / 8 : 0;
-	/* The volume's quads and ranges when it has them, else the slab's. */
+	/* The volume's quads and ranges when it has them, else the slab's;
+	 * none when the volume's quads say skipping would not pay. */
 	e.quad = skip ? align__vsum_quads(vs, lut, e.ua, &e.qb) : NULL;
+	if (e.quad && !align__vsum_pays(vs, e.ua))
+		skip = 0, e.quad = NULL;
 	size_t ns = skip && !e.quad ? align__sumcache_bytes(&e, ncols) : 0;
 	e.nw = (e.nb + 63) / 64;
 	size_t nbits = skip ? (size_t)e.em * e.nw : 0;
@@ -523,7 +526,7 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 			}
 			if (skip) {
 				align__column_live(&e, ns ? cs : NULL, r.U0, bits);
-				e.bits = bits;
+				e.bits = align__skip_pays(&e, bits) ? bits : NULL;
 			}
 			cast_column(&e, &r, col, &local);
 		}

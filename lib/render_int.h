@@ -426,6 +426,13 @@ const colsum *align__summary(const env *e, sumcache *sc, size_t slot, const unsi
  * quads and ranges (cs NULL) or the slab's summaries cs of the ray slot's
  * 2 * sampling + 1 columns: the same bits either way. */
 void align__column_live(const env *e, const colsum *const *cs, int32_t U0, uint64_t *bits);
+/* Whether a column's skip table pays for the bookkeeping it adds to the
+ * march: not when nearly every block is live.  A function of the table
+ * alone, so the same decision on every node and thread. */
+int align__skip_pays(const env *e, const uint64_t *bits);
+/* The same for the whole volume, by its quads for axis ua (built by
+ * align__vsum_quads' table): a pass then keeps no tables at all. */
+int align__vsum_pays(const align__vsum *s, int ua);
 const unsigned char *align__vsum_quads(const align__vsum *s, const align__tflut *L, int ua,
                                        size_t *qb);
 

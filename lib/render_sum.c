@@ -79,7 +79,29 @@ typedef struct quads {
 	unsigned char *bits;
 	size_t eu, em;
 	int built;
+	size_t live; /* live blocks, over all quads */
 } quads;
+
+static unsigned popcount64(uint64_t w)
+{
+#if defined(__GNUC__)
+	return (unsigned)__builtin_popcountll(w);
+#else
+	unsigned n = 0;
+	for (; w; w &= w - 1)
+		n++;
+	return n;
+#endif
+}
+
+/* Skipping pays when at least an eighth of the blocks are empty: bench
+ * speed's semi-transparent scene, 1.5% of its samples skipped, marched 6%
+ * slower with its tables than without (10% more instructions); its
+ * iso-like scene skips three quarters. */
+static int pays(size_t live, size_t total)
+{
+	return 8 * (total - live) >= total;
+}
 
 struct align__vsum {
 	size_t nx, nz, nb;
@@ -221,9 +243,12 @@ static void build_quads(const align__vsum *s, quads *q, int ux, const align__tfl
 			for (int i = 0; i < 4; i++)
 				cell[i] = vsum_cell(s, ux, uu[i & 1], kk[i >> 1]);
 			unsigned char *out = q->bits + (k * q->eu + U) * s->qb;
-			for (size_t b0 = 0; b0 < nb; b0 += 64)
-				quad_put(out, s->qb, b0 / 64,
-				         unite_word(L, s->u8 != NULL, cell, 4, nb, b0, MIN(nb - b0, 64)));
+			for (size_t b0 = 0; b0 < nb; b0 += 64) {
+				uint64_t w = unite_word(L, s->u8 != NULL, cell, 4, nb, b0,
+				                        MIN(nb - b0, 64));
+				quad_put(out, s->qb, b0 / 64, w);
+				q->live += popcount64(w);
+			}
 		}
 	q->built = 1;
 }
@@ -252,8 +277,15 @@ int align__vsum_prepare(align__vsum *s, const align__tflut *L, int sector)
 	q->eu = ua == 0 ? s->nx : s->nz, q->em = ua == 0 ? s->nz : s->nx;
 	if (!q->bits && !(q->bits = malloc(q->eu * q->em * s->qb + 1)))
 		return ALIGN_ENOMEM;
+	q->live = 0;
 	build_quads(s, q, ua == 0, L);
 	return 0;
+}
+
+int align__vsum_pays(const align__vsum *s, int ua)
+{
+	const quads *q = &s->q[ua != 0];
+	return pays(q->live, q->eu * q->em * s->nb);
 }
 
 const unsigned char *align__vsum_quads(const align__vsum *s, const align__tflut *L, int ua,
@@ -429,4 +461,12 @@ const colsum *align__summary(const env *e, sumcache *sc, size_t slot, const unsi
 	sc->used[victim] = ++sc->clock;
 	summarize(e, slot, col, &sc->col[victim], sc);
 	return &sc->col[victim];
+}
+
+int align__skip_pays(const env *e, const uint64_t *bits)
+{
+	size_t live = 0;
+	for (size_t i = 0; i < (size_t)e->em * e->nw; i++)
+		live += popcount64(bits[i]);
+	return pays(live, (size_t)e->em * e->nb);
 }
