@@ -304,9 +304,16 @@ const unsigned char *align__vsum_quads(const align__vsum *s, const align__tflut 
 static void quad_span(const env *e, int32_t U0, double um, int32_t kl, int32_t *a, int32_t *b)
 {
 	if (e->o->sampling == ALIGN_SAMPLE_NEAREST) {
+		/* Quads [a, b] cover the cells c1 .. c2 inside the volume: one
+		 * inside at a face is still read (clamping a quad's start after
+		 * its end, as this once did, lost it and skipped live samples). */
 		int32_t c1 = U0 + e->P[kl], c2 = U0 + e->P[kl + 1 < e->em ? kl + 1 : kl];
-		*a = MIN(c1, c2), *b = MAX(c1, c2) - 1;
-		*b = MAX(*a, *b);
+		int32_t lo = MAX(MIN(c1, c2), 0), hi = MIN(MAX(c1, c2), e->eu - 1);
+		if (lo > hi) {
+			*a = 1, *b = 0;
+			return;
+		}
+		*a = lo, *b = MAX(lo, hi - 1);
 	} else {
 		double m0 = kl > 0 ? kl : -0.5;
 		double u1 = um + e->g->slope * m0, u2 = um + e->g->slope * (kl + 1.0);

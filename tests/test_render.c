@@ -763,6 +763,54 @@ static void test_skip_is_invisible(void **state)
 	align_volume_destroy(v);
 }
 
+/* Nearest sampling at the u = 0 face, where a ray's two planes' voxels
+ * straddle it: the skip table keeps the cell inside (it once clamped that
+ * quad away and skipped live samples).  Smooth hills and spikes in u8,
+ * most of them under the ramp, so that the tables skip (the volume is
+ * then empty in enough blocks for them to pay). */
+static void test_nearest_skip_at_face(void **state)
+{
+	(void)state;
+	static const align_view_angles views[] = {{100, -35, 5}, {120, 20, 0}, {280, -30, 0},
+	                                          {-20, 30, 0}, {160, 35, 0}};
+	const size_t nx = 13, ny = 37, nz = 11;
+	align_volume *v;
+	AOK(align_volume_create(&v, nx, ny, nz, ALIGN_U8));
+	uint64_t s = 7936;
+	for (size_t i = 0; i < nx * ny * nz; i++) {
+		size_t x = i % nx, y = i / nx % ny, z = i / (nx * ny);
+		double f = 0.5 + 0.25 * sin(0.7 * x + 0.3 * z) * cos(0.45 * y);
+		if (tu_unit(&s) < 0.06)
+			f = tu_unit(&s);
+		((uint8_t *)v->data)[i] = (uint8_t)(f * 255);
+	}
+	align_tf *tf;
+	AOK(align_tf_ramp(&tf, 170, 255));
+	size_t w, h;
+	AOK(align_frame_default_size(v, &w, &h));
+	for (unsigned vi = 0; vi < sizeof views / sizeof views[0]; vi++) {
+		align_render_opts o;
+		align_render_opts_default(&o);
+		align_frame *f[2];
+		align_frame_stats st[2];
+		for (int sk = 0; sk < 2; sk++) {
+			o.skip_empty = sk;
+			align_renderer *r;
+			AOK(align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, &o));
+			AOK(align_frame_create(&f[sk], w, h));
+			AOK(align_renderer_frame(r, &views[vi], 1, f[sk], &st[sk]));
+			align_renderer_destroy(r);
+		}
+		assert_true(st[1].render.skipped > 0);
+		if (!align_frame_equal(f[0], f[1]))
+			fail_msg("view %u: skipping changed the frame", vi);
+		align_frame_destroy(f[0]);
+		align_frame_destroy(f[1]);
+	}
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -781,6 +829,7 @@ int main(void)
 		cmocka_unit_test(test_pads_from_options),
 		cmocka_unit_test(test_early_termination),
 		cmocka_unit_test(test_skip_is_invisible),
+		cmocka_unit_test(test_nearest_skip_at_face),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
