@@ -4,8 +4,10 @@
  * order with their connections held, so a client never needs to retry.
  *
  * Client protocol: HELLO first; then requests, one at a time, each answered
- * by REPORT or ERROR with the request's id (a render stream may send one
- * view ahead, while the frame before it is being made):
+ * by REPORT or ERROR with the request's id, except that a render stream
+ * may have two views outstanding: the one whose frame is due (waiting its
+ * turn, on the ring or its frame being made) and one ahead of it; more is
+ * a protocol error that drops that client alone:
  *   STATUS                       -> REPORT (status, one record per node)
  *   ALIGN                        -> REPORT (align, one record per node)
  *   SUBMIT_BEGIN                 -> REPORT with no records: slices may flow
@@ -168,26 +170,37 @@ void node__start_next(node *n)
 				best = cl;
 		if (!best)
 			return;
-		best->waiting = 0;
-		if (best->ahead) {
+		align_msg req = best->req;
+		int ahead = best->ahead;
+		best->waiting = best->ahead = 0;
+		if (best->behind) {
+			/* The stream's next view waits in turn, now behind this one. */
+			best->behind = 0;
+			best->waiting = best->ahead = 1;
+			best->ticket = best->ticket2;
+			best->req = best->req2;
+		}
+		if (ahead) {
 			/* A view sent ahead is judged now that the frames before
 			 * it are out: it may only need a warp of their base image. */
-			best->ahead = 0;
-			int rc = node__render_client(n, best, &best->req);
+			int rc = node__render_client(n, best, &req);
 			if (rc <= 0) {
-				hold(n, best, 0);
-				if (rc < 0)
+				if (rc < 0) {
+					best->waiting = 0;
 					n->io.client_close(n->io.ctx, best->id);
+				}
+				if (!best->waiting)
+					hold(n, best, 0);
 				continue;
 			}
 		}
-		n->org.kind = kind_of(best->req.type);
+		n->org.kind = kind_of(req.type);
 		n->org.client = best->id;
-		n->org.req = best->req.id;
-		n->org.req_msg = best->req;
+		n->org.req = req.id;
+		n->org.req_msg = req;
 		n->org.seq = n->next_seq++;
 		n->org.deadline = node__now_ms(n) + 1000ull * n->pr.timeout;
-		if (n->org.kind != OP_SUBMIT)
+		if (n->org.kind != OP_SUBMIT && !best->waiting)
 			hold(n, best, 0);
 		if (n->p > 1 && (!n->up[DIR_IDX(+1)] || !n->up[DIR_IDX(-1)])) {
 			unsigned peer = node__next(n, n->up[DIR_IDX(+1)] ? -1 : +1);
@@ -336,6 +349,23 @@ void node__origin_report(node *n, const align_msg *r)
 	node__start_next(n);
 }
 
+static int is_view(const align_msg *m)
+{
+	return m->type == ALIGN_MSG_RENDER && m->u.render.op == ALIGN_RENDER_VIEW;
+}
+
+/* What client cl has outstanding, for the error that refuses more. */
+static const char *outstanding(const node *n, const client *cl)
+{
+	if (n->org.kind && n->org.client == cl->id)
+		return n->org.kind == OP_RENDER ? (cl->waiting ? "a view on the ring and one ahead"
+		                                               : "a view on the ring")
+		                                : "its request under way";
+	if (cl->waiting && !is_view(&cl->req))
+		return "its request waiting its turn";
+	return cl->behind ? "a view waiting its turn and one ahead" : "a view waiting its turn";
+}
+
 int node_client_msg(node *n, node_client c, const align_msg *m)
 {
 	client *cl = node__client(n, c);
@@ -369,19 +399,32 @@ int node_client_msg(node *n, node_client c, const align_msg *m)
 	case ALIGN_MSG_ALIGN:
 	case ALIGN_MSG_RENDER:
 	case ALIGN_MSG_SUBMIT_BEGIN: {
-		/* A view while the client's render runs waits its turn: its
-		 * frame must follow the one being made, from that base image. */
-		int ahead = mine && n->org.kind == OP_RENDER && m->type == ALIGN_MSG_RENDER &&
-		            m->u.render.op == ALIGN_RENDER_VIEW;
-		if (cl->waiting || (mine && !ahead)) {
+		/* A stream may have two views outstanding, whatever else the
+		 * node does: one in progress (on the ring, or waiting its turn)
+		 * and one ahead, which waits behind it, since its frame must
+		 * follow that one's, perhaps warped from the same base image. */
+		int view = is_view(m);
+		int on_ring = mine && n->org.kind == OP_RENDER;
+		unsigned views = (unsigned)on_ring + (unsigned)cl->waiting + (unsigned)cl->behind;
+		if ((mine && !on_ring) || (views && !view) || views >= 2 ||
+		    (cl->waiting && !is_view(&cl->req))) {
 			node__client_error(n, c, m->id, ALIGN_EPROTO, "one request at a time (a render "
-			                   "stream: one view ahead of its frame)");
+			                   "stream: one view ahead of the view whose frame is due); "
+			                   "%s while this client has %s", align_msg_name(m->type),
+			                   outstanding(n, cl));
 			return -1;
 		}
-		if (ahead) {
-			cl->waiting = cl->ahead = 1;
-			cl->ticket = ++n->next_ticket;
-			cl->req = *m;
+		if (views) {
+			uint64_t t = ++n->next_ticket;
+			if (cl->waiting) {
+				cl->behind = 1;
+				cl->ticket2 = t;
+				cl->req2 = *m;
+			} else {
+				cl->waiting = cl->ahead = 1;
+				cl->ticket = t;
+				cl->req = *m;
+			}
 			hold(n, cl, 1);
 			return 0;
 		}

@@ -72,7 +72,10 @@ typedef struct client {
 	int waiting;        /* req waits for this node to be free */
 	int ahead;          /* req is a view sent before the last frame came */
 	uint64_t ticket;    /* order of waiting requests */
-	align_msg req;      /* SUBMIT_BEGIN, ALIGN or STATUS (no pointers) */
+	align_msg req;      /* SUBMIT_BEGIN, ALIGN, STATUS or a view (no pointers) */
+	int behind;         /* a stream's next view waits behind req, a view */
+	uint64_t ticket2;   /* and when it came */
+	align_msg req2;
 	int streaming;      /* its submit is accepted: slices may come */
 	int held;           /* reading stopped for backpressure */
 	rsession *rs;       /* after RENDER settings */

@@ -4,9 +4,9 @@
 # and node count, through all four major-axis switches with pitch, roll and
 # zoom; alignment bytes per link as the library counts them; angles from a
 # pipe with pauses; --latest skipping but never reordering; a client leaving
-# mid-stream; a killed node named within seconds; a restarted node serving
-# again once the volume is back.  Every wait is bounded and every daemon is
-# killed on exit.
+# mid-stream; two streams at once on one entry; a killed node named within
+# seconds; a restarted node serving again once the volume is back.  Every
+# wait is bounded and every daemon is killed on exit.
 #
 # env: ALIGNCTL, ALIGND (absolute paths to the binaries)
 set -u
@@ -209,6 +209,29 @@ for sc in held pause; do
 		ok "--interactive ($sc): frames $lv- previews and full frames as --local" ||
 		fail "--interactive ($sc): $lv against $(paced_levels "$d/i$sc/local.err"), $same of $n frames as --local"
 done
+
+# --- two streams at once on one entry, each one view ahead: every view
+# waits its turn, and both get all their frames, in order, as --local
+grep -v '^#' "$T/angles" | sed '1!G;h;$!d' > "$T/back"
+mkdir -p "$d/two/a" "$d/two/b" "$d/two/la" "$d/two/lb"
+ctl render --ring "$d/ring.conf" --node 1 $OPTS --angles "$T/angles" --out "$d/two/a/%03d.exr" \
+	2> "$d/two/a.err" &
+pa=$!
+ctl render --ring "$d/ring.conf" --node 1 $OPTS --angles "$T/back" --out "$d/two/b/%03d.exr" \
+	2> "$d/two/b.err" &
+pb=$!
+wait $pa
+ra=$?
+wait $pb
+rb=$?
+ctl render --local --nodes 4 --volume "$T/ml.nrrd" $OPTS --angles "$T/back" \
+	--out "$d/two/lb/%03d.exr" 2>/dev/null || fail "two streams: render --local"
+same=0
+for f in "$d/local"/*.exr; do cmp -s "$f" "$d/two/a/$(basename "$f")" && same=$((same + 1)); done
+for f in "$d/two/lb"/*.exr; do cmp -s "$f" "$d/two/b/$(basename "$f")" && same=$((same + 1)); done
+[ $ra -eq 0 ] && [ $rb -eq 0 ] && [ $same -eq 44 ] &&
+	ok "two streams on node 1 at once: 2 x 22 frames as --local" ||
+	fail "two streams on one entry: rc $ra $rb, $same of 44 frames as --local: $(cat "$d/two/a.err" "$d/two/b.err")"
 
 # --- settings that need more pads than the volume has: a clear error
 ctl submit --ring "$d/ring.conf" --volume "$T/ml.nrrd" > /dev/null 2>&1

@@ -743,18 +743,26 @@ static void test_render_pending(void **state)
 	align_volume_destroy(v);
 }
 
+/* A 12^3 phantom, a ramp, default settings and a 24 x 20 frame. */
+static void render_fixture(align_volume **v, align_tf **tf, align_render_opts *o,
+                           align_frame **f)
+{
+	*v = phantom(12);
+	AOK(align_tf_ramp(tf, 0, 255));
+	align_render_opts_default(o);
+	AOK(align_frame_create(f, 24, 20));
+}
+
 /* Once a stream's frames are out, the entry keeps one base image for the
  * client, not the second one its view ahead rendered into (alignd.8). */
 static void test_render_pending_memory(void **state)
 {
 	(void)state;
-	align_volume *v = phantom(12);
+	align_volume *v;
 	align_tf *tf;
-	AOK(align_tf_ramp(&tf, 0, 255));
 	align_render_opts o;
-	align_render_opts_default(&o);
 	align_frame *got;
-	AOK(align_frame_create(&got, 24, 20));
+	render_fixture(&v, &tf, &o, &got);
 	for (unsigned p = 2; p <= 3; p++)
 		for (int nv = 2; nv <= 3; nv++) {
 			tring *r = ring_new(p);
@@ -785,6 +793,150 @@ static void test_render_pending_memory(void **state)
 				         "base image", p, nv);
 			ring_free(r);
 		}
+	align_frame_destroy(got);
+	align_tf_destroy(tf);
+	align_volume_destroy(v);
+}
+
+/* A stream as alignctl runs one: views sent one ahead of the frame due. */
+typedef struct tstream {
+	node_client c;
+	const align_view_angles *v;
+	unsigned nv, sent, got;
+	uint32_t id[8];
+	align_frame *want[8];
+} tstream;
+
+static void stream_send(tring *r, tstream *s)
+{
+	align_msg m = {.type = ALIGN_MSG_RENDER};
+	m.u.render.op = ALIGN_RENDER_VIEW;
+	m.u.render.view = s->v[s->sent];
+	m.id = 500 + 100 * (uint32_t)s->c + s->sent;
+	if (node_client_msg(r->t[0].n, s->c, &m) < 0) {
+		align_msg e;
+		fail_msg("client %lu view %u refused: %s", (unsigned long)s->c, s->sent,
+		         client_next(r, s->c, &e) && e.type == ALIGN_MSG_ERROR ? e.u.error.text : "");
+	}
+	s->id[s->sent++] = m.id;
+}
+
+/* Frames that came for s, each checked; the next view out for each. */
+static void stream_take(tring *r, tstream *s, align_frame *got)
+{
+	align_msg a;
+	while (s->got < s->sent && client_next(r, s->c, &a)) {
+		if (a.type != ALIGN_MSG_FRAME)
+			fail_msg("client %lu view %u answered %s: %s", (unsigned long)s->c, s->got,
+			         align_msg_name(a.type), a.type == ALIGN_MSG_ERROR ? a.u.error.text : "");
+		assert_int_equal(a.id, s->id[s->got]);
+		AOK(align_wire_px_get(&a, got));
+		if (!align_frame_equal(s->want[s->got], got))
+			fail_msg("client %lu view %u: frame differs from --local", (unsigned long)s->c,
+			         s->got);
+		if (++s->got && s->sent < s->nv)
+			stream_send(r, s);
+	}
+}
+
+/* Two streams on one entry, each one view ahead as alignctl keeps it:
+ * the second's first two views come while the first holds the ring, and
+ * each next view while the other stream's view is on the ring or waits
+ * before its own.  Every view waits its turn, and each stream gets all its
+ * frames, in order, bit for bit --local's (roll-only views among them,
+ * warped again from the stream's own base image).  A client that sends a
+ * third view before its first frame, or a request while its views wait,
+ * is refused with a protocol error and dropped, alone: the other stream
+ * goes on. */
+static void test_render_two_streams(void **state)
+{
+	(void)state;
+	static const align_view_angles va[] = {{0, 0, 0}, {0, 0, 20}, {40, 10, 0}, {40, 10, -15},
+	                                        {100, -20, 0}, {225, 5, 0}};
+	static const align_view_angles vb[] = {{10, 5, 0}, {60, -10, 0}, {60, -10, 30},
+	                                        {170, 0, 0}, {300, 20, 10}, {300, 20, 0}};
+	align_volume *v;
+	align_tf *tf;
+	align_render_opts o;
+	align_frame *got;
+	render_fixture(&v, &tf, &o, &got);
+	tstream s[2] = {{.c = 4, .v = va, .nv = 6}, {.c = 5, .v = vb, .nv = 6}};
+	for (int k = 0; k < 2; k++)
+		for (unsigned i = 0; i < s[k].nv; i++) {
+			AOK(align_frame_create(&s[k].want[i], 24, 20));
+			local_frame(v, ALIGN_PART_SLAB, tf, &o, &s[k].v[i], s[k].want[i]);
+		}
+	for (unsigned p = 1; p <= 3; p++) {
+		tring *r = ring_new(p);
+		for (int k = 0; k < 2; k++) {
+			s[k].sent = s[k].got = 0;
+			client_open(r, 0, s[k].c);
+			if (k == 0)
+				submit(r, 0, 4, v, ALIGN_PART_SLAB, (unsigned)align_render_pad(&o), NULL);
+			render_setup(r, 0, s[k].c, tf, &o, 24, 20);
+		}
+		stream_send(r, &s[0]); /* its render holds the ring (p > 1) */
+		stream_send(r, &s[0]);
+		stream_send(r, &s[1]);
+		stream_send(r, &s[1]);
+		for (unsigned n = 0; s[0].got < s[0].nv || s[1].got < s[1].nv; n++) {
+			assert_true(n < 100000);
+			if (!step(r) && !r->out)
+				fail_msg("p %u: the ring is quiet, frames %u and %u of %u are out", p,
+				         s[0].got, s[1].got, s[0].nv);
+			stream_take(r, &s[0], got);
+			stream_take(r, &s[1], got);
+		}
+		assert_false(r->out != NULL);
+
+		/* Limits: stream 0's view on the ring (or made at once with p = 1),
+		 * stream 1's two views waiting; a third from stream 1, and a
+		 * STATUS from a third client whose view waits, are refused. */
+		client_open(r, 0, 6);
+		render_setup(r, 0, 6, tf, &o, 24, 20);
+		s[0].sent = s[0].got = s[1].sent = s[1].got = 0;
+		s[0].nv = 1;
+		s[1].nv = 2;
+		stream_send(r, &s[0]);
+		stream_send(r, &s[1]);
+		stream_send(r, &s[1]);
+		align_msg m = {.type = ALIGN_MSG_RENDER}, st = {.type = ALIGN_MSG_STATUS}, e;
+		m.u.render.op = ALIGN_RENDER_VIEW;
+		m.u.render.view = vb[2];
+		m.id = 999;
+		align_msg w = m;
+		w.id = 998;
+		if (p > 1) {
+			assert_true(node_client_msg(r->t[0].n, 5, &m) < 0);
+			assert_true(client_next(r, 5, &e));
+			assert_int_equal(e.type, ALIGN_MSG_ERROR);
+			assert_int_equal(e.id, 999);
+			assert_int_equal(e.u.error.code, ALIGN_EPROTO);
+			assert_non_null(strstr(e.u.error.text, "one view ahead"));
+			node_client_gone(r->t[0].n, 5);
+			s[1].sent = 0;
+			AOK(node_client_msg(r->t[0].n, 6, &w));
+			st.id = 997;
+			assert_true(node_client_msg(r->t[0].n, 6, &st) < 0);
+			assert_true(client_next(r, 6, &e));
+			assert_int_equal(e.type, ALIGN_MSG_ERROR);
+			assert_int_equal(e.id, 997);
+			assert_non_null(strstr(e.u.error.text, "one request at a time"));
+			node_client_gone(r->t[0].n, 6);
+		}
+		for (unsigned n = 0; s[0].got < s[0].nv || s[1].got < s[1].sent; n++) {
+			assert_true(n < 100000);
+			if (!step(r) && !r->out)
+				fail_msg("p %u: stream 0's frame did not come after the others left", p);
+			stream_take(r, &s[0], got);
+			stream_take(r, &s[1], got);
+		}
+		s[0].nv = s[1].nv = 6;
+		ring_free(r);
+	}
+	for (int k = 0; k < 2; k++)
+		for (unsigned i = 0; i < s[k].nv; i++)
+			align_frame_destroy(s[k].want[i]);
 	align_frame_destroy(got);
 	align_tf_destroy(tf);
 	align_volume_destroy(v);
@@ -1266,6 +1418,7 @@ int main(void)
 		cmocka_unit_test(test_render_ahead),
 		cmocka_unit_test(test_render_pending),
 		cmocka_unit_test(test_render_pending_memory),
+		cmocka_unit_test(test_render_two_streams),
 		cmocka_unit_test(test_node_lost_mid_round),
 		cmocka_unit_test(test_timeout),
 		cmocka_unit_test(test_lock),
