@@ -721,6 +721,22 @@ static void test_early_termination(void **state)
 	align_volume_destroy(v);
 }
 
+/* Frames f[0] without skipping and f[1] with, w x h, of view va on p
+ * nodes, and their stats. */
+static void skip_pair(const align_volume *v, const align_tf *tf, align_render_opts o, unsigned p,
+                      const align_view_angles *va, size_t w, size_t h, align_frame *f[2],
+                      align_frame_stats st[2])
+{
+	for (int sk = 0; sk < 2; sk++) {
+		o.skip_empty = sk;
+		align_renderer *r;
+		AOK(align_renderer_create(&r, v, p, ALIGN_PART_SLAB, tf, &o));
+		AOK(align_frame_create(&f[sk], w, h));
+		AOK(align_renderer_frame(r, va, 1, f[sk], &st[sk]));
+		align_renderer_destroy(r);
+	}
+}
+
 /* Skipping empty space changes nothing but the work done. */
 static void test_skip_is_invisible(void **state)
 {
@@ -739,14 +755,7 @@ static void test_skip_is_invisible(void **state)
 			o.light[0][0] = o.light[0][2] = 1;
 			align_frame *f[2];
 			align_frame_stats st[2];
-			for (int sk = 0; sk < 2; sk++) {
-				o.skip_empty = sk;
-				align_renderer *r;
-				AOK(align_renderer_create(&r, v, 3, ALIGN_PART_SLAB, tf, &o));
-				AOK(align_frame_create(&f[sk], 36, 36));
-				AOK(align_renderer_frame(r, &(align_view_angles){28, 35, 0}, 1, f[sk], &st[sk]));
-				align_renderer_destroy(r);
-			}
+			skip_pair(v, tf, o, 3, &(align_view_angles){28, 35, 0}, 36, 36, f, st);
 			assert_true(align_frame_equal(f[0], f[1]));
 			assert_int_equal(st[0].render.skipped, 0);
 			/* Every sample inside the volume is taken or skipped, and
@@ -793,14 +802,7 @@ static void test_nearest_skip_at_face(void **state)
 		align_render_opts_default(&o);
 		align_frame *f[2];
 		align_frame_stats st[2];
-		for (int sk = 0; sk < 2; sk++) {
-			o.skip_empty = sk;
-			align_renderer *r;
-			AOK(align_renderer_create(&r, v, 1, ALIGN_PART_SLAB, tf, &o));
-			AOK(align_frame_create(&f[sk], w, h));
-			AOK(align_renderer_frame(r, &views[vi], 1, f[sk], &st[sk]));
-			align_renderer_destroy(r);
-		}
+		skip_pair(v, tf, o, 1, &views[vi], w, h, f, st);
 		assert_true(st[1].render.skipped > 0);
 		if (!align_frame_equal(f[0], f[1]))
 			fail_msg("view %u: skipping changed the frame", vi);
