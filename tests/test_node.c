@@ -525,19 +525,27 @@ static void test_submit_align(void **state)
 	align_volume_destroy(v);
 }
 
+/* A 12^3 phantom, a ramp, default settings and a 24 x 20 frame. */
+static void render_fixture(align_volume **v, align_tf **tf, align_render_opts *o,
+                           align_frame **f)
+{
+	*v = phantom(12);
+	AOK(align_tf_ramp(tf, 0, 255));
+	align_render_opts_default(o);
+	AOK(align_frame_create(f, 24, 20));
+}
+
 /* Frames from the ring of p = 1..4 nodes, slab and cyclic, are the
  * in-process renderer's bit for bit. */
 static void test_render_local(void **state)
 {
 	(void)state;
-	align_volume *v = phantom(12);
+	align_volume *v;
 	align_tf *tf;
-	AOK(align_tf_ramp(&tf, 0, 255));
 	align_render_opts o;
-	align_render_opts_default(&o);
-	o.sampling = ALIGN_SAMPLE_BILINEAR;
 	align_frame *want, *got;
-	AOK(align_frame_create(&want, 24, 20));
+	render_fixture(&v, &tf, &o, &want);
+	o.sampling = ALIGN_SAMPLE_BILINEAR;
 	AOK(align_frame_create(&got, 24, 20));
 	for (int part = ALIGN_PART_SLAB; part <= ALIGN_PART_CYCLIC; part++)
 		for (unsigned p = 1; p <= PMAX; p++) {
@@ -667,13 +675,11 @@ static uint32_t render_seq(tring *r)
 static void test_render_pending(void **state)
 {
 	(void)state;
-	align_volume *v = phantom(12);
+	align_volume *v;
 	align_tf *tf;
-	AOK(align_tf_ramp(&tf, 0, 255));
 	align_render_opts o;
-	align_render_opts_default(&o);
 	align_frame *want, *got;
-	AOK(align_frame_create(&want, 24, 20));
+	render_fixture(&v, &tf, &o, &want);
 	AOK(align_frame_create(&got, 24, 20));
 	for (int ending = 0; ending < 3; ending++) {
 		tring *r = ring_new(2);
@@ -741,16 +747,6 @@ static void test_render_pending(void **state)
 	align_frame_destroy(got);
 	align_tf_destroy(tf);
 	align_volume_destroy(v);
-}
-
-/* A 12^3 phantom, a ramp, default settings and a 24 x 20 frame. */
-static void render_fixture(align_volume **v, align_tf **tf, align_render_opts *o,
-                           align_frame **f)
-{
-	*v = phantom(12);
-	AOK(align_tf_ramp(tf, 0, 255));
-	align_render_opts_default(o);
-	AOK(align_frame_create(f, 24, 20));
 }
 
 /* Once a stream's frames are out, the entry keeps one base image for the
