@@ -45,9 +45,14 @@ void node__log(const node *n, int level, const char *fmt, ...)
 	n->io.log(n->io.ctx, level, text);
 }
 
+uint64_t node__now_us(const node *n)
+{
+	return n->io.now_us(n->io.ctx);
+}
+
 uint64_t node__now_ms(const node *n)
 {
-	return n->io.now_us(n->io.ctx) / 1000u;
+	return node__now_us(n) / 1000u;
 }
 
 int node_create(node **out, const node_params *params, const node_io *io,

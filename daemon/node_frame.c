@@ -22,11 +22,6 @@
 #include <string.h>
 #include "node_priv.h"
 
-static uint64_t now_us(const node *n)
-{
-	return n->io.now_us(n->io.ctx);
-}
-
 int node__frame_warp(rsession *rs, const align_base *b, const align_view_angles *view,
                      size_t w, size_t h)
 {
@@ -129,20 +124,19 @@ static void pf_clear(node *n)
 
 void node__frame_flush(node *n)
 {
-	pframe f = n->pf;
+	pframe f = n->pf; /* f.rec is freed below */
 	if (!f.active)
 		return;
-	n->pf.rec = NULL;
-	pf_clear(n);
+	memset(&n->pf, 0, sizeof n->pf);
 	client *cl = node__client(n, f.client);
 	rsession *rs = f.rs;
 	if (cl) {
 		cl->corked = 0;
 		int rc = 0;
-		uint64_t t = now_us(n);
+		uint64_t t = node__now_us(n);
 		if (cl->rs == rs && (rc = node__frame_warp(rs, f.base, &f.view, f.w, f.h)) == 0)
 			rc = node__frame_send(n, cl->id, f.id, rs, f.stages, f.rec, f.count,
-			                      f.us + now_us(n) - t);
+			                      f.us + node__now_us(n) - t);
 		if (rc)
 			node__client_error(n, cl->id, f.id, rc, "frame: %s", align_strerror(rc));
 		while (cl->out) {

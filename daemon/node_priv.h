@@ -214,6 +214,7 @@ struct node {
 
 /* node.c */
 void node__log(const node *n, int level, const char *fmt, ...) NODE_PRINTF(3, 4);
+uint64_t node__now_us(const node *n);
 uint64_t node__now_ms(const node *n);
 int node__send_ring(node *n, int dir, const align_msg *m);
 /* A whole sealed message in buf (taken, even on failure); 0 or -1. */

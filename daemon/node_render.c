@@ -20,11 +20,6 @@
 #include <string.h>
 #include "node_priv.h"
 
-static uint64_t now_us(const node *n)
-{
-	return n->io.now_us(n->io.ctx);
-}
-
 void node__session_free(node *n, rsession *rs)
 {
 	if (!rs)
@@ -201,13 +196,13 @@ int node__render_client(node *n, client *cl, const align_msg *m)
 	if (need & ALIGN_STAGE_RENDER)
 		return 1;
 	node__frame_flush(n); /* a pending frame shows the base image warped here */
-	uint64_t t = now_us(n);
+	uint64_t t = node__now_us(n);
 	if ((need & ALIGN_STAGE_WARP) && (rc = node__frame_warp(rs, rs->base, v, w, h)) != 0) {
 		node__client_error(n, cl->id, m->id, rc, "warp: %s", align_strerror(rc));
 		return 0;
 	}
 	align_stages_done(&rs->st, need, &g, v, rs->zoom, w, h);
-	if ((rc = node__frame_send(n, cl->id, m->id, rs, need, NULL, 0, now_us(n) - t)) != 0)
+	if ((rc = node__frame_send(n, cl->id, m->id, rs, need, NULL, 0, node__now_us(n) - t)) != 0)
 		node__client_error(n, cl->id, m->id, rc, "frame: %s", align_strerror(rc));
 	return 0;
 }
@@ -313,7 +308,7 @@ int node__render_begin(node *n, const align_msg *m, uint32_t seq)
 	n->rj.o = m->u.render.opts;
 	n->rj.tf = tf;
 	n->rj.g = g;
-	n->rj.t0 = now_us(n);
+	n->rj.t0 = node__now_us(n);
 	return 0;
 }
 
@@ -326,7 +321,7 @@ static void complete(node *n)
 	for (unsigned j = 0; j < n->p; j++)
 		memcpy(ro->rec[j].tile, ro->tile[j], sizeof ro->rec[j].tile);
 	if (rs) {
-		uint64_t t = now_us(n);
+		uint64_t t = node__now_us(n);
 		int rc = align_base_fill(rs->base, &rs->o);
 		rs->vol_gen = n->vol_gen;
 		/* The frame is made later (node_frame.c), and never kept. */
@@ -335,7 +330,7 @@ static void complete(node *n)
 		if (rc)
 			node__client_error(n, cl->id, n->org.req, rc, "frame: %s", align_strerror(rc));
 		else
-			node__frame_defer(n, cl, now_us(n) - t);
+			node__frame_defer(n, cl, node__now_us(n) - t);
 	}
 	node__lock_release(n);
 	node__origin_free(n);
@@ -362,7 +357,7 @@ void node__render_done(node *n)
 	/* The frame before this view's, now that the other nodes have what
 	 * they need to render it. */
 	node__frame_flush(n);
-	uint64_t t1 = now_us(n);
+	uint64_t t1 = node__now_us(n);
 	align_render_report r = {.index = n->q, .rounds = n->op_rounds,
 	                         .messages = n->op_messages, .sent = {n->op_sent[0], n->op_sent[1]},
 	                         .align_us = t1 - j->t0};
@@ -380,7 +375,7 @@ void node__render_done(node *n)
 	r.samples = st.samples;
 	r.skipped = st.skipped;
 	r.terminated = st.terminated;
-	r.render_us = now_us(n) - t1;
+	r.render_us = node__now_us(n) - t1;
 	uint32_t origin = n->ex.origin, seq = n->ex.seq;
 	node__render_abort(n);
 	unsigned char *bulk = NULL;
