@@ -431,7 +431,10 @@ void align__column_live(const env *e, const colsum *const *cs, int32_t U0, uint6
  * alone, so the same decision on every node and thread. */
 int align__skip_pays(const env *e, const uint64_t *bits);
 /* The same for the whole volume, by its quads for axis ua (built by
- * align__vsum_quads' table): a pass then keeps no tables at all. */
+ * align__vsum_quads' table): a pass then keeps no tables at all.  Only
+ * the in-process renderer has the quads, so its counts of samples taken
+ * and skipped can differ from a ring's; its frames cannot (skipping
+ * changes no sample's contribution). */
 int align__vsum_pays(const align__vsum *s, int ua);
 const unsigned char *align__vsum_quads(const align__vsum *s, const align__tflut *L, int ua,
                                        size_t *qb);
