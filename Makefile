@@ -70,9 +70,6 @@ ALIGND   := $(O)/alignd
 else ifeq ($(TSAN),1)
 O        := build/tsan
 SANFLAGS := -fsanitize=thread -fno-omit-frame-pointer
-# The column march's clones are chosen by ifunc resolvers, which the loader
-# runs before ThreadSanitizer's runtime is up: instrumented, they crash.
-CPPFLAGS += -DALIGN_NO_CLONES
 OPT      := -O1 -g
 LIBA     := $(O)/libalign.a
 ALIGNCTL := $(O)/alignctl
@@ -92,8 +89,8 @@ VECFLAGS := $(shell $(CC) -fvect-cost-model=dynamic -Werror -E -x c /dev/null >/
               echo -fvect-cost-model=dynamic)
 
 # gcc's generic tuning vectorizes table lookups with scalar loads; its
-# AVX2 clones of the column march (render_batch.c) take the gather
-# instructions instead: the same loads, a sixth of the instructions.
+# AVX2 and AVX-512 builds of the column march (render_march.c) take the
+# gather instructions instead: the same loads, a sixth of the instructions.
 GATHERFLAGS := $(shell $(CC) -mtune-ctrl=use_gather -Werror -E -x c /dev/null >/dev/null 2>&1 && \
                  echo -mtune-ctrl=use_gather)
 
@@ -109,6 +106,17 @@ PROTO_LIBS := $(SODIUM_LIBS)
 
 LIB_SRC  := $(sort $(wildcard lib/*.c))
 LIB_OBJ  := $(LIB_SRC:%.c=$(O)/%.o)
+# On x86-64 the column march (lib/render_march.c) is built twice more, for
+# AVX2 and for AVX-512 with 256-bit vectors (its registers and masks; the
+# rows are too short for 512), and lib/render_batch.c runs the best the
+# processor has.  No -mfma: ISO C contracts nothing anyway, and all three
+# give the same bits.
+ifneq ($(findstring x86_64,$(shell $(CC) -dumpmachine)),)
+MARCH_ISAS := avx2 avx512
+MARCHFLAGS_avx2   := -mavx2
+MARCHFLAGS_avx512 := -mavx2 -mavx512f -mavx512vl -mavx512bw -mavx512dq -mprefer-vector-width=256
+LIB_OBJ  += $(MARCH_ISAS:%=$(O)/lib/render_march_%.o)
+endif
 PROTO_SRC := $(sort $(wildcard lib/proto/*.c))
 PROTO_OBJ := $(PROTO_SRC:%.c=$(O)/%.o)
 PROTOA   := $(O)/libalign_proto.a
@@ -209,7 +217,14 @@ $(O)/client/volfmt.o: CPPFLAGS += $(NIFTI_CFLAGS)
 $(O)/lib/%.o: CFLAGS += $(VECFLAGS)
 # The column march's row loops vectorize only when sqrtf need not set errno
 # and a value may be computed before it is chosen; neither changes a result.
-$(O)/lib/render_batch.o: CFLAGS += -fno-math-errno -fno-trapping-math $(GATHERFLAGS)
+$(O)/lib/render_march%.o: CFLAGS += -fno-math-errno -fno-trapping-math $(GATHERFLAGS)
+ifneq ($(MARCH_ISAS),)
+$(O)/lib/render_batch.o: CPPFLAGS += -DALIGN_MARCH_X86
+$(O)/lib/render_march_%.o: lib/render_march.c $(HDRS)
+	@mkdir -p $(dir $@)
+	@$(if $(Q),echo "  CC      $@")
+	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) $(MARCHFLAGS_$*) -DALIGN_MARCH_ISA=$* -c -o $@ $<
+endif
 
 $(ALIGND): $(DMN_OBJ) $(PROTOA) $(LIBA)
 	@mkdir -p $(dir $@)

@@ -10,7 +10,7 @@
  * wrapped ray from ever blending with the ray across the seam.
  *
  * This file sets a pass up, walks a PU's slots and marches rays one at a
- * time where the column march (render_batch.c) does not serve: steep
+ * time where the column march (render_march.c) does not serve: steep
  * pitches, whose rays step along y.
  */
 #include <math.h>

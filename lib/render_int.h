@@ -1,7 +1,7 @@
 /*
  * Internals of the ray caster (not installed), shared by render.c (set-up,
- * the per-ray march, skip tables), render_lut.c (the per-frame tables) and
- * render_batch.c (the column march).
+ * the per-ray march, skip tables), render_lut.c (the per-frame tables),
+ * render_march.c (the column march) and render_batch.c (its scratch).
  */
 #ifndef ALIGN_RENDER_INT_H
 #define ALIGN_RENDER_INT_H
@@ -153,7 +153,7 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
 		c[k] = t[k];
 }
 
-/* Scratch of the column march (render_batch.c), per call of a renderer:
+/* Scratch of the column march (render_march.c), per call of a renderer:
  * per ray its colour and transmittance, and the rays still marching; per
  * row of voxels the filtered value and gradient parts and the shading. */
 typedef struct batch {
@@ -278,7 +278,7 @@ static inline int32_t clampi(int32_t v, int32_t lo, int32_t hi)
 
 /* 1 - e^-x, the opacity of a step of optical depth x = sigma * dt, to 2
  * float ulps (the sample's opacity is a float), in operations that
- * vectorize and give the same bits in every clone: libm's expm1, a call
+ * vectorize and give the same bits in every build of the march: libm's expm1, a call
  * per sample, was a sixth of a pre-classified frame.  x = n ln 2 + r,
  * |r| <= ln 2 / 2, and e^-x = 2^-n e^-r; with n = 0 the polynomial is the
  * opacity itself, which keeps its relative precision for a faint step.
@@ -446,5 +446,15 @@ int align__batch_ok(const env *e);
 size_t align__batch_bytes(const env *e, size_t nv);
 void align__batch_init(batch *bt, const env *e, size_t nv, void *mem);
 void align__march_column(const env *e, const ray *r, float *col, align_render_stats *st);
+/* The instruction sets the march is built for, whether this build and
+ * processor run one, and forcing one (-1 or one it cannot run: the best
+ * there is again), between frames; the one forced before, or -1. */
+enum { ALIGN__ISA_BASE, ALIGN__ISA_AVX2, ALIGN__ISA_AVX512, ALIGN__ISA_N };
+int align__isa_has(int isa);
+int align__isa_force(int isa);
+/* render_march.c, once for each instruction set. */
+void align__march_base(const env *e, const ray *r, float *col, align_render_stats *st);
+void align__march_avx2(const env *e, const ray *r, float *col, align_render_stats *st);
+void align__march_avx512(const env *e, const ray *r, float *col, align_render_stats *st);
 
 #endif

@@ -4,6 +4,7 @@
  * numerically hard input.
  */
 #include "direct.h"
+#include "../lib/render_int.h"
 
 static align_volume *blobs(size_t nx, size_t ny, size_t nz, double sx, double sy, double sz)
 {
@@ -813,6 +814,94 @@ static void test_nearest_skip_at_face(void **state)
 	align_volume_destroy(v);
 }
 
+/* A volume of type t with hills and random spikes; f32 also NaN, +-inf,
+ * -0 and denormals, u16 and i16 their extremes. */
+static align_volume *hills(int t, uint64_t seed)
+{
+	const size_t nx = 17, ny = 23, nz = 13;
+	align_volume *v;
+	AOK(align_volume_create(&v, nx, ny, nz, t));
+	for (size_t i = 0; i < nx * ny * nz; i++) {
+		size_t x = i % nx, y = i / nx % ny, z = i / (nx * ny);
+		double f = 0.5 + 0.4 * sin(0.5 * x + 0.3 * z) * cos(0.4 * y), u = tu_unit(&seed);
+		if (u < 0.1)
+			f = u * 10;
+		switch (t) {
+		case ALIGN_U8: ((uint8_t *)v->data)[i] = (uint8_t)(f * 255); break;
+		case ALIGN_U16: ((uint16_t *)v->data)[i] = (uint16_t)(u < 0.02 ? 65535 : f * 4000); break;
+		case ALIGN_I16: ((int16_t *)v->data)[i] = (int16_t)(u < 0.02 ? -32768 : f * 6000 - 2000); break;
+		default: {
+			static const float odd[] = {NAN, INFINITY, -INFINITY, -0.0f, 1e-40f};
+			((float *)v->data)[i] = u < 0.025 ? odd[(size_t)(u * 200) % 5] : (float)f;
+		}
+		}
+	}
+	return v;
+}
+
+/* The column march is built for several instruction sets (render_batch.c)
+ * and a processor runs the best it has: each gives the same frames, bit
+ * for bit, and the same counts, as the baseline -- or machines of one
+ * ring would render different frames. */
+static void test_isa_same_bits(void **state)
+{
+	(void)state;
+	if (!align__isa_has(ALIGN__ISA_AVX2))
+		skip(); /* only the baseline here: nothing to compare */
+	static const int types[] = {ALIGN_U8, ALIGN_U16, ALIGN_I16, ALIGN_F32};
+	static const align_view_angles views[] = {{33, 20, 10}, {200, -35, 0}, {-70, 10, 3}};
+	int compared = 0;
+	for (size_t ti = 0; ti < 4; ti++) {
+		align_volume *v = hills(types[ti], 11 + ti);
+		double lo, hi;
+		AOK(align_volume_range(v, &lo, &hi));
+		align_tf *tf = ramp_tf(lo + 0.2 * (hi - lo), hi, 0.5);
+		for (int c = 0; c < 12; c++) {
+			align_render_opts o;
+			align_render_opts_default(&o);
+			o.sampling = c % 3;
+			o.samples = 1 + (unsigned)(c / 3) % 2;
+			o.classify = c / 6 % 2;
+			o.nlights = (unsigned)c % 3;
+			o.light[0][0] = o.light[0][2] = 1, o.light[1][1] = -1;
+			if (c == 4)
+				o.mode = ALIGN_MODE_MIP, o.nlights = 0;
+			if (c == 7)
+				o.crop = 1, memcpy(o.crop_box, (double[6]){2, 13, 1, 19, 3, 10}, 6 * sizeof(double));
+			const align_view_angles *va = &views[(size_t)c % 3];
+			align_frame *f[ALIGN__ISA_N];
+			align_frame_stats st[ALIGN__ISA_N];
+			for (int isa = 0; isa < ALIGN__ISA_N; isa++) {
+				f[isa] = NULL;
+				if (!align__isa_has(isa))
+					continue;
+				align__isa_force(isa);
+				align_renderer *r;
+				AOK(align_renderer_create(&r, v, 2, ALIGN_PART_SLAB, tf, &o));
+				AOK(align_frame_create(&f[isa], 29, 31));
+				AOK(align_renderer_frame(r, va, 1, f[isa], &st[isa]));
+				align_renderer_destroy(r);
+				if (isa == ALIGN__ISA_BASE)
+					continue;
+				if (!align_frame_equal(f[isa], f[0]))
+					fail_msg("type %d case %d: instruction set %d differs from baseline",
+					         types[ti], c, isa);
+				assert_int_equal(st[isa].render.samples, st[0].render.samples);
+				assert_int_equal(st[isa].render.skipped, st[0].render.skipped);
+				assert_int_equal(st[isa].render.terminated, st[0].render.terminated);
+				compared++;
+			}
+			align__isa_force(-1);
+			assert_true(st[0].render.samples > 0);
+			for (int isa = 0; isa < ALIGN__ISA_N; isa++)
+				align_frame_destroy(f[isa]);
+		}
+		align_tf_destroy(tf);
+		align_volume_destroy(v);
+	}
+	assert_true(compared >= 48);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -832,6 +921,7 @@ int main(void)
 		cmocka_unit_test(test_early_termination),
 		cmocka_unit_test(test_skip_is_invisible),
 		cmocka_unit_test(test_nearest_skip_at_face),
+		cmocka_unit_test(test_isa_same_bits),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
