@@ -109,8 +109,10 @@ LIB_OBJ  := $(LIB_SRC:%.c=$(O)/%.o)
 # On x86-64 the column march (lib/render_march.c) is built twice more, for
 # AVX2 and for AVX-512 with 256-bit vectors (its registers and masks; the
 # rows are too short for 512), and lib/render_batch.c runs the best the
-# processor has.  No -mfma: ISO C contracts nothing anyway, and all three
-# give the same bits.
+# processor has.  All three must give the same bits, so no build may fuse
+# a multiply and an add: -ffp-contract=off (gcc's default under -std=c11,
+# not clang's, whose -mavx512f brings FMA).  The AVX-512 build has no -mfma
+# of its own.
 ifneq ($(findstring x86_64,$(shell $(CC) -dumpmachine)),)
 MARCH_ISAS := avx2 avx512
 MARCHFLAGS_avx2   := -mavx2
@@ -217,7 +219,8 @@ $(O)/client/volfmt.o: CPPFLAGS += $(NIFTI_CFLAGS)
 $(O)/lib/%.o: CFLAGS += $(VECFLAGS)
 # The column march's row loops vectorize only when sqrtf need not set errno
 # and a value may be computed before it is chosen; neither changes a result.
-$(O)/lib/render_march%.o: CFLAGS += -fno-math-errno -fno-trapping-math $(GATHERFLAGS)
+$(O)/lib/render_march.o $(O)/lib/render_march_%.o: CFLAGS += -fno-math-errno -fno-trapping-math \
+  -ffp-contract=off $(GATHERFLAGS)
 ifneq ($(MARCH_ISAS),)
 $(O)/lib/render_batch.o: CPPFLAGS += -DALIGN_MARCH_X86
 $(O)/lib/render_march_%.o: lib/render_march.c $(HDRS)

@@ -7,6 +7,7 @@
  * processor has is taken.  All give the same bits, which tests check by
  * forcing each in turn (align__isa_force).
  */
+#include <stdatomic.h>
 #include <string.h>
 #include "render_int.h"
 
@@ -70,20 +71,19 @@ int align__isa_has(int isa)
 	}
 }
 
-/* The instruction set forced, or -1: the best there is.  Set only between
- * frames (tests), so the pool's hand-over orders it before every read. */
-static int forced = -1;
+/* The instruction set forced, or -1: the best there is.  Set between
+ * frames (tests); atomic, as the renderer's threads read it. */
+static atomic_int forced = -1;
 
 int align__isa_force(int isa)
 {
-	int was = forced;
-	forced = isa >= 0 && isa < ALIGN__ISA_N && align__isa_has(isa) ? isa : -1;
-	return was;
+	int want = isa >= 0 && isa < ALIGN__ISA_N && align__isa_has(isa) ? isa : -1;
+	return atomic_exchange_explicit(&forced, want, memory_order_relaxed);
 }
 
 void align__march_column(const env *e, const ray *r, float *col, align_render_stats *st)
 {
-	int isa = forced;
+	int isa = atomic_load_explicit(&forced, memory_order_relaxed);
 	if (isa < 0)
 		for (isa = ALIGN__ISA_N - 1; isa > 0 && !align__isa_has(isa); isa--)
 			;

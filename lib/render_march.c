@@ -23,7 +23,7 @@
  * The Makefile compiles this file once for each instruction set the
  * march runs on (render_batch.c chooses): ALIGN_MARCH_ISA names its
  * entry, align__march_<ISA>.  Every one does the same operations in the
- * same order, with no fused multiply-adds (ISO C contracts none), so
+ * same order, with no fused multiply-adds (-ffp-contract=off), so
  * they give the same bits.
  */
 #include <float.h>

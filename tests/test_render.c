@@ -839,13 +839,17 @@ static align_volume *hills(int t, uint64_t seed)
 	return v;
 }
 
-/* The column march is built for several instruction sets (render_batch.c)
- * and a processor runs the best it has: each gives the same frames, bit
- * for bit, and the same counts, as the baseline -- or machines of one
- * ring would render different frames. */
+/* The column march is built for several instruction sets (render_march.c,
+ * chosen by render_batch.c) and a processor runs the best it has: each
+ * gives the same frames, bit for bit, and the same counts, as the baseline
+ * -- or machines of one ring would render different frames. */
 static void test_isa_same_bits(void **state)
 {
 	(void)state;
+#if defined(__x86_64__) && defined(__GNUC__)
+	if (__builtin_cpu_supports("avx2")) /* the build must have its march */
+		assert_true(align__isa_has(ALIGN__ISA_AVX2));
+#endif
 	if (!align__isa_has(ALIGN__ISA_AVX2))
 		skip(); /* only the baseline here: nothing to compare */
 	static const int types[] = {ALIGN_U8, ALIGN_U16, ALIGN_I16, ALIGN_F32};
