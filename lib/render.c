@@ -14,6 +14,7 @@
  * pitches, whose rays step along y.
  */
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include "render_int.h"
@@ -434,12 +435,76 @@ static void cast_column(const env *e, const ray *r, float *col, align_render_sta
 	}
 }
 
+/* Held slot h's ray: its columns, of slots slot + sigma*d for d = -pad ..
+ * pad, into r and near; its slot. */
+static int slot_ray(const env *e, const align_slab *sl, size_t h, ray *r, size_t *near,
+                    size_t *slot)
+{
+	*slot = align_slab_held_slot(sl, h);
+	memset(r, 0, sizeof *r);
+	for (int d = -e->pad; d <= e->pad; d++) {
+		int64_t sd = ((int64_t)*slot + e->sigma * d) % (int64_t)e->n;
+		near[d + MAXPAD] = (size_t)(sd < 0 ? sd + (int64_t)e->n : sd);
+		r->col[d + MAXPAD] = align__slab_column(sl, near[d + MAXPAD]);
+		if (!r->col[d + MAXPAD])
+			return ALIGN_ESTATE; /* the layout holds every pad: cannot happen */
+	}
+	return 0;
+}
+
+/* The first base column of slot's rays (every one congruent to its
+ * intercept mod n, up to g->u0 + g->nu). */
+static int64_t slot_first(const env *e, size_t slot)
+{
+	const align_base_geom *g = e->g;
+	int64_t ic = (int64_t)align__intercept(g->sector, slot, e->n, g->nx, g->nz);
+	return g->u0 + (((ic - g->u0) % (int64_t)e->n) + (int64_t)e->n) % (int64_t)e->n;
+}
+
+/* The slots whose skip tables tables_pay() looks at, at most. */
+#define PAYS_SAMPLES 16
+
+/* Whether skip tables pay for a pass over slab sl's owned slots: when a
+ * quarter of the tables of the first column of PAYS_SAMPLES slots spread
+ * over them pay, as align__skip_pays() judges one; the tables from the
+ * volume's quads, or from sc's summaries of the slab.  Building every
+ * table costs a node a scan of its whole slab a frame, and a pass from
+ * quads the bookkeeping of the march; where nearly every block is live,
+ * neither buys anything.  A function of the slab alone, not of which of
+ * its slots a thread renders: a ring decides as the renderer does, and
+ * counts the same samples.  Frames do not depend on it. */
+static int tables_pay(const env *e, const align_slab *sl, sumcache *sc, size_t owned,
+                      uint64_t *bits)
+{
+	size_t seen = 0, paying = 0, step = (owned + PAYS_SAMPLES - 1) / PAYS_SAMPLES;
+	int spad = e->o->sampling;
+	for (size_t h = 0; h < owned; h += step) {
+		ray r;
+		size_t near[2 * MAXPAD + 1], slot;
+		if (slot_ray(e, sl, h, &r, near, &slot))
+			return 1;
+		int64_t U0 = slot_first(e, slot);
+		if (U0 >= e->g->u0 + (int64_t)e->g->nu)
+			continue;
+		const colsum *cs[2 * MAXPAD + 1];
+		for (int d = -spad; sc && d <= spad; d++)
+			cs[d + spad] = align__summary(e, sc, near[d + MAXPAD], r.col[d + MAXPAD]);
+		int32_t inside = align__column_live(e, sc ? cs : NULL, (int32_t)U0, bits);
+		if (!inside)
+			continue; /* no sample: it says nothing */
+		seen++;
+		paying += (size_t)align__skip_pays(e, bits, inside);
+	}
+	return 4 * paying >= seen;
+}
+
 /* The rays of sl's owned slots into out: column a (ray U0 = g->u0 + a) at
  * out + 4 * nv * (colmap ? colmap[a] : a). */
 static int render_owned(const align_slab *sl, const align_volume *vol, const align_tf *tf,
                         const align__tflut *lut, const align__vsum *vs,
                         const align_render_opts *o, const align_base_geom *g, float *out,
-                        const int32_t *colmap, size_t h0, size_t h1, align_render_stats *st)
+                        const int32_t *colmap, size_t h0, size_t h1, atomic_int *pays,
+                        align_render_stats *st)
 {
 	env e;
 	int rc = setup(&e, sl, vol, tf, o, g);
@@ -461,11 +526,8 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 	 * summaries. */
 	size_t nv = g->nv;
 	size_t nd = align__batch_ok(&e) ? (align__batch_bytes(&e, nv) + 7) / 8 : 0;
-	/* The volume's quads and ranges when it has them, else the slab's;
-	 * none when the volume's quads say skipping would not pay. */
+	/* The volume's quads and ranges when it has them, else the slab's. */
 	e.quad = skip ? align__vsum_quads(vs, lut, e.ua, &e.qb) : NULL;
-	if (e.quad && !align__vsum_pays(vs, e.ua))
-		skip = 0, e.quad = NULL;
 	size_t ns = skip && !e.quad ? align__sumcache_bytes(&e, ncols) : 0;
 	e.nw = (e.nb + 63) / 64;
 	size_t nbits = skip ? (size_t)e.em * e.nw : 0;
@@ -483,28 +545,26 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 		e.bt = &bt;
 	}
 	size_t owned = align_layout_owned(l, align_slab_node(sl));
-	size_t nx = g->nx, nz = g->nz;
 	if (h1 > owned)
 		h1 = owned;
-	for (size_t h = h0; h < h1 && rc == 0; h++) {
-		size_t slot = align_slab_held_slot(sl, h);
-		ray r;
-		memset(&r, 0, sizeof r);
-		size_t near[2 * MAXPAD + 1]; /* slot i + sigma*d, for d = -pad..pad */
-		for (int d = -e.pad; d <= e.pad; d++) {
-			int64_t sd = ((int64_t)slot + e.sigma * d) % (int64_t)e.n;
-			near[d + MAXPAD] = (size_t)(sd < 0 ? sd + (int64_t)e.n : sd);
-			r.col[d + MAXPAD] = align__slab_column(sl, near[d + MAXPAD]);
-			if (!r.col[d + MAXPAD])
-				rc = ALIGN_ESTATE; /* the layout holds every pad: cannot happen */
+	if (skip && h0 < h1) {
+		int p = pays ? atomic_load_explicit(pays, memory_order_relaxed) : -1;
+		if (p < 0) {
+			p = tables_pay(&e, sl, ns ? &sc : NULL, owned, bits);
+			if (pays)
+				atomic_store_explicit(pays, p, memory_order_relaxed);
 		}
-		if (rc)
+		if (!p)
+			skip = 0, ns = 0, e.quad = NULL;
+	}
+	for (size_t h = h0; h < h1 && rc == 0; h++) {
+		ray r;
+		size_t near[2 * MAXPAD + 1], slot; /* slot i + sigma*d, for d = -pad..pad */
+		if ((rc = slot_ray(&e, sl, h, &r, near, &slot)) != 0)
 			break;
 		/* Every base column congruent to this slot's intercept mod n; a
 		 * slot whose columns the cut leaves out needs no skip table. */
-		int64_t ic = (int64_t)align__intercept(g->sector, slot, e.n, nx, nz);
-		int64_t first = g->u0 + (((ic - g->u0) % (int64_t)e.n) + (int64_t)e.n) % (int64_t)e.n;
-		int64_t end = g->u0 + (int64_t)g->nu, sn = (int64_t)e.n;
+		int64_t first = slot_first(&e, slot), end = g->u0 + (int64_t)g->nu, sn = (int64_t)e.n;
 		int kept = !e.ncut;
 		for (int64_t U0 = first; !kept && U0 < end; U0 += sn)
 			kept = !align__cut_column_away(&e, (int32_t)U0);
@@ -525,8 +585,8 @@ static int render_owned(const align_slab *sl, const align_volume *vol, const ali
 				continue;
 			}
 			if (skip) {
-				align__column_live(&e, ns ? cs : NULL, r.U0, bits);
-				e.bits = align__skip_pays(&e, bits) ? bits : NULL;
+				int32_t inside = align__column_live(&e, ns ? cs : NULL, r.U0, bits);
+				e.bits = align__skip_pays(&e, bits, inside) ? bits : NULL;
 			}
 			cast_column(&e, &r, col, &local);
 		}
@@ -554,7 +614,7 @@ int align_render_slab(const align_slab *sl, const align_volume *vol, const align
 	align__tflut *lut = NULL;
 	int rc = align__tflut_create(&lut, tf, o, &b->g);
 	if (rc == 0)
-		rc = render_owned(sl, vol, tf, lut, NULL, o, &b->g, b->rgba, NULL, 0, SIZE_MAX, st);
+		rc = render_owned(sl, vol, tf, lut, NULL, o, &b->g, b->rgba, NULL, 0, SIZE_MAX, NULL, st);
 	align__tflut_destroy(lut);
 	return rc;
 }
@@ -562,11 +622,11 @@ int align_render_slab(const align_slab *sl, const align_volume *vol, const align
 int align__render_slots(const align_slab *sl, const align_volume *vol, const align_tf *tf,
                         const align__tflut *lut, const align__vsum *vs,
                         const align_render_opts *o, align_base *b, size_t h0, size_t h1,
-                        align_render_stats *st)
+                        atomic_int *pays, align_render_stats *st)
 {
 	if (!sl || !vol || !tf || !lut || !o || !b)
 		return ALIGN_EINVAL;
-	return render_owned(sl, vol, tf, lut, vs, o, &b->g, b->rgba, NULL, h0, h1, st);
+	return render_owned(sl, vol, tf, lut, vs, o, &b->g, b->rgba, NULL, h0, h1, pays, st);
 }
 
 int align_render_tile(const align_slab *sl, const align_volume *vol, const align_tf *tf,
@@ -594,7 +654,7 @@ int align_render_tile(const align_slab *sl, const align_volume *vol, const align
 		align__tflut *lut = NULL;
 		rc = align__tflut_create(&lut, tf, o, g);
 		if (rc == 0)
-			rc = render_owned(sl, vol, tf, lut, NULL, o, g, tile, colmap, 0, SIZE_MAX, st);
+			rc = render_owned(sl, vol, tf, lut, NULL, o, g, tile, colmap, 0, SIZE_MAX, NULL, st);
 		align__tflut_destroy(lut);
 	}
 	free(runs);

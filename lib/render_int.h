@@ -159,7 +159,9 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
 typedef struct batch {
 	double *C[3], *T;             /* per ray: colour, transmittance */
 	float *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
-	float *S, *W, *D, *R;         /* shading: scale, weight, diffuse, 1 / |g| */
+	float *S, *W, *D, *R;         /* shading: scale, the specular weight (the
+	                               * fast path: what the lights add per unit of
+	                               * opacity), diffuse, 1 / |g| */
 	float *K[4];                  /* a sample's shaded colour and opacity */
 	float *NH[ALIGN_MAX_LIGHTS];  /* |N.H| per light */
 	int32_t *alive;               /* rays still marching, ascending */
@@ -424,18 +426,15 @@ void align__sumcache_init(sumcache *sc, const env *e, int ncols, void *mem);
 const colsum *align__summary(const env *e, sumcache *sc, size_t slot, const unsigned char *col);
 /* The skip table of base column U0 (e->bits' layout) from the volume's
  * quads and ranges (cs NULL) or the slab's summaries cs of the ray slot's
- * 2 * sampling + 1 columns: the same bits either way. */
-void align__column_live(const env *e, const colsum *const *cs, int32_t U0, uint64_t *bits);
+ * 2 * sampling + 1 columns: the same bits either way.  The number of
+ * planes where the column reads a cell inside the volume. */
+int32_t align__column_live(const env *e, const colsum *const *cs, int32_t U0, uint64_t *bits);
 /* Whether a column's skip table pays for the bookkeeping it adds to the
- * march: not when nearly every block is live.  A function of the table
- * alone, so the same decision on every node and thread. */
-int align__skip_pays(const env *e, const uint64_t *bits);
-/* The same for the whole volume, by its quads for axis ua (built by
- * align__vsum_quads' table): a pass then keeps no tables at all.  Only
- * the in-process renderer has the quads, so its counts of samples taken
- * and skipped can differ from a ring's; its frames cannot (skipping
- * changes no sample's contribution). */
-int align__vsum_pays(const align__vsum *s, int ua);
+ * march: not when nearly every block of the planes inside the volume
+ * (the column's inside) is live -- blocks outside are never sampled, so
+ * skipping them buys nothing.  A function of the table alone, so the same
+ * decision on every node and thread. */
+int align__skip_pays(const env *e, const uint64_t *bits, int32_t inside);
 const unsigned char *align__vsum_quads(const align__vsum *s, const align__tflut *L, int ua,
                                        size_t *qb);
 

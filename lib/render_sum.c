@@ -79,7 +79,6 @@ typedef struct quads {
 	unsigned char *bits;
 	size_t eu, em;
 	int built;
-	size_t live; /* live blocks, over all quads */
 } quads;
 
 static unsigned popcount64(uint64_t w)
@@ -247,7 +246,6 @@ static void build_quads(const align__vsum *s, quads *q, int ux, const align__tfl
 				uint64_t w = unite_word(L, s->u8 != NULL, cell, 4, nb, b0,
 				                        MIN(nb - b0, 64));
 				quad_put(out, s->qb, b0 / 64, w);
-				q->live += popcount64(w);
 			}
 		}
 	q->built = 1;
@@ -277,15 +275,8 @@ int align__vsum_prepare(align__vsum *s, const align__tflut *L, int sector)
 	q->eu = ua == 0 ? s->nx : s->nz, q->em = ua == 0 ? s->nz : s->nx;
 	if (!q->bits && !(q->bits = malloc(q->eu * q->em * s->qb + 1)))
 		return ALIGN_ENOMEM;
-	q->live = 0;
 	build_quads(s, q, ua == 0, L);
 	return 0;
-}
-
-int align__vsum_pays(const align__vsum *s, int ua)
-{
-	const quads *q = &s->q[ua != 0];
-	return pays(q->live, q->eu * q->em * s->nb);
 }
 
 const unsigned char *align__vsum_quads(const align__vsum *s, const align__tflut *L, int ua,
@@ -350,13 +341,15 @@ static const void *column_cell(const env *e, const colsum *const *cs, int spad, 
  * the volume's quads (e->quad) when there are any; the others are united
  * here, from cs (the slab's summaries) or the volume's ranges: the same
  * decisions either way. */
-void align__column_live(const env *e, const colsum *const *cs, int32_t U0, uint64_t *bits)
+int32_t align__column_live(const env *e, const colsum *const *cs, int32_t U0, uint64_t *bits)
 {
 	double um = U0 - e->cm * e->g->slope;
 	int spad = e->o->sampling, u8 = e->type == ALIGN_U8;
+	int32_t inside = 0;
 	for (int32_t k = 0; k < e->em; k++) {
 		int32_t a, b, k1 = k + 1 < e->em ? k + 1 : k;
 		quad_span(e, U0, um, k, &a, &b);
+		inside += a <= b;
 		const unsigned char *row = e->quad ? e->quad + (size_t)k * (size_t)e->eu * e->qb : NULL;
 		for (size_t wi = 0; wi < e->nw; wi++)
 			bits[(size_t)k * e->nw + wi] = 0;
@@ -387,6 +380,7 @@ void align__column_live(const env *e, const colsum *const *cs, int32_t U0, uint6
 			}
 		}
 	}
+	return inside;
 }
 
 /* A column's summary: per plane, pointers to its block ranges, into the
@@ -470,10 +464,10 @@ const colsum *align__summary(const env *e, sumcache *sc, size_t slot, const unsi
 	return &sc->col[victim];
 }
 
-int align__skip_pays(const env *e, const uint64_t *bits)
+int align__skip_pays(const env *e, const uint64_t *bits, int32_t inside)
 {
 	size_t live = 0;
 	for (size_t i = 0; i < (size_t)e->em * e->nw; i++)
 		live += popcount64(bits[i]);
-	return pays(live, (size_t)e->em * e->nb);
+	return pays(live, (size_t)inside * e->nb);
 }

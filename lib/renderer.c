@@ -43,6 +43,7 @@ typedef struct job {
 	align_renderer *r;
 	const align__tflut *lut;
 	const size_t *start;    /* PU q's slots are positions start[q] .. start[q+1] */
+	atomic_int *pays;       /* per PU, whether its pass's skip tables pay (-1: not known) */
 	unsigned p, threads;
 	atomic_size_t next;
 	atomic_int rc;
@@ -85,7 +86,7 @@ static void *render_worker(void *arg)
 	size_t h0, h1;
 	while (!atomic_load(&j->rc) && take(j, &q, &h0, &h1)) {
 		int rc = align__render_slots(align_dvol_slab_c(r->d, q), r->vol, r->tf, j->lut, r->vs,
-		                             &r->o, r->base, h0, h1, &st);
+		                             &r->o, r->base, h0, h1, &j->pays[q], &st);
 		if (rc)
 			atomic_store(&j->rc, rc);
 	}
@@ -164,7 +165,8 @@ static int warp_all(align_renderer *r, const align_view_angles *view, double zoo
 static int render_all(align_renderer *r, align_render_stats *st)
 {
 	unsigned p = align_layout_desc_of(r->l)->nodes;
-	size_t *start = malloc((p + 1) * sizeof *start);
+	/* The PUs' first positions, then their atomic_int memos. */
+	size_t *start = malloc((p + 1) * sizeof *start + p * sizeof(atomic_int));
 	if (!start)
 		return ALIGN_ENOMEM;
 	int rc = r->lut ? align__tflut_retime(r->lut, &r->o, &r->base->g)
@@ -176,14 +178,18 @@ static int render_all(align_renderer *r, align_render_stats *st)
 		free(start);
 		return rc;
 	}
+	atomic_int *pays = (atomic_int *)(void *)(start + p + 1);
 	start[0] = 0;
-	for (unsigned q = 0; q < p; q++)
+	for (unsigned q = 0; q < p; q++) {
 		start[q + 1] = start[q] + align_layout_owned(r->l, q);
+		atomic_init(&pays[q], -1);
+	}
 	unsigned t = threads_of(r);
 	job j;
 	j.r = r;
 	j.lut = lut;
 	j.start = start;
+	j.pays = pays;
 	j.p = p;
 	j.threads = t;
 	atomic_init(&j.next, 0);

@@ -5,6 +5,7 @@
 #ifndef ALIGN_RENDERER_INT_H
 #define ALIGN_RENDERER_INT_H
 
+#include <stdatomic.h>
 #include <stddef.h>
 #include "core_int.h"
 
@@ -47,13 +48,15 @@ size_t align__slab_rowstride(const align_slab *s);
 const unsigned char *align__slab_column(const align_slab *s, size_t slot);
 
 /* render.c: align_render_slab() for owned slots h0 <= h < h1 only (the
- * order align_slab_held_slot() gives), so threads can share a slab. */
+ * order align_slab_held_slot() gives), so threads can share a slab.
+ * *pays, -1 before the pass's first call, keeps whether skip tables pay
+ * for the slab's pass, which its threads' calls then share. */
 typedef struct align__tflut align__tflut;
 typedef struct align__vsum align__vsum;
 int align__render_slots(const align_slab *sl, const align_volume *vol, const align_tf *tf,
                         const align__tflut *lut, const align__vsum *vs,
                         const align_render_opts *o, align_base *b, size_t h0, size_t h1,
-                        align_render_stats *st);
+                        atomic_int *pays, align_render_stats *st);
 /* render_sum.c: the value ranges of every voxel row (x, z) of v by the
  * skip tables' row blocks, taken once so that frames only look them up
  * (vs may be NULL: ranges from the slab).  A quarter of v's size for u8. */
