@@ -1,7 +1,7 @@
 /*
  * Internals of the ray caster (not installed), shared by render.c (set-up,
- * the per-ray march, skip tables), render_lut.c (the per-frame tables) and
- * render_batch.c (the column march).
+ * the per-ray march, skip tables), render_lut.c (the per-frame tables),
+ * render_march.c (the column march) and render_batch.c (its scratch).
  */
 #ifndef ALIGN_RENDER_INT_H
 #define ALIGN_RENDER_INT_H
@@ -153,13 +153,15 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
 		c[k] = t[k];
 }
 
-/* Scratch of the column march (render_batch.c), per call of a renderer:
+/* Scratch of the column march (render_march.c), per call of a renderer:
  * per ray its colour and transmittance, and the rays still marching; per
  * row of voxels the filtered value and gradient parts and the shading. */
 typedef struct batch {
 	double *C[3], *T;             /* per ray: colour, transmittance */
 	float *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
-	float *S, *W, *D, *R;         /* shading: scale, weight, diffuse, 1 / |g| */
+	float *S, *W, *D, *R;         /* shading: scale, the specular weight (the
+	                               * fast path: what the lights add per unit of
+	                               * opacity), diffuse, 1 / |g| */
 	float *K[4];                  /* a sample's shaded colour and opacity */
 	float *NH[ALIGN_MAX_LIGHTS];  /* |N.H| per light */
 	int32_t *alive;               /* rays still marching, ascending */
@@ -278,7 +280,7 @@ static inline int32_t clampi(int32_t v, int32_t lo, int32_t hi)
 
 /* 1 - e^-x, the opacity of a step of optical depth x = sigma * dt, to 2
  * float ulps (the sample's opacity is a float), in operations that
- * vectorize and give the same bits in every clone: libm's expm1, a call
+ * vectorize and give the same bits in every build of the march: libm's expm1, a call
  * per sample, was a sixth of a pre-classified frame.  x = n ln 2 + r,
  * |r| <= ln 2 / 2, and e^-x = 2^-n e^-r; with n = 0 the polynomial is the
  * opacity itself, which keeps its relative precision for a faint step.
@@ -424,18 +426,15 @@ void align__sumcache_init(sumcache *sc, const env *e, int ncols, void *mem);
 const colsum *align__summary(const env *e, sumcache *sc, size_t slot, const unsigned char *col);
 /* The skip table of base column U0 (e->bits' layout) from the volume's
  * quads and ranges (cs NULL) or the slab's summaries cs of the ray slot's
- * 2 * sampling + 1 columns: the same bits either way. */
-void align__column_live(const env *e, const colsum *const *cs, int32_t U0, uint64_t *bits);
+ * 2 * sampling + 1 columns: the same bits either way.  The number of
+ * planes where the column reads a cell inside the volume. */
+int32_t align__column_live(const env *e, const colsum *const *cs, int32_t U0, uint64_t *bits);
 /* Whether a column's skip table pays for the bookkeeping it adds to the
- * march: not when nearly every block is live.  A function of the table
- * alone, so the same decision on every node and thread. */
-int align__skip_pays(const env *e, const uint64_t *bits);
-/* The same for the whole volume, by its quads for axis ua (built by
- * align__vsum_quads' table): a pass then keeps no tables at all.  Only
- * the in-process renderer has the quads, so its counts of samples taken
- * and skipped can differ from a ring's; its frames cannot (skipping
- * changes no sample's contribution). */
-int align__vsum_pays(const align__vsum *s, int ua);
+ * march: not when nearly every block of the planes inside the volume
+ * (the column's inside) is live -- blocks outside are never sampled, so
+ * skipping them buys nothing.  A function of the table alone, so the same
+ * decision on every node and thread. */
+int align__skip_pays(const env *e, const uint64_t *bits, int32_t inside);
 const unsigned char *align__vsum_quads(const align__vsum *s, const align__tflut *L, int ua,
                                        size_t *qb);
 
@@ -446,5 +445,15 @@ int align__batch_ok(const env *e);
 size_t align__batch_bytes(const env *e, size_t nv);
 void align__batch_init(batch *bt, const env *e, size_t nv, void *mem);
 void align__march_column(const env *e, const ray *r, float *col, align_render_stats *st);
+/* The instruction sets the march is built for, whether this build and
+ * processor run one, and forcing one (-1 or one it cannot run: the best
+ * there is again), between frames; the one forced before, or -1. */
+enum { ALIGN__ISA_BASE, ALIGN__ISA_AVX2, ALIGN__ISA_AVX512, ALIGN__ISA_N };
+int align__isa_has(int isa);
+int align__isa_force(int isa);
+/* render_march.c, once for each instruction set. */
+void align__march_base(const env *e, const ray *r, float *col, align_render_stats *st);
+void align__march_avx2(const env *e, const ray *r, float *col, align_render_stats *st);
+void align__march_avx512(const env *e, const ray *r, float *col, align_render_stats *st);
 
 #endif
