@@ -257,7 +257,8 @@ int bench_speed(int argc, char **argv)
 		fclose(la);
 	}
 	/* Other work on the machine shows in every ratio: say how much. */
-	printf("bench speed: %ld processors online, load average %.2f at the start\n\n", cpus, load);
+	printf("bench speed: %ld processors online, load average %.2f at the start; the ray "
+	       "caster's %s build\n\n", cpus, load, align_render_isa());
 	static const struct { const char *name; int (*run)(bench *); } parts[] = {
 		{"shear", bench_shear}, {"net", bench_net}, {"volpack", bench_volpack}, {"e2e", bench_e2e},
 	};

@@ -170,7 +170,7 @@ int main(int argc, char **argv)
 		fatal("%s:%u: log-file %s", file, c.log_file_line, c.log_file);
 	if (!foreground)
 		daemonize();
-	log_info("alignd %s starting", align_version());
+	log_info("alignd %s starting (the ray caster's %s build)", align_version(), align_render_isa());
 	int rc = net_run(&c, c.key_file[0] ? &key : NULL, ready);
 	conf_free(&c);
 	return rc;

@@ -81,13 +81,25 @@ int align__isa_force(int isa)
 	return atomic_exchange_explicit(&forced, want, memory_order_relaxed);
 }
 
-void align__march_column(const env *e, const ray *r, float *col, align_render_stats *st)
+/* The instruction set the march runs now. */
+static int isa_now(void)
 {
 	int isa = atomic_load_explicit(&forced, memory_order_relaxed);
 	if (isa < 0)
 		for (isa = ALIGN__ISA_N - 1; isa > 0 && !align__isa_has(isa); isa--)
 			;
-	switch (isa) {
+	return isa;
+}
+
+const char *align_render_isa(void)
+{
+	static const char *const names[ALIGN__ISA_N] = {"baseline", "avx2", "avx512"};
+	return names[isa_now()];
+}
+
+void align__march_column(const env *e, const ray *r, float *col, align_render_stats *st)
+{
+	switch (isa_now()) {
 #ifdef ALIGN_MARCH_X86
 	case ALIGN__ISA_AVX512: align__march_avx512(e, r, col, st); break;
 	case ALIGN__ISA_AVX2: align__march_avx2(e, r, col, st); break;

@@ -137,7 +137,7 @@ kill "$apid"
 wait "$apid"
 wait "$lpid"
 grep -q '^STOPPING=1$' notify.out && ok "STOPPING=1 on SIGTERM" || fail "no STOPPING=1"
-grep -q '^<6>alignd: alignd .* starting$' journal && ! grep -qv '^<[0-7]>alignd: ' journal &&
+grep -Eq '^<6>alignd: alignd .* starting \(the ray caster.s (avx512|avx2|baseline) build\)$' journal && ! grep -qv '^<[0-7]>alignd: ' journal &&
 	ok "journal lines: $(head -n 1 journal)" || fail "journal: $(cat journal)"
 "$ALIGND" -d -f none.conf -i 0 2>plain &
 apid=$!
@@ -145,7 +145,7 @@ PIDS="$PIDS $apid"
 sleep 0.5
 kill "$apid"
 wait "$apid"
-grep -q '^alignd: alignd .* starting$' plain && ok "no priorities outside the journal" ||
+grep -Eq '^alignd: alignd .* starting \(the ray caster.s (avx512|avx2|baseline) build\)$' plain && ok "no priorities outside the journal" ||
 	fail "plain stderr: $(cat plain)"
 
 # Detaching: the parent returns once the child listens, and fails when it

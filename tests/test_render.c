@@ -850,6 +850,20 @@ static void test_isa_same_bits(void **state)
 	if (__builtin_cpu_supports("avx2")) /* the build must have its march */
 		assert_true(align__isa_has(ALIGN__ISA_AVX2));
 #endif
+	/* align_render_isa() names the build that runs: the best, or the one
+	 * forced. */
+	static const char *const names[ALIGN__ISA_N] = {"baseline", "avx2", "avx512"};
+	int best = ALIGN__ISA_N - 1;
+	while (best > 0 && !align__isa_has(best))
+		best--;
+	assert_string_equal(align_render_isa(), names[best]);
+	for (int isa = 0; isa < ALIGN__ISA_N; isa++)
+		if (align__isa_has(isa)) {
+			align__isa_force(isa);
+			assert_string_equal(align_render_isa(), names[isa]);
+		}
+	align__isa_force(-1);
+	assert_string_equal(align_render_isa(), names[best]);
 	if (!align__isa_has(ALIGN__ISA_AVX2))
 		skip(); /* only the baseline here: nothing to compare */
 	static const int types[] = {ALIGN_U8, ALIGN_U16, ALIGN_I16, ALIGN_F32};

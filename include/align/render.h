@@ -126,6 +126,14 @@ ALIGN_EXTERN int align_clip_from_world(const align_volume *vol, const double wor
 ALIGN_EXTERN int align_render_pad(const align_render_opts *o);
 
 /*
+ * The build of the ray caster's inner loops this process runs, the best
+ * its processor has: "avx512" (AVX-512 at 256-bit vectors), "avx2" or
+ * "baseline".  Every build gives the same bits, so the nodes of one ring
+ * may differ; only their speed does.  A static string.
+ */
+ALIGN_EXTERN const char *align_render_isa(void);
+
+/*
  * Where rays start and how they run, for a volume of the given dims and
  * spacing seen from a view.  Fields are read by the renderer and the warp;
  * treat them as read-only.
