@@ -16,17 +16,16 @@ int align__batch_ok(const env *e)
 	return !e->g->ymajor;
 }
 
-/* Rows of 4 bytes: A, A4 (4), Gu, Gy, Gm, S, W, D, R, K (4) and NH per
- * light. */
-static size_t batch_rows(const env *e)
+/* Rows of 4 bytes: A, A4 (4), Gu, Gy, Gm, S, W, K (4). */
+static size_t batch_rows(void)
 {
-	return 16 + (size_t)e->nlights;
+	return 14;
 }
 
 size_t align__batch_bytes(const env *e, size_t nv)
 {
 	size_t ey = (size_t)e->ey + 1;
-	return 4 * nv * sizeof(double) + batch_rows(e) * ey * sizeof(float) +
+	return 4 * nv * sizeof(double) + batch_rows() * ey * sizeof(float) +
 	       nv * sizeof(int32_t);
 }
 
@@ -44,12 +43,8 @@ void align__batch_init(batch *bt, const env *e, size_t nv, void *mem)
 	bt->Gm = f, f += ey;
 	bt->S = f, f += ey;
 	bt->W = f, f += ey;
-	bt->D = f, f += ey;
-	bt->R = f, f += ey;
 	for (int k = 0; k < 4; k++)
 		bt->K[k] = f, f += ey;
-	for (unsigned l = 0; l < e->nlights; l++)
-		bt->NH[l] = f, f += ey;
 	bt->alive = (int32_t *)(void *)f;
 }
 

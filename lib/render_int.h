@@ -159,11 +159,9 @@ static inline void lut_eval(const align__tflut *L, double v, double c[4])
 typedef struct batch {
 	double *C[3], *T;             /* per ray: colour, transmittance */
 	float *A, *A4, *Gu, *Gy, *Gm; /* A4: 4 per row */
-	float *S, *W, *D, *R;         /* shading: scale, the specular weight (the
-	                               * fast path: what the lights add per unit of
-	                               * opacity), diffuse, 1 / |g| */
+	float *S, *W;                 /* shading: the colour's scale, and what the
+	                               * lights add per unit of opacity */
 	float *K[4];                  /* a sample's shaded colour and opacity */
-	float *NH[ALIGN_MAX_LIGHTS];  /* |N.H| per light */
 	int32_t *alive;               /* rays still marching, ascending */
 } batch;
 

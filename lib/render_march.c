@@ -210,51 +210,6 @@ ALWAYS_INLINE void lerp_rows(float *restrict d, int32_t y0, int32_t y1, float ay
 #else
 #define NOINLINE
 #endif
-/* Two-sided Blinn-Phong of rows [y0, y1] from the gradient rows, as
- * shade() in render_int.h: S the scale of the colour, W the weight of the
- * specular term (its fade times ks), NH[l] each light's |N.H| for the
- * specular table.  No surface (g zero or not finite) leaves a row unlit.
- * Not inlined: restrict holds for parameters, which is what lets the
- * loops vectorize; each value is computed, then chosen, branch-free. */
-static NOINLINE void shade_rows_of(const float *restrict gu, const float *restrict gy,
-                                   const float *restrict gm, float *restrict S,
-                                   float *restrict W, float *restrict D, float *restrict R,
-                                   const env *e, int32_t y0, int32_t y1)
-{
-	float gfull = (float)e->grow, ka = (float)e->ka, kd = (float)e->kd, ks = (float)e->ks;
-	for (int32_t y = y0; y <= y1; y++) {
-		float n2 = gu[y] * gu[y] + gy[y] * gy[y] + gm[y] * gm[y];
-		float len = sqrtf(n2), r = 1 / len, f = len / gfull, w = f < 1 ? f : 1;
-		int ok = (n2 > 0) & (n2 <= FLT_MAX);
-		R[y] = ok ? r : 0;
-		W[y] = ok ? w : 0;
-		D[y] = 0;
-	}
-	for (unsigned l = 0; l < e->nlights; l++) {
-		float Lu = (float)e->L[l][0], Ly = (float)e->L[l][1], Lm = (float)e->L[l][2];
-		float Hu = (float)e->H[l][0], Hy = (float)e->H[l][1], Hm = (float)e->H[l][2];
-		float *restrict NH = e->bt->NH[l];
-		for (int32_t y = y0; y <= y1; y++) {
-			float nl = fabsf(gu[y] * Lu + gy[y] * Ly + gm[y] * Lm) * R[y];
-			float nh = fabsf(gu[y] * Hu + gy[y] * Hy + gm[y] * Hm) * R[y];
-			float h = nh < 1 ? nh : 1;
-			D[y] += nl;
-			NH[y] = W[y] > 0 ? h : 0;
-		}
-	}
-	for (int32_t y = y0; y <= y1; y++) {
-		float w = W[y], v = 1 + w * (ka + kd * D[y] - 1);
-		S[y] = w > 0 ? v : 1;
-		W[y] = w * ks;
-	}
-}
-
-ALWAYS_INLINE void shade_rows(const env *e, int32_t y0, int32_t y1)
-{
-	const batch *bt = e->bt;
-	shade_rows_of(bt->Gu, bt->Gy, bt->Gm, bt->S, bt->W, bt->D, bt->R, e, y0, y1);
-}
-
 /* spec_powf() of x in [0, 1] (the same bits), in a form whose lookup
  * vectorizes. */
 ALWAYS_INLINE float spec_at(const float *spec, float x)
@@ -266,8 +221,8 @@ ALWAYS_INLINE float spec_at(const float *spec, float x)
 	return spec[i] + t * (spec[i + 1] - spec[i]);
 }
 
-/* One light's part of shade_rows_of() and spec_rows() for one row:
- * |N.L| into *D, and the specular term. */
+/* One light's part of light_rows() for one row: |N.L| into *D, and the
+ * specular term. */
 ALWAYS_INLINE float light_term(float gu, float gy, float gm, float R, float W, float Lu, float Ly,
                                float Lm, float Hu, float Hy, float Hm, const float *spec,
                                float *D)
@@ -281,11 +236,13 @@ ALWAYS_INLINE float light_term(float gu, float gy, float gm, float R, float W, f
 	return spec_at(spec, NH);
 }
 
-/* The shading of rows [y0, y1] from the gradient rows (blended along y by
- * fy when lerp), for colour_rows(): S the scale of the colour and AD what
- * the lights add per unit of opacity, as shade() in render_int.h.  A loop
- * of its own: fused with the colour's, the live values outgrow the
- * vector registers. */
+/* Two-sided Blinn-Phong of rows [y0, y1] from the gradient rows (blended
+ * along y by fy when lerp), as shade() in render_int.h: S the scale of
+ * the colour and AD what the lights add per unit of opacity.  No surface
+ * (g zero or not finite) leaves a row unlit.  Each value is computed,
+ * then chosen, branch-free, so that the loop vectorizes.  A loop of its
+ * own: fused with the colour's, the live values outgrow the vector
+ * registers. */
 ALWAYS_INLINE void light_rows(const float *restrict Gu, const float *restrict Gy,
                               const float *restrict Gm, float *restrict S, float *restrict AD,
                               const env *e, float fy, int32_t y0, int32_t y1, int lerp,
@@ -372,7 +329,8 @@ ALWAYS_INLINE void colour_rows(const float *restrict A, const float *restrict A4
 	}
 }
 
-static NOINLINE void colour_rows_of(const env *e, double ay, int32_t y0, int32_t y1)
+/* light_rows() into S and W, for e's lights (none: nothing). */
+ALWAYS_INLINE void lit_rows(const env *e, double ay, int32_t y0, int32_t y1)
 {
 	const batch *bt = e->bt;
 	float fy = (float)ay;
@@ -383,6 +341,21 @@ static NOINLINE void colour_rows_of(const env *e, double ay, int32_t y0, int32_t
 	else if (nl > 1)
 		lerp ? light_rows(bt->Gu, bt->Gy, bt->Gm, bt->S, bt->W, e, fy, y0, y1, 1, nl)
 		     : light_rows(bt->Gu, bt->Gy, bt->Gm, bt->S, bt->W, e, fy, y0, y1, 0, nl);
+}
+
+/* Not inlined: restrict holds for parameters, which is what lets the
+ * loops vectorize. */
+static NOINLINE void light_rows_of(const env *e, double ay, int32_t y0, int32_t y1)
+{
+	lit_rows(e, ay, y0, y1);
+}
+
+static NOINLINE void colour_rows_of(const env *e, double ay, int32_t y0, int32_t y1)
+{
+	const batch *bt = e->bt;
+	float fy = (float)ay;
+	int lerp = ay > 0, nl = e->lit ? e->nlights : 0;
+	lit_rows(e, ay, y0, y1);
 #define CALL(lerp, pre, lit)                                                                    \
 	colour_rows(bt->A, bt->A4, bt->S, bt->W, bt->K[0], bt->K[1], bt->K[2], bt->K[3], e, fy, y0, \
 	            y1, lerp, pre, lit)
@@ -437,17 +410,12 @@ ALWAYS_INLINE void fill_rows(const env *e, const terms *t, double ay, int32_t y0
 		colour_rows_of(e, ay, y0, y1);
 		return;
 	}
-	if (ay > 0) {
-		float fy = (float)ay;
-		lerp_rows(bt->A, y0, y1, fy);
-		if (e->lit) {
-			lerp_rows(bt->Gu, y0, y1, fy);
-			lerp_rows(bt->Gy, y0, y1, fy);
-			lerp_rows(bt->Gm, y0, y1, fy);
-		}
-	}
-	if (e->lit)
-		shade_rows(e, y0, y1);
+	/* MIP (max_rows) needs the blended values alone; composite() the
+	 * shading too. */
+	if (ay > 0)
+		lerp_rows(bt->A, y0, y1, (float)ay);
+	if (e->lit && e->o->mode == ALIGN_MODE_COMPOSITE)
+		light_rows_of(e, ay, y0, y1);
 }
 
 /* Row Y's sample into its ray, front to back, post-classified where the
@@ -464,11 +432,8 @@ ALWAYS_INLINE int composite(const env *e, int32_t q, int32_t Y, double ert, alig
 	alpha = c[3];
 	if (!(alpha > 0))
 		return 0;
-	if (lit) { /* c is the colour times alpha, and the light adds alpha * add */
-		float spec = spec_powf(L, bt->NH[0][Y]);
-		for (unsigned l = 1; l < e->nlights; l++)
-			spec += spec_powf(L, bt->NH[l][Y]);
-		float scale = bt->S[Y], add = bt->W[Y] * spec;
+	if (lit) { /* c is the colour times alpha, and the light adds alpha * W */
+		float scale = bt->S[Y], add = bt->W[Y];
 		for (int i = 0; i < 3; i++)
 			c[i] = c[i] * scale + alpha * add;
 	}
