@@ -251,13 +251,13 @@ static void ours_close(ours_run *o)
 }
 
 static int ours_open(ours_run *o, const align_volume *v, const align_tf *tf, int sampling,
-                     int classify, unsigned threads)
+                     int classify, unsigned lights, unsigned threads)
 {
 	align_render_opts ro;
 	align_render_opts_default(&ro);
 	ro.sampling = sampling;
 	ro.classify = classify;
-	ro.nlights = 1;
+	ro.nlights = lights;
 	memcpy(ro.light[0], light, sizeof light);
 	memset(o, 0, sizeof *o);
 	if (align_renderer_create(&o->r, v, 1, ALIGN_PART_SLAB, tf, &ro))
@@ -302,14 +302,18 @@ static const struct {
 	const char *what;
 	int scene; /* -1: every scene */
 	int sampling, classify;
-	unsigned threads;
-	double goal;
+	unsigned lights, threads;
+	double goal; /* NAN: a row with no goal */
 } runs[] = {
-	{"bilinear+shading, all threads", 0, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 0, 1},
-	{"bilinear+shading, 1 thread", -1, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 1, 1},
-	{"bilinear+shading, pre-class, all threads", 0, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_PRE, 0,
-	 1},
-	{"trilinear+shading, all threads", 0, ALIGN_SAMPLE_TRILINEAR, ALIGN_CLASSIFY_POST, 0, 1.5},
+	{"bilinear+shading, all threads", 0, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 1, 0, 1},
+	{"bilinear+shading, 1 thread", -1, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 1, 1, 1},
+	{"bilinear+shading, pre-class, all threads", 0, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_PRE, 1,
+	 0, 1},
+	{"trilinear+shading, all threads", 0, ALIGN_SAMPLE_TRILINEAR, ALIGN_CLASSIFY_POST, 1, 0, 1.5},
+	/* What the 1-thread row would take if its gradients and shading were
+	 * free: the floor under any way of shading (man/benchmarks.md). */
+	{"bilinear, no light, 1 thread (floor)", -1, ALIGN_SAMPLE_BILINEAR, ALIGN_CLASSIFY_POST, 0, 1,
+	 NAN},
 };
 #define NRUNS (sizeof runs / sizeof runs[0])
 
@@ -350,7 +354,7 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 		for (size_t i = 0; i < NRUNS; i++) {
 			in[i] = use[i] && (!serial || i == k);
 			if (in[i] && ours_open(&ours[i], v, tf, runs[i].sampling, runs[i].classify,
-			                       runs[i].threads)) {
+			                       runs[i].lights, runs[i].threads)) {
 				rc = cli_error("bench: cannot set up our renderer");
 				in[i] = use[i] = 0;
 			}
@@ -424,7 +428,8 @@ static int bench_scene(bench *b, const align_volume *v, const scene *sc, int sav
 		         (unsigned long long)(o->rs.skipped / n),
 		         (unsigned long long)(o->rs.terminated / n), o->frames,
 		         sc->turn ? " in 1-degree steps" : "", serial ? "" : "; passes interleaved");
-		bench_add(b, name, "ms", ms, one ? vpc : vp, NAN, GOAL_LE, runs[i].goal, note);
+		bench_add(b, name, "ms", ms, one ? vpc : vp, NAN,
+		          isnan(runs[i].goal) ? GOAL_NONE : GOAL_LE, runs[i].goal, note);
 	}
 	align_tf_destroy(tf);
 	return rc;
