@@ -567,7 +567,7 @@ ALWAYS_INLINE int64_t sample_rays(const env *e, const terms *t, double ay, int32
  * (their y meets [-0.5, ey - 0.5] for some t) into the list of rays still
  * marching, every ray's colour and transmittance cleared; the number in
  * play. */
-ALWAYS_INLINE int64_t march_start(const env *e, const ray *r, double um, int64_t *j, int64_t *cnt,
+ALWAYS_INLINE int64_t march_start(const env *e, double um, int64_t *j, int64_t *cnt,
                                   int64_t *dj)
 {
 	const align_base_geom *g = e->g;
@@ -719,7 +719,7 @@ ALWAYS_INLINE void march(const env *e, const ray *r, float *out, align_render_st
 	const batch *bt = e->bt;
 	int64_t nv = (int64_t)e->g->nv, j, cnt, dj;
 	double um = r->U0 - e->cm * e->g->slope, invk = 1.0 / e->o->samples;
-	int64_t left = march_start(e, r, um, &j, &cnt, &dj);
+	int64_t left = march_start(e, um, &j, &cnt, &dj);
 	st->rays += (uint64_t)left;
 	for (; cnt > 0 && left > 0; cnt--, j += dj) {
 		spot p;

@@ -293,9 +293,11 @@ static int unused(double *v, size_t n, int zero)
 static int unused_cut(align_render_opts *o, int zero)
 {
 	unsigned nc = o->nclips < ALIGN_MAX_CLIPS ? o->nclips : ALIGN_MAX_CLIPS;
-	return (!o->crop && unused(o->crop_box, 6, zero)) |
-	       (!o->clip_view && unused(&o->clip_depth, 1, zero)) |
-	       unused(o->clip[nc], 4 * (ALIGN_MAX_CLIPS - nc), zero);
+	/* Each one runs, to zero its fields: no short circuit. */
+	int box = !o->crop && unused(o->crop_box, 6, zero);
+	int depth = !o->clip_view && unused(&o->clip_depth, 1, zero);
+	int planes = unused(o->clip[nc], 4 * (ALIGN_MAX_CLIPS - nc), zero);
+	return box | depth | planes;
 }
 
 static int unused_lights(align_render_opts *o, int zero)
