@@ -167,13 +167,30 @@ static void progress(size_t done, size_t total)
 		fputc('\n', stderr);
 }
 
+/* The slots node record r owns: a range of a slab, every nodes-th slot
+ * of a cyclic partition. */
+static void print_slots(FILE *f, const align_node_report *r)
+{
+	uint32_t a = r->owned_first, n = r->owned, step = r->nodes ? r->nodes : 1;
+	if (!(r->flags & ALIGN_NODE_CYCLIC) || n < 2) {
+		fprintf(f, "slots %u..%u (%u owned, %u held)", a, a + n - (n ? 1 : 0), n, r->held);
+		return;
+	}
+	if (n <= 3)
+		for (uint32_t i = 0; i < n; i++)
+			fprintf(f, "%s%u", i ? ", " : "slots ", a + i * step);
+	else
+		fprintf(f, "slots %u, %u, ..., %u", a, a + step, a + (n - 1) * step);
+	fprintf(f, " (%u owned, one in %u; %u held)", n, step, r->held);
+}
+
 static void print_nodes(FILE *f, const align_msg *m, int crc)
 {
 	for (uint32_t j = 0; j < m->u.report.count; j++) {
 		align_node_report r;
 		align_wire_record_get(m->u.report.records + (size_t)j * ALIGN_WIRE_RECORD, &r);
-		fprintf(f, "  node %u slots %u..%u (%u owned, %u held)", r.index, r.owned_first,
-		        r.owned_first + r.owned - (r.owned ? 1 : 0), r.owned, r.held);
+		fprintf(f, "  node %u ", r.index);
+		print_slots(f, &r);
 		if (crc)
 			fprintf(f, " crc 0x%08x", r.crc);
 		fprintf(f, "\n");
@@ -325,11 +342,11 @@ int cmd_status(int argc, char **argv)
 		align_node_report n;
 		align_wire_record_get(r.u.report.records + (size_t)j * ALIGN_WIRE_RECORD, &n);
 		printf("node %u: ", n.index);
-		if (n.flags & ALIGN_NODE_VOLUME)
-			printf("volume %ux%ux%u, slots %u..%u (%u owned, %u held), yaw %g (sector %d)",
-			       n.nx, n.ny, n.nz, n.owned_first, n.owned_first + n.owned - 1, n.owned,
-			       n.held, n.yaw, n.sector);
-		else if (!n.store && !n.volume)
+		if (n.flags & ALIGN_NODE_VOLUME) {
+			printf("volume %ux%ux%u, ", n.nx, n.ny, n.nz);
+			print_slots(stdout, &n);
+			printf(", yaw %g (sector %d)", n.yaw, n.sector);
+		} else if (!n.store && !n.volume)
 			printf("no volume, none saved (submit one)");
 		else
 			printf("no volume");

@@ -263,6 +263,8 @@ void node__record(node *n, align_node_report *r, unsigned op, unsigned flags, in
 		r->ny = (uint32_t)d->ny;
 		r->nz = (uint32_t)d->nz;
 		r->owned_first = (uint32_t)align_slab_held_slot(s, 0);
+		if (d->partition == ALIGN_PART_CYCLIC)
+			r->flags |= ALIGN_NODE_CYCLIC;
 		r->owned = (uint32_t)align_layout_owned(l, n->q);
 		r->held = (uint32_t)align_slab_held(s);
 		if (flags & ALIGN_WIRE_WANT_CRC)

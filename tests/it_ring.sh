@@ -85,6 +85,14 @@ fi
 start_ring r1 1 && check_ring r1 1 0 --phantom ramp --size 9 --pad 0 && stop_ring r1
 start_ring r2 2 && check_ring r2 2 1 --phantom ramp --size 12 --pad 2 && stop_ring r2
 start_ring r3 3 && check_ring r3 3 0 --phantom ramp --size 13 --partition cyclic --pad 1
+# 13 slots rounded up to 15: node 1 owns 1, 4, 7, 10, 13 and, with its
+# pads, holds all 15.
+grep -q '^  node 1 slots 1, 4, \.\.\., 13 (5 owned, one in 3; 15 held)' "$T/r3/submit.out" &&
+	ok "r3: submit names a cyclic node's slots" ||
+	fail "r3: cyclic slots: $(grep 'node 1' "$T/r3/submit.out")"
+ctl status --ring "$T/r3/ring.conf" | grep -q '^node 2: volume 13x.*slots 2, 5, \.\.\., 14 (5 owned' &&
+	ok "r3: status names a cyclic node's slots" ||
+	fail "r3: status: $(ctl status --ring "$T/r3/ring.conf" | grep 'node 2')"
 start_ring r4 4 && check_ring r4 4 2 --phantom ramp --size 14 --pad 1
 
 # --- malformed messages on a client port and a ring port

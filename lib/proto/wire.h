@@ -115,6 +115,7 @@ enum { ALIGN_AUTH_CHALLENGE = 1, ALIGN_AUTH_RESPONSE = 2 };
 #define ALIGN_WIRE_RECORD 144
 #define ALIGN_NODE_VOLUME 1u /* holds a complete volume */
 #define ALIGN_NODE_BUSY 2u   /* an operation is running */
+#define ALIGN_NODE_CYCLIC 4u /* cyclic partition: owned slots owned_first + k nodes */
 typedef struct align_node_report {
 	uint32_t index, nodes, flags;
 	int32_t code;           /* this node's result for the operation */
@@ -123,7 +124,7 @@ typedef struct align_node_report {
 	double yaw;
 	uint64_t uptime_ms;
 	uint32_t nx, ny, nz;
-	uint32_t owned_first;   /* first owned slot (slab partition) */
+	uint32_t owned_first;   /* first owned slot */
 	uint32_t owned;         /* slots owned */
 	uint32_t held;          /* slots held, pads included */
 	uint64_t sent[2];       /* cell bytes sent since start: [0] right, [1] left */
