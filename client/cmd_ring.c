@@ -167,6 +167,8 @@ static void progress(size_t done, size_t total)
 		fputc('\n', stderr);
 }
 
+_Static_assert(VT_U32 == ALIGN_WIRE_U32, "volsrc.h's u32 is the wire's");
+
 /* The slots node record r owns: a range of a slab, every nodes-th slot
  * of a cyclic partition. */
 static void print_slots(FILE *f, const align_node_report *r)

@@ -57,8 +57,9 @@ static int check(const node *n, const align_render_opts *o, char *why, size_t le
 		return ALIGN_ESTATE;
 	}
 	if (!align_type_size(n->info.type)) {
-		snprintf(why, len, "voxel type %d cannot be rendered (u8, u16, i16, f32 can)",
-		         n->info.type);
+		const char *t = align_wire_vtype_name((unsigned)n->info.type);
+		snprintf(why, len, "voxel type %s cannot be rendered (u8, u16, i16, f32 can)",
+		         t ? t : "unknown");
 		return ALIGN_EUNSUPPORTED;
 	}
 	int pad = align_render_pad(o);

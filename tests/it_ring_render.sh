@@ -239,6 +239,12 @@ echo 10 | ctl render --ring "$d/ring.conf" $OPTS --out "$d/x%d.exr" 2> "$d/pad.e
 [ $? -eq 1 ] && grep -q 'pad' "$d/pad.err" && ok "too few pads named: $(cat "$d/pad.err")" ||
 	fail "too few pads: $(cat "$d/pad.err")"
 
+# --- a voxel type the ray caster does not take (ramp: u32), named
+ctl submit --ring "$d/ring.conf" --phantom ramp --size 16 > /dev/null 2>&1
+echo 10 | ctl render --ring "$d/ring.conf" --tf "$T/tf" --out "$d/x%d.exr" 2> "$d/u32.err"
+[ $? -eq 1 ] && grep -q 'voxel type u32 cannot be rendered' "$d/u32.err" &&
+	ok "a u32 volume's type named: $(cat "$d/u32.err")" || fail "u32 render: $(cat "$d/u32.err")"
+
 # --- a client that leaves mid-stream; the next one is served
 mkdir -p "$d/gone" "$d/next"
 ( echo "0 10"; sleep 0.4; echo "50 10"; echo "60 10"; sleep 10 ) |

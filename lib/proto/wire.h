@@ -83,6 +83,11 @@ enum {
 
 /* Name of a message type ("ALIGN"), "?" if unknown. */
 ALIGN_EXTERN const char *align_msg_name(unsigned type);
+/* SUBMIT_BEGIN's voxel types are the library's (ALIGN_U8 .. ALIGN_F32)
+ * and u32, which rings align but do not render. */
+#define ALIGN_WIRE_U32 5u
+/* "u8" .. "f32", "u32"; NULL for any other code. */
+ALIGN_EXTERN const char *align_wire_vtype_name(unsigned vtype);
 
 /* HELLO roles. */
 enum { ALIGN_ROLE_CLIENT = 0, ALIGN_ROLE_NODE = 1 };

@@ -23,6 +23,11 @@ const char *align_msg_name(unsigned type)
 	}
 }
 
+const char *align_wire_vtype_name(unsigned vtype)
+{
+	return vtype == ALIGN_WIRE_U32 ? "u32" : vtype <= ALIGN_F32 ? align_type_name((int)vtype) : NULL;
+}
+
 /* ------------------------------------------------------------------------
  * Fixed fields
  */
