@@ -6,6 +6,27 @@
 #include <string.h>
 #include "cli.h"
 
+/* Whether --name (of arg, up to any '=') is the start of more than one
+ * option's name, and then those names, into some. */
+static int ambiguous(const struct option *t, const char *arg, char *some, size_t cap)
+{
+	if (strncmp(arg, "--", 2) != 0)
+		return 0;
+	arg += 2;
+	size_t len = strcspn(arg, "="), at = 0;
+	int n = 0;
+	some[0] = 0;
+	for (; t->name; t++) {
+		if (len == 0 || strncmp(t->name, arg, len) != 0)
+			continue;
+		int k = snprintf(some + at, cap - at, "%s--%s", n ? ", " : "", t->name);
+		if (k > 0 && (size_t)k < cap - at)
+			at += (size_t)k;
+		n++;
+	}
+	return n > 1;
+}
+
 int cli_opt_next(cli_getopt *g)
 {
 	if (!g->started) {
@@ -21,9 +42,14 @@ int cli_opt_next(cli_getopt *g)
 		return CLI_OPT_HELP;
 	}
 	const char *w = g->what ? g->what : "", *sep = g->what ? ": " : "";
-	if (c == '?')
-		return cli_usage(g->cmd, "%s%sunknown option '%s'", w, sep, g->argv[optind - 1]),
-		       CLI_OPT_BAD;
+	if (c == '?') {
+		const char *a = g->argv[optind - 1];
+		char some[160];
+		if (ambiguous(g->opts, a, some, sizeof some))
+			return cli_usage(g->cmd, "%s%sambiguous option '%s' (%s)", w, sep, a, some),
+			       CLI_OPT_BAD;
+		return cli_usage(g->cmd, "%s%sunknown option '%s'", w, sep, a), CLI_OPT_BAD;
+	}
 	if (c == ':')
 		return cli_usage(g->cmd, "%s%s%s needs a value", w, sep, g->argv[optind - 1]),
 		       CLI_OPT_BAD;

@@ -32,6 +32,9 @@ expect 2 "$A" bench accuracy --bogus
 "$A" model scale --links 2>&1 | grep -q "model scale: --links needs a value" && ok ||
 	no "a missing value is not named"
 "$A" frobnicate 2>&1 | grep -q "unknown command 'frobnicate'" && ok || no "unknown command not named"
+"$A" render --local --volume phantom:sphere:8 --sam 2 2>&1 |
+	grep -q "ambiguous option '--sam' (--sampling, --samples)" && ok ||
+	no "an ambiguous prefix is not named as one"
 csv=$("$A" model table1 --csv)
 [ "$(echo "$csv" | head -n 1)" = "step_deg,n,unit_shifts,long_shifts,max_shift,ring_rounds" ] && ok || no "CSV header"
 [ "$(echo "$csv" | wc -l)" -eq 9 ] && ok || no "CSV rows"
