@@ -155,41 +155,57 @@ static int directive(conf *c, char *key, char *val, char *err, size_t elen,
 	return 0;
 }
 
+/* A line's problem, one, into err after the bad ones before it, a line
+ * each. */
+static void also(char *err, size_t elen, const char *one, unsigned *bad)
+{
+	size_t at = *bad ? strlen(err) : 0;
+	if (at + 1 < elen)
+		snprintf(err + at, elen - at, "%s%s", *bad ? "\n" : "", one);
+	++*bad;
+}
+
 int conf_parse(conf *c, const char *name, const char *text, size_t len,
                char *err, size_t elen)
 {
 	defaults(c);
+	c->path = name;
 	/* Lines as fgets() into this buffer would take them: at most
 	 * sizeof line - 2 characters before the LF. */
-	char line[2048], where[1100];
-	int rc = 0;
-	unsigned no = 1;
-	for (size_t pos = 0; rc == 0 && pos < len; no++) {
+	char line[2048], where[1100], one[1200];
+	unsigned no = 1, bad = 0;
+	/* Every line is read, each problem named: a file is mended at once. */
+	for (size_t pos = 0; pos < len; no++) {
 		const char *nl = memchr(text + pos, '\n', len - pos);
 		size_t n = nl ? (size_t)(nl - (text + pos)) : len - pos;
+		const char *at = text + pos;
+		pos += n + 1;
 		snprintf(where, sizeof where, "%s:%u", name, no);
 		if (n > sizeof line - 2) {
-			rc = failf(err, elen, "%s: line too long", where);
-			break;
+			failf(one, sizeof one, "%s: line too long", where);
+			also(err, elen, one, &bad);
+			continue;
 		}
-		if (memchr(text + pos, '\0', n)) {
-			rc = failf(err, elen, "%s: NUL byte", where);
-			break;
+		if (memchr(at, '\0', n)) {
+			failf(one, sizeof one, "%s: NUL byte", where);
+			also(err, elen, one, &bad);
+			continue;
 		}
-		memcpy(line, text + pos, n);
+		memcpy(line, at, n);
 		line[n] = '\0';
-		pos += n + 1;
 		char *hash = strchr(line, '#');
 		if (hash)
 			*hash = '\0';
 		char *key = strtok(line, " \t\r\n"), *val = strtok(NULL, " \t\r\n");
 		if (!key)
 			continue;
-		if (val && strtok(NULL, " \t\r\n"))
-			rc = failf(err, elen, "%s: '%s' takes one value", where, key);
-		else
-			rc = directive(c, key, val, err, elen, where, no);
+		int r = val && strtok(NULL, " \t\r\n")
+		            ? failf(one, sizeof one, "%s: '%s' takes one value", where, key)
+		            : directive(c, key, val, one, sizeof one, where, no);
+		if (r)
+			also(err, elen, one, &bad);
 	}
+	int rc = bad ? -1 : 0;
 	if (rc == 0 && c->nodes == 0)
 		rc = failf(err, elen, "%s: no 'node' lines: the ring needs at least one", name);
 	if (rc == 0) {

@@ -41,10 +41,12 @@ typedef struct conf {
 	char data_dir[1024];     /* "" for 'data-dir none': nothing is saved */
 	unsigned key_line, log_file_line, data_dir_line; /* 0: not in the file */
 	uint32_t ring_id;        /* CRC-32 of the node list: peers must agree */
+	const char *path;        /* the file, as messages name it (conf_parse's name) */
 } conf;
 
-/* Defaults, then the file.  On error returns -1 with a message in err
- * ("alignd.conf:12: unknown directive 'lisen'"). */
+/* Defaults, then the file.  On error returns -1 with a message in err,
+ * a line for each of the file's problems ("alignd.conf:12: unknown
+ * directive 'lisen'"). */
 int conf_load(conf *c, const char *path, char *err, size_t errlen);
 /* The same from len bytes of text (need not be NUL-terminated); name is
  * what messages call it.  On error c holds no memory to free. */

@@ -136,9 +136,15 @@ int main(int argc, char **argv)
 	if (optind != argc)
 		usage();
 	conf c;
-	char err[1200];
-	if (conf_load(&c, file, err, sizeof err) != 0)
-		fatalx("%s", err);
+	char err[8192];
+	if (conf_load(&c, file, err, sizeof err) != 0) {
+		char *line = err; /* a message a problem, the file's lines all read */
+		for (char *nl; (nl = strchr(line, '\n')) != NULL; line = nl + 1) {
+			*nl = '\0';
+			log_warnx("%s", line);
+		}
+		fatalx("%s", line);
+	}
 	if (index >= 0)
 		c.index = (int)index;
 	if (c.index < 0)

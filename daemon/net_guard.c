@@ -360,9 +360,14 @@ void net_check_exposure(const conf *c, const align_auth_key *key, int say)
 	for (unsigned i = 0; !bad && i < c->nodes; i++)
 		if (conf_resolve(&c->node[i], &ss) || !loopback(&ss))
 			bad = &c->node[i];
-	if (bad)
-		fatalx("%s is not a loopback address, and no 'key' is configured: without a "
-		       "cluster key alignd serves this machine only (see alignd.conf(5))", bad->text);
+	if (bad) {
+		char at[1100] = "";
+		if (c->path)
+			snprintf(at, sizeof at, bad->line ? "%s:%u: " : "%s: ", c->path, bad->line);
+		fatalx("%s%s is not a loopback address, and no 'key' is configured: without a "
+		       "cluster key alignd serves this machine only (see alignd.conf(5))", at,
+		       bad->text);
+	}
 	if (say)
 		log_info("no key configured: unauthenticated, on the loopback interface only");
 }

@@ -71,15 +71,22 @@ START=$(date +%s)
 
 # --- configuration check
 printf 'node 127.0.0.1:1\nindex 0\nlisten 127.0.0.1:0\ndata-dir none\n' > "$T/good.conf"
-printf 'node 127.0.0.1:1\nlisen 127.0.0.1:0\n' > "$T/bad.conf"
+printf 'node 127.0.0.1:1\nlisen 127.0.0.1:0\ntimeout 0\nlisten\n' > "$T/bad.conf"
 "$ALIGND" -n -f "$T/good.conf" 2> /dev/null && ok "alignd -n accepts a good file" ||
 	fail "alignd -n refused a good file"
 if "$ALIGND" -n -f "$T/bad.conf" -i 0 2> "$T/bad.err"; then
 	fail "alignd -n accepted a bad file"
 else
 	grep -q "bad.conf:2: unknown directive 'lisen'" "$T/bad.err" &&
-		ok "alignd -n names the bad line" || fail "alignd -n said: $(cat "$T/bad.err")"
+		grep -q "bad.conf:3: timeout must be" "$T/bad.err" &&
+		grep -q "bad.conf:4: 'listen' needs a value" "$T/bad.err" &&
+		ok "alignd -n names each bad line" || fail "alignd -n said: $(cat "$T/bad.err")"
 fi
+printf 'node 127.0.0.1:1\nindex 0\nlisten 0.0.0.0:0\ndata-dir none\n' > "$T/open.conf"
+"$ALIGND" -n -f "$T/open.conf" 2> "$T/open.err" && fail "alignd -n took 0.0.0.0 with no key" ||
+	{ grep -q "open.conf:3: 0.0.0.0:0 is not a loopback address" "$T/open.err" &&
+		ok "alignd -n names the line of an address open without a key" ||
+		fail "alignd -n, 0.0.0.0 without a key: $(cat "$T/open.err")"; }
 
 # --- rings of 1 to 4, slab and cyclic, pads 0 to 2, entries anywhere
 start_ring r1 1 && check_ring r1 1 0 --phantom ramp --size 9 --pad 0 && stop_ring r1
