@@ -76,7 +76,7 @@ static void test_roundtrip_every_type(void **state)
 	m[3].u.submit.ny = 32;
 	m[3].u.submit.nz = 16;
 	m[3].u.submit.voxel_bytes = 2;
-	m[3].u.submit.vtype = 1;
+	m[3].u.submit.vtype = 2; /* u16 */
 	m[3].u.submit.partition = ALIGN_PART_CYCLIC;
 	m[3].u.submit.pad = 2;
 	m[3].u.submit.origin = 1;
@@ -384,6 +384,23 @@ static void test_malformed_payloads(void **state)
 	p[12] = '\n';
 	f.len = 13;
 	assert_int_equal(align_msg_decode(&f, &o, NULL), ALIGN_EFORMAT);
+	/* A submit's voxel type is one of the five, its size the type's. */
+	static const struct { uint32_t vtype, vb; int code; } vt[] = {
+		{1, 1, 0}, {2, 2, 0}, {3, 2, 0}, {4, 4, 0}, {5, 4, 0},
+		{0, 1, ALIGN_EFORMAT}, {6, 4, ALIGN_EFORMAT}, {4, 1, ALIGN_EFORMAT},
+		{1, 2, ALIGN_EFORMAT}, {5, 8, ALIGN_EFORMAT},
+	};
+	for (size_t i = 0; i < sizeof vt / sizeof vt[0]; i++) {
+		align_msg sb = {.type = ALIGN_MSG_SUBMIT_BEGIN};
+		sb.u.submit.nx = sb.u.submit.ny = sb.u.submit.nz = 4;
+		sb.u.submit.spacing[0] = sb.u.submit.spacing[1] = sb.u.submit.spacing[2] = 1;
+		sb.u.submit.vtype = vt[i].vtype, sb.u.submit.voxel_bytes = vt[i].vb;
+		AOK(align_msg_encode(&sb, 0, &buf, &len));
+		f = (align_wire_frame){ALIGN_MSG_SUBMIT_BEGIN, 0, 0, buf + ALIGN_WIRE_HEADER,
+		                       len - ALIGN_WIRE_HEADER, len};
+		assert_int_equal(align_msg_decode(&f, &o, NULL), vt[i].code);
+		free(buf);
+	}
 	/* Encoder refuses what it cannot send. */
 	align_msg big = {.type = ALIGN_MSG_SLICE};
 	big.u.slice.len = ALIGN_WIRE_MAX;

@@ -336,8 +336,14 @@ int align_msg_decode(const align_wire_frame *f, align_msg *m, align_error *err)
 		uint32_t vb = m->u.submit.voxel_bytes;
 		if (!m->u.submit.nx || !m->u.submit.ny || !m->u.submit.nz)
 			return bad(err, f, "a dimension is zero");
-		if (vb != 1 && vb != 2 && vb != 4 && vb != 8)
-			return bad(err, f, "voxel size is not 1, 2, 4 or 8");
+		/* The type's size: a node renders by the type, and shifts by the
+		 * size. */
+		static const uint32_t size_of[] = {0, 1, 2, 2, 4, 4}; /* by vtype */
+		uint32_t vt = m->u.submit.vtype;
+		if (vt == 0 || vt > ALIGN_WIRE_U32)
+			return bad(err, f, "voxel type is not 1 (u8) .. 5 (u32)");
+		if (vb != size_of[vt])
+			return bad(err, f, "voxel size is not its type's");
 		if (m->u.submit.partition > ALIGN_PART_CYCLIC || m->u.submit.pad > 3)
 			return bad(err, f, "unknown partition or pad above 3");
 		return 0;
