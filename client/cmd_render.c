@@ -185,7 +185,9 @@ static int run(scene *s)
 	frameout fo = {.q = NULL};
 	FILE *in = NULL;
 	char line[ALIGN_ANGLE_LINE_MAX + 2];
-	if (!tf || scene_cut(s, v))
+	if (!tf || scene_cut(s, v) ||
+	    volsrc_check_torus(s->volume, v->nx, v->ny, v->nz, align_type_size(v->type), s->nodes,
+	                       s->partition))
 		goto out;
 	int e = align_renderer_create(&r, v, s->nodes, s->partition, tf, &s->opts);
 	if (e) {

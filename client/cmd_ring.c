@@ -482,6 +482,11 @@ static int align_local(const ropts *o, FILE *f, const char *name)
 	volsrc v;
 	if (volsrc_open(&v, o->volume, o->raw, o->phantom, o->size, o->read_flags))
 		return CLI_FAIL;
+	if (volsrc_check_torus(v.name ? v.name : "the volume", v.nx, v.ny, v.nz, v.vb,
+	                       (unsigned)o->nodes, o->partition)) {
+		volsrc_close(&v);
+		return CLI_FAIL;
+	}
 	align_layout_desc desc = {v.nx, v.ny, v.nz, v.vb, (unsigned)o->nodes, o->partition,
 	                          (unsigned)o->pad};
 	align_layout *l = NULL;

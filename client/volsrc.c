@@ -34,6 +34,25 @@ int volsrc_check_size(const char *what, size_t nx, size_t ny, size_t nz, size_t 
 	return 0;
 }
 
+int volsrc_check_torus(const char *what, size_t nx, size_t ny, size_t nz, size_t vb,
+                       unsigned nodes, int partition)
+{
+	align_layout_desc d = {nx, ny, nz, vb, nodes, partition, 0};
+	align_layout *l;
+	if (align_layout_create(&l, &d) != 0)
+		return 0; /* set-up names what is wrong with these */
+	size_t side = align_layout_side(l);
+	align_layout_destroy(l);
+	/* Each factor below 2^31 (volsrc_check_size): a product at a time. */
+	uint64_t row = (uint64_t)side * ny * vb;
+	if (row <= max_volume && row <= max_volume / side)
+		return 0;
+	return cli_error("%s: %zux%zux%zu is stored as a %zux%zu torus of %zu-voxel cells, "
+	                 "%.4g bytes (its side the larger of x and z): more than the limit of %zu "
+	                 "bytes (--max-volume)", what, nx, ny, nz, side, side, ny,
+	                 (double)row * (double)side, max_volume), -1;
+}
+
 const char *volsrc_type_name(int vtype)
 {
 	for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)

@@ -54,6 +54,11 @@ void volsrc_set_limit(size_t max_bytes);
 /* 0 if nx*ny*nz voxels of vb bytes fit the limit; else -1 after printing
  * why, naming what. */
 int volsrc_check_size(const char *what, size_t nx, size_t ny, size_t nz, size_t vb);
+/* 0 if the square torus a volume nx*ny*nz of vb-byte voxels is stored as
+ * on nodes PUs of partition (its side at least max(nx, nz), align.h) fits
+ * the limit too; else -1 after printing why, naming what. */
+int volsrc_check_torus(const char *what, size_t nx, size_t ny, size_t nz, size_t vb,
+                       unsigned nodes, int partition);
 /* A source over a volume the caller keeps alive. */
 void volsrc_borrow(volsrc *v, const align_volume *vol);
 void volsrc_close(volsrc *v);

@@ -26,12 +26,22 @@ static int geometry(const node *n, const align_msg *m, align_layout **l, char *w
 		         n->p, align_strerror(rc));
 		return rc;
 	}
-	/* Dimensions are below 2^30 each, so these products fit in 64 bits. */
+	/* Dimensions are below 2^30 each, so these products fit in 64 bits;
+	 * the torus's bytes are compared a factor at a time. */
 	uint64_t slice = (uint64_t)d.ny * d.nz * d.voxel_bytes;
-	uint64_t total = slice * d.nx;
-	if (total > n->pr.max_volume) {
+	uint64_t total = slice * d.nx, max = n->pr.max_volume;
+	uint64_t side = align_layout_side(*l), row = side * d.ny * d.voxel_bytes;
+	if (total > max) {
 		snprintf(why, len, "volume of %llu bytes exceeds max-volume (%zu)",
 		         (unsigned long long)total, n->pr.max_volume);
+		rc = ALIGN_ELIMIT;
+	} else if (row > max || row > max / side) {
+		/* What the ring stores: a square torus of side max(nx, nz). */
+		snprintf(why, len, "volume %ux%ux%u is stored as a %llux%llu torus of %u-voxel cells, "
+		         "%.4g bytes (its side the larger of x and z): more than max-volume "
+		         "(%zu)", (unsigned)d.nx, (unsigned)d.ny, (unsigned)d.nz,
+		         (unsigned long long)side, (unsigned long long)side, (unsigned)d.ny,
+		         (double)row * (double)side, n->pr.max_volume);
 		rc = ALIGN_ELIMIT;
 	} else if (slice / d.nz + 8 > n->pr.max_message) {
 		snprintf(why, len, "a row of %llu bytes exceeds max-message (%zu)",

@@ -102,6 +102,10 @@ bad 1 "need 1610612736 bytes, more than the 1073741824 allowed (--max-volume)" $
 bad 1 "need 13824 bytes, more than the 4096 allowed (--max-volume)" $R --volume "$tmp/s.nrrd" --max-volume 4K
 bad 1 "exceed the limit of 1073741824 bytes" $R --volume phantom:sphere:4000
 bad 1 "exceed the limit" $R --volume "$tmp/x.raw" --raw 2000,2000,2000,u8
+# 40 KB as 2x1x20000: a 20000x20000 torus, 400 MB, past a 100M limit.
+head -c 40000 /dev/zero > "$tmp/thin.raw"
+bad 1 "2x1x20000 is stored as a 20000x20000 torus of 1-voxel cells, 4e+08 bytes" \
+	$R --volume "$tmp/thin.raw" --raw 2,1,20000,u8 --max-volume 100M
 bad 2 "NX '-1' is not a whole number from 1 to 1073741824" $R --volume "$tmp/x.raw" --raw -1,16,16,u8
 bad 2 "'junk' after the type: only 'big' may follow it" $R --volume "$tmp/x.raw" --raw 16,16,16,u8,junk
 bad 2 "want NX,NY,NZ,TYPE\[,big\], not over 5 fields" $R --volume "$tmp/x.raw" --raw 16,16,16,u8,big,1

@@ -245,6 +245,13 @@ echo 10 | ctl render --ring "$d/ring.conf" --tf "$T/tf" --out "$d/x%d.exr" 2> "$
 [ $? -eq 1 ] && grep -q 'voxel type u32 cannot be rendered' "$d/u32.err" &&
 	ok "a u32 volume's type named: $(cat "$d/u32.err")" || fail "u32 render: $(cat "$d/u32.err")"
 
+# --- a thin volume whose torus is past max-volume (1G): refused, named
+head -c 80000 /dev/zero > "$T/thin.raw"
+ctl submit --ring "$d/ring.conf" --volume "$T/thin.raw" --raw 40000,1,2,u8 2> "$d/thin.err"
+[ $? -eq 1 ] && grep -q 'volume 40000x1x2 is stored as a 40000x40000 torus.*max-volume' "$d/thin.err" &&
+	ok "a thin volume's torus is held to max-volume: $(cat "$d/thin.err")" ||
+	fail "thin volume: $(cat "$d/thin.err")"
+
 # --- a client that leaves mid-stream; the next one is served
 mkdir -p "$d/gone" "$d/next"
 ( echo "0 10"; sleep 0.4; echo "50 10"; echo "60 10"; sleep 10 ) |
