@@ -149,6 +149,7 @@ static int not_finite(const double *f, int n)
 typedef struct raw_fields {
 	double off, q[6], pix[4], srow[3][4];
 	long long least; /* the smallest vox_offset: the header and its extender */
+	long long ndim;  /* dim[0] */
 	int qcode, scode;
 } raw_fields;
 
@@ -156,6 +157,7 @@ typedef struct raw_fields {
 	do {                                                                          \
 		(r)->off = (double)(h)->vox_offset;                                    \
 		(r)->least = (long long)sizeof *(h) + 4;                               \
+		(r)->ndim = (long long)(h)->dim[0];                                    \
 		(r)->qcode = (h)->qform_code, (r)->scode = (h)->sform_code;            \
 		const double q_[6] = {(h)->quatern_b, (h)->quatern_c, (h)->quatern_d,  \
 		                      (h)->qoffset_x, (h)->qoffset_y, (h)->qoffset_z}; \
@@ -193,6 +195,10 @@ static int check_raw_header(const char *path, align_error *err)
 	else
 		RAW_FIELDS((const nifti_2_header *)raw, &r);
 	free(raw);
+	/* niftilib takes a dim[0] of 0 as one voxel. */
+	if (r.ndim < 1 || r.ndim > 7)
+		return fail(err, ALIGN_EFORMAT, "dim[0] is %lld: a NIfTI file's number of dimensions "
+		            "is 1..7", r.ndim);
 	/* Past 2^53 niftilib's conversion to an offset is no longer the number. */
 	if (!isfinite(r.off) || r.off < (double)r.least || r.off != floor(r.off) ||
 	    r.off > 9007199254740992.0)

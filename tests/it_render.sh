@@ -138,12 +138,15 @@ patch huge.nii 108 '\312\362\111\161'                      # vox_offset 1e30
 patch qnan.nii 260 '\000\000\300\177'                      # quatern_c NaN
 printf '\000\000' | dd of="$tmp/qnan.nii" bs=1 seek=254 conv=notrunc 2>/dev/null # sform_code 0
 patch snan.nii 300 '\000\000\200\177'                      # srow_y[1] inf
+patch dim0.nii 40 '\000\000'                               # dim[0] 0
 bad 1 "low.nii: vox_offset 100: the voxels of a .nii start at a whole byte offset of 352" \
 	$R --volume "$tmp/low.nii"
 bad 1 "frac.nii: vox_offset 352.5" $R --volume "$tmp/frac.nii"
 bad 1 "huge.nii: vox_offset 1e+30" $R --volume "$tmp/huge.nii"
 bad 1 "qnan.nii: qform (qform_code 1): quatern_c is nan" $R --volume "$tmp/qnan.nii"
 bad 1 "snan.nii: sform (sform_code 1): srow_y\[1\] is inf" $R --volume "$tmp/snan.nii"
+bad 1 "dim0.nii: dim\[0\] is 0: a NIfTI file's number of dimensions is 1..7" \
+	$R --volume "$tmp/dim0.nii"
 # --max-volume bounds NIfTI as it bounds NRRD, before anything is read.
 bad 1 "12x12x12 of FLOAT32 need 6912 bytes, more than the 4096 allowed (--max-volume)" \
 	$R --volume "$tmp/ml.nii" --max-volume 4K
