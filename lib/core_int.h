@@ -3,6 +3,7 @@
 #ifndef ALIGN_CORE_INT_H
 #define ALIGN_CORE_INT_H
 
+#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include "align.h"
@@ -13,6 +14,9 @@
 #define ALIGN__PRINTF(a, b)
 #endif
 
+/* The message fmt makes into msg (cap bytes), in the C locale; one too
+ * long keeps its start and its end, where the reason is, around "...". */
+void align__vfit(char *msg, size_t cap, const char *fmt, va_list ap) ALIGN__PRINTF(3, 0);
 /* Fill *err (when not NULL) with code and a formatted message; return code. */
 int align__fail(align_error *err, int code, const char *fmt, ...) ALIGN__PRINTF(3, 4);
 

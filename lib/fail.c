@@ -5,7 +5,32 @@
  */
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
 #include "internal.h"
+
+void align__vfit(char *msg, size_t cap, const char *fmt, va_list ap)
+{
+	char all[4096];
+	int n = align__vsnprintf(all, sizeof all, fmt, ap);
+	size_t len = n < 0 ? 0 : (size_t)n < sizeof all ? (size_t)n : sizeof all - 1;
+	if (cap == 0)
+		return;
+	if (len < cap) {
+		memcpy(msg, all, len + 1);
+		return;
+	}
+	/* Too long (a deep path, say): its start and its end, where the
+	 * reason is, around "...", cut between UTF-8 characters. */
+	size_t head = (cap - 4) / 3, tail = cap - 4 - head;
+	while (head > 0 && (all[head] & 0xc0) == 0x80)
+		head--;
+	size_t from = len - tail;
+	while (from < len && (all[from] & 0xc0) == 0x80)
+		from++;
+	memcpy(msg, all, head);
+	memcpy(msg + head, "...", 3);
+	memcpy(msg + head + 3, all + from, len - from + 1);
+}
 
 int align__fail(align_error *err, int code, const char *fmt, ...)
 {
@@ -13,7 +38,7 @@ int align__fail(align_error *err, int code, const char *fmt, ...)
 		va_list ap;
 		err->code = code;
 		va_start(ap, fmt);
-		align__vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+		align__vfit(err->msg, sizeof err->msg, fmt, ap);
 		va_end(ap);
 	}
 	return code;

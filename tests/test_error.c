@@ -1,5 +1,7 @@
 /* Error codes: every code has its own name and a distinct text. */
+#include <errno.h>
 #include "testutil.h"
+#include "../lib/core_int.h"
 
 #define CODE(c) {c, #c}
 static const struct {
@@ -49,11 +51,44 @@ static void test_error_texts(void **state)
 	assert_string_equal(align_version(), ALIGN_VERSION_STRING);
 }
 
+/* A message longer than align_error's buffer keeps its start and its end,
+ * where the reason is, and cuts between UTF-8 characters: a deep path of
+ * two-byte characters, as the client nests library messages in its own. */
+static void test_long_message_keeps_reason(void **state)
+{
+	(void)state;
+	char path[700] = "/start/";
+	for (size_t n = strlen(path); n + 3 < sizeof path; n += 2)
+		memcpy(path + n, "\xc3\xa9", 3); /* e acute, and the NUL */
+	for (size_t odd = 0; odd < 2; odd++) { /* both parities of the cut */
+		align_error e = {0, ""};
+		assert_int_equal(align__fail(&e, ALIGN_EIO, "frame %d: %s: %s", odd ? 10 : 1, path,
+		                             strerror(ENOENT)),
+		                 ALIGN_EIO);
+		size_t len = strlen(e.msg);
+		assert_true(len < sizeof e.msg && len > sizeof e.msg / 2);
+		assert_memory_equal(e.msg, odd ? "frame 10: /start/" : "frame 1: /start/",
+		                    odd ? 17 : 16);
+		const char *reason = strerror(ENOENT), *dots = strstr(e.msg, "...");
+		assert_string_equal(e.msg + len - strlen(reason), reason);
+		assert_non_null(dots);
+		/* No character cut in two: "..." neither follows a lead byte nor
+		 * comes before a continuation byte. */
+		assert_true((dots[-1] & 0xe0) != 0xc0);
+		assert_true((dots[3] & 0xc0) != 0x80);
+	}
+	/* One that fits is as printf makes it. */
+	align_error e = {0, ""};
+	align__fail(&e, ALIGN_EIO, "%s: %d", "short", 5);
+	assert_string_equal(e.msg, "short: 5");
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_error_names),
 		cmocka_unit_test(test_error_texts),
+		cmocka_unit_test(test_long_message_keeps_reason),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
