@@ -75,6 +75,20 @@ static size_t bound(const curve *c, double x, int upper)
 
 /* The value at x into out: coming from the left (right = 0) or the right,
  * which differ only at a step; the end nodes' values beyond them. */
+/* a + t (b - a), and where x lies from a to b, for nodes whose distance
+ * overflows (-1e308 to 1e308): the same operations where it does not. */
+static double between(double a, double b, double t)
+{
+	double d = b - a;
+	return isfinite(d) ? a + t * d : a * (1 - t) + b * t;
+}
+
+static double fraction(double x, double a, double b)
+{
+	double d = b - a;
+	return isfinite(d) ? (x - a) / d : (x / 2 - a / 2) / (b / 2 - a / 2);
+}
+
 static void at(const curve *c, double x, int right, double *out)
 {
 	size_t lo = bound(c, x, 0), hi = bound(c, x, 1), k = (size_t)c->k;
@@ -83,7 +97,7 @@ static void at(const curve *c, double x, int right, double *out)
 		memcpy(out, c->v + i * k, k * sizeof *out);
 		return;
 	}
-	double t = (x - c->x[lo - 1]) / (c->x[lo] - c->x[lo - 1]);
+	double t = fraction(x, c->x[lo - 1], c->x[lo]);
 	for (size_t j = 0; j < k; j++) {
 		double a = c->v[(lo - 1) * k + j], b = c->v[lo * k + j];
 		out[j] = a + t * (b - a);
@@ -115,7 +129,7 @@ static int segment(curve *o, double x1, double y1, double x2, double y2, double 
 	if (s < 0.01 && m == 0.5)
 		return 0; /* linear: nothing between */
 	m = m < 0.00001 ? 0.00001 : m > 0.99999 ? 0.99999 : m;
-	double xm = x1 + m * (x2 - x1), mid = 0.5 * (y1 + y2);
+	double xm = between(x1, x2, m), mid = 0.5 * (y1 + y2);
 	if (s < 0.01)
 		return add(o, xm, &mid);
 	if (s > 0.99) /* the later value from the midpoint on, our steps' rule */
@@ -123,7 +137,7 @@ static int segment(curve *o, double x1, double y1, double x2, double y2, double 
 	for (int i = 1; i < 2 * SIDE; i++) {
 		double t = i <= SIDE ? m * i / SIDE : m + (1 - m) * (i - SIDE) / SIDE;
 		double y = y1 + vtk_shape(t, m, s) * (y2 - y1);
-		if (add(o, x1 + t * (x2 - x1), &y))
+		if (add(o, between(x1, x2, t), &y))
 			return -1;
 	}
 	return 0;
@@ -218,7 +232,9 @@ static int merge(const curve *col, const curve *op, align_tf **out, const char *
 	if ((rc = align_tf_from_points(out, m, vals, (const float (*)[4])rgba, err)) != 0) {
 		char why[sizeof err->msg];
 		snprintf(why, sizeof why, "%s", err->msg);
-		set_err(err, rc, "%s: %s", path, why);
+		/* Its points are the merged curves', not the file's. */
+		set_err(err, rc, "%s: its curves as %zu linear points (midpoints and sharpnesses "
+		        "sampled, colour and opacity merged): %s", path, m, why);
 	}
 out:
 	free(xs);

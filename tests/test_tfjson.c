@@ -96,6 +96,11 @@ static void test_merge(void **state)
 	/* No "Points": opacity ramps from 0 to 1 over the colours' range. */
 	json_is_text("r.json", "[{\"RGBPoints\": [10, 1, 0, 0, 20, 0, 0, 1, 30, 0, 1, 0]}]",
 	             "10 1 0 0 0\n20 0 0 1 0.5\n30 0 1 0 1\n");
+	/* Nodes whose distance overflows a double: halfway is 0, not NaN. */
+	json_is_text("wide.json",
+		"{\"RGBPoints\": [0, 0, 0, 0, 1e308, 1, 1, 1],"
+		" \"Points\": [-1e308, 0, 0.5, 0, 1e308, 1, 0.5, 0]}",
+		"-1e+308 0 0 0 0\n0 0 0 0 0.5\n1e+308 1 1 1 1\n");
 }
 
 static void test_midpoint_sharpness(void **state)
