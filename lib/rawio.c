@@ -348,6 +348,18 @@ int align__gz_finish(align__gz *g, align__src *s, align_error *err)
 	/* Ask for one byte more until the member ends: any is too many. */
 	while (!rc && !g->ended)
 		rc = gz_step(g, s, &one, 1, err);
+	/* A further member is more of the stream: it may add nothing.  Other
+	 * bytes after the stream are not the data's (align/volume.h). */
+	for (;;) {
+		if (!rc && g->zs.avail_in == 0)
+			rc = refill(s, &g->zs, g->in, err);
+		const unsigned char *p = g->zs.next_in;
+		if (rc || g->zs.avail_in < 2 || p[0] != 0x1f || p[1] != 0x8b)
+			break;
+		do
+			rc = gz_step(g, s, &one, 1, err);
+		while (!rc && !g->ended);
+	}
 	return rc;
 }
 

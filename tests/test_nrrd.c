@@ -352,6 +352,31 @@ static void test_gzip(void **state)
 	assert_memory_equal(v->data, raw, 64);
 	align_volume_destroy(v);
 	free(b);
+	/* After the 64 bytes a further member may add nothing; other bytes
+	 * after the stream are not the data's. */
+	unsigned char *z0 = zip(raw, 64, 31, &zl), *ze;
+	size_t zel;
+	ze = zip(raw, 0, 31, &zel);
+	const struct { const unsigned char *tail; size_t len; int rc; } after[] = {
+		{z2, z2l, ALIGN_EFORMAT}, {ze, zel, 0}, {(const unsigned char *)"\nabc", 4, 0},
+	};
+	for (size_t i = 0; i < sizeof after / sizeof after[0]; i++) {
+		unsigned char *t = malloc(zl + after[i].len);
+		memcpy(t, z0, zl);
+		memcpy(t + zl, after[i].tail, after[i].len);
+		if (after[i].rc) {
+			expect_gz(t, zl + after[i].len, after[i].rc, "holds more data than sizes say");
+		} else {
+			unsigned char *bt = cat(GZ_HDR, t, zl + after[i].len, &n);
+			AOK(align_nrrd_read_mem(bt, n, NULL, &v, &e));
+			assert_memory_equal(v->data, raw, 64);
+			align_volume_destroy(v);
+			free(bt);
+		}
+		free(t);
+	}
+	free(z0);
+	free(ze);
 	free(z1);
 	free(z2);
 

@@ -161,8 +161,9 @@ ALIGN_EXTERN int align_volume_orient(align_volume *v, const double dir[9],
  *
  * Encodings: raw; gzip (gz; gzip or zlib streams, concatenated members
  * allowed; a stream that holds more than sizes say is rejected, after
- * inflating at most one byte past the need; data after the stream that
- * completes them are ignored); ascii (text, txt): numbers separated by
+ * inflating at most one byte past the need, and so is one whose further
+ * member adds data; bytes after the stream that are no member are
+ * ignored); ascii (text, txt): numbers separated by
  * blanks or commas, whole numbers in range for integer types, the first
  * sizes' worth taken; bzip2 (bz2) only through align_nrrd_opts.bzip2,
  * which alignctl provides (libalign links no bzip2).  hex and zrl are
