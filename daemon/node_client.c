@@ -472,8 +472,10 @@ int node_client_msg(node *n, node_client c, const align_msg *m)
 			start_abort(n, ALIGN_ETRUNCATED, "submit abandoned by the client");
 			return 0;
 		}
-		if (m->u.end.flags & ALIGN_WIRE_COMMIT) {
-			start_abort(n, ALIGN_EPROTO, "a COMMIT is for nodes: end a submit without flags");
+		if (m->u.end.flags & (ALIGN_WIRE_COMMIT | ALIGN_WIRE_PREPARE)) {
+			start_abort(n, ALIGN_EPROTO, m->u.end.flags & ALIGN_WIRE_COMMIT
+			                             ? "a COMMIT is for nodes: end a submit without flags"
+			                             : "a PREPARE is for nodes: end a submit without flags");
 			return 0;
 		}
 		char why[ALIGN_WIRE_TEXT_MAX + 1];

@@ -1122,6 +1122,18 @@ static void test_aborts(void **state)
 	ask(r, 2, 4, &e, ALIGN_MSG_ERROR, &a);
 	assert_int_equal(a.u.error.code, ALIGN_ETRUNCATED);
 	assert_int_equal(volume_of(r, 0, 1), id);
+	/* The nodes' own flags from a client: refused, the volume kept. */
+	static const uint32_t nodes_only[] = {ALIGN_WIRE_COMMIT, ALIGN_WIRE_PREPARE};
+	for (size_t i = 0; i < 2; i++) {
+		client_open(r, 2, 5 + (unsigned)i);
+		submit_begin(r, 2, 5 + (unsigned)i, w, ALIGN_PART_SLAB, 1);
+		send_rows(r, 2, 5 + (unsigned)i, w, w->nx, 0, w->nz);
+		e.u.end.flags = nodes_only[i];
+		ask(r, 2, 5 + (unsigned)i, &e, ALIGN_MSG_ERROR, &a);
+		assert_int_equal(a.u.error.code, ALIGN_EPROTO);
+		assert_non_null(strstr(a.u.error.text, "is for nodes"));
+		assert_int_equal(volume_of(r, 0, 1), id);
+	}
 	AOK(align_to(r, 0, 1, 0, ra));
 	same_crcs(r0, ra, 3);
 	for (unsigned q = 0; q < 3; q++)
