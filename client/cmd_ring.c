@@ -299,6 +299,8 @@ int cmd_submit(int argc, char **argv)
 	int rc;
 	if ((rc = parse("submit", argc, argv, &o)) != GO)
 		return rc;
+	if (!o.volume && !o.phantom)
+		return cli_usage("submit", "submit: %s", volsrc_missing);
 	volsrc v;
 	if (volsrc_open(&v, o.volume, o.raw, o.phantom, o.size, o.read_flags))
 		return CLI_FAIL;
@@ -479,6 +481,8 @@ static int align_local(const ropts *o, FILE *f, const char *name)
 {
 	if (!o->nodes)
 		return cli_usage("align", "--local needs --nodes P");
+	if (!o->volume && !o->phantom)
+		return cli_usage("align", "align --local: %s", volsrc_missing);
 	volsrc v;
 	if (volsrc_open(&v, o->volume, o->raw, o->phantom, o->size, o->read_flags))
 		return CLI_FAIL;

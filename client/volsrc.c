@@ -42,6 +42,10 @@ const char *volsrc_type_name(int vtype)
 	return "?";
 }
 
+const char volsrc_missing[] =
+	"give --volume FILE (NRRD .nrrd/.nhdr, NIfTI .nii/.nii.gz, raw with --raw "
+	"NX,NY,NZ,TYPE, or phantom:KIND:N) or --phantom KIND|ramp";
+
 enum { O_ORIENT = VOLSRC_OPT, O_VOLUME, O_RAW, O_PHANTOM, O_SIZE, O_MAX };
 
 const struct option volsrc_options[] = {
@@ -209,7 +213,7 @@ int volsrc_open(volsrc *v, const char *volume, const char *raw, const char *phan
 		return 0;
 	}
 	if (!volume && !phantom)
-		return cli_error("give --volume FILE (NRRD, or raw with --raw) or --phantom KIND"), -1;
+		return cli_error("%s", volsrc_missing), -1;
 	if (volume && raw)
 		return open_raw(v, volume, raw);
 	char why[sizeof ((align_error *)0)->msg] = "";

@@ -38,6 +38,9 @@ extern const struct option volsrc_options[];
  * if not, -1 on a bad value (usage error printed). */
 int volsrc_option(int c, const char *v, const char **volume, const char **raw,
                   const char **phantom, size_t *size, unsigned *flags);
+/* What to say when the options name no volume: every form --volume and
+ * --phantom take (a usage error: check before volsrc_open). */
+extern const char volsrc_missing[];
 /* Open what the options name: --phantom KIND (any of align_phantom_kinds(),
  * or ramp) of --size N (default 64); --volume FILE with --raw
  * NX,NY,NZ,TYPE; --volume FILE.nrrd, FILE.nii[.gz] or phantom:KIND:N

@@ -4,12 +4,22 @@
 set -u
 A=${ALIGNCTL:?}
 pass=0 fail=0
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
 ok() { pass=$((pass + 1)); }
 no() { fail=$((fail + 1)); echo "FAIL: $*"; }
 expect() { # expect CODE CMD... : exit status
 	want=$1; shift
 	"$@" >/dev/null 2>&1; got=$?
 	[ "$got" -eq "$want" ] && ok || no "$* exited $got, wanted $want"
+}
+says() { # says CODE TEXT CMD... : exit status CODE, and stderr holds TEXT
+	want=$1 text=$2
+	shift 2
+	out=$("$@" </dev/null 2>&1 >/dev/null)
+	got=$?
+	[ "$got" -eq "$want" ] && case $out in *"$text"*) true ;; *) false ;; esac && ok ||
+		no "$*: exited $got, wanted $want and '$text': $out"
 }
 expect 0 "$A" --help
 expect 0 "$A" --version
@@ -90,6 +100,12 @@ for v in 8x -8 " 8" +8 ""; do
 	[ $? -eq 1 ] && grep -q "want phantom:KIND:N" err && ok || no "phantom:sphere:'$v': $(cat err)"
 done
 rm -f err
+# A ring command without a volume is a usage error that names every form
+# --volume takes (client/volsrc.c).
+printf '127.0.0.1:1\n' > "$T/ring.conf"
+for cmd in "submit --ring $T/ring.conf" "align --local --nodes 2 --angles -"; do
+	says 2 "NIfTI .nii/.nii.gz, raw with --raw NX,NY,NZ,TYPE, or phantom:KIND:N" $A $cmd
+done
 # alignd's node index: digits only, else a usage error (2) before the
 # configuration is looked at.
 if [ -n "${ALIGND:-}" ]; then
