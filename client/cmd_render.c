@@ -315,20 +315,21 @@ int cmd_render(int argc, char **argv)
 		case 'r': rr.ring = v; break;
 		case 'n':
 			if (cli_parse_size(v, &n) || n >= RING_MAX_NODES)
-				return cli_usage("render", "--node '%s': want a whole number", v);
+				return cli_usage("render", "render: --node '%s': want a node index, 0..%d", v,
+				                 RING_MAX_NODES - 1);
 			rr.node = (int)n;
 			break;
 		case 't':
 			if (cli_parse_size(v, &n) || !n || n > 86400)
-				return cli_usage("render", "--timeout '%s': want a whole number of seconds, "
-				                 "1..86400", v);
+				return cli_usage("render", "render: --timeout '%s': want a whole number of "
+				                 "seconds, 1..86400", v);
 			rr.timeout = n;
 			break;
 		case 'S': s.stats = 1; break;
 		case 'i': s.interactive = 1; break;
 		case 'p':
 			if (cli_parse_double(v, &s.pause) || s.pause < 0 || s.pause > 3600)
-				return cli_usage("render", "--pause '%s': want seconds, 0..3600", v);
+				return cli_usage("render", "render: --pause '%s': want seconds, 0..3600", v);
 			pause_set = 1;
 			break;
 		case 'I': s.read_flags |= ALIGN_IGNORE_ORIENTATION; break;

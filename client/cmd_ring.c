@@ -96,6 +96,7 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 				return cli_usage(cmd, "%s", msg);
 			continue;
 		}
+		const char *want = NULL; /* what a bad value should have been */
 		switch (c) {
 		case 'h': usage(stdout, cmd); return CLI_OK;
 		case 'c': o->checksums = 1; continue;
@@ -108,38 +109,46 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 				o->node = (int)sz;
 				continue;
 			}
+			snprintf(msg, sizeof msg, "a node index, 0..%d", RING_MAX_NODES - 1);
+			want = msg;
 			break;
 		case 't':
 			if (cli_parse_size(v, &o->timeout) == 0 && o->timeout > 0 && o->timeout <= 86400)
 				continue;
+			want = "a whole number of seconds, 1..86400";
 			break;
 		case 'p':
 			if (cli_parse_size(v, &o->nodes) == 0 && o->nodes)
 				continue;
+			want = "a whole number of nodes, 1 up to the volume's x size";
 			break;
 		case 'P':
 			if (cli_parse_size(v, &o->pad) == 0 && o->pad <= 3) {
 				o->pad_set = 1;
 				continue;
 			}
+			want = "a whole number of pad slices, 0..3";
 			break;
 		case 'w':
 			if (align__parse_bytes(v, &o->window) == 0 && o->window > 0)
 				continue;
+			want = "bytes above 0, with a K, M or G suffix or none";
 			break;
 		case 'q':
 			if (!strcmp(v, "slab") || !strcmp(v, "cyclic")) {
 				o->partition = strcmp(v, "cyclic") == 0 ? ALIGN_PART_CYCLIC : ALIGN_PART_SLAB;
 				continue;
 			}
+			want = "slab or cyclic";
 			break;
 		default:
 			if (cli_parse_reals(v, o->spacing, 3) == 3 && o->spacing[0] > 0 &&
 			    o->spacing[1] > 0 && o->spacing[2] > 0)
 				continue;
+			want = "three positive numbers SX,SY,SZ";
 			break;
 		}
-		return cli_usage(cmd, "--%s: bad value '%s'", lo[g.index].name, v);
+		return cli_usage(cmd, "%s: --%s '%s': want %s", cmd, lo[g.index].name, v, want);
 	}
 	if (!o->ring && !o->local)
 		return cli_usage(cmd, "--ring FILE is required");

@@ -106,6 +106,14 @@ printf '127.0.0.1:1\n' > "$T/ring.conf"
 for cmd in "submit --ring $T/ring.conf" "align --local --nodes 2 --angles -"; do
 	says 2 "NIfTI .nii/.nii.gz, raw with --raw NX,NY,NZ,TYPE, or phantom:KIND:N" $A $cmd
 done
+# A value out of an integer option's range names the range.
+S="$A submit --ring $T/ring.conf --volume x"
+says 2 "submit: --pad '4': want a whole number of pad slices, 0..3" $S --pad 4
+says 2 "submit: --node '1024': want a node index, 0..1023" $S --node 1024
+says 2 "submit: --timeout '0': want a whole number of seconds, 1..86400" $S --timeout 0
+says 2 "align: --nodes '0': want a whole number of nodes, 1 up to the volume's x size" \
+	$A align --local --volume x --angles - --nodes 0
+says 2 "render: --node '1024': want a node index, 0..1023" $A render --ring /dev/null --node 1024
 # alignd's node index: digits only, else a usage error (2) before the
 # configuration is looked at.
 if [ -n "${ALIGND:-}" ]; then
