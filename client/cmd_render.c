@@ -280,7 +280,8 @@ int cmd_render(int argc, char **argv)
 {
 	scene s;
 	scene_defaults(&s);
-	int local = 0, mpi = 0, pause_set = 0;
+	int local = 0, mpi = 0, pause_set = 0, nodes_set = 0;
+	const char *ring_only = NULL; /* the first option given that only a ring takes */
 	ring_render rr = {NULL, NULL, -1, 30, 0, 0, NULL};
 	/* render's own options, then every scene key as --KEY. */
 	static const struct option own[] = {
@@ -307,6 +308,8 @@ int cmd_render(int argc, char **argv)
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
 		const char *v = g.arg;
 		size_t n;
+		if ((c == 'k' || c == 'n' || c == 't') && !ring_only)
+			ring_only = lo[g.index].name;
 		switch (c) {
 		case 'l': local = 1; break;
 		case 'M': mpi = 1; break;
@@ -345,6 +348,7 @@ int cmd_render(int argc, char **argv)
 				s.nclips = 0;
 				s.clips_set = 1;
 			}
+			nodes_set |= strcmp(k->name, "nodes") == 0;
 			char msg[256];
 			if (scene_set(&s, k->name, k->flags & SCENE_SWITCH ? "on" : v, NULL, msg, sizeof msg))
 				return cli_usage("render", "%s", msg);
@@ -357,6 +361,11 @@ int cmd_render(int argc, char **argv)
 		return cli_usage("render", "render: --out PATTERN or --out - is required");
 	if (rr.latest && !rr.ring)
 		return cli_usage("render", "render: --latest is for --ring");
+	if (ring_only && !rr.ring)
+		return cli_usage("render", "render: --%s is for --ring", ring_only);
+	if (nodes_set && rr.ring)
+		return cli_usage("render", "render: --nodes is for --local and --mpi: a ring has as "
+		                 "many nodes as its file lists");
 	if (pause_set && !s.interactive)
 		return cli_usage("render", "render: --pause is for --interactive");
 	if (s.interactive && mpi)

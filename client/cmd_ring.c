@@ -58,6 +58,50 @@ static void usage(FILE *f, const char *cmd)
 		           "--checksums the CRC-32 of its owned cells).\n");
 }
 
+/* Where an option means something: the command, and align's mode. */
+enum { C_SUBMIT = 1, C_STATUS = 2, C_ARING = 4, C_ALOCAL = 8, C_ALIGN = C_ARING | C_ALOCAL };
+
+/* Where option val c means something (every volume and render option:
+ * submit and align --local, which lay a volume out). */
+static unsigned option_fits(int c)
+{
+	switch (c) {
+	case 'c': return C_STATUS | C_ALIGN;
+	case 'l': return C_ALIGN;
+	case 'p': return C_ALOCAL;
+	case 'r': case 'k': case 'n': case 't': return C_SUBMIT | C_STATUS | C_ARING;
+	case 'a': return C_ALIGN;
+	default: return C_SUBMIT | C_ALOCAL;
+	}
+}
+
+/* "--OPT is for WHERE" of option o given in context ctx, where it does
+ * not fit, as a usage error. */
+static int misplaced(const char *cmd, unsigned ctx, const struct option *o)
+{
+	static const struct { unsigned bits; const char *name; } place[] = {
+		{C_SUBMIT, "submit"}, {C_STATUS, "status"}, {C_ALIGN, "align"},
+		{C_ARING, "align --ring"}, {C_ALOCAL, "align --local"},
+	};
+	unsigned fits = option_fits(o->val), n = 0;
+	const char *at[5];
+	if (ctx & C_ALIGN) /* align's other mode */
+		at[n++] = fits & C_ARING ? "--ring" : "--local";
+	for (size_t i = 0; !(ctx & C_ALIGN) && i < sizeof place / sizeof place[0]; i++)
+		if ((fits & place[i].bits) == place[i].bits) {
+			at[n++] = place[i].name;
+			fits &= ~place[i].bits;
+		}
+	char where[80] = "";
+	for (unsigned i = 0, len = 0; i < n; i++, len = (unsigned)strlen(where))
+		snprintf(where + len, sizeof where - len, "%s%s", !i ? "" : i + 1 == n ? " and " : ", ",
+		         at[i]);
+	const char *why = o->val == 'p' ? ": a ring has as many nodes as its file lists"
+	                  : ctx == C_ARING ? ": --ring aligns the ring's volume (submit sends one)"
+	                  : "";
+	return cli_usage(cmd, "%s: --%s is for %s%s", cmd, o->name, where, why);
+}
+
 /* GO, or the exit code the command ends with (--help: CLI_OK). */
 enum { GO = -1 };
 static int parse(const char *cmd, int argc, char **argv, ropts *o)
@@ -81,9 +125,12 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 	struct option lo[48];
 	size_t n = cli_opt_add(lo, 0, 48, own);
 	scene_options(lo, cli_opt_add(lo, n, 48, volsrc_options), 48, SCENE_RENDER, KEY);
+	unsigned char seen[48] = {0};
 	cli_getopt g = CLI_GETOPT(argc, argv, lo, cmd, cmd, NULL);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
 		const char *v = g.arg;
+		if (g.index >= 0)
+			seen[g.index] = 1;
 		int r = volsrc_option(c, v, &o->volume, &o->raw, &o->phantom, &o->size, &o->read_flags);
 		size_t sz;
 		char msg[256];
@@ -150,8 +197,16 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 		}
 		return cli_usage(cmd, "%s: --%s '%s': want %s", cmd, lo[g.index].name, v, want);
 	}
+	int align = strcmp(cmd, "align") == 0;
+	if (align && !!o->ring + o->local != 1)
+		return cli_usage(cmd, "align: say one of --local, --ring FILE");
 	if (!o->ring && !o->local)
-		return cli_usage(cmd, "--ring FILE is required");
+		return cli_usage(cmd, "%s: --ring FILE is required", cmd);
+	unsigned ctx = align ? (o->local ? C_ALOCAL : C_ARING)
+	                     : strcmp(cmd, "submit") == 0 ? C_SUBMIT : C_STATUS;
+	for (size_t i = 0; lo[i].name; i++)
+		if (seen[i] && !(option_fits(lo[i].val) & ctx))
+			return misplaced(cmd, ctx, &lo[i]);
 	if (!o->pad_set) {
 		int pad = align_render_pad(&o->sc.opts);
 		if (pad < 0)

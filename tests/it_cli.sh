@@ -114,6 +114,25 @@ says 2 "submit: --timeout '0': want a whole number of seconds, 1..86400" $S --ti
 says 2 "align: --nodes '0': want a whole number of nodes, 1 up to the volume's x size" \
 	$A align --local --volume x --angles - --nodes 0
 says 2 "render: --node '1024': want a node index, 0..1023" $A render --ring /dev/null --node 1024
+# An option of another mode is a usage error naming the mode it is for,
+# as --latest is.
+L="$A render --local --volume phantom:sphere:8 --out -"
+for o in "--key x" "--node 1" "--timeout 5"; do
+	says 2 "render: ${o% *} is for --ring" $L $o
+	says 2 "align: ${o% *} is for --ring" $A align --local --nodes 2 --volume x --angles - $o
+done
+says 2 "render: --node is for --ring" $A render --mpi --volume x --out - --node 1
+says 2 "render: --nodes is for --local and --mpi" $A render --ring "$T/ring.conf" --tf x \
+	--out - --nodes 3
+says 2 "align: --nodes is for --local" $A align --ring "$T/ring.conf" --angles - --nodes 3
+for o in "--volume x" "--pad 1" "--partition cyclic" "--sampling trilinear"; do
+	says 2 "align: ${o% *} is for --local" $A align --ring "$T/ring.conf" --angles - $o
+	says 2 "status: ${o% *} is for submit and align --local" $A status --ring "$T/ring.conf" $o
+done
+says 2 "submit: --nodes is for align --local" $S --nodes 3
+says 2 "submit: --angles is for align" $S --angles -
+says 2 "align: say one of --local, --ring FILE" $A align --local --ring "$T/ring.conf" \
+	--nodes 2 --volume x --angles -
 # alignd's node index: digits only, else a usage error (2) before the
 # configuration is looked at.
 if [ -n "${ALIGND:-}" ]; then
