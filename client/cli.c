@@ -40,6 +40,12 @@ int cli_align_error(int code, const char *what)
 	return cli_error("%s: %s", what, align_strerror(code));
 }
 
+int cli_nodes_error(const char *what, size_t nodes, size_t nx, const char *volume)
+{
+	return cli_error("%s: --nodes %zu: want 1..%zu, the x size of %s (each node holds at "
+	                 "least one x-slice)", what, nodes, nx, volume);
+}
+
 int cli_usage(const char *cmd, const char *fmt, ...)
 {
 	va_list ap;

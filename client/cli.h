@@ -27,6 +27,9 @@ void cli_report(const char *msg);
 void cli_note(const char *fmt, ...) CLI_PRINTF(1, 2);
 /* The same with the library's text for code appended. */
 int cli_align_error(int code, const char *what);
+/* Too many nodes (ALIGN_ENODES) for a volume nx voxels wide: the limit,
+ * and that it is the volume's x size; returns CLI_FAIL. */
+int cli_nodes_error(const char *what, size_t nodes, size_t nx, const char *volume);
 /* Usage error: message, then "try 'alignctl CMD --help'" (CMD NULL:
  * 'alignctl --help'); returns CLI_USAGE. */
 int cli_usage(const char *cmd, const char *fmt, ...) CLI_PRINTF(2, 3);

@@ -189,7 +189,11 @@ static int run(scene *s)
 		goto out;
 	int e = align_renderer_create(&r, v, s->nodes, s->partition, tf, &s->opts);
 	if (e) {
-		cli_error("cannot set up %u node(s) for %s: %s", s->nodes, s->volume, align_strerror(e));
+		if (e == ALIGN_ENODES)
+			cli_nodes_error("render", s->nodes, v->nx, s->volume);
+		else
+			cli_error("cannot set up %u node(s) for %s: %s", s->nodes, s->volume,
+			          align_strerror(e));
 		goto out;
 	}
 	size_t w = s->w, h = s->h;

@@ -593,7 +593,11 @@ static int align_local(const ropts *o, FILE *f, const char *name)
 			print_link(q, per[q][0], per[q][1], o->checksums,
 			           slab_crc(l, align_dvol_slab(d, q), q));
 	}
-	if (rc)
+	char src[80];
+	snprintf(src, sizeof src, "--phantom %s", o->phantom ? o->phantom : "");
+	if (rc == ALIGN_ENODES && !l)
+		cli_nodes_error("align", o->nodes, v.nx, o->volume ? o->volume : src);
+	else if (rc)
 		cli_align_error(rc, "align --local");
 	free(per);
 	align_dvol_destroy(d);

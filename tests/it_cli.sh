@@ -133,6 +133,12 @@ says 2 "submit: --nodes is for align --local" $S --nodes 3
 says 2 "submit: --angles is for align" $S --angles -
 says 2 "align: say one of --local, --ring FILE" $A align --local --ring "$T/ring.conf" \
 	--nodes 2 --volume x --angles -
+# More nodes than the volume is wide: the limit, and where it comes from.
+echo 0 >"$T/a"
+says 1 "render: --nodes 17: want 1..16, the x size of phantom:sphere:16" \
+	$A render --local --volume phantom:sphere:16 --nodes 17 --angles "$T/a" --out -
+says 1 "align: --nodes 9: want 1..8, the x size of --phantom ramp" \
+	$A align --local --phantom ramp --size 8 --nodes 9 --angles "$T/a"
 # alignd's node index: digits only, else a usage error (2) before the
 # configuration is looked at.
 if [ -n "${ALIGND:-}" ]; then
