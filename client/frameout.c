@@ -87,13 +87,19 @@ static int make_dirs(frameout *o, const char *path, align_error *err)
 			continue;
 		dir[k] = 0;
 		struct stat sb;
-		int bad = mkdir(dir, 0777) != 0, e = errno;
+		int bad = mkdir(dir, 0777) != 0, e = errno, there = bad && stat(dir, &sb) == 0;
 		/* Already there (EEXIST, or EACCES from a parent we may not
-		 * write) is fine when it is a directory. */
-		if (bad && stat(dir, &sb) == 0 && S_ISDIR(sb.st_mode))
+		 * write) is fine when it is a directory; when it is something
+		 * else, that is what to say, not EEXIST. */
+		if (there && S_ISDIR(sb.st_mode))
 			bad = 0;
+		const char *is = !bad || !there ? NULL : S_ISREG(sb.st_mode) ? "a regular file"
+		               : S_ISCHR(sb.st_mode) ? "a character device" : "something else";
 		if (k < n)
 			dir[k] = '/';
+		if (bad && is)
+			return set_err(err, ALIGN_EIO, "%.*s (for %s) is %s, not a directory", (int)k, dir,
+			               path, is);
 		if (bad)
 			return set_err(err, ALIGN_EIO, "cannot create the directory %.*s for %s: %s",
 			            (int)k, dir, path, strerror(e));

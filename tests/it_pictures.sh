@@ -58,10 +58,14 @@ done
 printf 'volume phantom:dot:8\nout x%%d.bmp\n' >"$tmp/s.scene"
 "$A" render --local --scene "$tmp/s.scene" </dev/null 2>"$tmp/err"
 [ $? -eq 1 ] && grep -q "s.scene:2: out '.*x%d.bmp'" "$tmp/err" && ok || no "scene out: $(cat "$tmp/err")"
-# A file where a directory is needed: named, before any frame.
+# A file where a directory is needed: named as no directory (not "File
+# exists"), before any frame.
 : >"$tmp/file"
-echo 0 | R --out "$tmp/file/%d.png" 2>"$tmp/err"
-[ $? -eq 1 ] && grep -q "cannot create the directory .*/file for" "$tmp/err" && ok || no "dir over a file: $(cat "$tmp/err")"
+for d in "$tmp/file" /dev/full; do
+	echo 0 | R --out "$d/%d.png" 2>"$tmp/err"
+	[ $? -eq 1 ] && grep -q "^alignctl: $d (for $d/0.png) is a .*, not a directory$" "$tmp/err" &&
+		ok || no "dir over a file: $(cat "$tmp/err")"
+done
 
 # A ParaView preset, as its Export writes one, and the same function as
 # text: colour and opacity points merged where either has one.

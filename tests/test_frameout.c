@@ -148,8 +148,8 @@ static void test_dirs(void **state)
 	spill(tpath("file"), (const unsigned char *)"x", 1);
 	snprintf(pat, sizeof pat, "%s/file/d/%%d.ppm", dir);
 	assert_int_equal(frameout_open(&o, pat, 0, ALIGN_EXR_ZIP, bg, &err), ALIGN_EIO);
-	expect_in(err.msg, "cannot create the directory");
-	expect_in(err.msg, "/file for");
+	expect_in(err.msg, "/file (for ");
+	expect_in(err.msg, "is a regular file, not a directory");
 
 	snprintf(pat, sizeof pat, "%s/x%%d.tif", dir);
 	assert_int_equal(frameout_open(&o, pat, 0, ALIGN_EXR_ZIP, bg, &err), ALIGN_EINVAL);
@@ -205,7 +205,7 @@ static void test_writer_thread(void **state)
 	int rc = frameout_close(&o, &err);
 	assert_true(failed || rc == ALIGN_EIO);
 	expect_in(err.msg, "frame 2: ");
-	expect_in(err.msg, "/e2 for");
+	expect_in(err.msg, "/e2 (for ");
 	assert_true(exists(tpath("e1/f.exr")) && !exists(tpath("e3/f.exr")) &&
 	            !exists(tpath("e5/f.exr")));
 	AOK(frameout_close(&o, &err)); /* again: nothing left */
