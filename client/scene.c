@@ -294,11 +294,18 @@ int scene_read(scene *s, const char *path)
 		strcpy(base, ".");
 	char line[4096];
 	unsigned no = 0;
-	int rc = 0;
-	while (rc == 0 && fgets(line, sizeof line, f)) {
+	size_t len;
+	int rc = 0, more;
+	while (rc == 0 && (more = cli_read_line(f, line, sizeof line, &len)) != 0) {
 		no++;
-		if (!strchr(line, '\n') && !feof(f)) {
-			cli_error("%s:%u: line too long", path, no);
+		if (more < 0) {
+			cli_error("%s:%u: line longer than %zu bytes", path, no, sizeof line - 2);
+			rc = -1;
+			break;
+		}
+		/* The text below ends at the first NUL: one inside is no setting. */
+		if (memchr(line, 0, len)) {
+			cli_error("%s:%u: a NUL byte in the line (a binary file?)", path, no);
 			rc = -1;
 			break;
 		}

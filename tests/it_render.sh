@@ -98,6 +98,11 @@ bad 1 "data file '.*fifo' is a FIFO" $R --volume "$tmp/fifo.nhdr"
 bad 1 "is a FIFO, not a regular file" $R --volume "$tmp/fifo"
 bad 1 "transfer function '.*fifo' is a FIFO" $R --volume "$tmp/s.nrrd" --tf "$tmp/fifo"
 bad 1 "fifo is a FIFO, not a regular file" $R --scene "$tmp/fifo"
+# A scene line holding a NUL byte is named as one, not as too long.
+printf 'zoom 1\nsize 3\0x3\nzoom 2\n' >"$tmp/nul.scene"
+bad 1 "nul.scene:2: a NUL byte in the line" $R --scene "$tmp/nul.scene"
+{ printf 'zoom 1\n'; head -c 5000 /dev/zero | tr '\0' ' '; echo; } >"$tmp/long.scene"
+bad 1 "long.scene:2: line longer than 4094 bytes" $R --scene "$tmp/long.scene"
 bad 1 "need 1610612736 bytes, more than the 1073741824 allowed (--max-volume)" $R --volume "$tmp/bomb.nrrd"
 bad 1 "need 13824 bytes, more than the 4096 allowed (--max-volume)" $R --volume "$tmp/s.nrrd" --max-volume 4K
 bad 1 "exceed the limit of 1073741824 bytes" $R --volume phantom:sphere:4000
