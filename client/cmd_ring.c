@@ -61,16 +61,16 @@ static void usage(FILE *f, const char *cmd)
 /* Where an option means something: the command, and align's mode. */
 enum { C_SUBMIT = 1, C_STATUS = 2, C_ARING = 4, C_ALOCAL = 8, C_ALIGN = C_ARING | C_ALOCAL };
 
-/* Where option val c means something (every volume and render option:
- * submit and align --local, which lay a volume out). */
+/* The C_* where option val c means something: the ring's options on a
+ * ring, every volume, layout and render option where a volume is laid out
+ * (submit, align --local). */
 static unsigned option_fits(int c)
 {
 	switch (c) {
 	case 'c': return C_STATUS | C_ALIGN;
-	case 'l': return C_ALIGN;
+	case 'l': case 'a': return C_ALIGN;
 	case 'p': return C_ALOCAL;
 	case 'r': case 'k': case 'n': case 't': return C_SUBMIT | C_STATUS | C_ARING;
-	case 'a': return C_ALIGN;
 	default: return C_SUBMIT | C_ALOCAL;
 	}
 }
