@@ -191,7 +191,11 @@ static int run(scene *s)
 		goto out;
 	int e = align_renderer_create(&r, v, s->nodes, s->partition, tf, &s->opts);
 	if (e) {
-		cli_error("cannot set up %u node(s) for %s: %s", s->nodes, s->volume, align_strerror(e));
+		if (e == ALIGN_ENODES)
+			cli_nodes_error("render", s->nodes, v->nx, s->volume);
+		else
+			cli_error("cannot set up %u node(s) for %s: %s", s->nodes, s->volume,
+			          align_strerror(e));
 		goto out;
 	}
 	size_t w = s->w, h = s->h;
@@ -282,7 +286,8 @@ int cmd_render(int argc, char **argv)
 {
 	scene s;
 	scene_defaults(&s);
-	int local = 0, mpi = 0, pause_set = 0;
+	int local = 0, mpi = 0, pause_set = 0, nodes_set = 0;
+	const char *ring_only = NULL; /* the first option given that only a ring takes */
 	ring_render rr = {NULL, NULL, -1, 30, 0, 0, NULL};
 	/* render's own options, then every scene key as --KEY. */
 	static const struct option own[] = {
@@ -309,6 +314,8 @@ int cmd_render(int argc, char **argv)
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
 		const char *v = g.arg;
 		size_t n;
+		if ((c == 'k' || c == 'n' || c == 't') && !ring_only)
+			ring_only = lo[g.index].name;
 		switch (c) {
 		case 'l': local = 1; break;
 		case 'M': mpi = 1; break;
@@ -317,20 +324,21 @@ int cmd_render(int argc, char **argv)
 		case 'r': rr.ring = v; break;
 		case 'n':
 			if (cli_parse_size(v, &n) || n >= RING_MAX_NODES)
-				return cli_usage("render", "--node '%s': want a whole number", v);
+				return cli_usage("render", "render: --node '%s': want a node index, 0..%d", v,
+				                 RING_MAX_NODES - 1);
 			rr.node = (int)n;
 			break;
 		case 't':
 			if (cli_parse_size(v, &n) || !n || n > 86400)
-				return cli_usage("render", "--timeout '%s': want a whole number of seconds, "
-				                 "1..86400", v);
+				return cli_usage("render", "render: --timeout '%s': want a whole number of "
+				                 "seconds, 1..86400", v);
 			rr.timeout = n;
 			break;
 		case 'S': s.stats = 1; break;
 		case 'i': s.interactive = 1; break;
 		case 'p':
 			if (cli_parse_double(v, &s.pause) || s.pause < 0 || s.pause > 3600)
-				return cli_usage("render", "--pause '%s': want seconds, 0..3600", v);
+				return cli_usage("render", "render: --pause '%s': want seconds, 0..3600", v);
 			pause_set = 1;
 			break;
 		case 'I': s.read_flags |= ALIGN_IGNORE_ORIENTATION; break;
@@ -346,6 +354,7 @@ int cmd_render(int argc, char **argv)
 				s.nclips = 0;
 				s.clips_set = 1;
 			}
+			nodes_set |= strcmp(k->name, "nodes") == 0;
 			char msg[256];
 			if (scene_set(&s, k->name, k->flags & SCENE_SWITCH ? "on" : v, NULL, msg, sizeof msg))
 				return cli_usage("render", "%s", msg);
@@ -358,6 +367,11 @@ int cmd_render(int argc, char **argv)
 		return cli_usage("render", "render: --out PATTERN or --out - is required");
 	if (rr.latest && !rr.ring)
 		return cli_usage("render", "render: --latest is for --ring");
+	if (ring_only && !rr.ring)
+		return cli_usage("render", "render: --%s is for --ring", ring_only);
+	if (nodes_set && rr.ring)
+		return cli_usage("render", "render: --nodes is for --local and --mpi: a ring has as "
+		                 "many nodes as its file lists");
 	if (pause_set && !s.interactive)
 		return cli_usage("render", "render: --pause is for --interactive");
 	if (s.interactive && mpi)

@@ -58,6 +58,50 @@ static void usage(FILE *f, const char *cmd)
 		           "--checksums the CRC-32 of its owned cells).\n");
 }
 
+/* Where an option means something: the command, and align's mode. */
+enum { C_SUBMIT = 1, C_STATUS = 2, C_ARING = 4, C_ALOCAL = 8, C_ALIGN = C_ARING | C_ALOCAL };
+
+/* The C_* where option val c means something: the ring's options on a
+ * ring, every volume, layout and render option where a volume is laid out
+ * (submit, align --local). */
+static unsigned option_fits(int c)
+{
+	switch (c) {
+	case 'c': return C_STATUS | C_ALIGN;
+	case 'l': case 'a': return C_ALIGN;
+	case 'p': return C_ALOCAL;
+	case 'r': case 'k': case 'n': case 't': return C_SUBMIT | C_STATUS | C_ARING;
+	default: return C_SUBMIT | C_ALOCAL;
+	}
+}
+
+/* "--OPT is for WHERE" of option o given in context ctx, where it does
+ * not fit, as a usage error. */
+static int misplaced(const char *cmd, unsigned ctx, const struct option *o)
+{
+	static const struct { unsigned bits; const char *name; } place[] = {
+		{C_SUBMIT, "submit"}, {C_STATUS, "status"}, {C_ALIGN, "align"},
+		{C_ARING, "align --ring"}, {C_ALOCAL, "align --local"},
+	};
+	unsigned fits = option_fits(o->val), n = 0;
+	const char *at[5];
+	if (ctx & C_ALIGN) /* align's other mode */
+		at[n++] = fits & C_ARING ? "--ring" : "--local";
+	for (size_t i = 0; !(ctx & C_ALIGN) && i < sizeof place / sizeof place[0]; i++)
+		if ((fits & place[i].bits) == place[i].bits) {
+			at[n++] = place[i].name;
+			fits &= ~place[i].bits;
+		}
+	char where[80] = "";
+	for (unsigned i = 0, len = 0; i < n; i++, len = (unsigned)strlen(where))
+		snprintf(where + len, sizeof where - len, "%s%s", !i ? "" : i + 1 == n ? " and " : ", ",
+		         at[i]);
+	const char *why = o->val == 'p' ? ": a ring has as many nodes as its file lists"
+	                  : ctx == C_ARING ? ": --ring aligns the ring's volume (submit sends one)"
+	                  : "";
+	return cli_usage(cmd, "%s: --%s is for %s%s", cmd, o->name, where, why);
+}
+
 /* GO, or the exit code the command ends with (--help: CLI_OK). */
 enum { GO = -1 };
 static int parse(const char *cmd, int argc, char **argv, ropts *o)
@@ -81,9 +125,12 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 	struct option lo[48];
 	size_t n = cli_opt_add(lo, 0, 48, own);
 	scene_options(lo, cli_opt_add(lo, n, 48, volsrc_options), 48, SCENE_RENDER, KEY);
+	unsigned char seen[48] = {0};
 	cli_getopt g = CLI_GETOPT(argc, argv, lo, cmd, cmd, NULL);
 	for (int c; (c = cli_opt_next(&g)) != CLI_OPT_END;) {
 		const char *v = g.arg;
+		if (g.index >= 0)
+			seen[g.index] = 1;
 		int r = volsrc_option(c, v, &o->volume, &o->raw, &o->phantom, &o->size, &o->read_flags);
 		size_t sz;
 		char msg[256];
@@ -96,6 +143,7 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 				return cli_usage(cmd, "%s", msg);
 			continue;
 		}
+		const char *want = NULL; /* what a bad value should have been */
 		switch (c) {
 		case 'h': usage(stdout, cmd); return CLI_OK;
 		case 'c': o->checksums = 1; continue;
@@ -108,41 +156,57 @@ static int parse(const char *cmd, int argc, char **argv, ropts *o)
 				o->node = (int)sz;
 				continue;
 			}
+			snprintf(msg, sizeof msg, "a node index, 0..%d", RING_MAX_NODES - 1);
+			want = msg;
 			break;
 		case 't':
 			if (cli_parse_size(v, &o->timeout) == 0 && o->timeout > 0 && o->timeout <= 86400)
 				continue;
+			want = "a whole number of seconds, 1..86400";
 			break;
 		case 'p':
 			if (cli_parse_size(v, &o->nodes) == 0 && o->nodes)
 				continue;
+			want = "a whole number of nodes, 1 up to the volume's x size";
 			break;
 		case 'P':
 			if (cli_parse_size(v, &o->pad) == 0 && o->pad <= 3) {
 				o->pad_set = 1;
 				continue;
 			}
+			want = "a whole number of pad slices, 0..3";
 			break;
 		case 'w':
 			if (align__parse_bytes(v, &o->window) == 0 && o->window > 0)
 				continue;
+			want = "bytes above 0, with a K, M or G suffix or none";
 			break;
 		case 'q':
 			if (!strcmp(v, "slab") || !strcmp(v, "cyclic")) {
 				o->partition = strcmp(v, "cyclic") == 0 ? ALIGN_PART_CYCLIC : ALIGN_PART_SLAB;
 				continue;
 			}
+			want = "slab or cyclic";
 			break;
 		default:
 			if (cli_parse_reals(v, o->spacing, 3) == 3 && o->spacing[0] > 0 &&
 			    o->spacing[1] > 0 && o->spacing[2] > 0)
 				continue;
+			want = "three positive numbers SX,SY,SZ";
 			break;
 		}
-		return cli_usage(cmd, "--%s: bad value '%s'", lo[g.index].name, v);
+		return cli_usage(cmd, "%s: --%s '%s': want %s", cmd, lo[g.index].name, v, want);
 	}
+	int align = strcmp(cmd, "align") == 0;
+	if (align && !!o->ring + o->local != 1)
+		return cli_usage(cmd, "align: say one of --local, --ring FILE");
 	if (!o->ring && !o->local)
-		return cli_usage(cmd, "--ring FILE is required");
+		return cli_usage(cmd, "%s: --ring FILE is required", cmd);
+	unsigned ctx = align ? (o->local ? C_ALOCAL : C_ARING)
+	                     : strcmp(cmd, "submit") == 0 ? C_SUBMIT : C_STATUS;
+	for (size_t i = 0; lo[i].name; i++)
+		if (seen[i] && !(option_fits(lo[i].val) & ctx))
+			return misplaced(cmd, ctx, &lo[i]);
 	if (!o->pad_set) {
 		int pad = align_render_pad(&o->sc.opts);
 		if (pad < 0)
@@ -299,6 +363,8 @@ int cmd_submit(int argc, char **argv)
 	int rc;
 	if ((rc = parse("submit", argc, argv, &o)) != GO)
 		return rc;
+	if (!o.volume && !o.phantom)
+		return cli_usage("submit", "submit: %s", volsrc_missing);
 	volsrc v;
 	if (volsrc_open(&v, o.volume, o.raw, o.phantom, o.size, o.read_flags))
 		return CLI_FAIL;
@@ -479,6 +545,8 @@ static int align_local(const ropts *o, FILE *f, const char *name)
 {
 	if (!o->nodes)
 		return cli_usage("align", "--local needs --nodes P");
+	if (!o->volume && !o->phantom)
+		return cli_usage("align", "align --local: %s", volsrc_missing);
 	volsrc v;
 	if (volsrc_open(&v, o->volume, o->raw, o->phantom, o->size, o->read_flags))
 		return CLI_FAIL;
@@ -530,7 +598,11 @@ static int align_local(const ropts *o, FILE *f, const char *name)
 			print_link(q, per[q][0], per[q][1], o->checksums,
 			           slab_crc(l, align_dvol_slab(d, q), q));
 	}
-	if (rc)
+	char src[80];
+	snprintf(src, sizeof src, "--phantom %s", o->phantom ? o->phantom : "");
+	if (rc == ALIGN_ENODES && !l)
+		cli_nodes_error("align", o->nodes, v.nx, o->volume ? o->volume : src);
+	else if (rc)
 		cli_align_error(rc, "align --local");
 	free(per);
 	align_dvol_destroy(d);

@@ -4,12 +4,22 @@
 set -u
 A=${ALIGNCTL:?}
 pass=0 fail=0
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
 ok() { pass=$((pass + 1)); }
 no() { fail=$((fail + 1)); echo "FAIL: $*"; }
 expect() { # expect CODE CMD... : exit status
 	want=$1; shift
 	"$@" >/dev/null 2>&1; got=$?
 	[ "$got" -eq "$want" ] && ok || no "$* exited $got, wanted $want"
+}
+says() { # says CODE TEXT CMD... : exit status CODE, and stderr holds TEXT
+	want=$1 text=$2
+	shift 2
+	out=$("$@" </dev/null 2>&1 >/dev/null)
+	got=$?
+	[ "$got" -eq "$want" ] && case $out in *"$text"*) true ;; *) false ;; esac && ok ||
+		no "$*: exited $got, wanted $want and '$text': $out"
 }
 expect 0 "$A" --help
 expect 0 "$A" --version
@@ -90,6 +100,45 @@ for v in 8x -8 " 8" +8 ""; do
 	[ $? -eq 1 ] && grep -q "want phantom:KIND:N" err && ok || no "phantom:sphere:'$v': $(cat err)"
 done
 rm -f err
+# A ring command without a volume is a usage error that names every form
+# --volume takes (client/volsrc.c).
+printf '127.0.0.1:1\n' > "$T/ring.conf"
+for cmd in "submit --ring $T/ring.conf" "align --local --nodes 2 --angles -"; do
+	says 2 "NIfTI .nii/.nii.gz, raw with --raw NX,NY,NZ,TYPE, or phantom:KIND:N" $A $cmd
+done
+# A value out of an integer option's range names the range.
+S="$A submit --ring $T/ring.conf --volume x"
+says 2 "submit: --pad '4': want a whole number of pad slices, 0..3" $S --pad 4
+says 2 "submit: --node '1024': want a node index, 0..1023" $S --node 1024
+says 2 "submit: --timeout '0': want a whole number of seconds, 1..86400" $S --timeout 0
+says 2 "align: --nodes '0': want a whole number of nodes, 1 up to the volume's x size" \
+	$A align --local --volume x --angles - --nodes 0
+says 2 "render: --node '1024': want a node index, 0..1023" $A render --ring /dev/null --node 1024
+# An option of another mode is a usage error naming the mode it is for,
+# as --latest is.
+L="$A render --local --volume phantom:sphere:8 --out -"
+for o in "--key x" "--node 1" "--timeout 5"; do
+	says 2 "render: ${o% *} is for --ring" $L $o
+	says 2 "align: ${o% *} is for --ring" $A align --local --nodes 2 --volume x --angles - $o
+done
+says 2 "render: --node is for --ring" $A render --mpi --volume x --out - --node 1
+says 2 "render: --nodes is for --local and --mpi" $A render --ring "$T/ring.conf" --tf x \
+	--out - --nodes 3
+says 2 "align: --nodes is for --local" $A align --ring "$T/ring.conf" --angles - --nodes 3
+for o in "--volume x" "--pad 1" "--partition cyclic" "--sampling trilinear"; do
+	says 2 "align: ${o% *} is for --local" $A align --ring "$T/ring.conf" --angles - $o
+	says 2 "status: ${o% *} is for submit and align --local" $A status --ring "$T/ring.conf" $o
+done
+says 2 "submit: --nodes is for align --local" $S --nodes 3
+says 2 "submit: --angles is for align" $S --angles -
+says 2 "align: say one of --local, --ring FILE" $A align --local --ring "$T/ring.conf" \
+	--nodes 2 --volume x --angles -
+# More nodes than the volume is wide: the limit, and where it comes from.
+echo 0 >"$T/a"
+says 1 "render: --nodes 17: want 1..16, the x size of phantom:sphere:16" \
+	$A render --local --volume phantom:sphere:16 --nodes 17 --angles "$T/a" --out -
+says 1 "align: --nodes 9: want 1..8, the x size of --phantom ramp" \
+	$A align --local --phantom ramp --size 8 --nodes 9 --angles "$T/a"
 # alignd's node index: digits only, else a usage error (2) before the
 # configuration is looked at.
 if [ -n "${ALIGND:-}" ]; then
