@@ -216,8 +216,6 @@ $(O)/client/mpi/%.o: CPPFLAGS += -Iclient
 $(O)/client/%.o: CFLAGS += $(PNG_CFLAGS) $(JSON_CFLAGS)
 $(O)/client/bench_volpack.o: CPPFLAGS += $(VOLPACK_CPPFLAGS)
 $(O)/client/volfmt.o: CPPFLAGS += $(NIFTI_CFLAGS)
-# libalign's message fitting (lib/core_int.h), which set_err shares.
-$(O)/client/seterr.o: CPPFLAGS += -Ilib
 $(O)/lib/%.o: CFLAGS += $(VECFLAGS)
 # The column march's row loops vectorize only when sqrtf need not set errno
 # and a value may be computed before it is chosen; neither changes a result.

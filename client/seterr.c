@@ -1,7 +1,7 @@
 /* align_error for the client's pieces (seterr.h). */
 #include <stdarg.h>
 #include <stdio.h>
-#include "core_int.h" /* align__vfit */
+#include "../lib/core_int.h" /* align__vfit */
 #include "seterr.h"
 
 int set_err(align_error *err, int code, const char *fmt, ...)
