@@ -245,10 +245,12 @@ CLIENT_LIBS_test_tfjson   := $(JSON_LIBS)
 # The node core, on an in-memory ring, with alignd's store.
 CLIENT_SRC_test_node := $(filter daemon/node%.c,$(DMN_SRC)) daemon/store.c daemon/log.c
 CLIENT_SRC_test_cli_input := client/input.c
+CLIENT_SRC_test_ringclient := client/ringclient.c client/input.c client/cli.c
 $(O)/tests/test_cli_input: $(CLIENT_SRC_test_cli_input)
 $(O)/tests/test_frameout: $(CLIENT_SRC_test_frameout)
 $(O)/tests/test_node: $(CLIENT_SRC_test_node)
 $(O)/tests/test_tfjson: $(CLIENT_SRC_test_tfjson)
+$(O)/tests/test_ringclient: $(CLIENT_SRC_test_ringclient)
 
 $(O)/tests/%: tests/%.c $(PROTOA) $(LIBA) $(HDRS) $(wildcard tests/*.h)
 	@mkdir -p $(dir $@)

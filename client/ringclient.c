@@ -211,6 +211,25 @@ int rc_expect_report(ringclient *c, uint32_t id, unsigned op, align_msg *m, int 
 	}
 	if (m->type != ALIGN_MSG_REPORT || m->u.report.op != op || m->id != id)
 		return fail(c, "unexpected answer");
+	/* Records come one per node of this ring, in node order, or none (a
+	 * submit's lock); a status or an alignment always has them. */
+	uint32_t n = m->u.report.count;
+	if ((n == 0 && (op == ALIGN_OP_STATUS || op == ALIGN_OP_ALIGN)) || (n && n != c->nodes)) {
+		char what[128];
+		snprintf(what, sizeof what, "answered with %u node records, for a ring of %u nodes", n,
+		         c->nodes);
+		return fail(c, what);
+	}
+	for (uint32_t j = 0; j < n; j++) {
+		align_node_report r;
+		align_wire_record_get(m->u.report.records + (size_t)j * ALIGN_WIRE_RECORD, &r);
+		if (r.index != j || r.nodes != c->nodes) {
+			char what[128];
+			snprintf(what, sizeof what, "its record %u is of node %u of %u, for a ring of %u "
+			         "nodes", j, r.index, r.nodes, c->nodes);
+			return fail(c, what);
+		}
+	}
 	return 0;
 }
 
