@@ -52,6 +52,7 @@ struct align_mpi {
 	uint64_t seed;
 	char *names;          /* "rank q", 16 bytes each */
 	int failed;           /* MPI itself failed: the ring is unusable */
+	int settled;          /* render settings were accepted: views may come */
 	align_frame_stats last; /* the last frame's, on the root */
 	char err[320];
 };
@@ -209,6 +210,33 @@ static int next_reply(align_mpi *m, align_msg *msg)
 	return rc ? rc : 1;
 }
 
+/* The root's client of its node: open, and greeted. */
+static void client_hello(align_mpi *m)
+{
+	node_client_open(m->n, CLIENT);
+	align_msg h = {.type = ALIGN_MSG_HELLO}, a;
+	h.u.hello.role = ALIGN_ROLE_CLIENT;
+	node_client_msg(m->n, CLIENT, &h);
+	next_reply(m, &a);
+}
+
+/* The node refused req and dropped its client, as alignd hangs up on one:
+ * the code and text of the ERROR it queued, and a new client in its place,
+ * so that the ring stays usable (libalign_mpi(3)). */
+static int refused(align_mpi *m)
+{
+	int rc = ALIGN_EPROTO;
+	align_msg a;
+	for (int got; (got = next_reply(m, &a)) != 0;)
+		if (got > 0 && a.type == ALIGN_MSG_ERROR) {
+			rc = a.u.error.code < 0 ? a.u.error.code : ALIGN_EPROTO;
+			snprintf(m->err, sizeof m->err, "%s", a.u.error.text);
+		}
+	node_client_gone(m->n, CLIENT);
+	client_hello(m);
+	return rc;
+}
+
 /*
  * One collective step.  The root hands its node req (NULL: nothing) and,
  * if want is not 0, runs until an answer of type want or an ERROR comes,
@@ -223,7 +251,7 @@ static int collective(align_mpi *m, const align_msg *req, unsigned want, align_m
 		r.id = ++m->next_id;
 		m->err[0] = '\0';
 		if (node_client_msg(m->n, CLIENT, &r) < 0)
-			rc = ALIGN_EPROTO;
+			rc = refused(m);
 	}
 	if (m->rank != m->root || !want || rc) {
 		MPI_Ibarrier(m->comm, &bar);
@@ -305,14 +333,8 @@ int align_mpi_create(align_mpi **out, MPI_Comm comm, int root)
 		node_link(m->n, +1, 1);
 		node_link(m->n, -1, 1);
 	}
-	if (rank == root) {
-		node_client_open(m->n, CLIENT);
-		align_msg h = {.type = ALIGN_MSG_HELLO};
-		h.u.hello.role = ALIGN_ROLE_CLIENT;
-		node_client_msg(m->n, CLIENT, &h);
-		align_msg a;
-		next_reply(m, &a);
-	}
+	if (rank == root)
+		client_hello(m);
 	*out = m;
 	return 0;
 }
@@ -542,6 +564,7 @@ int align_mpi_settings(align_mpi *m, const align_tf *tf, const align_render_opts
 	MPI_Bcast(&rc, 1, MPI_INT, m->root, m->comm);
 	if (!rc)
 		rc = collective(m, &r, ALIGN_MSG_REPORT, &a);
+	m->settled |= rc == 0; /* the same rc on every rank */
 	free(pts);
 	return rc;
 }
@@ -555,6 +578,9 @@ int align_mpi_render(align_mpi *m, const align_view_angles *view, align_frame *f
 	if (m->rank == m->root) {
 		if (!view || !f)
 			rc = ALIGN_EINVAL;
+		else if (!m->settled) /* alignd would hang up on such a client */
+			rc = ALIGN_ESTATE, snprintf(m->err, sizeof m->err, "a render before "
+			                            "align_mpi_settings(): no render settings yet");
 		r.u.render.op = ALIGN_RENDER_VIEW;
 		if (view)
 			r.u.render.view = *view;

@@ -45,6 +45,14 @@ int main(int argc, char **argv)
 	align_mpi *m;
 	if ((rc = align_mpi_create(&m, MPI_COMM_WORLD, size - 1)) != 0)
 		return fail("create", rc, NULL);
+	/* Renders before a volume, and before settings: ALIGN_ESTATE, saying
+	 * why, and the ring stays usable (libalign_mpi(3)). */
+	align_frame *early;
+	if (align_frame_create(&early, 4, 4))
+		return 1;
+	if ((rc = align_mpi_render(m, &views[0], early)) != ALIGN_ESTATE ||
+	    (rank == size - 1 && !*align_mpi_error(m)))
+		return fail("a render before any volume", rc, m);
 	if (reg) {
 		/* This rank's slices, as a simulation would hold them. */
 		align_layout_desc d = {n, n, n, 1, (unsigned)size, part, pad};
@@ -70,6 +78,10 @@ int main(int argc, char **argv)
 	} else if ((rc = align_mpi_distribute(m, rank == size - 1 ? v : NULL, part, pad)) != 0) {
 		return fail("distribute", rc, m);
 	}
+	if ((rc = align_mpi_render(m, &views[0], early)) != ALIGN_ESTATE ||
+	    (rank == size - 1 && !*align_mpi_error(m)))
+		return fail("a render before settings", rc, m);
+	align_frame_destroy(early);
 	size_t w = n + 9, h = n + 5;
 	if ((rc = align_mpi_settings(m, tf, &o, w, h, 1.25)) != 0)
 		return fail("settings", rc, m);
