@@ -320,9 +320,9 @@ ALIGN_EXTERN int align_renderer_create(align_renderer **out,
                                        int partition, const align_tf *tf,
                                        const align_render_opts *o);
 ALIGN_EXTERN void align_renderer_destroy(align_renderer *r);
-/* Change options or transfer function: the next frame re-renders (and
- * ALIGN_ESTATE if the options need more pads than the renderer was made
- * with). */
+/* Change options or transfer function (NULL keeps the one in use): the
+ * next frame re-renders (and ALIGN_ESTATE if the options need more pads
+ * than the renderer was made with). */
 ALIGN_EXTERN int align_renderer_set(align_renderer *r, const align_tf *tf,
                                     const align_render_opts *o);
 /*

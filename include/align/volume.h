@@ -211,7 +211,8 @@ ALIGN_EXTERN int align_volume_orient(align_volume *v, const double dir[9],
  *                      bzip2 without a decoder, ...) the library does not
  *                      handle, an orientation it cannot honour (above),
  *                      multi-file data ("LIST" or a %d pattern), a detached
- *                      header read from memory without a directory
+ *                      header read from memory without a directory, a file
+ *                      that is no regular file (a device, a FIFO)
  *   ALIGN_EDIMS        a size is 0 or above 2^30
  *   ALIGN_EOVERFLOW    the sizes overflow size_t
  *   ALIGN_ETRUNCATED   data (or the gzip stream) ends early
