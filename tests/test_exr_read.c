@@ -26,6 +26,10 @@ static void test_exr_read_errors(void **state)
 		int rc = align_frame_read_exr(tpath("cut.exr"), &g, &err);
 		if (rc >= 0)
 			fail_msg("cut at %zu of %zu bytes was accepted", cuts[i], len);
+		/* Past the magic number the file is an EXR that ends early. */
+		if (cuts[i] >= 8 && rc != ALIGN_ETRUNCATED)
+			fail_msg("cut at %zu of %zu bytes: %s, %s", cuts[i], len, align_err_name(rc),
+			         err.msg);
 		assert_true(rc == ALIGN_ETRUNCATED || rc == ALIGN_EFORMAT);
 		assert_ptr_equal(g, (align_frame *)&g);
 	}
