@@ -386,6 +386,7 @@ static const char *store_problem(int code)
 	case ALIGN_ETRUNCATED: return "slab file truncated";
 	case ALIGN_EMISMATCH: return "slab file of another volume, node or ring";
 	case ALIGN_EFORMAT: return "slab file malformed";
+	case ALIGN_EUNSUPPORTED: return "a saved file is no regular file (a FIFO, a device)";
 	default: return align_strerror(code);
 	}
 }

@@ -39,6 +39,7 @@
 #include <string.h>
 #include <unistd.h>
 #include <zlib.h>
+#include "../lib/rawio_int.h" /* align__fopen_regular */
 #include "byteorder.h"
 #include "log.h"
 #include "store.h"
@@ -61,7 +62,8 @@ static uint32_t crc(const unsigned char *p, size_t len)
 static int slab_crcs(const char *sp, uint32_t crcs[2])
 {
 	unsigned char h[80];
-	FILE *f = fopen(sp, "rb");
+	int rc;
+	FILE *f = align__fopen_regular(sp, "slab file", &rc, NULL);
 	size_t got = f ? fread(h, 1, sizeof h, f) : 0;
 	if (f)
 		fclose(f);
@@ -251,10 +253,17 @@ static int read_state(store *n, const char *vp, align_layout_desc *d, align_volu
                       uint64_t *id, uint32_t slab[2], char *why, size_t len)
 {
 	unsigned char h[STATE + 1];
-	FILE *f = fopen(vp, "rb");
+	if (access(vp, F_OK) != 0 && errno == ENOENT) {
+		snprintf(why, len, "%.150s: %s", vp, strerror(ENOENT));
+		return 1; /* nothing was saved */
+	}
+	/* A FIFO or a device in its place is refused, never waited on. */
+	int rc;
+	align_error e = {0, ""};
+	FILE *f = align__fopen_regular(vp, "state file", &rc, &e);
 	if (!f) {
-		snprintf(why, len, "%.150s: %s", vp, strerror(errno));
-		return errno == ENOENT ? 1 : ALIGN_EIO; /* 1: nothing was saved */
+		snprintf(why, len, "%s", e.msg);
+		return rc;
 	}
 	size_t got = fread(h, 1, sizeof h, f);
 	fclose(f);

@@ -218,13 +218,13 @@ int align_slab_restore(align_slab *s, const char *path, align_error *err)
 {
 	if (!s || !path)
 		return align__fail(err, ALIGN_EINVAL, "slab restore: no slab or path");
-	char eb[128];
-	FILE *f = fopen(path, "rb");
+	int rc = 0;
+	/* A FIFO or a device in its place is refused, never waited on. */
+	FILE *f = align__fopen_regular(path, "slab file", &rc, err);
 	if (!f)
-		return align__fail(err, ALIGN_EIO, "%s: %s", path, align__syserr(errno, eb, sizeof eb));
+		return rc;
 	unsigned char h[HDR], want[HDR];
 	size_t len, got = fread(h, 1, HDR, f);
-	int rc = 0;
 	align__slab_data(s, &len);
 	header(s, len, 0, want);
 	if (got < 8 || memcmp(h, magic, 8)) {

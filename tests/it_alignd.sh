@@ -82,6 +82,22 @@ STATE_DIRECTORY=$T/d "$ALIGND" -n -f state.conf -i 0 2>state.err &&
 	grep -q "slabs saved in $T/d\$" state.err && ok "data-dir from \$STATE_DIRECTORY" ||
 	fail "STATE_DIRECTORY: $(cat state.err)"
 
+# A FIFO where the saved state belongs: named, never waited on; the node
+# starts and serves with nothing saved.
+mkdir fifo
+mkfifo fifo/alignd.volume
+printf '%s\n' "$n0" "listen 127.0.0.1:0" "data-dir $T/fifo" >fifo.conf
+"$ALIGND" -d -f fifo.conf -i 0 2>fifo.err &
+fpid=$!
+PIDS="$PIDS $fpid"
+i=0
+while ! grep -q 'clients on port' fifo.err && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+grep -q "state file '$T/fifo/alignd.volume' is a FIFO, not a regular file" fifo.err &&
+	grep -q 'clients on port' fifo.err && ok "a FIFO for the saved state: named, the node serves" ||
+	fail "a FIFO for the saved state: $(cat fifo.err)"
+kill "$fpid" 2>/dev/null
+wait "$fpid" 2>/dev/null
+
 # The key as systemd passes it: credential:NAME in $CREDENTIALS_DIRECTORY, a
 # 0400 file of the service's user (or root's, with an ACL entry for it).
 mkdir creds

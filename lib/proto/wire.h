@@ -141,7 +141,8 @@ typedef struct align_node_report {
 	int32_t store;          /* 0, or why the saved volume cannot be used:
 	                           ALIGN_EIO (missing), ALIGN_ECHECKSUM (corrupt),
 	                           ALIGN_ETRUNCATED, ALIGN_EMISMATCH (another
-	                           volume or layout), ALIGN_EFORMAT */
+	                           volume or layout), ALIGN_EFORMAT,
+	                           ALIGN_EUNSUPPORTED (no regular file) */
 } align_node_report;
 
 /*
