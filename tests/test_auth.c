@@ -166,6 +166,26 @@ static void test_roles(void **state)
 	write_key(c, "alignd client key 1\n00ff", 0600);
 	assert_int_equal(align_auth_key_load(&ck, c, &e), ALIGN_EFORMAT);
 	assert_non_null(strstr(e.msg, "damaged client key"));
+	/* So is one with the first line's damage, never taken as a cluster
+	 * key's bytes: CR LF ends, another version, a blank after it. */
+	char hex[65], text[160];
+	for (int i = 0; i < 64; i++)
+		hex[i] = "0123456789abcdef"[i % 16];
+	hex[64] = '\0';
+	const char *const heads[] = {"alignd client key 1\r\n%s\r\n", "alignd client key 2\n%s\n",
+	                             "alignd client key 1 \n%s\n", "alignd client key"};
+	for (size_t i = 0; i < sizeof heads / sizeof heads[0]; i++) {
+		snprintf(text, sizeof text, heads[i], hex);
+		write_key(c, text, 0600);
+		assert_int_equal(align_auth_key_load(&ck, c, &e), ALIGN_EFORMAT);
+		assert_non_null(strstr(e.msg, "damaged client key"));
+		assert_true((i == 0) == (strstr(e.msg, "CR LF") != NULL));
+		unlink(c);
+	}
+	snprintf(text, sizeof text, "alignd client key 1\n%s\n", hex);
+	write_key(c, text, 0600);
+	AOK(align_auth_key_load(&ck, c, &e));
+	assert_int_equal(ck.role, ALIGN_KEY_CLIENT);
 	unlink(c);
 	unlink(p);
 }

@@ -23,6 +23,9 @@ _Static_assert(crypto_auth_BYTES == ALIGN_AUTH_BYTES && crypto_auth_KEYBYTES == 
 #define KEY_MAX 4096
 /* A client key file: this line, then the key in hex (and a newline). */
 #define CLIENT_MAGIC "alignd client key 1\n"
+/* What any client key file starts with, whatever damage follows: such a
+ * file is never taken as a cluster key's bytes. */
+#define CLIENT_PREFIX "alignd client key"
 #define CLIENT_LEN (sizeof CLIENT_MAGIC - 1 + 2 * 32)
 
 _Static_assert(crypto_kdf_KEYBYTES == 32 && crypto_kdf_CONTEXTBYTES == 8, "crypto_kdf sizes");
@@ -136,11 +139,14 @@ int align_auth_key_load(align_auth_key *key, const char *path, align_error *err)
 		if (n < 0)
 			rc = align__fail(err, ALIGN_EIO, "key file %s: %s", path,
 			                 align__syserr(errno, eb, sizeof eb));
-		else if (got >= sizeof CLIENT_MAGIC - 1 &&
-		         memcmp(buf, CLIENT_MAGIC, sizeof CLIENT_MAGIC - 1) == 0)
+		else if (got >= sizeof CLIENT_PREFIX - 1 &&
+		         memcmp(buf, CLIENT_PREFIX, sizeof CLIENT_PREFIX - 1) == 0)
 			rc = client_key(buf, got, key) == 0 ? 0 :
-			     align__fail(err, ALIGN_EFORMAT, "key file %s: a damaged client key "
-			                 "(want its first line, then 64 hex digits)", path);
+			     align__fail(err, ALIGN_EFORMAT, "key file %s: a damaged client key (want "
+			                 "the line 'alignd client key 1', then 64 hex digits, each "
+			                 "line ending in a newline%s)", path,
+			                 memchr(buf, '\r', got) ? "; these end in CR LF: tr -d '\\r'"
+			                                         : "");
 		else if (got < KEY_MIN || got > KEY_MAX)
 			rc = align__fail(err, ALIGN_EFORMAT, "key file %s: %zu bytes, want %d to %d "
 			                 "(e.g. head -c 32 /dev/urandom)", path, got, KEY_MIN, KEY_MAX);
