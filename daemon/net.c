@@ -438,9 +438,15 @@ static void write_ports(const conf *c, unsigned cport, unsigned rport)
 	snprintf(path, sizeof path, "%s/alignd.ports", c->data_dir);
 	snprintf(tmp, sizeof tmp, "%s.tmp", path);
 	FILE *f = fopen(tmp, "w");
-	if (!f || fprintf(f, "client %u\nring %u\npid %ld\n", cport, rport, (long)getpid()) < 0 ||
-	    fclose(f) != 0 || rename(tmp, path) != 0)
-		log_warn("cannot write %s", path);
+	int ok = f && fprintf(f, "client %u\nring %u\npid %ld\n", cport, rport, (long)getpid()) > 0;
+	ok = f && fclose(f) == 0 && ok && rename(tmp, path) == 0;
+	if (ok)
+		return;
+	/* One left from before would name a process that is gone (a full
+	 * disk, say): none is better than a wrong one. */
+	log_warn("cannot write %s (any earlier one removed)", path);
+	unlink(tmp);
+	unlink(path);
 }
 
 int net_run(const conf *c, const align_auth_key *key, void (*ready)(const char *status))

@@ -97,6 +97,21 @@ grep -q "state file '$T/fifo/alignd.volume' is a FIFO, not a regular file" fifo.
 	fail "a FIFO for the saved state: $(cat fifo.err)"
 kill "$fpid" 2>/dev/null
 wait "$fpid" 2>/dev/null
+# Ports it cannot write (here a directory where their temporary file goes;
+# a full disk alike): no alignd.ports of a process that is gone is left.
+mkdir stale stale/alignd.ports.tmp
+printf 'client 1\nring 2\npid 1\n' >stale/alignd.ports
+printf '%s\n' "$n0" "listen 127.0.0.1:0" "data-dir $T/stale" >stale.conf
+"$ALIGND" -d -f stale.conf -i 0 2>stale.err &
+spid=$!
+PIDS="$PIDS $spid"
+i=0
+while ! grep -q 'clients on port' stale.err && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+[ ! -e stale/alignd.ports ] && grep -q "cannot write $T/stale/alignd.ports (any earlier one removed)" stale.err &&
+	ok "ports it cannot write: the stale alignd.ports removed" ||
+	fail "stale alignd.ports: $(cat stale.err; cat stale/alignd.ports 2>&1)"
+kill "$spid" 2>/dev/null
+wait "$spid" 2>/dev/null
 
 # The key as systemd passes it: credential:NAME in $CREDENTIALS_DIRECTORY, a
 # 0400 file of the service's user (or root's, with an ACL entry for it).
