@@ -281,8 +281,9 @@ static int read_state(store *n, const char *vp, align_layout_desc *d, align_volu
 	}
 	*id = be64_get(h + 24);
 	if (be32_get(h + 8) != n->q || be32_get(h + 12) != n->p || be32_get(h + 16) != n->ring_id) {
-		snprintf(why, len, "%.150s: saved by node %u of another ring of %u nodes", vp,
-		         be32_get(h + 8), be32_get(h + 12));
+		int same = be32_get(h + 12) == n->p && be32_get(h + 16) == n->ring_id;
+		snprintf(why, len, "%.150s: saved by node %u of %s ring of %u nodes", vp,
+		         be32_get(h + 8), same ? "this" : "another", be32_get(h + 12));
 		return ALIGN_EMISMATCH;
 	}
 	d->nx = be32_get(h + 32);

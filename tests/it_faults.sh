@@ -189,6 +189,17 @@ grep -q 'node 1: no volume.*saved volume unusable: slab file of another volume' 
 	! render_again f other && grep -q 'node 1' "$d/other.err" &&
 	ok "another volume's slab: named in status, render refused" ||
 	fail "another volume's slab: $(cat "$d/status" "$d/other.err")"
+
+# --- node 0's saved files copied to node 1: named as another node's
+kill -9 "$(pid_of f 1)"
+cp "$d/n0/alignd.volume" "$d/n1/alignd.volume"
+cp "$d/n0/alignd.slab" "$d/n1/alignd.slab"
+sleep 0.2
+restart_node f 1
+wait_ring f
+grep -q 'alignd.volume: saved by node 0 of this ring of 3 nodes' "$d/n1.log" &&
+	ok "node 0's files on node 1: named as node 0's of this ring" ||
+	fail "node 0's files on node 1: $(grep -i saved "$d/n1.log" | tail -2)"
 stop_ring f
 
 # --- a keyed ring
