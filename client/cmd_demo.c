@@ -34,10 +34,11 @@ static int write_file(const char *path, const char *text)
 static void usage(FILE *f)
 {
 	fprintf(f, "usage: alignctl demo [--nodes P] [--size N] [--frames F] [--out DIR]\n"
-	           "Starts P alignd processes on 127.0.0.1 (default 4), submits an N^3\n"
-	           "Marschner-Lobb phantom (default 128), renders F frames of a full turn at\n"
-	           "pitch 20 with a light over the ring (default 120) into DIR/NNNN.exr\n"
-	           "(default ./demo-frames, made if missing), prints a summary and stops the ring.\n");
+	           "Starts P alignd processes on 127.0.0.1 (1..%d, default 4), submits an N^3\n"
+	           "Marschner-Lobb phantom (2..1024, default 128), renders F frames of a full\n"
+	           "turn at pitch 20 with a light over the ring (1..100000, default 120) into\n"
+	           "DIR/NNNN.exr (default ./demo-frames, made if missing), prints a summary and\n"
+	           "stops the ring.\n", LOCALRING_MAX);
 }
 
 static const char demo_tf[] =
@@ -125,7 +126,15 @@ int cmd_demo(int argc, char **argv)
 		else if (c == 'p' ? cli_parse_size(v, &p) || p < 1 || p > LOCALRING_MAX
 		         : c == 's' ? cli_parse_size(v, &n) || n < 2 || n > 1024
 		         : cli_parse_size(v, &frames) || frames < 1 || frames > 100000)
-			return cli_usage("demo", "demo: --%s '%s': out of range", lo[g.index].name, v);
+		{
+			char want[24];
+			if (c == 'p')
+				snprintf(want, sizeof want, "1..%d", LOCALRING_MAX);
+			else
+				snprintf(want, sizeof want, "%s", c == 's' ? "2..1024" : "1..100000");
+			return cli_usage("demo", "demo: --%s '%s': want a whole number, %s",
+			                 lo[g.index].name, v, want);
+		}
 	}
 	if (p > n)
 		return cli_usage("demo", "demo: %zu nodes need a volume of at least %zu slices", p, p);

@@ -435,6 +435,8 @@ int cmd_phantom(int argc, char **argv)
 	align_volume *v;
 	align_error err = {0, ""};
 	int e = align_phantom(&v, kind, n, &err);
+	if (e == ALIGN_EINVAL) /* --kind names no phantom: a bad value */
+		return cli_usage("phantom", "phantom: --kind: %s", err.msg);
 	if (e)
 		return cli_error("phantom: %s", err.msg[0] ? err.msg : align_strerror(e));
 	e = nii ? volfmt_write_nifti(v, out, &err)

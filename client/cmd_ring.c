@@ -365,6 +365,8 @@ int cmd_submit(int argc, char **argv)
 		return rc;
 	if (!o.volume && !o.phantom)
 		return cli_usage("submit", "submit: %s", volsrc_missing);
+	if (o.volume && o.phantom)
+		return cli_usage("submit", "submit: --volume and --phantom: give one");
 	volsrc v;
 	if (volsrc_open(&v, o.volume, o.raw, o.phantom, o.size, o.read_flags))
 		return CLI_FAIL;
@@ -548,6 +550,8 @@ static int align_local(const ropts *o, FILE *f, const char *name)
 		return cli_usage("align", "--local needs --nodes P");
 	if (!o->volume && !o->phantom)
 		return cli_usage("align", "align --local: %s", volsrc_missing);
+	if (o->volume && o->phantom)
+		return cli_usage("align", "align --local: --volume and --phantom: give one");
 	volsrc v;
 	if (volsrc_open(&v, o->volume, o->raw, o->phantom, o->size, o->read_flags))
 		return CLI_FAIL;

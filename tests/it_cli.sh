@@ -23,6 +23,12 @@ says() { # says CODE TEXT CMD... : exit status CODE, and stderr holds TEXT
 }
 expect 0 "$A" --help
 expect 0 "$A" --version
+# One volume source, a phantom that exists, demo's ranges: usage errors.
+says 2 "submit: --volume and --phantom: give one" "$A" submit --ring /dev/null --volume x.nrrd --phantom sphere
+says 2 "align --local: --volume and --phantom: give one" "$A" align --local --nodes 2 --volume x.nrrd --phantom sphere --angles -
+says 2 "phantom: --kind: unknown phantom 'bogus'" "$A" phantom --kind bogus --size 3 --out "$T/p.nrrd"
+says 2 "demo: --nodes '17': want a whole number, 1..16" "$A" demo --nodes 17
+says 2 "demo: --size '1025': want a whole number, 2..1024" "$A" demo --size 1025
 expect 2 "$A"
 expect 2 "$A" frobnicate
 expect 0 "$A" model --help
