@@ -173,6 +173,15 @@ static int parse(int argc, char **argv, opts *o)
 	for (int i = 0; i < o->nnodes; i++)
 		if (o->nodes[i] > 4096)
 			return cli_usage("model", "model scale: --nodes %g is more than 4096", o->nodes[i]);
+	/* A size's rows stop at P = N: some pair must be left to print. */
+	double least = o->nnodes ? o->nodes[0] : 1, most = 0;
+	for (int i = 0; i < o->nnodes; i++)
+		least = o->nodes[i] < least ? o->nodes[i] : least;
+	for (int i = 0; i < o->nn; i++)
+		most = o->n[i] > most ? o->n[i] : most;
+	if (o->nn && o->nnodes && least > most)
+		return cli_usage("model", "model scale: every --nodes is above every --n (%g > %g): "
+		                 "a ring has at most N machines, so there is no row", least, most);
 	for (int i = 0; i < o->ncheck; i++)
 		if (o->check_n[i] < 16 || o->check_n[i] > 512)
 			return cli_usage("model", "model scale: --check-n %g is not in 16..512",

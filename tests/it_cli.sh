@@ -29,6 +29,7 @@ says 2 "align --local: --volume and --phantom: give one" "$A" align --local --no
 says 2 "phantom: --kind: unknown phantom 'bogus'" "$A" phantom --kind bogus --size 3 --out "$T/p.nrrd"
 says 2 "demo: --nodes '17': want a whole number, 1..16" "$A" demo --nodes 17
 says 2 "demo: --size '1025': want a whole number, 2..1024" "$A" demo --size 1025
+says 2 "every --nodes is above every --n (512 > 256)" "$A" model scale --n 256 --nodes 512
 expect 2 "$A"
 expect 2 "$A" frobnicate
 expect 0 "$A" model --help
