@@ -97,8 +97,8 @@ static int run_demo(localring *ring, unsigned p, size_t n, unsigned frames, cons
 		       p);
 		printf("bytes per link over the turn (alignment: cells shifted; tiles: to the entry)\n");
 		for (unsigned q = 0; q < p; q++)
-			printf("  node %u -> %u: %12llu alignment %12llu tiles   node %u -> %u: %12llu "
-			       "alignment %12llu tiles\n", q, (q + 1) % p,
+			printf("  node %u -> %u right: %12llu alignment %12llu tiles   node %u -> %u left: "
+			       "%12llu alignment %12llu tiles\n", q, (q + 1) % p,
 			       (unsigned long long)tot->sent[q][0], (unsigned long long)tot->tile[q][0],
 			       q, (q + p - 1) % p, (unsigned long long)tot->sent[q][1],
 			       (unsigned long long)tot->tile[q][1]);
