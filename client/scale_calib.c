@@ -4,6 +4,7 @@
  * gives the same numbers every time.  Every figure is the best of a few
  * runs: other work on the machine only ever makes things slower.
  */
+#include <errno.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
@@ -59,9 +60,12 @@ int scale_calib_write(const char *path, const scale_calib *c)
 
 int scale_calib_read(const char *path, scale_calib *c)
 {
+	const char *kind = cli_not_regular(path);
+	if (kind)
+		return cli_error("%s is %s, not a regular file", path, kind);
 	FILE *f = fopen(path, "r");
 	if (!f)
-		return cli_error("%s: cannot read", path);
+		return cli_error("%s: %s", path, strerror(errno));
 	char line[512];
 	unsigned no = 0, seen = 0;
 	int rc = CLI_OK;

@@ -30,6 +30,9 @@ says 2 "phantom: --kind: unknown phantom 'bogus'" "$A" phantom --kind bogus --si
 says 2 "demo: --nodes '17': want a whole number, 1..16" "$A" demo --nodes 17
 says 2 "demo: --size '1025': want a whole number, 2..1024" "$A" demo --size 1025
 says 2 "every --nodes is above every --n (512 > 256)" "$A" model scale --n 256 --nodes 512
+mkfifo "$T/calib.fifo"
+says 1 "calib.fifo is a FIFO, not a regular file" timeout 10 "$A" model scale --calibration "$T/calib.fifo"
+says 1 "nonexistent.calib: No such file or directory" "$A" model scale --calibration "$T/nonexistent.calib"
 expect 2 "$A"
 expect 2 "$A" frobnicate
 expect 0 "$A" model --help
