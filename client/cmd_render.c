@@ -201,6 +201,16 @@ static int run(scene *s)
 	size_t w = s->w, h = s->h;
 	if (!w && scene_default_size(v, &w, &h))
 		goto out;
+	/* The frame and the writer's two copies, float RGBA: past the
+	 * machine's memory the kernel would kill us part way, not refuse. */
+	double need = 3.0 * 16 * (double)w * (double)h;
+	double have = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
+	if (have > 0 && need > have) {
+		cli_error("a %zux%zu frame takes %.3g GB (the frame and the writer's two copies, "
+		          "float RGBA), more than this machine's %.3g GB: give a smaller --size",
+		          w, h, need / 1e9, have / 1e9);
+		goto out;
+	}
 	if ((e = align_frame_create(&f, w, h)) != 0) {
 		cli_align_error(e, "frame");
 		goto out;

@@ -30,6 +30,14 @@ says 2 "phantom: --kind: unknown phantom 'bogus'" "$A" phantom --kind bogus --si
 says 2 "demo: --nodes '17': want a whole number, 1..16" "$A" demo --nodes 17
 says 2 "demo: --size '1025': want a whole number, 2..1024" "$A" demo --size 1025
 says 2 "every --nodes is above every --n (512 > 256)" "$A" model scale --n 256 --nodes 512
+# A frame past the machine's memory is refused before it is made (32768^2:
+# 51.5 GB with the writer's copies), where the machine has less.
+if [ "$(awk '/^MemTotal/ {print ($2 * 1024 < 51539607552)}' /proc/meminfo)" = 1 ]; then
+	echo 0 | "$A" render --local --volume phantom:sphere:8 --size 32768x32768 --out "$T/big%d.png" \
+		2>"$T/big.err" >/dev/null
+	[ $? -eq 1 ] && grep -q "a 32768x32768 frame takes 51.5 GB" "$T/big.err" && [ ! -e "$T/big0.png" ] &&
+		ok || no "a frame past memory: $(cat "$T/big.err")"
+fi
 mkfifo "$T/calib.fifo"
 says 1 "calib.fifo is a FIFO, not a regular file" timeout 10 "$A" model scale --calibration "$T/calib.fifo"
 says 1 "nonexistent.calib: No such file or directory" "$A" model scale --calibration "$T/nonexistent.calib"
