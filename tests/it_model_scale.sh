@@ -102,7 +102,7 @@ grep -v '^tcp_mbps' "$T/calib" >"$T/bad2"
 expect 1 "no 'tcp_mbps' line" "$A" model scale --calibration "$T/bad2"
 echo "frobs 3" >>"$T/bad2"
 expect 1 "unknown key 'frobs'" "$A" model scale --calibration "$T/bad2"
-expect 1 "cannot read" "$A" model scale --calibration "$T/none"
+expect 1 "none: No such file or directory" "$A" model scale --calibration "$T/none"
 expect 2 "unknown option '--bogus'" "$A" model scale --bogus
 expect 2 "bad value 'x' for --links" "$A" model scale --links x
 expect 2 "not in 2..4096" "$A" model scale --calibration "$T/calib" --n 8192
