@@ -82,36 +82,36 @@ STATE_DIRECTORY=$T/d "$ALIGND" -n -f state.conf -i 0 2>state.err &&
 	grep -q "slabs saved in $T/d\$" state.err && ok "data-dir from \$STATE_DIRECTORY" ||
 	fail "STATE_DIRECTORY: $(cat state.err)"
 
+# serve_once NAME: run node 0 with data-dir $T/NAME (NAME.conf, NAME.err)
+# until it serves (at most 10 s), then stop it; NAME.err holds its log.
+serve_once() {
+	printf '%s\n' "$n0" "listen 127.0.0.1:0" "data-dir $T/$1" >"$1.conf"
+	"$ALIGND" -d -f "$1.conf" -i 0 2>"$1.err" &
+	spid=$!
+	PIDS="$PIDS $spid"
+	i=0
+	while ! grep -q 'clients on port' "$1.err" && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+	kill "$spid" 2>/dev/null
+	wait "$spid" 2>/dev/null
+}
+
 # A FIFO where the saved state belongs: named, never waited on; the node
 # starts and serves with nothing saved.
 mkdir fifo
 mkfifo fifo/alignd.volume
-printf '%s\n' "$n0" "listen 127.0.0.1:0" "data-dir $T/fifo" >fifo.conf
-"$ALIGND" -d -f fifo.conf -i 0 2>fifo.err &
-fpid=$!
-PIDS="$PIDS $fpid"
-i=0
-while ! grep -q 'clients on port' fifo.err && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+serve_once fifo
 grep -q "state file '$T/fifo/alignd.volume' is a FIFO, not a regular file" fifo.err &&
 	grep -q 'clients on port' fifo.err && ok "a FIFO for the saved state: named, the node serves" ||
 	fail "a FIFO for the saved state: $(cat fifo.err)"
-kill "$fpid" 2>/dev/null
-wait "$fpid" 2>/dev/null
 # Ports it cannot write (here a directory where their temporary file goes;
 # a full disk alike): no alignd.ports of a process that is gone is left.
 mkdir stale stale/alignd.ports.tmp
 printf 'client 1\nring 2\npid 1\n' >stale/alignd.ports
-printf '%s\n' "$n0" "listen 127.0.0.1:0" "data-dir $T/stale" >stale.conf
-"$ALIGND" -d -f stale.conf -i 0 2>stale.err &
-spid=$!
-PIDS="$PIDS $spid"
-i=0
-while ! grep -q 'clients on port' stale.err && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
-[ ! -e stale/alignd.ports ] && grep -q "cannot write $T/stale/alignd.ports (any earlier one removed)" stale.err &&
+serve_once stale
+[ ! -e stale/alignd.ports ] && grep -q 'clients on port' stale.err &&
+	grep -q "cannot write $T/stale/alignd.ports (any earlier one removed)" stale.err &&
 	ok "ports it cannot write: the stale alignd.ports removed" ||
 	fail "stale alignd.ports: $(cat stale.err; cat stale/alignd.ports 2>&1)"
-kill "$spid" 2>/dev/null
-wait "$spid" 2>/dev/null
 
 # The key as systemd passes it: credential:NAME in $CREDENTIALS_DIRECTORY, a
 # 0400 file of the service's user (or root's, with an ACL entry for it).
