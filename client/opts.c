@@ -16,6 +16,9 @@ static int ambiguous(const struct option *t, const char *arg, char *some, size_t
 	size_t len = strcspn(arg, "="), at = 0;
 	int n = 0;
 	some[0] = 0;
+	for (const struct option *o = t; o->name; o++)
+		if (strlen(o->name) == len && strncmp(o->name, arg, len) == 0)
+			return 0; /* its own name: not ambiguous, whatever it starts */
 	for (; t->name; t++) {
 		if (len == 0 || strncmp(t->name, arg, len) != 0)
 			continue;
@@ -25,6 +28,25 @@ static int ambiguous(const struct option *t, const char *arg, char *some, size_t
 		n++;
 	}
 	return n > 1;
+}
+
+/* The option without a value that arg (--name=value) names, exactly or by
+ * a prefix only it has; NULL if none. */
+static const struct option *takes_none(const struct option *t, const char *arg)
+{
+	const char *eq = strchr(arg, '=');
+	if (strncmp(arg, "--", 2) != 0 || !eq)
+		return NULL;
+	size_t len = (size_t)(eq - arg) - 2, n = 0;
+	const struct option *hit = NULL;
+	for (; t->name; t++) {
+		if (strncmp(t->name, arg + 2, len) != 0)
+			continue;
+		if (strlen(t->name) == len)
+			return t->has_arg == no_argument ? t : NULL;
+		hit = t, n++;
+	}
+	return n == 1 && hit->has_arg == no_argument ? hit : NULL;
 }
 
 int cli_opt_next(cli_getopt *g)
@@ -47,6 +69,10 @@ int cli_opt_next(cli_getopt *g)
 		char some[160];
 		if (ambiguous(g->opts, a, some, sizeof some))
 			return cli_usage(g->cmd, "%s%sambiguous option '%s' (%s)", w, sep, a, some),
+			       CLI_OPT_BAD;
+		const struct option *o = takes_none(g->opts, a);
+		if (o)
+			return cli_usage(g->cmd, "%s%s--%s takes no value ('%s')", w, sep, o->name, a),
 			       CLI_OPT_BAD;
 		return cli_usage(g->cmd, "%s%sunknown option '%s'", w, sep, a), CLI_OPT_BAD;
 	}

@@ -372,7 +372,7 @@ static int load(void *ctx, align_layout **lp, align_slab **sp_out, align_volume 
 	if (rc == 0 && (rc = align_slab_create(&s, l, n->q)) != 0)
 		snprintf(why, len, "%.150s: %s", sp, align_strerror(rc));
 	if (rc == 0 && (rc = align_slab_restore(s, sp, &e)) != 0)
-		snprintf(why, len, "slab file %.200s", e.msg);
+		snprintf(why, len, "%.250s", e.msg); /* names the slab file */
 	if (rc) {
 		align_slab_destroy(s);
 		align_layout_destroy(l);

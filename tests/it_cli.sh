@@ -60,6 +60,7 @@ expect 2 "$A" bench accuracy --bogus
 "$A" model scale --links 2>&1 | grep -q "model scale: --links needs a value" && ok ||
 	no "a missing value is not named"
 "$A" frobnicate 2>&1 | grep -q "unknown command 'frobnicate'" && ok || no "unknown command not named"
+says 2 "model scale: --check takes no value ('--check=1')" "$A" model scale --check=1
 "$A" render --local --volume phantom:sphere:8 --sam 2 2>&1 |
 	grep -q "ambiguous option '--sam' (--sampling, --samples)" && ok ||
 	no "an ambiguous prefix is not named as one"
