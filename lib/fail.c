@@ -5,18 +5,29 @@
  */
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include "internal.h"
 
 void align__vfit(char *msg, size_t cap, const char *fmt, va_list ap)
 {
-	char all[4096];
-	int n = align__vsnprintf(all, sizeof all, fmt, ap);
-	size_t len = n < 0 ? 0 : (size_t)n < sizeof all ? (size_t)n : sizeof all - 1;
-	if (cap == 0)
-		return;
-	if (len < cap) {
-		memcpy(msg, all, len + 1);
+	char buf[1024] = "", *all = buf;
+	va_list again;
+	va_copy(again, ap);
+	int n = align__vsnprintf(buf, sizeof buf, fmt, ap);
+	/* Longer than buf (paths, twice): the whole of it, so that its end
+	 * is the reason; without memory, buf's start and the cut. */
+	if (n >= (int)sizeof buf && (all = malloc((size_t)n + 1)) != NULL)
+		n = align__vsnprintf(all, (size_t)n + 1, fmt, again);
+	va_end(again);
+	if (!all)
+		all = buf;
+	size_t len = n < 0 ? 0 : all == buf && (size_t)n >= sizeof buf ? sizeof buf - 1 : (size_t)n;
+	if (cap == 0 || len < cap) {
+		if (cap)
+			memcpy(msg, all, len + 1);
+		if (all != buf)
+			free(all);
 		return;
 	}
 	/* Too long (a deep path, say): its start and its end, where the
@@ -30,6 +41,8 @@ void align__vfit(char *msg, size_t cap, const char *fmt, va_list ap)
 	memcpy(msg, all, head);
 	memcpy(msg + head, "...", 3);
 	memcpy(msg + head + 3, all + from, len - from + 1);
+	if (all != buf)
+		free(all);
 }
 
 int align__fail(align_error *err, int code, const char *fmt, ...)

@@ -77,6 +77,18 @@ static void test_long_message_keeps_reason(void **state)
 		assert_true((dots[-1] & 0xe0) != 0xc0);
 		assert_true((dots[3] & 0xc0) != 0x80);
 	}
+	/* Longer than any buffer of the library's own (a 6000-byte path): the
+	 * reason still ends it. */
+	char *deep = malloc(6001);
+	assert_non_null(deep);
+	memset(deep, 'd', 6000);
+	deep[6000] = '\0';
+	align_error d = {0, ""};
+	align__fail(&d, ALIGN_EIO, "%s: cannot write: %s", deep, strerror(EACCES));
+	const char *why = strerror(EACCES);
+	assert_string_equal(d.msg + strlen(d.msg) - strlen(why), why);
+	assert_memory_equal(d.msg, "dddd", 4);
+	free(deep);
 	/* One that fits is as printf makes it. */
 	align_error e = {0, ""};
 	align__fail(&e, ALIGN_EIO, "%s: %d", "short", 5);
