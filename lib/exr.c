@@ -33,7 +33,6 @@ struct io {
 	int fd;
 	int err_no;       /* errno of the first failed system call, or 0 */
 	int64_t size;     /* read: file size */
-	int ended;        /* read: a read met the file's end */
 	char msg[160];    /* read: first message OpenEXR reported */
 };
 
@@ -362,10 +361,8 @@ static int64_t fd_read(exr_const_context_t ctxt, void *ud, void *buf,
 				io->err_no = errno;
 			return -1;
 		}
-		if (r == 0) {
-			io->ended = 1;
+		if (r == 0)
 			break;
-		}
 		done += (uint64_t)r;
 	}
 	return (int64_t)done;
@@ -395,9 +392,12 @@ static int read_fail(align_error *err, const char *path, exr_result_t rv,
 	case EXR_ERR_FEATURE_NOT_IMPLEMENTED:
 		return align__fail(err, ALIGN_EUNSUPPORTED, "%s: %s", path, why);
 	default:
-		/* A read that met the end, or a chunk whose data OpenEXR finds
-		 * past the file's size: the file ends early. */
-		if (io->ended || (rv == EXR_ERR_BAD_CHUNK_LEADER && strstr(why, "file size")))
+		/* OpenEXR met the end where it needed more, or finds a chunk's
+		 * data past the file's size: the file ends early.  (Its reads
+		 * ahead pass the end of any small file, so a short read alone
+		 * says nothing.) */
+		if (strstr(why, "End of file") ||
+		    (rv == EXR_ERR_BAD_CHUNK_LEADER && strstr(why, "file size")))
 			return align__fail(err, ALIGN_ETRUNCATED, "%s: file ends early (%s)", path,
 			                   why);
 		return align__fail(err, ALIGN_EFORMAT, "%s: not a readable OpenEXR "

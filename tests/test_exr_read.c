@@ -26,13 +26,33 @@ static void test_exr_read_errors(void **state)
 		int rc = align_frame_read_exr(tpath("cut.exr"), &g, &err);
 		if (rc >= 0)
 			fail_msg("cut at %zu of %zu bytes was accepted", cuts[i], len);
-		/* Past the magic number the file is an EXR that ends early. */
-		if (cuts[i] >= 8 && rc != ALIGN_ETRUNCATED)
+		/* Cut in its pixels, the file is an EXR that ends early (in its
+		 * header it may read as a size past the end: frame.h). */
+		if (cuts[i] >= len / 2 && rc != ALIGN_ETRUNCATED)
 			fail_msg("cut at %zu of %zu bytes: %s, %s", cuts[i], len, align_err_name(rc),
 			         err.msg);
 		assert_true(rc == ALIGN_ETRUNCATED || rc == ALIGN_EFORMAT);
 		assert_ptr_equal(g, (align_frame *)&g);
 	}
+	/* A whole file with a damaged header is no truncated one: a small
+	 * file, whose header OpenEXR reads past the end of. */
+	align_frame *small = random_frame(4, 4, 12);
+	AOK(align_frame_write_exr(small, tpath("small.exr"), 0, NULL));
+	free(b);
+	b = slurp(tpath("small.exr"), &len);
+	size_t bad = 0;
+	for (size_t at = 8; at < 120 && at < len; at++) {
+		unsigned char keep = b[at];
+		b[at] ^= 0x5a;
+		spill(tpath("flip.exr"), b, len);
+		b[at] = keep;
+		int rc = align_frame_read_exr(tpath("flip.exr"), &g, &err);
+		if (rc == 0)
+			align_frame_destroy(g), g = (align_frame *)&g;
+		bad += rc == ALIGN_ETRUNCATED && !strstr(err.msg, "End of file");
+	}
+	assert_int_equal(bad, 0);
+	align_frame_destroy(small);
 	free(b);
 	align_frame_destroy(f);
 }

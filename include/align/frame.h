@@ -109,7 +109,9 @@ ALIGN_EXTERN int align_frame_write_exr_attrs(const align_frame *f, const char *p
  * opened or read, or is not a regular file), ALIGN_EFORMAT (not an OpenEXR
  * file, a corrupt one, or a data window that is empty or wider or taller
  * than ALIGN_FRAME_MAX_SIDE -- ALIGN_EDIMS should OpenEXR let such a window
- * through), ALIGN_ETRUNCATED (the file ends early), ALIGN_EUNSUPPORTED
+ * through), ALIGN_ETRUNCATED (the file ends early: inside its pixels, or
+ * where its header reads on; a header cut inside an attribute reads as a
+ * size past the end, ALIGN_EFORMAT), ALIGN_EUNSUPPORTED
  * (tiled or deep part, a missing R/G/B channel, a UINT or subsampled
  * colour channel), ALIGN_ENOMEM.  err names the file and the problem.  On
  * error *out is untouched.
