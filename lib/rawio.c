@@ -341,6 +341,30 @@ int align__gz_read(align__gz *g, align__src *s, void *dst, size_t n, align_error
 	return rc;
 }
 
+/* A member begins whose first byte (0x1f) the read before held: inflate
+ * from a fresh start takes it, then goes on with the input in hand. */
+static int carry_magic(align__gz *g, align__src *s, align_error *err)
+{
+	z_stream *zs = &g->zs;
+	static const unsigned char first = 0x1f;
+	unsigned char one;
+	Bytef *in = zs->next_in;
+	uInt have = zs->avail_in;
+	if (inflateReset(zs) != Z_OK)
+		return zfail(s, zs, Z_STREAM_ERROR, err);
+	g->ended = 0;
+	zs->next_in = (Bytef *)(uintptr_t)&first;
+	zs->avail_in = 1;
+	zs->next_out = &one;
+	zs->avail_out = 1;
+	int zrc = inflate(zs, Z_NO_FLUSH);
+	if (zrc != Z_OK || zs->avail_in != 0)
+		return zfail(s, zs, zrc == Z_OK ? Z_DATA_ERROR : zrc, err);
+	zs->next_in = in;
+	zs->avail_in = have;
+	return 0;
+}
+
 int align__gz_finish(align__gz *g, align__src *s, align_error *err)
 {
 	unsigned char one;
@@ -350,12 +374,20 @@ int align__gz_finish(align__gz *g, align__src *s, align_error *err)
 		rc = gz_step(g, s, &one, 1, err);
 	/* A further member is more of the stream: it may add nothing.  Other
 	 * bytes after the stream are not the data's (align/volume.h). */
+	z_stream *zs = &g->zs;
 	for (;;) {
-		if (!rc && g->zs.avail_in == 0)
-			rc = refill(s, &g->zs, g->in, err);
-		const unsigned char *p = g->zs.next_in;
-		if (rc || g->zs.avail_in < 2 || p[0] != 0x1f || p[1] != 0x8b)
+		if (!rc && zs->avail_in == 0)
+			rc = refill(s, zs, g->in, err);
+		if (rc || zs->avail_in == 0 || zs->next_in[0] != 0x1f)
 			break;
+		if (zs->avail_in == 1) { /* the magic split across two reads */
+			zs->avail_in = 0;
+			if ((rc = refill(s, zs, g->in, err)) != 0 || zs->avail_in == 0 ||
+			    zs->next_in[0] != 0x8b || (rc = carry_magic(g, s, err)) != 0)
+				break;
+		} else if (zs->next_in[1] != 0x8b) {
+			break;
+		}
 		do
 			rc = gz_step(g, s, &one, 1, err);
 		while (!rc && !g->ended);

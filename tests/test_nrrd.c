@@ -310,6 +310,64 @@ static void expect_gz(const unsigned char *z, size_t zl, int rc, const char *key
 	free(b);
 }
 
+/* A gzip member of len bytes of in whose header carries a file name of
+ * namelen bytes: its length set to the byte. */
+static unsigned char *zip_named(const void *in, size_t len, size_t namelen, size_t *out_len)
+{
+	z_stream zs;
+	memset(&zs, 0, sizeof zs);
+	assert_int_equal(deflateInit2(&zs, 9, Z_DEFLATED, 31, 8, Z_DEFAULT_STRATEGY), Z_OK);
+	char *name = malloc(namelen + 1);
+	memset(name, 'n', namelen);
+	name[namelen] = '\0';
+	gz_header h;
+	memset(&h, 0, sizeof h);
+	h.name = (Bytef *)name;
+	assert_int_equal(deflateSetHeader(&zs, &h), Z_OK);
+	size_t cap = deflateBound(&zs, (uLong)len) + namelen + 64;
+	unsigned char *out = malloc(cap);
+	zs.next_in = (Bytef *)(uintptr_t)in;
+	zs.avail_in = (uInt)len;
+	zs.next_out = out;
+	zs.avail_out = (uInt)cap;
+	assert_int_equal(deflate(&zs, Z_FINISH), Z_STREAM_END);
+	*out_len = cap - zs.avail_out;
+	deflateEnd(&zs);
+	free(name);
+	return out;
+}
+
+/* A further member whose first byte ends one read of the file and whose
+ * second begins the next is found all the same: the data's member padded
+ * (by its name) to end one byte short of the reader's 64 KiB, then for
+ * each length around it. */
+static void test_gzip_member_at_a_read_boundary(void **state)
+{
+	(void)state;
+	unsigned char raw[64] = {0}, one = 7;
+	size_t l0, zl2;
+	free(zip_named(raw, sizeof raw, 100, &l0));
+	unsigned char *z2 = zip_named(&one, 1, 0, &zl2);
+	for (size_t want = 65533; want <= 65537; want++) {
+		size_t zl;
+		unsigned char *z = zip_named(raw, sizeof raw, 100 + want - l0, &zl);
+		assert_int_equal(zl, want);
+		FILE *f = fopen(tpath("boundary.nrrd"), "wb");
+		assert_non_null(f);
+		fputs(GZ_HDR, f);
+		fwrite(z, 1, zl, f);
+		fwrite(z2, 1, zl2, f);
+		fclose(f);
+		align_volume *v = NULL;
+		align_error e = {0, ""};
+		int rc = align_nrrd_read(tpath("boundary.nrrd"), &v, &e);
+		if (rc != ALIGN_EFORMAT || !strstr(e.msg, "holds more data than sizes say"))
+			fail_msg("first member of %zu bytes: %s '%s'", zl, align_err_name(rc), e.msg);
+		free(z);
+	}
+	free(z2);
+}
+
 static void test_gzip(void **state)
 {
 	(void)state;
@@ -695,6 +753,7 @@ int main(void)
 		cmocka_unit_test(test_big_endian),
 		cmocka_unit_test(test_bad_headers),
 		cmocka_unit_test(test_gzip),
+		cmocka_unit_test(test_gzip_member_at_a_read_boundary),
 		cmocka_unit_test(test_detached),
 		cmocka_unit_test(test_header_features),
 		cmocka_unit_test(test_raw_read),
