@@ -48,8 +48,8 @@ int volsrc_check_torus(const char *what, size_t nx, size_t ny, size_t nz, size_t
 	if (row <= max_volume && row <= max_volume / side)
 		return 0;
 	return cli_error("%s: %zux%zux%zu is stored as a %zux%zu torus of %zu-voxel cells, "
-	                 "%.4g bytes (its side the larger of x and z): more than the limit of %zu "
-	                 "bytes (--max-volume)", what, nx, ny, nz, side, side, ny,
+	                 "%.4g bytes (its side at least the larger of x and z): more than the "
+	                 "limit of %zu bytes (--max-volume)", what, nx, ny, nz, side, side, ny,
 	                 (double)row * (double)side, max_volume), -1;
 }
 

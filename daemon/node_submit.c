@@ -38,7 +38,7 @@ static int geometry(const node *n, const align_msg *m, align_layout **l, char *w
 	} else if (row > max || row > max / side) {
 		/* What the ring stores: a square torus of side max(nx, nz). */
 		snprintf(why, len, "volume %ux%ux%u is stored as a %llux%llu torus of %u-voxel cells, "
-		         "%.4g bytes (its side the larger of x and z): more than max-volume "
+		         "%.4g bytes (its side at least the larger of x and z): more than max-volume "
 		         "(%zu)", (unsigned)d.nx, (unsigned)d.ny, (unsigned)d.nz,
 		         (unsigned long long)side, (unsigned long long)side, (unsigned)d.ny,
 		         (double)row * (double)side, n->pr.max_volume);
