@@ -250,6 +250,17 @@ static void print_slots(FILE *f, const align_node_report *r)
 	fprintf(f, " (%u owned, one in %u; %u held)", n, step, r->held);
 }
 
+/* GO when o names one volume (--volume or --phantom), else the usage
+ * error of cmd, said as what. */
+static int one_volume(const char *cmd, const char *what, const ropts *o)
+{
+	if (!o->volume && !o->phantom)
+		return cli_usage(cmd, "%s: %s", what, volsrc_missing);
+	if (o->volume && o->phantom)
+		return cli_usage(cmd, "%s: --volume and --phantom: give one", what);
+	return GO;
+}
+
 static void print_nodes(FILE *f, const align_msg *m, int crc)
 {
 	for (uint32_t j = 0; j < m->u.report.count; j++) {
@@ -363,10 +374,8 @@ int cmd_submit(int argc, char **argv)
 	int rc;
 	if ((rc = parse("submit", argc, argv, &o)) != GO)
 		return rc;
-	if (!o.volume && !o.phantom)
-		return cli_usage("submit", "submit: %s", volsrc_missing);
-	if (o.volume && o.phantom)
-		return cli_usage("submit", "submit: --volume and --phantom: give one");
+	if ((rc = one_volume("submit", "submit", &o)) != GO)
+		return rc;
 	volsrc v;
 	if (volsrc_open(&v, o.volume, o.raw, o.phantom, o.size, o.read_flags))
 		return CLI_FAIL;
@@ -548,10 +557,9 @@ static int align_local(const ropts *o, FILE *f, const char *name)
 {
 	if (!o->nodes)
 		return cli_usage("align", "--local needs --nodes P");
-	if (!o->volume && !o->phantom)
-		return cli_usage("align", "align --local: %s", volsrc_missing);
-	if (o->volume && o->phantom)
-		return cli_usage("align", "align --local: --volume and --phantom: give one");
+	int given = one_volume("align", "align --local", o);
+	if (given != GO)
+		return given;
 	volsrc v;
 	if (volsrc_open(&v, o->volume, o->raw, o->phantom, o->size, o->read_flags))
 		return CLI_FAIL;

@@ -6,47 +6,32 @@
 #include <string.h>
 #include "cli.h"
 
-/* Whether --name (of arg, up to any '=') is the start of more than one
- * option's name, and then those names, into some. */
-static int ambiguous(const struct option *t, const char *arg, char *some, size_t cap)
+/* The option that --name (arg, up to any '=') names: its own, or the one
+ * option it is the start of; NULL when none, or when it starts several,
+ * listed then in some (and *many set), as getopt_long reads them. */
+static const struct option *named(const struct option *t, const char *arg, int *many,
+                                  char *some, size_t cap)
 {
+	*many = 0;
+	some[0] = '\0';
 	if (strncmp(arg, "--", 2) != 0)
-		return 0;
+		return NULL;
 	arg += 2;
 	size_t len = strcspn(arg, "="), at = 0;
+	const struct option *hit = NULL;
 	int n = 0;
-	some[0] = 0;
-	for (const struct option *o = t; o->name; o++)
-		if (strlen(o->name) == len && strncmp(o->name, arg, len) == 0)
-			return 0; /* its own name: not ambiguous, whatever it starts */
-	for (; t->name; t++) {
-		if (len == 0 || strncmp(t->name, arg, len) != 0)
+	for (; len && t->name; t++) {
+		if (strncmp(t->name, arg, len) != 0)
 			continue;
+		if (strlen(t->name) == len)
+			return t;
 		int k = snprintf(some + at, cap - at, "%s--%s", n ? ", " : "", t->name);
 		if (k > 0 && (size_t)k < cap - at)
 			at += (size_t)k;
-		n++;
-	}
-	return n > 1;
-}
-
-/* The option without a value that arg (--name=value) names, exactly or by
- * a prefix only it has; NULL if none. */
-static const struct option *takes_none(const struct option *t, const char *arg)
-{
-	const char *eq = strchr(arg, '=');
-	if (strncmp(arg, "--", 2) != 0 || !eq)
-		return NULL;
-	size_t len = (size_t)(eq - arg) - 2, n = 0;
-	const struct option *hit = NULL;
-	for (; t->name; t++) {
-		if (strncmp(t->name, arg + 2, len) != 0)
-			continue;
-		if (strlen(t->name) == len)
-			return t->has_arg == no_argument ? t : NULL;
 		hit = t, n++;
 	}
-	return n == 1 && hit->has_arg == no_argument ? hit : NULL;
+	*many = n > 1;
+	return n == 1 ? hit : NULL;
 }
 
 int cli_opt_next(cli_getopt *g)
@@ -67,11 +52,12 @@ int cli_opt_next(cli_getopt *g)
 	if (c == '?') {
 		const char *a = g->argv[optind - 1];
 		char some[160];
-		if (ambiguous(g->opts, a, some, sizeof some))
+		int many;
+		const struct option *o = named(g->opts, a, &many, some, sizeof some);
+		if (many)
 			return cli_usage(g->cmd, "%s%sambiguous option '%s' (%s)", w, sep, a, some),
 			       CLI_OPT_BAD;
-		const struct option *o = takes_none(g->opts, a);
-		if (o)
+		if (o && o->has_arg == no_argument && strchr(a, '='))
 			return cli_usage(g->cmd, "%s%s--%s takes no value ('%s')", w, sep, o->name, a),
 			       CLI_OPT_BAD;
 		return cli_usage(g->cmd, "%s%sunknown option '%s'", w, sep, a), CLI_OPT_BAD;
