@@ -167,7 +167,7 @@ int node__render_client(node *n, client *cl, const align_msg *m)
 	}
 	rsession *rs = cl->rs;
 	if (!rs) {
-		node__client_error(n, cl->id, m->id, ALIGN_EPROTO, "a view before render settings");
+		node__client_error(n, cl->id, m->id, ALIGN_ESTATE, "a view before render settings");
 		return -1;
 	}
 	align_base_geom g;

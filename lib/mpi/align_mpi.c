@@ -52,7 +52,6 @@ struct align_mpi {
 	uint64_t seed;
 	char *names;          /* "rank q", 16 bytes each */
 	int failed;           /* MPI itself failed: the ring is unusable */
-	int settled;          /* render settings were accepted: views may come */
 	align_frame_stats last; /* the last frame's, on the root */
 	char err[320];
 };
@@ -564,7 +563,6 @@ int align_mpi_settings(align_mpi *m, const align_tf *tf, const align_render_opts
 	MPI_Bcast(&rc, 1, MPI_INT, m->root, m->comm);
 	if (!rc)
 		rc = collective(m, &r, ALIGN_MSG_REPORT, &a);
-	m->settled |= rc == 0; /* the same rc on every rank */
 	free(pts);
 	return rc;
 }
@@ -578,9 +576,6 @@ int align_mpi_render(align_mpi *m, const align_view_angles *view, align_frame *f
 	if (m->rank == m->root) {
 		if (!view || !f)
 			rc = ALIGN_EINVAL;
-		else if (!m->settled) /* alignd would hang up on such a client */
-			rc = ALIGN_ESTATE, snprintf(m->err, sizeof m->err, "a render before "
-			                            "align_mpi_settings(): no render settings yet");
 		r.u.render.op = ALIGN_RENDER_VIEW;
 		if (view)
 			r.u.render.view = *view;
